@@ -1,0 +1,126 @@
+cmake_minimum_required(VERSION 3.18)
+project(locoman CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2")
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+option(LOCOMAN_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+if(LOCOMAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EIGEN REQUIRED IMPORTED_TARGET eigen3)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_library(ALGLIB_LIB alglib REQUIRED)
+find_path(ALGLIB_INCLUDE_DIR ap.h PATHS /usr/include/libalglib REQUIRED)
+find_package(Threads REQUIRED)
+add_library(locoman_alglib INTERFACE)
+target_include_directories(locoman_alglib SYSTEM INTERFACE ${ALGLIB_INCLUDE_DIR})
+target_link_libraries(locoman_alglib INTERFACE ${ALGLIB_LIB})
+
+# --- Core modules: one static library per folder under src/, in layer order.
+# A module may only depend on modules listed before it (lower layers).
+function(locoman_module name)
+  cmake_parse_arguments(M "" "" "DEPS;EXTERNAL" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  if(srcs)
+    add_library(locoman_${name} STATIC ${srcs})
+    target_include_directories(locoman_${name} PUBLIC ${CMAKE_SOURCE_DIR}/include)
+    target_link_libraries(locoman_${name} PUBLIC ${M_DEPS} ${M_EXTERNAL} PkgConfig::EIGEN)
+  else()
+    add_library(locoman_${name} INTERFACE)
+    target_include_directories(locoman_${name} INTERFACE ${CMAKE_SOURCE_DIR}/include)
+    target_link_libraries(locoman_${name} INTERFACE ${M_DEPS} ${M_EXTERNAL} PkgConfig::EIGEN)
+  endif()
+endfunction()
+
+locoman_module(core)
+locoman_module(config     DEPS locoman_core EXTERNAL PkgConfig::YAMLCPP)
+locoman_module(model      DEPS locoman_config)
+locoman_module(can        DEPS locoman_core)
+locoman_module(arm        DEPS locoman_can locoman_config)
+locoman_module(qp         DEPS locoman_core EXTERNAL PkgConfig::IPOPT locoman_alglib)
+locoman_module(mpc        DEPS locoman_qp locoman_model)
+locoman_module(planner    DEPS locoman_qp locoman_model)
+locoman_module(pose       DEPS locoman_model EXTERNAL PkgConfig::IPOPT)
+locoman_module(locomotion DEPS locoman_mpc locoman_model)
+locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
+locoman_module(runtime    DEPS locoman_mission locoman_arm locoman_locomotion)
+locoman_module(replay     DEPS locoman_runtime)
+
+add_library(locoman_all INTERFACE)
+target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locoman_mission
+  locoman_locomotion locoman_pose locoman_planner locoman_mpc locoman_qp locoman_arm
+  locoman_can locoman_model locoman_config locoman_core)
+
+# --- Simulator (ODE plant, simulated motor, sim IO backend): beside the core.
+file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
+if(sim_srcs)
+  add_library(locoman_sim STATIC ${sim_srcs})
+  target_include_directories(locoman_sim PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(locoman_sim PUBLIC locoman_all PkgConfig::ODE)
+else()
+  add_library(locoman_sim INTERFACE)
+  target_include_directories(locoman_sim INTERFACE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(locoman_sim INTERFACE locoman_all PkgConfig::ODE)
+endif()
+
+# --- Hardware-in-the-loop IO (SocketCAN arm + sim body).
+file(GLOB hil_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/hil/*.cpp)
+if(hil_srcs)
+  add_library(locoman_hil STATIC ${hil_srcs})
+  target_link_libraries(locoman_hil PUBLIC locoman_sim)
+else()
+  add_library(locoman_hil INTERFACE)
+  target_link_libraries(locoman_hil INTERFACE locoman_sim)
+endif()
+
+# --- The command-line program.
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(locoman ${cli_srcs})
+target_link_libraries(locoman PRIVATE locoman_hil)
+
+# --- Tests: one executable per test file, so a module's tests build alone.
+enable_testing()
+file(GLOB test_srcs CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/tests/unit/*_test.cpp
+  ${CMAKE_SOURCE_DIR}/tests/integration/*_test.cpp)
+foreach(t ${test_srcs})
+  get_filename_component(tname ${t} NAME_WE)
+  get_filename_component(tdir ${t} DIRECTORY)
+  get_filename_component(tkind ${tdir} NAME)
+  add_executable(${tname} ${t})
+  target_include_directories(${tname} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(${tname} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
+  add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
+endforeach()
+
+# SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
+file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)
+foreach(t ${hil_test_srcs})
+  get_filename_component(tname ${t} NAME_WE)
+  add_executable(${tname} ${t})
+  target_include_directories(${tname} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(${tname} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
+endforeach()
+
+# --- Benchmarks.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/*.cpp)
+if(bench_srcs)
+  add_executable(locoman-bench ${bench_srcs})
+  target_link_libraries(locoman-bench PRIVATE locoman_hil benchmark::benchmark benchmark::benchmark_main)
+endif()

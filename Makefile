@@ -1,0 +1,71 @@
+# locoman - the one entry point. `make run` runs the default scenario in
+# simulation, `make test` builds and runs the test suite.
+
+PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
+            libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
+            can-utils user-mode-linux kmod iproute2 python3
+
+JOBS  ?= 2
+SAN   ?= 0
+ifeq ($(SAN),1)
+BUILD := build-san
+CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMAN_SANITIZE=ON
+else
+BUILD := build
+CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=Release
+endif
+
+RUN_OUT ?= out/run
+
+.PHONY: all deps configure build run test test-unit test-vcan bench clean help
+
+all: build
+
+help:
+	@echo "make deps       install the Debian packages (root) or print the apt-get line"
+	@echo "make            build build/locoman and the libraries"
+	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/)"
+	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
+	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
+	@echo "make bench      build and run build/locoman-bench"
+
+deps:
+	@missing=""; for p in $(PACKAGES); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = "0" ]; then \
+	    echo "make deps: installing$$missing"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null || exit 1; \
+	  else \
+	    echo "make deps: missing packages. Run as root:"; \
+	    echo "  apt-get install -y$$missing"; exit 1; \
+	  fi; \
+	fi
+
+$(BUILD)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) >/dev/null
+
+configure: deps
+	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) >/dev/null
+
+build: configure
+	cmake --build $(BUILD) -j$(JOBS)
+
+run: build
+	$(BUILD)/locoman stand --seconds 5 --out $(RUN_OUT)
+
+test-unit: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+test: test-unit
+	$(MAKE) --no-print-directory test-vcan SAN=$(SAN)
+
+test-vcan: build
+	bash hil/run-vcan-tests.sh $(BUILD)
+
+bench: build
+	$(BUILD)/locoman-bench --benchmark_min_time=0.2
+
+clean:
+	rm -rf build build-san out

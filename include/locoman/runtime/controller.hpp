@@ -1,0 +1,35 @@
+#pragma once
+/// @file
+/// The deterministic core's interface: a controller is a step function from
+/// one CycleInput to one CycleOutput. Implementations read no clock, random
+/// source, environment or file, start no thread, and allocate nothing in step().
+
+#include "locoman/runtime/cycle_records.hpp"
+
+namespace locoman {
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// One 1 kHz cycle. `out` is fully overwritten.
+  virtual void step(const CycleInput& in, CycleOutput& out) = 0;
+};
+
+/// The world side of the boundary: simulator, hardware or a replayed log.
+class IoBackend {
+ public:
+  virtual ~IoBackend() = default;
+  /// Fills the input record of `tick`; returns false when the source has ended.
+  virtual bool read(std::uint64_t tick, CycleInput& in) = 0;
+  /// Applies the controller's output (torques, CAN frames) and advances the world one tick.
+  virtual void write(const CycleOutput& out) = 0;
+};
+
+/// Sees every record pair (run log, metrics). Called outside the controller.
+class CycleObserver {
+ public:
+  virtual ~CycleObserver() = default;
+  virtual void onCycle(const CycleInput& in, const CycleOutput& out) = 0;
+};
+
+}  // namespace locoman

@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// The fixed-cycle loop: moves records between an IO backend and a
+/// controller at the 1 kHz base tick. In simulation it never reads a clock;
+/// in real-time pacing mode it sleeps to the monotonic clock between cycles
+/// (outside the controller) and counts overruns.
+
+#include <cstdint>
+#include <vector>
+
+#include "locoman/runtime/controller.hpp"
+
+namespace locoman {
+
+enum class Pacing {
+  kAsFastAsPossible,  ///< simulation and replay: no clock at all
+  kRealTime,          ///< hardware: one cycle per period of the monotonic clock
+};
+
+struct LoopOptions {
+  std::uint64_t first_tick = 0;
+  std::uint64_t max_ticks = 0;           ///< 0: run until the backend ends
+  Pacing pacing = Pacing::kAsFastAsPossible;
+  std::int64_t period_ns = 1'000'000;    ///< 1 kHz
+};
+
+struct LoopStats {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;            ///< real-time cycles that missed their deadline
+  std::int64_t worst_cycle_ns = 0;       ///< real-time mode only
+};
+
+class CycleLoop {
+ public:
+  CycleLoop(IoBackend& backend, Controller& controller, LoopOptions options);
+  /// Adds an observer (not owned); call before run().
+  void addObserver(CycleObserver* observer);
+  /// Runs until max_ticks or the backend ends; returns the statistics.
+  LoopStats run();
+  /// Runs exactly one cycle; returns false if the backend has ended.
+  bool stepOnce();
+  const CycleInput& lastInput() const { return in_; }
+  const CycleOutput& lastOutput() const { return out_; }
+  std::uint64_t nextTick() const { return tick_; }
+
+ private:
+  IoBackend& backend_;
+  Controller& controller_;
+  LoopOptions options_;
+  std::vector<CycleObserver*> observers_;
+  CycleInput in_;
+  CycleOutput out_;
+  std::uint64_t tick_ = 0;
+  LoopStats stats_;
+};
+
+}  // namespace locoman

@@ -1,0 +1,102 @@
+#include "args.hpp"
+
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman::cli {
+
+Args::Args(std::string command, std::string summary, std::vector<OptionSpec> specs)
+    : command_(std::move(command)), summary_(std::move(summary)), specs_(std::move(specs)) {}
+
+const OptionSpec* Args::find(const std::string& name) const {
+  for (const auto& s : specs_)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+bool Args::parse(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << help();
+      return false;
+    }
+    if (a.rfind("--", 0) != 0) throw Error("locoman " + command_ + ": unexpected argument '" + a + "'");
+    std::string name = a.substr(2), value;
+    const auto eq = name.find('=');
+    bool inline_value = eq != std::string::npos;
+    if (inline_value) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+    }
+    const OptionSpec* spec = find(name);
+    if (!spec) throw Error("locoman " + command_ + ": unknown option '--" + name + "' (see --help)");
+    if (spec->metavar.empty()) {
+      values_[name] = "1";
+      continue;
+    }
+    if (!inline_value) {
+      if (i + 1 >= argc) throw Error("locoman " + command_ + ": option --" + name + " needs a value");
+      value = argv[++i];
+    }
+    values_[name] = value;
+  }
+  return true;
+}
+
+bool Args::given(const std::string& name) const { return values_.count(name) > 0; }
+
+std::string Args::get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it != values_.end()) return it->second;
+  const OptionSpec* spec = find(name);
+  if (!spec) throw Error("internal: option --" + name + " not declared");
+  return spec->default_value;
+}
+
+double Args::getDouble(const std::string& name) const {
+  const std::string v = get(name);
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0') throw Error("locoman " + command_ + ": --" + name + " expects a number, got '" + v + "'");
+  return d;
+}
+
+long Args::getInt(const std::string& name) const {
+  const std::string v = get(name);
+  char* end = nullptr;
+  const long d = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end != '\0') throw Error("locoman " + command_ + ": --" + name + " expects an integer, got '" + v + "'");
+  return d;
+}
+
+bool Args::flag(const std::string& name) const { return given(name); }
+
+std::string Args::help() const {
+  std::ostringstream s;
+  s << "usage: locoman " << command_ << " [options]\n" << summary_ << "\n\noptions:\n";
+  for (const auto& o : specs_) {
+    std::string left = "  --" + o.name + (o.metavar.empty() ? "" : " " + o.metavar);
+    if (left.size() < 28) left.resize(28, ' ');
+    s << left << " " << o.help;
+    if (!o.default_value.empty()) s << " (default: " << o.default_value << ")";
+    s << "\n";
+  }
+  s << "  --help                       show this help\n";
+  return s.str();
+}
+
+std::vector<OptionSpec> simulationOptions(std::vector<OptionSpec> extra) {
+  std::vector<OptionSpec> specs = {
+      {"robot", "FILE", "robot configuration", "config/robot/aliengo.yaml"},
+      {"world", "FILE", "simulated world (ground, objects, door)", "config/world/default.yaml"},
+      {"out", "DIR", "output folder for summary.json and timeseries.csv", "out"},
+  };
+  for (auto& e : extra) specs.push_back(std::move(e));
+  return specs;
+}
+
+}  // namespace locoman::cli

@@ -1,0 +1,8 @@
+#pragma once
+// The locoman subcommands; each lives in <name>_command.cpp.
+
+namespace locoman::cli {
+
+int standCommand(int argc, char** argv);
+
+}  // namespace locoman::cli

@@ -1,0 +1,54 @@
+// locoman: one program, one subcommand per task. `locoman <command> --help`.
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "commands.hpp"
+#include "locoman/core/error.hpp"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* summary;
+  int (*run)(int, char**);
+};
+
+const Command kCommands[] = {
+    {"stand", "stand the simulated robot up from a crouch and hold it", locoman::cli::standCommand},
+};
+
+void usage() {
+  std::cout << "usage: locoman <command> [options]   (locoman <command> --help)\n\ncommands:\n";
+  for (const auto& c : kCommands) {
+    std::string n = c.name;
+    n.resize(12, ' ');
+    std::cout << "  " << n << " " << c.summary << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    usage();
+    return argc < 2 ? 2 : 0;
+  }
+  for (const auto& c : kCommands) {
+    if (std::strcmp(argv[1], c.name) == 0) {
+      try {
+        return c.run(argc - 2, argv + 2);
+      } catch (const locoman::Error& e) {
+        std::cerr << "locoman " << c.name << ": error: " << e.what() << "\n";
+        return 1;
+      } catch (const std::exception& e) {
+        std::cerr << "locoman " << c.name << ": unexpected error: " << e.what() << "\n";
+        return 1;
+      }
+    }
+  }
+  std::cerr << "locoman: unknown command '" << argv[1] << "'\n";
+  usage();
+  return 2;
+}
