@@ -84,7 +84,10 @@ bool RobotModel::inverseKinematics(int leg, const Vec3& p, Vec3& q) const {
   }
   q[2] = -std::acos(c3);
   // Thigh: h + i(-x) = e^{i q2} (l2 + l3 e^{i q3}).
-  q[1] = std::atan2(-p.x(), h) - std::atan2(l3 * std::sin(q[2]), l2 + l3 * std::cos(q[2]));
+  q[1] = wrapAngle(std::atan2(-p.x(), h) - std::atan2(l3 * std::sin(q[2]), l2 + l3 * std::cos(q[2])));
+  // The thigh range is wider than 2 pi minus a gap: pick the representative inside it.
+  if (q[1] < config_.legs.thigh.joint_min_rad && q[1] + 2.0 * M_PI <= config_.legs.thigh.joint_max_rad)
+    q[1] += 2.0 * M_PI;
   return reachable;
 }
 
