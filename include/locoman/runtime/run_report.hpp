@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// The `--out DIR` contract shared by every simulation subcommand:
+/// DIR/summary.json (ok, ticks, sim_time_s, state_hash, metrics) and
+/// DIR/timeseries.csv (one row per `row_every_ticks`: time, base position,
+/// Euler angles, leg joint positions, phase). An observer of the cycle loop;
+/// it writes files only in write(), never inside a cycle.
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "locoman/runtime/controller.hpp"
+
+namespace locoman {
+
+class RunReport : public CycleObserver {
+ public:
+  RunReport(std::string scenario, std::uint64_t row_every_ticks, double tick_s);
+
+  /// Preallocates rows for a run of `ticks` so recording never allocates.
+  void reserve(std::uint64_t ticks);
+  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+
+  void setOk(bool ok) { ok_ = ok; }
+  void setTicks(std::uint64_t ticks) { ticks_ = ticks; }
+  void setStateHash(std::string hash) { state_hash_ = std::move(hash); }
+  void setMetric(const std::string& name, double value) { metrics_[name] = value; }
+  void setNote(const std::string& name, const std::string& text) { notes_[name] = text; }
+  bool ok() const { return ok_; }
+  const std::map<std::string, double>& metrics() const { return metrics_; }
+
+  /// Creates `dir` if needed and writes summary.json and timeseries.csv; throws Error on I/O failure.
+  void write(const std::string& dir) const;
+  /// summary.json text.
+  std::string summaryJson() const;
+
+ private:
+  struct Row {
+    double t_s;
+    Vec3 p, rpy;
+    LegJointArray q;
+    int phase;
+  };
+  std::string scenario_;
+  std::uint64_t row_every_ticks_;
+  double tick_s_;
+  std::vector<Row> rows_;
+  bool ok_ = false;
+  std::uint64_t ticks_ = 0;
+  std::string state_hash_;
+  std::map<std::string, double> metrics_;
+  std::map<std::string, std::string> notes_;
+};
+
+}  // namespace locoman

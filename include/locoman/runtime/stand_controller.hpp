@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// The stand scenario's controller: hold a crouch, stand up to the configured
+/// height with a joint PD on a smooth ramp, then hold. Joint targets come from
+/// the leg IK with each foot under its hip; once standing, each leg also gets
+/// the feed-forward torque that carries a quarter of the robot's weight.
+
+#include <string>
+
+#include "locoman/model/robot_model.hpp"
+#include "locoman/runtime/controller.hpp"
+
+namespace locoman {
+
+struct StandConfig {
+  double tick_rate_hz = 1000.0;
+  Vec3 crouch_joint_rad = Vec3::Zero();
+  double settle_time_s = 0.0;
+  double height_m = 0.38;
+  double stance_width_extra_m = 0.0;
+  double stand_up_time_s = 1.0;
+  Vec3 kp_nm_per_rad = Vec3::Zero();
+  Vec3 kd_nms_per_rad = Vec3::Zero();
+  bool gravity_feedforward = true;
+};
+
+StandConfig loadStandConfig(const std::string& path);
+
+class StandController : public Controller {
+ public:
+  enum Phase : int { kCrouch = 0, kStandingUp = 1, kHolding = 2 };
+
+  StandController(const RobotModel& model, const StandConfig& config);
+  void step(const CycleInput& in, CycleOutput& out) override;
+
+  /// Joint angles of one leg at the configured standing height.
+  Vec3 standJoints(int leg) const { return stand_q_[leg]; }
+  /// Crouch joint angles of one leg (hip sign mirrored for the left legs).
+  Vec3 crouchJoints(int leg) const;
+  std::uint64_t settleTicks() const { return settle_ticks_; }
+  std::uint64_t standUpTicks() const { return stand_up_ticks_; }
+
+ private:
+  const RobotModel& model_;
+  StandConfig config_;
+  std::array<Vec3, kNumLegs> stand_q_;
+  std::array<Vec3, kNumLegs> stand_tau_ff_;
+  std::uint64_t settle_ticks_ = 0;
+  std::uint64_t stand_up_ticks_ = 0;
+};
+
+}  // namespace locoman

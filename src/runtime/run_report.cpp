@@ -1,0 +1,120 @@
+#include "locoman/runtime/run_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman {
+namespace {
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+
+void makeDirs(const std::string& dir) {
+  std::string path;
+  std::stringstream ss(dir);
+  std::string part;
+  if (!dir.empty() && dir[0] == '/') path = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    path += part + "/";
+    if (mkdir(path.c_str(), 0755) != 0 && errno != EEXIST) throw Error("cannot create output folder " + path);
+  }
+}
+
+}  // namespace
+
+RunReport::RunReport(std::string scenario, std::uint64_t row_every_ticks, double tick_s)
+    : scenario_(std::move(scenario)), row_every_ticks_(row_every_ticks ? row_every_ticks : 1), tick_s_(tick_s) {}
+
+void RunReport::reserve(std::uint64_t ticks) { rows_.reserve(ticks / row_every_ticks_ + 2); }
+
+void RunReport::onCycle(const CycleInput& in, const CycleOutput& out) {
+  if (in.tick % row_every_ticks_ != 0) return;
+  rows_.push_back(Row{static_cast<double>(in.tick) * tick_s_, in.base.position_m, in.base.rpy_rad, in.q_rad, out.phase});
+}
+
+std::string RunReport::summaryJson() const {
+  std::ostringstream s;
+  s << "{\n  \"scenario\": " << jsonString(scenario_) << ",\n  \"ok\": " << (ok_ ? "true" : "false")
+    << ",\n  \"ticks\": " << ticks_ << ",\n  \"sim_time_s\": " << jsonNumber(static_cast<double>(ticks_) * tick_s_)
+    << ",\n  \"state_hash\": " << jsonString(state_hash_) << ",\n  \"metrics\": {";
+  bool first = true;
+  for (const auto& [k, v] : metrics_) {
+    s << (first ? "\n" : ",\n") << "    " << jsonString(k) << ": " << jsonNumber(v);
+    first = false;
+  }
+  s << (first ? "}" : "\n  }");
+  if (!notes_.empty()) {
+    s << ",\n  \"notes\": {";
+    first = true;
+    for (const auto& [k, v] : notes_) {
+      s << (first ? "\n" : ",\n") << "    " << jsonString(k) << ": " << jsonString(v);
+      first = false;
+    }
+    s << "\n  }";
+  }
+  s << "\n}\n";
+  return s.str();
+}
+
+void RunReport::write(const std::string& dir) const {
+  makeDirs(dir);
+  {
+    std::ofstream f(dir + "/summary.json");
+    if (!f) throw Error("cannot write " + dir + "/summary.json");
+    f << summaryJson();
+  }
+  std::ofstream f(dir + "/timeseries.csv");
+  if (!f) throw Error("cannot write " + dir + "/timeseries.csv");
+  f << "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad";
+  static const char* kLeg[] = {"fr", "fl", "rr", "rl"};
+  static const char* kJoint[] = {"hip", "thigh", "calf"};
+  for (int l = 0; l < kNumLegs; ++l)
+    for (int j = 0; j < kJointsPerLeg; ++j) f << ",q_" << kLeg[l] << "_" << kJoint[j] << "_rad";
+  f << ",phase\n";
+  char buf[64];
+  for (const Row& r : rows_) {
+    std::snprintf(buf, sizeof buf, "%.3f", r.t_s);
+    f << buf;
+    for (double v : {r.p.x(), r.p.y(), r.p.z(), r.rpy.x(), r.rpy.y(), r.rpy.z()}) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      f << buf;
+    }
+    for (double v : r.q) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      f << buf;
+    }
+    f << "," << r.phase << "\n";
+  }
+  if (!f) throw Error("error while writing " + dir + "/timeseries.csv");
+}
+
+}  // namespace locoman

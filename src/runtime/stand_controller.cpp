@@ -1,0 +1,81 @@
+#include "locoman/runtime/stand_controller.hpp"
+
+#include <cmath>
+
+#include "locoman/config/config_node.hpp"
+#include "locoman/core/error.hpp"
+
+namespace locoman {
+
+StandConfig loadStandConfig(const std::string& path) {
+  const ConfigNode root = ConfigNode::loadFile(path);
+  StandConfig c;
+  c.tick_rate_hz = root.getDouble("tick_rate_hz", 100.0, 10000.0);
+  const ConfigNode crouch = root.child("crouch");
+  c.crouch_joint_rad = crouch.getVec3("joint_rad", -4.0, 4.0);
+  c.settle_time_s = crouch.getDouble("settle_time_s", 0.0, 60.0);
+  const ConfigNode stand = root.child("stand");
+  c.height_m = stand.getDouble("height_m", 0.1, 1.0);
+  c.stance_width_extra_m = stand.getDouble("stance_width_extra_m", -0.1, 0.2);
+  c.stand_up_time_s = stand.getDouble("stand_up_time_s", 0.01, 60.0);
+  c.kp_nm_per_rad = stand.getVec3("kp_nm_per_rad", 0.0, 2000.0);
+  c.kd_nms_per_rad = stand.getVec3("kd_nms_per_rad", 0.0, 200.0);
+  c.gravity_feedforward = stand.getBool("gravity_feedforward");
+  root.finish();
+  return c;
+}
+
+StandController::StandController(const RobotModel& model, const StandConfig& config)
+    : model_(model), config_(config) {
+  settle_ticks_ = static_cast<std::uint64_t>(std::llround(config.settle_time_s * config.tick_rate_hz));
+  stand_up_ticks_ = static_cast<std::uint64_t>(std::llround(config.stand_up_time_s * config.tick_rate_hz));
+  const double foot_r = model.config().legs.foot_radius_m;
+  const double weight_per_leg_n = model.totalMass() * model.gravity() / kNumLegs;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    // Foot centre straight under the thigh joint, one foot radius above the ground.
+    const Vec3 foot_in_hip(0.0, legSideSign(leg) * (model.config().legs.hip_link_m + config.stance_width_extra_m),
+                           -(config.height_m - foot_r) - model.hipOffset(leg).z());
+    Vec3 q;
+    if (!model.inverseKinematics(leg, foot_in_hip, q))
+      throw Error("stand: height " + std::to_string(config.height_m) + " m is out of the legs' reach");
+    stand_q_[leg] = q;
+    // The leg pushes down on the ground with a quarter of the weight: tau = J^T (-f).
+    stand_tau_ff_[leg] = -model.footJacobian(leg, q).transpose() * Vec3(0.0, 0.0, weight_per_leg_n);
+  }
+}
+
+Vec3 StandController::crouchJoints(int leg) const {
+  Vec3 q = config_.crouch_joint_rad;
+  q[0] *= -legSideSign(leg);  // configured for the right legs; mirror the hip on the left
+  return q;
+}
+
+void StandController::step(const CycleInput& in, CycleOutput& out) {
+  out.can_tx.clear();
+  const std::uint64_t t = in.tick;
+  double s = 0.0;  // 0 = crouch, 1 = standing
+  if (t < settle_ticks_) {
+    out.phase = kCrouch;
+  } else if (t < settle_ticks_ + stand_up_ticks_) {
+    out.phase = kStandingUp;
+    const double x = static_cast<double>(t - settle_ticks_) / static_cast<double>(stand_up_ticks_);
+    s = 0.5 - 0.5 * std::cos(M_PI * x);
+  } else {
+    out.phase = kHolding;
+    s = 1.0;
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 q0 = crouchJoints(leg);
+    const Vec3 q_des = q0 + s * (stand_q_[leg] - q0);
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      JointCommand& c = out.joints[leg * kJointsPerLeg + j];
+      c.q_des_rad = q_des[j];
+      c.qd_des_radps = 0.0;
+      c.kp_nm_per_rad = config_.kp_nm_per_rad[j];
+      c.kd_nms_per_rad = config_.kd_nms_per_rad[j];
+      c.tau_ff_nm = config_.gravity_feedforward ? s * stand_tau_ff_[leg][j] : 0.0;
+    }
+  }
+}
+
+}  // namespace locoman
