@@ -1,5 +1,6 @@
 #include "locoman/runtime/run_report.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
