@@ -2,6 +2,8 @@
 // Counts global heap allocations. Include from exactly one source file of a
 // test executable: it replaces the global operator new/delete.
 
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
