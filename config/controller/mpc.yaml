@@ -1,0 +1,16 @@
+# Convex MPC (Di Carlo 2018) with the optional manipulation force of the
+# loco-manipulation MPC. Loaded strictly by loadMpcConfig (mpc/convex_mpc.hpp).
+mpc:
+  horizon: 10                 # N steps
+  dt_s: 0.05                  # prediction step; N * dt = 0.5 s as in the paper
+  solve_every_ticks: 33       # about 30 Hz at the 1 kHz control rate
+  # Q_r diagonal on [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
+  # (MIT Cheetah weights, shared reference section 2).
+  state_weights: [0.25, 0.25, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1]
+  force_weight: 4.0e-5        # R_r = alpha I
+  mu: 0.6                     # friction pyramid coefficient
+  fz_min_n: 0.0
+  fz_max_n: 250.0
+  solver: own                 # own | alglib | ipopt (see docs/performance.md)
+  max_iterations: 50
+  tolerance: 1.0e-9
