@@ -1,0 +1,17 @@
+#pragma once
+/// @file
+/// The MPC's diagnostics block carried in every CycleOutput (owned by the mpc layer).
+
+#include <cstdint>
+
+namespace locoman {
+
+struct MpcDiagnostics {
+  std::uint32_t solves = 0;          ///< MPC solves attempted
+  std::uint32_t failures = 0;        ///< failed or iteration-capped solves (previous plan reused)
+  std::int32_t last_status = 0;      ///< solver status of the latest solve (0 = ok)
+  std::int32_t last_iterations = 0;
+  double last_cost = 0.0;
+};
+
+}  // namespace locoman
