@@ -53,6 +53,12 @@ const char* to_string(CanSendResult r);
 /// Returns a short lower-case name ("error-active", "bus-off", ...).
 const char* to_string(CanBusState s);
 
+/// The controller state after an error frame (SocketCAN encoding, see
+/// can_error in can_frame.hpp): bus-off -> kBusOff; restarted -> kErrorActive;
+/// a controller report (data[1]) of passive -> kErrorPassive, warning ->
+/// kErrorWarning, active -> kErrorActive; anything else leaves @p current.
+CanBusState stateAfterErrorFrame(CanBusState current, const CanFrame& error_frame);
+
 /// A non-blocking CAN bus endpoint.
 class CanBus {
  public:

@@ -140,7 +140,9 @@ class VirtualCanBus {
 
   /// Forces the controller state of endpoint i (e.g. kErrorPassive, kBusOff)
   /// until changed again; a scheduled bus-off window takes precedence while
-  /// it is active. kBusOff blocks traffic like the window does.
+  /// it is active. kBusOff blocks traffic like the window does. An error
+  /// frame received by the endpoint changes this state too (see
+  /// stateAfterErrorFrame), so a test can also drive it over the bus.
   void setState(std::size_t i, CanBusState state);
 
   /// Observer of wire traffic, or nullptr. Not owned.
@@ -152,6 +154,8 @@ class VirtualCanBus {
   bool receiveAt(std::size_t i, CanFrame& frame);
   CanBusState stateOf(std::size_t i) const;
   std::size_t pendingAt(std::size_t i) const;
+  void refreshState(std::size_t i);
+  void deliver(std::size_t i, const CanFrame& frame);
 
   std::uint64_t tick_ = 0;
   CanTrafficObserver* observer_ = nullptr;
