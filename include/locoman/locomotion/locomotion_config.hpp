@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// Typed configuration of the locomotion layer (config/controller/locomotion.yaml):
+/// gait patterns, swing-leg trajectories and footholds, 1 kHz leg-control
+/// gains, and the walking controller's start-up sequence. Loaded strictly:
+/// every error names file:line:key, unknown keys are errors.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "locoman/core/types.hpp"
+
+namespace locoman {
+
+/// The gaits the scheduler knows. kStand keeps all four feet on the ground.
+enum class GaitType : int { kStand = 0, kTrot = 1, kWalk = 2, kPace = 3 };
+constexpr int kNumGaitTypes = 4;
+
+/// Name used in config files and on the command line ("stand", "trot", ...).
+const char* gaitName(GaitType type);
+/// Parses a gait name; throws locoman::Error listing the valid names.
+GaitType gaitFromName(const std::string& name);
+
+/// One periodic gait. A leg's phase runs over [0, 1) once per period; the leg
+/// is in stance while its phase is below the duty factor, in swing after.
+struct GaitPattern {
+  std::int64_t period_ticks = 500;               ///< gait cycle, in 1 kHz ticks
+  std::int64_t stance_ticks = 250;               ///< duty factor * period, whole ticks
+  std::array<std::int64_t, kNumLegs> offset_ticks{};  ///< phase offset of each leg (FR, FL, RR, RL)
+};
+
+/// Swing trajectory and foothold (Raibert heuristic) settings.
+struct SwingConfig {
+  double height_m = 0.08;            ///< apex height above the higher of lift-off and touch-down
+  double velocity_gain_s = 0.03;     ///< k in k (v - v_cmd), the Raibert velocity feedback
+  bool centrifugal_term = true;      ///< add 0.5 h/g (v x omega_cmd)
+  double max_step_offset_m = 0.25;   ///< clamp of the foothold's horizontal offset from the shoulder
+  double touchdown_depth_m = 0.0;    ///< aim this far below the ground so the foot lands firmly
+};
+
+/// 1 kHz leg-control gains. Cartesian gains act on the foot in the body frame.
+struct LegControlConfig {
+  Vec3 swing_kp_npm = Vec3(500.0, 500.0, 500.0);
+  Vec3 swing_kd_nspm = Vec3(10.0, 10.0, 10.0);
+  double swing_feedforward_mass_kg = 0.0;  ///< lumped distal leg mass for a_des and gravity feed-forward
+  Vec3 stance_kd_nspm = Vec3::Zero();      ///< Cartesian damping of the foot velocity in stance
+  double joint_kd_nms = 0.0;               ///< joint damping added to every joint (JointCommand.kd)
+};
+
+/// Start-up and commands of the walking controller.
+struct WalkStartConfig {
+  double default_height_m = 0.38;         ///< trunk-centre height above the ground
+  std::int64_t stand_up_ticks = 1000;     ///< joint-PD interpolation to the nominal stance (0: skip)
+  double stand_up_kp_nm_per_rad = 120.0;
+  double stand_up_kd_nms_per_rad = 3.0;
+  std::int64_t balance_ticks = 500;       ///< all-stance MPC balance before the gait starts
+  std::int64_t height_ramp_ticks = 500;   ///< reference height ramps from measured to target
+  std::int64_t command_ramp_ticks = 500;  ///< velocity commands ramp in over this time
+  double nominal_foot_x_m = 0.0;          ///< nominal foot offset from the shoulder, body x
+  double max_speed_mps = 1.5;             ///< commands beyond this are clamped
+  double max_yaw_rate_radps = 2.0;
+};
+
+struct LocomotionConfig {
+  double tick_s = 0.001;                  ///< the base tick the gait counts
+  std::array<GaitPattern, kNumGaitTypes> gaits{};
+  GaitType walking_gait = GaitType::kTrot;  ///< gait used after the balance phase
+  SwingConfig swing;
+  LegControlConfig leg;
+  WalkStartConfig start;
+};
+
+/// Loads and validates a locomotion file; errors name file, line and key.
+LocomotionConfig loadLocomotionConfig(const std::string& path);
+/// Same from YAML text (tests); `source_name` stands in for the file name.
+LocomotionConfig loadLocomotionConfigFromString(const std::string& text, const std::string& source_name);
+
+}  // namespace locoman

@@ -1,0 +1,127 @@
+#include "locoman/locomotion/gait_scheduler.hpp"
+
+#include <string>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman {
+namespace {
+
+std::int64_t cyclePosition(const GaitPattern& g, std::uint64_t start_tick, std::uint64_t tick, int leg) {
+  const std::int64_t elapsed = tick > start_tick ? static_cast<std::int64_t>(tick - start_tick) : 0;
+  return (elapsed + g.offset_ticks[leg]) % g.period_ticks;
+}
+
+// True if no leg is mid-swing: every leg in stance or exactly at lift-off.
+bool noLegMidSwing(const GaitPattern& g, std::uint64_t start_tick, std::uint64_t tick) {
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    if (cyclePosition(g, start_tick, tick, leg) > g.stance_ticks) return false;
+  return true;
+}
+
+}  // namespace
+
+GaitScheduler::GaitScheduler(const std::array<GaitPattern, kNumGaitTypes>& gaits) : gaits_(gaits) {
+  for (int i = 0; i < kNumGaitTypes; ++i) {
+    const GaitPattern& g = gaits_[i];
+    const std::string name = gaitName(static_cast<GaitType>(i));
+    if (g.period_ticks <= 0 || g.stance_ticks <= 0 || g.stance_ticks > g.period_ticks)
+      throw Error("gait '" + name + "': period and stance ticks must satisfy 0 < stance <= period");
+    bool safe = false;
+    for (std::int64_t t = 0; t < g.period_ticks && !safe; ++t) safe = noLegMidSwing(g, 0, static_cast<std::uint64_t>(t));
+    if (!safe)
+      throw Error("gait '" + name + "': some leg is always mid-swing, so the gait could never be left safely");
+  }
+  reset(GaitType::kStand, 0);
+}
+
+void GaitScheduler::reset(GaitType type, std::uint64_t tick) {
+  gait_ = pending_ = type;
+  start_tick_ = tick;
+  tick_ = tick;
+  updated_ = false;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    legs_[leg] = legPhase(gaits_[static_cast<int>(gait_)], start_tick_, tick, leg);
+    lifted_[leg] = touched_[leg] = false;
+  }
+}
+
+void GaitScheduler::requestGait(GaitType type) { pending_ = type; }
+
+LegPhase GaitScheduler::legPhase(const GaitPattern& g, std::uint64_t start_tick, std::uint64_t tick, int leg) {
+  const std::int64_t p = cyclePosition(g, start_tick, tick, leg);
+  LegPhase s;
+  if (p < g.stance_ticks) {
+    s.stance = true;
+    s.phase = static_cast<double>(p) / static_cast<double>(g.stance_ticks);
+    s.ticks_left = g.stance_ticks - p;
+  } else {
+    s.stance = false;
+    s.phase = static_cast<double>(p - g.stance_ticks) / static_cast<double>(g.period_ticks - g.stance_ticks);
+    s.ticks_left = g.period_ticks - p;
+  }
+  return s;
+}
+
+bool GaitScheduler::safeToSwitch(std::uint64_t tick) const {
+  return noLegMidSwing(gaits_[static_cast<int>(gait_)], start_tick_, tick);
+}
+
+std::uint64_t GaitScheduler::nextSafeTick(std::uint64_t from) const {
+  const std::int64_t period = gaits_[static_cast<int>(gait_)].period_ticks;
+  for (std::int64_t k = 0; k < period; ++k)
+    if (safeToSwitch(from + static_cast<std::uint64_t>(k))) return from + static_cast<std::uint64_t>(k);
+  return from;  // unreachable: the constructor proved every gait has a safe tick per period
+}
+
+void GaitScheduler::update(std::uint64_t tick) {
+  if (updated_ && tick < tick_) tick = tick_;  // time never runs backwards
+  if (pending_ != gait_ && safeToSwitch(tick)) {
+    gait_ = pending_;
+    start_tick_ = tick;
+  }
+  const GaitPattern& g = gaits_[static_cast<int>(gait_)];
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const LegPhase next = legPhase(g, start_tick_, tick, leg);
+    lifted_[leg] = legs_[leg].stance && !next.stance;
+    touched_[leg] = !legs_[leg].stance && next.stance;
+    // The first update after reset() reports a leg that starts in swing as lifting off.
+    if (!updated_) {
+      lifted_[leg] = !next.stance;
+      touched_[leg] = false;
+    }
+    legs_[leg] = next;
+  }
+  tick_ = tick;
+  updated_ = true;
+}
+
+std::int64_t GaitScheduler::stanceTicks() const { return gaits_[static_cast<int>(gait_)].stance_ticks; }
+
+std::int64_t GaitScheduler::swingTicks() const {
+  const GaitPattern& g = gaits_[static_cast<int>(gait_)];
+  return g.period_ticks - g.stance_ticks;
+}
+
+std::array<bool, kNumLegs> GaitScheduler::contactAt(std::uint64_t tick) const {
+  std::array<bool, kNumLegs> c{};
+  if (tick < tick_) tick = tick_;
+  const GaitPattern* g = &gaits_[static_cast<int>(gait_)];
+  std::uint64_t start = start_tick_;
+  if (pending_ != gait_) {
+    const std::uint64_t switch_tick = nextSafeTick(tick_);
+    if (tick >= switch_tick) {
+      g = &gaits_[static_cast<int>(pending_)];
+      start = switch_tick;
+    }
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) c[leg] = cyclePosition(*g, start, tick, leg) < g->stance_ticks;
+  return c;
+}
+
+void GaitScheduler::contactSchedule(std::uint64_t tick, int steps, std::int64_t dt_ticks,
+                                    std::array<bool, kNumLegs>* out) const {
+  for (int k = 0; k < steps; ++k) out[k] = contactAt(tick + static_cast<std::uint64_t>(k * dt_ticks));
+}
+
+}  // namespace locoman

@@ -1,0 +1,102 @@
+#include "locoman/locomotion/locomotion_config.hpp"
+
+#include <cmath>
+
+#include "locoman/config/config_node.hpp"
+#include "locoman/core/error.hpp"
+
+namespace locoman {
+namespace {
+
+constexpr const char* kGaitNames[kNumGaitTypes] = {"stand", "trot", "walk", "pace"};
+
+// A duration in seconds that must be a whole, positive number of ticks.
+std::int64_t wholeTicks(const ConfigNode& n, const std::string& key, double seconds, double tick_s) {
+  const double ticks = seconds / tick_s;
+  const double rounded = std::round(ticks);
+  if (std::abs(ticks - rounded) > 1e-6) n.fail(key, "must be a whole number of ticks of " + std::to_string(tick_s) + " s");
+  return static_cast<std::int64_t>(rounded);
+}
+
+GaitPattern parseGait(const ConfigNode& n, double tick_s, bool stand) {
+  GaitPattern g;
+  g.period_ticks = wholeTicks(n, "period_s", n.getDouble("period_s", 0.05, 5.0), tick_s);
+  const double duty = n.getDouble("duty_factor", 0.2, 1.0);
+  if (stand && duty != 1.0) n.fail("duty_factor", "the stand gait must have duty factor 1");
+  if (!stand && duty >= 1.0) n.fail("duty_factor", "a stepping gait needs a duty factor below 1");
+  g.stance_ticks = static_cast<std::int64_t>(std::llround(duty * static_cast<double>(g.period_ticks)));
+  if (!stand && g.period_ticks - g.stance_ticks < 20)
+    n.fail("duty_factor", "leaves fewer than 20 ticks of swing");
+  const auto offsets = n.getDoubleList("phase_offsets", kNumLegs, 0.0, 1.0);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double o = offsets[leg] >= 1.0 ? 0.0 : offsets[leg];
+    g.offset_ticks[leg] = static_cast<std::int64_t>(std::llround(o * static_cast<double>(g.period_ticks))) % g.period_ticks;
+  }
+  return g;
+}
+
+Vec3 positiveVec3(const ConfigNode& n, const std::string& key, double max) { return n.getVec3(key, 0.0, max); }
+
+std::int64_t ticksOf(const ConfigNode& n, const std::string& key, double tick_s, double max_s) {
+  return wholeTicks(n, key, n.getDouble(key, 0.0, max_s), tick_s);
+}
+
+LocomotionConfig parse(const ConfigNode& root) {
+  LocomotionConfig c;
+  c.tick_s = root.getDouble("tick_s", 1e-4, 0.01);
+
+  const ConfigNode gaits = root.child("gaits");
+  for (int i = 0; i < kNumGaitTypes; ++i)
+    c.gaits[i] = parseGait(gaits.child(kGaitNames[i]), c.tick_s, i == static_cast<int>(GaitType::kStand));
+  const std::string walking = root.getEnum("walking_gait", {"stand", "trot", "walk", "pace"});
+  c.walking_gait = gaitFromName(walking);
+
+  const ConfigNode s = root.child("swing");
+  c.swing.height_m = s.getDouble("height_m", 0.0, 0.3);
+  c.swing.velocity_gain_s = s.getDouble("velocity_gain_s", 0.0, 1.0);
+  c.swing.centrifugal_term = s.getBool("centrifugal_term");
+  c.swing.max_step_offset_m = s.getDouble("max_step_offset_m", 0.0, 1.0);
+  c.swing.touchdown_depth_m = s.getDouble("touchdown_depth_m", 0.0, 0.05);
+
+  const ConfigNode l = root.child("leg_control");
+  c.leg.swing_kp_npm = positiveVec3(l, "swing_kp_npm", 1e5);
+  c.leg.swing_kd_nspm = positiveVec3(l, "swing_kd_nspm", 1e4);
+  c.leg.swing_feedforward_mass_kg = l.getDouble("swing_feedforward_mass_kg", 0.0, 10.0);
+  c.leg.stance_kd_nspm = positiveVec3(l, "stance_kd_nspm", 1e4);
+  c.leg.joint_kd_nms = l.getDouble("joint_kd_nms", 0.0, 20.0);
+
+  const ConfigNode w = root.child("start");
+  c.start.default_height_m = w.getDouble("default_height_m", 0.15, 0.6);
+  c.start.stand_up_ticks = ticksOf(w, "stand_up_s", c.tick_s, 20.0);
+  c.start.stand_up_kp_nm_per_rad = w.getDouble("stand_up_kp_nm_per_rad", 0.0, 1000.0);
+  c.start.stand_up_kd_nms_per_rad = w.getDouble("stand_up_kd_nms_per_rad", 0.0, 100.0);
+  c.start.balance_ticks = ticksOf(w, "balance_s", c.tick_s, 20.0);
+  c.start.height_ramp_ticks = ticksOf(w, "height_ramp_s", c.tick_s, 20.0);
+  c.start.command_ramp_ticks = ticksOf(w, "command_ramp_s", c.tick_s, 20.0);
+  c.start.nominal_foot_x_m = w.getDouble("nominal_foot_x_m", -0.2, 0.2);
+  c.start.max_speed_mps = w.getDouble("max_speed_mps", 0.0, 5.0);
+  c.start.max_yaw_rate_radps = w.getDouble("max_yaw_rate_radps", 0.0, 10.0);
+  root.finish();
+  return c;
+}
+
+}  // namespace
+
+const char* gaitName(GaitType type) {
+  const int i = static_cast<int>(type);
+  return (i >= 0 && i < kNumGaitTypes) ? kGaitNames[i] : "unknown";
+}
+
+GaitType gaitFromName(const std::string& name) {
+  for (int i = 0; i < kNumGaitTypes; ++i)
+    if (name == kGaitNames[i]) return static_cast<GaitType>(i);
+  throw Error("unknown gait '" + name + "' (expected one of: stand, trot, walk, pace)");
+}
+
+LocomotionConfig loadLocomotionConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
+
+LocomotionConfig loadLocomotionConfigFromString(const std::string& text, const std::string& source_name) {
+  return parse(ConfigNode::loadString(text, source_name));
+}
+
+}  // namespace locoman
