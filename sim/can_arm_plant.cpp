@@ -1,0 +1,59 @@
+#include "sim/can_arm_plant.hpp"
+
+#include <cmath>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman::sim {
+
+MotorModel CanArmPlant::withIds(const MotorModel& model, const ActuatorConfig& actuator) {
+  MotorModel m = model;
+  m.actuator = actuator;
+  return m;
+}
+
+CanArmPlant::CanArmPlant(const MotorModel& model, const ActuatorConfig& actuator, double dt_s)
+    : bus_(VirtualCanBus::Options{}), motor_(withIds(model, actuator)), dt_s_(dt_s) {
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) throw Error("CanArmPlant: dt_s must be a positive number");
+}
+
+void CanArmPlant::advanceTo(std::uint64_t bus_tick) {
+  while (bus_.tick() < bus_tick) bus_.advance();
+}
+
+void CanArmPlant::onControllerFrames(std::uint64_t tick, const CanFrameList& tx) {
+  advanceTo(busTick(tick));
+  auto& ep = bus_.endpoint(kControllerEndpoint);
+  for (const CanFrame& f : tx)
+    if (ep.send(f) != CanSendResult::kOk) ++send_failures_;
+}
+
+double CanArmPlant::jointTorque(std::uint64_t tick, double q_rad, double qd_radps) {
+  advanceTo(busTick(tick) + 1);
+  const std::uint64_t now_us = tick * 1000u;
+  motor_.sense(q_rad, qd_radps);
+  auto& ep = bus_.endpoint(kMotorEndpoint);
+  CanFrame f, reply;
+  while (ep.receive(f))
+    if (motor_.onFrame(now_us, f, reply)) ep.send(reply);
+  return motor_.update(now_us, q_rad, qd_radps, dt_s_);
+}
+
+void CanArmPlant::collectReplies(std::uint64_t tick, CanFrameList& rx) {
+  advanceTo(busTick(tick));
+  auto& ep = bus_.endpoint(kControllerEndpoint);
+  const bool bus_off = ep.state() == CanBusState::kBusOff;
+  if (bus_off && !reported_bus_off_) {
+    CanFrame e;
+    e.error = true;
+    e.id = kBusOffErrorId;
+    e.dlc = 8;
+    if (!rx.push_back(e)) ++rx_overflow_;
+  }
+  reported_bus_off_ = bus_off;
+  CanFrame f;
+  while (ep.receive(f))
+    if (!rx.push_back(f)) ++rx_overflow_;
+}
+
+}  // namespace locoman::sim

@@ -1,0 +1,94 @@
+#pragma once
+/// @file
+/// The simulated MIT-protocol motor: the firmware side of the arm's CAN link.
+/// It decodes command frames, applies
+///   tau = kp (p_des - p) + kd (v_des - v) + t_ff, saturated at the peak torque,
+/// to the joint it drives and answers every frame it receives with its encoded
+/// state, temperature and error byte. Firmware behaviour modelled:
+///   - commands are ignored outside motor mode (FC enters, FD leaves; both reset the command);
+///   - watchdog: no command for watchdog_ms in motor mode -> the command is
+///     zeroed and the motor goes limp (zero torque, no braking);
+///   - set zero (FE): the current position becomes zero (ignored in motor mode
+///     if the firmware says so); no replies for zero_silent_ms afterwards;
+///   - any non-zero error code makes the output torque zero;
+///   - a first-order thermal model; above over_temperature_c error code 1.
+/// Injectable faults: forced error byte, forced temperature, silent (receives
+/// and acts, but sends nothing), deaf (ignores every frame).
+///
+/// Time is passed in by the caller as microseconds, so the same code runs
+/// deterministically in the simulator (tick * 1000) and in real time
+/// (monotonic clock) in `locoman sim-motor`.
+
+#include <cstdint>
+
+#include "locoman/arm/mit_protocol.hpp"
+#include "locoman/arm/motor_model.hpp"
+
+namespace locoman::sim {
+
+struct SimMotorFaults {
+  std::uint8_t forced_error = 0;       ///< non-zero: reported in every reply (and limp)
+  bool force_temperature = false;
+  double forced_temperature_c = 0.0;   ///< with force_temperature: the winding temperature
+  bool silent = false;                 ///< acts on frames but never replies
+  bool deaf = false;                   ///< ignores every frame (as if unplugged)
+};
+
+class SimMotor {
+ public:
+  /// Uses model.actuator for ranges and ids; throws Error if they are invalid.
+  explicit SimMotor(const MotorModel& model);
+
+  /// Handles one received frame at time `now_us`. Returns true if the motor
+  /// answers it; then `reply` holds the reply frame.
+  bool onFrame(std::uint64_t now_us, const CanFrame& frame, CanFrame& reply);
+
+  /// Updates the sensed joint state (output side, radians, before the zero
+  /// offset), advances the watchdog and thermal model by `dt_s`, and returns the
+  /// torque the motor applies over the next step (positive = +q direction).
+  double update(std::uint64_t now_us, double q_joint_rad, double qd_joint_radps, double dt_s);
+
+  /// Sets the sensed joint state without advancing time (e.g. before the first frame).
+  void sense(double q_joint_rad, double qd_joint_radps);
+
+  void setFaults(const SimMotorFaults& faults) { faults_ = faults; }
+  const SimMotorFaults& faults() const { return faults_; }
+
+  bool motorMode() const { return motor_mode_; }
+  bool limp() const { return limp_; }
+  /// Motor position as reported (joint angle minus the zero offset).
+  double position() const { return q_joint_rad_ - zero_offset_rad_; }
+  double zeroOffset() const { return zero_offset_rad_; }
+  double temperature() const { return faults_.force_temperature ? faults_.forced_temperature_c : temperature_c_; }
+  std::uint8_t errorCode() const;
+  double lastTorque() const { return tau_nm_; }
+  const mit::MotorCommand& command() const { return cmd_; }
+  const MotorModel& model() const { return model_; }
+
+  std::uint64_t framesReceived() const { return frames_received_; }
+  std::uint64_t repliesSent() const { return replies_sent_; }
+  std::uint64_t commandsIgnored() const { return commands_ignored_; }  ///< outside motor mode
+  std::uint64_t watchdogTrips() const { return watchdog_trips_; }
+  std::uint64_t zeroings() const { return zeroings_; }
+
+ private:
+  CanFrame makeReply() const;
+
+  MotorModel model_;
+  SimMotorFaults faults_;
+  bool motor_mode_ = false;
+  bool limp_ = true;
+  mit::MotorCommand cmd_;
+  std::uint64_t last_command_us_ = 0;
+  std::uint64_t silent_until_us_ = 0;
+  bool silent_window_ = false;
+  double q_joint_rad_ = 0.0;
+  double qd_joint_radps_ = 0.0;
+  double zero_offset_rad_ = 0.0;
+  double temperature_c_ = 0.0;
+  double tau_nm_ = 0.0;
+  std::uint64_t frames_received_ = 0, replies_sent_ = 0, commands_ignored_ = 0, watchdog_trips_ = 0,
+                zeroings_ = 0;
+};
+
+}  // namespace locoman::sim
