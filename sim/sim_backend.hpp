@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// The simulation IO backend: turns the World's sensors into CycleInputs and
+/// applies CycleOutputs to it. Leg joints get
+///   tau = tau_ff + kp (q_des - q) + kd (qd_des - qd),
+/// saturated at the configured torque limits (the joint-level PD runs here at
+/// the 1 kHz step, as on the robot's motor drivers). The controller's CAN
+/// frames go to the ArmPlant, which torques the arm joint and answers.
+/// Base estimate = simulator ground truth (BaseStateEstimate::valid = true).
+
+#include <cstdint>
+
+#include "locoman/runtime/controller.hpp"
+#include "sim/arm_plant.hpp"
+#include "sim/world.hpp"
+
+namespace locoman::sim {
+
+class SimBackend final : public IoBackend {
+ public:
+  /// Neither is owned; both must outlive the backend.
+  SimBackend(World& world, ArmPlant& arm);
+
+  /// Fills `in` for `tick` from the world's current sensors and the arm
+  /// plant's replies. Always true (the simulation does not end by itself).
+  bool read(std::uint64_t tick, CycleInput& in) override;
+  /// Computes and applies the joint torques, passes out.can_tx to the arm
+  /// plant, applies its torque, and steps the world 1 ms.
+  void write(const CycleOutput& out) override;
+
+  /// Operator command copied into every CycleInput (default: all zero).
+  void setOperatorCommand(const OperatorCommand& command) { command_ = command; }
+
+  World& world() { return world_; }
+  const World& world() const { return world_; }
+  ArmPlant& armPlant() { return arm_; }
+  /// Tick of the last read() (the tick the next write() belongs to).
+  std::uint64_t lastTick() const { return tick_; }
+  /// Leg torques commanded in the last write(), after saturation.
+  const LegJointArray& lastLegTorques() const { return tau_; }
+
+ private:
+  World& world_;
+  ArmPlant& arm_;
+  OperatorCommand command_;
+  std::uint64_t tick_ = 0;
+  LegJointArray tau_{};
+};
+
+/// Leg torque for one joint command at measured (q, qd): tau_ff + kp (q_des - q)
+/// + kd (qd_des - qd), clamped to [-limit, limit]. Non-finite commands give 0.
+double jointTorqueFromCommand(const JointCommand& cmd, double q_rad, double qd_radps, double limit_nm);
+
+}  // namespace locoman::sim
