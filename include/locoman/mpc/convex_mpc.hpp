@@ -28,7 +28,7 @@
 #include "locoman/core/types.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/qp/qp_solver.hpp"
-#include "locoman/runtime/diagnostics.hpp"
+#include "locoman/mpc/mpc_diagnostics.hpp"
 
 namespace locoman {
 

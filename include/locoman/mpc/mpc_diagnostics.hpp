@@ -11,7 +11,8 @@ struct MpcDiagnostics {
   std::uint32_t failures = 0;        ///< failed or iteration-capped solves (previous plan reused)
   std::int32_t last_status = 0;      ///< solver status of the latest solve (0 = ok)
   std::int32_t last_iterations = 0;
-  double last_cost = 0.0;
+  std::uint32_t consecutive_failures = 0;  ///< failures since the last optimal solve
+  double last_cost = 0.0;            ///< eq:cost of the latest optimal solve
 };
 
 }  // namespace locoman

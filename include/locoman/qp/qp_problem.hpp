@@ -105,9 +105,12 @@ class QpProblem {
   double objective(const Eigen::Ref<const VecX>& x) const;
   /// Largest violation of lower <= C x <= upper (0 when feasible).
   double maxViolation(const Eigen::Ref<const VecX>& x) const;
-  /// Checks dimensions, finite data, lower <= upper, groups/stages consistent.
-  /// Returns an empty string when valid, else a description of the first problem.
+  /// Checks finite data and consistent groups/stages (not lower <= upper:
+  /// that is infeasibility, reported by the solvers). Returns nullptr when
+  /// valid, else a static description of the first problem found.
   const char* validate() const;
+  /// True when some row has lower > upper (trivially infeasible).
+  bool hasCrossedBounds() const;
 
  private:
   int n_ = 0, m_ = 0, r_ = 0;

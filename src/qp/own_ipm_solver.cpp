@@ -1,0 +1,389 @@
+#include "locoman/qp/own_ipm_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman {
+namespace {
+
+double infNorm(const Eigen::Ref<const VecX>& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+/// Largest step in (0, 1] keeping v + a dv >= 0 where mask is set.
+double maxStep(const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& dv,
+               const Eigen::Ref<const VecX>& mask) {
+  double a = 1.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (mask[i] != 0.0 && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
+  return a;
+}
+
+}  // namespace
+
+OwnIpmSolver::OwnIpmSolver(const QpSettings& settings, int max_vars, int max_rows, int max_rank)
+    : settings_(settings), lu_(std::max(max_rank, 1)) {
+  if (max_vars < 1 || max_rows < 0 || max_rank < 0) throw Error("OwnIpmSolver: bad capacity");
+  if (settings.max_iterations < 1) throw Error("OwnIpmSolver: max_iterations must be >= 1");
+  if (!(settings.tolerance > 0.0)) throw Error("OwnIpmSolver: tolerance must be > 0");
+  const int n = max_vars, m = std::max(max_rows, 1), r = std::max(max_rank, 1);
+  for (VecX* v : {&x_, &dx_, &rd_, &rhs_, &hx_, &tmp_n_, &tmp_n2_, &d_inv_free_}) *v = VecX::Zero(n);
+  for (VecX* v : {&cx_, &cdx_, &sl_, &su_, &zl_, &zu_, &dsl_, &dsu_, &dzl_, &dzu_, &rpl_, &rpu_, &sigma_,
+                  &v_m_, &has_l_, &has_u_})
+    *v = VecX::Zero(m);
+  w_r_ = VecX::Zero(r);
+  y_r_ = VecX::Zero(r);
+  dense_h_ = MatX::Zero(n, n);
+  k_ = MatX::Zero(n, n);
+  m_r_ = MatX::Zero(r, r);
+  x_stage_ = MatX::Zero(n, r);
+  // Run the LU once at full size so that its buffers exist.
+  m_r_.setIdentity();
+  lu_.compute(m_r_);
+}
+
+void OwnIpmSolver::multiplyC(const QpProblem& p, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> out) const {
+  const int m = p.numRows();
+  if (m == 0) return;
+  if (p.groups().empty()) {
+    out.head(m).noalias() = p.C() * x.head(p.numVars());
+    return;
+  }
+  const auto C = p.C();
+  for (const QpGroup& g : p.groups())
+    out.segment(g.row_offset, g.row_count).noalias() =
+        C.block(g.row_offset, g.var_offset, g.row_count, g.var_count) * x.segment(g.var_offset, g.var_count);
+}
+
+void OwnIpmSolver::multiplyCt(const QpProblem& p, const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) const {
+  const int n = p.numVars(), m = p.numRows();
+  out.head(n).setZero();
+  if (m == 0) return;
+  if (p.groups().empty()) {
+    out.head(n).noalias() = p.C().transpose() * v.head(m);
+    return;
+  }
+  const auto C = p.C();
+  for (const QpGroup& g : p.groups())
+    out.segment(g.var_offset, g.var_count).noalias() +=
+        C.block(g.row_offset, g.var_offset, g.row_count, g.var_count).transpose() * v.segment(g.row_offset, g.row_count);
+}
+
+void OwnIpmSolver::multiplyH(const QpProblem& p, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> out) {
+  const int n = p.numVars();
+  if (p.dense_hessian_valid) {
+    out.head(n).noalias() = p.H() * x.head(n);
+    return;
+  }
+  const int r = p.rank();
+  out.head(n) = p.hessianDiagonal().cwiseProduct(x.head(n));
+  auto w = w_r_.head(r);
+  if (p.stages().empty()) {
+    w.noalias() = p.G() * x.head(n);
+  } else {
+    for (const QpStage& s : p.stages())
+      w.segment(s.row_offset, s.row_count).noalias() =
+          p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * x.segment(s.var_offset, s.var_count);
+  }
+  auto y = y_r_.head(r);
+  y.noalias() = p.W() * w;
+  if (p.stages().empty()) {
+    out.head(n).noalias() += p.G().transpose() * y;
+  } else {
+    for (const QpStage& s : p.stages())
+      out.segment(s.var_offset, s.var_count).noalias() +=
+          p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose() *
+          y.segment(s.row_offset, s.row_count);
+  }
+}
+
+bool OwnIpmSolver::factor(const QpProblem& p) {
+  const int n = p.numVars();
+  const auto C = p.C();
+  if (!structured_) {
+    auto K = k_.topLeftCorner(n, n);
+    if (p.dense_hessian_valid)
+      K = p.H();
+    else
+      K = dense_h_.topLeftCorner(n, n);
+    if (p.groups().empty()) {
+      if (p.numRows() > 0) K.noalias() += C.transpose() * sigma_.head(p.numRows()).asDiagonal() * C;
+    } else {
+      for (const QpGroup& g : p.groups()) {
+        const auto Cg = C.block(g.row_offset, g.var_offset, g.row_count, g.var_count);
+        K.block(g.var_offset, g.var_offset, g.var_count, g.var_count).noalias() +=
+            Cg.transpose() * sigma_.segment(g.row_offset, g.row_count).asDiagonal() * Cg;
+      }
+    }
+    Eigen::Ref<MatX> Kref(K);
+    Eigen::LLT<Eigen::Ref<MatX>> llt(Kref);
+    return llt.info() == Eigen::Success;
+  }
+  // Structured: group blocks of D, then X_s = D_s^-1 G_s^T and I + W P.
+  const auto d = p.hessianDiagonal();
+  for (std::size_t gi = 0; gi < p.groups().size(); ++gi) {
+    const QpGroup& g = p.groups()[gi];
+    GroupMat Dg = C.block(g.row_offset, g.var_offset, g.row_count, g.var_count).transpose() *
+                  sigma_.segment(g.row_offset, g.row_count).asDiagonal() *
+                  C.block(g.row_offset, g.var_offset, g.row_count, g.var_count);
+    Dg.diagonal() += d.segment(g.var_offset, g.var_count);
+    group_llt_[gi].compute(Dg);
+    if (group_llt_[gi].info() != Eigen::Success) return false;
+  }
+  const int r = p.rank();
+  auto M = m_r_.topLeftCorner(r, r);
+  M.setIdentity();
+  for (const QpStage& s : p.stages()) {
+    if (s.var_count == 0) continue;
+    auto Xs = x_stage_.block(s.var_offset, s.row_offset, s.var_count, s.row_count);
+    Xs = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose();
+    for (int c = 0; c < s.row_count; ++c)
+      applyDinv(p, x_stage_.col(s.row_offset + c), s.var_offset, s.var_offset + s.var_count);
+    // P_s = G_s X_s, then columns of W P for this stage.
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12> Ps;
+    if (s.row_count > 12) return false;
+    Ps.noalias() = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * Xs;
+    M.middleCols(s.row_offset, s.row_count).noalias() += p.W().middleCols(s.row_offset, s.row_count) * Ps;
+  }
+  lu_.compute(M);
+  return M.allFinite();
+}
+
+void OwnIpmSolver::applyDinv(const QpProblem& p, Eigen::Ref<VecX> v, int begin, int end) const {
+  // Only variables in [begin, end) are touched; groups never straddle a stage.
+  int next = begin;
+  for (std::size_t gi = 0; gi < p.groups().size(); ++gi) {
+    const QpGroup& g = p.groups()[gi];
+    if (g.var_offset + g.var_count <= begin || g.var_count == 0) continue;
+    if (g.var_offset >= end) break;
+    for (int i = next; i < g.var_offset; ++i) v[i] *= d_inv_free_[i];
+    auto seg = v.segment(g.var_offset, g.var_count);
+    group_llt_[gi].solveInPlace(seg);
+    next = g.var_offset + g.var_count;
+  }
+  for (int i = next; i < end; ++i) v[i] *= d_inv_free_[i];
+}
+
+void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
+  const int n = p.numVars();
+  if (!structured_) {
+    Eigen::Ref<MatX> Kref(k_.topLeftCorner(n, n));
+    // The factor is already in K's lower triangle: solve with it directly.
+    auto L = Kref.triangularView<Eigen::Lower>();
+    L.solveInPlace(b.head(n));
+    L.transpose().solveInPlace(b.head(n));
+    return;
+  }
+  const int r = p.rank();
+  applyDinv(p, b, 0, n);  // t = D^-1 b
+  auto w = w_r_.head(r);
+  for (const QpStage& s : p.stages())
+    w.segment(s.row_offset, s.row_count).noalias() =
+        p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * b.segment(s.var_offset, s.var_count);
+  auto y = y_r_.head(r);
+  y.noalias() = p.W() * w;
+  w = lu_.solve(y);
+  // dx = t - X y
+  for (const QpStage& s : p.stages())
+    b.segment(s.var_offset, s.var_count).noalias() -=
+        x_stage_.block(s.var_offset, s.row_offset, s.var_count, s.row_count) * w.segment(s.row_offset, s.row_count);
+}
+
+QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
+  QpResult res;
+  const int n = p.numVars(), m = p.numRows();
+  if (n < 1 || n > x_.size() || m > cx_.size() || (p.rank() > 0 && p.rank() > w_r_.size()) ||
+      x_out.size() < n) {
+    res.status = QpStatus::kInvalidProblem;
+    return res;
+  }
+  x_out.head(n).setZero();
+  if (p.validate() != nullptr) {
+    res.status = QpStatus::kInvalidProblem;
+    return res;
+  }
+  if (p.hasCrossedBounds()) {
+    res.status = QpStatus::kInfeasible;
+    res.max_violation = p.maxViolation(x_out);
+    return res;
+  }
+  const bool have_d = p.hasFactoredHessian() && !p.stages().empty() && (m == 0 || !p.groups().empty()) &&
+                      p.hessianDiagonal().minCoeff() > 0.0;
+  for (const QpGroup& g : p.groups())
+    if (g.var_count > kMaxGroupVars) {
+      res.status = QpStatus::kInvalidProblem;
+      return res;
+    }
+  // Cost of one factorisation: n^3/3 (Cholesky) vs 2 r^3/3 (LU) + small blocks.
+  const double nd = n, rd = p.rank();
+  structured_ = have_d && !force_dense_ && nd * nd * nd > 2.0 * rd * rd * rd;
+  if (structured_) {
+    d_inv_free_.head(n) = p.hessianDiagonal().cwiseInverse();
+  } else if (!p.dense_hessian_valid) {
+    p.formDenseHessian(dense_h_);
+  }
+
+  auto x = x_.head(n);
+  auto dx = dx_.head(n);
+  auto rd_v = rd_.head(n);
+  auto rhs = rhs_.head(n);
+  auto cx = cx_.head(m), cdx = cdx_.head(m);
+  auto sl = sl_.head(m), su = su_.head(m), zl = zl_.head(m), zu = zu_.head(m);
+  auto dsl = dsl_.head(m), dsu = dsu_.head(m), dzl = dzl_.head(m), dzu = dzu_.head(m);
+  auto rpl = rpl_.head(m), rpu = rpu_.head(m), sig = sigma_.head(m), vm = v_m_.head(m);
+  auto hl = has_l_.head(m), hu = has_u_.head(m);
+  const auto lo = p.lower(), up = p.upper();
+
+  int active = 0;
+  for (int i = 0; i < m; ++i) {
+    hl[i] = std::isfinite(lo[i]) ? 1.0 : 0.0;
+    hu[i] = std::isfinite(up[i]) ? 1.0 : 0.0;
+    active += static_cast<int>(hl[i] + hu[i]);
+  }
+  // Start: x = 0, slacks at least 1 (infeasible start), duals 1.
+  x.setZero();
+  multiplyC(p, x_, cx_);
+  for (int i = 0; i < m; ++i) {
+    sl[i] = hl[i] != 0.0 ? std::max(cx[i] - lo[i], 1.0) : 1.0;
+    su[i] = hu[i] != 0.0 ? std::max(up[i] - cx[i], 1.0) : 1.0;
+    zl[i] = hl[i];
+    zu[i] = hu[i];
+  }
+  const double g_scale = std::max(1.0, infNorm(p.g()));
+  double b_scale = 1.0;
+  for (int i = 0; i < m; ++i) {
+    if (hl[i] != 0.0) b_scale = std::max(b_scale, std::abs(lo[i]));
+    if (hu[i] != 0.0) b_scale = std::max(b_scale, std::abs(up[i]));
+  }
+  const double tol = settings_.tolerance;
+
+  res.status = QpStatus::kIterationLimit;
+  int it = 0;
+  for (; it <= settings_.max_iterations; ++it) {
+    // Residuals: r_d = H x + g - C^T (zl - zu); r_p per one-sided row.
+    multiplyH(p, x_, hx_);
+    for (int i = 0; i < m; ++i) vm[i] = zl[i] - zu[i];
+    multiplyCt(p, v_m_, tmp_n_);
+    rd_v = hx_.head(n) + p.g() - tmp_n_.head(n);
+    multiplyC(p, x_, cx_);
+    for (int i = 0; i < m; ++i) {
+      rpl[i] = hl[i] != 0.0 ? cx[i] - sl[i] - lo[i] : 0.0;
+      rpu[i] = hu[i] != 0.0 ? up[i] - cx[i] - su[i] : 0.0;
+    }
+    const double mu = active > 0 ? (sl.dot(zl) + su.dot(zu)) / active : 0.0;
+    const double rd_n = infNorm(rd_v), rp_n = std::max(infNorm(rpl), infNorm(rpu));
+    if (!std::isfinite(rd_n) || !std::isfinite(rp_n) || !std::isfinite(mu)) {
+      res.status = QpStatus::kNumericalError;
+      break;
+    }
+    if (rd_n <= tol * g_scale && rp_n <= tol * b_scale && mu <= tol) {
+      res.status = QpStatus::kOptimal;
+      break;
+    }
+    // Farkas certificate of primal infeasibility: A^T z ~ 0 with b^T z > 0.
+    if (active > 0 && it > 5) {
+      const double zn = zl.sum() + zu.sum();
+      if (zn > 1e6 * g_scale) {
+        double btz = 0.0;
+        for (int i = 0; i < m; ++i) btz += (hl[i] != 0.0 ? lo[i] * zl[i] : 0.0) - (hu[i] != 0.0 ? up[i] * zu[i] : 0.0);
+        if (infNorm(tmp_n_.head(n)) < 1e-6 * zn && btz > 1e-6 * zn) {
+          res.status = QpStatus::kInfeasible;
+          break;
+        }
+      }
+    }
+    if (it == settings_.max_iterations) break;
+
+    for (int i = 0; i < m; ++i) sig[i] = hl[i] * zl[i] / sl[i] + hu[i] * zu[i] / su[i];
+    if (!factor(p)) {
+      res.status = QpStatus::kNumericalError;
+      break;
+    }
+    // Predictor (affine) then corrector with sigma = (mu_aff / mu)^3.
+    double sigma_mu = 0.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      // v = S^-1 r_c with r_c = s z (+ ds_aff dz_aff - sigma mu on the corrector pass)
+      for (int i = 0; i < m; ++i) {
+        double vl = 0.0, vu = 0.0;
+        if (hl[i] != 0.0) {
+          const double rc = sl[i] * zl[i] + (pass ? dsl[i] * dzl[i] - sigma_mu : 0.0);
+          vl = rc / sl[i] + zl[i] / sl[i] * rpl[i];
+        }
+        if (hu[i] != 0.0) {
+          const double rc = su[i] * zu[i] + (pass ? dsu[i] * dzu[i] - sigma_mu : 0.0);
+          vu = rc / su[i] + zu[i] / su[i] * rpu[i];
+        }
+        vm[i] = vl - vu;
+      }
+      multiplyCt(p, v_m_, tmp_n_);
+      rhs = -rd_v - tmp_n_.head(n);
+      dx = rhs;
+      solveFactored(p, dx_);
+      if (!dx.allFinite()) break;
+      multiplyC(p, dx_, cdx_);
+      for (int i = 0; i < m; ++i) {
+        if (hl[i] != 0.0) {
+          const double rc = sl[i] * zl[i] + (pass ? dsl[i] * dzl[i] - sigma_mu : 0.0);
+          const double ds = cdx[i] + rpl[i];
+          dzl[i] = -rc / sl[i] - zl[i] / sl[i] * ds;
+          dsl[i] = ds;
+        } else {
+          dsl[i] = dzl[i] = 0.0;
+        }
+        if (hu[i] != 0.0) {
+          const double rc = su[i] * zu[i] + (pass ? dsu[i] * dzu[i] - sigma_mu : 0.0);
+          const double ds = -cdx[i] + rpu[i];
+          dzu[i] = -rc / su[i] - zu[i] / su[i] * ds;
+          dsu[i] = ds;
+        } else {
+          dsu[i] = dzu[i] = 0.0;
+        }
+      }
+      if (pass == 0) {
+        if (active == 0) break;  // unconstrained: the Newton step is exact
+        const double a = std::min({maxStep(sl, dsl, hl), maxStep(su, dsu, hu), maxStep(zl, dzl, hl),
+                                   maxStep(zu, dzu, hu)});
+        const double mu_aff = ((sl + a * dsl).dot(zl + a * dzl) + (su + a * dsu).dot(zu + a * dzu)) / active;
+        const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
+        sigma_mu = ratio * ratio * ratio * mu;
+      }
+    }
+    if (!dx.allFinite()) {
+      res.status = QpStatus::kNumericalError;
+      break;
+    }
+    double a = 1.0;
+    if (active > 0) {
+      a = std::min({maxStep(sl, dsl, hl), maxStep(su, dsu, hu), maxStep(zl, dzl, hl), maxStep(zu, dzu, hu)});
+      a = std::min(1.0, 0.995 * a);
+    }
+    x += a * dx;
+    for (int i = 0; i < m; ++i) {
+      if (hl[i] != 0.0) {
+        sl[i] += a * dsl[i];
+        zl[i] += a * dzl[i];
+      }
+      if (hu[i] != 0.0) {
+        su[i] += a * dsu[i];
+        zu[i] += a * dzu[i];
+      }
+    }
+  }
+  res.iterations = it;
+  if (!x.allFinite()) {
+    res.status = QpStatus::kNumericalError;
+    x_out.head(n).setZero();
+  } else {
+    x_out.head(n) = x;
+  }
+  res.objective = p.objective(x_out);
+  res.max_violation = p.maxViolation(x_out);
+  if (!std::isfinite(res.objective)) {
+    res.status = QpStatus::kNumericalError;
+    x_out.head(n).setZero();
+    res.objective = 0.0;
+  }
+  return res;
+}
+
+}  // namespace locoman

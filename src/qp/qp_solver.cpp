@@ -1,0 +1,47 @@
+#include "locoman/qp/qp_solver.hpp"
+
+#include "locoman/core/error.hpp"
+#include "locoman/qp/alglib_qp_solver.hpp"
+#include "locoman/qp/ipopt_qp_solver.hpp"
+#include "locoman/qp/own_ipm_solver.hpp"
+
+namespace locoman {
+
+const char* qpStatusName(QpStatus status) {
+  switch (status) {
+    case QpStatus::kOptimal: return "optimal";
+    case QpStatus::kIterationLimit: return "iteration_limit";
+    case QpStatus::kInfeasible: return "infeasible";
+    case QpStatus::kNumericalError: return "numerical_error";
+    case QpStatus::kInvalidProblem: return "invalid_problem";
+  }
+  return "unknown";
+}
+
+const char* qpSolverKindName(QpSolverKind kind) {
+  switch (kind) {
+    case QpSolverKind::kOwn: return "own";
+    case QpSolverKind::kAlglib: return "alglib";
+    case QpSolverKind::kIpopt: return "ipopt";
+  }
+  return "unknown";
+}
+
+QpSolverKind parseQpSolverKind(const std::string& name) {
+  if (name == "own") return QpSolverKind::kOwn;
+  if (name == "alglib") return QpSolverKind::kAlglib;
+  if (name == "ipopt") return QpSolverKind::kIpopt;
+  throw Error("unknown QP solver '" + name + "' (own, alglib, ipopt)");
+}
+
+std::unique_ptr<QpSolver> makeQpSolver(QpSolverKind kind, const QpSettings& settings, int max_vars, int max_rows,
+                                       int max_rank) {
+  switch (kind) {
+    case QpSolverKind::kOwn: return std::make_unique<OwnIpmSolver>(settings, max_vars, max_rows, max_rank);
+    case QpSolverKind::kAlglib: return std::make_unique<AlglibQpSolver>(settings, max_vars);
+    case QpSolverKind::kIpopt: return std::make_unique<IpoptQpSolver>(settings, max_vars);
+  }
+  throw Error("makeQpSolver: unknown solver kind");
+}
+
+}  // namespace locoman
