@@ -618,7 +618,9 @@ void World::step() {
       --door_tau_steps_;
     }
     dJointAddHingeTorque(o.door_joint, door_tau);
-    double handle_tau = -d.handle.spring_nm_per_rad * dJointGetHingeAngle(o.handle_joint) -
+    // Return spring: preload plus stiffness from the rest stop, pushing toward it.
+    const double handle_q = dJointGetHingeAngle(o.handle_joint);
+    double handle_tau = -(d.handle.spring_preload_nm + d.handle.spring_nm_per_rad * (handle_q - d.handle.min_rad)) -
                         d.handle.damping_nms_per_rad * dJointGetHingeAngleRate(o.handle_joint);
     if (handle_tau_steps_ > 0) {
       handle_tau += handle_tau_;

@@ -67,6 +67,7 @@ DoorHandleConfig parseHandle(const ConfigNode& n, const DoorConfig& door) {
     n.fail("length_m", "the lever (pointing toward the hinge) would cross the hinge axis");
   h.mass_kg = n.getDouble("mass_kg", 1e-3, 10.0);
   h.spring_nm_per_rad = n.getDouble("spring_nm_per_rad", 0.0, 1000.0);
+  h.spring_preload_nm = n.getDouble("spring_preload_nm", 0.0, 1000.0);
   h.damping_nms_per_rad = n.getDouble("damping_nms_per_rad", 0.0, 100.0);
   const auto lim = n.getDoubleList("limits_rad", 2, -M_PI + 0.01, M_PI - 0.01);
   h.min_rad = lim[0];

@@ -67,6 +67,7 @@ struct DoorHandleConfig {
   double length_m = 0.12;                ///< pivot -> lever tip, the lever points toward the hinge
   double mass_kg = 0.3;
   double spring_nm_per_rad = 1.0;        ///< return spring toward angle 0
+  double spring_preload_nm = 0.3;        ///< return torque already at the rest stop (holds the lever up)
   double damping_nms_per_rad = 0.02;
   double min_rad = 0.0;                  ///< rest stop
   double max_rad = 0.9;                  ///< fully turned stop

@@ -51,7 +51,8 @@ door:
     position_on_door_m: [0.80, 0.54, 0.05]  # from hinge, above the door bottom, standoff toward the robot
     length_m: 0.12                    # the lever points toward the hinge
     mass_kg: 0.3
-    spring_nm_per_rad: 1.5            # return spring
+    spring_nm_per_rad: 1.5            # return spring stiffness from the rest stop
+    spring_preload_nm: 0.3            # holds the lever (0.18 N m gravity torque) on its rest stop
     damping_nms_per_rad: 0.02
     limits_rad: [0.0, 0.9]
     latch_angle_rad: 0.5              # the door is held shut until the handle is turned past this
