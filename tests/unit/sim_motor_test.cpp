@@ -7,6 +7,8 @@
 
 #include "locoman/arm/mit_protocol.hpp"
 #include "locoman/arm/motor_model.hpp"
+#include "locoman/core/error.hpp"
+#include "sim/arm_rig.hpp"
 #include "sim/can_arm_plant.hpp"
 #include "sim/sim_motor.hpp"
 
@@ -193,6 +195,34 @@ TEST(CanArmPlant, RoundTripIsOneTickAndTorqueDrivesTheJoint) {
   tx.push_back(cmdFrame(m, 0, 0, 0, 0, 3.0));
   plant.onControllerFrames(1, tx);
   EXPECT_NEAR(plant.jointTorque(1, 0.1, 0.0), 3.0, 0.05);
+}
+
+
+TEST(ArmRig, GravityLowersTheLinkWithTheExpectedAcceleration) {
+  ArmRigConfig c;
+  c.initial_q_rad = 0.0;  // horizontal, forward
+  c.joint_damping_nms = 0.0;
+  c.payload_kg = 1.0;
+  ArmRig rig(c);
+  const double alpha = rig.gravityTorque(0.0) / rig.hingeInertia();
+  EXPECT_GT(rig.gravityTorque(0.0), 0.0);  // gravity increases q (lowers the tip)
+  for (int i = 0; i < 10; ++i) rig.step(0.0, 0.001);
+  EXPECT_NEAR(rig.qd(), alpha * 0.01, 0.02 * alpha * 0.01);
+  EXPECT_GT(rig.q(), 0.0);
+  // (1.2 * 0.175 + 1.0 * 0.35) / 2.2 from the hinge; I = 1.2 L^2 / 3 + 1.0 L^2.
+  EXPECT_NEAR(rig.hingeInertia(), 1.2 * 0.35 * 0.35 / 3.0 + 0.35 * 0.35, 1e-12);
+}
+
+TEST(ArmRig, HoldingTorqueHoldsAndHangingIsAtRest) {
+  ArmRigConfig c;
+  c.initial_q_rad = 0.3;
+  ArmRig rig(c);
+  for (int i = 0; i < 1000; ++i) rig.step(-rig.gravityTorque(rig.q()), 0.001);
+  EXPECT_NEAR(rig.q(), 0.3, 1e-3);
+  ArmRig hanging(ArmRigConfig{});
+  for (int i = 0; i < 1000; ++i) hanging.step(0.0, 0.001);
+  EXPECT_NEAR(hanging.q(), M_PI / 2, 1e-6);
+  EXPECT_THROW(ArmRig(ArmRigConfig{0.35, -1.0}), Error);
 }
 
 }  // namespace
