@@ -12,7 +12,9 @@
 /// - send() never blocks: a full transmit queue (ENOBUFS / EAGAIN) returns
 ///   kQueueFull and is counted; a down interface (ENETDOWN) returns kDown.
 /// - Frames the kernel dropped because our receive queue was full are counted
-///   (SO_RXQ_OVFL) in counters().rx_dropped_queue_full.
+///   (SO_RXQ_OVFL) in counters().rx_dropped_queue_full. The kernel stamps its
+///   cumulative drop count on frames queued after a loss, so the counter
+///   catches up when the next frame is received.
 ///
 /// Construction fails with a clear Error when the kernel has no CAN support
 /// (socket() -> EAFNOSUPPORT), the interface does not exist, or it is down.

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Runs the SocketCAN tests, a canplayer/candump check and (when built) the
+# two-process arm bench on a real kernel vcan interface.
+#
+#   usage: bash hil/run-vcan-tests.sh <build dir>
+#
+# Where the host kernel has vcan (and we are root), the session runs directly
+# on it. Otherwise (this machine kind: CONFIG_CAN is not set) it boots
+# Debian's user-mode-linux with the host's root file system, loads can,
+# can-raw, can-dev and vcan inside, and runs the same session there
+# (hil/vcan-inner.sh). Every step is bounded by `timeout`; the script exits
+# non-zero when a step fails or the session did not complete.
+set -u
+
+die() { echo "run-vcan-tests: $*" >&2; exit 1; }
+
+[ $# -eq 1 ] || die "usage: bash hil/run-vcan-tests.sh <build dir>"
+REPO="$(cd "$(dirname "$0")/.." && pwd)"
+BUILD="$(cd "$1" 2>/dev/null && pwd)" || die "build dir '$1' does not exist (build first: make)"
+[ -x "$BUILD/socketcan_test" ] || die "$BUILD/socketcan_test not built (cmake --build $1 --target socketcan_test)"
+command -v candump >/dev/null && command -v canplayer >/dev/null || die "can-utils not installed (make deps)"
+
+WORK="$BUILD/vcan-run"
+rm -rf "$WORK"
+mkdir -p "$WORK" || die "cannot create $WORK"
+ENV_FILE="$WORK/env.sh"
+UML_TIMEOUT_S="${LOCOMAN_UML_TIMEOUT_S:-240}"
+
+host_has_vcan() {
+  [ "$(id -u)" = 0 ] || return 1
+  local probe=lmvcanprobe
+  modprobe vcan 2>/dev/null
+  ip link add dev "$probe" type vcan 2>/dev/null || return 1
+  ip link del dev "$probe" 2>/dev/null
+  return 0
+}
+
+if host_has_vcan; then
+  MODE=host
+  # Names of our own, so nothing else on the host is touched.
+  cat > "$ENV_FILE" <<EOF
+MODE=host
+WORK='$WORK'
+BUILD='$BUILD'
+REPO='$REPO'
+IF_UP=lmvcan0
+IF_DOWN=lmvcan1
+IF_TOGGLE=lmvcan2
+EOF
+  echo "run-vcan-tests: host kernel has vcan; running on it"
+  LOCOMAN_VCAN_ENV="$ENV_FILE" timeout -k 10 "$UML_TIMEOUT_S" sh "$REPO/hil/vcan-inner.sh" > "$WORK/session.out" 2>&1
+  for i in lmvcan0 lmvcan1 lmvcan2; do ip link del dev "$i" 2>/dev/null; done
+else
+  MODE=uml
+  UML="$(command -v linux.uml || command -v linux || true)"
+  [ -n "$UML" ] || die "host kernel has no vcan and user-mode-linux is not installed (apt-get install user-mode-linux)"
+  command -v insmod >/dev/null || die "kmod (insmod) not installed"
+  MODDIR=""
+  for d in /usr/lib/uml/modules/*/; do
+    [ -f "$d/kernel/drivers/net/can/vcan.ko" ] && MODDIR="$d"
+  done
+  [ -n "$MODDIR" ] || die "no UML module directory with vcan.ko under /usr/lib/uml/modules/"
+  cat > "$ENV_FILE" <<EOF
+MODE=uml
+WORK='$WORK'
+BUILD='$BUILD'
+REPO='$REPO'
+EOF
+  mkdir -p "$WORK/uml"
+  echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR)"
+  timeout -k 10 "$UML_TIMEOUT_S" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
+    init="$REPO/hil/vcan-inner.sh" LOCOMAN_VCAN_ENV="$ENV_FILE" con=null con0=fd:0,fd:1 \
+    < /dev/null > "$WORK/console.out" 2>&1
+  uml_rc=$?
+  [ $uml_rc = 124 ] && echo "run-vcan-tests: UML timed out after ${UML_TIMEOUT_S}s"
+fi
+
+RESULTS="$WORK/results"
+show() { [ -f "$WORK/$1.out" ] && { echo "---- $1"; tail -n "${2:-40}" "$WORK/$1.out"; }; }
+fail=0
+if [ ! -f "$RESULTS" ]; then
+  echo "run-vcan-tests: no results: the $MODE session did not start"
+  [ "$MODE" = uml ] && tail -n 30 "$WORK/console.out"
+  exit 1
+fi
+grep -q '^session-done ' "$RESULTS" || { echo "run-vcan-tests: the $MODE session did not complete"; fail=1; }
+while read -r step rc; do
+  [ "$step" = session-done ] && continue
+  if [ "$rc" = 0 ]; then
+    echo "run-vcan-tests: PASS $step"
+  else
+    echo "run-vcan-tests: FAIL $step (exit $rc)"
+    fail=1
+  fi
+done < "$RESULTS"
+# The tests' own summaries, and the full output of anything that failed.
+[ -f "$WORK/socketcan_test.out" ] && grep -E '^\[ *(PASSED|FAILED|SKIPPED) *\]|tests? ran' "$WORK/socketcan_test.out"
+for s in canplayer_fixture canplayer_arm_log; do [ -f "$WORK/$s.out" ] && grep -h '^replayed' "$WORK/$s.out"; done
+[ -f "$WORK/arm_bench.out" ] && tail -n 15 "$WORK/arm_bench.out"
+if [ $fail != 0 ]; then
+  for s in modules interfaces socketcan_test canplayer_fixture sim_motor arm_bench canplayer_arm_log; do show $s 60; done
+  echo "run-vcan-tests: FAILED ($MODE; logs in $WORK)"
+  exit 1
+fi
+echo "run-vcan-tests: all passed ($MODE; logs in $WORK)"
+exit 0

@@ -1,0 +1,125 @@
+#!/bin/sh
+# The vcan test session. Run by hil/run-vcan-tests.sh either as PID 1 of a
+# user-mode-linux guest (MODE=uml: this script sets up the guest, loads the CAN
+# modules and powers off at the end) or directly on a host kernel that has vcan
+# (MODE=host). Results go to $WORK on the host file system:
+#   $WORK/results      one line per step: "<step> <exit code>"
+#   $WORK/<step>.out   the step's output
+# Settings come from the file named by LOCOMAN_VCAN_ENV (kernel command line
+# variable in UML mode) or from the environment.
+
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+if [ -n "${LOCOMAN_VCAN_ENV:-}" ]; then . "$LOCOMAN_VCAN_ENV"; fi
+
+: "${MODE:?MODE not set}" "${WORK:?WORK not set}" "${BUILD:?BUILD not set}" "${REPO:?REPO not set}"
+: "${IF_UP:=vcan0}" "${IF_DOWN:=vcan1}" "${IF_TOGGLE:=vcan2}"
+
+RESULTS="$WORK/results"
+
+result() { echo "$1 $2" >> "$RESULTS"; }
+
+finish() {
+  echo "session-done 0" >> "$RESULTS"
+  sync
+  if [ "$MODE" = uml ]; then
+    poweroff -f 2>/dev/null
+    echo o > /proc/sysrq-trigger 2>/dev/null
+    # PID 1 must never exit (kernel panic); the host's timeout ends us.
+    while :; do sleep 60; done
+  fi
+  exit 0
+}
+
+if [ "$MODE" = uml ]; then
+  mount -t proc proc /proc
+  mount -t sysfs sysfs /sys
+  # The root is the host's file system: keep scratch files inside the guest.
+  mount -t tmpfs tmpfs /tmp 2>/dev/null || true
+  hostname locoman-uml 2>/dev/null
+  ip link set lo up 2>/dev/null
+  MODDIR="/usr/lib/uml/modules/$(uname -r)"
+  echo "kernel $(uname -r), modules $MODDIR" > "$WORK/modules.out"
+  rc=0
+  for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do
+    if [ ! -f "$MODDIR/kernel/$m" ]; then
+      echo "missing module $MODDIR/kernel/$m" >> "$WORK/modules.out"; rc=1; break
+    fi
+    insmod "$MODDIR/kernel/$m" >> "$WORK/modules.out" 2>&1 || { echo "insmod $m failed" >> "$WORK/modules.out"; rc=1; break; }
+  done
+  result modules $rc
+  [ $rc = 0 ] || finish
+fi
+
+# Interfaces: one up for traffic, one left down, one the tests may toggle.
+rc=0
+{
+  for i in "$IF_UP" "$IF_DOWN" "$IF_TOGGLE"; do
+    ip link show "$i" >/dev/null 2>&1 || ip link add dev "$i" type vcan || rc=1
+  done
+  ip link set up "$IF_UP" && ip link set down "$IF_DOWN" && ip link set up "$IF_TOGGLE" || rc=1
+  ip -details link show "$IF_UP"
+} > "$WORK/interfaces.out" 2>&1
+result interfaces $rc
+[ $rc = 0 ] || finish
+
+export TEST_TMPDIR="$WORK/tmp/"
+mkdir -p "$TEST_TMPDIR"
+cd "$REPO" || finish
+
+# 1. The SocketCAN bus tests.
+LOCOMAN_VCAN="$IF_UP" LOCOMAN_VCAN_DOWN="$IF_DOWN" LOCOMAN_VCAN_TOGGLE="$IF_TOGGLE" \
+  timeout -k 5 120 "$BUILD/socketcan_test" --gtest_color=no > "$WORK/socketcan_test.out" 2>&1
+result socketcan_test $?
+
+# 2. canplayer replays a candump log onto the interface and candump sees the
+#    same frames (ID, flags, data; timestamps differ by nature).
+replay_check() {  # $1 = log file, $2 = step name
+  log="$1"; name="$2"
+  src_if=$(awk '/^\(/ { print $2; exit }' "$log")
+  [ -n "$src_if" ] || { echo "no frame lines in $log"; return 1; }
+  seen="$WORK/$name.seen.log"
+  candump -L "$IF_UP,0:0,#FFFFFFFF" > "$seen" 2>&1 &
+  cd_pid=$!
+  sleep 0.5
+  timeout -k 2 60 canplayer -I "$log" "$IF_UP=$src_if"
+  play_rc=$?
+  sleep 0.5
+  kill $cd_pid 2>/dev/null; wait $cd_pid 2>/dev/null
+  [ $play_rc = 0 ] || { echo "canplayer exited $play_rc"; return 1; }
+  awk '/^\(/ { print $3 }' "$log" > "$WORK/$name.expected"
+  awk '/^\(/ { print $3 }' "$seen" > "$WORK/$name.got"
+  n_exp=$(wc -l < "$WORK/$name.expected"); n_got=$(wc -l < "$WORK/$name.got")
+  echo "replayed $n_exp frames from $log (interface $src_if -> $IF_UP), candump saw $n_got"
+  if ! cmp -s "$WORK/$name.expected" "$WORK/$name.got"; then
+    echo "MISMATCH between the replayed log and candump's view:"
+    diff "$WORK/$name.expected" "$WORK/$name.got" | head -20
+    return 1
+  fi
+  return 0
+}
+replay_check "$REPO/tests/data/can/candump_vcan0.log" canplayer_fixture > "$WORK/canplayer_fixture.out" 2>&1
+result canplayer_fixture $?
+
+# 3. The two-process arm bench (sim-motor + arm), when the program has both.
+LOCOMAN="$BUILD/locoman"
+if [ -x "$LOCOMAN" ] && "$LOCOMAN" --help 2>/dev/null | grep -qw sim-motor && "$LOCOMAN" --help 2>/dev/null | grep -qw arm; then
+  out="$WORK/arm_bench"
+  mkdir -p "$out"
+  timeout -k 5 90 "$LOCOMAN" sim-motor --can "$IF_UP" > "$WORK/sim_motor.out" 2>&1 &
+  motor_pid=$!
+  sleep 1
+  timeout -k 5 60 "$LOCOMAN" arm --can "$IF_UP" --out "$out" > "$WORK/arm_bench.out" 2>&1
+  arm_rc=$?
+  kill -INT $motor_pid 2>/dev/null
+  wait $motor_pid 2>/dev/null
+  result arm_bench $arm_rc
+  if [ -f "$out/can.log" ]; then
+    replay_check "$out/can.log" canplayer_arm_log > "$WORK/canplayer_arm_log.out" 2>&1
+    result canplayer_arm_log $?
+  fi
+else
+  echo "build/locoman does not list both sim-motor and arm: arm bench not run" > "$WORK/arm_bench.out"
+  result arm_bench_skipped 0
+fi
+
+finish
