@@ -468,9 +468,13 @@ void World::setArmTorque(double tau) {
   arm_tau_ = std::clamp(tau, -lim, lim);
 }
 
-void World::applyExternalForce(const Vec3& f, int steps) {
-  if (!f.allFinite() || steps < 0) throw Error("sim: external force must be finite with steps >= 0");
+void World::applyExternalForce(const Vec3& f, int steps) { applyExternalWrench(f, Vec3::Zero(), steps); }
+
+void World::applyExternalWrench(const Vec3& f, const Vec3& t, int steps) {
+  if (!f.allFinite() || !t.allFinite() || steps < 0)
+    throw Error("sim: external wrench must be finite with steps >= 0");
   external_force_ = f;
+  external_torque_ = t;
   external_force_steps_ = steps;
 }
 
@@ -607,6 +611,7 @@ void World::step() {
                        arm_tau_ - model_.config().arm.joint_damping_nms * dJointGetHingeAngleRate(o.arm_joint));
   if (external_force_steps_ > 0) {
     dBodyAddForce(o.bodies[o.trunk], external_force_.x(), external_force_.y(), external_force_.z());
+    dBodyAddTorque(o.bodies[o.trunk], external_torque_.x(), external_torque_.y(), external_torque_.z());
     --external_force_steps_;
   }
   if (config_.door.enabled) {
@@ -754,6 +759,7 @@ Snapshot World::snapshot() const {
   s.leg_torque_nm = leg_tau_;
   s.arm_torque_nm = arm_tau_;
   s.external_force_n = external_force_;
+  s.external_torque_nm = external_torque_;
   s.external_force_steps = external_force_steps_;
   s.door_torque_nm = door_tau_;
   s.door_torque_steps = door_tau_steps_;
@@ -800,6 +806,7 @@ void World::restore(const Snapshot& s) {
   leg_tau_ = s.leg_torque_nm;
   arm_tau_ = s.arm_torque_nm;
   external_force_ = s.external_force_n;
+  external_torque_ = s.external_torque_nm;
   external_force_steps_ = s.external_force_steps;
   door_tau_ = s.door_torque_nm;
   door_tau_steps_ = s.door_torque_steps;
@@ -825,6 +832,7 @@ void World::hashInto(std::uint64_t& h) const {
   fnvValue(h, s.leg_torque_nm);
   fnvValue(h, s.arm_torque_nm);
   for (int i = 0; i < 3; ++i) fnvValue(h, s.external_force_n[i]);
+  for (int i = 0; i < 3; ++i) fnvValue(h, s.external_torque_nm[i]);
   fnvValue(h, s.external_force_steps);
   fnvValue(h, s.door_torque_nm);
   fnvValue(h, s.door_torque_steps);

@@ -97,6 +97,7 @@ struct Snapshot {
   LegJointArray leg_torque_nm{};
   double arm_torque_nm = 0.0;
   Vec3 external_force_n = Vec3::Zero();
+  Vec3 external_torque_nm = Vec3::Zero();
   std::int64_t external_force_steps = 0;
   double door_torque_nm = 0.0;
   std::int64_t door_torque_steps = 0;
@@ -136,8 +137,11 @@ class World {
   /// Arm actuator torque, held until the next call; saturated at
   /// arm.actuator.torque_limit_nm.
   void setArmTorque(double tau_nm);
-  /// A world-frame force at the trunk centre for the next `steps` steps (push tests).
+  /// A world-frame force at the trunk centre for the next `steps` steps (push
+  /// tests). Replaces any wrench still running.
   void applyExternalForce(const Vec3& force_world_n, int steps);
+  /// A world-frame force at the trunk centre plus a world-frame torque on the trunk.
+  void applyExternalWrench(const Vec3& force_world_n, const Vec3& torque_world_nm, int steps);
   /// Test hooks: a torque about the door hinge (> 0 opens) or about the handle
   /// hinge (> 0 turns) for the next `steps` steps. Errors without a door.
   void applyDoorTorque(double tau_nm, int steps);
@@ -198,6 +202,7 @@ class World {
   LegJointArray leg_tau_{};
   double arm_tau_ = 0.0;
   Vec3 external_force_ = Vec3::Zero();
+  Vec3 external_torque_ = Vec3::Zero();
   std::int64_t external_force_steps_ = 0;
   double door_tau_ = 0.0;
   std::int64_t door_tau_steps_ = 0;

@@ -155,6 +155,61 @@ TEST(SimDoor, HandleAttachNeedsTheGripperNearby) {
   EXPECT_THROW(plain.applyDoorTorque(1.0, 1), Error);
 }
 
+// The gripper holding the lever tip turns the handle when the body rolls (as in the paper).
+TEST(SimDoor, GripperTurnsTheHandle) {
+  const RobotConfig r = robot();
+  World w(r, loadWorldConfigFromString(doorWorld({}), "door.yaml"));
+  // Lever tip: pivot (x 1.0 - 0.02 - 0.05, y 0.45 - 0.80, z 0.01 + 0.54), lever 0.12 toward the hinge (+y).
+  const Vec3 tip(0.93, -0.35 + 0.12, 0.55);
+  LegJointArray q{};
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    q[leg * 3 + 1] = 0.8;
+    q[leg * 3 + 2] = -1.5;
+  }
+  BasePose p;
+  p.position_m = tip - r.arm.mount_m - Vec3(r.arm.link_length_m, 0.0, 0.0);  // gripper on the tip at q_arm = 0
+  w.setInitialPose(p, q, 0.0);
+  ASSERT_LT((w.sensors().gripper_position_world_m - tip).norm(), 1e-9);
+  ASSERT_TRUE(w.attachHandle());
+  EXPECT_TRUE(w.sensors().door.handle_attached);
+  const double weight = w.model().totalMass() * r.gravity_mps2;
+  bool unlatched = false;
+  for (int i = 0; i < 1500 && !unlatched; ++i) {
+    // Hold the robot in the air and roll it (handle > 0 is a rotation about -x here).
+    w.applyExternalWrench(Vec3(0.0, 0.0, weight), Vec3(-6.0, 0.0, 0.0), 1);
+    LegJointArray tau{};
+    for (int j = 0; j < kNumLegJoints; ++j) tau[j] = 100.0 * (q[j] - w.sensors().q_rad[j]) - 2.0 * w.sensors().qd_radps[j];
+    w.setLegTorques(tau);
+    w.setArmTorque(40.0 * (0.0 - w.sensors().arm_q_rad) - 2.0 * w.sensors().arm_qd_radps);
+    w.step();
+    unlatched = !w.sensors().door.latched;
+  }
+  EXPECT_TRUE(unlatched);
+  EXPECT_GE(w.sensors().door.handle_angle_rad, 0.5);
+  EXPECT_LT(w.sensors().base_rpy_rad.x(), -0.3);  // the body rolled with the lever
+  w.release();
+  EXPECT_FALSE(w.sensors().door.handle_attached);
+}
+
+// Snapshot mid-swing (latch open, torque schedules running) restores bit for bit.
+TEST(SimDoor, SnapshotRestoreMidSwing) {
+  DoorParams p;
+  p.spring = 5.0;
+  const WorldConfig c = loadWorldConfigFromString(doorWorld(p), "door.yaml");
+  World a(robot(), c), b(robot(), c);
+  a.applyHandleTorque(1.2, 800);
+  a.applyDoorTorque(25.0, 1500);
+  run(a, 600);
+  ASSERT_FALSE(a.sensors().door.latched);
+  const Snapshot s = a.snapshot();
+  run(a, 3000);
+  b.restore(s);
+  EXPECT_FALSE(b.sensors().door.latched);
+  run(b, 3000);
+  EXPECT_EQ(a.stateHash(), b.stateHash());
+  EXPECT_EQ(a.sensors().door.latched, b.sensors().door.latched);
+}
+
 TEST(SimDoor, BadDoorConfigIsAnError) {
   std::string t = doorWorld({});
   t.replace(t.find("closed_direction: [0.0, -1.0, 0.0]"), 34, "closed_direction: [0.0, -1.0, 0.5]");
