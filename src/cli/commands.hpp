@@ -5,4 +5,7 @@ namespace locoman::cli {
 
 int standCommand(int argc, char** argv);
 
+int simMotorCommand(int argc, char** argv);
+int armCommand(int argc, char** argv);
+
 }  // namespace locoman::cli

@@ -1,0 +1,106 @@
+#include "hil/socketcan_arm_backend.hpp"
+
+#include <poll.h>
+#include <time.h>
+
+#include <cerrno>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman::hil {
+namespace {
+
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+constexpr std::uint32_t kCanErrBusOff = 0x40;
+
+}  // namespace
+
+SocketCanArmBackend::SocketCanArmBackend(SocketCanBus& bus, const SocketCanArmBackendOptions& options)
+    : bus_(bus), options_(options), t0_ns_(monotonicNs()) {
+  if (options_.reply_wait_ns < 0 || options_.reply_wait_ns > 100'000'000)
+    throw Error("arm backend: reply_wait_ns must be in [0, 0.1 s]");
+  if (!options_.can_log_path.empty())
+    log_ = std::make_unique<CandumpWriter>(options_.can_log_path, bus_.interfaceName());
+  stats_.latency_ns.reserve(options_.max_latency_samples);
+}
+
+SocketCanArmBackend::~SocketCanArmBackend() = default;
+
+void SocketCanArmBackend::flushLog() {
+  if (log_) log_->flush();
+}
+
+void SocketCanArmBackend::take(const CanFrame& f, std::int64_t now_ns) {
+  ++stats_.frames_received;
+  if (log_) log_->write(static_cast<std::uint64_t>((now_ns - t0_ns_) / 1000), f);
+  if (!pending_.push_back(f)) ++stats_.rx_overflow;
+}
+
+bool SocketCanArmBackend::read(std::uint64_t tick, CycleInput& in) {
+  if (finished_) return false;
+  CanFrame f;
+  while (bus_.receive(f)) take(f, monotonicNs());
+  in = CycleInput{};
+  in.tick = tick;
+  const bool bus_off = bus_.state() == CanBusState::kBusOff;
+  if (bus_off && !reported_bus_off_) {
+    CanFrame e;
+    e.error = true;
+    e.id = kCanErrBusOff;
+    e.dlc = 8;
+    in.can_rx.push_back(e);
+  }
+  reported_bus_off_ = bus_off;
+  for (const CanFrame& p : pending_)
+    if (!in.can_rx.push_back(p)) ++stats_.rx_overflow;
+  pending_.clear();
+  in.command.stop = stop_flag_ && *stop_flag_;
+  return true;
+}
+
+void SocketCanArmBackend::write(const CycleOutput& out) {
+  bool sent = false;
+  std::int64_t t_send = 0;
+  for (const CanFrame& f : out.can_tx) {
+    const std::int64_t now = monotonicNs();
+    if (bus_.send(f) != CanSendResult::kOk) {
+      ++stats_.send_failures;
+      continue;
+    }
+    ++stats_.frames_sent;
+    if (log_) log_->write(static_cast<std::uint64_t>((now - t0_ns_) / 1000), f);
+    sent = true;
+    t_send = now;
+  }
+  if (!sent || options_.reply_wait_ns == 0) return;
+  // Wait for the reply (on the master id); anything else received meanwhile is kept too.
+  const std::int64_t deadline = t_send + options_.reply_wait_ns;
+  pollfd pfd{bus_.fd(), POLLIN, 0};
+  for (;;) {
+    CanFrame f;
+    bool got_reply = false;
+    while (bus_.receive(f)) {
+      const std::int64_t now = monotonicNs();
+      take(f, now);
+      if (!got_reply && !f.error && !f.extended && f.id == options_.reply_id) {
+        got_reply = true;
+        if (stats_.latency_ns.size() < stats_.latency_ns.capacity()) stats_.latency_ns.push_back(now - t_send);
+      }
+    }
+    if (got_reply) return;
+    const std::int64_t left = deadline - monotonicNs();
+    if (left <= 0) {
+      ++stats_.reply_timeouts;
+      return;
+    }
+    timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
+    if (ppoll(&pfd, 1, &ts, nullptr) < 0 && errno != EINTR) throw Error("arm backend: poll on the CAN socket failed");
+  }
+}
+
+}  // namespace locoman::hil

@@ -1,0 +1,175 @@
+// locoman arm: the arm bench over SocketCAN. Enable, zero, follow a joint
+// trajectory, hold, disable; real-time paced; DIR/summary.json with the
+// tracking error, reply counts, round-trip latency and faults.
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "hil/arm_bench_controller.hpp"
+#include "hil/socketcan_arm_backend.hpp"
+#include "locoman/arm/arm_driver.hpp"
+#include "locoman/arm/arm_trajectory.hpp"
+#include "locoman/arm/motor_model.hpp"
+#include "locoman/core/error.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
+
+namespace locoman::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+/// Ends the loop once the bench controller reports done.
+class FinishObserver final : public CycleObserver {
+ public:
+  explicit FinishObserver(hil::SocketCanArmBackend& b) : backend_(b) {}
+  void onCycle(const CycleInput&, const CycleOutput& out) override {
+    if (out.phase == static_cast<int>(hil::BenchPhase::kDone)) backend_.finish();
+  }
+
+ private:
+  hil::SocketCanArmBackend& backend_;
+};
+
+double percentileUs(std::vector<std::int64_t> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
+  return static_cast<double>(v[i]) * 1e-3;
+}
+
+std::string faultNames(std::uint32_t f) {
+  std::string s;
+  auto add = [&](std::uint32_t bit, const char* name) {
+    if (f & bit) s += std::string(s.empty() ? "" : ", ") + "\"" + name + "\"";
+  };
+  add(kArmFaultCommLost, "comm_lost");
+  add(kArmFaultMotorError, "motor_error");
+  add(kArmFaultBusOff, "bus_off");
+  return "[" + s + "]";
+}
+
+}  // namespace
+
+int armCommand(int argc, char** argv) {
+  Args args("arm",
+            "Arm bench over SocketCAN: enable, zero, follow a joint trajectory, hold, disable (real time, 1 kHz).\n"
+            "Works against a real motor (can0) or `locoman sim-motor` (vcan0). Writes DIR/summary.json.",
+            {{"can", "IFACE", "CAN interface (can0, vcan0)", ""},
+             {"trajectory", "FILE", "joint trajectory", "config/arm/trajectory.yaml"},
+             {"out", "DIR", "output folder", "out/arm"},
+             {"model", "NAME", "motor model (config/arm/motors/<name>.yaml): ranges, ids, reply format", "AK10-9"},
+             {"motors", "DIR", "motor model folder", "config/arm/motors"},
+             {"driver", "FILE", "arm driver configuration", "config/arm/driver.yaml"},
+             {"reply-wait-us", "US", "longest wait for a reply after each send", "500"},
+             {"can-log", "", "also write DIR/can.log (candump format)", ""}});
+  if (!args.parse(argc, argv)) return 0;
+  if (args.get("can").empty()) throw Error("arm: --can IFACE is required");
+  const long wait_us = args.getInt("reply-wait-us");
+  if (wait_us < 0 || wait_us > 900) throw Error("arm: --reply-wait-us must be in [0, 900]");
+
+  const MotorModel model = loadMotorModel(motorModelPath(args.get("motors"), args.get("model")));
+  ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
+  // The motor model describes the firmware on the bus: its reply length and silent period win.
+  dc.reply_format = model.firmware.reply_format;
+  dc.zero_silent_ticks = std::max(dc.zero_silent_ticks, model.firmware.zero_silent_ms);
+  const ActuatorConfig& act = model.actuator;
+  const ArmTrajectory traj = loadArmTrajectory(args.get("trajectory"), act.p_min_rad, act.p_max_rad);
+
+  const std::string out_dir = args.get("out");
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw Error("arm: cannot create " + out_dir + ": " + ec.message());
+
+  SocketCanOptions so;
+  so.interface = args.get("can");
+  so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
+  SocketCanBus bus(so);
+
+  hil::SocketCanArmBackendOptions bo;
+  bo.reply_id = static_cast<std::uint32_t>(act.master_id);
+  bo.reply_wait_ns = wait_us * 1000;
+  if (args.flag("can-log")) bo.can_log_path = out_dir + "/can.log";
+  hil::SocketCanArmBackend backend(bus, bo);
+  backend.setStopFlag(&g_stop);
+  hil::ArmBenchController controller(act, dc, traj);
+
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  LoopOptions lo;
+  lo.pacing = Pacing::kRealTime;
+  lo.max_ticks = controller.maxTicks();
+  CycleLoop loop(backend, controller, lo);
+  FinishObserver finish(backend);
+  loop.addObserver(&finish);
+  const LoopStats ls = loop.run();
+  backend.flushLog();
+
+  const ArmDiagnostics& d = controller.driver().diagnostics();
+  const hil::SocketCanArmBackendStats& bs = backend.stats();
+  const hil::BenchMetrics& m = controller.metrics();
+  const bool completed = controller.phase() == hil::BenchPhase::kDone;
+  const bool ok = controller.succeeded();
+  std::ostringstream j;
+  j.precision(9);
+  j << "{\n"
+    << "  \"interface\": \"" << so.interface << "\",\n"
+    << "  \"motor_model\": \"" << act.model << "\",\n"
+    << "  \"completed\": " << (completed ? "true" : "false") << ",\n"
+    << "  \"success\": " << (ok ? "true" : "false") << ",\n"
+    << "  \"failure\": \"" << controller.failure() << "\",\n"
+    << "  \"final_phase\": \"" << hil::to_string(controller.phase()) << "\",\n"
+    << "  \"final_state\": \"" << to_string(controller.driver().state()) << "\",\n"
+    << "  \"ticks\": " << ls.ticks << ",\n"
+    << "  \"overruns\": " << ls.overruns << ",\n"
+    << "  \"worst_cycle_us\": " << static_cast<double>(ls.worst_cycle_ns) * 1e-3 << ",\n"
+    << "  \"tracking_samples\": " << m.samples << ",\n"
+    << "  \"tracking_rms_rad\": " << m.rms() << ",\n"
+    << "  \"tracking_max_rad\": " << m.max_abs_error_rad << ",\n"
+    << "  \"frames_sent\": " << d.frames_sent << ",\n"
+    << "  \"replies_received\": " << d.replies_ok << ",\n"
+    << "  \"replies_missed\": " << d.replies_missed << ",\n"
+    << "  \"bad_id\": " << d.bad_id << ",\n"
+    << "  \"bad_length\": " << d.bad_length << ",\n"
+    << "  \"foreign_frames\": " << d.foreign_frames << ",\n"
+    << "  \"zeroings\": " << d.zeroings << ",\n"
+    << "  \"faults\": " << faultNames(d.fault_flags) << ",\n"
+    << "  \"comm_lost_events\": " << d.comm_lost_events << ",\n"
+    << "  \"motor_error_events\": " << d.motor_error_events << ",\n"
+    << "  \"bus_off_events\": " << d.bus_off_events << ",\n"
+    << "  \"last_error_code\": " << d.last_error_code << ",\n"
+    << "  \"temperature_c\": " << d.temperature_c << ",\n"
+    << "  \"backend_send_failures\": " << bs.send_failures << ",\n"
+    << "  \"backend_reply_timeouts\": " << bs.reply_timeouts << ",\n"
+    << "  \"backend_rx_overflow\": " << bs.rx_overflow << ",\n"
+    << "  \"latency_samples\": " << bs.latency_ns.size() << ",\n"
+    << "  \"latency_p50_us\": " << percentileUs(bs.latency_ns, 0.50) << ",\n"
+    << "  \"latency_p99_us\": " << percentileUs(bs.latency_ns, 0.99) << ",\n"
+    << "  \"latency_max_us\": " << percentileUs(bs.latency_ns, 1.0) << ",\n"
+    << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : "\"" + bo.can_log_path + "\"") << "\n"
+    << "}\n";
+  const std::string path = out_dir + "/summary.json";
+  std::ofstream f(path);
+  if (!(f << j.str())) throw Error("arm: cannot write " + path);
+  std::printf("arm: %s (%s), %llu ticks, tracking RMS %.5f rad max %.5f rad, replies %u received %u missed, "
+              "latency p50 %.1f us p99 %.1f us, faults %s -> %s\n",
+              ok ? "ok" : "FAILED", ok ? "completed" : controller.failure(),
+              static_cast<unsigned long long>(ls.ticks), m.rms(), m.max_abs_error_rad, d.replies_ok,
+              d.replies_missed, percentileUs(bs.latency_ns, 0.5), percentileUs(bs.latency_ns, 0.99),
+              faultNames(d.fault_flags).c_str(), path.c_str());
+  return ok ? 0 : 3;
+}
+
+}  // namespace locoman::cli
