@@ -10,3 +10,7 @@ stand:
   kp_nm_per_rad: [120.0, 120.0, 120.0]
   kd_nms_per_rad: [3.0, 3.0, 3.0]
   gravity_feedforward: true         # add -J^T (m g / 4) per leg once standing
+arm:                                # held over CAN (ArmDriver -> MIT motor)
+  q_rad: 0.0                        # link pointing forward
+  kp_nm_per_rad: 40.0
+  kd_nms_per_rad: 1.5

@@ -2,15 +2,25 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "sim/stand_scenario.hpp"
 
 namespace locoman::cli {
 
 int standCommand(int argc, char** argv) {
   Args args("stand", "Stand the simulated robot up from a crouch with a joint PD controller and hold it.",
-            simulationOptions({{"seconds", "S", "simulated time", "10"}}));
+            simulationOptions({{"seconds", "S", "simulated time", "10"},
+                               {"stand-config", "FILE", "stand controller configuration",
+                                "config/controller/stand.yaml"}}));
   if (!args.parse(argc, argv)) return 0;
-  std::cerr << "stand: simulator not built yet\n";
-  return 1;
+  sim::StandScenarioOptions o;
+  o.files.robot = args.get("robot");
+  o.files.world = args.get("world");
+  o.stand_config = args.get("stand-config");
+  o.seconds = args.getDouble("seconds");
+  const RunReport report = sim::runStandScenario(o);
+  report.write(args.get("out"));
+  std::cout << report.summaryJson();
+  return report.ok() ? 0 : 3;
 }
 
 }  // namespace locoman::cli

@@ -21,12 +21,20 @@ StandConfig loadStandConfig(const std::string& path) {
   c.kp_nm_per_rad = stand.getVec3("kp_nm_per_rad", 0.0, 2000.0);
   c.kd_nms_per_rad = stand.getVec3("kd_nms_per_rad", 0.0, 200.0);
   c.gravity_feedforward = stand.getBool("gravity_feedforward");
+  const ConfigNode arm = root.child("arm");
+  c.arm_q_rad = arm.getDouble("q_rad", -3.2, 3.2);
+  c.arm_kp_nm_per_rad = arm.getDouble("kp_nm_per_rad", 0.0, 500.0);
+  c.arm_kd_nms_per_rad = arm.getDouble("kd_nms_per_rad", 0.0, 5.0);
   root.finish();
   return c;
 }
 
-StandController::StandController(const RobotModel& model, const StandConfig& config)
-    : model_(model), config_(config) {
+StandController::StandController(const RobotModel& model, const StandConfig& config,
+                                 const ArmDriverConfig& arm_config)
+    : model_(model), config_(config), arm_(model.config().arm.actuator, arm_config) {
+  const ArmConfig& a = model.config().arm;
+  if (config.arm_q_rad < a.joint_min_rad || config.arm_q_rad > a.joint_max_rad)
+    throw Error("stand: arm.q_rad is outside the arm's joint limits");
   settle_ticks_ = static_cast<std::uint64_t>(std::llround(config.settle_time_s * config.tick_rate_hz));
   stand_up_ticks_ = static_cast<std::uint64_t>(std::llround(config.stand_up_time_s * config.tick_rate_hz));
   const double foot_r = model.config().legs.foot_radius_m;
@@ -52,6 +60,17 @@ Vec3 StandController::crouchJoints(int leg) const {
 
 void StandController::step(const CycleInput& in, CycleOutput& out) {
   out.can_tx.clear();
+  out.diag.events = 0;
+  // Arm: powered from the first tick, held with a PD plus the link's own weight.
+  const ArmConfig& a = model_.config().arm;
+  ArmCommand arm_cmd;
+  arm_cmd.enable = true;
+  arm_cmd.q_des_rad = config_.arm_q_rad;
+  arm_cmd.kp_nm_per_rad = config_.arm_kp_nm_per_rad;
+  arm_cmd.kd_nms_per_rad = config_.arm_kd_nms_per_rad;
+  const double pitch = in.base.rpy_rad.y();
+  arm_cmd.tau_ff_nm = -a.link_mass_kg * model_.gravity() * 0.5 * a.link_length_m * std::cos(config_.arm_q_rad + pitch);
+  out.diag.events |= arm_.step(in.tick, in.can_rx, arm_cmd, out.can_tx, out.diag.arm);
   const std::uint64_t t = in.tick;
   double s = 0.0;  // 0 = crouch, 1 = standing
   if (t < settle_ticks_) {

@@ -48,7 +48,8 @@ class CountingObserver : public CycleObserver {
 
 struct Fixture {
   RobotModel model{loadRobotConfig("config/robot/aliengo.yaml")};
-  StandController stand{model, loadStandConfig("config/controller/stand.yaml")};
+  StandController stand{model, loadStandConfig("config/controller/stand.yaml"),
+                        loadArmDriverConfig("config/arm/driver.yaml")};
 };
 
 }  // namespace

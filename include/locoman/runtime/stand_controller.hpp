@@ -4,9 +4,11 @@
 /// height with a joint PD on a smooth ramp, then hold. Joint targets come from
 /// the leg IK with each foot under its hip; once standing, each leg also gets
 /// the feed-forward torque that carries a quarter of the robot's weight.
+/// The arm is enabled over CAN through the ArmDriver and held at a set angle.
 
 #include <string>
 
+#include "locoman/arm/arm_driver.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/controller.hpp"
 
@@ -22,6 +24,9 @@ struct StandConfig {
   Vec3 kp_nm_per_rad = Vec3::Zero();
   Vec3 kd_nms_per_rad = Vec3::Zero();
   bool gravity_feedforward = true;
+  double arm_q_rad = 0.0;               ///< arm angle held over CAN while standing
+  double arm_kp_nm_per_rad = 0.0;
+  double arm_kd_nms_per_rad = 0.0;
 };
 
 StandConfig loadStandConfig(const std::string& path);
@@ -30,7 +35,7 @@ class StandController : public Controller {
  public:
   enum Phase : int { kCrouch = 0, kStandingUp = 1, kHolding = 2 };
 
-  StandController(const RobotModel& model, const StandConfig& config);
+  StandController(const RobotModel& model, const StandConfig& config, const ArmDriverConfig& arm_config);
   void step(const CycleInput& in, CycleOutput& out) override;
 
   /// Joint angles of one leg at the configured standing height.
@@ -39,6 +44,7 @@ class StandController : public Controller {
   Vec3 crouchJoints(int leg) const;
   std::uint64_t settleTicks() const { return settle_ticks_; }
   std::uint64_t standUpTicks() const { return stand_up_ticks_; }
+  const ArmDriver& arm() const { return arm_; }
 
  private:
   const RobotModel& model_;
@@ -47,6 +53,7 @@ class StandController : public Controller {
   std::array<Vec3, kNumLegs> stand_tau_ff_;
   std::uint64_t settle_ticks_ = 0;
   std::uint64_t stand_up_ticks_ = 0;
+  ArmDriver arm_;
 };
 
 }  // namespace locoman

@@ -1,0 +1,25 @@
+#pragma once
+/// @file
+/// The stand scenario: the robot starts crouched at rest on the ground, stands
+/// up to the configured height with the joint PD of StandController, and holds.
+
+#include <string>
+
+#include "locoman/runtime/run_report.hpp"
+#include "sim/scenario.hpp"
+
+namespace locoman::sim {
+
+struct StandScenarioOptions {
+  ScenarioFiles files;
+  std::string stand_config = "config/controller/stand.yaml";
+  double seconds = 10.0;
+  /// Height must stay within this of the target from `settle_s` after the stand-up.
+  double height_tolerance_m = 0.01;
+  double settle_s = 0.5;
+};
+
+/// Runs the scenario; the report carries ok, ticks, state_hash and metrics.
+RunReport runStandScenario(const StandScenarioOptions& options);
+
+}  // namespace locoman::sim
