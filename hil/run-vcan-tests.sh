@@ -66,6 +66,22 @@ WORK='$WORK'
 BUILD='$BUILD'
 REPO='$REPO'
 EOF
+  # ASan cannot run inside UML: its shadow memory does not fit the guest's
+  # user address space ("Shadow memory range interleaves..."). Run the
+  # unsanitized build's binaries instead when there is one, and say so.
+  is_asan() { readelf -d "$1" 2>/dev/null | grep -q 'libasan'; }
+  if is_asan "$BUILD/socketcan_test"; then
+    ALT="$REPO/build"
+    if [ -x "$ALT/socketcan_test" ] && ! is_asan "$ALT/socketcan_test"; then
+      echo "run-vcan-tests: NOTE $BUILD is an ASan build, which cannot run under user-mode-linux;"
+      echo "run-vcan-tests: NOTE running the vcan session with the unsanitized binaries of $ALT"
+      sed -i "s|^BUILD=.*|BUILD='$ALT'|" "$ENV_FILE"
+    else
+      echo "run-vcan-tests: SKIPPED: $BUILD is an ASan build, which cannot run under user-mode-linux"
+      echo "run-vcan-tests: SKIPPED: build the unsanitized tree (make) and run make test-vcan for the vcan tests"
+      exit 0
+    fi
+  fi
   mkdir -p "$WORK/uml"
   echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR)"
   timeout -k 10 "$UML_TIMEOUT_S" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \

@@ -73,14 +73,21 @@ result socketcan_test $?
 
 # 2. canplayer replays a candump log onto the interface and candump sees the
 #    same frames (ID, flags, data; timestamps differ by nature).
+# Receivers the kernel lists on $IF_UP (one more once candump has bound).
+receivers() { n=$(grep -c "^ *$IF_UP " /proc/net/can/rcvlist_all 2>/dev/null); echo "${n:-0}"; }
+
 replay_check() {  # $1 = log file, $2 = step name
   log="$1"; name="$2"
   src_if=$(awk '/^\(/ { print $2; exit }' "$log")
   [ -n "$src_if" ] || { echo "no frame lines in $log"; return 1; }
   seen="$WORK/$name.seen.log"
+  before=$(receivers)
   candump -L "$IF_UP,0:0,#FFFFFFFF" > "$seen" 2>&1 &
   cd_pid=$!
-  sleep 0.5
+  # Wait (at most 10 s) until candump's socket is bound, or frames are missed.
+  i=0
+  while [ "$(receivers)" -le "$before" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+  [ $i -lt 100 ] || { echo "candump did not bind to $IF_UP within 10 s"; kill $cd_pid; return 1; }
   timeout -k 2 60 canplayer -I "$log" "$IF_UP=$src_if"
   play_rc=$?
   sleep 0.5

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -262,6 +264,71 @@ TEST(SocketCan, InterfaceGoingDownIsReportedAndRecovers) {
   EXPECT_EQ(f, data(0x10, {3}));
 }
 
+// Informative: round-trip time through the kernel between two sockets
+// (a responder thread echoes every frame), paced at 1 kHz
+// like the arm bench. Asserts only that every reply arrives; the figures are
+// printed (they depend on the machine and, under UML, on the host load).
+TEST(SocketCan, RoundTripAtOneKilohertz) {
+  REQUIRE_VCAN();
+  auto master = openBus({CanIdFilter::exact(0x000)});
+  auto responder = openBus({CanIdFilter::exact(0x001)});
+  std::atomic<bool> stop{false};
+  std::thread echo([&] {
+    CanFrame f;
+    while (!stop.load()) {
+      struct pollfd p{responder->fd(), POLLIN, 0};
+      poll(&p, 1, 10);
+      while (responder->receive(f)) {
+        f.id = 0x000;
+        responder->send(f);
+      }
+    }
+  });
+  const int n = 2000;
+  std::vector<double> rtt_us;
+  rtt_us.reserve(n);
+  int missing = 0;
+  auto next = std::chrono::steady_clock::now();
+  for (int k = 0; k < n; ++k) {
+    next += std::chrono::microseconds(1000);
+    std::this_thread::sleep_until(next);
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_EQ(master->send(data(0x001, {static_cast<std::uint8_t>(k), static_cast<std::uint8_t>(k >> 8)})),
+              CanSendResult::kOk);
+    CanFrame f;
+    bool got = false;
+    while (!got && receiveWithin(*master, f, 250)) got = (f.data[0] | (f.data[1] << 8)) == (k & 0xFFFF);
+    if (!got) {
+      ++missing;
+      continue;
+    }
+    rtt_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  stop = true;
+  echo.join();
+  EXPECT_EQ(missing, 0);
+  ASSERT_FALSE(rtt_us.empty());
+  std::sort(rtt_us.begin(), rtt_us.end());
+  const auto pct = [&](double q) { return rtt_us[static_cast<std::size_t>(q * (rtt_us.size() - 1))]; };
+  const auto late = std::count_if(rtt_us.begin(), rtt_us.end(), [](double v) { return v > 1000.0; });
+  std::printf("[ RTT      ] %d round trips at 1 kHz on %s: p50 %.0f us, p99 %.0f us, max %.0f us, > 1 ms: %ld\n", n,
+              iface().c_str(), pct(0.5), pct(0.99), rtt_us.back(), static_cast<long>(late));
+}
+
+/// Receivers the kernel lists for `name` in /proc/net/can/rcvlist_all, or -1
+/// when that file is unavailable.
+int receiversOn(const std::string& name) {
+  std::ifstream in("/proc/net/can/rcvlist_all");
+  if (!in) return -1;
+  int n = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::size_t i = line.find_first_not_of(' ');
+    if (i != std::string::npos && line.compare(i, name.size() + 1, name + " ") == 0) ++n;
+  }
+  return n;
+}
+
 std::vector<CanFrame> mixedFrames(int n) {
   std::vector<CanFrame> out;
   for (int k = 0; k < n; ++k) {
@@ -310,10 +377,17 @@ TEST(SocketCan, CandumpLogOfOurTrafficReadsBack) {
   int rc = -1;
   const std::string cmd = "timeout 20 candump -L -T 3000 -n " + std::to_string(frames.size()) + " " + iface() +
                           " > " + path;
-  std::thread dumper([&] { rc = std::system(cmd.c_str()); });
-  // candump needs a moment to start and bind; frames sent before are not logged.
   auto tx = openBus();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const int before = receiversOn(iface());
+  std::thread dumper([&] { rc = std::system(cmd.c_str()); });
+  // Frames sent before candump has bound its socket are not logged: wait
+  // (bounded) until the kernel lists one more receiver on the interface.
+  bool ready = false;
+  for (int i = 0; i < 500 && !ready; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    ready = before < 0 ? i >= 25 : receiversOn(iface()) > before;
+  }
+  ASSERT_TRUE(ready) << "candump did not bind within 10 s";
   for (const auto& fr : frames) ASSERT_EQ(tx->send(fr), CanSendResult::kOk);
   dumper.join();
   const auto recs = readCandumpFile(path);
