@@ -69,11 +69,16 @@ int armCommand(int argc, char** argv) {
              {"model", "NAME", "motor model (config/arm/motors/<name>.yaml): ranges, ids, reply format", "AK10-9"},
              {"motors", "DIR", "motor model folder", "config/arm/motors"},
              {"driver", "FILE", "arm driver configuration", "config/arm/driver.yaml"},
-             {"reply-wait-us", "US", "longest wait for a reply after each send", "500"},
-             {"can-log", "", "also write DIR/can.log (candump format)", ""}});
+             {"reply-wait-us", "US", "longest wait for a reply after each send (until about the next cycle)", "900"},
+             {"can-log", "", "also write DIR/can.log (candump format)", ""},
+             {"fail-missed-above", "N", "exit 4 if more than N replies were missed (-1: off)", "-1"},
+             {"fail-rms-above", "RAD", "exit 4 if the tracking RMS error exceeds RAD (0: off)", "0"}});
   if (!args.parse(argc, argv)) return 0;
   if (args.get("can").empty()) throw Error("arm: --can IFACE is required");
   const long wait_us = args.getInt("reply-wait-us");
+  const long fail_missed = args.getInt("fail-missed-above");
+  const double fail_rms = args.getDouble("fail-rms-above");
+  if (!(fail_rms >= 0.0)) throw Error("arm: --fail-rms-above must be >= 0");
   if (wait_us < 0 || wait_us > 900) throw Error("arm: --reply-wait-us must be in [0, 900]");
 
   const MotorModel model = loadMotorModel(motorModelPath(args.get("motors"), args.get("model")));
@@ -169,7 +174,16 @@ int armCommand(int argc, char** argv) {
               static_cast<unsigned long long>(ls.ticks), m.rms(), m.max_abs_error_rad, d.replies_ok,
               d.replies_missed, percentileUs(bs.latency_ns, 0.5), percentileUs(bs.latency_ns, 0.99),
               faultNames(d.fault_flags).c_str(), path.c_str());
-  return ok ? 0 : 3;
+  if (!ok) return 3;
+  if (fail_missed >= 0 && d.replies_missed > static_cast<unsigned long>(fail_missed)) {
+    std::printf("arm: FAILED: %u replies missed (limit %ld)\n", d.replies_missed, fail_missed);
+    return 4;
+  }
+  if (fail_rms > 0.0 && !(m.rms() <= fail_rms)) {
+    std::printf("arm: FAILED: tracking RMS %.5f rad above %.5f rad\n", m.rms(), fail_rms);
+    return 4;
+  }
+  return 0;
 }
 
 }  // namespace locoman::cli
