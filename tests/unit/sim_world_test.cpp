@@ -254,6 +254,38 @@ TEST(SimWorld, StandsWithJointPd) {
   EXPECT_LT(s.imu.gyro_radps.norm(), 0.01);
 }
 
+// In free fall the accelerometer reads (nearly) zero specific force; at rest it reads +g.
+TEST(SimWorld, ImuSpecificForceAndGyro) {
+  World w(robot(), loadWorldConfigFromString(baseWorld(), "w.yaml"));
+  BasePose p;
+  p.position_m = Vec3(0.0, 0.0, 3.0);
+  p.rpy_rad = Vec3(0.0, 0.0, 0.5);
+  w.setInitialPose(p, stand(), 0.0);
+  EXPECT_NEAR(w.sensors().imu.accel_mps2.z(), 9.81, 1e-9);  // before the first step: at rest
+  // Spin about world z; the body-frame gyro of a yawed, level trunk reads the same.
+  w.applyExternalWrench(Vec3::Zero(), Vec3(0.0, 0.0, 2.0), 50);
+  for (int i = 0; i < 50; ++i) w.step();
+  const Sensors& s = w.sensors();
+  EXPECT_LT(s.imu.accel_mps2.norm(), 0.5);
+  EXPECT_GT(s.imu.gyro_radps.z(), 0.05);
+  EXPECT_NEAR(s.imu.gyro_radps.z(), s.base.omega_radps.z(), 1e-6);
+  EXPECT_LT(s.base.velocity_mps.z(), -0.4);  // falling
+}
+
+// The iterative stepper stands the robot as well.
+TEST(SimWorld, QuickStepStands) {
+  World w(robot(), loadWorldConfigFromString(baseWorld("quick_step"), "w.yaml"));
+  startCrouched(w);
+  for (int t = 0; t < 2500; ++t) {
+    const double a = std::min(1.0, t / 1000.0);
+    LegJointArray target{};
+    for (int i = 0; i < kNumLegJoints; ++i) target[i] = crouch()[i] + a * (stand()[i] - crouch()[i]);
+    pdStep(w, target);
+  }
+  EXPECT_NEAR(w.sensors().base.position_m.z(), 0.38, 0.03);
+  EXPECT_LT(std::abs(w.sensors().base_rpy_rad.x()) + std::abs(w.sensors().base_rpy_rad.y()), 0.05);
+}
+
 // The gripper attaches to a box within reach (fixed joint), carries it, and releases it.
 TEST(SimWorld, AttachCarryRelease) {
   const RobotConfig r = robot();
