@@ -35,18 +35,40 @@ swing:
 leg_control:
   swing_kp_npm: [600.0, 600.0, 600.0]      # Cartesian PD on the swing foot, body frame
   swing_kd_nspm: [12.0, 12.0, 12.0]
-  swing_feedforward_mass_kg: 0.3           # thigh+calf+foot lumped at the foot (a_des and gravity)
-  stance_kd_nspm: [0.0, 0.0, 0.0]
+  swing_feedforward_mass_kg: 0.3           # distal leg mass lumped at the foot (a_des feed-forward)
+  gravity_compensation: true               # leg links' own weight (the MPC lumps every mass in the trunk)
+  stance_kd_nspm: [30.0, 30.0, 30.0]    # damping of the base motion through planted feet (1 kHz)
   joint_kd_nms: 0.0
 
-start:
+start:                        # walking controller start-up and command limits
   default_height_m: 0.38      # trunk-centre height above the ground
   stand_up_s: 1.0             # joint PD from the initial joints to the nominal stance
   stand_up_kp_nm_per_rad: 150.0
   stand_up_kd_nms_per_rad: 4.0
   balance_s: 0.5              # four-foot MPC balance before the gait starts
   height_ramp_s: 0.5          # reference height ramps from the measured one
-  command_ramp_s: 1.0         # velocity commands ramp in after the gait starts
   nominal_foot_x_m: 0.0       # nominal foot x offset from the shoulder
   max_speed_mps: 1.5
   max_yaw_rate_radps: 2.0
+  max_accel_mps2: 1.0         # rate limit of the commanded velocity
+  max_yaw_accel_radps2: 2.0
+  max_position_lag_m: 0.1     # integrated reference xy stays within this of the base
+  max_yaw_lag_rad: 0.2        # and its yaw within this
+  # Integral action on the trunk height: the MPC penalises absolute forces, so
+  # it settles slightly off its height reference; the reference is offset by the
+  # integrated error (bounded).
+  height_integral_gain_per_s: 2.0
+  height_integral_limit_m: 0.04
+  com_offset: true            # the MPC's rigid body sits at the whole-robot CoM, not the trunk centre
+  com_arm_q_rad: 0.0          # arm angle for that CoM when no arm driver reports one (matches held_arm)
+
+# MPC cost weights for walking, used instead of those in mpc.yaml when enabled.
+# mpc.yaml carries the MIT Cheetah weights (a 9 kg robot): with the Aliengo's
+# 24 kg the force weight must shrink about with 1/m^2 or the MPC trades height
+# for force magnitude (3 cm sag), and roll/pitch at 0.25 let the trunk pitch
+# by 0.15-0.2 rad when accelerating to 0.5 m/s.
+mpc_weights:
+  enabled: true
+  # [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
+  state_weights: [5.0, 5.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1]
+  force_weight: 1.0e-5

@@ -17,6 +17,7 @@ struct Command {
 
 const Command kCommands[] = {
     {"stand", "stand the simulated robot up from a crouch and hold it", locoman::cli::standCommand},
+    {"walk", "walk in simulation with the convex-MPC walking controller", locoman::cli::walkCommand},
     {"sim-motor", "serve the simulated MIT arm motor (ODE arm rig, real time) on a CAN interface", locoman::cli::simMotorCommand},
     {"arm", "arm bench over CAN: enable, zero, follow a trajectory, hold, disable", locoman::cli::armCommand},
 };

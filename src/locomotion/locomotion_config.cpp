@@ -62,6 +62,7 @@ LocomotionConfig parse(const ConfigNode& root) {
   c.leg.swing_kp_npm = positiveVec3(l, "swing_kp_npm", 1e5);
   c.leg.swing_kd_nspm = positiveVec3(l, "swing_kd_nspm", 1e4);
   c.leg.swing_feedforward_mass_kg = l.getDouble("swing_feedforward_mass_kg", 0.0, 10.0);
+  c.leg.gravity_compensation = l.getBool("gravity_compensation");
   c.leg.stance_kd_nspm = positiveVec3(l, "stance_kd_nspm", 1e4);
   c.leg.joint_kd_nms = l.getDouble("joint_kd_nms", 0.0, 20.0);
 
@@ -72,10 +73,22 @@ LocomotionConfig parse(const ConfigNode& root) {
   c.start.stand_up_kd_nms_per_rad = w.getDouble("stand_up_kd_nms_per_rad", 0.0, 100.0);
   c.start.balance_ticks = ticksOf(w, "balance_s", c.tick_s, 20.0);
   c.start.height_ramp_ticks = ticksOf(w, "height_ramp_s", c.tick_s, 20.0);
-  c.start.command_ramp_ticks = ticksOf(w, "command_ramp_s", c.tick_s, 20.0);
   c.start.nominal_foot_x_m = w.getDouble("nominal_foot_x_m", -0.2, 0.2);
   c.start.max_speed_mps = w.getDouble("max_speed_mps", 0.0, 5.0);
   c.start.max_yaw_rate_radps = w.getDouble("max_yaw_rate_radps", 0.0, 10.0);
+  c.start.max_accel_mps2 = w.getDouble("max_accel_mps2", 0.01, 20.0);
+  c.start.max_yaw_accel_radps2 = w.getDouble("max_yaw_accel_radps2", 0.01, 50.0);
+  c.start.max_position_lag_m = w.getDouble("max_position_lag_m", 0.0, 1.0);
+  c.start.max_yaw_lag_rad = w.getDouble("max_yaw_lag_rad", 0.0, 1.0);
+  c.start.height_integral_gain_per_s = w.getDouble("height_integral_gain_per_s", 0.0, 100.0);
+  c.start.height_integral_limit_m = w.getDouble("height_integral_limit_m", 0.0, 0.1);
+  c.start.com_offset = w.getBool("com_offset");
+  c.start.com_arm_q_rad = w.getDouble("com_arm_q_rad", -3.2, 3.2);
+  const ConfigNode m = root.child("mpc_weights");
+  c.mpc_weights.enabled = m.getBool("enabled");
+  const auto sw = m.getDoubleList("state_weights", 12, 0.0, 1e6);
+  for (int i = 0; i < 12; ++i) c.mpc_weights.state_weights[i] = sw[i];
+  c.mpc_weights.force_weight = m.getDouble("force_weight", 1e-12, 1e3);
   root.finish();
   return c;
 }

@@ -337,6 +337,7 @@ TEST(LegController, SwingPdPullsFootTowardsTarget) {
   // At the target, at rest, without feed-forward: zero torque.
   LegControlConfig no_ff = config().leg;
   no_ff.swing_feedforward_mass_kg = 0.0;
+  no_ff.gravity_compensation = false;
   LegController lc0(model(), no_ff);
   ref.position_m = foot;
   EXPECT_LT(lc0.swingTorque(leg, q, qd, base, ref).norm(), 1e-9);
@@ -345,6 +346,39 @@ TEST(LegController, SwingPdPullsFootTowardsTarget) {
   base.omega_radps = Vec3(0.0, 0.0, 0.5);
   ref.velocity_mps = lc0.footVelocityWorld(leg, q, qd, base);
   EXPECT_LT(lc0.swingTorque(leg, q, qd, base, ref).norm(), 1e-9);
+}
+
+TEST(LegController, GravityTorqueIsGradientOfLegPotentialEnergy) {
+  LegController lc(model(), config().leg);
+  const LegConfig& l = model().config().legs;
+  const Mat3 R = rotationFromEuler(Vec3(0.1, -0.2, 0.4));
+  // Potential energy of the thigh (mid-thigh), calf (mid-calf) and foot point masses, world z.
+  auto energy = [&](int leg, const Vec3& q) {
+    const double g = model().gravity();
+    LegConfig half_thigh = l;
+    half_thigh.thigh_length_m = 0.5 * l.thigh_length_m;
+    half_thigh.calf_length_m = 0.0;
+    LegConfig half_calf = l;
+    half_calf.calf_length_m = 0.5 * l.calf_length_m;
+    RobotConfig a = model().config(), b = model().config();
+    a.legs = half_thigh;
+    b.legs = half_calf;
+    const RobotModel ma(a), mb(b);
+    const double zt = (R * ma.footPositionInBody(leg, q)).z();
+    const double zc = (R * mb.footPositionInBody(leg, q)).z();
+    const double zf = (R * model().footPositionInBody(leg, q)).z();
+    return g * (l.thigh.mass_kg * zt + l.calf.mass_kg * zc + l.foot_mass_kg * zf);
+  };
+  const Vec3 q(0.15, 0.9, -1.7);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 tau = lc.gravityTorque(leg, q, R);
+    for (int j = 0; j < 3; ++j) {
+      Vec3 qp = q, qm = q;
+      qp[j] += 1e-6;
+      qm[j] -= 1e-6;
+      EXPECT_NEAR(tau[j], (energy(leg, qp) - energy(leg, qm)) / 2e-6, 1e-6) << leg << " " << j;
+    }
+  }
 }
 
 TEST(LegController, ClampsToLimitsAndZeroesNan) {

@@ -43,7 +43,8 @@ struct SwingConfig {
 struct LegControlConfig {
   Vec3 swing_kp_npm = Vec3(500.0, 500.0, 500.0);
   Vec3 swing_kd_nspm = Vec3(10.0, 10.0, 10.0);
-  double swing_feedforward_mass_kg = 0.0;  ///< lumped distal leg mass for a_des and gravity feed-forward
+  double swing_feedforward_mass_kg = 0.0;  ///< lumped distal leg mass for the a_des feed-forward
+  bool gravity_compensation = true;        ///< add the leg links' gravity torques (stance and swing)
   Vec3 stance_kd_nspm = Vec3::Zero();      ///< Cartesian damping of the foot velocity in stance
   double joint_kd_nms = 0.0;               ///< joint damping added to every joint (JointCommand.kd)
 };
@@ -56,10 +57,27 @@ struct WalkStartConfig {
   double stand_up_kd_nms_per_rad = 3.0;
   std::int64_t balance_ticks = 500;       ///< all-stance MPC balance before the gait starts
   std::int64_t height_ramp_ticks = 500;   ///< reference height ramps from measured to target
-  std::int64_t command_ramp_ticks = 500;  ///< velocity commands ramp in over this time
   double nominal_foot_x_m = 0.0;          ///< nominal foot offset from the shoulder, body x
   double max_speed_mps = 1.5;             ///< commands beyond this are clamped
   double max_yaw_rate_radps = 2.0;
+  double max_accel_mps2 = 1.0;            ///< rate limit of the velocity command
+  double max_yaw_accel_radps2 = 2.0;      ///< rate limit of the yaw-rate command
+  double max_position_lag_m = 0.1;        ///< the integrated reference stays this close to the base
+  double max_yaw_lag_rad = 0.2;
+ double height_integral_gain_per_s = 0.0;  ///< integral action on the trunk height (reference offset rate per metre of error)
+  double height_integral_limit_m = 0.0;    ///< bound of that reference offset
+  bool com_offset = true;                 ///< MPC body at the whole-robot CoM (else the trunk centre)
+  double com_arm_q_rad = 0.0;             ///< arm angle assumed for the CoM when no arm driver reports one
+};
+
+/// MPC cost weights the walking controller uses instead of those of the MPC
+/// file (the Cheetah weights there are tuned for a 9 kg robot: the force
+/// weight scales with 1/m^2, and the attitude weights must be stiffer for the
+/// Aliengo's longer, heavier trunk).
+struct WalkingMpcWeights {
+  bool enabled = false;
+  std::array<double, 12> state_weights{};  ///< [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
+  double force_weight = 1e-5;
 };
 
 struct LocomotionConfig {
@@ -69,6 +87,7 @@ struct LocomotionConfig {
   SwingConfig swing;
   LegControlConfig leg;
   WalkStartConfig start;
+  WalkingMpcWeights mpc_weights;
 };
 
 /// Loads and validates a locomotion file; errors name file, line and key.

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "locoman/arm/arm_diagnostics.hpp"
+#include "locoman/locomotion/locomotion_diagnostics.hpp"
 #include "locoman/mpc/mpc_diagnostics.hpp"
 
 namespace locoman {
@@ -13,6 +14,7 @@ namespace locoman {
 struct Diagnostics {
   MpcDiagnostics mpc;
   ArmDiagnostics arm;
+  LocomotionDiagnostics loco;
   std::uint32_t events = 0;          ///< bit mask of events raised this tick
 };
 

@@ -1,0 +1,19 @@
+#pragma once
+/// @file
+/// The locomotion layer's diagnostics block carried in every CycleOutput
+/// (owned by the locomotion layer; filled by the walking controller).
+
+#include <cstdint>
+
+namespace locoman {
+
+struct LocomotionDiagnostics {
+  std::int32_t gait = 0;                  ///< current GaitType
+  std::uint32_t stance_mask = 0;          ///< bit i set: leg i in stance (FR, FL, RR, RL)
+  std::uint32_t clamped_ticks = 0;        ///< ticks on which some joint torque hit its limit
+  std::uint32_t invalid_estimate_ticks = 0;  ///< ticks without a valid base estimate (joints held)
+  std::uint32_t contact_change_solves = 0;   ///< extra MPC solves triggered by a contact change
+  double max_swing_error_m = 0.0;         ///< largest swing-foot tracking error so far
+};
+
+}  // namespace locoman

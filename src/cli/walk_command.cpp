@@ -1,0 +1,146 @@
+// locoman walk: the walking controller (baseline convex MPC) in simulation.
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "locoman/core/error.hpp"
+#include "locoman/config/robot_config.hpp"
+#include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/model/robot_model.hpp"
+#include "locoman/mpc/convex_mpc.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/run_report.hpp"
+#include "locoman/runtime/walk_controller.hpp"
+#include "sim/arm_plant.hpp"
+#include "sim/sim_backend.hpp"
+#include "sim/world.hpp"
+
+namespace locoman::cli {
+namespace {
+
+// Applies a lateral push at a given tick (outside the controller, on the world).
+class PushObserver : public CycleObserver {
+ public:
+  PushObserver(sim::World& world, std::uint64_t at_tick, int steps, double force_n)
+      : world_(world), at_tick_(at_tick), steps_(steps), force_n_(force_n) {}
+  void onCycle(const CycleInput& in, const CycleOutput&) override {
+    if (steps_ > 0 && in.tick == at_tick_) world_.applyExternalForce(Vec3(0.0, force_n_, 0.0), steps_);
+  }
+
+ private:
+  sim::World& world_;
+  std::uint64_t at_tick_;
+  int steps_;
+  double force_n_;
+};
+
+}  // namespace
+
+int walkCommand(int argc, char** argv) {
+  Args args("walk",
+            "Walk the simulated robot with the convex-MPC walking controller: stand up, balance, then the\n"
+            "configured gait at the commanded velocity. Writes DIR/summary.json and DIR/timeseries.csv.",
+            simulationOptions({
+                {"vx", "V", "forward speed command, m/s (yaw-aligned frame)", "0"},
+                {"vy", "V", "lateral speed command, m/s", "0"},
+                {"yaw-rate", "W", "yaw-rate command, rad/s", "0"},
+                {"seconds", "S", "simulated time", "10"},
+                {"controller", "NAME", "MPC variant (only 'baseline': no manipulation force)", "baseline"},
+                {"gait", "NAME", "stand | trot | walk | pace (default: walking_gait of the locomotion file)", ""},
+                {"locomotion", "FILE", "locomotion configuration", "config/controller/locomotion.yaml"},
+                {"mpc", "FILE", "MPC configuration", "config/controller/mpc.yaml"},
+                {"push-n", "N", "lateral push force (world +y), N; 0 = no push", "0"},
+                {"push-at-s", "T", "push start time, s", "5"},
+                {"push-duration-s", "D", "push duration, s", "0.1"},
+            }));
+  if (!args.parse(argc, argv)) return 0;
+
+  const double seconds = args.getDouble("seconds");
+  if (!(seconds > 0.0) || seconds > 3600.0) throw Error("walk: --seconds must be in (0, 3600]");
+  const std::string controller = args.get("controller");
+  if (controller != "baseline")
+    throw Error("walk: --controller '" + controller + "' is not available here (only 'baseline')");
+  OperatorCommand command;
+  command.vx_mps = args.getDouble("vx");
+  command.vy_mps = args.getDouble("vy");
+  command.yaw_rate_radps = args.getDouble("yaw-rate");
+  for (double v : {command.vx_mps, command.vy_mps, command.yaw_rate_radps})
+    if (!std::isfinite(v)) throw Error("walk: velocity commands must be finite numbers");
+  const double push_n = args.getDouble("push-n");
+  const double push_at_s = args.getDouble("push-at-s");
+  const double push_duration_s = args.getDouble("push-duration-s");
+  if (!std::isfinite(push_n) || std::abs(push_n) > 2000.0) throw Error("walk: --push-n must be within +-2000 N");
+  if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
+    throw Error("walk: --push-at-s must be >= 0 and --push-duration-s in (0, 10]");
+
+  const RobotConfig robot = loadRobotConfig(args.get("robot"));
+  const RobotModel model(robot);
+  const sim::WorldConfig world_config = sim::loadWorldConfig(args.get("world"));
+  LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
+  if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
+  const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
+
+  WalkController walk(model, loco, mpc);
+  sim::World world(robot, world_config);
+  // Start standing in the nominal stance, feet just touching the ground.
+  LegJointArray q0{};
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
+  BasePose pose;
+  pose.position_m = Vec3(0.0, 0.0, world.groundTouchHeight(q0));
+  world.setInitialPose(pose, q0, world_config.held_arm.q_rad);
+  sim::HeldArmPlant arm(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
+  sim::SimBackend backend(world, arm);
+  backend.setOperatorCommand(command);
+
+  const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
+  LoopOptions options;
+  options.max_ticks = ticks;
+  CycleLoop loop(backend, walk, options);
+  RunReport report("walk", 10, loco.tick_s);
+  report.reserve(ticks);
+  // Metrics from one second after the gait starts (after the command ramp).
+  const std::uint64_t from_tick = walk.walkStartTick() + static_cast<std::uint64_t>(std::llround(1.0 / loco.tick_s));
+  WalkMetrics metrics(from_tick, loco.start.default_height_m);
+  PushObserver push(world, static_cast<std::uint64_t>(std::llround(push_at_s / loco.tick_s)),
+                    push_n != 0.0 ? static_cast<int>(std::llround(push_duration_s / loco.tick_s)) : 0, push_n);
+  loop.addObserver(&report);
+  loop.addObserver(&metrics);
+  loop.addObserver(&push);
+
+  const LoopStats stats = loop.run();
+  const bool ok = !metrics.fell() && stats.ticks == ticks;
+  report.setOk(ok);
+  report.setTicks(stats.ticks);
+  report.setStateHash(world.stateHash());
+  report.setNote("controller", controller);
+  report.setNote("gait", gaitName(loco.walking_gait));
+  report.setNote("base_state", "simulator ground truth");
+  report.setMetric("command_vx_mps", command.vx_mps);
+  report.setMetric("command_vy_mps", command.vy_mps);
+  report.setMetric("command_yaw_rate_radps", command.yaw_rate_radps);
+  report.setMetric("metrics_from_s", static_cast<double>(from_tick) * loco.tick_s);
+  report.setMetric("mean_forward_speed_mps", metrics.meanForwardSpeed());
+  report.setMetric("mean_lateral_speed_mps", metrics.meanLateralSpeed());
+  report.setMetric("mean_yaw_rate_radps", metrics.meanYawRate());
+  report.setMetric("max_height_error_m", metrics.maxHeightError());
+  report.setMetric("max_abs_roll_rad", metrics.maxAbsRoll());
+  report.setMetric("max_abs_pitch_rad", metrics.maxAbsPitch());
+  report.setMetric("mpc_solves", metrics.mpcSolves());
+  report.setMetric("mpc_failures", metrics.mpcFailures());
+  report.setMetric("torque_clamped_ticks", loop.lastOutput().diag.loco.clamped_ticks);
+  report.setMetric("push_n", push_n);
+  report.write(args.get("out"));
+
+  std::cout << "walk: " << (ok ? "ok" : "FAILED (robot fell)") << ", " << stats.ticks << " ticks, forward "
+            << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
+            << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
+            << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "
+            << metrics.mpcFailures() << " / " << metrics.mpcSolves() << " -> " << args.get("out") << "\n";
+  return ok ? 0 : 1;
+}
+
+}  // namespace locoman::cli

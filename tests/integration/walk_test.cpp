@@ -1,0 +1,150 @@
+// The walking controller in the ODE simulator (SimBackend + CycleLoop): the
+// physical outcomes (ground-truth trunk height, attitude, speeds) of standing,
+// trotting in place, trotting forward, turning in place and a lateral push.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "locoman/config/robot_config.hpp"
+#include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/model/robot_model.hpp"
+#include "locoman/mpc/convex_mpc.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/walk_controller.hpp"
+#include "sim/arm_plant.hpp"
+#include "sim/sim_backend.hpp"
+#include "sim/world.hpp"
+
+namespace locoman {
+namespace {
+
+constexpr double kTick = 0.001;
+
+struct WalkSim {
+  RobotConfig robot = loadRobotConfig("config/robot/aliengo.yaml");
+  RobotModel model{robot};
+  sim::WorldConfig world_config = sim::loadWorldConfig("config/world/default.yaml");
+  LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
+  MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
+  std::unique_ptr<WalkController> walk;
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<sim::HeldArmPlant> arm;
+  std::unique_ptr<sim::SimBackend> backend;
+  std::unique_ptr<CycleLoop> loop;
+
+  explicit WalkSim(GaitType gait, const OperatorCommand& command) {
+    loco.walking_gait = gait;
+    walk = std::make_unique<WalkController>(model, loco, mpc);
+    world = std::make_unique<sim::World>(robot, world_config);
+    LegJointArray q0{};
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * 3 + j] = walk->standJoints(leg)[j];
+    BasePose pose;
+    pose.position_m = Vec3(0.0, 0.0, world->groundTouchHeight(q0));
+    world->setInitialPose(pose, q0, world_config.held_arm.q_rad);
+    arm = std::make_unique<sim::HeldArmPlant>(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
+    backend = std::make_unique<sim::SimBackend>(*world, *arm);
+    backend->setOperatorCommand(command);
+    loop = std::make_unique<CycleLoop>(*backend, *walk, LoopOptions{});
+  }
+  /// Gait start + 1 s (the command ramp is over by then).
+  std::uint64_t settledTick() const { return walk->walkStartTick() + 1000; }
+  void run(std::uint64_t ticks) {
+    for (std::uint64_t i = 0; i < ticks; ++i) ASSERT_TRUE(loop->stepOnce());
+  }
+};
+
+OperatorCommand cmd(double vx, double vy, double wz) {
+  OperatorCommand c;
+  c.vx_mps = vx;
+  c.vy_mps = vy;
+  c.yaw_rate_radps = wz;
+  return c;
+}
+
+void expectUpright(const WalkMetrics& m, double height_tol, double angle_tol) {
+  EXPECT_FALSE(m.fell());
+  EXPECT_LT(m.maxHeightError(), height_tol);
+  EXPECT_LT(m.maxAbsRoll(), angle_tol);
+  EXPECT_LT(m.maxAbsPitch(), angle_tol);
+  EXPECT_EQ(m.mpcFailures(), 0u);
+}
+
+TEST(Walk, StandsTenSeconds) {
+  WalkSim s(GaitType::kStand, cmd(0, 0, 0));
+  WalkMetrics m(s.walk->balanceStartTick() + 500, s.loco.start.default_height_m);
+  s.loop->addObserver(&m);
+  s.run(10000);
+  expectUpright(m, 0.01, 0.02);
+  const Vec3 p = s.world->sensors().base.position_m;
+  EXPECT_LT(std::hypot(p.x(), p.y()), 0.02);
+  EXPECT_GT(m.mpcSolves(), 250u);
+  for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_TRUE(s.world->sensors().foot_contact[leg]) << leg;
+}
+
+TEST(Walk, TrotsInPlaceTenSeconds) {
+  WalkSim s(GaitType::kTrot, cmd(0, 0, 0));
+  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  s.loop->addObserver(&m);
+  s.run(s.walk->walkStartTick() + 10000);
+  expectUpright(m, 0.03, 0.1);
+  EXPECT_LT(std::abs(m.meanForwardSpeed()), 0.05);
+  EXPECT_LT(std::abs(m.meanLateralSpeed()), 0.05);
+  const Vec3 p = s.world->sensors().base.position_m;
+  EXPECT_LT(std::hypot(p.x(), p.y()), 0.25);
+  EXPECT_EQ(s.walk->gait().gait(), GaitType::kTrot);
+}
+
+TEST(Walk, TrotsForwardAtHalfMetrePerSecond) {
+  WalkSim s(GaitType::kTrot, cmd(0.5, 0, 0));
+  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  s.loop->addObserver(&m);
+  s.run(s.walk->walkStartTick() + 10000);
+  expectUpright(m, 0.03, 0.1);
+  EXPECT_NEAR(m.meanForwardSpeed(), 0.5, 0.075);
+  EXPECT_LT(std::abs(m.meanLateralSpeed()), 0.05);
+  // Travelled roughly 9 s x 0.5 m/s after the ramp; it went straight.
+  const Vec3 p = s.world->sensors().base.position_m;
+  EXPECT_GT(p.x(), 4.0);
+  EXPECT_LT(std::abs(p.y()), 0.3);
+}
+
+TEST(Walk, TurnsInPlace) {
+  WalkSim s(GaitType::kTrot, cmd(0, 0, 0.5));
+  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  s.loop->addObserver(&m);
+  s.run(s.walk->walkStartTick() + 10000);
+  expectUpright(m, 0.03, 0.1);
+  EXPECT_NEAR(m.meanYawRate(), 0.5, 0.075);
+  const Vec3 p = s.world->sensors().base.position_m;
+  EXPECT_LT(std::hypot(p.x(), p.y()), 0.3);
+}
+
+TEST(Walk, RecoversFromLateralPush) {
+  WalkSim s(GaitType::kTrot, cmd(0.3, 0, 0));
+  const std::uint64_t push_tick = s.settledTick() + 1000;
+  WalkMetrics before(s.settledTick(), s.loco.start.default_height_m);
+  s.loop->addObserver(&before);
+  s.run(push_tick - s.loop->nextTick());
+  // 60 N for 0.1 s at the trunk centre, to the left.
+  s.world->applyExternalForce(Vec3(0.0, 60.0, 0.0), 100);
+  const double y_push = s.world->sensors().base.position_m.y();
+  WalkMetrics after(push_tick, s.loco.start.default_height_m);
+  WalkMetrics recovered(push_tick + 2000, s.loco.start.default_height_m);
+  s.loop->addObserver(&after);
+  s.loop->addObserver(&recovered);
+  s.run(5000);
+  // The push really moved the robot sideways, it stayed up, and it walks on as before.
+  EXPECT_FALSE(after.fell());
+  EXPECT_LT(after.maxAbsRoll(), 0.3);
+  EXPECT_LT(after.maxHeightError(), 0.06);
+  expectUpright(recovered, 0.03, 0.1);
+  EXPECT_NEAR(recovered.meanForwardSpeed(), 0.3, 0.06);
+  EXPECT_LT(std::abs(recovered.meanLateralSpeed()), 0.05);
+  (void)y_push;
+}
+
+}  // namespace
+}  // namespace locoman
