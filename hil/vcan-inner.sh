@@ -73,8 +73,9 @@ result socketcan_test $?
 
 # 2. canplayer replays a candump log onto the interface and candump sees the
 #    same frames (ID, flags, data; timestamps differ by nature).
-# Receivers the kernel lists on $IF_UP (one more once candump has bound).
-receivers() { n=$(grep -c "^ *$IF_UP " /proc/net/can/rcvlist_all 2>/dev/null); echo "${n:-0}"; }
+# Receiver entries the kernel lists on $IF_UP in all its receive lists
+# (more once a new socket, e.g. candump's, has bound).
+receivers() { n=$(cat /proc/net/can/rcvlist_* 2>/dev/null | grep -c "^ *$IF_UP "); echo "${n:-0}"; }
 
 replay_check() {  # $1 = log file, $2 = step name
   log="$1"; name="$2"
@@ -112,10 +113,16 @@ LOCOMAN="$BUILD/locoman"
 if [ -x "$LOCOMAN" ] && "$LOCOMAN" --help 2>/dev/null | grep -qw sim-motor && "$LOCOMAN" --help 2>/dev/null | grep -qw arm; then
   out="$WORK/arm_bench"
   mkdir -p "$out"
+  before=$(receivers)
   timeout -k 5 90 "$LOCOMAN" sim-motor --can "$IF_UP" > "$WORK/sim_motor.out" 2>&1 &
   motor_pid=$!
-  sleep 1
-  timeout -k 5 60 "$LOCOMAN" arm --can "$IF_UP" --out "$out" > "$WORK/arm_bench.out" 2>&1
+  # Start the bench once the motor's socket is bound (at most 20 s: ODE set-up under UML).
+  i=0
+  while [ "$(receivers)" -le "$before" ] && [ $i -lt 200 ]; do sleep 0.1; i=$((i + 1)); done
+  # Pass criteria of issue 4: zero missed replies, tracking RMS below 0.02 rad.
+  timeout -k 5 60 "$LOCOMAN" arm --can "$IF_UP" --out "$out" --can-log \
+    --fail-missed-above "${ARM_FAIL_MISSED_ABOVE:-0}" --fail-rms-above "${ARM_FAIL_RMS_ABOVE:-0.02}" \
+    > "$WORK/arm_bench.out" 2>&1
   arm_rc=$?
   kill -INT $motor_pid 2>/dev/null
   wait $motor_pid 2>/dev/null

@@ -2,10 +2,23 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <vector>
 
 #include "locoman/can/virtual_can_bus.hpp"
 #include "locoman/core/error.hpp"
+
+// Counts heap allocations in this test program, to check the steady state.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace locoman {
 namespace {
@@ -406,6 +419,46 @@ TEST(VirtualCanBus, SameScenarioGivesSameDeliveries) {
     return log;
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(VirtualCanBus, SteadyStateAllocatesNothing) {
+  struct Tap : CanTrafficObserver {
+    std::uint64_t n = 0;
+    void onWireFrame(std::uint64_t, std::size_t, const CanFrame&) override { ++n; }
+  } tap;
+  VirtualCanBus bus({3, 16, 16});
+  bus.setObserver(&tap);
+  CanEndpointFaults a;
+  a.tx.drop_every_n = 5;
+  a.tx.duplicate_every_n = 3;
+  a.tx.delay_ticks = 2;
+  a.rx.drop_probability = 0.1;
+  a.rx.seed = 3;
+  bus.setFaults(0, a);
+  CanEndpointFaults b;
+  b.rx.corrupt_every_n = 2;
+  b.rx.delay_ticks = 1;
+  b.bus_off_from_tick = 100;
+  b.bus_off_until_tick = 150;
+  bus.setFaults(1, b);
+  CanFrame err;
+  err.error = true;
+  err.id = can_error::kController;
+  err.dlc = 8;
+  err.data[1] = can_error::kCtrlTxWarning;
+  const long before = g_allocations.load();
+  CanFrame f;
+  for (int k = 0; k < 1000; ++k) {
+    for (std::size_t e = 0; e < 3; ++e) bus.endpoint(e).send(frame(0x10 + e, k));
+    if (k % 100 == 0) bus.endpoint(2).send(err);
+    bus.advance();
+    for (std::size_t e = 0; e < 3; ++e)
+      while (bus.endpoint(e).receive(f)) {
+      }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(tap.n, 2000u);
+  EXPECT_GT(bus.endpoint(2).counters().rx, 1500u);
 }
 
 TEST(CanBus, NamesAndErrorFrameStates) {
