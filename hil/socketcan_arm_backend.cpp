@@ -22,14 +22,18 @@ constexpr std::uint32_t kCanErrBusOff = 0x40;
 
 SocketCanArmBackend::SocketCanArmBackend(SocketCanBus& bus, const SocketCanArmBackendOptions& options)
     : bus_(bus), options_(options), t0_ns_(monotonicNs()) {
-  if (options_.reply_wait_ns < 0 || options_.reply_wait_ns > 100'000'000)
-    throw Error("arm backend: reply_wait_ns must be in [0, 0.1 s]");
+  if (options_.reply_wait_ns < 0 || options_.reply_wait_ns > 50'000'000)
+    throw Error("arm backend: reply_wait_ns must be in [0, 50 ms]");
   if (!options_.can_log_path.empty())
     log_ = std::make_unique<CandumpWriter>(options_.can_log_path, bus_.interfaceName());
   stats_.latency_ns.reserve(options_.max_latency_samples);
 }
 
 SocketCanArmBackend::~SocketCanArmBackend() = default;
+
+void SocketCanArmBackend::startClock() { t0_ns_ = monotonicNs(); }
+
+double SocketCanArmBackend::elapsedSeconds() const { return static_cast<double>(monotonicNs() - t0_ns_) * 1e-9; }
 
 void SocketCanArmBackend::flushLog() {
   if (log_) log_->flush();
@@ -44,7 +48,9 @@ void SocketCanArmBackend::take(const CanFrame& f, std::int64_t now_ns) {
 bool SocketCanArmBackend::read(std::uint64_t tick, CycleInput& in) {
   if (finished_) return false;
   CanFrame f;
-  while (bus_.receive(f)) take(f, monotonicNs());
+  // One clock read for all frames, and only for the log: syscalls are costly under UML.
+  const std::int64_t now = log_ ? monotonicNs() : 0;
+  while (bus_.receive(f)) take(f, now);
   in = CycleInput{};
   in.tick = tick;
   const bool bus_off = bus_.state() == CanBusState::kBusOff;
@@ -66,8 +72,8 @@ bool SocketCanArmBackend::read(std::uint64_t tick, CycleInput& in) {
 void SocketCanArmBackend::write(const CycleOutput& out) {
   bool sent = false;
   std::int64_t t_send = 0;
+  const std::int64_t now = out.can_tx.empty() ? 0 : monotonicNs();
   for (const CanFrame& f : out.can_tx) {
-    const std::int64_t now = monotonicNs();
     if (bus_.send(f) != CanSendResult::kOk) {
       ++stats_.send_failures;
       continue;
@@ -84,16 +90,17 @@ void SocketCanArmBackend::write(const CycleOutput& out) {
   for (;;) {
     CanFrame f;
     bool got_reply = false;
+    std::int64_t t_recv = 0;
     while (bus_.receive(f)) {
-      const std::int64_t now = monotonicNs();
-      take(f, now);
+      if (t_recv == 0) t_recv = monotonicNs();
+      take(f, t_recv);
       if (!got_reply && !f.error && !f.extended && f.id == options_.reply_id) {
         got_reply = true;
-        if (stats_.latency_ns.size() < stats_.latency_ns.capacity()) stats_.latency_ns.push_back(now - t_send);
+        if (stats_.latency_ns.size() < stats_.latency_ns.capacity()) stats_.latency_ns.push_back(t_recv - t_send);
       }
     }
     if (got_reply) return;
-    const std::int64_t left = deadline - monotonicNs();
+    const std::int64_t left = deadline - (t_recv ? t_recv : monotonicNs());
     if (left <= 0) {
       ++stats_.reply_timeouts;
       return;

@@ -24,7 +24,9 @@ namespace locoman::hil {
 
 struct SocketCanArmBackendOptions {
   std::uint32_t reply_id = 0;           ///< CAN id the motor replies on (master id)
-  std::int64_t reply_wait_ns = 500'000; ///< longest wait for a reply after sending
+  /// Longest wait for a reply after sending. Up to the period keeps 1 kHz;
+  /// longer stretches slow cycles instead of missing replies (slow hosts, UML).
+  std::int64_t reply_wait_ns = 900'000;
   std::string can_log_path;             ///< empty: no log
   std::size_t max_latency_samples = 600'000;  ///< preallocated (10 min at 1 kHz)
 };
@@ -52,6 +54,10 @@ class SocketCanArmBackend final : public IoBackend {
   /// While *flag != 0, every input carries OperatorCommand::stop (SIGINT).
   void setStopFlag(const volatile std::sig_atomic_t* flag) { stop_flag_ = flag; }
   const SocketCanArmBackendStats& stats() const { return stats_; }
+  /// Restarts the backend's clock (log timestamps and elapsedSeconds() count from here).
+  void startClock();
+  /// Monotonic seconds since construction or startClock().
+  double elapsedSeconds() const;
   /// Flushes the candump log (if any); throws Error if writing failed.
   void flushLog();
 

@@ -33,15 +33,17 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
   motor_.sense(rig_.q(), rig_.qd());
   pollfd pfd{bus_.fd(), POLLIN, 0};
 
+  std::int64_t now = t0;
   while (!(stop && *stop)) {
-    std::int64_t now = monotonicNs();
-    if (end != 0 && now >= end) break;
-    // Frames first: a reply must leave as soon as its command arrived.
+    // Frames first, before even reading the clock: a reply must leave as soon as its
+    // command arrived (under UML every syscall costs about 0.1 ms). They are stamped with
+    // the clock read of this wake-up's start, at most one physics step old.
     CanFrame f, reply;
     while (bus_.receive(f)) {
       if (motor_.onFrame(usSince(now), f, reply) && bus_.send(reply) != CanSendResult::kOk) ++st.send_failures;
     }
     now = monotonicNs();
+    if (end != 0 && now >= end) break;
     if (now >= next_step) {
       std::int64_t due = (now - next_step) / o.step_ns + 1;
       if (due > o.max_catch_up_steps) {

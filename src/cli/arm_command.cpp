@@ -69,7 +69,9 @@ int armCommand(int argc, char** argv) {
              {"model", "NAME", "motor model (config/arm/motors/<name>.yaml): ranges, ids, reply format", "AK10-9"},
              {"motors", "DIR", "motor model folder", "config/arm/motors"},
              {"driver", "FILE", "arm driver configuration", "config/arm/driver.yaml"},
-             {"reply-wait-us", "US", "longest wait for a reply after each send (until about the next cycle)", "900"},
+             {"reply-wait-us", "US",
+              "longest wait for a reply after each send; above 1000 a slow host stretches cycles instead of missing replies",
+              "900"},
              {"can-log", "", "also write DIR/can.log (candump format)", ""},
              {"fail-missed-above", "N", "exit 4 if more than N replies were missed (-1: off)", "-1"},
              {"fail-rms-above", "RAD", "exit 4 if the tracking RMS error exceeds RAD (0: off)", "0"}});
@@ -79,7 +81,7 @@ int armCommand(int argc, char** argv) {
   const long fail_missed = args.getInt("fail-missed-above");
   const double fail_rms = args.getDouble("fail-rms-above");
   if (!(fail_rms >= 0.0)) throw Error("arm: --fail-rms-above must be >= 0");
-  if (wait_us < 0 || wait_us > 900) throw Error("arm: --reply-wait-us must be in [0, 900]");
+  if (wait_us < 0 || wait_us > 50000) throw Error("arm: --reply-wait-us must be in [0, 50000]");
 
   const MotorModel model = loadMotorModel(motorModelPath(args.get("motors"), args.get("model")));
   ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
@@ -119,7 +121,9 @@ int armCommand(int argc, char** argv) {
   CycleLoop loop(backend, controller, lo);
   FinishObserver finish(backend);
   loop.addObserver(&finish);
+  backend.startClock();
   const LoopStats ls = loop.run();
+  const double wall_s = backend.elapsedSeconds();
   backend.flushLog();
 
   const ArmDiagnostics& d = controller.driver().diagnostics();
@@ -139,6 +143,8 @@ int armCommand(int argc, char** argv) {
     << "  \"final_state\": \"" << to_string(controller.driver().state()) << "\",\n"
     << "  \"ticks\": " << ls.ticks << ",\n"
     << "  \"overruns\": " << ls.overruns << ",\n"
+    << "  \"wall_time_s\": " << wall_s << ",\n"
+    << "  \"effective_rate_hz\": " << (wall_s > 0.0 ? static_cast<double>(ls.ticks) / wall_s : 0.0) << ",\n"
     << "  \"worst_cycle_us\": " << static_cast<double>(ls.worst_cycle_ns) * 1e-3 << ",\n"
     << "  \"tracking_samples\": " << m.samples << ",\n"
     << "  \"tracking_rms_rad\": " << m.rms() << ",\n"
