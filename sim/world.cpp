@@ -121,6 +121,7 @@ struct World::Ode {
     int foot;      // foot index if `a` is a foot, else -1
     int arm_box;   // box index if this is the arm-vs-box pair, else -1
     bool arm_handle;
+    bool robot_frame;  // a robot part against the door frame
   };
   std::vector<Pair> pairs;
   std::vector<dJointFeedback> feedback;  // one per possible foot contact
@@ -372,8 +373,8 @@ void World::buildContactPairs() {
   const double md = config_.door.friction;
   const int mx = c.max_contacts_per_pair;
   const int nb = numBoxes();
-  auto add = [&](dGeomID a, dGeomID b, double mu, int foot, int arm_box, bool arm_handle) {
-    o.pairs.push_back({a, b, mu, mx, foot, arm_box, arm_handle});
+  auto add = [&](dGeomID a, dGeomID b, double mu, int foot, int arm_box, bool arm_handle, bool robot_frame = false) {
+    o.pairs.push_back({a, b, mu, mx, foot, arm_box, arm_handle, robot_frame});
   };
   // Robot parts against the environment, in a fixed order.
   auto robotPart = [&](dGeomID g, int foot, bool is_arm) {
@@ -382,7 +383,7 @@ void World::buildContactPairs() {
     if (config_.door.enabled) {
       add(g, o.door_geom, std::min(mr, md), foot, -1, false);
       if (foot < 0) add(g, o.handle_geom, std::min(mr, md), foot, -1, is_arm);
-      for (dGeomID fg : o.frame_geom) add(g, fg, std::min(mr, md), foot, -1, false);
+      for (dGeomID fg : o.frame_geom) add(g, fg, std::min(mr, md), foot, -1, false, true);
     }
   };
   for (int leg = 0; leg < kNumLegs; ++leg) robotPart(o.foot_geom[leg], leg, false);
@@ -573,6 +574,7 @@ void World::collide() {
   dJointGroupEmpty(o.contact_group);
   o.feedback_used = 0;
   last_contact_count_ = 0;
+  frame_contact_ = false;
   const ContactConfig& cc = config_.contact;
   for (const auto& p : o.pairs) {
     if (p.arm_box >= 0 && attach_target_ == AttachTarget::kBox && attach_box_ == p.arm_box) continue;
@@ -582,6 +584,7 @@ void World::collide() {
     dGeomGetAABB(p.b, ab);
     if (aa[0] > ab[1] || ab[0] > aa[1] || aa[2] > ab[3] || ab[2] > aa[3] || aa[4] > ab[5] || ab[4] > aa[5]) continue;
     const int n = dCollide(p.a, p.b, std::min(p.max_contacts, kMaxContactsPerCall), o.buffer, sizeof(dContactGeom));
+    if (n > 0 && p.robot_frame) frame_contact_ = true;
     for (int i = 0; i < n; ++i) {
       dContact c;
       std::memset(&c, 0, sizeof(c));
@@ -650,6 +653,7 @@ void World::step() {
     sensors_.foot_force_world_n[foot] += vec(o.feedback[i].f1);
   }
   dJointGroupEmpty(o.contact_group);
+  if (frame_contact_) ++frame_contact_ticks_;
   ++tick_;
   const Vec3 v = vec(dBodyGetLinearVel(o.bodies[o.trunk]));
   base_acceleration_ = (v - prev_base_velocity_) / kStepSeconds;
@@ -715,6 +719,8 @@ void World::updateSensors() {
     s.door.handle_velocity_radps = dJointGetHingeAngleRate(o.handle_joint);
     s.door.latched = latched_;
     s.door.handle_attached = attach_target_ == AttachTarget::kHandle;
+    s.door.robot_frame_contact = frame_contact_;
+    s.door.robot_frame_contact_ticks = frame_contact_ticks_;
   }
 }
 
@@ -777,6 +783,8 @@ Snapshot World::snapshot() const {
   }
   s.foot_contact = sensors_.foot_contact;
   s.foot_force_world_n = sensors_.foot_force_world_n;
+  s.robot_frame_contact = frame_contact_;
+  s.robot_frame_contact_ticks = frame_contact_ticks_;
   return s;
 }
 
@@ -816,6 +824,8 @@ void World::restore(const Snapshot& s) {
   if (config_.door.enabled)
     dJointSetHingeParam(ode_->door_joint, dParamHiStop, latched_ ? 0.0 : config_.door.open_limit_rad);
   rng_seed_ = s.rng_seed;
+  frame_contact_ = s.robot_frame_contact;
+  frame_contact_ticks_ = s.robot_frame_contact_ticks;
   for (int i = 0; i < 3; ++i) {
     prev_base_velocity_[i] = s.previous_base_velocity[i];
     base_acceleration_[i] = s.base_acceleration[i];
@@ -852,6 +862,9 @@ void World::hashInto(std::uint64_t& h) const {
     fnvValue(h, c);
     for (int k = 0; k < 3; ++k) fnvValue(h, s.foot_force_world_n[i][k]);
   }
+  const std::uint8_t frame = s.robot_frame_contact ? 1 : 0;
+  fnvValue(h, frame);
+  fnvValue(h, s.robot_frame_contact_ticks);
 }
 
 std::string World::stateHash() const {

@@ -51,6 +51,8 @@ struct DoorSensor {
   double handle_velocity_radps = 0.0;
   bool latched = false;
   bool handle_attached = false;        ///< held by the gripper
+  bool robot_frame_contact = false;    ///< a robot part (feet, trunk, arm) touched the door frame in the last step
+  std::uint64_t robot_frame_contact_ticks = 0;  ///< steps with such contact since construction
 };
 
 /// Everything the simulator measures after a step (ground truth and sensors).
@@ -113,6 +115,8 @@ struct Snapshot {
   std::array<double, 3> base_acceleration{};
   std::array<bool, kNumLegs> foot_contact{};
   std::array<Vec3, kNumLegs> foot_force_world_n{};
+  bool robot_frame_contact = false;
+  std::uint64_t robot_frame_contact_ticks = 0;
 };
 
 class World {
@@ -217,6 +221,8 @@ class World {
   Vec3 prev_base_velocity_ = Vec3::Zero();
   Vec3 base_acceleration_ = Vec3::Zero();
   int last_contact_count_ = 0;
+  bool frame_contact_ = false;
+  std::uint64_t frame_contact_ticks_ = 0;
 };
 
 }  // namespace locoman::sim

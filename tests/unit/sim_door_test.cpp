@@ -146,6 +146,25 @@ TEST(SimDoor, FrameHasCollisionGeometry) {
   EXPECT_LT(w.sensors().boxes[0].state.velocity_mps.norm(), 1e-3);
 }
 
+// Robot-vs-frame contact is reported (the door task must stay collision-free with the frame).
+TEST(SimDoor, ReportsRobotFrameContact) {
+  World w(robot(), loadWorldConfigFromString(doorWorld({}), "door.yaml"));
+  run(w, 10);
+  EXPECT_FALSE(w.sensors().door.robot_frame_contact);
+  EXPECT_EQ(w.sensors().door.robot_frame_contact_ticks, 0u);
+  LegJointArray q{};
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    q[leg * 3 + 1] = 0.8;
+    q[leg * 3 + 2] = -1.5;
+  }
+  BasePose p;
+  p.position_m = Vec3(1.0, -0.6, 1.0);  // trunk overlapping the latch-side post (y in [-0.54, -0.46])
+  w.setInitialPose(p, q, 0.0);
+  w.step();
+  EXPECT_TRUE(w.sensors().door.robot_frame_contact);
+  EXPECT_EQ(w.sensors().door.robot_frame_contact_ticks, 1u);
+}
+
 TEST(SimDoor, HandleAttachNeedsTheGripperNearby) {
   World w(robot(), loadWorldConfigFromString(doorWorld({}), "door.yaml"));
   EXPECT_FALSE(w.attachHandle());  // robot at the origin, handle 1 m away
