@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "locoman/arm/arm_driver.hpp"
+#include "locoman/arm/arm_trajectory.hpp"
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/runtime/cycle_records.hpp"
@@ -488,6 +489,50 @@ TEST(ArmDriver, DeterministicRunToRun) {
     return frames;
   };
   EXPECT_EQ(run(), run());
+}
+
+
+TEST(ArmTrajectory, DefaultFileLoadsAndIsMinimumJerk) {
+  const ArmTrajectory t = loadArmTrajectory("config/arm/trajectory.yaml", -12.5, 12.5);
+  ASSERT_GE(t.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(t.points.front().time_s, 0.0);
+  double q, qd;
+  t.evaluate(-1.0, q, qd);
+  EXPECT_DOUBLE_EQ(q, t.points.front().q_rad);
+  t.evaluate(1e9, q, qd);
+  EXPECT_DOUBLE_EQ(q, t.points.back().q_rad);
+  EXPECT_DOUBLE_EQ(qd, 0.0);
+  // Waypoints are hit with zero speed; midway of a segment the speed is 1.875 dq / T.
+  const auto& a = t.points[0];
+  const auto& b = t.points[1];
+  t.evaluate(b.time_s, q, qd);
+  EXPECT_NEAR(q, b.q_rad, 1e-12);
+  EXPECT_NEAR(qd, 0.0, 1e-12);
+  t.evaluate(0.5 * (a.time_s + b.time_s), q, qd);
+  EXPECT_NEAR(q, 0.5 * (a.q_rad + b.q_rad), 1e-12);
+  EXPECT_NEAR(qd, 1.875 * (b.q_rad - a.q_rad) / (b.time_s - a.time_s), 1e-12);
+  // The rate is the derivative of the angle.
+  double q1, q2, unused;
+  t.evaluate(0.7, q1, unused);
+  t.evaluate(0.7 + 1e-6, q2, unused);
+  t.evaluate(0.7 + 0.5e-6, q, qd);
+  EXPECT_NEAR(qd, (q2 - q1) / 1e-6, 1e-5);
+}
+
+TEST(ArmTrajectory, StrictErrors) {
+  const std::string head = "gains:\n  kp_nm_per_rad: 100\n  kd_nms_per_rad: 2\nzero_first: false\nsettle_s: 0\nhold_s: 0\n";
+  EXPECT_NO_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0, 0]\n  - [1, 0.5]\n", "t.yaml", -1, 1));
+  EXPECT_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0, 0]\n  - [1, 2.0]\n", "t.yaml", -1, 1), Error);
+  EXPECT_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0, 0]\n  - [0, 0.5]\n", "t.yaml", -1, 1), Error);
+  EXPECT_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0.5, 0]\n  - [1, 0.5]\n", "t.yaml", -1, 1), Error);
+  EXPECT_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0, 0]\n", "t.yaml", -1, 1), Error);
+  EXPECT_THROW(loadArmTrajectoryFromString(head + "waypoints:\n  - [0, 0, 1]\n  - [1, 0]\n", "t.yaml", -1, 1), Error);
+  try {
+    loadArmTrajectoryFromString(head + "speed: 3\nwaypoints:\n  - [0, 0]\n  - [1, 0.5]\n", "t.yaml", -1, 1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("speed"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
