@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <mutex>
+#include <type_traits>
 
 #include "locoman/core/error.hpp"
 #include "locoman/core/rotation.hpp"
@@ -77,10 +78,6 @@ void fnv(std::uint64_t& h, const void* data, std::size_t n) {
     h ^= p[i];
     h *= 1099511628211ULL;
   }
-}
-template <typename T>
-void fnvValue(std::uint64_t& h, const T& v) {
-  fnv(h, &v, sizeof(T));
 }
 
 }  // namespace
@@ -835,41 +832,137 @@ void World::restore(const Snapshot& s) {
   sensors_.foot_force_world_n = s.foot_force_world_n;
 }
 
-void World::hashInto(std::uint64_t& h) const {
-  const Snapshot s = snapshot();
-  fnvValue(h, s.tick);
-  for (const BodyRecord& b : s.bodies) fnvValue(h, b);
-  fnvValue(h, s.leg_torque_nm);
-  fnvValue(h, s.arm_torque_nm);
-  for (int i = 0; i < 3; ++i) fnvValue(h, s.external_force_n[i]);
-  for (int i = 0; i < 3; ++i) fnvValue(h, s.external_torque_nm[i]);
-  fnvValue(h, s.external_force_steps);
-  fnvValue(h, s.door_torque_nm);
-  fnvValue(h, s.door_torque_steps);
-  fnvValue(h, s.handle_torque_nm);
-  fnvValue(h, s.handle_torque_steps);
-  const std::uint8_t latched = s.latched ? 1 : 0;
-  fnvValue(h, latched);
-  fnvValue(h, s.attach_target);
-  fnvValue(h, s.attach_box);
-  fnvValue(h, s.attach_arm_pose);
-  fnvValue(h, s.attach_target_pose);
-  fnvValue(h, s.rng_seed);
-  fnvValue(h, s.previous_base_velocity);
-  fnvValue(h, s.base_acceleration);
-  for (int i = 0; i < kNumLegs; ++i) {
-    const std::uint8_t c = s.foot_contact[i] ? 1 : 0;
-    fnvValue(h, c);
-    for (int k = 0; k < 3; ++k) fnvValue(h, s.foot_force_world_n[i][k]);
+namespace {
+
+constexpr char kSnapshotMagic[8] = {'L', 'M', 'S', 'I', 'M', 'S', 'N', '1'};
+constexpr std::uint64_t kMaxSnapshotBodies = 1024;
+
+class Writer {
+ public:
+  template <typename T>
+  void put(const T& v) {
+    static_assert(std::is_trivially_copyable<T>::value, "raw bytes only");
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+    bytes.insert(bytes.end(), p, p + sizeof(T));
   }
-  const std::uint8_t frame = s.robot_frame_contact ? 1 : 0;
-  fnvValue(h, frame);
-  fnvValue(h, s.robot_frame_contact_ticks);
+  void putVec(const Vec3& v) {
+    for (int i = 0; i < 3; ++i) put(v[i]);
+  }
+  void putBool(bool b) { put(static_cast<std::uint8_t>(b ? 1 : 0)); }
+  std::vector<std::uint8_t> bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::vector<std::uint8_t>& b) : bytes_(b) {}
+  template <typename T>
+  T get() {
+    if (bytes_.size() - pos_ < sizeof(T))
+      throw Error("sim: snapshot data truncated at byte " + std::to_string(pos_) + " of " +
+                  std::to_string(bytes_.size()));
+    T v;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  Vec3 getVec() {
+    Vec3 v;
+    for (int i = 0; i < 3; ++i) v[i] = get<double>();
+    return v;
+  }
+  bool getBool() {
+    const auto b = get<std::uint8_t>();
+    if (b > 1) throw Error("sim: snapshot data corrupt (flag byte " + std::to_string(b) + ") at byte " +
+                           std::to_string(pos_ - 1));
+    return b == 1;
+  }
+  std::size_t remaining() const { return bytes_.size() - pos_; }
+
+ private:
+  const std::vector<std::uint8_t>& bytes_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> encodeSnapshot(const Snapshot& s) {
+  Writer w;
+  w.bytes.reserve(64 + s.bodies.size() * sizeof(BodyRecord) + 512);
+  for (char c : kSnapshotMagic) w.put(c);
+  w.put(s.tick);
+  w.put(static_cast<std::uint64_t>(s.bodies.size()));
+  for (const BodyRecord& b : s.bodies) w.put(b);
+  w.put(s.leg_torque_nm);
+  w.put(s.arm_torque_nm);
+  w.putVec(s.external_force_n);
+  w.putVec(s.external_torque_nm);
+  w.put(s.external_force_steps);
+  w.put(s.door_torque_nm);
+  w.put(s.door_torque_steps);
+  w.put(s.handle_torque_nm);
+  w.put(s.handle_torque_steps);
+  w.putBool(s.latched);
+  w.put(static_cast<std::int32_t>(s.attach_target));
+  w.put(s.attach_box);
+  w.put(s.attach_arm_pose);
+  w.put(s.attach_target_pose);
+  w.put(s.rng_seed);
+  w.put(s.previous_base_velocity);
+  w.put(s.base_acceleration);
+  for (int i = 0; i < kNumLegs; ++i) {
+    w.putBool(s.foot_contact[i]);
+    w.putVec(s.foot_force_world_n[i]);
+  }
+  w.putBool(s.robot_frame_contact);
+  w.put(s.robot_frame_contact_ticks);
+  return std::move(w.bytes);
+}
+
+Snapshot decodeSnapshot(const std::vector<std::uint8_t>& bytes) {
+  Reader r(bytes);
+  for (char c : kSnapshotMagic)
+    if (r.get<char>() != c) throw Error("sim: not a locoman simulator snapshot (bad magic)");
+  Snapshot s;
+  s.tick = r.get<std::uint64_t>();
+  const auto n = r.get<std::uint64_t>();
+  if (n > kMaxSnapshotBodies || n * sizeof(BodyRecord) > r.remaining())
+    throw Error("sim: snapshot data corrupt (body count " + std::to_string(n) + ")");
+  s.bodies.resize(n);
+  for (auto& b : s.bodies) b = r.get<BodyRecord>();
+  s.leg_torque_nm = r.get<LegJointArray>();
+  s.arm_torque_nm = r.get<double>();
+  s.external_force_n = r.getVec();
+  s.external_torque_nm = r.getVec();
+  s.external_force_steps = r.get<std::int64_t>();
+  s.door_torque_nm = r.get<double>();
+  s.door_torque_steps = r.get<std::int64_t>();
+  s.handle_torque_nm = r.get<double>();
+  s.handle_torque_steps = r.get<std::int64_t>();
+  s.latched = r.getBool();
+  const auto target = r.get<std::int32_t>();
+  if (target < 0 || target > 2) throw Error("sim: snapshot data corrupt (attach target " + std::to_string(target) + ")");
+  s.attach_target = static_cast<AttachTarget>(target);
+  s.attach_box = r.get<std::int32_t>();
+  s.attach_arm_pose = r.get<BodyRecord>();
+  s.attach_target_pose = r.get<BodyRecord>();
+  s.rng_seed = r.get<std::uint32_t>();
+  s.previous_base_velocity = r.get<std::array<double, 3>>();
+  s.base_acceleration = r.get<std::array<double, 3>>();
+  for (int i = 0; i < kNumLegs; ++i) {
+    s.foot_contact[i] = r.getBool();
+    s.foot_force_world_n[i] = r.getVec();
+  }
+  s.robot_frame_contact = r.getBool();
+  s.robot_frame_contact_ticks = r.get<std::uint64_t>();
+  if (r.remaining() != 0)
+    throw Error("sim: snapshot data has " + std::to_string(r.remaining()) + " unexpected trailing bytes");
+  return s;
 }
 
 std::string World::stateHash() const {
+  const std::vector<std::uint8_t> bytes = encodeSnapshot(snapshot());
   std::uint64_t h = 14695981039346656037ULL;
-  hashInto(h);
+  fnv(h, bytes.data(), bytes.size());
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -119,6 +119,13 @@ struct Snapshot {
   std::uint64_t robot_frame_contact_ticks = 0;
 };
 
+/// A snapshot as bytes (for files and logs): magic "LMSIMSN1", then every
+/// field in a fixed order, native byte order (little-endian on x86-64).
+/// stateHash() is the FNV-1a 64 of exactly these bytes.
+std::vector<std::uint8_t> encodeSnapshot(const Snapshot& snapshot);
+/// Inverse of encodeSnapshot; truncated, oversized or foreign data is a locoman::Error.
+Snapshot decodeSnapshot(const std::vector<std::uint8_t>& bytes);
+
 class World {
  public:
   /// Builds the robot (standing straight-legged at the origin, q = 0) and the
@@ -170,7 +177,7 @@ class World {
   Snapshot snapshot() const;
   /// Restores a snapshot taken from a world built from the same configs.
   void restore(const Snapshot& snapshot);
-  /// FNV-1a 64 over the full state (the snapshot's bytes), 16 hex digits.
+  /// FNV-1a 64 over the full state (encodeSnapshot(snapshot())), 16 hex digits.
   std::string stateHash() const;
 
   const RobotModel& model() const { return model_; }
@@ -196,7 +203,6 @@ class World {
   void writeBody(int index, const BodyRecord& r);
   bool gripperNear(int body_index, const Vec3& half_size) const;
   void makeAttachment();
-  void hashInto(std::uint64_t& h) const;
 
   RobotModel model_;
   WorldConfig config_;

@@ -427,6 +427,37 @@ TEST(SimWorld, SnapshotRestoreKeepsAttachment) {
   EXPECT_EQ(w2.stateHash(), expect);
 }
 
+// Snapshots survive a trip through bytes (e.g. a file) and resume identically.
+TEST(SimWorld, SnapshotBytesRoundTrip) {
+  const RobotConfig r = robot();
+  const WorldConfig c = loadWorldConfigFromString(baseWorld("quick_step") + oneBox(0.3), "w.yaml");
+  World a(r, c);
+  startCrouched(a);
+  for (int t = 0; t < 500; ++t) pdStep(a, stand());
+  a.applyExternalWrench(Vec3(10.0, 0.0, 0.0), Vec3(0.0, 0.0, 1.0), 100);
+  for (int t = 0; t < 20; ++t) pdStep(a, stand());
+  const std::vector<std::uint8_t> bytes = encodeSnapshot(a.snapshot());
+  World b(r, c);
+  b.restore(decodeSnapshot(bytes));
+  EXPECT_EQ(b.stateHash(), a.stateHash());
+  EXPECT_EQ(encodeSnapshot(b.snapshot()), bytes);
+  for (int t = 0; t < 300; ++t) {
+    pdStep(a, stand());
+    pdStep(b, stand());
+  }
+  EXPECT_EQ(b.stateHash(), a.stateHash());
+  // Damaged data is refused with a clear error.
+  std::vector<std::uint8_t> cut(bytes.begin(), bytes.end() - 3);
+  EXPECT_THROW(decodeSnapshot(cut), Error);
+  std::vector<std::uint8_t> longer = bytes;
+  longer.push_back(0);
+  EXPECT_THROW(decodeSnapshot(longer), Error);
+  std::vector<std::uint8_t> foreign = bytes;
+  foreign[0] = 'X';
+  EXPECT_THROW(decodeSnapshot(foreign), Error);
+  EXPECT_THROW(decodeSnapshot({}), Error);
+}
+
 TEST(SimWorld, RestoreFromADifferentWorldIsAnError) {
   const RobotConfig r = robot();
   World a(r, loadWorldConfigFromString(baseWorld() + oneBox(), "w.yaml"));
