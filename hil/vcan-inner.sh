@@ -114,15 +114,22 @@ if [ -x "$LOCOMAN" ] && "$LOCOMAN" --help 2>/dev/null | grep -qw sim-motor && "$
   out="$WORK/arm_bench"
   mkdir -p "$out"
   before=$(receivers)
-  timeout -k 5 90 "$LOCOMAN" sim-motor --can "$IF_UP" > "$WORK/sim_motor.out" 2>&1 &
+  timeout -k 5 150 "$LOCOMAN" sim-motor --can "$IF_UP" > "$WORK/sim_motor.out" 2>&1 &
   motor_pid=$!
   # Start the bench once the motor's socket is bound (at most 20 s: ODE set-up under UML).
   i=0
   while [ "$(receivers)" -le "$before" ] && [ $i -lt 200 ]; do sleep 0.1; i=$((i + 1)); done
   # Pass criteria of issue 4: zero missed replies, tracking RMS below 0.02 rad.
-  timeout -k 5 60 "$LOCOMAN" arm --can "$IF_UP" --out "$out" --can-log \
+  # UML traps every system call (no vDSO, one virtual CPU) and cannot hold
+  # 1 kHz: there the bench waits up to 20 ms for each reply, stretching slow
+  # cycles instead of missing replies (docs/performance.md, arm section).
+  if [ -z "${ARM_REPLY_WAIT_US:-}" ]; then
+    if [ "$MODE" = uml ]; then ARM_REPLY_WAIT_US=20000; else ARM_REPLY_WAIT_US=900; fi
+  fi
+  echo "arm bench: --reply-wait-us $ARM_REPLY_WAIT_US ($MODE)" > "$WORK/arm_bench.out"
+  timeout -k 5 90 "$LOCOMAN" arm --can "$IF_UP" --out "$out" --can-log --reply-wait-us "$ARM_REPLY_WAIT_US" \
     --fail-missed-above "${ARM_FAIL_MISSED_ABOVE:-0}" --fail-rms-above "${ARM_FAIL_RMS_ABOVE:-0.02}" \
-    > "$WORK/arm_bench.out" 2>&1
+    >> "$WORK/arm_bench.out" 2>&1
   arm_rc=$?
   kill -INT $motor_pid 2>/dev/null
   wait $motor_pid 2>/dev/null
