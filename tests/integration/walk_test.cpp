@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <memory>
 
 #include "locoman/config/robot_config.hpp"
@@ -63,6 +65,15 @@ OperatorCommand cmd(double vx, double vy, double wz) {
   c.yaw_rate_radps = wz;
   return c;
 }
+
+// Largest lateral (world y) base speed seen.
+class LateralSpeedPeak : public CycleObserver {
+ public:
+  void onCycle(const CycleInput& in, const CycleOutput&) override {
+    peak = std::max(peak, std::abs(in.base.velocity_mps.y()));
+  }
+  double peak = 0.0;
+};
 
 void expectUpright(const WalkMetrics& m, double height_tol, double angle_tol) {
   EXPECT_FALSE(m.fell());
@@ -133,17 +144,31 @@ TEST(Walk, RecoversFromLateralPush) {
   const double y_push = s.world->sensors().base.position_m.y();
   WalkMetrics after(push_tick, s.loco.start.default_height_m);
   WalkMetrics recovered(push_tick + 2000, s.loco.start.default_height_m);
+  LateralSpeedPeak peak;
   s.loop->addObserver(&after);
   s.loop->addObserver(&recovered);
+  s.loop->addObserver(&peak);
   s.run(5000);
-  // The push really moved the robot sideways, it stayed up, and it walks on as before.
+  // The push really moved the robot sideways (6 N s on 24.4 kg is 0.25 m/s),
+  // it stayed up, and it walks on as before, back near its path.
+  EXPECT_GT(peak.peak, 0.15);
   EXPECT_FALSE(after.fell());
-  EXPECT_LT(after.maxAbsRoll(), 0.3);
-  EXPECT_LT(after.maxHeightError(), 0.06);
+  EXPECT_LT(after.maxAbsRoll(), 0.2);
+  EXPECT_LT(after.maxHeightError(), 0.03);
   expectUpright(recovered, 0.03, 0.1);
-  EXPECT_NEAR(recovered.meanForwardSpeed(), 0.3, 0.06);
-  EXPECT_LT(std::abs(recovered.meanLateralSpeed()), 0.05);
-  (void)y_push;
+  EXPECT_NEAR(recovered.meanForwardSpeed(), 0.3, 0.045);
+  EXPECT_LT(std::abs(recovered.meanLateralSpeed()), 0.03);
+  EXPECT_LT(std::abs(s.world->sensors().base.position_m.y() - y_push), 0.1);
+}
+
+TEST(Walk, RunsAreBitIdentical) {
+  std::string hash[2];
+  for (int i = 0; i < 2; ++i) {
+    WalkSim s(GaitType::kTrot, cmd(0.4, 0.1, 0.2));
+    s.run(3000);
+    hash[i] = s.world->stateHash();
+  }
+  EXPECT_EQ(hash[0], hash[1]);
 }
 
 }  // namespace

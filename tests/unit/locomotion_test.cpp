@@ -381,6 +381,67 @@ TEST(LegController, GravityTorqueIsGradientOfLegPotentialEnergy) {
   }
 }
 
+TEST(LegController, StanceDampingActsOnBaseMotionError) {
+  LegController lc(model(), config().leg);
+  ASSERT_FALSE(config().leg.stance_kd_nspm.isZero());
+  BaseKinematics base;
+  base.position_m = Vec3(0.0, 0.0, 0.38);
+  base.R = rotationFromEuler(Vec3(0.02, -0.03, 0.5));
+  base.velocity_mps = Vec3(0.4, 0.1, 0.0);
+  base.omega_radps = Vec3(0.0, 0.0, 0.3);
+  const int leg = 2;
+  const Vec3 q(0.05, 0.8, -1.6);
+  const Mat3 J = model().footJacobian(leg, q);
+  // Joint rates that keep the foot fixed in the world while the base moves.
+  const Vec3 r_world = base.R * model().footPositionInBody(leg, q);
+  const Vec3 v_rel_body = base.R.transpose() * (-(base.velocity_mps + base.omega_radps.cross(r_world)));
+  const Vec3 qd = J.inverse() * v_rel_body;
+  const Vec3 f(2.0, -1.0, 60.0);
+  const Vec3 plain = lc.stanceTorque(leg, q, base.R, f) + lc.gravityTorque(leg, q, base.R);
+  // Base moving exactly as referenced: no damping torque.
+  const Vec3 same = lc.stanceTorqueDamped(leg, q, qd, base, base.velocity_mps, base.omega_radps, f);
+  EXPECT_LT((same - plain).norm(), 1e-9);
+  // Base faster forward than referenced: the foot pushes the ground forward (the ground brakes the robot).
+  const Vec3 slower_ref = base.velocity_mps - base.R * Vec3(0.2, 0.0, 0.0);
+  const Vec3 tau = lc.stanceTorqueDamped(leg, q, qd, base, slower_ref, base.omega_radps, f);
+  const Vec3 extra_force_body = J.transpose().inverse() * (tau - plain);
+  EXPECT_GT(extra_force_body.x(), 0.0);
+  EXPECT_NEAR(extra_force_body.x(), config().leg.stance_kd_nspm.x() * 0.2, 1e-6);
+}
+
+TEST(LegController, CenterOfMassIncludesArmAndLegs) {
+  LegController lc(model(), config().leg);
+  LegJointArray q{};
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    q[leg * 3 + 1] = 0.8;
+    q[leg * 3 + 2] = -1.6;
+  }
+  const Vec3 c = lc.centerOfMassInBody(q, 0.0);
+  // Independent sum over the point masses, link points from RobotModel with shortened links.
+  const RobotConfig& rc = model().config();
+  RobotConfig thigh_cfg = rc, calf_cfg = rc;
+  thigh_cfg.legs.thigh_length_m *= 0.5;
+  thigh_cfg.legs.calf_length_m = 0.0;
+  calf_cfg.legs.calf_length_m *= 0.5;
+  const RobotModel thigh_model(thigh_cfg), calf_model(calf_cfg);
+  Vec3 sum = Vec3::Zero();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 ql(q[leg * 3], q[leg * 3 + 1], q[leg * 3 + 2]);
+    sum += rc.legs.hip.mass_kg * model().hipOffset(leg);
+    sum += rc.legs.thigh.mass_kg * thigh_model.footPositionInBody(leg, ql);
+    sum += rc.legs.calf.mass_kg * calf_model.footPositionInBody(leg, ql);
+    sum += rc.legs.foot_mass_kg * model().footPositionInBody(leg, ql);
+  }
+  sum += rc.arm.link_mass_kg * (rc.arm.mount_m + Vec3(0.5 * rc.arm.link_length_m, 0.0, 0.0));
+  EXPECT_LT((c - sum / model().totalMass()).norm(), 1e-12);
+  EXPECT_NEAR(c.y(), 0.0, 1e-12);  // symmetric legs
+  EXPECT_LT(c.z(), 0.0);           // the legs hang below the trunk centre
+  // Lowering the arm moves the CoM down and back.
+  const Vec3 lowered = lc.centerOfMassInBody(q, 1.2);
+  EXPECT_LT(lowered.x(), c.x());
+  EXPECT_LT(lowered.z(), c.z());
+}
+
 TEST(LegController, ClampsToLimitsAndZeroesNan) {
   LegController lc(model(), config().leg);
   Vec3 tau(100.0, -100.0, 10.0);
