@@ -57,7 +57,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
       ok = finite(in.manipulation_force_world_n[k]) && finite(in.gripper_position_world_m[k]);
   }
   if (!ok) {
-    problem_.reset(0, 0, 0);
+    problem_.reset(0, 0, 0, /*clear_dense=*/false);
     return false;
   }
 
@@ -69,8 +69,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
       if (in.contact[k][leg]) n += 3;
     }
   const int feet = n / 3;
-  problem_.reset(n, kRowsPerFoot * feet, 6 * N);
-  problem_.dense_hessian_valid = false;
+  problem_.reset(n, kRowsPerFoot * feet, 6 * N, /*clear_dense=*/false);
 
   // ---- per-step model: yaw (unwrapped) and lever arms from x_k ----
   x0_ = srbStateVector(in.state, g);
@@ -109,7 +108,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
   // ---- T_{k,j} = A_k ... A_{j+1} B_j (k >= j) ----
   for (int j = 0; j < N; ++j) {
     T(j, j) = bd_[j];
-    for (int k = j + 1; k < N; ++k) T(k, j).noalias() = ad_[k] * T(k - 1, j);
+    for (int k = j + 1; k < N; ++k) T(k, j) = srbAdTimes<6>(ad_[k], T(k - 1, j));
   }
   // ---- adjoint: U_{i,j} = Q T_{i,j} + A_{i+1}^T U_{i+1,j};  Hw_{ij} = B_i^T U_{i,j} (eq:cost) ----
   auto W = problem_.W();
@@ -117,7 +116,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
     U(N - 1, j) = q_diag_.asDiagonal() * T(N - 1, j);
     for (int i = N - 2; i >= j; --i) {
       U(i, j) = q_diag_.asDiagonal() * T(i, j);
-      U(i, j).noalias() += ad_[i + 1].transpose() * U(i + 1, j);
+      U(i, j) += srbAdTransposeTimes<6>(ad_[i + 1], U(i + 1, j));
     }
     for (int i = j; i < N; ++i) {
       const Eigen::Matrix<double, 6, 6> hij = 2.0 * bd_[i].transpose() * U(i, j);
@@ -128,7 +127,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
   // ---- gradient over wrenches: lambda_k = Q e_k + A_{k+1}^T lambda_{k+1}, gw_k = 2 B_k^T lambda_k ----
   for (int k = N - 1; k >= 0; --k) {
     adj_[k] = q_diag_.cwiseProduct(err_[k]);
-    if (k + 1 < N) adj_[k].noalias() += ad_[k + 1].transpose() * adj_[k + 1];
+    if (k + 1 < N) adj_[k] += srbAdTransposeTimes<1>(ad_[k + 1], adj_[k + 1]);
     gw_.segment<6>(6 * k).noalias() = 2.0 * bd_[k].transpose() * adj_[k];
   }
 

@@ -23,6 +23,11 @@ double maxStep(const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& dv
 
 OwnIpmSolver::OwnIpmSolver(const QpSettings& settings, int max_vars, int max_rows, int max_rank)
     : settings_(settings), lu_(std::max(max_rank, 1)) {
+  w_inv_ = MatX::Zero(std::max(max_rank, 1), std::max(max_rank, 1));
+  k_r_ = w_inv_;
+  comp_.assign(std::max(max_rank, 1), 0);
+  group_of_var_.assign(max_vars, -1);
+  members_.assign(std::max(max_rank, 1), 0);
   if (max_vars < 1 || max_rows < 0 || max_rank < 0) throw Error("OwnIpmSolver: bad capacity");
   if (settings.max_iterations < 1) throw Error("OwnIpmSolver: max_iterations must be >= 1");
   if (!(settings.tolerance > 0.0)) throw Error("OwnIpmSolver: tolerance must be > 0");
@@ -51,8 +56,11 @@ void OwnIpmSolver::multiplyC(const QpProblem& p, const Eigen::Ref<const VecX>& x
   }
   const auto C = p.C();
   for (const QpGroup& g : p.groups())
-    out.segment(g.row_offset, g.row_count).noalias() =
-        C.block(g.row_offset, g.var_offset, g.row_count, g.var_count) * x.segment(g.var_offset, g.var_count);
+    for (int r = g.row_offset; r < g.row_offset + g.row_count; ++r) {
+      double acc = 0.0;
+      for (int c = g.var_offset; c < g.var_offset + g.var_count; ++c) acc += C(r, c) * x[c];
+      out[r] = acc;
+    }
 }
 
 void OwnIpmSolver::multiplyCt(const QpProblem& p, const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) const {
@@ -65,8 +73,10 @@ void OwnIpmSolver::multiplyCt(const QpProblem& p, const Eigen::Ref<const VecX>& 
   }
   const auto C = p.C();
   for (const QpGroup& g : p.groups())
-    out.segment(g.var_offset, g.var_count).noalias() +=
-        C.block(g.row_offset, g.var_offset, g.row_count, g.var_count).transpose() * v.segment(g.row_offset, g.row_count);
+    for (int r = g.row_offset; r < g.row_offset + g.row_count; ++r) {
+      const double vr = v[r];
+      for (int c = g.var_offset; c < g.var_offset + g.var_count; ++c) out[c] += C(r, c) * vr;
+    }
 }
 
 void OwnIpmSolver::multiplyH(const QpProblem& p, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> out) {
@@ -97,16 +107,15 @@ void OwnIpmSolver::multiplyH(const QpProblem& p, const Eigen::Ref<const VecX>& x
   }
 }
 
-bool OwnIpmSolver::factor(const QpProblem& p) {
+bool OwnIpmSolver::formAndFactorDense(const QpProblem& p, double shift, double& max_diag) {
   const int n = p.numVars();
   const auto C = p.C();
-  if (!structured_) {
-    auto K = k_.topLeftCorner(n, n);
-    if (p.dense_hessian_valid)
-      K = p.H();
-    else
-      K = dense_h_.topLeftCorner(n, n);
-    if (p.groups().empty()) {
+  auto K = k_.topLeftCorner(n, n);
+  if (p.dense_hessian_valid)
+    K = p.H();
+  else
+    K = dense_h_.topLeftCorner(n, n);
+  if (p.groups().empty()) {
       if (p.numRows() > 0) K.noalias() += C.transpose() * sigma_.head(p.numRows()).asDiagonal() * C;
     } else {
       for (const QpGroup& g : p.groups()) {
@@ -115,38 +124,166 @@ bool OwnIpmSolver::factor(const QpProblem& p) {
             Cg.transpose() * sigma_.segment(g.row_offset, g.row_count).asDiagonal() * Cg;
       }
     }
-    Eigen::Ref<MatX> Kref(K);
-    Eigen::LLT<Eigen::Ref<MatX>> llt(Kref);
-    return llt.info() == Eigen::Success;
+  // A failed Cholesky is retried with a tiny diagonal shift (rounding near
+  // convergence, Sigma ~ 1e14); the IPM residuals stay exact.
+  max_diag = K.diagonal().cwiseAbs().maxCoeff();
+  K.diagonal().array() += shift * std::max(1.0, max_diag);
+  Eigen::Ref<MatX> Kref(K);
+  Eigen::LLT<Eigen::Ref<MatX>> llt(Kref);
+  return llt.info() == Eigen::Success;
+}
+
+bool OwnIpmSolver::factor(const QpProblem& p) {
+  const auto C = p.C();
+  if (!structured_) {
+    double shift = 0.0, max_diag = 0.0;
+    for (int attempt = 0; attempt < 5; ++attempt) {
+      if (formAndFactorDense(p, shift, max_diag)) return true;
+      shift = shift == 0.0 ? 1e-14 : shift * 100.0;
+    }
+    return false;
   }
-  // Structured: group blocks of D, then X_s = D_s^-1 G_s^T and I + W P.
+  // Structured: explicit inverses of the group blocks of D (3x3 per foot),
+  // then X_s = D_s^-1 G_s^T, P_s = G_s X_s and M = I + W P.
   const auto d = p.hessianDiagonal();
   for (std::size_t gi = 0; gi < p.groups().size(); ++gi) {
     const QpGroup& g = p.groups()[gi];
-    GroupMat Dg = C.block(g.row_offset, g.var_offset, g.row_count, g.var_count).transpose() *
-                  sigma_.segment(g.row_offset, g.row_count).asDiagonal() *
-                  C.block(g.row_offset, g.var_offset, g.row_count, g.var_count);
-    Dg.diagonal() += d.segment(g.var_offset, g.var_count);
-    group_llt_[gi].compute(Dg);
-    if (group_llt_[gi].info() != Eigen::Success) return false;
+    const int c = g.var_count;
+    if (c == 3) {
+      Mat3 D3 = Mat3::Zero();
+      for (int r = 0; r < g.row_count; ++r) {
+        const Eigen::Matrix<double, 1, 3> row = C.block<1, 3>(g.row_offset + r, g.var_offset);
+        D3.noalias() += sigma_[g.row_offset + r] * row.transpose() * row;
+      }
+      D3.diagonal() += d.segment<3>(g.var_offset);
+      // With Sigma ~ 1e14 near convergence the small pivots can be lost to
+      // rounding: retry with a tiny diagonal shift (the residuals stay exact).
+      Eigen::LLT<Mat3> llt(D3);
+      double shift = 1e-14 * D3.diagonal().maxCoeff();
+      for (int attempt = 0; attempt < 4 && llt.info() != Eigen::Success; ++attempt, shift *= 100.0)
+        llt.compute(D3 + shift * Mat3::Identity());
+      if (llt.info() != Eigen::Success) return false;
+      group_inv_[gi].topLeftCorner<3, 3>() = llt.solve(Mat3::Identity());
+    } else {
+      GroupMat Dg = C.block(g.row_offset, g.var_offset, g.row_count, c).transpose() *
+                    sigma_.segment(g.row_offset, g.row_count).asDiagonal() *
+                    C.block(g.row_offset, g.var_offset, g.row_count, c);
+      Dg.diagonal() += d.segment(g.var_offset, c);
+      Eigen::LLT<GroupMat> llt(Dg);
+      double shift = 1e-14 * Dg.diagonal().maxCoeff();
+      for (int attempt = 0; attempt < 4 && llt.info() != Eigen::Success; ++attempt, shift *= 100.0) {
+        GroupMat Dr = Dg;
+        Dr.diagonal().array() += shift;
+        llt.compute(Dr);
+      }
+      if (llt.info() != Eigen::Success) return false;
+      GroupMat inv = GroupMat::Identity(c, c);
+      llt.solveInPlace(inv);
+      group_inv_[gi].topLeftCorner(c, c) = inv;
+    }
   }
+  // Schur complement on the r wrench rows: K = W^-1 + P (Cholesky) when W is
+  // well conditioned, else M = I + W P (LU); P = G D^-1 G^T is block-diagonal.
   const int r = p.rank();
   auto M = m_r_.topLeftCorner(r, r);
-  M.setIdentity();
+  if (inverse_w_)
+    M = w_inv_.topLeftCorner(r, r);
+  else
+    M.setIdentity();
   for (const QpStage& s : p.stages()) {
     if (s.var_count == 0) continue;
     auto Xs = x_stage_.block(s.var_offset, s.row_offset, s.var_count, s.row_count);
-    Xs = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose();
-    for (int c = 0; c < s.row_count; ++c)
-      applyDinv(p, x_stage_.col(s.row_offset + c), s.var_offset, s.var_offset + s.var_count);
-    // P_s = G_s X_s, then columns of W P for this stage.
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12> Ps;
-    if (s.row_count > 12) return false;
-    Ps.noalias() = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * Xs;
-    M.middleCols(s.row_offset, s.row_count).noalias() += p.W().middleCols(s.row_offset, s.row_count) * Ps;
+    if (s.row_count == 6 && groupsAreTriples(p, s)) {
+      // the MPC's case: 3-variable groups tile the stage; fixed-size blocks
+      for (int v = s.var_offset; v < s.var_offset + s.var_count; v += 3)
+        x_stage_.block<3, 6>(v, s.row_offset).noalias() =
+            group_inv_[group_of_var_[v]].topLeftCorner<3, 3>() * p.G().block<6, 3>(s.row_offset, v).transpose();
+    } else {
+      Xs = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose();
+      applyDinvCols(p, Xs, s.var_offset);
+    }
+    if (s.row_count == 6) {
+      Eigen::Matrix<double, 6, 6> Ps = Eigen::Matrix<double, 6, 6>::Zero();
+      for (int v = 0; v < s.var_count; v += 3) {
+        if (v + 3 <= s.var_count)
+          Ps.noalias() += p.G().block<6, 3>(s.row_offset, s.var_offset + v) *
+                          x_stage_.block<3, 6>(s.var_offset + v, s.row_offset);
+        else
+          Ps.noalias() += p.G().block(s.row_offset, s.var_offset + v, 6, s.var_count - v) *
+                          x_stage_.block(s.var_offset + v, s.row_offset, s.var_count - v, 6);
+      }
+      if (inverse_w_)
+        M.block<6, 6>(s.row_offset, s.row_offset) += Ps;
+      else
+        M.middleCols<6>(s.row_offset).noalias() += p.W().middleCols<6>(s.row_offset) * Ps;
+    } else {
+      if (s.row_count > 12) return false;
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 12> Ps;
+      Ps.noalias() = p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * Xs;
+      if (inverse_w_)
+        M.block(s.row_offset, s.row_offset, s.row_count, s.row_count) += Ps;
+      else
+        M.middleCols(s.row_offset, s.row_count).noalias() += p.W().middleCols(s.row_offset, s.row_count) * Ps;
+    }
+  }
+  if (inverse_w_) {
+    Eigen::Ref<MatX> Mref(M);
+    Eigen::LLT<Eigen::Ref<MatX>> llt(Mref);
+    return llt.info() == Eigen::Success;
   }
   lu_.compute(M);
   return M.allFinite();
+}
+
+bool OwnIpmSolver::groupsAreTriples(const QpProblem& p, const QpStage& s) const {
+  for (int v = s.var_offset; v < s.var_offset + s.var_count; v += 3) {
+    const int gi = group_of_var_[v];
+    if (gi < 0 || p.groups()[gi].var_offset != v || p.groups()[gi].var_count != 3) return false;
+  }
+  return s.var_count % 3 == 0;
+}
+
+bool OwnIpmSolver::prepareInverseW(const QpProblem& p) {
+  // W is block-diagonal after a permutation when its rows split into
+  // independent sets (the MPC: torques, and the x, y, z forces, never share a
+  // weighted state). Invert each connected component on its own.
+  const int r = p.rank();
+  const auto W = p.W();
+  for (int i = 0; i < r; ++i) comp_[i] = i;
+  auto find = [this](int i) {
+    while (comp_[i] != i) i = comp_[i] = comp_[comp_[i]];
+    return i;
+  };
+  for (int j = 0; j < r; ++j)
+    for (int i = j + 1; i < r; ++i)
+      if (W(i, j) != 0.0) {
+        const int a = find(i), b = find(j);
+        if (a != b) comp_[std::max(a, b)] = std::min(a, b);
+      }
+  for (int i = 0; i < r; ++i) comp_[i] = find(i);
+  auto Winv = w_inv_.topLeftCorner(r, r);
+  Winv.setZero();
+  for (int root = 0; root < r; ++root) {
+    if (comp_[root] != root) continue;
+    int c = 0;
+    for (int i = root; i < r; ++i)
+      if (comp_[i] == root) members_[c++] = i;
+    auto L = k_r_.topLeftCorner(c, c);
+    for (int b = 0; b < c; ++b)
+      for (int a = 0; a < c; ++a) L(a, b) = W(members_[a], members_[b]);
+    Eigen::Ref<MatX> Lref(L);
+    Eigen::LLT<Eigen::Ref<MatX>> llt(Lref);
+    if (llt.info() != Eigen::Success) return false;
+    const auto diag = L.diagonal();
+    if (!(diag.minCoeff() > 1e-6 * diag.maxCoeff())) return false;  // condition above ~1e12: LU form
+    auto Inv = m_r_.topLeftCorner(c, c);
+    Inv.setIdentity();
+    L.triangularView<Eigen::Lower>().solveInPlace(Inv);
+    L.triangularView<Eigen::Lower>().transpose().solveInPlace(Inv);
+    for (int b = 0; b < c; ++b)
+      for (int a = 0; a < c; ++a) Winv(members_[a], members_[b]) = Inv(a, b);
+  }
+  return Winv.allFinite();
 }
 
 void OwnIpmSolver::applyDinv(const QpProblem& p, Eigen::Ref<VecX> v, int begin, int end) const {
@@ -157,11 +294,49 @@ void OwnIpmSolver::applyDinv(const QpProblem& p, Eigen::Ref<VecX> v, int begin, 
     if (g.var_offset + g.var_count <= begin || g.var_count == 0) continue;
     if (g.var_offset >= end) break;
     for (int i = next; i < g.var_offset; ++i) v[i] *= d_inv_free_[i];
-    auto seg = v.segment(g.var_offset, g.var_count);
-    group_llt_[gi].solveInPlace(seg);
+    if (g.var_count == 3) {
+      const Vec3 t = group_inv_[gi].topLeftCorner<3, 3>() * v.segment<3>(g.var_offset);
+      v.segment<3>(g.var_offset) = t;
+    } else {
+      GroupVec t = group_inv_[gi].topLeftCorner(g.var_count, g.var_count) * v.segment(g.var_offset, g.var_count);
+      v.segment(g.var_offset, g.var_count) = t;
+    }
     next = g.var_offset + g.var_count;
   }
   for (int i = next; i < end; ++i) v[i] *= d_inv_free_[i];
+}
+
+void OwnIpmSolver::applyDinvCols(const QpProblem& p, Eigen::Ref<MatX> X, int begin) const {
+  // X holds the rows [begin, begin + X.rows()) of the variables.
+  const int end = begin + static_cast<int>(X.rows());
+  int next = begin;
+  for (std::size_t gi = 0; gi < p.groups().size(); ++gi) {
+    const QpGroup& g = p.groups()[gi];
+    if (g.var_offset + g.var_count <= begin || g.var_count == 0) continue;
+    if (g.var_offset >= end) break;
+    for (int i = next; i < g.var_offset; ++i) X.row(i - begin) *= d_inv_free_[i];
+    const int c = g.var_count;
+    for (int col = 0; col < X.cols(); ++col) {
+      if (c == 3) {
+        const Vec3 t = group_inv_[gi].topLeftCorner<3, 3>() * X.block<3, 1>(g.var_offset - begin, col);
+        X.block<3, 1>(g.var_offset - begin, col) = t;
+      } else {
+        GroupVec t = group_inv_[gi].topLeftCorner(c, c) * X.block(g.var_offset - begin, col, c, 1);
+        X.block(g.var_offset - begin, col, c, 1) = t;
+      }
+    }
+    next = g.var_offset + g.var_count;
+  }
+  for (int i = next; i < end; ++i) X.row(i - begin) *= d_inv_free_[i];
+}
+
+void OwnIpmSolver::applyNormal(const QpProblem& p, const Eigen::Ref<const VecX>& v, Eigen::Ref<VecX> out) {
+  const int m = p.numRows();
+  multiplyH(p, v, out);
+  multiplyC(p, v, cdx_);
+  for (int i = 0; i < m; ++i) cdx_[i] *= sigma_[i];
+  multiplyCt(p, cdx_, tmp_n2_);
+  out.head(p.numVars()) += tmp_n2_.head(p.numVars());
 }
 
 void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
@@ -181,8 +356,14 @@ void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
     w.segment(s.row_offset, s.row_count).noalias() =
         p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * b.segment(s.var_offset, s.var_count);
   auto y = y_r_.head(r);
-  y.noalias() = p.W() * w;
-  w = lu_.solve(y);
+  if (inverse_w_) {
+    auto Lk = m_r_.topLeftCorner(r, r).triangularView<Eigen::Lower>();
+    Lk.solveInPlace(w);
+    Lk.transpose().solveInPlace(w);
+  } else {
+    y.noalias() = p.W() * w;
+    w = lu_.solve(y);
+  }
   // dx = t - X y
   for (const QpStage& s : p.stages())
     b.segment(s.var_offset, s.var_count).noalias() -=
@@ -219,6 +400,10 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   structured_ = have_d && !force_dense_ && nd * nd * nd > 2.0 * rd * rd * rd;
   if (structured_) {
     d_inv_free_.head(n) = p.hessianDiagonal().cwiseInverse();
+    for (int i = 0; i < n; ++i) group_of_var_[i] = -1;
+    for (std::size_t gi = 0; gi < p.groups().size(); ++gi)
+      for (int v = 0; v < p.groups()[gi].var_count; ++v) group_of_var_[p.groups()[gi].var_offset + v] = static_cast<int>(gi);
+    inverse_w_ = !force_lu_ && prepareInverseW(p);
   } else if (!p.dense_hessian_valid) {
     p.formDenseHessian(dense_h_);
   }
@@ -240,14 +425,56 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
     hu[i] = std::isfinite(up[i]) ? 1.0 : 0.0;
     active += static_cast<int>(hl[i] + hu[i]);
   }
-  // Start: x = 0, slacks at least 1 (infeasible start), duals 1.
+  // Start (Mehrotra's heuristic for a QP): x from the least-squares problem
+  // min 1/2 x^T H x + g^T x + 1/2 sum |a_j x - b_j|^2 (Sigma = I), slacks
+  // from x, then both shifted to be positive and balanced.
   x.setZero();
+  bool started = false;
+  if (active > 0) {
+    for (int i = 0; i < m; ++i) {
+      sig[i] = hl[i] + hu[i];
+      vm[i] = hl[i] * (hl[i] != 0.0 ? lo[i] : 0.0) + hu[i] * (hu[i] != 0.0 ? up[i] : 0.0);
+    }
+    if (factor(p)) {
+      multiplyCt(p, v_m_, tmp_n_);
+      dx = tmp_n_.head(n) - p.g();
+      solveFactored(p, dx_);
+      if (dx.allFinite()) {
+        x = dx;
+        started = true;
+      }
+    }
+  }
+  if (!started) x.setZero();
   multiplyC(p, x_, cx_);
+  double min_s = kQpInfinity;
   for (int i = 0; i < m; ++i) {
-    sl[i] = hl[i] != 0.0 ? std::max(cx[i] - lo[i], 1.0) : 1.0;
-    su[i] = hu[i] != 0.0 ? std::max(up[i] - cx[i], 1.0) : 1.0;
+    sl[i] = hl[i] != 0.0 ? cx[i] - lo[i] : 1.0;
+    su[i] = hu[i] != 0.0 ? up[i] - cx[i] : 1.0;
+    if (hl[i] != 0.0) min_s = std::min(min_s, sl[i]);
+    if (hu[i] != 0.0) min_s = std::min(min_s, su[i]);
     zl[i] = hl[i];
     zu[i] = hu[i];
+  }
+  if (active > 0) {
+    const double shift = std::max(-1.5 * min_s, 0.0) + 1e-2;
+    for (int i = 0; i < m; ++i) {
+      if (hl[i] != 0.0) sl[i] += shift;
+      if (hu[i] != 0.0) su[i] += shift;
+    }
+    const double sz = sl.dot(zl) + su.dot(zu);
+    const double ds = 0.5 * sz / (zl.sum() + zu.sum());
+    const double dz = 0.5 * sz / (sl.cwiseProduct(hl).sum() + su.cwiseProduct(hu).sum());
+    for (int i = 0; i < m; ++i) {
+      if (hl[i] != 0.0) {
+        sl[i] += ds;
+        zl[i] += dz;
+      }
+      if (hu[i] != 0.0) {
+        su[i] += ds;
+        zu[i] += dz;
+      }
+    }
   }
   const double g_scale = std::max(1.0, infNorm(p.g()));
   double b_scale = 1.0;
@@ -276,7 +503,11 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       res.status = QpStatus::kNumericalError;
       break;
     }
-    if (rd_n <= tol * g_scale && rp_n <= tol * b_scale && mu <= tol) {
+    // Scaled criteria: dual residual against the size of its terms, the mean
+    // complementarity against the objective's magnitude.
+    const double d_scale = std::max({g_scale, infNorm(hx_.head(n)), infNorm(tmp_n_.head(n))});
+    const double obj = 0.5 * x.dot(hx_.head(n)) + p.g().dot(x);
+    if (rd_n <= tol * d_scale && rp_n <= tol * b_scale && mu <= tol * std::max(1.0, std::abs(obj))) {
       res.status = QpStatus::kOptimal;
       break;
     }
@@ -320,6 +551,16 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       dx = rhs;
       solveFactored(p, dx_);
       if (!dx.allFinite()) break;
+      // One step of iterative refinement against the exact normal matrix on
+      // the corrector (keeps the dual residual from growing when Sigma spans ~1e18).
+      if (pass == 1) {
+        applyNormal(p, dx_, hx_);
+        auto corr = hx_.head(n);
+        corr = rhs - corr;
+        solveFactored(p, hx_);
+        dx += corr;
+        if (!dx.allFinite()) break;
+      }
       multiplyC(p, dx_, cdx_);
       for (int i = 0; i < m; ++i) {
         if (hl[i] != 0.0) {

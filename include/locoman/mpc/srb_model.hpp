@@ -48,6 +48,33 @@ WrenchMap forceToWrench(const Vec3& lever_arm_m);
 /// Exact ZOH of (A, B_w) over dt (closed form of exp([A B_w; 0 0] dt), M^3 = 0).
 void srbDiscretize(const SrbMatA& A, const SrbMatBw& Bw, double dt_s, SrbMatA& Ad, SrbMatBw& Bd);
 
+/// Ad * M using the sparsity of the SRB A_d (identity plus the blocks
+/// Theta<-omega, p<-v, p<-g, v<-g); equal to the dense product for any A_d of
+/// srbDiscretize, at a fraction of its cost (the condensing's inner loop).
+template <int Cols>
+Eigen::Matrix<double, kSrbStates, Cols> srbAdTimes(const SrbMatA& Ad, const Eigen::Matrix<double, kSrbStates, Cols>& M) {
+  using I = SrbIndex;
+  Eigen::Matrix<double, kSrbStates, Cols> out = M;
+  out.template middleRows<3>(I::kTheta).noalias() += Ad.block<3, 3>(I::kTheta, I::kOmega) * M.template middleRows<3>(I::kOmega);
+  out.template middleRows<3>(I::kPos).noalias() += Ad.block<3, 3>(I::kPos, I::kVel) * M.template middleRows<3>(I::kVel);
+  out.template middleRows<3>(I::kPos).noalias() += Ad.block<3, 1>(I::kPos, I::kGravity) * M.row(I::kGravity);
+  out.template middleRows<3>(I::kVel).noalias() += Ad.block<3, 1>(I::kVel, I::kGravity) * M.row(I::kGravity);
+  return out;
+}
+
+/// Ad^T * M with the same sparsity.
+template <int Cols>
+Eigen::Matrix<double, kSrbStates, Cols> srbAdTransposeTimes(const SrbMatA& Ad,
+                                                            const Eigen::Matrix<double, kSrbStates, Cols>& M) {
+  using I = SrbIndex;
+  Eigen::Matrix<double, kSrbStates, Cols> out = M;
+  out.template middleRows<3>(I::kOmega).noalias() += Ad.block<3, 3>(I::kTheta, I::kOmega).transpose() * M.template middleRows<3>(I::kTheta);
+  out.template middleRows<3>(I::kVel).noalias() += Ad.block<3, 3>(I::kPos, I::kVel).transpose() * M.template middleRows<3>(I::kPos);
+  out.row(I::kGravity).noalias() += Ad.block<3, 1>(I::kPos, I::kGravity).transpose() * M.template middleRows<3>(I::kPos);
+  out.row(I::kGravity).noalias() += Ad.block<3, 1>(I::kVel, I::kGravity).transpose() * M.template middleRows<3>(I::kVel);
+  return out;
+}
+
 /// General matrix exponential, Pade(13) with scaling and squaring
 /// (Higham 2005). Allocates; used off the 1 kHz path (tests, checks).
 MatX matrixExponential(const MatX& M);

@@ -56,9 +56,13 @@ class QpProblem {
   QpProblem(int max_vars, int max_rows, int max_rank) { reserve(max_vars, max_rows, max_rank); }
   void reserve(int max_vars, int max_rows, int max_rank);
 
-  /// Starts a problem with n variables and m rows: zeroes H, g, C, sets the
-  /// bounds to (-inf, +inf), clears groups/stages. Throws Error beyond capacity.
-  void reset(int num_vars, int num_rows, int rank = 0);
+  /// Starts a problem with n variables and m rows: zeroes g, C, G, W, sets the
+  /// bounds to (-inf, +inf), clears groups/stages. With clear_dense = false
+  /// (fast path of a caller that writes C and G only inside groups/stages and
+  /// fills H itself, if at all) only the previous problem's group/stage
+  /// blocks of C and G are zeroed, H is left as is and dense_hessian_valid is
+  /// set to false. Throws Error beyond capacity.
+  void reset(int num_vars, int num_rows, int rank = 0, bool clear_dense = true);
 
   int numVars() const { return n_; }
   int numRows() const { return m_; }
@@ -116,7 +120,7 @@ class QpProblem {
   int n_ = 0, m_ = 0, r_ = 0;
   MatX hessian_, constraints_, factor_weight_, factor_map_;
   VecX gradient_, lower_, upper_, hessian_diag_;
-  mutable VecX scratch_;
+  mutable VecX scratch_, scratch2_;
   FixedVector<QpGroup, kMaxGroups> groups_;
   FixedVector<QpStage, kMaxStages> stages_;
 };

@@ -1,0 +1,90 @@
+// BM_MpcSolve/<solver>/<stance feet>: ConvexMpc::solve (QP build + solve) on
+// the same seeded problems for every solver (tests/unit/mpc_test_problems.hpp):
+// 16 problems per case, cycled, half of them with an 80 N load at the gripper,
+// disturbed states so that friction and force bounds are active.
+
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "../unit/mpc_test_problems.hpp"
+#include "locoman/config/robot_config.hpp"
+#include "locoman/mpc/condensed_qp.hpp"
+#include "locoman/mpc/convex_mpc.hpp"
+
+namespace locoman {
+namespace {
+
+const RobotModel& benchModel() {
+  static const RobotModel model(loadRobotConfig("config/robot/aliengo.yaml"));
+  return model;
+}
+
+std::vector<MpcInput> benchProblems(const MpcConfig& cfg, int stance_feet) {
+  std::vector<MpcInput> v;
+  for (int i = 0; i < 16; ++i) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = stance_feet;
+    opt.heavy_load = (i % 2 == 1);
+    opt.severity = 0.5 + 0.1 * i;
+    v.push_back(test::makeMpcScenario(benchModel(), cfg, 500 + i, opt));
+  }
+  return v;
+}
+
+void mpcSolve(benchmark::State& state, QpSolverKind kind, int stance_feet) {
+  MpcConfig cfg = loadMpcConfig("config/controller/mpc.yaml");
+  cfg.solver = kind;
+  cfg.mu = 0.4;  // more friction rows active
+  ConvexMpc mpc(benchModel(), cfg);
+  const std::vector<MpcInput> problems = benchProblems(cfg, stance_feet);
+  MpcOutput out;
+  std::size_t i = 0;
+  long iterations = 0, failures = 0, solves = 0;
+  for (auto _ : state) {
+    const bool ok = mpc.solve(problems[i], out);
+    benchmark::DoNotOptimize(out.foot_force_world_n[0]);
+    iterations += out.iterations;
+    failures += ok ? 0 : 1;
+    ++solves;
+    i = (i + 1) % problems.size();
+  }
+  state.counters["qp_iters"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, solves));
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["vars"] = out.stance_variables;
+}
+
+// The QP build alone (model, discretisation, condensing, constraints).
+void mpcBuild(benchmark::State& state, int stance_feet, bool dense) {
+  MpcConfig cfg = loadMpcConfig("config/controller/mpc.yaml");
+  CondensedQp qp(benchModel(), cfg);
+  const std::vector<MpcInput> problems = benchProblems(cfg, stance_feet);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(qp.build(problems[i], dense));
+    i = (i + 1) % problems.size();
+  }
+}
+
+const bool kRegistered = [] {
+  for (int feet : {4, 2}) {
+    benchmark::RegisterBenchmark(("BM_MpcBuild/factored/" + std::to_string(feet)).c_str(),
+                                 [feet](benchmark::State& s) { mpcBuild(s, feet, false); })
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_MpcBuild/dense/" + std::to_string(feet)).c_str(),
+                                 [feet](benchmark::State& s) { mpcBuild(s, feet, true); })
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt})
+    for (int feet : {4, 2}) {
+      const std::string name = std::string("BM_MpcSolve/") + qpSolverKindName(kind) + "/" + std::to_string(feet);
+      auto* b = benchmark::RegisterBenchmark(name.c_str(), [kind, feet](benchmark::State& s) { mpcSolve(s, kind, feet); });
+      b->Unit(benchmark::kMicrosecond);
+      if (kind == QpSolverKind::kIpopt) b->Iterations(160);
+      if (kind == QpSolverKind::kAlglib) b->Iterations(320);
+    }
+  return true;
+}();
+
+}  // namespace
+}  // namespace locoman
