@@ -14,7 +14,10 @@
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "locoman/runtime/walk_controller.hpp"
+#include "locoman/arm/arm_driver.hpp"
+#include "locoman/arm/motor_model.hpp"
 #include "sim/arm_plant.hpp"
+#include "sim/can_arm_plant.hpp"
 #include "sim/sim_backend.hpp"
 #include "sim/world.hpp"
 
@@ -55,6 +58,9 @@ int walkCommand(int argc, char** argv) {
                 {"push-n", "N", "lateral push force (world +y), N; 0 = no push", "0"},
                 {"push-at-s", "T", "push start time, s", "5"},
                 {"push-duration-s", "D", "push duration, s", "0.1"},
+                {"arm", "MODE", "held (CAN-free arm fixture) | can (arm driver + simulated CAN motor, holding)", "held"},
+                {"arm-driver", "FILE", "arm driver configuration (--arm can)", "config/arm/driver.yaml"},
+                {"arm-motor", "FILE", "simulated motor model (--arm can)", "config/arm/motors/ak10-9.yaml"},
             }));
   if (!args.parse(argc, argv)) return 0;
 
@@ -83,7 +89,12 @@ int walkCommand(int argc, char** argv) {
   if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
   const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
 
-  WalkController walk(model, loco, mpc);
+  const std::string arm_mode = args.get("arm");
+  if (arm_mode != "held" && arm_mode != "can") throw Error("walk: --arm must be 'held' or 'can', got '" + arm_mode + "'");
+  const bool can_arm = arm_mode == "can";
+  ArmDriverConfig driver_config;
+  if (can_arm) driver_config = loadArmDriverConfig(args.get("arm-driver"));
+  WalkController walk(model, loco, mpc, can_arm ? &driver_config : nullptr);
   sim::World world(robot, world_config);
   // Start standing in the nominal stance, feet just touching the ground.
   LegJointArray q0{};
@@ -92,8 +103,12 @@ int walkCommand(int argc, char** argv) {
   BasePose pose;
   pose.position_m = Vec3(0.0, 0.0, world.groundTouchHeight(q0));
   world.setInitialPose(pose, q0, world_config.held_arm.q_rad);
-  sim::HeldArmPlant arm(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
-  sim::SimBackend backend(world, arm);
+  std::unique_ptr<sim::ArmPlant> arm;
+  if (can_arm)
+    arm = std::make_unique<sim::CanArmPlant>(loadMotorModel(args.get("arm-motor")), robot.arm.actuator, loco.tick_s);
+  else
+    arm = std::make_unique<sim::HeldArmPlant>(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
+  sim::SimBackend backend(world, *arm);
   backend.setOperatorCommand(command);
 
   const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
@@ -133,6 +148,13 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("mpc_failures", metrics.mpcFailures());
   report.setMetric("torque_clamped_ticks", loop.lastOutput().diag.loco.clamped_ticks);
   report.setMetric("push_n", push_n);
+  report.setMetric("arm_q_final_rad", world.sensors().arm_q_rad);
+  report.setNote("arm", arm_mode);
+  if (can_arm) {
+    report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
+    report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
+    report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
+  }
   report.write(args.get("out"));
 
   std::cout << "walk: " << (ok ? "ok" : "FAILED (robot fell)") << ", " << stats.ticks << " ticks, forward "
