@@ -85,28 +85,31 @@ void SocketCanArmBackend::write(const CycleOutput& out) {
   }
   if (!sent || options_.reply_wait_ns == 0) return;
   // Wait for the reply (on the master id); anything else received meanwhile is kept too.
+  // No receive() before the first poll: the reply cannot be there yet, and under UML
+  // every system call costs about 0.1 ms. After the reply the rest is left for read().
   const std::int64_t deadline = t_send + options_.reply_wait_ns;
   pollfd pfd{bus_.fd(), POLLIN, 0};
+  std::int64_t now_ns = t_send;
   for (;;) {
-    CanFrame f;
-    bool got_reply = false;
-    std::int64_t t_recv = 0;
-    while (bus_.receive(f)) {
-      if (t_recv == 0) t_recv = monotonicNs();
-      take(f, t_recv);
-      if (!got_reply && !f.error && !f.extended && f.id == options_.reply_id) {
-        got_reply = true;
-        if (stats_.latency_ns.size() < stats_.latency_ns.capacity()) stats_.latency_ns.push_back(t_recv - t_send);
-      }
-    }
-    if (got_reply) return;
-    const std::int64_t left = deadline - (t_recv ? t_recv : monotonicNs());
+    const std::int64_t left = deadline - now_ns;
     if (left <= 0) {
       ++stats_.reply_timeouts;
       return;
     }
     timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
-    if (ppoll(&pfd, 1, &ts, nullptr) < 0 && errno != EINTR) throw Error("arm backend: poll on the CAN socket failed");
+    const int r = ppoll(&pfd, 1, &ts, nullptr);
+    if (r < 0 && errno != EINTR) throw Error("arm backend: poll on the CAN socket failed");
+    now_ns = monotonicNs();
+    if (r > 0 && (pfd.revents & POLLIN)) {
+      CanFrame f;
+      while (bus_.receive(f)) {
+        take(f, now_ns);
+        if (!f.error && !f.extended && f.id == options_.reply_id) {
+          if (stats_.latency_ns.size() < stats_.latency_ns.capacity()) stats_.latency_ns.push_back(now_ns - t_send);
+          return;
+        }
+      }
+    }
   }
 }
 

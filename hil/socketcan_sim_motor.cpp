@@ -34,14 +34,17 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
   pollfd pfd{bus_.fd(), POLLIN, 0};
 
   std::int64_t now = t0;
+  bool readable = true;
   while (!(stop && *stop)) {
     // Frames first, before even reading the clock: a reply must leave as soon as its
-    // command arrived (under UML every syscall costs about 0.1 ms). They are stamped with
-    // the clock read of this wake-up's start, at most one physics step old.
+    // command arrived (under UML every system call costs about 0.1 ms). One frame per
+    // wake-up (poll reports the next at once); stamped with the last clock read, at most
+    // one physics step old.
     CanFrame f, reply;
-    while (bus_.receive(f)) {
+    if (readable && bus_.receive(f)) {
       if (motor_.onFrame(usSince(now), f, reply) && bus_.send(reply) != CanSendResult::kOk) ++st.send_failures;
     }
+    readable = false;
     now = monotonicNs();
     if (end != 0 && now >= end) break;
     if (now >= next_step) {
@@ -65,6 +68,7 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
     timespec ts{static_cast<time_t>(wait / 1'000'000'000), static_cast<long>(wait % 1'000'000'000)};
     const int r = ppoll(&pfd, 1, &ts, nullptr);
     if (r < 0 && errno != EINTR) throw Error("sim-motor: poll on the CAN socket failed");
+    readable = r > 0 && (pfd.revents & POLLIN);
   }
   st.elapsed_s = static_cast<double>(monotonicNs() - t0) * 1e-9;
   st.frames_received = motor_.framesReceived();
