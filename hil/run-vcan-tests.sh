@@ -82,6 +82,11 @@ EOF
       exit 0
     fi
   fi
+  # The guest starts with an empty environment: pass the arm bench overrides on.
+  for v in ARM_REPLY_WAIT_US ARM_FAIL_MISSED_ABOVE ARM_FAIL_RMS_ABOVE; do
+    eval "val=\${$v:-}"
+    [ -n "$val" ] && echo "$v='$val'" >> "$ENV_FILE"
+  done
   mkdir -p "$WORK/uml"
   echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR)"
   timeout -k 10 "$UML_TIMEOUT_S" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
