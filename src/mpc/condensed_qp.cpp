@@ -174,6 +174,7 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
     step_start += stage_vars;
     problem_.stages().push_back(stage);
   }
+  problem_.objective_offset = cost_constant_;
   if (dense_hessian) {
     problem_.formDenseHessian(problem_.H());
     problem_.dense_hessian_valid = true;

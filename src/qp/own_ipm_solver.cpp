@@ -507,7 +507,7 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
     // complementarity against the objective's magnitude.
     const double d_scale = std::max({g_scale, infNorm(hx_.head(n)), infNorm(tmp_n_.head(n))});
     const double obj = 0.5 * x.dot(hx_.head(n)) + p.g().dot(x);
-    if (rd_n <= tol * d_scale && rp_n <= tol * b_scale && mu <= tol * std::max(1.0, std::abs(obj))) {
+    if (rd_n <= tol * d_scale && rp_n <= tol * b_scale && mu <= tol * std::max(1.0, std::abs(obj + p.objective_offset))) {
       res.status = QpStatus::kOptimal;
       break;
     }

@@ -61,6 +61,7 @@ void QpProblem::reset(int num_vars, int num_rows, int rank, bool clear_dense) {
   groups_.clear();
   stages_.clear();
   dense_hessian_valid = clear_dense;
+  objective_offset = 0.0;
 }
 
 void QpProblem::formDenseHessian(Eigen::Ref<MatX> out) const {

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/error.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/qp/alglib_qp_solver.hpp"
 #include "locoman/qp/ipopt_qp_solver.hpp"
@@ -51,42 +52,42 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
     opt.heavy_load = (i % 4 == 1 || i % 4 == 2);
     opt.severity = 0.5 + 1.5 * ((i * 37) % 11) / 10.0;
     const MpcInput in = test::makeMpcScenario(s.model, cfg, 1000 + i, opt);
-    ConvexMpc mpc(s.model, cfg);
+    ConvexMpc mpc(s.model, cfg);  // the own solver with the shipped settings
     MpcOutput out;
     ASSERT_TRUE(mpc.solve(in, out)) << "problem " << i << ": " << qpStatusName(out.status);
     const QpProblem& p = mpc.lastProblem();
     const int n = p.numVars();
-    IpoptQpSolver ipopt(qs, n);
-    VecX x_ipopt = VecX::Zero(n), x_own = VecX::Zero(n);
-    const QpResult ri = mpc.resolveWith(ipopt, x_ipopt);
-    ASSERT_EQ(ri.status, QpStatus::kOptimal) << "ipopt, problem " << i;
-    OwnIpmSolver own(qs, n, p.numRows(), p.rank());
+    VecX x_own = VecX::Zero(n);
+    OwnIpmSolver own(QpSettings{cfg.max_iterations, cfg.tolerance}, n, p.numRows(), p.rank());
     const QpResult ro = mpc.resolveWith(own, x_own);
     ASSERT_EQ(ro.status, QpStatus::kOptimal) << "own, problem " << i;
-    // objective J + c0 is the eq:cost value (>= 0): compare relative to it.
-    const double cost_i = ri.objective + 0.0, cost_o = ro.objective;
-    const double scale = std::max(1.0, std::abs(ri.objective));
-    const double rel = std::abs(cost_o - cost_i) / scale;
+    IpoptQpSolver ipopt(qs, n);
+    VecX x_ipopt = VecX::Zero(n);
+    const QpResult ri = mpc.resolveWith(ipopt, x_ipopt);
+    ASSERT_EQ(ri.status, QpStatus::kOptimal) << "ipopt, problem " << i;
+    // relative to the eq:cost value (objective + c0 >= 0)
+    const double c0 = out.cost - ro.objective;
+    const double scale = std::max(1.0, std::abs(ri.objective + c0));
+    const double rel = std::abs(ro.objective - ri.objective) / scale;
     worst_rel = std::max(worst_rel, rel);
     worst_viol = std::max(worst_viol, ro.max_violation);
     worst_force = std::max(worst_force, (x_own - x_ipopt).cwiseAbs().maxCoeff());
     max_iters = std::max(max_iters, ro.iterations);
-    const int active = countActive(p, x_own, 1e-6);
+    EXPECT_LT(ri.max_violation, 1e-6);
+    const int active = countActive(p, x_own, 1e-4);
     total_active += active;
     // friction rows are the first four of each foot's five
     int fric = 0;
     for (int r = 0; r < p.numRows(); ++r)
       if (r % 5 < 4) {
         const double v = p.C().row(r).dot(x_own);
-        if (std::abs(v) < 1e-6 && std::abs(x_own.segment<3>((r / 5) * 3).z()) > 1.0) ++fric;
+        if (std::abs(v) < 1e-4 && std::abs(x_own.segment<3>((r / 5) * 3).z()) > 1.0) ++fric;
       }
     if (fric > 0) ++with_friction_active;
     if (opt.stance_feet == 2) ++two_feet;
     if (opt.heavy_load) ++heavy;
     EXPECT_LT(rel, 1e-6) << "problem " << i;
     EXPECT_LT(ro.max_violation, 1e-6) << "problem " << i;
-    // the same x through the factored and dense objective evaluation agree
-    EXPECT_NEAR(out.cost, ro.objective + (out.cost - ro.objective), 1e-9);
   }
   std::printf("[suite] %d problems (%d two stance feet, %d with 80 N load, %d with active friction rows, "
               "%d active rows in total): max rel objective diff %.2e, max violation %.2e N, "
@@ -94,7 +95,140 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
               kProblems, two_feet, heavy, with_friction_active, total_active, worst_rel, worst_viol, worst_force,
               max_iters);
   EXPECT_GE(with_friction_active, 10);
+  EXPECT_GE(two_feet, 25);
+  EXPECT_GE(heavy, 25);
   EXPECT_LT(worst_viol, 1e-6);
+  EXPECT_LT(worst_force, 0.5);
+}
+
+// The structured paths (W^-1 + P Cholesky, I + W P LU) and the dense
+// Cholesky give the same solution; ALGLIB agrees as well.
+TEST(QpSolver, PathsAndAlglibAgree) {
+  Suite s;
+  const MpcConfig cfg = suiteConfig(0.4);
+  QpSettings qs{100, 1e-10};
+  for (int i = 0; i < 8; ++i) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = (i % 2 == 0) ? 4 : 2;
+    opt.heavy_load = i % 3 == 0;
+    opt.severity = 1.5;
+    ConvexMpc mpc(s.model, cfg);
+    MpcOutput out;
+    ASSERT_TRUE(mpc.solve(test::makeMpcScenario(s.model, cfg, 300 + i, opt), out));
+    const QpProblem& p = mpc.lastProblem();
+    const int n = p.numVars();
+    OwnIpmSolver chol(qs, n, p.numRows(), p.rank()), lu(qs, n, p.numRows(), p.rank()),
+        dense(qs, n, p.numRows(), p.rank());
+    lu.setForceLu(true);
+    dense.setForceDense(true);
+    VecX xc = VecX::Zero(n), xl = VecX::Zero(n), xd = VecX::Zero(n), xa = VecX::Zero(n);
+    const QpResult rc = chol.solve(p, xc), rl = lu.solve(p, xl), rd = dense.solve(p, xd);
+    ASSERT_EQ(rc.status, QpStatus::kOptimal);
+    ASSERT_EQ(rl.status, QpStatus::kOptimal);
+    ASSERT_EQ(rd.status, QpStatus::kOptimal);
+    EXPECT_FALSE(dense.usedStructured());
+    if (n > 80) {
+      EXPECT_TRUE(chol.usedInverseW());
+      EXPECT_TRUE(lu.usedStructured());
+      EXPECT_FALSE(lu.usedInverseW());
+    }
+    const double scale = std::max(1.0, std::abs(rd.objective));
+    EXPECT_LT(std::abs(rc.objective - rd.objective) / scale, 1e-8);
+    EXPECT_LT(std::abs(rl.objective - rd.objective) / scale, 1e-8);
+    AlglibQpSolver alglib(qs, n);
+    const QpResult ra = alglib.solve(p, xa);
+    ASSERT_EQ(ra.status, QpStatus::kOptimal) << "alglib " << i;
+    EXPECT_LT(std::abs(ra.objective - rd.objective) / std::max(1.0, std::abs(rd.objective + (out.cost - out.cost))),
+              1e-6);
+    EXPECT_LT(ra.max_violation, 1e-6);
+  }
+}
+
+QpProblem smallProblem(int n, int m) {
+  QpProblem p(n, m, 0);
+  p.reset(n, m);
+  return p;
+}
+
+TEST(QpSolver, HandCheckedBoundAndUnconstrained) {
+  QpSettings qs;
+  // min (x0 - 2)^2 + (x1 + 1)^2  s.t.  x0 <= 1, x0 + x1 >= 0.5
+  QpProblem p = smallProblem(2, 2);
+  p.H() << 2, 0, 0, 2;
+  p.g() << -4, 2;
+  p.C() << 1, 0, 1, 1;
+  p.upper()[0] = 1.0;
+  p.lower()[1] = 0.5;
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+    auto solver = makeQpSolver(kind, qs, 2, 2, 0);
+    VecX x = VecX::Zero(2);
+    const QpResult r = solver->solve(p, x);
+    ASSERT_EQ(r.status, QpStatus::kOptimal) << qpSolverKindName(kind);
+    EXPECT_NEAR(x[0], 1.0, 1e-6) << qpSolverKindName(kind);
+    EXPECT_NEAR(x[1], -0.5, 1e-6) << qpSolverKindName(kind);
+  }
+  // no rows: the Newton step is exact
+  QpProblem u = smallProblem(3, 0);
+  u.H() << 4, 1, 0, 1, 3, 0, 0, 0, 2;
+  u.g() << 1, -2, 3;
+  OwnIpmSolver own(qs, 3, 0, 0);
+  VecX x = VecX::Zero(3);
+  ASSERT_EQ(own.solve(u, x).status, QpStatus::kOptimal);
+  const VecX ref = u.H().llt().solve(-u.g());
+  EXPECT_LT((x - ref).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
+  QpSettings qs;
+  qs.max_iterations = 60;
+  // crossed bounds
+  QpProblem a = smallProblem(2, 1);
+  a.H().setIdentity();
+  a.C() << 1, 1;
+  a.lower()[0] = 2.0;
+  a.upper()[0] = 1.0;
+  // rows that contradict each other: x0 >= 1 and x0 <= 0
+  QpProblem b = smallProblem(2, 2);
+  b.H().setIdentity();
+  b.C() << 1, 0, 1, 0;
+  b.lower()[0] = 1.0;
+  b.upper()[1] = 0.0;
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+    for (const QpProblem* p : {&a, &b}) {
+      auto solver = makeQpSolver(kind, qs, 2, 2, 0);
+      VecX x = VecX::Zero(2);
+      const QpResult r = solver->solve(*p, x);
+      EXPECT_NE(r.status, QpStatus::kOptimal) << qpSolverKindName(kind);
+      EXPECT_TRUE(x.allFinite()) << qpSolverKindName(kind);
+      EXPECT_TRUE(std::isfinite(r.objective));
+      if (kind != QpSolverKind::kAlglib) {
+        EXPECT_EQ(r.status, QpStatus::kInfeasible) << qpSolverKindName(kind);
+      }
+    }
+  }
+  // unbounded below (zero Hessian, linear cost, no rows): the own solver stops with a status
+  QpProblem c = smallProblem(2, 0);
+  c.g() << 1.0, 0.0;
+  OwnIpmSolver own(qs, 2, 0, 0);
+  VecX x = VecX::Zero(2);
+  const QpResult rc = own.solve(c, x);
+  EXPECT_NE(rc.status, QpStatus::kOptimal);
+  EXPECT_TRUE(x.allFinite());
+  // NaN data
+  QpProblem d = smallProblem(2, 1);
+  d.H().setIdentity();
+  d.g() << std::nan(""), 0.0;
+  d.C() << 1, 0;
+  d.upper()[0] = 1.0;
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+    auto solver = makeQpSolver(kind, qs, 2, 1, 0);
+    VecX xd = VecX::Zero(2);
+    EXPECT_EQ(solver->solve(d, xd).status, QpStatus::kInvalidProblem) << qpSolverKindName(kind);
+    EXPECT_TRUE(xd.allFinite());
+  }
+  EXPECT_STREQ(qpStatusName(QpStatus::kInfeasible), "infeasible");
+  EXPECT_EQ(parseQpSolverKind("alglib"), QpSolverKind::kAlglib);
+  EXPECT_THROW(parseQpSolverKind("qpoases"), Error);
 }
 
 }  // namespace

@@ -98,6 +98,9 @@ class QpProblem {
 
   /// True when H() holds the Hessian (set by whoever fills it).
   bool dense_hessian_valid = true;
+  /// Constant c0 of the full objective J + c0 (not part of objective()); the
+  /// own solver scales its complementarity tolerance by |J + c0|.
+  double objective_offset = 0.0;
   bool hasFactoredHessian() const { return r_ > 0; }
 
   /// H = diag(d) + G^T W G into `out` (n x n block of a buffer of maxVars()).
