@@ -67,7 +67,7 @@ mkdir -p "$TEST_TMPDIR"
 cd "$REPO" || finish
 
 # 1. The SocketCAN bus tests.
-LOCOMAN_VCAN="$IF_UP" LOCOMAN_VCAN_DOWN="$IF_DOWN" LOCOMAN_VCAN_TOGGLE="$IF_TOGGLE" \
+LOCOMAN_VCAN="$IF_UP" LOCOMAN_VCAN_DOWN="$IF_DOWN" LOCOMAN_VCAN_TOGGLE="$IF_TOGGLE" LOCOMAN_VCAN_REQUIRED=1 \
   timeout -k 5 120 "$BUILD/socketcan_test" --gtest_color=no > "$WORK/socketcan_test.out" 2>&1
 result socketcan_test $?
 

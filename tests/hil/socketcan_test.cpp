@@ -6,6 +6,7 @@
 //   LOCOMAN_VCAN         up vcan interface for traffic tests (default vcan0)
 //   LOCOMAN_VCAN_DOWN    a vcan interface that exists but is down (optional)
 //   LOCOMAN_VCAN_TOGGLE  a vcan the test may take down and up (optional; needs root and `ip`)
+//   LOCOMAN_VCAN_REQUIRED=1  fail instead of skipping when there is no usable vcan
 
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -35,11 +36,17 @@ std::string env(const char* name, const char* fallback) {
 
 std::string iface() { return env("LOCOMAN_VCAN", "vcan0"); }
 
-#define REQUIRE_VCAN()                                                           \
-  do {                                                                           \
-    std::string why_;                                                            \
-    if (!SocketCanBus::kernelHasCan(&why_)) GTEST_SKIP() << why_;                \
-    if (!SocketCanBus::interfaceUp(iface(), &why_)) GTEST_SKIP() << why_;        \
+/// Inside the harness (LOCOMAN_VCAN_REQUIRED=1) a missing vcan is a failure;
+/// run by hand on a kernel without CAN, the tests skip.
+bool vcanRequired() { return env("LOCOMAN_VCAN_REQUIRED", "0") == "1"; }
+
+#define REQUIRE_VCAN()                                                                    \
+  do {                                                                                    \
+    std::string why_;                                                                     \
+    if (!SocketCanBus::kernelHasCan(&why_) || !SocketCanBus::interfaceUp(iface(), &why_)) { \
+      if (vcanRequired()) GTEST_FAIL() << why_;                                           \
+      GTEST_SKIP() << why_;                                                               \
+    }                                                                                     \
   } while (0)
 
 std::unique_ptr<SocketCanBus> openBus(std::vector<CanIdFilter> filters = {}, bool errors = true, int rcvbuf = 0) {
@@ -219,7 +226,10 @@ TEST(SocketCan, ManyFramesArriveInOrder) {
 
 TEST(SocketCan, MissingDownAndNonCanInterfacesAreClearErrors) {
   std::string why;
-  if (!SocketCanBus::kernelHasCan(&why)) GTEST_SKIP() << why;
+  if (!SocketCanBus::kernelHasCan(&why)) {
+    if (vcanRequired()) GTEST_FAIL() << why;
+    GTEST_SKIP() << why;
+  }
   auto openError = [](const std::string& name) -> std::string {
     try {
       SocketCanOptions o;
@@ -243,10 +253,16 @@ TEST(SocketCan, MissingDownAndNonCanInterfacesAreClearErrors) {
 
 TEST(SocketCan, InterfaceGoingDownIsReportedAndRecovers) {
   std::string why;
-  if (!SocketCanBus::kernelHasCan(&why)) GTEST_SKIP() << why;
+  if (!SocketCanBus::kernelHasCan(&why)) {
+    if (vcanRequired()) GTEST_FAIL() << why;
+    GTEST_SKIP() << why;
+  }
   const std::string name = env("LOCOMAN_VCAN_TOGGLE", "");
   if (name.empty()) GTEST_SKIP() << "LOCOMAN_VCAN_TOGGLE not set";
-  if (!SocketCanBus::interfaceUp(name, &why)) GTEST_SKIP() << why;
+  if (!SocketCanBus::interfaceUp(name, &why)) {
+    if (vcanRequired()) GTEST_FAIL() << why;
+    GTEST_SKIP() << why;
+  }
   SocketCanOptions o;
   o.interface = name;
   SocketCanBus a(o), b(o);
