@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -457,6 +458,10 @@ TEST(VirtualCanBus, SteadyStateAllocatesNothing) {
       }
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
+  // The counter does see allocations (the check above can fail).
+  const long probe = g_allocations.load();
+  auto v = std::make_unique<std::vector<int>>(10);
+  EXPECT_GT(g_allocations.load() - probe, 0);
   EXPECT_GT(tap.n, 2000u);
   EXPECT_GT(bus.endpoint(2).counters().rx, 1500u);
 }
