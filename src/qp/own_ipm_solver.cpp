@@ -507,7 +507,10 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
     // complementarity against the objective's magnitude.
     const double d_scale = std::max({g_scale, infNorm(hx_.head(n)), infNorm(tmp_n_.head(n))});
     const double obj = 0.5 * x.dot(hx_.head(n)) + p.g().dot(x);
-    if (rd_n <= tol * d_scale && rp_n <= tol * b_scale && mu <= tol * std::max(1.0, std::abs(obj + p.objective_offset))) {
+    const double obj_scale = std::max(1.0, std::abs(obj + p.objective_offset));
+    // Refinement pays off only once Sigma has spread (late iterations).
+    const bool refine = mu < 1e-3 * obj_scale;
+    if (rd_n <= tol * d_scale && rp_n <= tol * b_scale && mu <= tol * obj_scale) {
       res.status = QpStatus::kOptimal;
       break;
     }
@@ -553,7 +556,7 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       if (!dx.allFinite()) break;
       // One step of iterative refinement against the exact normal matrix on
       // the corrector (keeps the dual residual from growing when Sigma spans ~1e18).
-      if (pass == 1) {
+      if (pass == 1 && refine) {
         applyNormal(p, dx_, hx_);
         auto corr = hx_.head(n);
         corr = rhs - corr;

@@ -80,8 +80,7 @@ const bool kRegistered = [] {
       const std::string name = std::string("BM_MpcSolve/") + qpSolverKindName(kind) + "/" + std::to_string(feet);
       auto* b = benchmark::RegisterBenchmark(name.c_str(), [kind, feet](benchmark::State& s) { mpcSolve(s, kind, feet); });
       b->Unit(benchmark::kMicrosecond);
-      if (kind == QpSolverKind::kIpopt) b->Iterations(160);
-      if (kind == QpSolverKind::kAlglib) b->Iterations(320);
+      if (kind != QpSolverKind::kOwn) b->MinTime(2.0);  // slow solvers: enough solves to cycle the problems
     }
   return true;
 }();
