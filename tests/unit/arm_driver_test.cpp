@@ -387,6 +387,51 @@ TEST(ArmDriver, BadLengthIsCountedAndIgnored) {
   EXPECT_EQ(r.diag.fault_flags, kArmFaultCommLost);
 }
 
+TEST(ArmDriver, OccasionalDropsAreCountedButAreNoFault) {
+  Rig r;
+  r.cmd.enable = true;
+  r.run(20);
+  CanEndpointFaults f;
+  f.tx.drop_every_n = 3;  // every third reply of the motor is lost
+  r.plant.bus().setFaults(sim::CanArmPlant::kMotorEndpoint, f);
+  r.run(300);
+  // One missed tick per dropped reply (the bus's own count; the last drop may still be unaccounted).
+  const auto dropped = r.plant.bus().faultCounters(sim::CanArmPlant::kMotorEndpoint).dropped;
+  EXPECT_GE(dropped, 99u);
+  EXPECT_LE(r.diag.replies_missed, dropped);
+  EXPECT_GE(r.diag.replies_missed + 1, dropped);
+  EXPECT_EQ(r.diag.fault_flags, 0u);
+  EXPECT_EQ(r.driver.state(), ArmState::kEnabled);
+}
+
+TEST(ArmDriver, RepliesDelayedByATickAreLateNotLost) {
+  Rig r;
+  r.cmd.enable = true;
+  r.run(20);
+  CanEndpointFaults f;
+  f.tx.delay_ticks = sim::CanArmPlant::kBusTicksPerTick;  // one simulator tick late
+  r.plant.bus().setFaults(sim::CanArmPlant::kMotorEndpoint, f);
+  const auto ok_before = r.diag.replies_ok;
+  r.run(200);
+  EXPECT_LE(r.diag.replies_missed, 1u);  // only the tick where the delay began
+  EXPECT_GE(r.diag.replies_ok - ok_before, 199u);
+  EXPECT_EQ(r.diag.fault_flags, 0u);
+}
+
+TEST(ArmDriver, DuplicatedRepliesAreHarmless) {
+  Rig r;
+  r.cmd.enable = true;
+  r.run(20);
+  CanEndpointFaults f;
+  f.tx.duplicate_every_n = 1;
+  r.plant.bus().setFaults(sim::CanArmPlant::kMotorEndpoint, f);
+  const auto ok_before = r.diag.replies_ok;
+  r.run(100);
+  EXPECT_EQ(r.diag.replies_ok - ok_before, 199u);  // the first reply was on the wire before the fault
+  EXPECT_EQ(r.diag.replies_missed, 0u);
+  EXPECT_EQ(r.diag.fault_flags, 0u);
+}
+
 TEST(ArmDriver, BusOffIsAFault) {
   Rig r;
   r.cmd.enable = true;
