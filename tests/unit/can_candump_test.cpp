@@ -9,6 +9,7 @@
 #include <string>
 
 #include "locoman/can/candump.hpp"
+#include "locoman/can/candump_bus_logger.hpp"
 #include "locoman/core/error.hpp"
 
 namespace locoman {
@@ -146,6 +147,25 @@ TEST(Candump, ReadsALogWrittenByCandump) {
     ASSERT_TRUE(std::getline(in, line));
     EXPECT_EQ(formatCandumpLine(r.timestamp_us, r.interface, r.frame), line);
   }
+}
+
+TEST(Candump, BusLoggerWritesWireTrafficWithTickTimestamps) {
+  std::ostringstream os;
+  CandumpWriter w(os, "sim");
+  CandumpBusLogger logger(w);
+  VirtualCanBus bus;
+  bus.setObserver(&logger);
+  CanEndpointFaults f;
+  f.tx.drop_every_n = 2;  // dropped frames never reach the wire, nor the log
+  bus.setFaults(1, f);
+  bus.endpoint(0).send(data(0x001, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFC}));
+  bus.advance();
+  bus.advance();
+  bus.endpoint(1).send(data(0x000, {0x01, 0x80}));
+  bus.endpoint(1).send(data(0x000, {0x01, 0x81}));
+  EXPECT_EQ(os.str(),
+            "(0000000000.000000) sim 001#FFFFFFFFFFFFFFFC\n"
+            "(0000000000.002000) sim 000#0180\n");
 }
 
 TEST(Candump, SkipsLinesNotStartingWithParenLikeCanplayer) {
