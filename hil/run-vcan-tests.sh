@@ -89,7 +89,12 @@ EOF
   done
   mkdir -p "$WORK/uml"
   echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR)"
-  timeout -k 10 "$UML_TIMEOUT_S" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
+  # The guest's 1 kHz loops suffer most from host load (other builds); as root,
+  # give it a slightly higher priority (LOCOMAN_UML_NICE, default -5; 0 = off).
+  NICE=()
+  UML_NICE="${LOCOMAN_UML_NICE:--5}"
+  if [ "$UML_NICE" != 0 ] && [ "$(id -u)" = 0 ]; then NICE=(nice -n "$UML_NICE"); fi
+  timeout -k 10 "$UML_TIMEOUT_S" "${NICE[@]}" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
     init="$REPO/hil/vcan-inner.sh" LOCOMAN_VCAN_ENV="$ENV_FILE" con=null con0=fd:0,fd:1 \
     < /dev/null > "$WORK/console.out" 2>&1
   uml_rc=$?
