@@ -1,7 +1,8 @@
 // BM_MpcSolve/<solver>/<stance feet>: ConvexMpc::solve (QP build + solve) on
 // the same seeded problems for every solver (tests/unit/mpc_test_problems.hpp):
 // 16 problems per case, cycled, half of them with an 80 N load at the gripper,
-// disturbed states so that friction and force bounds are active.
+// disturbed states so that friction and force bounds are active. For the
+// slow solvers run with --benchmark_min_time=2 so that every problem is hit.
 
 #include <benchmark/benchmark.h>
 
@@ -80,7 +81,6 @@ const bool kRegistered = [] {
       const std::string name = std::string("BM_MpcSolve/") + qpSolverKindName(kind) + "/" + std::to_string(feet);
       auto* b = benchmark::RegisterBenchmark(name.c_str(), [kind, feet](benchmark::State& s) { mpcSolve(s, kind, feet); });
       b->Unit(benchmark::kMicrosecond);
-      if (kind != QpSolverKind::kOwn) b->MinTime(2.0);  // slow solvers: enough solves to cycle the problems
     }
   return true;
 }();

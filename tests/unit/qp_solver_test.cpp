@@ -44,6 +44,7 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
   qs.tolerance = 1e-10;
   const int kProblems = 60;
   double worst_rel = 0.0, worst_viol = 0.0, worst_force = 0.0;
+  double alglib_rel = 0.0, alglib_viol = 0.0, alglib_force = 0.0;
   int with_friction_active = 0, two_feet = 0, heavy = 0, total_active = 0, max_iters = 0;
   for (int i = 0; i < kProblems; ++i) {
     const MpcConfig cfg = suiteConfig(i % 3 == 0 ? 0.35 : 0.6);
@@ -74,6 +75,13 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
     worst_force = std::max(worst_force, (x_own - x_ipopt).cwiseAbs().maxCoeff());
     max_iters = std::max(max_iters, ro.iterations);
     EXPECT_LT(ri.max_violation, 1e-6);
+    AlglibQpSolver alglib(qs, n);
+    VecX x_alglib = VecX::Zero(n);
+    const QpResult ra = mpc.resolveWith(alglib, x_alglib);
+    ASSERT_EQ(ra.status, QpStatus::kOptimal) << "alglib, problem " << i;
+    alglib_rel = std::max(alglib_rel, std::abs(ra.objective - ri.objective) / scale);
+    alglib_viol = std::max(alglib_viol, ra.max_violation);
+    alglib_force = std::max(alglib_force, (x_alglib - x_ipopt).cwiseAbs().maxCoeff());
     const int active = countActive(p, x_own, 1e-4);
     total_active += active;
     // friction rows are the first four of each foot's five
@@ -94,6 +102,10 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
               "max |force diff| %.4f N, max own iterations %d\n",
               kProblems, two_feet, heavy, with_friction_active, total_active, worst_rel, worst_viol, worst_force,
               max_iters);
+  std::printf("[suite] alglib (DENSE-IPM) vs ipopt: max rel objective diff %.2e, max violation %.2e N, "
+              "max |force diff| %.4f N\n",
+              alglib_rel, alglib_viol, alglib_force);
+  EXPECT_LT(alglib_rel, 1e-6);
   EXPECT_GE(with_friction_active, 10);
   EXPECT_GE(two_feet, 25);
   EXPECT_GE(heavy, 25);
