@@ -10,12 +10,49 @@ namespace {
 
 double infNorm(const Eigen::Ref<const VecX>& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
 
-/// Largest step in (0, 1] keeping v + a dv >= 0 where mask is set.
-double maxStep(const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& dv,
-               const Eigen::Ref<const VecX>& mask) {
+/// Inverse of a symmetric positive definite 3x3 through its Cholesky factor
+/// (false if a pivot is not positive).
+bool inverseSpd3(const Mat3& A, Mat3& inv) {
+  const double l00s = A(0, 0);
+  if (!(l00s > 0.0)) return false;
+  const double l00 = std::sqrt(l00s);
+  const double l10 = A(1, 0) / l00, l20 = A(2, 0) / l00;
+  const double l11s = A(1, 1) - l10 * l10;
+  if (!(l11s > 0.0)) return false;
+  const double l11 = std::sqrt(l11s);
+  const double l21 = (A(2, 1) - l20 * l10) / l11;
+  const double l22s = A(2, 2) - l20 * l20 - l21 * l21;
+  if (!(l22s > 0.0)) return false;
+  const double l22 = std::sqrt(l22s);
+  // M = L^-1 (lower), inv = M^T M
+  const double m00 = 1.0 / l00, m11 = 1.0 / l11, m22 = 1.0 / l22;
+  const double m10 = -l10 * m00 * m11;
+  const double m21 = -l21 * m11 * m22;
+  const double m20 = -(l20 * m00 + l21 * m10) * m22;
+  inv(0, 0) = m00 * m00 + m10 * m10 + m20 * m20;
+  inv(1, 0) = inv(0, 1) = m11 * m10 + m21 * m20;
+  inv(2, 0) = inv(0, 2) = m22 * m20;
+  inv(1, 1) = m11 * m11 + m21 * m21;
+  inv(2, 1) = inv(1, 2) = m22 * m21;
+  inv(2, 2) = m22 * m22;
+  return std::isfinite(inv(0, 0) + inv(1, 1) + inv(2, 2));
+}
+
+/// The common step for slacks and duals of both sides.
+template <typename V>
+double maxStep4(const V& sl, const V& dsl, const V& su, const V& dsu, const V& zl, const V& dzl, const V& zu,
+                const V& dzu, const V& hl, const V& hu) {
   double a = 1.0;
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (mask[i] != 0.0 && dv[i] < 0.0) a = std::min(a, -v[i] / dv[i]);
+  for (Eigen::Index i = 0; i < sl.size(); ++i) {
+    if (hl[i] != 0.0) {
+      if (dsl[i] < 0.0) a = std::min(a, -sl[i] / dsl[i]);
+      if (dzl[i] < 0.0) a = std::min(a, -zl[i] / dzl[i]);
+    }
+    if (hu[i] != 0.0) {
+      if (dsu[i] < 0.0) a = std::min(a, -su[i] / dsu[i]);
+      if (dzu[i] < 0.0) a = std::min(a, -zu[i] / dzu[i]);
+    }
+  }
   return a;
 }
 
@@ -158,12 +195,13 @@ bool OwnIpmSolver::factor(const QpProblem& p) {
       D3.diagonal() += d.segment<3>(g.var_offset);
       // With Sigma ~ 1e14 near convergence the small pivots can be lost to
       // rounding: retry with a tiny diagonal shift (the residuals stay exact).
-      Eigen::LLT<Mat3> llt(D3);
+      Mat3 inv;
+      bool ok = inverseSpd3(D3, inv);
       double shift = 1e-14 * D3.diagonal().maxCoeff();
-      for (int attempt = 0; attempt < 4 && llt.info() != Eigen::Success; ++attempt, shift *= 100.0)
-        llt.compute(D3 + shift * Mat3::Identity());
-      if (llt.info() != Eigen::Success) return false;
-      group_inv_[gi].topLeftCorner<3, 3>() = llt.solve(Mat3::Identity());
+      for (int attempt = 0; attempt < 4 && !ok; ++attempt, shift *= 100.0)
+        ok = inverseSpd3(D3 + shift * Mat3::Identity(), inv);
+      if (!ok) return false;
+      group_inv_[gi].topLeftCorner<3, 3>() = inv;
     } else {
       GroupMat Dg = C.block(g.row_offset, g.var_offset, g.row_count, c).transpose() *
                     sigma_.segment(g.row_offset, g.row_count).asDiagonal() *
@@ -585,8 +623,7 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       }
       if (pass == 0) {
         if (active == 0) break;  // unconstrained: the Newton step is exact
-        const double a = std::min({maxStep(sl, dsl, hl), maxStep(su, dsu, hu), maxStep(zl, dzl, hl),
-                                   maxStep(zu, dzu, hu)});
+        const double a = maxStep4(sl, dsl, su, dsu, zl, dzl, zu, dzu, hl, hu);
         const double mu_aff = ((sl + a * dsl).dot(zl + a * dzl) + (su + a * dsu).dot(zu + a * dzu)) / active;
         const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
         sigma_mu = ratio * ratio * ratio * mu;
@@ -598,7 +635,7 @@ QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
     }
     double a = 1.0;
     if (active > 0) {
-      a = std::min({maxStep(sl, dsl, hl), maxStep(su, dsu, hu), maxStep(zl, dzl, hl), maxStep(zu, dzu, hu)});
+      a = maxStep4(sl, dsl, su, dsu, zl, dzl, zu, dzu, hl, hu);
       a = std::min(1.0, 0.995 * a);
     }
     x += a * dx;
