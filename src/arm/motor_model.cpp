@@ -1,6 +1,9 @@
 #include "locoman/arm/motor_model.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <filesystem>
+#include <vector>
 
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
@@ -57,6 +60,22 @@ std::string motorModelPath(const std::string& dir, const std::string& model_name
     file += static_cast<char>(std::tolower(u));
   }
   return dir + "/" + file + ".yaml";
+}
+
+MotorModel loadMotorModelByName(const std::string& dir, const std::string& name) {
+  const std::string path = motorModelPath(dir, name);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    std::vector<std::string> known;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (e.path().extension() == ".yaml") known.push_back(e.path().stem().string());
+    std::sort(known.begin(), known.end());
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw Error("unknown motor model '" + name + "': no " + path + " (models in " + dir + ": " +
+                (list.empty() ? "none" : list) + ")");
+  }
+  return loadMotorModel(path);
 }
 
 }  // namespace locoman

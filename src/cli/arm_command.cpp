@@ -83,7 +83,7 @@ int armCommand(int argc, char** argv) {
   if (!(fail_rms >= 0.0)) throw Error("arm: --fail-rms-above must be >= 0");
   if (wait_us < 0 || wait_us > 50000) throw Error("arm: --reply-wait-us must be in [0, 50000]");
 
-  const MotorModel model = loadMotorModel(motorModelPath(args.get("motors"), args.get("model")));
+  const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
   // The motor model describes the firmware on the bus: its reply length and silent period win.
   dc.reply_format = model.firmware.reply_format;

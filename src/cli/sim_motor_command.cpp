@@ -37,7 +37,7 @@ int simMotorCommand(int argc, char** argv) {
   if (args.get("can").empty()) throw Error("sim-motor: --can IFACE is required");
   const double seconds = args.getDouble("seconds");
   if (!(seconds >= 0.0)) throw Error("sim-motor: --seconds must be >= 0");
-  const MotorModel model = loadMotorModel(motorModelPath(args.get("motors"), args.get("model")));
+  const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   const RobotConfig robot = loadRobotConfig(args.get("robot"));
   sim::ArmRigConfig rc = sim::armRigConfigFromRobot(robot, args.getDouble("payload-kg"), model.physics.rotor_inertia_kgm2);
   rc.initial_q_rad = args.getDouble("initial-angle-rad");

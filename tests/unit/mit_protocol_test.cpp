@@ -329,6 +329,13 @@ physics:
     EXPECT_NE(std::string(e.what()).find("m.yaml:12"), std::string::npos) << e.what();
   }
   EXPECT_THROW(motorModelPath("config/arm/motors", "../etc"), Error);
+  try {
+    loadMotorModelByName("config/arm/motors", "AK99");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ak10-9, ak80-9"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(loadMotorModelByName("config/arm/motors", "AK80-9").actuator.model, "AK80-9");
 }
 
 }  // namespace

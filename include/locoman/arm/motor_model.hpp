@@ -39,6 +39,9 @@ struct MotorModel {
 MotorModel loadMotorModel(const std::string& path);
 /// Same from YAML text (tests); `source_name` stands in for the file.
 MotorModel loadMotorModelFromString(const std::string& text, const std::string& source_name);
+/// Loads the model `name` from `dir` (motorModelPath); an unknown name is an Error
+/// that lists the models the folder has.
+MotorModel loadMotorModelByName(const std::string& dir, const std::string& name);
 /// "AK10-9" -> "<dir>/ak10-9.yaml" (lower case); throws if the name has characters other
 /// than letters, digits, '-' and '_'.
 std::string motorModelPath(const std::string& dir, const std::string& model_name);
