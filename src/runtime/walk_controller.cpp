@@ -75,7 +75,8 @@ void WalkController::step(const CycleInput& in, CycleOutput& out) {
     first_tick_ = in.tick;
     q_start_ = in.q_rad;
   }
-  const std::uint64_t t = in.tick - first_tick_;
+  // Ticks since the first step (a tick from before the first one counts as 0).
+  const std::uint64_t t = in.tick > first_tick_ ? in.tick - first_tick_ : 0;
 
   if (arm_) {
     ArmCommand cmd;
@@ -87,7 +88,7 @@ void WalkController::step(const CycleInput& in, CycleOutput& out) {
   if (t < static_cast<std::uint64_t>(loco_.start.stand_up_ticks)) {
     standUp(in, t, out);
     out.phase = kStandUp;
-  } else if (!in.base.valid) {
+  } else if (!estimateUsable(in)) {
     // Without a base estimate the MPC cannot run: hold the nominal stance with joint PD.
     ++diag_.invalid_estimate_ticks;
     holdJoints(in, out);
@@ -128,6 +129,17 @@ void WalkController::step(const CycleInput& in, CycleOutput& out) {
     if (gait_.inStance(leg)) diag_.stance_mask |= 1u << leg;
   out.diag.mpc = mpc_.diagnostics();
   out.diag.loco = diag_;
+}
+
+bool WalkController::estimateUsable(const CycleInput& in) {
+  if (!in.base.valid) return false;
+  const BaseStateEstimate& b = in.base;
+  if (!b.position_m.allFinite() || !b.rpy_rad.allFinite() || !b.velocity_mps.allFinite() ||
+      !b.omega_radps.allFinite())
+    return false;
+  for (int i = 0; i < kNumLegJoints; ++i)
+    if (!std::isfinite(in.q_rad[i]) || !std::isfinite(in.qd_radps[i])) return false;
+  return true;
 }
 
 void WalkController::standUp(const CycleInput& in, std::uint64_t t, CycleOutput& out) {

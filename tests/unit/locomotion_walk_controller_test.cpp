@@ -101,6 +101,17 @@ TEST(WalkController, InvalidEstimateHoldsJointsAndIsCounted) {
       EXPECT_NEAR(out.joints[leg * 3 + j].q_des_rad, w.standJoints(leg)[j], 1e-12);
       EXPECT_GT(out.joints[leg * 3 + j].kp_nm_per_rad, 0.0);
     }
+  // A NaN in an otherwise valid estimate counts the same.
+  in.base.valid = true;
+  in.base.rpy_rad.y() = std::nan("");
+  in.tick = 300;
+  w.step(in, out);
+  EXPECT_EQ(out.phase, WalkController::kHoldNoEstimate);
+  EXPECT_EQ(out.diag.loco.invalid_estimate_ticks, 151u);
+  in.base.rpy_rad.y() = 0.0;
+  in.tick = 301;
+  w.step(in, out);
+  EXPECT_EQ(out.phase, WalkController::kWalking);
 }
 
 TEST(WalkController, NonFiniteAndExcessiveCommandsAreSafe) {

@@ -9,7 +9,9 @@
 ///  - kBalance: MPC with all four feet in stance, reference height ramping
 ///    from the measured height to the target;
 ///  - kWalking: the configured gait (trot by default); commands from
-///    CycleInput::command (rate-limited).
+///    CycleInput::command (rate-limited);
+///  - kHoldNoEstimate: no valid (or a non-finite) base estimate or joint
+///    measurement: joint PD to the nominal stance until it is valid again.
 ///
 /// Every tick: the base state is taken from CycleInput::base (in simulation
 /// this is the simulator's ground truth), the gait advances from the tick
@@ -75,6 +77,8 @@ class WalkController : public Controller {
   void setSolvesSuppressed(bool suppressed) { solves_suppressed_ = suppressed; }
 
  private:
+  /// A valid base estimate and finite base and joint measurements.
+  static bool estimateUsable(const CycleInput& in);
   void standUp(const CycleInput& in, std::uint64_t t, CycleOutput& out);
   void startMpcPhase(const CycleInput& in);
   void updateCommand(const CycleInput& in, bool walking);
