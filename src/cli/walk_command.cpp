@@ -65,22 +65,22 @@ int walkCommand(int argc, char** argv) {
   if (!args.parse(argc, argv)) return 0;
 
   const double seconds = args.getDouble("seconds");
-  if (!(seconds > 0.0) || seconds > 3600.0) throw Error("walk: --seconds must be in (0, 3600]");
+  if (!(seconds > 0.0) || seconds > 3600.0) throw Error("--seconds must be in (0, 3600]");
   const std::string controller = args.get("controller");
   if (controller != "baseline")
-    throw Error("walk: --controller '" + controller + "' is not available here (only 'baseline')");
+    throw Error("--controller '" + controller + "' is not available here (only 'baseline')");
   OperatorCommand command;
   command.vx_mps = args.getDouble("vx");
   command.vy_mps = args.getDouble("vy");
   command.yaw_rate_radps = args.getDouble("yaw-rate");
   for (double v : {command.vx_mps, command.vy_mps, command.yaw_rate_radps})
-    if (!std::isfinite(v)) throw Error("walk: velocity commands must be finite numbers");
+    if (!std::isfinite(v)) throw Error("velocity commands must be finite numbers");
   const double push_n = args.getDouble("push-n");
   const double push_at_s = args.getDouble("push-at-s");
   const double push_duration_s = args.getDouble("push-duration-s");
-  if (!std::isfinite(push_n) || std::abs(push_n) > 2000.0) throw Error("walk: --push-n must be within +-2000 N");
+  if (!std::isfinite(push_n) || std::abs(push_n) > 2000.0) throw Error("--push-n must be within +-2000 N");
   if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
-    throw Error("walk: --push-at-s must be >= 0 and --push-duration-s in (0, 10]");
+    throw Error("--push-at-s must be >= 0 and --push-duration-s in (0, 10]");
 
   const RobotConfig robot = loadRobotConfig(args.get("robot"));
   const RobotModel model(robot);
@@ -90,7 +90,7 @@ int walkCommand(int argc, char** argv) {
   const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
 
   const std::string arm_mode = args.get("arm");
-  if (arm_mode != "held" && arm_mode != "can") throw Error("walk: --arm must be 'held' or 'can', got '" + arm_mode + "'");
+  if (arm_mode != "held" && arm_mode != "can") throw Error("--arm must be 'held' or 'can', got '" + arm_mode + "'");
   const bool can_arm = arm_mode == "can";
   ArmDriverConfig driver_config;
   if (can_arm) driver_config = loadArmDriverConfig(args.get("arm-driver"));
