@@ -13,6 +13,7 @@
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/run_report.hpp"
+#include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/arm/motor_model.hpp"
@@ -58,6 +59,8 @@ int walkCommand(int argc, char** argv) {
                 {"push-n", "N", "lateral push force (world +y), N; 0 = no push", "0"},
                 {"push-at-s", "T", "push start time, s", "5"},
                 {"push-duration-s", "D", "push duration, s", "0.1"},
+                {"start", "POSE", "stand (nominal stance) | crouch (the stand scenario's crouch; the controller stands up)", "stand"},
+                {"stand-config", "FILE", "crouch pose for --start crouch", "config/controller/stand.yaml"},
                 {"arm", "MODE", "held (CAN-free arm fixture) | can (arm driver + simulated CAN motor, holding)", "held"},
                 {"arm-driver", "FILE", "arm driver configuration (--arm can)", "config/arm/driver.yaml"},
                 {"arm-motor", "FILE", "simulated motor model (--arm can)", "config/arm/motors/ak10-9.yaml"},
@@ -96,10 +99,20 @@ int walkCommand(int argc, char** argv) {
   if (can_arm) driver_config = loadArmDriverConfig(args.get("arm-driver"));
   WalkController walk(model, loco, mpc, can_arm ? &driver_config : nullptr);
   sim::World world(robot, world_config);
-  // Start standing in the nominal stance, feet just touching the ground.
+  // Start in the nominal stance (or the crouch), feet just touching the ground.
+  const std::string start = args.get("start");
+  if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
   LegJointArray q0{};
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
+  if (start == "crouch") {
+    const StandConfig stand = loadStandConfig(args.get("stand-config"));
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      Vec3 q = stand.crouch_joint_rad;
+      q[0] *= -legSideSign(leg);  // configured for the right legs, mirrored on the left
+      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
+    }
+  }
   BasePose pose;
   pose.position_m = Vec3(0.0, 0.0, world.groundTouchHeight(q0));
   world.setInitialPose(pose, q0, world_config.held_arm.q_rad);
@@ -150,6 +163,7 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("push_n", push_n);
   report.setMetric("arm_q_final_rad", world.sensors().arm_q_rad);
   report.setNote("arm", arm_mode);
+  report.setNote("start", start);
   if (can_arm) {
     report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
     report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);

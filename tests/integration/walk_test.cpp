@@ -36,13 +36,17 @@ struct WalkSim {
   std::unique_ptr<sim::SimBackend> backend;
   std::unique_ptr<CycleLoop> loop;
 
-  explicit WalkSim(GaitType gait, const OperatorCommand& command) {
+  /// `crouch_q`: start from these joints (right-leg hip sign, mirrored) instead of the nominal stance.
+  explicit WalkSim(GaitType gait, const OperatorCommand& command, const Vec3* crouch_q = nullptr) {
     loco.walking_gait = gait;
     walk = std::make_unique<WalkController>(model, loco, mpc);
     world = std::make_unique<sim::World>(robot, world_config);
     LegJointArray q0{};
     for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * 3 + j] = walk->standJoints(leg)[j];
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        q0[leg * 3 + j] = crouch_q ? (*crouch_q)[j] : walk->standJoints(leg)[j];
+        if (crouch_q && j == 0) q0[leg * 3] *= -legSideSign(leg);
+      }
     BasePose pose;
     pose.position_m = Vec3(0.0, 0.0, world->groundTouchHeight(q0));
     world->setInitialPose(pose, q0, world_config.held_arm.q_rad);
@@ -159,6 +163,18 @@ TEST(Walk, RecoversFromLateralPush) {
   EXPECT_NEAR(recovered.meanForwardSpeed(), 0.3, 0.045);
   EXPECT_LT(std::abs(recovered.meanLateralSpeed()), 0.03);
   EXPECT_LT(std::abs(s.world->sensors().base.position_m.y() - y_push), 0.1);
+}
+
+TEST(Walk, StandsUpFromACrouchAndTrots) {
+  const Vec3 crouch(0.0, 1.25, -2.6);
+  WalkSim s(GaitType::kTrot, cmd(0.3, 0, 0), &crouch);
+  const double z0 = s.world->sensors().base.position_m.z();
+  ASSERT_LT(z0, 0.2);
+  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  s.loop->addObserver(&m);
+  s.run(s.settledTick() + 3000);
+  expectUpright(m, 0.03, 0.1);
+  EXPECT_NEAR(m.meanForwardSpeed(), 0.3, 0.045);
 }
 
 TEST(Walk, RunsAreBitIdentical) {
