@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "locoman/arm/arm_driver.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/model/robot_model.hpp"
@@ -61,6 +62,27 @@ TEST(LocomotionAlloc, ThousandTicksOfStepAllocateNothing) {
   EXPECT_GE(liftoffs, 8);
   EXPECT_EQ(on_other_ticks, 0) << "allocations on ticks without an MPC solve";
   EXPECT_EQ(on_solve_ticks, 0) << "allocations on MPC solve ticks (" << solves << " solves)";
+}
+
+TEST(LocomotionAlloc, WithTheArmDriverStepped) {
+  const RobotModel model(loadRobotConfig("config/robot/aliengo.yaml"));
+  LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
+  loco.start.stand_up_ticks = 50;
+  loco.start.balance_ticks = 100;
+  const MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
+  const ArmDriverConfig arm = loadArmDriverConfig("config/arm/driver.yaml");
+  WalkController walk(model, loco, mpc, &arm);
+  CycleInput in = standingInput(walk, model);
+  CycleOutput out;
+  std::uint32_t frames = 0;
+  const long before = test::allocationCount();
+  for (std::uint64_t t = 0; t < 1000; ++t) {
+    in.tick = t;
+    walk.step(in, out);
+    frames += static_cast<std::uint32_t>(out.can_tx.size());
+  }
+  EXPECT_EQ(test::allocationCount() - before, 0);
+  EXPECT_GT(frames, 0u);
 }
 
 }  // namespace
