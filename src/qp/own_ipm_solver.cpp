@@ -38,6 +38,34 @@ bool inverseSpd3(const Mat3& A, Mat3& inv) {
   return std::isfinite(inv(0, 0) + inv(1, 1) + inv(2, 2));
 }
 
+/// w_s = G_s x_s for one stage (fixed 6x3 blocks in the MPC's shape).
+template <typename GMat, typename XVec, typename WVec>
+void stageTimes(const GMat& G, const QpStage& s, const XVec& x, WVec& w) {
+  if (s.row_count == 6 && s.var_count % 3 == 0) {
+    Eigen::Matrix<double, 6, 1> acc = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int v = s.var_offset; v < s.var_offset + s.var_count; v += 3)
+      acc.noalias() += G.template block<6, 3>(s.row_offset, v) * x.template segment<3>(v);
+    w.template segment<6>(s.row_offset) = acc;
+  } else {
+    w.segment(s.row_offset, s.row_count).noalias() =
+        G.block(s.row_offset, s.var_offset, s.row_count, s.var_count) * x.segment(s.var_offset, s.var_count);
+  }
+}
+
+/// out_s += sign * M_s^T y_s, M_s the stage block of a row-stage matrix (G) or,
+/// with transposed = false, out_s += sign * M_s y_s for a column-stage matrix (X).
+template <typename GMat, typename YVec, typename OutVec>
+void stageTransposeTimesAdd(const GMat& G, const QpStage& s, const YVec& y, OutVec& out, double sign) {
+  if (s.row_count == 6 && s.var_count % 3 == 0) {
+    const Eigen::Matrix<double, 6, 1> ys = y.template segment<6>(s.row_offset);
+    for (int v = s.var_offset; v < s.var_offset + s.var_count; v += 3)
+      out.template segment<3>(v).noalias() += sign * (G.template block<6, 3>(s.row_offset, v).transpose() * ys);
+  } else {
+    out.segment(s.var_offset, s.var_count).noalias() +=
+        sign * (G.block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose() * y.segment(s.row_offset, s.row_count));
+  }
+}
+
 /// The common step for slacks and duals of both sides.
 template <typename V>
 double maxStep4(const V& sl, const V& dsl, const V& su, const V& dsu, const V& zl, const V& dzl, const V& zu,
@@ -128,19 +156,14 @@ void OwnIpmSolver::multiplyH(const QpProblem& p, const Eigen::Ref<const VecX>& x
   if (p.stages().empty()) {
     w.noalias() = p.G() * x.head(n);
   } else {
-    for (const QpStage& s : p.stages())
-      w.segment(s.row_offset, s.row_count).noalias() =
-          p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * x.segment(s.var_offset, s.var_count);
+    for (const QpStage& s : p.stages()) stageTimes(p.G(), s, x, w);
   }
   auto y = y_r_.head(r);
   y.noalias() = p.W() * w;
   if (p.stages().empty()) {
     out.head(n).noalias() += p.G().transpose() * y;
   } else {
-    for (const QpStage& s : p.stages())
-      out.segment(s.var_offset, s.var_count).noalias() +=
-          p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count).transpose() *
-          y.segment(s.row_offset, s.row_count);
+    for (const QpStage& s : p.stages()) stageTransposeTimesAdd(p.G(), s, y, out, 1.0);
   }
 }
 
@@ -390,9 +413,7 @@ void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
   const int r = p.rank();
   applyDinv(p, b, 0, n);  // t = D^-1 b
   auto w = w_r_.head(r);
-  for (const QpStage& s : p.stages())
-    w.segment(s.row_offset, s.row_count).noalias() =
-        p.G().block(s.row_offset, s.var_offset, s.row_count, s.var_count) * b.segment(s.var_offset, s.var_count);
+  for (const QpStage& s : p.stages()) stageTimes(p.G(), s, b, w);
   auto y = y_r_.head(r);
   if (inverse_w_) {
     auto Lk = m_r_.topLeftCorner(r, r).triangularView<Eigen::Lower>();
@@ -402,10 +423,17 @@ void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
     y.noalias() = p.W() * w;
     w = lu_.solve(y);
   }
-  // dx = t - X y
-  for (const QpStage& s : p.stages())
-    b.segment(s.var_offset, s.var_count).noalias() -=
-        x_stage_.block(s.var_offset, s.row_offset, s.var_count, s.row_count) * w.segment(s.row_offset, s.row_count);
+  // dx = t - X y  (X = D^-1 G^T, stored per stage as a var x row block)
+  for (const QpStage& s : p.stages()) {
+    if (s.row_count == 6 && s.var_count % 3 == 0) {
+      const Eigen::Matrix<double, 6, 1> ws = w.segment<6>(s.row_offset);
+      for (int v = s.var_offset; v < s.var_offset + s.var_count; v += 3)
+        b.segment<3>(v).noalias() -= x_stage_.block<3, 6>(v, s.row_offset) * ws;
+    } else {
+      b.segment(s.var_offset, s.var_count).noalias() -=
+          x_stage_.block(s.var_offset, s.row_offset, s.var_count, s.row_count) * w.segment(s.row_offset, s.row_count);
+    }
+  }
 }
 
 QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
