@@ -179,6 +179,13 @@ TEST(QpSolver, HandCheckedBoundAndUnconstrained) {
     EXPECT_NEAR(x[0], 1.0, 1e-6) << qpSolverKindName(kind);
     EXPECT_NEAR(x[1], -0.5, 1e-6) << qpSolverKindName(kind);
   }
+  for (AlglibQpAlgorithm algo : {AlglibQpAlgorithm::kBleic, AlglibQpAlgorithm::kDenseAul}) {
+    AlglibQpSolver solver(qs, 2, algo);
+    VecX x = VecX::Zero(2);
+    ASSERT_EQ(solver.solve(p, x).status, QpStatus::kOptimal);
+    EXPECT_NEAR(x[0], 1.0, 1e-5);
+    EXPECT_NEAR(x[1], -0.5, 1e-5);
+  }
   // no rows: the Newton step is exact
   QpProblem u = smallProblem(3, 0);
   u.H() << 4, 1, 0, 1, 3, 0, 0, 0, 2;

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Single-rigid-body (SRB) model of the convex MPC (Di Carlo et al. 2018;
-/// paper eq:x, eq:u, eq:A, eq:B) and its exact zero-order-hold discretisation.
+/// paper eq:dyn_1, eq:dyn_2 in state-space form eq:x, eq:u, eq:A, eq:B) and its
+/// exact zero-order-hold discretisation (the A_d, B_d of eq:dyn_constr).
 ///
 /// State x = [Theta, p, omega, p_dot, g] (13; g = |gravity| is a constant
 /// state so that gravity enters the linear model). The input enters through
