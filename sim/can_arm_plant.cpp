@@ -56,4 +56,39 @@ void CanArmPlant::collectReplies(std::uint64_t tick, CanFrameList& rx) {
     if (!rx.push_back(f)) ++rx_overflow_;
 }
 
+CanArmPlant::State CanArmPlant::saveState() const {
+  State s;
+  s.bus = bus_.saveState();
+  s.motor = motor_.saveState();
+  s.reported_bus_off = reported_bus_off_;
+  s.send_failures = send_failures_;
+  s.rx_overflow = rx_overflow_;
+  return s;
+}
+
+void CanArmPlant::restoreState(const State& s) {
+  // The motor check cannot fail after the bus has changed: restore a copy first.
+  const SimMotor::State motor_before = motor_.saveState();
+  motor_.restoreState(s.motor);
+  try {
+    bus_.restoreState(s.bus);
+  } catch (...) {
+    motor_.restoreState(motor_before);
+    throw;
+  }
+  reported_bus_off_ = s.reported_bus_off;
+  send_failures_ = s.send_failures;
+  rx_overflow_ = s.rx_overflow;
+}
+
+std::uint64_t CanArmPlant::stateHash() const { return hashState(saveState()); }
+
+std::uint64_t hashState(const CanArmPlant::State& s) {
+  std::uint64_t h = kFnvOffsetBasis;
+  for (std::uint64_t v : {hashState(s.bus), hashState(s.motor), static_cast<std::uint64_t>(s.reported_bus_off),
+                          s.send_failures, s.rx_overflow})
+    fnv1a64(h, &v, sizeof v);
+  return h;
+}
+
 }  // namespace locoman::sim

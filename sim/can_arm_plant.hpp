@@ -52,6 +52,22 @@ class CanArmPlant final : public ArmPlant {
   /// Replies dropped because the controller's frame list was full.
   std::uint64_t rxOverflow() const { return rx_overflow_; }
 
+  /// The plant's complete state: the bus, the motor and the plant's own
+  /// bookkeeping. A restore reinstates it exactly (bus observers stay as they are).
+  struct State {
+    VirtualCanBus::State bus;
+    SimMotor::State motor;
+    bool reported_bus_off = false;
+    std::uint64_t send_failures = 0;
+    std::uint64_t rx_overflow = 0;
+  };
+  State saveState() const;
+  /// Throws Error (see VirtualCanBus::restoreState, SimMotor::restoreState) on
+  /// a state that does not fit this plant; the plant is then unchanged.
+  void restoreState(const State& state);
+  /// FNV-1a 64 over saveState() (bus, motor and counters).
+  std::uint64_t stateHash() const;
+
  private:
   void advanceTo(std::uint64_t bus_tick);
   static MotorModel withIds(const MotorModel& model, const ActuatorConfig& actuator);
@@ -63,5 +79,8 @@ class CanArmPlant final : public ArmPlant {
   std::uint64_t send_failures_ = 0;
   std::uint64_t rx_overflow_ = 0;
 };
+
+/// FNV-1a 64 over every field of `state`.
+std::uint64_t hashState(const CanArmPlant::State& state);
 
 }  // namespace locoman::sim

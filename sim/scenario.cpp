@@ -1,6 +1,7 @@
 #include "sim/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "locoman/config/robot_config.hpp"
 
@@ -12,6 +13,47 @@ SimPlant::SimPlant(const ScenarioFiles& files) : model_(loadRobotConfig(files.ro
   arm_ = std::make_unique<CanArmPlant>(loadMotorModel(motorModelPath(files.motor_dir, actuator.model)), actuator,
                                        kStepSeconds);
   backend_ = std::make_unique<SimBackend>(*world_, *arm_);
+}
+
+void SimPlant::setOperatorCommand(const OperatorCommand& command) {
+  command_ = command;
+  backend_->setOperatorCommand(command);
+}
+
+PlantSnapshot SimPlant::snapshot() const {
+  PlantSnapshot s;
+  s.world = world_->snapshot();
+  s.arm = arm_->saveState();
+  s.command = command_;
+  return s;
+}
+
+void SimPlant::restore(const PlantSnapshot& s) {
+  // Arm first: it validates fully before changing anything; undo it if the world refuses.
+  const CanArmPlant::State arm_before = arm_->saveState();
+  arm_->restoreState(s.arm);
+  try {
+    world_->restore(s.world);
+  } catch (...) {
+    arm_->restoreState(arm_before);
+    throw;
+  }
+  setOperatorCommand(s.command);
+}
+
+std::string SimPlant::stateHash() const {
+  const std::vector<std::uint8_t> bytes = encodeSnapshot(world_->snapshot());
+  std::uint64_t h = kFnvOffsetBasis;
+  fnv1a64(h, bytes.data(), bytes.size());
+  const std::uint64_t arm = arm_->stateHash();
+  fnv1a64(h, &arm, sizeof arm);
+  for (double v : {command_.vx_mps, command_.vy_mps, command_.yaw_rate_radps, command_.height_m})
+    fnv1a64(h, &v, sizeof v);
+  const std::uint8_t stop = command_.stop ? 1 : 0;
+  fnv1a64(h, &stop, 1);
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 void MotionMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {

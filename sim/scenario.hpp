@@ -24,6 +24,15 @@ struct ScenarioFiles {
   std::string motor_dir = "config/arm/motors";
 };
 
+/// The whole plant's state: restore() + continue is bit-identical to an
+/// uninterrupted run (given the controller's state at the same tick, e.g. a
+/// copy of a StandController).
+struct PlantSnapshot {
+  Snapshot world;              ///< ODE bodies, torques, contacts, ... (World::snapshot)
+  CanArmPlant::State arm;      ///< virtual bus, simulated motor, plant counters
+  OperatorCommand command;     ///< as set with SimPlant::setOperatorCommand
+};
+
 /// The simulated robot and world with the arm motor on the virtual CAN bus.
 class SimPlant {
  public:
@@ -33,11 +42,28 @@ class SimPlant {
   CanArmPlant& arm() { return *arm_; }
   SimBackend& backend() { return *backend_; }
 
+  /// Sets the operator command the backend puts in every CycleInput. Use
+  /// this rather than backend().setOperatorCommand() so snapshots include it.
+  void setOperatorCommand(const OperatorCommand& command);
+  const OperatorCommand& operatorCommand() const { return command_; }
+
+  /// Captures world, arm plant and operator command at a cycle boundary
+  /// (between a write() and the next read(); the backend keeps nothing else
+  /// that a later cycle reads). Allocates.
+  PlantSnapshot snapshot() const;
+  /// Restores a snapshot taken from a plant built from the same files; resume
+  /// with a CycleLoop whose first_tick is snapshot.world.tick.
+  void restore(const PlantSnapshot& snapshot);
+  /// FNV-1a 64 over the world's snapshot bytes, the arm plant's state and the
+  /// operator command, 16 hex digits (World::stateHash covers the world only).
+  std::string stateHash() const;
+
  private:
   RobotModel model_;
   std::unique_ptr<World> world_;
   std::unique_ptr<CanArmPlant> arm_;
   std::unique_ptr<SimBackend> backend_;
+  OperatorCommand command_;
 };
 
 /// Tracks attitude and height from the ground truth in the input records.

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "locoman/can/virtual_can_bus.hpp"
+#include "locoman/core/error.hpp"
+
 namespace locoman::sim {
 
 SimMotor::SimMotor(const MotorModel& model) : model_(model) {
@@ -100,6 +103,76 @@ double SimMotor::update(std::uint64_t now_us, double q_joint_rad, double qd_join
   temperature_c_ += dt_s * (ph.heating_c_per_nm2s * tau * tau - (temperature_c_ - ph.ambient_c) / ph.cooling_time_constant_s);
   // Gearbox friction acts on the joint whether or not the motor is powered.
   return tau - ph.viscous_friction_nms * qd_joint_radps_;
+}
+
+SimMotor::State SimMotor::saveState() const {
+  State s;
+  s.faults = faults_;
+  s.motor_mode = motor_mode_;
+  s.limp = limp_;
+  s.command = cmd_;
+  s.last_command_us = last_command_us_;
+  s.silent_until_us = silent_until_us_;
+  s.silent_window = silent_window_;
+  s.q_joint_rad = q_joint_rad_;
+  s.qd_joint_radps = qd_joint_radps_;
+  s.zero_offset_rad = zero_offset_rad_;
+  s.temperature_c = temperature_c_;
+  s.tau_nm = tau_nm_;
+  s.frames_received = frames_received_;
+  s.replies_sent = replies_sent_;
+  s.commands_ignored = commands_ignored_;
+  s.watchdog_trips = watchdog_trips_;
+  s.zeroings = zeroings_;
+  return s;
+}
+
+void SimMotor::restoreState(const State& s) {
+  const mit::MotorCommand& c = s.command;
+  for (double v : {s.q_joint_rad, s.qd_joint_radps, s.zero_offset_rad, s.temperature_c, s.tau_nm,
+                   s.faults.forced_temperature_c, c.p_des_rad, c.v_des_radps, c.kp_nm_per_rad, c.kd_nms_per_rad,
+                   c.t_ff_nm})
+    if (!std::isfinite(v)) throw Error("SimMotor::restoreState: non-finite value in the state");
+  faults_ = s.faults;
+  motor_mode_ = s.motor_mode;
+  limp_ = s.limp;
+  cmd_ = s.command;
+  last_command_us_ = s.last_command_us;
+  silent_until_us_ = s.silent_until_us;
+  silent_window_ = s.silent_window;
+  q_joint_rad_ = s.q_joint_rad;
+  qd_joint_radps_ = s.qd_joint_radps;
+  zero_offset_rad_ = s.zero_offset_rad;
+  temperature_c_ = s.temperature_c;
+  tau_nm_ = s.tau_nm;
+  frames_received_ = s.frames_received;
+  replies_sent_ = s.replies_sent;
+  commands_ignored_ = s.commands_ignored;
+  watchdog_trips_ = s.watchdog_trips;
+  zeroings_ = s.zeroings;
+}
+
+std::uint64_t hashState(const SimMotor::State& s) {
+  std::uint64_t h = kFnvOffsetBasis;
+  const auto u64 = [&h](std::uint64_t v) { fnv1a64(h, &v, sizeof v); };
+  const auto f64 = [&h](double v) { fnv1a64(h, &v, sizeof v); };
+  const auto flag = [&u64](bool v) { u64(v ? 1 : 0); };
+  u64(s.faults.forced_error);
+  flag(s.faults.force_temperature);
+  f64(s.faults.forced_temperature_c);
+  flag(s.faults.silent);
+  flag(s.faults.deaf);
+  flag(s.motor_mode);
+  flag(s.limp);
+  for (double v : {s.command.p_des_rad, s.command.v_des_radps, s.command.kp_nm_per_rad, s.command.kd_nms_per_rad,
+                   s.command.t_ff_nm})
+    f64(v);
+  u64(s.last_command_us);
+  u64(s.silent_until_us);
+  flag(s.silent_window);
+  for (double v : {s.q_joint_rad, s.qd_joint_radps, s.zero_offset_rad, s.temperature_c, s.tau_nm}) f64(v);
+  for (std::uint64_t v : {s.frames_received, s.replies_sent, s.commands_ignored, s.watchdog_trips, s.zeroings}) u64(v);
+  return h;
 }
 
 }  // namespace locoman::sim

@@ -71,6 +71,27 @@ class SimMotor {
   std::uint64_t watchdogTrips() const { return watchdog_trips_; }
   std::uint64_t zeroings() const { return zeroings_; }
 
+  /// Everything that changes while the motor runs (the model is configuration).
+  struct State {
+    SimMotorFaults faults;
+    bool motor_mode = false;
+    bool limp = true;
+    mit::MotorCommand command;
+    std::uint64_t last_command_us = 0;
+    std::uint64_t silent_until_us = 0;
+    bool silent_window = false;
+    double q_joint_rad = 0.0;
+    double qd_joint_radps = 0.0;
+    double zero_offset_rad = 0.0;
+    double temperature_c = 0.0;
+    double tau_nm = 0.0;
+    std::uint64_t frames_received = 0, replies_sent = 0, commands_ignored = 0, watchdog_trips = 0, zeroings = 0;
+  };
+  State saveState() const;
+  /// Reinstates a saved state; afterwards the motor behaves exactly as the
+  /// saved one did (given the same model). Non-finite values are an Error.
+  void restoreState(const State& state);
+
  private:
   CanFrame makeReply() const;
 
@@ -90,5 +111,8 @@ class SimMotor {
   std::uint64_t frames_received_ = 0, replies_sent_ = 0, commands_ignored_ = 0, watchdog_trips_ = 0,
                 zeroings_ = 0;
 };
+
+/// FNV-1a 64 over every field of `state`.
+std::uint64_t hashState(const SimMotor::State& state);
 
 }  // namespace locoman::sim

@@ -42,7 +42,13 @@ class FixedQueue {
     --size_;
     return true;
   }
+  std::size_t capacity() const { return items_.size(); }
+  void clear() {
+    head_ = 0;
+    size_ = 0;
+  }
   T& at(std::size_t i) { return items_[(head_ + i) % items_.size()]; }
+  const T& at(std::size_t i) const { return items_[(head_ + i) % items_.size()]; }
   /// Calls f(item) for each entry in order; entries for which f returns true
   /// are removed, the others keep their order.
   template <typename F>
@@ -131,16 +137,16 @@ struct DelayedEntry {
 };
 
 void validateDirection(const CanDirectionFaults& d, std::size_t i, const char* dir) {
-  const std::string where = "VirtualCanBus endpoint " + std::to_string(i) + " " + dir + " faults: ";
-  if (d.corrupt_byte > 7) throw Error(where + "corrupt_byte must be 0..7, got " + std::to_string(d.corrupt_byte));
+  // The message is built only on failure, so a valid check allocates nothing (restoreState).
+  const auto where = [&] { return "VirtualCanBus endpoint " + std::to_string(i) + " " + dir + " faults: "; };
+  if (d.corrupt_byte > 7) throw Error(where() + "corrupt_byte must be 0..7, got " + std::to_string(d.corrupt_byte));
   if (!(d.drop_probability >= 0.0 && d.drop_probability <= 1.0))
-    throw Error(where + "drop_probability must be in [0, 1], got " + std::to_string(d.drop_probability));
-  if (!d.match_all_ids && d.match_id > CanFrame::kExtendedMask)
-    throw Error(where + "match_id does not fit 29 bits");
+    throw Error(where() + "drop_probability must be in [0, 1], got " + std::to_string(d.drop_probability));
+  if (!d.match_all_ids && d.match_id > CanFrame::kExtendedMask) throw Error(where() + "match_id does not fit 29 bits");
 }
 
-struct EndpointState {
-  explicit EndpointState(std::size_t rx_capacity) : rxq(rx_capacity), delayed(rx_capacity) {}
+struct EndpointImpl {
+  explicit EndpointImpl(std::size_t rx_capacity) : rxq(rx_capacity), delayed(rx_capacity) {}
   Stage tx, rx;
   std::uint64_t bus_off_from = 0, bus_off_until = 0;
   CanBusState forced = CanBusState::kErrorActive;
@@ -158,7 +164,7 @@ struct VirtualCanBus::Impl {
     for (std::size_t i = 0; i < o.endpoints; ++i) eps.emplace_back(o.rx_queue_capacity);
   }
   FixedQueue<WireEntry> wire;
-  std::vector<EndpointState> eps;
+  std::vector<EndpointImpl> eps;
 };
 
 VirtualCanBus::VirtualCanBus(const Options& o) {
@@ -194,7 +200,7 @@ void VirtualCanBus::setFaults(std::size_t i, const CanEndpointFaults& f) {
   endpoint(i);
   validateDirection(f.tx, i, "tx");
   validateDirection(f.rx, i, "rx");
-  EndpointState& e = impl_->eps[i];
+  EndpointImpl& e = impl_->eps[i];
   e.tx.reset(f.tx);
   e.rx.reset(f.rx);
   e.bus_off_from = f.bus_off_from_tick;
@@ -209,13 +215,13 @@ void VirtualCanBus::setState(std::size_t i, CanBusState s) {
 }
 
 CanBusState VirtualCanBus::stateOf(std::size_t i) const {
-  const EndpointState& e = impl_->eps[i];
+  const EndpointImpl& e = impl_->eps[i];
   if (inWindow(tick_, e.bus_off_from, e.bus_off_until)) return CanBusState::kBusOff;
   return e.forced;
 }
 
 void VirtualCanBus::refreshState(std::size_t i) {
-  EndpointState& e = impl_->eps[i];
+  EndpointImpl& e = impl_->eps[i];
   const CanBusState now = stateOf(i);
   if (now != e.last) {
     CanBusCounters& c = endpoints_[i]->counters_;
@@ -227,7 +233,7 @@ void VirtualCanBus::refreshState(std::size_t i) {
 
 CanSendResult VirtualCanBus::sendFrom(std::size_t i, const CanFrame& frame) {
   CanBusCounters& c = endpoints_[i]->counters_;
-  EndpointState& e = impl_->eps[i];
+  EndpointImpl& e = impl_->eps[i];
   if (!isValidCanFrame(frame)) {
     ++c.tx_errors;
     return CanSendResult::kError;
@@ -252,7 +258,7 @@ CanSendResult VirtualCanBus::sendFrom(std::size_t i, const CanFrame& frame) {
 }
 
 void VirtualCanBus::deliver(std::size_t i, const CanFrame& f) {
-  EndpointState& e = impl_->eps[i];
+  EndpointImpl& e = impl_->eps[i];
   if (!e.rxq.push(f)) ++endpoints_[i]->counters_.rx_dropped_queue_full;
 }
 
@@ -263,7 +269,7 @@ void VirtualCanBus::advance() {
   // Frames held back by a receive-side delay were sent earlier than anything
   // still on the wire, so they go first.
   for (std::size_t i = 0; i < n; ++i) {
-    EndpointState& e = impl_->eps[i];
+    EndpointImpl& e = impl_->eps[i];
     e.delayed.removeIf([&](DelayedEntry& d) {
       if (d.due > tick_) return false;
       if (stateOf(i) == CanBusState::kBusOff)
@@ -277,7 +283,7 @@ void VirtualCanBus::advance() {
     if (w.due > tick_) return false;
     for (std::size_t i = 0; i < n; ++i) {
       if (i == w.source) continue;
-      EndpointState& e = impl_->eps[i];
+      EndpointImpl& e = impl_->eps[i];
       if (stateOf(i) == CanBusState::kBusOff) {
         ++e.faults.silenced;
         continue;
@@ -298,7 +304,7 @@ void VirtualCanBus::advance() {
 }
 
 bool VirtualCanBus::receiveAt(std::size_t i, CanFrame& out) {
-  EndpointState& e = impl_->eps[i];
+  EndpointImpl& e = impl_->eps[i];
   CanBusCounters& c = endpoints_[i]->counters_;
   CanFrame f;
   while (e.rxq.pop(f)) {
@@ -314,6 +320,175 @@ bool VirtualCanBus::receiveAt(std::size_t i, CanFrame& out) {
     return true;
   }
   return false;
+}
+
+VirtualCanBus::State VirtualCanBus::saveState() const {
+  State st;
+  st.tick = tick_;
+  st.in_flight_capacity = impl_->wire.capacity();
+  st.rx_queue_capacity = impl_->eps.front().rxq.capacity();
+  st.in_flight.reserve(impl_->wire.size());
+  for (std::size_t k = 0; k < impl_->wire.size(); ++k) {
+    const WireEntry& w = impl_->wire.at(k);
+    st.in_flight.push_back(InFlightFrame{w.frame, w.due, w.source});
+  }
+  st.endpoints.resize(impl_->eps.size());
+  for (std::size_t i = 0; i < impl_->eps.size(); ++i) {
+    const EndpointImpl& e = impl_->eps[i];
+    EndpointState& o = st.endpoints[i];
+    o.faults.tx = e.tx.cfg;
+    o.faults.rx = e.rx.cfg;
+    o.faults.bus_off_from_tick = e.bus_off_from;
+    o.faults.bus_off_until_tick = e.bus_off_until;
+    o.tx_matched = e.tx.matched;
+    o.rx_matched = e.rx.matched;
+    o.tx_rng = e.tx.rng;
+    o.rx_rng = e.rx.rng;
+    o.forced = e.forced;
+    o.last = e.last;
+    o.counters = endpoints_[i]->counters_;
+    o.fault_counters = e.faults;
+    o.rx_queue.reserve(e.rxq.size());
+    for (std::size_t k = 0; k < e.rxq.size(); ++k) o.rx_queue.push_back(e.rxq.at(k));
+    o.delayed.reserve(e.delayed.size());
+    for (std::size_t k = 0; k < e.delayed.size(); ++k)
+      o.delayed.push_back(DelayedFrame{e.delayed.at(k).frame, e.delayed.at(k).due});
+  }
+  return st;
+}
+
+void VirtualCanBus::restoreState(const State& st) {
+  // Validate everything first so a bad state leaves the bus untouched.
+  const std::size_t n = impl_->eps.size();
+  const std::size_t rx_cap = impl_->eps.front().rxq.capacity();
+  if (st.endpoints.size() != n)
+    throw Error("VirtualCanBus::restoreState: state has " + std::to_string(st.endpoints.size()) +
+                " endpoints, bus has " + std::to_string(n));
+  if (st.in_flight_capacity != impl_->wire.capacity() || st.rx_queue_capacity != rx_cap)
+    throw Error("VirtualCanBus::restoreState: state was saved from a bus with other capacities (in flight " +
+                std::to_string(st.in_flight_capacity) + ", rx " + std::to_string(st.rx_queue_capacity) +
+                "; this bus " + std::to_string(impl_->wire.capacity()) + ", " + std::to_string(rx_cap) + ")");
+  if (st.in_flight.size() > impl_->wire.capacity())
+    throw Error("VirtualCanBus::restoreState: more in-flight frames than capacity");
+  for (const InFlightFrame& w : st.in_flight)
+    if (w.source >= n) throw Error("VirtualCanBus::restoreState: in-flight frame from endpoint " +
+                                   std::to_string(w.source) + " out of range");
+  for (std::size_t i = 0; i < n; ++i) {
+    const EndpointState& o = st.endpoints[i];
+    if (o.rx_queue.size() > rx_cap || o.delayed.size() > rx_cap)
+      throw Error("VirtualCanBus::restoreState: endpoint " + std::to_string(i) + " queue exceeds capacity");
+    validateDirection(o.faults.tx, i, "tx");
+    validateDirection(o.faults.rx, i, "rx");
+  }
+  tick_ = st.tick;
+  impl_->wire.clear();
+  for (const InFlightFrame& w : st.in_flight) impl_->wire.push(WireEntry{w.frame, w.due_tick, w.source});
+  for (std::size_t i = 0; i < n; ++i) {
+    const EndpointState& o = st.endpoints[i];
+    EndpointImpl& e = impl_->eps[i];
+    e.tx.cfg = o.faults.tx;
+    e.rx.cfg = o.faults.rx;
+    e.bus_off_from = o.faults.bus_off_from_tick;
+    e.bus_off_until = o.faults.bus_off_until_tick;
+    e.tx.matched = o.tx_matched;
+    e.rx.matched = o.rx_matched;
+    e.tx.rng = o.tx_rng;
+    e.rx.rng = o.rx_rng;
+    e.forced = o.forced;
+    e.last = o.last;
+    endpoints_[i]->counters_ = o.counters;
+    e.faults = o.fault_counters;
+    e.rxq.clear();
+    for (const CanFrame& f : o.rx_queue) e.rxq.push(f);
+    e.delayed.clear();
+    for (const DelayedFrame& d : o.delayed) e.delayed.push(DelayedEntry{d.frame, d.due_tick});
+  }
+}
+
+void fnv1a64(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ULL;
+  }
+}
+
+namespace {
+
+/// Field-by-field hashing (struct bytes would include padding).
+struct Hasher {
+  std::uint64_t h = kFnvOffsetBasis;
+  void u64(std::uint64_t v) { fnv1a64(h, &v, sizeof v); }
+  void u8(std::uint8_t v) { fnv1a64(h, &v, 1); }
+  void b(bool v) { u8(v ? 1 : 0); }
+  void f64(double v) { fnv1a64(h, &v, sizeof v); }
+  void frame(const CanFrame& f) {
+    u64(f.id);
+    b(f.extended);
+    b(f.rtr);
+    b(f.error);
+    u8(f.dlc);
+    fnv1a64(h, f.data.data(), f.data.size());
+  }
+  void dir(const CanDirectionFaults& d) {
+    b(d.match_all_ids);
+    u64(d.match_id);
+    u64(d.drop_every_n);
+    u64(d.drop_from_tick);
+    u64(d.drop_until_tick);
+    f64(d.drop_probability);
+    u64(d.seed);
+    u64(d.delay_ticks);
+    u64(d.corrupt_every_n);
+    u8(d.corrupt_byte);
+    u8(d.corrupt_xor);
+    u64(d.duplicate_every_n);
+    u64(d.silent_from_tick);
+    u64(d.silent_until_tick);
+  }
+};
+
+}  // namespace
+
+std::uint64_t hashState(const VirtualCanBus::State& st) {
+  Hasher x;
+  x.u64(st.tick);
+  x.u64(st.in_flight_capacity);
+  x.u64(st.rx_queue_capacity);
+  x.u64(st.in_flight.size());
+  for (const auto& w : st.in_flight) {
+    x.frame(w.frame);
+    x.u64(w.due_tick);
+    x.u64(w.source);
+  }
+  x.u64(st.endpoints.size());
+  for (const auto& e : st.endpoints) {
+    x.dir(e.faults.tx);
+    x.dir(e.faults.rx);
+    x.u64(e.faults.bus_off_from_tick);
+    x.u64(e.faults.bus_off_until_tick);
+    x.u64(e.tx_matched);
+    x.u64(e.rx_matched);
+    x.u64(e.tx_rng);
+    x.u64(e.rx_rng);
+    x.u8(static_cast<std::uint8_t>(e.forced));
+    x.u8(static_cast<std::uint8_t>(e.last));
+    const CanBusCounters& c = e.counters;
+    for (std::uint64_t v : {c.tx, c.rx, c.tx_dropped_queue_full, c.tx_dropped_bus_off, c.tx_dropped_down, c.tx_errors,
+                            c.rx_errors, c.rx_dropped_queue_full, c.error_frames, c.bus_off_events,
+                            c.error_passive_events})
+      x.u64(v);
+    const CanFaultCounters& f = e.fault_counters;
+    for (std::uint64_t v : {f.dropped, f.silenced, f.delayed, f.corrupted, f.duplicated}) x.u64(v);
+    x.u64(e.rx_queue.size());
+    for (const CanFrame& fr : e.rx_queue) x.frame(fr);
+    x.u64(e.delayed.size());
+    for (const auto& d : e.delayed) {
+      x.frame(d.frame);
+      x.u64(d.due_tick);
+    }
+  }
+  return x.h;
 }
 
 std::size_t VirtualCanBus::pendingAt(std::size_t i) const { return impl_->eps[i].rxq.size(); }

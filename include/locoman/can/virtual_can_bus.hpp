@@ -17,7 +17,8 @@
 /// the same call sequence always give the same deliveries.
 ///
 /// All storage is sized at construction; send(), receive() and advance()
-/// never allocate. A full in-flight queue makes send() return kQueueFull; a
+/// never allocate. saveState()/restoreState() capture and reinstate
+/// everything that decides future deliveries (for simulator snapshots). A full in-flight queue makes send() return kQueueFull; a
 /// full receive queue drops the frame and counts rx_dropped_queue_full.
 
 #include <cstddef>
@@ -148,6 +149,50 @@ class VirtualCanBus {
   /// Observer of wire traffic, or nullptr. Not owned.
   void setObserver(CanTrafficObserver* observer) { observer_ = observer; }
 
+  /// A frame on the wire, not yet delivered.
+  struct InFlightFrame {
+    CanFrame frame;
+    std::uint64_t due_tick = 0;  ///< bus tick at which it is delivered
+    std::size_t source = 0;      ///< sending endpoint
+  };
+  /// A frame held back by a receive-side delay.
+  struct DelayedFrame {
+    CanFrame frame;
+    std::uint64_t due_tick = 0;
+  };
+  /// One endpoint's complete state.
+  struct EndpointState {
+    CanEndpointFaults faults;          ///< the configuration last set
+    std::uint64_t tx_matched = 0;      ///< frames seen by the tx fault stage ("every N" count)
+    std::uint64_t rx_matched = 0;
+    std::uint64_t tx_rng = 0;          ///< splitmix64 state of the tx stage's generator
+    std::uint64_t rx_rng = 0;
+    CanBusState forced = CanBusState::kErrorActive;  ///< set by setState() or error frames
+    CanBusState last = CanBusState::kErrorActive;    ///< last observed state (transition counting)
+    CanBusCounters counters;
+    CanFaultCounters fault_counters;
+    std::vector<CanFrame> rx_queue;    ///< received, not yet read, oldest first
+    std::vector<DelayedFrame> delayed; ///< in the order they were held back
+  };
+  /// Everything that affects the bus's future behaviour, as a value (the
+  /// observer is not part of it: it is a connection, not state).
+  struct State {
+    std::uint64_t tick = 0;
+    std::size_t in_flight_capacity = 0;
+    std::size_t rx_queue_capacity = 0;
+    std::vector<InFlightFrame> in_flight;  ///< in send order
+    std::vector<EndpointState> endpoints;
+  };
+
+  /// Captures the full state (allocates; not for the 1 kHz path of a controller).
+  State saveState() const;
+  /// Reinstates a state saved from a bus with the same options; afterwards
+  /// the bus behaves exactly as the saved one did. Does not allocate. Throws
+  /// Error (and changes nothing) if the endpoint count or capacities differ,
+  /// a queue holds more than its capacity, a source index is out of range or
+  /// a fault configuration is invalid.
+  void restoreState(const State& state);
+
  private:
   struct Impl;
   CanSendResult sendFrom(std::size_t i, const CanFrame& frame);
@@ -162,5 +207,11 @@ class VirtualCanBus {
   std::vector<std::unique_ptr<Endpoint>> endpoints_;
   std::unique_ptr<Impl> impl_;
 };
+
+/// FNV-1a 64 over every field of `state` (field by field, no padding bytes).
+std::uint64_t hashState(const VirtualCanBus::State& state);
+/// Folds `n` bytes into an FNV-1a 64 hash `h` (start from kFnvOffsetBasis).
+void fnv1a64(std::uint64_t& h, const void* data, std::size_t n);
+inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ULL;
 
 }  // namespace locoman
