@@ -61,14 +61,3 @@ start:                        # walking controller start-up and command limits
   height_integral_limit_m: 0.04
   com_offset: true            # the MPC's rigid body sits at the whole-robot CoM, not the trunk centre
   com_arm_q_rad: 0.0          # arm angle for that CoM when no arm driver reports one (matches held_arm)
-
-# MPC cost weights for walking, used instead of those in mpc.yaml when enabled.
-# mpc.yaml carries the MIT Cheetah weights (a 9 kg robot): with the Aliengo's
-# 24 kg the force weight must shrink about with 1/m^2 or the MPC trades height
-# for force magnitude (3 cm sag), and roll/pitch at 0.25 let the trunk pitch
-# by 0.15-0.2 rad when accelerating to 0.5 m/s.
-mpc_weights:
-  enabled: true
-  # [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
-  state_weights: [5.0, 5.0, 10.0, 2.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1]
-  force_weight: 1.0e-5

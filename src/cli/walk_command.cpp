@@ -61,7 +61,7 @@ int walkCommand(int argc, char** argv) {
                 {"push-duration-s", "D", "push duration, s", "0.1"},
                 {"start", "POSE", "stand (nominal stance) | crouch (the stand scenario's crouch; the controller stands up)", "stand"},
                 {"stand-config", "FILE", "crouch pose for --start crouch", "config/controller/stand.yaml"},
-                {"arm", "MODE", "held (CAN-free arm fixture) | can (arm driver + simulated CAN motor, holding)", "held"},
+                {"arm", "MODE", "can (arm driver + simulated CAN motor, holding) | held (CAN-free arm fixture)", "can"},
                 {"arm-driver", "FILE", "arm driver configuration (--arm can)", "config/arm/driver.yaml"},
                 {"arm-motor", "FILE", "simulated motor model (--arm can)", "config/arm/motors/ak10-9.yaml"},
             }));

@@ -84,11 +84,6 @@ LocomotionConfig parse(const ConfigNode& root) {
   c.start.height_integral_limit_m = w.getDouble("height_integral_limit_m", 0.0, 0.1);
   c.start.com_offset = w.getBool("com_offset");
   c.start.com_arm_q_rad = w.getDouble("com_arm_q_rad", -3.2, 3.2);
-  const ConfigNode m = root.child("mpc_weights");
-  c.mpc_weights.enabled = m.getBool("enabled");
-  const auto sw = m.getDoubleList("state_weights", 12, 0.0, 1e6);
-  for (int i = 0; i < 12; ++i) c.mpc_weights.state_weights[i] = sw[i];
-  c.mpc_weights.force_weight = m.getDouble("force_weight", 1e-12, 1e3);
   root.finish();
   return c;
 }

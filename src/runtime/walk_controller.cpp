@@ -12,14 +12,6 @@ namespace {
 
 double clampAbs(double v, double lim) { return std::min(lim, std::max(-lim, v)); }
 
-MpcConfig withWalkingWeights(MpcConfig mpc, const LocomotionConfig& loco) {
-  if (loco.mpc_weights.enabled) {
-    mpc.state_weights = loco.mpc_weights.state_weights;
-    mpc.force_weight = loco.mpc_weights.force_weight;
-  }
-  return mpc;
-}
-
 // Moves `value` towards `target` by at most `step`.
 double rateLimit(double value, double target, double step) { return value + clampAbs(target - value, step); }
 
@@ -34,7 +26,7 @@ WalkController::WalkController(const RobotModel& model, const LocomotionConfig& 
                                const ArmDriverConfig* arm_driver)
     : model_(model),
       loco_(loco),
-      mpc_config_(withWalkingWeights(mpc, loco)),
+      mpc_config_(mpc),
       mpc_(model, mpc_config_),
       gait_(loco.gaits),
       legs_(model, loco.leg) {

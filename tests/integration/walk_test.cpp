@@ -15,9 +15,8 @@
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/walk_controller.hpp"
-#include "sim/arm_plant.hpp"
-#include "sim/sim_backend.hpp"
-#include "sim/world.hpp"
+#include "locoman/arm/arm_driver.hpp"
+#include "sim/scenario.hpp"
 
 namespace locoman {
 namespace {
@@ -25,22 +24,21 @@ namespace {
 constexpr double kTick = 0.001;
 
 struct WalkSim {
-  RobotConfig robot = loadRobotConfig("config/robot/aliengo.yaml");
-  RobotModel model{robot};
-  sim::WorldConfig world_config = sim::loadWorldConfig("config/world/default.yaml");
+  // The plant: ODE world, arm motor on the virtual CAN bus, sim backend.
+  sim::SimPlant plant{sim::ScenarioFiles{}};
+  const RobotModel& model = plant.model();
+  ArmDriverConfig arm_driver = loadArmDriverConfig("config/arm/driver.yaml");
   LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
   MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
   std::unique_ptr<WalkController> walk;
-  std::unique_ptr<sim::World> world;
-  std::unique_ptr<sim::HeldArmPlant> arm;
-  std::unique_ptr<sim::SimBackend> backend;
+  sim::World* world = &plant.world();
+  sim::SimBackend* backend = &plant.backend();
   std::unique_ptr<CycleLoop> loop;
 
   /// `crouch_q`: start from these joints (right-leg hip sign, mirrored) instead of the nominal stance.
   explicit WalkSim(GaitType gait, const OperatorCommand& command, const Vec3* crouch_q = nullptr) {
     loco.walking_gait = gait;
-    walk = std::make_unique<WalkController>(model, loco, mpc);
-    world = std::make_unique<sim::World>(robot, world_config);
+    walk = std::make_unique<WalkController>(model, loco, mpc, &arm_driver);
     LegJointArray q0{};
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < kJointsPerLeg; ++j) {
@@ -49,9 +47,7 @@ struct WalkSim {
       }
     BasePose pose;
     pose.position_m = Vec3(0.0, 0.0, world->groundTouchHeight(q0));
-    world->setInitialPose(pose, q0, world_config.held_arm.q_rad);
-    arm = std::make_unique<sim::HeldArmPlant>(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
-    backend = std::make_unique<sim::SimBackend>(*world, *arm);
+    world->setInitialPose(pose, q0, 0.0);
     backend->setOperatorCommand(command);
     loop = std::make_unique<CycleLoop>(*backend, *walk, LoopOptions{});
   }
@@ -124,6 +120,13 @@ TEST(Walk, TrotsForwardAtHalfMetrePerSecond) {
   const Vec3 p = s.world->sensors().base.position_m;
   EXPECT_GT(p.x(), 4.0);
   EXPECT_LT(std::abs(p.y()), 0.3);
+  // The arm rode along over CAN: enabled, holding, no fault, no reply missed.
+  const ArmDiagnostics& arm = s.loop->lastOutput().diag.arm;
+  EXPECT_EQ(arm.state, static_cast<int>(ArmState::kEnabled));
+  EXPECT_EQ(arm.fault_flags, 0u);
+  EXPECT_EQ(arm.replies_missed, 0u);
+  EXPECT_GT(arm.replies_ok, 10000u);
+  EXPECT_NEAR(s.world->sensors().arm_q_rad, 0.0, 0.1);
 }
 
 TEST(Walk, TurnsInPlace) {

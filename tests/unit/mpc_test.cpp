@@ -387,7 +387,8 @@ TEST(MpcConfig, LoadsTheShippedFile) {
   EXPECT_DOUBLE_EQ(c.dt_s, 0.05);
   EXPECT_EQ(c.solve_every_ticks, 33);
   EXPECT_DOUBLE_EQ(c.state_weights[5], 50.0);
-  EXPECT_DOUBLE_EQ(c.force_weight, 4e-5);
+  EXPECT_DOUBLE_EQ(c.force_weight, 1e-5);  // Aliengo-tuned (docs/locomotion.md)
+  EXPECT_DOUBLE_EQ(c.state_weights[0], 5.0);
   EXPECT_DOUBLE_EQ(c.mu, 0.6);
   EXPECT_EQ(c.solver, QpSolverKind::kOwn);
 }

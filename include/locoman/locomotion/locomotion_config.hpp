@@ -70,16 +70,6 @@ struct WalkStartConfig {
   double com_arm_q_rad = 0.0;             ///< arm angle assumed for the CoM when no arm driver reports one
 };
 
-/// MPC cost weights the walking controller uses instead of those of the MPC
-/// file (the Cheetah weights there are tuned for a 9 kg robot: the force
-/// weight scales with 1/m^2, and the attitude weights must be stiffer for the
-/// Aliengo's longer, heavier trunk).
-struct WalkingMpcWeights {
-  bool enabled = false;
-  std::array<double, 12> state_weights{};  ///< [roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz]
-  double force_weight = 1e-5;
-};
-
 struct LocomotionConfig {
   double tick_s = 0.001;                  ///< the base tick the gait counts
   std::array<GaitPattern, kNumGaitTypes> gaits{};
@@ -87,7 +77,6 @@ struct LocomotionConfig {
   SwingConfig swing;
   LegControlConfig leg;
   WalkStartConfig start;
-  WalkingMpcWeights mpc_weights;
 };
 
 /// Loads and validates a locomotion file; errors name file, line and key.

@@ -22,9 +22,7 @@
 /// 33 ticks for a force). A failed solve reuses the MPC's shifted previous
 /// plan and is counted in diag.mpc.failures.
 ///
-/// MPC weights: when locomotion.yaml's mpc_weights is enabled, its state and
-/// force weights replace those of the MpcConfig passed in (mpcConfig() shows
-/// the configuration in use). The MPC's rigid body is placed at the
+/// The MPC's rigid body is placed at the
 /// whole-robot centre of mass (LegController::centerOfMassInBody).
 ///
 /// An optional arm driver is stepped every tick: it consumes in.can_rx and
