@@ -15,16 +15,11 @@ SimPlant::SimPlant(const ScenarioFiles& files) : model_(loadRobotConfig(files.ro
   backend_ = std::make_unique<SimBackend>(*world_, *arm_);
 }
 
-void SimPlant::setOperatorCommand(const OperatorCommand& command) {
-  command_ = command;
-  backend_->setOperatorCommand(command);
-}
-
 PlantSnapshot SimPlant::snapshot() const {
   PlantSnapshot s;
   s.world = world_->snapshot();
   s.arm = arm_->saveState();
-  s.command = command_;
+  s.command = backend_->operatorCommand();
   return s;
 }
 
@@ -38,7 +33,7 @@ void SimPlant::restore(const PlantSnapshot& s) {
     arm_->restoreState(arm_before);
     throw;
   }
-  setOperatorCommand(s.command);
+  backend_->setOperatorCommand(s.command);
 }
 
 std::string SimPlant::stateHash() const {
@@ -47,9 +42,10 @@ std::string SimPlant::stateHash() const {
   fnv1a64(h, bytes.data(), bytes.size());
   const std::uint64_t arm = arm_->stateHash();
   fnv1a64(h, &arm, sizeof arm);
-  for (double v : {command_.vx_mps, command_.vy_mps, command_.yaw_rate_radps, command_.height_m})
+  const OperatorCommand& cmd = backend_->operatorCommand();
+  for (double v : {cmd.vx_mps, cmd.vy_mps, cmd.yaw_rate_radps, cmd.height_m})
     fnv1a64(h, &v, sizeof v);
-  const std::uint8_t stop = command_.stop ? 1 : 0;
+  const std::uint8_t stop = cmd.stop ? 1 : 0;
   fnv1a64(h, &stop, 1);
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));

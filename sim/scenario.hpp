@@ -30,7 +30,7 @@ struct ScenarioFiles {
 struct PlantSnapshot {
   Snapshot world;              ///< ODE bodies, torques, contacts, ... (World::snapshot)
   CanArmPlant::State arm;      ///< virtual bus, simulated motor, plant counters
-  OperatorCommand command;     ///< as set with SimPlant::setOperatorCommand
+  OperatorCommand command;     ///< SimBackend::operatorCommand()
 };
 
 /// The simulated robot and world with the arm motor on the virtual CAN bus.
@@ -42,14 +42,10 @@ class SimPlant {
   CanArmPlant& arm() { return *arm_; }
   SimBackend& backend() { return *backend_; }
 
-  /// Sets the operator command the backend puts in every CycleInput. Use
-  /// this rather than backend().setOperatorCommand() so snapshots include it.
-  void setOperatorCommand(const OperatorCommand& command);
-  const OperatorCommand& operatorCommand() const { return command_; }
-
-  /// Captures world, arm plant and operator command at a cycle boundary
-  /// (between a write() and the next read(); the backend keeps nothing else
-  /// that a later cycle reads). Allocates.
+  /// Captures world, arm plant and the backend's operator command at a cycle
+  /// boundary (between a write() and the next read()). The backend's other
+  /// members (last tick, last leg torques) are rewritten by the next read() /
+  /// write() before anything uses them, so they are not part of it. Allocates.
   PlantSnapshot snapshot() const;
   /// Restores a snapshot taken from a plant built from the same files; resume
   /// with a CycleLoop whose first_tick is snapshot.world.tick.
@@ -63,7 +59,6 @@ class SimPlant {
   std::unique_ptr<World> world_;
   std::unique_ptr<CanArmPlant> arm_;
   std::unique_ptr<SimBackend> backend_;
-  OperatorCommand command_;
 };
 
 /// Tracks attitude and height from the ground truth in the input records.

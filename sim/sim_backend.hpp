@@ -30,6 +30,7 @@ class SimBackend final : public IoBackend {
 
   /// Operator command copied into every CycleInput (default: all zero).
   void setOperatorCommand(const OperatorCommand& command) { command_ = command; }
+  const OperatorCommand& operatorCommand() const { return command_; }
 
   World& world() { return world_; }
   const World& world() const { return world_; }
