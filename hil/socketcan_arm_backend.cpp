@@ -1,27 +1,21 @@
 #include "hil/socketcan_arm_backend.hpp"
 
 #include <poll.h>
-#include <time.h>
 
 #include <cerrno>
 
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/monotonic_clock.hpp"
 
 namespace locoman::hil {
 namespace {
-
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 constexpr std::uint32_t kCanErrBusOff = 0x40;
 
 }  // namespace
 
 SocketCanArmBackend::SocketCanArmBackend(SocketCanBus& bus, const SocketCanArmBackendOptions& options)
-    : bus_(bus), options_(options), t0_ns_(monotonicNs()) {
+    : bus_(bus), options_(options), t0_ns_(monotonicClockNs()) {
   if (options_.reply_wait_ns < 0 || options_.reply_wait_ns > 50'000'000)
     throw Error("arm backend: reply_wait_ns must be in [0, 50 ms]");
   if (!options_.can_log_path.empty())
@@ -31,9 +25,9 @@ SocketCanArmBackend::SocketCanArmBackend(SocketCanBus& bus, const SocketCanArmBa
 
 SocketCanArmBackend::~SocketCanArmBackend() = default;
 
-void SocketCanArmBackend::startClock() { t0_ns_ = monotonicNs(); }
+void SocketCanArmBackend::startClock() { t0_ns_ = monotonicClockNs(); }
 
-double SocketCanArmBackend::elapsedSeconds() const { return static_cast<double>(monotonicNs() - t0_ns_) * 1e-9; }
+double SocketCanArmBackend::elapsedSeconds() const { return static_cast<double>(monotonicClockNs() - t0_ns_) * 1e-9; }
 
 void SocketCanArmBackend::flushLog() {
   if (log_) log_->flush();
@@ -49,7 +43,7 @@ bool SocketCanArmBackend::read(std::uint64_t tick, CycleInput& in) {
   if (finished_) return false;
   CanFrame f;
   // One clock read for all frames, and only for the log: syscalls are costly under UML.
-  const std::int64_t now = log_ ? monotonicNs() : 0;
+  const std::int64_t now = log_ ? monotonicClockNs() : 0;
   while (bus_.receive(f)) take(f, now);
   in = CycleInput{};
   in.tick = tick;
@@ -72,7 +66,7 @@ bool SocketCanArmBackend::read(std::uint64_t tick, CycleInput& in) {
 void SocketCanArmBackend::write(const CycleOutput& out) {
   bool sent = false;
   std::int64_t t_send = 0;
-  const std::int64_t now = out.can_tx.empty() ? 0 : monotonicNs();
+  const std::int64_t now = out.can_tx.empty() ? 0 : monotonicClockNs();
   for (const CanFrame& f : out.can_tx) {
     if (bus_.send(f) != CanSendResult::kOk) {
       ++stats_.send_failures;
@@ -99,7 +93,7 @@ void SocketCanArmBackend::write(const CycleOutput& out) {
     timespec ts{static_cast<time_t>(left / 1'000'000'000), static_cast<long>(left % 1'000'000'000)};
     const int r = ppoll(&pfd, 1, &ts, nullptr);
     if (r < 0 && errno != EINTR) throw Error("arm backend: poll on the CAN socket failed");
-    now_ns = monotonicNs();
+    now_ns = monotonicClockNs();
     if (r > 0 && (pfd.revents & POLLIN)) {
       CanFrame f;
       while (bus_.receive(f)) {

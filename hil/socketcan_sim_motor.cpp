@@ -1,23 +1,13 @@
 #include "hil/socketcan_sim_motor.hpp"
 
 #include <poll.h>
-#include <time.h>
 
 #include <cerrno>
 
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/monotonic_clock.hpp"
 
 namespace locoman::hil {
-namespace {
-
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-}  // namespace
-
 SocketCanSimMotor::SocketCanSimMotor(SocketCanBus& bus, sim::SimMotor& motor, sim::ArmRig& rig)
     : bus_(bus), motor_(motor), rig_(rig) {}
 
@@ -26,7 +16,7 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
     throw Error("sim-motor: invalid server options");
   SimMotorServerStats st;
   const double dt_s = static_cast<double>(o.step_ns) * 1e-9;
-  const std::int64_t t0 = monotonicNs();
+  const std::int64_t t0 = monotonicClockNs();
   const std::int64_t end = o.seconds > 0.0 ? t0 + static_cast<std::int64_t>(o.seconds * 1e9) : 0;
   std::int64_t next_step = t0 + o.step_ns;
   auto usSince = [t0](std::int64_t t) { return static_cast<std::uint64_t>((t - t0) / 1000); };
@@ -45,7 +35,7 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
       if (motor_.onFrame(usSince(now), f, reply) && bus_.send(reply) != CanSendResult::kOk) ++st.send_failures;
     }
     readable = false;
-    now = monotonicNs();
+    now = monotonicClockNs();
     if (end != 0 && now >= end) break;
     if (now >= next_step) {
       std::int64_t due = (now - next_step) / o.step_ns + 1;
@@ -70,7 +60,7 @@ SimMotorServerStats SocketCanSimMotor::run(const SimMotorServerOptions& o, const
     if (r < 0 && errno != EINTR) throw Error("sim-motor: poll on the CAN socket failed");
     readable = r > 0 && (pfd.revents & POLLIN);
   }
-  st.elapsed_s = static_cast<double>(monotonicNs() - t0) * 1e-9;
+  st.elapsed_s = static_cast<double>(monotonicClockNs() - t0) * 1e-9;
   st.frames_received = motor_.framesReceived();
   st.replies_sent = motor_.repliesSent();
   st.watchdog_trips = motor_.watchdogTrips();

@@ -36,7 +36,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   const LoopStats stats = loop.run();
 
   report.setTicks(stats.ticks);
-  report.setStateHash(plant.world().stateHash());
+  report.setStateHash(plant.stateHash());  // world + arm motor + virtual bus
   report.setMetric("final_base_height_m", metrics.finalHeight());
   report.setMetric("target_base_height_m", stand_cfg.height_m);
   report.setMetric("max_height_error_holding_m", ticks > track_from ? metrics.maxHeightError() : NAN);

@@ -73,9 +73,9 @@ TEST(Layering, IncludesOnlyPointDown) {
 TEST(Layering, CoreIsDeterministicAndSelfContained) {
   const std::vector<Forbidden> rules = {
       {std::regex(R"(#include\s*<(chrono|thread|random|ctime|time\.h|future|mutex|condition_variable)>)"),
-       "clock / thread / random header", {"src/runtime/cycle_loop.cpp"}},
+       "clock / thread / random header", {"src/runtime/monotonic_clock.cpp"}},
       {std::regex(R"(\b(getenv|rand|srand|random_device|system_clock|steady_clock|clock_gettime|gettimeofday)\s*\()"),
-       "clock, environment or random call", {"src/runtime/cycle_loop.cpp"}},
+       "clock, environment or random call", {"src/runtime/monotonic_clock.cpp"}},
       {std::regex(R"(#include\s*<ode/)"), "ODE header", {}},
       {std::regex(R"(#include\s*[<"](sim|hil)/)"), "sim / hil header", {"src/cli/"}},
       {std::regex(R"(#include\s*<(sys/socket\.h|linux/can\.h|linux/can/raw\.h|net/if\.h)>)"), "socket header",
