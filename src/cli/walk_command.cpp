@@ -140,7 +140,8 @@ int walkCommand(int argc, char** argv) {
   loop.addObserver(&push);
 
   const LoopStats stats = loop.run();
-  const bool ok = !metrics.fell() && stats.ticks == ticks;
+  const bool arm_ok = !can_arm || loop.lastOutput().diag.arm.fault_flags == 0;
+  const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
   report.setTicks(stats.ticks);
   report.setStateHash(world.stateHash());
@@ -171,7 +172,7 @@ int walkCommand(int argc, char** argv) {
   }
   report.write(args.get("out"));
 
-  std::cout << "walk: " << (ok ? "ok" : "FAILED (robot fell)") << ", " << stats.ticks << " ticks, forward "
+  std::cout << "walk: " << (ok ? "ok" : (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)")) << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
             << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
             << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "
