@@ -20,7 +20,7 @@ MpcConfig parseMpcConfig(const ConfigNode& n) {
   c.fz_min_n = n.getDouble("fz_min_n", 0.0, 1e4);
   c.fz_max_n = n.getDouble("fz_max_n", 0.0, 1e5);
   if (!(c.fz_max_n > c.fz_min_n)) n.fail("fz_max_n", "must be greater than fz_min_n");
-  c.solver = parseQpSolverKind(n.getEnum("solver", {"own", "alglib", "ipopt"}));
+  c.solver = parseQpSolverKind(n.getEnum("solver", {"own", "alglib", "ipopt", "own_active_set"}));
   c.max_iterations = n.getInt("max_iterations", 1, 10000);
   c.tolerance = n.getDouble("tolerance", 1e-14, 1e-2);
   return c;
@@ -66,7 +66,7 @@ QpResult ConvexMpc::resolveWith(QpSolver& solver, Eigen::Ref<VecX> x) const {
 bool ConvexMpc::solve(const MpcInput& in, MpcOutput& out) {
   ++diagnostics_.solves;
   QpResult res;
-  const bool built = qp_->build(in, solver_->kind() != QpSolverKind::kOwn);
+  const bool built = qp_->build(in, solver_->kind() != QpSolverKind::kOwn && solver_->kind() != QpSolverKind::kOwnActiveSet);
   if (built) {
     res = solver_->solve(qp_->problem(), solution_);
   } else {

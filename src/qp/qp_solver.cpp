@@ -3,6 +3,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/qp/alglib_qp_solver.hpp"
 #include "locoman/qp/ipopt_qp_solver.hpp"
+#include "locoman/qp/own_active_set_solver.hpp"
 #include "locoman/qp/own_ipm_solver.hpp"
 
 namespace locoman {
@@ -23,6 +24,7 @@ const char* qpSolverKindName(QpSolverKind kind) {
     case QpSolverKind::kOwn: return "own";
     case QpSolverKind::kAlglib: return "alglib";
     case QpSolverKind::kIpopt: return "ipopt";
+    case QpSolverKind::kOwnActiveSet: return "own_active_set";
   }
   return "unknown";
 }
@@ -31,7 +33,8 @@ QpSolverKind parseQpSolverKind(const std::string& name) {
   if (name == "own") return QpSolverKind::kOwn;
   if (name == "alglib") return QpSolverKind::kAlglib;
   if (name == "ipopt") return QpSolverKind::kIpopt;
-  throw Error("unknown QP solver '" + name + "' (own, alglib, ipopt)");
+  if (name == "own_active_set") return QpSolverKind::kOwnActiveSet;
+  throw Error("unknown QP solver '" + name + "' (own, alglib, ipopt, own_active_set)");
 }
 
 std::unique_ptr<QpSolver> makeQpSolver(QpSolverKind kind, const QpSettings& settings, int max_vars, int max_rows,
@@ -40,6 +43,8 @@ std::unique_ptr<QpSolver> makeQpSolver(QpSolverKind kind, const QpSettings& sett
     case QpSolverKind::kOwn: return std::make_unique<OwnIpmSolver>(settings, max_vars, max_rows, max_rank);
     case QpSolverKind::kAlglib: return std::make_unique<AlglibQpSolver>(settings, max_vars);
     case QpSolverKind::kIpopt: return std::make_unique<IpoptQpSolver>(settings, max_vars);
+    case QpSolverKind::kOwnActiveSet:
+      return std::make_unique<OwnActiveSetSolver>(settings, max_vars, max_rows, max_rank);
   }
   throw Error("makeQpSolver: unknown solver kind");
 }

@@ -76,7 +76,7 @@ const bool kRegistered = [] {
                                  [feet](benchmark::State& s) { mpcBuild(s, feet, true); })
         ->Unit(benchmark::kMicrosecond);
   }
-  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt})
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kOwnActiveSet, QpSolverKind::kAlglib, QpSolverKind::kIpopt})
     for (int feet : {4, 2}) {
       const std::string name = std::string("BM_MpcSolve/") + qpSolverKindName(kind) + "/" + std::to_string(feet);
       auto* b = benchmark::RegisterBenchmark(name.c_str(), [kind, feet](benchmark::State& s) { mpcSolve(s, kind, feet); });

@@ -328,6 +328,9 @@ TEST(ConvexMpc, FailedSolveReusesShiftedPreviousPlanAndCounts) {
 
 TEST(ConvexMpc, IterationCapIsAFailureWithFiniteOutput) {
   MpcConfig cfg = config();
+  // the interior point: its cap is max_iterations itself (the active set's
+  // cap adds one change per one-sided constraint, see qp_solver_test)
+  cfg.solver = QpSolverKind::kOwn;
   cfg.max_iterations = 2;
   ConvexMpc mpc(model(), cfg);
   test::MpcScenarioOptions opt;
@@ -342,8 +345,11 @@ TEST(ConvexMpc, IterationCapIsAFailureWithFiniteOutput) {
   EXPECT_EQ(mpc.diagnostics().last_status, static_cast<int>(QpStatus::kIterationLimit));
 }
 
-TEST(ConvexMpc, SolveAllocatesNothing) {
-  const MpcConfig cfg = config();
+class ConvexMpcOwnSolvers : public ::testing::TestWithParam<QpSolverKind> {};
+
+TEST_P(ConvexMpcOwnSolvers, SolveAllocatesNothing) {
+  MpcConfig cfg = config();
+  cfg.solver = GetParam();
   ConvexMpc mpc(model(), cfg);
   MpcOutput out;
   std::vector<MpcInput> inputs;
@@ -363,8 +369,9 @@ TEST(ConvexMpc, SolveAllocatesNothing) {
   EXPECT_EQ(test::allocationCount() - before, 0);
 }
 
-TEST(ConvexMpc, DeterministicBitForBit) {
-  const MpcConfig cfg = config();
+TEST_P(ConvexMpcOwnSolvers, DeterministicBitForBit) {
+  MpcConfig cfg = config();
+  cfg.solver = GetParam();
   test::MpcScenarioOptions opt;
   opt.heavy_load = true;
   opt.stance_feet = 2;
@@ -377,6 +384,37 @@ TEST(ConvexMpc, DeterministicBitForBit) {
   for (int k = 0; k < cfg.horizon; ++k)
     for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(oa.force_world_n[k][leg], ob.force_world_n[k][leg]);
   EXPECT_EQ(oa.cost, ob.cost);
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, ConvexMpcOwnSolvers,
+                         ::testing::Values(QpSolverKind::kOwn, QpSolverKind::kOwnActiveSet),
+                         [](const ::testing::TestParamInfo<QpSolverKind>& info) {
+                           return std::string(qpSolverKindName(info.param));
+                         });
+
+// The interior point and the dual active set give the same plan (the active
+// set's exact vertex is never costlier).
+TEST(ConvexMpc, OwnSolversGiveTheSameForces) {
+  MpcConfig a_cfg = config(), b_cfg = config();
+  a_cfg.solver = QpSolverKind::kOwn;
+  b_cfg.solver = QpSolverKind::kOwnActiveSet;
+  a_cfg.mu = b_cfg.mu = 0.4;
+  ConvexMpc a(model(), a_cfg), b(model(), b_cfg);
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = seed % 2 ? 2 : 4;
+    opt.heavy_load = seed % 3 == 0;
+    opt.severity = 1.5;
+    const MpcInput in = test::makeMpcScenario(model(), a_cfg, 70 + seed, opt);
+    MpcOutput oa, ob;
+    ASSERT_TRUE(a.solve(in, oa));
+    ASSERT_TRUE(b.solve(in, ob));
+    EXPECT_NEAR(oa.cost, ob.cost, 1e-6 * std::max(1.0, std::abs(oa.cost))) << seed;
+    EXPECT_LE(ob.cost, oa.cost + 1e-9 * std::max(1.0, std::abs(oa.cost))) << seed;
+    for (int k = 0; k < a_cfg.horizon; ++k)
+      for (int leg = 0; leg < kNumLegs; ++leg)
+        EXPECT_LT((oa.force_world_n[k][leg] - ob.force_world_n[k][leg]).cwiseAbs().maxCoeff(), 0.5) << seed;
+  }
 }
 
 // ---------------- config ----------------
@@ -419,6 +457,9 @@ TEST(MpcConfig, StrictErrorsNameFileLineKey) {
   t = validYaml();
   t.replace(t.find("solver: own"), 11, "solver: osqp");
   expectError(t, "mpc.solver");
+  t = validYaml();
+  t.replace(t.find("solver: own"), 11, "solver: own_active_set");
+  EXPECT_EQ(loadMpcConfigFromString(t, "mpc_test.yaml").solver, QpSolverKind::kOwnActiveSet);
   t = validYaml();
   t.replace(t.find("fz_max_n: 250.0"), 15, "fz_max_n: -1.0");
   expectError(t, "fz_max_n");

@@ -12,6 +12,7 @@
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/qp/alglib_qp_solver.hpp"
 #include "locoman/qp/ipopt_qp_solver.hpp"
+#include "locoman/qp/own_active_set_solver.hpp"
 #include "locoman/qp/own_ipm_solver.hpp"
 #include "unit/mpc_test_problems.hpp"
 
@@ -45,6 +46,8 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
   const int kProblems = 60;
   double worst_rel = 0.0, worst_viol = 0.0, worst_force = 0.0;
   double alglib_rel = 0.0, alglib_viol = 0.0, alglib_force = 0.0;
+  double as_rel = 0.0, as_viol = 0.0, as_force = 0.0;
+  int as_max_iters = 0;
   int with_friction_active = 0, two_feet = 0, heavy = 0, total_active = 0, max_iters = 0;
   for (int i = 0; i < kProblems; ++i) {
     const MpcConfig cfg = suiteConfig(i % 3 == 0 ? 0.35 : 0.6);
@@ -82,6 +85,20 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
     alglib_rel = std::max(alglib_rel, std::abs(ra.objective - ri.objective) / scale);
     alglib_viol = std::max(alglib_viol, ra.max_violation);
     alglib_force = std::max(alglib_force, (x_alglib - x_ipopt).cwiseAbs().maxCoeff());
+    // the own dual active set with the shipped settings
+    OwnActiveSetSolver as(QpSettings{cfg.max_iterations, cfg.tolerance}, n, p.numRows(), p.rank());
+    VecX x_as = VecX::Zero(n);
+    const QpResult rs = mpc.resolveWith(as, x_as);
+    ASSERT_EQ(rs.status, QpStatus::kOptimal) << "own_active_set, problem " << i;
+    const double rel_as = std::abs(rs.objective - ri.objective) / scale;
+    as_rel = std::max(as_rel, rel_as);
+    as_viol = std::max(as_viol, rs.max_violation);
+    as_force = std::max(as_force, (x_as - x_ipopt).cwiseAbs().maxCoeff());
+    as_max_iters = std::max(as_max_iters, rs.iterations);
+    EXPECT_LT(rel_as, 1e-6) << "own_active_set, problem " << i;
+    EXPECT_LT(rs.max_violation, 1e-6) << "own_active_set, problem " << i;
+    // the objective of an exact active-set solution is never above the interior point's
+    EXPECT_LE(rs.objective, ro.objective + 1e-9 * scale) << "problem " << i;
     const int active = countActive(p, x_own, 1e-4);
     total_active += active;
     // friction rows are the first four of each foot's five
@@ -105,7 +122,12 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
   std::printf("[suite] alglib (DENSE-IPM) vs ipopt: max rel objective diff %.2e, max violation %.2e N, "
               "max |force diff| %.4f N\n",
               alglib_rel, alglib_viol, alglib_force);
+  std::printf("[suite] own_active_set vs ipopt: max rel objective diff %.2e, max violation %.2e N, "
+              "max |force diff| %.4f N, max iterations %d\n",
+              as_rel, as_viol, as_force, as_max_iters);
   EXPECT_LT(alglib_rel, 1e-6);
+  EXPECT_LT(as_viol, 1e-6);
+  EXPECT_LT(as_force, 0.5);
   EXPECT_GE(with_friction_active, 10);
   EXPECT_GE(two_feet, 25);
   EXPECT_GE(heavy, 25);
@@ -156,6 +178,57 @@ TEST(QpSolver, PathsAndAlglibAgree) {
   }
 }
 
+// The active set's structured H^-1 (LU of I + W P) and its dense Cholesky
+// give the same solution, and the same as the interior point.
+TEST(QpSolver, ActiveSetPathsAgree) {
+  Suite s;
+  const MpcConfig cfg = suiteConfig(0.4);
+  QpSettings qs{cfg.max_iterations, cfg.tolerance};
+  int structured = 0;
+  for (int i = 0; i < 8; ++i) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = (i % 2 == 0) ? 4 : 2;
+    opt.heavy_load = i % 3 == 0;
+    opt.severity = 1.5;
+    ConvexMpc mpc(s.model, cfg);
+    MpcOutput out;
+    ASSERT_TRUE(mpc.solve(test::makeMpcScenario(s.model, cfg, 300 + i, opt), out));
+    const QpProblem& p = mpc.lastProblem();
+    const int n = p.numVars();
+    OwnActiveSetSolver fast(qs, n, p.numRows(), p.rank()), dense(qs, n, p.numRows(), p.rank());
+    dense.setForceDense(true);
+    OwnIpmSolver ipm(QpSettings{100, 1e-10}, n, p.numRows(), p.rank());
+    VecX xf = VecX::Zero(n), xd = VecX::Zero(n), xi = VecX::Zero(n);
+    const QpResult rf = fast.solve(p, xf), rd = dense.solve(p, xd), ri = ipm.solve(p, xi);
+    ASSERT_EQ(rf.status, QpStatus::kOptimal) << i;
+    ASSERT_EQ(rd.status, QpStatus::kOptimal) << i;
+    ASSERT_EQ(ri.status, QpStatus::kOptimal) << i;
+    EXPECT_FALSE(dense.usedStructured());
+    EXPECT_EQ(fast.usedStructured(), n > 80) << i;  // n^3 > 2 r^3 with r = 60
+    structured += fast.usedStructured() ? 1 : 0;
+    EXPECT_EQ(fast.activeCount(), dense.activeCount()) << i;
+    EXPECT_LT((xf - xd).cwiseAbs().maxCoeff(), 1e-6) << i;
+    const double scale = std::max(1.0, std::abs(ri.objective + mpc.lastProblem().objective_offset));
+    EXPECT_LT(std::abs(rf.objective - ri.objective) / scale, 1e-6) << i;
+    EXPECT_LT(rf.max_violation, 1e-6);
+    // the factored problem and its dense Hessian give the same result
+    QpProblem plain(n, p.numRows(), 0);
+    plain.reset(n, p.numRows());
+    p.formDenseHessian(plain.H());
+    plain.g() = p.g();
+    plain.C() = p.C();
+    plain.lower() = p.lower();
+    plain.upper() = p.upper();
+    OwnActiveSetSolver nofactor(qs, n, p.numRows(), 0);
+    VecX xp = VecX::Zero(n);
+    const QpResult rp = nofactor.solve(plain, xp);
+    ASSERT_EQ(rp.status, QpStatus::kOptimal) << i;
+    EXPECT_FALSE(nofactor.usedStructured());
+    EXPECT_LT((xp - xd).cwiseAbs().maxCoeff(), 1e-6) << i;
+  }
+  EXPECT_EQ(structured, 4);
+}
+
 QpProblem smallProblem(int n, int m) {
   QpProblem p(n, m, 0);
   p.reset(n, m);
@@ -171,7 +244,7 @@ TEST(QpSolver, HandCheckedBoundAndUnconstrained) {
   p.C() << 1, 0, 1, 1;
   p.upper()[0] = 1.0;
   p.lower()[1] = 0.5;
-  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt, QpSolverKind::kOwnActiveSet}) {
     auto solver = makeQpSolver(kind, qs, 2, 2, 0);
     VecX x = VecX::Zero(2);
     const QpResult r = solver->solve(p, x);
@@ -197,6 +270,59 @@ TEST(QpSolver, HandCheckedBoundAndUnconstrained) {
   EXPECT_LT((x - ref).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// Redundant rows, a row that is a multiple of another and an equality row
+// (lower = upper): the dual active set takes its z = 0 branch and still ends
+// at the right point; all solvers agree.
+TEST(QpSolver, DependentAndEqualityRows) {
+  QpSettings qs;
+  // min (x0 - 2)^2 + (x1 - 2)^2  s.t.  x0 + x1 <= 1 (twice), 2 x0 + 2 x1 <= 2, x0 = 0.25
+  QpProblem p = smallProblem(2, 4);
+  p.H() << 2, 0, 0, 2;
+  p.g() << -4, -4;
+  p.C() << 1, 1, 1, 1, 2, 2, 1, 0;
+  p.upper()[0] = 1.0;
+  p.upper()[1] = 1.0;
+  p.upper()[2] = 2.0;
+  p.lower()[3] = 0.25;
+  p.upper()[3] = 0.25;
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kIpopt, QpSolverKind::kOwnActiveSet}) {
+    auto solver = makeQpSolver(kind, qs, 2, 4, 0);
+    VecX x = VecX::Zero(2);
+    const QpResult r = solver->solve(p, x);
+    ASSERT_EQ(r.status, QpStatus::kOptimal) << qpSolverKindName(kind);
+    EXPECT_NEAR(x[0], 0.25, 1e-6) << qpSolverKindName(kind);
+    EXPECT_NEAR(x[1], 0.75, 1e-6) << qpSolverKindName(kind);
+  }
+  // the active-set iteration cap gives a status and a finite x
+  Suite s;
+  const MpcConfig cfg = suiteConfig(0.35);
+  test::MpcScenarioOptions opt;
+  opt.severity = 2.0;
+  opt.heavy_load = true;
+  ConvexMpc mpc(s.model, cfg);
+  MpcOutput out;
+  ASSERT_TRUE(mpc.solve(test::makeMpcScenario(s.model, cfg, 1002, opt), out));
+  const QpProblem& big = mpc.lastProblem();
+  OwnActiveSetSolver full(qs, big.numVars(), big.numRows(), big.rank());
+  VecX xf = VecX::Zero(big.numVars());
+  const QpResult rf = full.solve(big, xf);
+  ASSERT_EQ(rf.status, QpStatus::kOptimal);
+  ASSERT_GT(full.activeCount(), 2);
+  int one_sided = 0;
+  for (int i = 0; i < big.numRows(); ++i)
+    one_sided += (std::isfinite(big.lower()[i]) ? 1 : 0) + (std::isfinite(big.upper()[i]) ? 1 : 0);
+  EXPECT_LE(rf.iterations, qs.max_iterations + one_sided);
+  EXPECT_GE(rf.iterations, full.activeCount());
+  OwnActiveSetSolver capped(qs, big.numVars(), big.numRows(), big.rank());
+  capped.setMaxChanges(2);
+  VecX xc = VecX::Zero(big.numVars());
+  const QpResult rc = capped.solve(big, xc);
+  EXPECT_EQ(rc.status, QpStatus::kIterationLimit);
+  EXPECT_EQ(rc.iterations, 2);
+  EXPECT_TRUE(xc.allFinite());
+  EXPECT_GT(rc.max_violation, 1e-6);
+}
+
 TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
   QpSettings qs;
   qs.max_iterations = 60;
@@ -212,7 +338,7 @@ TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
   b.C() << 1, 0, 1, 0;
   b.lower()[0] = 1.0;
   b.upper()[1] = 0.0;
-  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt, QpSolverKind::kOwnActiveSet}) {
     for (const QpProblem* p : {&a, &b}) {
       auto solver = makeQpSolver(kind, qs, 2, 2, 0);
       VecX x = VecX::Zero(2);
@@ -233,13 +359,17 @@ TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
   const QpResult rc = own.solve(c, x);
   EXPECT_NE(rc.status, QpStatus::kOptimal);
   EXPECT_TRUE(x.allFinite());
+  OwnActiveSetSolver as(qs, 2, 0, 0);
+  x.setConstant(3.0);
+  EXPECT_EQ(as.solve(c, x).status, QpStatus::kNumericalError);  // H = 0 is not positive definite
+  EXPECT_TRUE(x.allFinite());
   // NaN data
   QpProblem d = smallProblem(2, 1);
   d.H().setIdentity();
   d.g() << std::nan(""), 0.0;
   d.C() << 1, 0;
   d.upper()[0] = 1.0;
-  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt}) {
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kAlglib, QpSolverKind::kIpopt, QpSolverKind::kOwnActiveSet}) {
     auto solver = makeQpSolver(kind, qs, 2, 1, 0);
     VecX xd = VecX::Zero(2);
     EXPECT_EQ(solver->solve(d, xd).status, QpStatus::kInvalidProblem) << qpSolverKindName(kind);
@@ -247,6 +377,8 @@ TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
   }
   EXPECT_STREQ(qpStatusName(QpStatus::kInfeasible), "infeasible");
   EXPECT_EQ(parseQpSolverKind("alglib"), QpSolverKind::kAlglib);
+  EXPECT_EQ(parseQpSolverKind("own_active_set"), QpSolverKind::kOwnActiveSet);
+  EXPECT_STREQ(qpSolverKindName(QpSolverKind::kOwnActiveSet), "own_active_set");
   EXPECT_THROW(parseQpSolverKind("qpoases"), Error);
 }
 

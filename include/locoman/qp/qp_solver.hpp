@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// One interface for the QP solvers: the own structured interior point
-/// (own_ipm_solver.hpp), ALGLIB's dense QP (alglib_qp_solver.hpp) and Ipopt
+/// (own_ipm_solver.hpp), the own dual active set (own_active_set_solver.hpp), ALGLIB's dense QP (alglib_qp_solver.hpp) and Ipopt
 /// (ipopt_qp_solver.hpp, the cross-check). Every solver is bounded by an
 /// iteration count, never by CPU time, and never returns NaN: on failure the
 /// solution vector is left finite and the status says why.
@@ -23,9 +23,9 @@ enum class QpStatus : int {
 
 const char* qpStatusName(QpStatus status);
 
-enum class QpSolverKind : int { kOwn = 0, kAlglib = 1, kIpopt = 2 };
+enum class QpSolverKind : int { kOwn = 0, kAlglib = 1, kIpopt = 2, kOwnActiveSet = 3 };
 const char* qpSolverKindName(QpSolverKind kind);
-/// "own", "alglib" or "ipopt"; throws Error otherwise.
+/// "own", "alglib", "ipopt" or "own_active_set"; throws Error otherwise.
 QpSolverKind parseQpSolverKind(const std::string& name);
 
 struct QpSettings {
