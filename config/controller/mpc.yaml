@@ -15,6 +15,6 @@ mpc:
   mu: 0.6                     # friction pyramid coefficient
   fz_min_n: 0.0
   fz_max_n: 250.0
-  solver: own                 # own | alglib | ipopt (see docs/performance.md)
+  solver: own_active_set      # own_active_set | own (interior point) | alglib | ipopt (docs/performance.md)
   max_iterations: 50
   tolerance: 1.0e-9

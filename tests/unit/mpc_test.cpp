@@ -428,7 +428,7 @@ TEST(MpcConfig, LoadsTheShippedFile) {
   EXPECT_DOUBLE_EQ(c.force_weight, 1e-5);  // Aliengo-tuned (docs/locomotion.md)
   EXPECT_DOUBLE_EQ(c.state_weights[0], 5.0);
   EXPECT_DOUBLE_EQ(c.mu, 0.6);
-  EXPECT_EQ(c.solver, QpSolverKind::kOwn);
+  EXPECT_EQ(c.solver, QpSolverKind::kOwnActiveSet);
 }
 
 std::string validYaml() {

@@ -70,7 +70,7 @@ TEST(QpSolver, OwnAgreesWithIpoptOnMpcSuite) {
     const QpResult ri = mpc.resolveWith(ipopt, x_ipopt);
     ASSERT_EQ(ri.status, QpStatus::kOptimal) << "ipopt, problem " << i;
     // relative to the eq:cost value (objective + c0 >= 0)
-    const double c0 = out.cost - ro.objective;
+    const double c0 = p.objective_offset;
     const double scale = std::max(1.0, std::abs(ri.objective + c0));
     const double rel = std::abs(ro.objective - ri.objective) / scale;
     worst_rel = std::max(worst_rel, rel);

@@ -47,7 +47,7 @@ struct MpcConfig {
   double mu = 0.6;               ///< friction pyramid coefficient (eq:fric_constr)
   double fz_min_n = 0.0;         ///< normal-force bounds per stance foot
   double fz_max_n = 250.0;
-  QpSolverKind solver = QpSolverKind::kOwn;
+  QpSolverKind solver = QpSolverKind::kOwnActiveSet;
   int max_iterations = 50;       ///< QP iteration cap
   double tolerance = 1e-9;       ///< QP optimality tolerance
 };
