@@ -6,6 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <vector>
 
 #include "../unit/mpc_test_problems.hpp"
@@ -55,6 +57,46 @@ void mpcSolve(benchmark::State& state, QpSolverKind kind, int stance_feet) {
   state.counters["vars"] = out.stance_variables;
 }
 
+// The 60 problems of the Ipopt cross-check (tests/unit/qp_solver_test.cpp,
+// same seeds and options, mu 0.35 on a third), cycled: up to about 50 binding
+// rows, so this shows how the active set's cost grows with them. max_us is the
+// slowest single build + solve (wall clock, measured here in the benchmark).
+void mpcSolveSuite(benchmark::State& state, QpSolverKind kind) {
+  MpcConfig base = loadMpcConfig("config/controller/mpc.yaml");
+  base.solver = kind;
+  MpcConfig low = base;
+  low.mu = 0.35;
+  MpcConfig high = base;
+  high.mu = 0.6;
+  ConvexMpc mpc_low(benchModel(), low), mpc_high(benchModel(), high);
+  std::vector<MpcInput> problems;
+  for (int i = 0; i < 60; ++i) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = (i % 2 == 0) ? 4 : 2;
+    opt.heavy_load = (i % 4 == 1 || i % 4 == 2);
+    opt.severity = 0.5 + 1.5 * ((i * 37) % 11) / 10.0;
+    problems.push_back(test::makeMpcScenario(benchModel(), i % 3 == 0 ? low : high, 1000 + i, opt));
+  }
+  MpcOutput out;
+  std::size_t i = 0;
+  long iterations = 0, failures = 0, solves = 0;
+  double max_us = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = (i % 3 == 0 ? mpc_low : mpc_high).solve(problems[i], out);
+    const auto t1 = std::chrono::steady_clock::now();
+    max_us = std::max(max_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
+    benchmark::DoNotOptimize(out.foot_force_world_n[0]);
+    iterations += out.iterations;
+    failures += ok ? 0 : 1;
+    ++solves;
+    i = (i + 1) % problems.size();
+  }
+  state.counters["qp_iters"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, solves));
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["max_us"] = max_us;
+}
+
 // The QP build alone (model, discretisation, condensing, constraints).
 void mpcBuild(benchmark::State& state, int stance_feet, bool dense) {
   MpcConfig cfg = loadMpcConfig("config/controller/mpc.yaml");
@@ -76,6 +118,10 @@ const bool kRegistered = [] {
                                  [feet](benchmark::State& s) { mpcBuild(s, feet, true); })
         ->Unit(benchmark::kMicrosecond);
   }
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kOwnActiveSet})
+    benchmark::RegisterBenchmark((std::string("BM_MpcSolveSuite/") + qpSolverKindName(kind)).c_str(),
+                                 [kind](benchmark::State& s) { mpcSolveSuite(s, kind); })
+        ->Unit(benchmark::kMicrosecond);
   for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kOwnActiveSet, QpSolverKind::kAlglib, QpSolverKind::kIpopt})
     for (int feet : {4, 2}) {
       const std::string name = std::string("BM_MpcSolve/") + qpSolverKindName(kind) + "/" + std::to_string(feet);
