@@ -33,8 +33,12 @@ finish() {
 if [ "$MODE" = uml ]; then
   mount -t proc proc /proc
   mount -t sysfs sysfs /sys
-  # The root is the host's file system: keep scratch files inside the guest.
-  mount -t tmpfs tmpfs /tmp 2>/dev/null || true
+  # The root is the host's file system: keep scratch files inside the guest,
+  # unless the checkout itself lives under /tmp (a tmpfs there would hide it).
+  case "$REPO/ $WORK/ $BUILD/" in
+    /tmp/*|*" /tmp/"*) ;;
+    *) mount -t tmpfs tmpfs /tmp 2>/dev/null || true ;;
+  esac
   hostname locoman-uml 2>/dev/null
   ip link set lo up 2>/dev/null
   MODDIR="/usr/lib/uml/modules/$(uname -r)"
