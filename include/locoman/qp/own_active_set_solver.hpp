@@ -23,7 +23,8 @@
 ///  - dense: one Cholesky H = L L^T (H formed from the factored form if the
 ///    problem carries only that); used when it is cheaper (n^3 <= 2 r^3, e.g.
 ///    two stance feet: n = 60), without the structure, if the LU result is not
-///    finite, or when forced (tests). The
+///    finite, when the problem's rank differs from the reserved one (the
+///    LU is sized once), or when forced (tests). The
 /// active set is kept as V = H^-1 N (columns H^-1 a_i, i in A) and the Cholesky
 /// factor of S = N^T H^-1 N (q x q), so that for a candidate p
 ///     v = H^-1 a_p,  r = S^-1 N^T v,  z = v - V r        (primal step direction)
