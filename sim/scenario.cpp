@@ -52,6 +52,14 @@ std::string SimPlant::stateHash() const {
   return buf;
 }
 
+void SimPlant::logCanTraffic(const std::string& path) {
+  can_log_ = std::make_unique<CandumpWriter>(path, kCanLogInterface);
+  // The arm's bus runs kBusTicksPerTick bus ticks per 1 ms simulator tick.
+  can_logger_ = std::make_unique<CandumpBusLogger>(
+      *can_log_, static_cast<std::uint64_t>(std::llround(kStepSeconds * 1e6)) / CanArmPlant::kBusTicksPerTick);
+  arm_->bus().setObserver(can_logger_.get());
+}
+
 void MotionMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {
   max_roll_ = std::max(max_roll_, std::abs(in.base.rpy_rad.x()));
   max_pitch_ = std::max(max_pitch_, std::abs(in.base.rpy_rad.y()));

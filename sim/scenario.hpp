@@ -8,6 +8,8 @@
 #include <string>
 
 #include "locoman/arm/motor_model.hpp"
+#include "locoman/can/candump.hpp"
+#include "locoman/can/candump_bus_logger.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/controller.hpp"
 #include "sim/can_arm_plant.hpp"
@@ -54,11 +56,20 @@ class SimPlant {
   /// operator command, 16 hex digits (World::stateHash covers the world only).
   std::string stateHash() const;
 
+  /// Writes every frame on the arm's virtual bus to a candump log at `path`
+  /// (interface name kCanLogInterface, time stamps from the bus tick, so the
+  /// same run writes the same bytes). Replay onto a real bus with
+  /// `canplayer vcan0=simcan0 -I can.log`. Call before the run.
+  void logCanTraffic(const std::string& path);
+  static constexpr const char* kCanLogInterface = "simcan0";
+
  private:
   RobotModel model_;
   std::unique_ptr<World> world_;
   std::unique_ptr<CanArmPlant> arm_;
   std::unique_ptr<SimBackend> backend_;
+  std::unique_ptr<CandumpWriter> can_log_;
+  std::unique_ptr<CandumpBusLogger> can_logger_;
 };
 
 /// Tracks attitude and height from the ground truth in the input records.

@@ -12,6 +12,7 @@ namespace locoman::sim {
 RunReport runStandScenario(const StandScenarioOptions& o) {
   if (!(o.seconds > 0.0)) throw Error("stand: --seconds must be positive");
   SimPlant plant(o.files);
+  if (!o.can_log_path.empty()) plant.logCanTraffic(o.can_log_path);
   const StandConfig stand_cfg = loadStandConfig(o.stand_config);
   StandController controller(plant.model(), stand_cfg, loadArmDriverConfig(o.files.arm_driver));
 

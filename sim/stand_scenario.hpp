@@ -17,6 +17,8 @@ struct StandScenarioOptions {
   /// Height must stay within this of the target from `settle_s` after the stand-up.
   double height_tolerance_m = 0.01;
   double settle_s = 0.5;
+  /// When set, the arm's CAN traffic is written here as a candump log.
+  std::string can_log_path;
 };
 
 /// Runs the scenario; the report carries ok, ticks, state_hash and metrics.

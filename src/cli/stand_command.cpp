@@ -7,7 +7,8 @@
 namespace locoman::cli {
 
 int standCommand(int argc, char** argv) {
-  Args args("stand", "Stand the simulated robot up from a crouch with a joint PD controller and hold it.",
+  Args args("stand", "Stand the simulated robot up from a crouch with a joint PD controller and hold it; the arm is\n"
+            "held over CAN. Writes DIR/summary.json, DIR/timeseries.csv and DIR/can.log (candump format).",
             simulationOptions({{"seconds", "S", "simulated time", "10"},
                                {"stand-config", "FILE", "stand controller configuration",
                                 "config/controller/stand.yaml"}}));
@@ -17,8 +18,11 @@ int standCommand(int argc, char** argv) {
   o.files.world = args.get("world");
   o.stand_config = args.get("stand-config");
   o.seconds = args.getDouble("seconds");
+  const std::string out_dir = args.get("out");
+  makeDirectories(out_dir);
+  o.can_log_path = out_dir + "/can.log";
   const RunReport report = sim::runStandScenario(o);
-  report.write(args.get("out"));
+  report.write(out_dir);
   std::cout << report.summaryJson();
   return report.ok() ? 0 : 3;
 }

@@ -16,11 +16,7 @@
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
-#include "locoman/arm/motor_model.hpp"
-#include "sim/arm_plant.hpp"
-#include "sim/can_arm_plant.hpp"
-#include "sim/sim_backend.hpp"
-#include "sim/world.hpp"
+#include "sim/scenario.hpp"
 
 namespace locoman::cli {
 namespace {
@@ -46,7 +42,8 @@ class PushObserver : public CycleObserver {
 int walkCommand(int argc, char** argv) {
   Args args("walk",
             "Walk the simulated robot with the convex-MPC walking controller: stand up, balance, then the\n"
-            "configured gait at the commanded velocity. Writes DIR/summary.json and DIR/timeseries.csv.",
+            "configured gait at the commanded velocity. The arm rides along over CAN (arm driver ->\n"
+            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log.",
             simulationOptions({
                 {"vx", "V", "forward speed command, m/s (yaw-aligned frame)", "0"},
                 {"vy", "V", "lateral speed command, m/s", "0"},
@@ -61,9 +58,8 @@ int walkCommand(int argc, char** argv) {
                 {"push-duration-s", "D", "push duration, s", "0.1"},
                 {"start", "POSE", "stand (nominal stance) | crouch (the stand scenario's crouch; the controller stands up)", "stand"},
                 {"stand-config", "FILE", "crouch pose for --start crouch", "config/controller/stand.yaml"},
-                {"arm", "MODE", "can (arm driver + simulated CAN motor, holding) | held (CAN-free arm fixture)", "can"},
-                {"arm-driver", "FILE", "arm driver configuration (--arm can)", "config/arm/driver.yaml"},
-                {"arm-motor", "FILE", "simulated motor model (--arm can)", "config/arm/motors/ak10-9.yaml"},
+                {"arm-driver", "FILE", "arm driver configuration", "config/arm/driver.yaml"},
+                {"motor-dir", "DIR", "simulated motor models (the robot file names the model)", "config/arm/motors"},
             }));
   if (!args.parse(argc, argv)) return 0;
 
@@ -85,20 +81,19 @@ int walkCommand(int argc, char** argv) {
   if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
     throw Error("--push-at-s must be >= 0 and --push-duration-s in (0, 10]");
 
-  const RobotConfig robot = loadRobotConfig(args.get("robot"));
-  const RobotModel model(robot);
-  const sim::WorldConfig world_config = sim::loadWorldConfig(args.get("world"));
+  sim::ScenarioFiles files;
+  files.robot = args.get("robot");
+  files.world = args.get("world");
+  files.arm_driver = args.get("arm-driver");
+  files.motor_dir = args.get("motor-dir");
+  sim::SimPlant plant(files);
+  const RobotModel& model = plant.model();
+  sim::World& world = plant.world();
   LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
   if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
   const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
-
-  const std::string arm_mode = args.get("arm");
-  if (arm_mode != "held" && arm_mode != "can") throw Error("--arm must be 'held' or 'can', got '" + arm_mode + "'");
-  const bool can_arm = arm_mode == "can";
-  ArmDriverConfig driver_config;
-  if (can_arm) driver_config = loadArmDriverConfig(args.get("arm-driver"));
-  WalkController walk(model, loco, mpc, can_arm ? &driver_config : nullptr);
-  sim::World world(robot, world_config);
+  const ArmDriverConfig driver_config = loadArmDriverConfig(files.arm_driver);
+  WalkController walk(model, loco, mpc, &driver_config);
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   const std::string start = args.get("start");
   if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
@@ -115,19 +110,16 @@ int walkCommand(int argc, char** argv) {
   }
   BasePose pose;
   pose.position_m = Vec3(0.0, 0.0, world.groundTouchHeight(q0));
-  world.setInitialPose(pose, q0, world_config.held_arm.q_rad);
-  std::unique_ptr<sim::ArmPlant> arm;
-  if (can_arm)
-    arm = std::make_unique<sim::CanArmPlant>(loadMotorModel(args.get("arm-motor")), robot.arm.actuator, loco.tick_s);
-  else
-    arm = std::make_unique<sim::HeldArmPlant>(world_config.held_arm, robot.arm.actuator.torque_limit_nm);
-  sim::SimBackend backend(world, *arm);
-  backend.setOperatorCommand(command);
+  world.setInitialPose(pose, q0, loco.start.com_arm_q_rad);
+  plant.backend().setOperatorCommand(command);
+  const std::string out_dir = args.get("out");
+  makeDirectories(out_dir);
+  plant.logCanTraffic(out_dir + "/can.log");
 
   const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
   LoopOptions options;
   options.max_ticks = ticks;
-  CycleLoop loop(backend, walk, options);
+  CycleLoop loop(plant.backend(), walk, options);
   RunReport report("walk", 10, loco.tick_s);
   report.reserve(ticks);
   // Metrics from one second after the gait starts (after the command ramp).
@@ -140,11 +132,11 @@ int walkCommand(int argc, char** argv) {
   loop.addObserver(&push);
 
   const LoopStats stats = loop.run();
-  const bool arm_ok = !can_arm || loop.lastOutput().diag.arm.fault_flags == 0;
+  const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
   const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
   report.setTicks(stats.ticks);
-  report.setStateHash(world.stateHash());
+  report.setStateHash(plant.stateHash());  // world + arm motor + virtual bus
   report.setNote("controller", controller);
   report.setNote("gait", gaitName(loco.walking_gait));
   report.setNote("base_state", "simulator ground truth");
@@ -163,20 +155,17 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("torque_clamped_ticks", loop.lastOutput().diag.loco.clamped_ticks);
   report.setMetric("push_n", push_n);
   report.setMetric("arm_q_final_rad", world.sensors().arm_q_rad);
-  report.setNote("arm", arm_mode);
   report.setNote("start", start);
-  if (can_arm) {
-    report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
-    report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
-    report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
-  }
-  report.write(args.get("out"));
+  report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
+  report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
+  report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
+  report.write(out_dir);
 
   std::cout << "walk: " << (ok ? "ok" : (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)")) << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
             << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
             << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "
-            << metrics.mpcFailures() << " / " << metrics.mpcSolves() << " -> " << args.get("out") << "\n";
+            << metrics.mpcFailures() << " / " << metrics.mpcSolves() << " -> " << out_dir << "\n";
   return ok ? 0 : 1;
 }
 

@@ -38,7 +38,9 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
-void makeDirs(const std::string& dir) {
+}  // namespace
+
+void makeDirectories(const std::string& dir) {
   std::string path;
   std::stringstream ss(dir);
   std::string part;
@@ -49,8 +51,6 @@ void makeDirs(const std::string& dir) {
     if (mkdir(path.c_str(), 0755) != 0 && errno != EEXIST) throw Error("cannot create output folder " + path);
   }
 }
-
-}  // namespace
 
 RunReport::RunReport(std::string scenario, std::uint64_t row_every_ticks, double tick_s)
     : scenario_(std::move(scenario)), row_every_ticks_(row_every_ticks ? row_every_ticks : 1), tick_s_(tick_s) {}
@@ -87,7 +87,7 @@ std::string RunReport::summaryJson() const {
 }
 
 void RunReport::write(const std::string& dir) const {
-  makeDirs(dir);
+  makeDirectories(dir);
   {
     std::ofstream f(dir + "/summary.json");
     if (!f) throw Error("cannot write " + dir + "/summary.json");

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "locoman/can/candump.hpp"
 #include "locoman/core/error.hpp"
 #include "sim/stand_scenario.hpp"
 
@@ -43,9 +44,21 @@ TEST(StandScenario, TwoRunsGiveTheSameStateHash) {
 TEST(StandScenario, WritesTheOutContract) {
   sim::StandScenarioOptions o;
   o.seconds = 0.5;
-  const RunReport r = sim::runStandScenario(o);
   const std::string dir = testing::TempDir() + "locoman_stand_out/nested";
+  makeDirectories(dir);
+  o.can_log_path = dir + "/can.log";
+  const RunReport r = sim::runStandScenario(o);
   r.write(dir);
+  // can.log: the enable sequence (zero command, then enter motor mode), then one
+  // command from the controller (ID 1) and one reply on the master ID (0) per tick.
+  const auto log = readCandumpFile(dir + "/can.log");
+  ASSERT_EQ(log.size(), 1000u);
+  EXPECT_EQ(log[0].interface, "simcan0");
+  EXPECT_EQ(log[0].frame.id, 1u);
+  EXPECT_EQ(log[2].frame.data[7], 0xFC);
+  EXPECT_EQ(log[1].frame.id, 0u);
+  EXPECT_EQ(log[1].frame.data[0], 1u);  // reply names the motor in byte 0
+  EXPECT_EQ(log[999].timestamp_us, 499500u);
   std::ifstream s(dir + "/summary.json");
   std::string summary((std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
   for (const char* key : {"\"ok\"", "\"ticks\": 500", "\"sim_time_s\"", "\"state_hash\"", "\"metrics\"",

@@ -15,6 +15,9 @@
 
 namespace locoman {
 
+/// Creates `dir` and its parents (like mkdir -p); throws Error on failure.
+void makeDirectories(const std::string& dir);
+
 class RunReport : public CycleObserver {
  public:
   RunReport(std::string scenario, std::uint64_t row_every_ticks, double tick_s);
