@@ -36,6 +36,7 @@ OwnActiveSetSolver::OwnActiveSetSolver(const QpSettings& settings, int max_vars,
   lu_ = Eigen::PartialPivLU<MatX>(r_max);
   d_inv_ = VecX::Zero(max_vars);
   wr_ = yr_ = VecX::Zero(r_max);
+  cx_ = lo_lim_ = up_lim_ = VecX::Zero(std::max(max_rows, 1));
   active_.assign(static_cast<std::size_t>(q_max), -1);
   is_active_.assign(static_cast<std::size_t>(2 * std::max(max_rows, 1)), 0);
   row_begin_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
@@ -143,7 +144,10 @@ double OwnActiveSetSolver::bound(const QpProblem& p, int j) const {
 double OwnActiveSetSolver::dotA(const QpProblem& p, int j, const Eigen::Ref<const VecX>& y) const {
   const int i = j >> 1;
   const int b = row_begin_[i], len = row_len_[i];
-  const double v = p.C().row(i).segment(b, len).dot(y.segment(b, len));
+  const auto C = p.C();
+  // the MPC's rows touch one foot (3 variables)
+  const double v = len == 3 ? C(i, b) * y[b] + C(i, b + 1) * y[b + 1] + C(i, b + 2) * y[b + 2]
+                            : C.row(i).segment(b, len).dot(y.segment(b, len));
   return (j & 1) ? -v : v;
 }
 
@@ -300,7 +304,12 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   // A cold start adds each binding constraint once: the bound allows that
   // for every finite one-sided constraint plus max_iterations further changes.
   int one_sided = 0;
-  for (int i = 0; i < m; ++i) one_sided += (std::isfinite(lo[i]) ? 1 : 0) + (std::isfinite(up[i]) ? 1 : 0);
+  for (int i = 0; i < m; ++i) {
+    one_sided += (std::isfinite(lo[i]) ? 1 : 0) + (std::isfinite(up[i]) ? 1 : 0);
+    // a row counts as violated beyond tolerance * max(1, |bound|)
+    lo_lim_[i] = std::isfinite(lo[i]) ? lo[i] - tol * std::max(1.0, std::abs(lo[i])) : -kQpInfinity;
+    up_lim_[i] = std::isfinite(up[i]) ? up[i] + tol * std::max(1.0, std::abs(up[i])) : kQpInfinity;
+  }
   const int max_changes = max_changes_override_ > 0 ? max_changes_override_ : settings_.max_iterations + one_sided;
   int iterations = 0;
   QpStatus status = QpStatus::kIterationLimit;
@@ -309,21 +318,32 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
     // Most violated one-sided constraint (raw residual a^T x - b).
     int pick = -1;
     double worst = 0.0;
+    auto cxv = cx_.head(m);
+    if (p.groups().empty()) {
+      if (m > 0) cxv.noalias() = p.C() * x;
+    } else {
+      for (const QpGroup& g : p.groups()) {
+        if (g.row_count == 5 && g.var_count == 3)  // one friction pyramid
+          cxv.segment<5>(g.row_offset).noalias() =
+              p.C().block<5, 3>(g.row_offset, g.var_offset) * x.segment<3>(g.var_offset);
+        else
+          cxv.segment(g.row_offset, g.row_count).noalias() =
+              p.C().block(g.row_offset, g.var_offset, g.row_count, g.var_count) *
+              x.segment(g.var_offset, g.var_count);
+      }
+    }
     for (int i = 0; i < m; ++i) {
-      const bool has_l = std::isfinite(lo[i]), has_u = std::isfinite(up[i]);
-      if (!has_l && !has_u) continue;
-      const int b = row_begin_[i], len = row_len_[i];
-      const double cx = p.C().row(i).segment(b, len).dot(x.segment(b, len));
-      if (has_l && !is_active_[2 * i]) {
+      const double cx = cxv[i];
+      if (cx < lo_lim_[i] && !is_active_[2 * i]) {
         const double s = cx - lo[i];
-        if (s < -tol * std::max(1.0, std::abs(lo[i])) && s < worst) {
+        if (s < worst) {
           worst = s;
           pick = 2 * i;
         }
       }
-      if (has_u && !is_active_[2 * i + 1]) {
+      if (cx > up_lim_[i] && !is_active_[2 * i + 1]) {
         const double s = up[i] - cx;
-        if (s < -tol * std::max(1.0, std::abs(up[i])) && s < worst) {
+        if (s < worst) {
           worst = s;
           pick = 2 * i + 1;
         }

@@ -103,6 +103,7 @@ class OwnActiveSetSolver final : public QpSolver {
   MatX p_full_;            ///< P = G D^-1 G^T (only its stage blocks are used)
   Eigen::PartialPivLU<MatX> lu_;
   VecX d_inv_, wr_, yr_;   ///< D^-1 and r-vectors
+  VecX cx_, lo_lim_, up_lim_;  ///< C x and the violation limits per row
   VecX x_, x0_, z_, vp_, w_, r_, mult_, tmp_q_, tmp_q2_;
   std::vector<int> active_;       ///< one-sided constraint ids, position order
   std::vector<char> is_active_;   ///< per one-sided constraint id
