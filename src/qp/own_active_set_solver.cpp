@@ -129,12 +129,6 @@ void OwnActiveSetSolver::applyHinv(const QpProblem& p, Eigen::Ref<VecX> io, int 
   const auto yy = wr_.head(r);
   for (const QpStage& st : p.stages()) {
     if (st.var_count == 0 || st.row_count == 0) continue;
-    if (st.row_count == 6 && st.var_count % 3 == 0) {  // the MPC: 6 x 3 per foot
-      const Eigen::Matrix<double, 6, 1> ys = yy.segment<6>(st.row_offset);
-      for (int v = st.var_offset; v < st.var_offset + st.var_count; v += 3)
-        io.segment<3>(v) -= d_inv_.segment<3>(v).cwiseProduct(G.block<6, 3>(st.row_offset, v).transpose() * ys);
-      continue;
-    }
     auto seg = io.segment(st.var_offset, st.var_count);
     seg.noalias() -= d_inv_.segment(st.var_offset, st.var_count).asDiagonal() *
                      (G.block(st.row_offset, st.var_offset, st.row_count, st.var_count).transpose() *
