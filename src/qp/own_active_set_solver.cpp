@@ -313,7 +313,8 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   const int max_changes = max_changes_override_ > 0 ? max_changes_override_ : settings_.max_iterations + one_sided;
   int iterations = 0;
   QpStatus status = QpStatus::kIterationLimit;
-  bool done = false;
+  // A non-finite unconstrained minimiser ends the solve at once (below).
+  bool done = !x.allFinite();
   while (!done) {
     // Most violated one-sided constraint (raw residual a^T x - b).
     int pick = -1;
@@ -418,7 +419,10 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       }
     }
   }
-  if (x.allFinite()) x_out.head(n) = x;
+  if (x.allFinite())
+    x_out.head(n) = x;
+  else
+    status = QpStatus::kNumericalError;  // x_out stays at zero
   res.status = status;
   res.iterations = iterations;
   res.objective = p.objective(x_out);
