@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -16,18 +18,6 @@
 #include "locoman/core/error.hpp"
 #include "locoman/runtime/cycle_records.hpp"
 #include "sim/can_arm_plant.hpp"
-
-// Counts heap allocations, to show that step() allocates nothing.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace locoman {
 namespace {
@@ -509,14 +499,14 @@ TEST(ArmDriver, StepAllocatesNothing) {
   cmd.enable = true;
   CanFrameList rx, tx;
   ArmDiagnostics diag;
-  const long before = g_allocations.load();
+  const long before = test::allocationCount();
   for (std::uint64_t t = 0; t < 2000; ++t) {
     rx = r.rx;
     tx.clear();
     cmd.zero = (t == 500);
     d.step(t, rx, cmd, tx, diag);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(test::allocationCount(), before);
 }
 
 TEST(ArmDriver, DeterministicRunToRun) {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -12,15 +14,6 @@
 
 #include "locoman/can/virtual_can_bus.hpp"
 #include "locoman/core/error.hpp"
-
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace locoman {
 namespace {
@@ -236,10 +229,10 @@ TEST(VirtualCanBusSnapshot, RestoreAndTheTrafficAfterItAllocateNothing) {
   traffic(a, 0, kSave, nullptr);
   const VirtualCanBus::State st = a.saveState();
   traffic(a, kSave, kEnd, nullptr);
-  const long before = g_allocations.load();
+  const long before = test::allocationCount();
   a.restoreState(st);
   traffic(a, kSave, kEnd, nullptr);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::allocationCount() - before, 0);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/alloc_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <memory>
@@ -10,16 +12,6 @@
 
 #include "locoman/can/virtual_can_bus.hpp"
 #include "locoman/core/error.hpp"
-
-// Counts heap allocations in this test program, to check the steady state.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace locoman {
 namespace {
@@ -447,7 +439,7 @@ TEST(VirtualCanBus, SteadyStateAllocatesNothing) {
   err.id = can_error::kController;
   err.dlc = 8;
   err.data[1] = can_error::kCtrlTxWarning;
-  const long before = g_allocations.load();
+  const long before = test::allocationCount();
   CanFrame f;
   for (int k = 0; k < 1000; ++k) {
     for (std::size_t e = 0; e < 3; ++e) bus.endpoint(e).send(frame(0x10 + e, k));
@@ -457,11 +449,11 @@ TEST(VirtualCanBus, SteadyStateAllocatesNothing) {
       while (bus.endpoint(e).receive(f)) {
       }
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::allocationCount() - before, 0);
   // The counter does see allocations (the check above can fail).
-  const long probe = g_allocations.load();
+  const long probe = test::allocationCount();
   auto v = std::make_unique<std::vector<int>>(10);
-  EXPECT_GT(g_allocations.load() - probe, 0);
+  EXPECT_GT(test::allocationCount() - probe, 0);
   EXPECT_GT(tap.n, 2000u);
   EXPECT_GT(bus.endpoint(2).counters().rx, 1500u);
 }
