@@ -18,17 +18,7 @@ AlglibQpSolver::~AlglibQpSolver() = default;
 QpResult AlglibQpSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars(), m = p.numRows();
-  if (n < 1 || x_out.size() < n || p.validate() != nullptr) {
-    res.status = QpStatus::kInvalidProblem;
-    if (x_out.size() >= n && n > 0) x_out.head(n).setZero();
-    return res;
-  }
-  x_out.head(n).setZero();
-  if (p.hasCrossedBounds()) {
-    res.status = QpStatus::kInfeasible;
-    res.max_violation = p.maxViolation(x_out);
-    return res;
-  }
+  if (!acceptProblem(p, true, x_out, res)) return res;
   const Eigen::Ref<const MatX> H = p.hessianOrForm(dense_h_);
   try {
     alglib::real_2d_array a;
@@ -90,12 +80,7 @@ QpResult AlglibQpSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   } catch (const alglib::ap_error& e) {
     res.status = QpStatus::kNumericalError;
   }
-  if (!x_out.head(n).allFinite()) {
-    x_out.head(n).setZero();
-    res.status = QpStatus::kNumericalError;
-  }
-  res.objective = p.objective(x_out);
-  res.max_violation = p.maxViolation(x_out);
+  finishResult(p, x_out, res);
   return res;
 }
 

@@ -148,17 +148,7 @@ IpoptQpSolver::~IpoptQpSolver() = default;
 QpResult IpoptQpSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars();
-  if (n < 1 || x_out.size() < n || p.validate() != nullptr) {
-    res.status = QpStatus::kInvalidProblem;
-    if (n > 0 && x_out.size() >= n) x_out.head(n).setZero();
-    return res;
-  }
-  x_out.head(n).setZero();
-  if (p.hasCrossedBounds()) {
-    res.status = QpStatus::kInfeasible;
-    res.max_violation = p.maxViolation(x_out);
-    return res;
-  }
+  if (!acceptProblem(p, true, x_out, res)) return res;
   const Eigen::Ref<const MatX> H = p.hessianOrForm(impl_->dense_h);
   Ipopt::SmartPtr<QpTnlp> nlp = new QpTnlp(p, H);
   const Ipopt::ApplicationReturnStatus st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
@@ -178,12 +168,7 @@ QpResult IpoptQpSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   }
   if (IsValid(impl_->app->Statistics())) res.iterations = impl_->app->Statistics()->IterationCount();
   x_out.head(n) = nlp->solution();
-  if (!x_out.head(n).allFinite()) {
-    x_out.head(n).setZero();
-    res.status = QpStatus::kNumericalError;
-  }
-  res.objective = p.objective(x_out);
-  res.max_violation = p.maxViolation(x_out);
+  finishResult(p, x_out, res);
   return res;
 }
 

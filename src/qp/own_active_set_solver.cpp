@@ -245,23 +245,10 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars(), m = p.numRows();
   q_ = 0;
-  if (n < 1 || n > n_ || m > static_cast<int>(row_begin_.size()) || (m > 0 && 2 * m > static_cast<int>(is_active_.size())) ||
-      (p.rank() > 0 && p.rank() > dense_gw_.cols()) || x_out.size() < n) {
-    res.status = QpStatus::kInvalidProblem;
-    if (x_out.size() > 0) x_out.setZero();
-    return res;
-  }
-  x_out.head(n).setZero();
-  if (p.validate() != nullptr) {
-    res.status = QpStatus::kInvalidProblem;
-    return res;
-  }
-  if (p.hasCrossedBounds()) {
-    res.status = QpStatus::kInfeasible;
-    res.max_violation = p.maxViolation(x_out);
-    res.objective = p.objective(x_out);
-    return res;
-  }
+  const bool fits = n <= n_ && m <= static_cast<int>(row_begin_.size()) &&
+                    (m == 0 || 2 * m <= static_cast<int>(is_active_.size())) &&
+                    (p.rank() <= 0 || p.rank() <= dense_gw_.cols());
+  if (!acceptProblem(p, fits, x_out, res)) return res;
   // Support of every row.
   if (p.groups().empty()) {
     for (int i = 0; i < m; ++i) {

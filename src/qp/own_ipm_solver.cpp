@@ -439,21 +439,8 @@ void OwnIpmSolver::solveFactored(const QpProblem& p, Eigen::Ref<VecX> b) {
 QpResult OwnIpmSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars(), m = p.numRows();
-  if (n < 1 || n > x_.size() || m > cx_.size() || (p.rank() > 0 && p.rank() > w_r_.size()) ||
-      x_out.size() < n) {
-    res.status = QpStatus::kInvalidProblem;
-    return res;
-  }
-  x_out.head(n).setZero();
-  if (p.validate() != nullptr) {
-    res.status = QpStatus::kInvalidProblem;
-    return res;
-  }
-  if (p.hasCrossedBounds()) {
-    res.status = QpStatus::kInfeasible;
-    res.max_violation = p.maxViolation(x_out);
-    return res;
-  }
+  const bool fits = n <= x_.size() && m <= cx_.size() && (p.rank() <= 0 || p.rank() <= w_r_.size());
+  if (!acceptProblem(p, fits, x_out, res)) return res;
   const bool have_d = p.hasFactoredHessian() && !p.stages().empty() && (m == 0 || !p.groups().empty()) &&
                       p.hessianDiagonal().minCoeff() > 0.0;
   for (const QpGroup& g : p.groups())

@@ -37,6 +37,37 @@ QpSolverKind parseQpSolverKind(const std::string& name) {
   throw Error("unknown QP solver '" + name + "' (own, alglib, ipopt, own_active_set)");
 }
 
+bool QpSolver::acceptProblem(const QpProblem& p, bool fits, Eigen::Ref<VecX> x, QpResult& res) {
+  const int n = p.numVars();
+  if (n < 1 || !fits || x.size() < n) {
+    res.status = QpStatus::kInvalidProblem;
+    x.setZero();
+    return false;
+  }
+  x.head(n).setZero();
+  if (p.validate() != nullptr) {
+    res.status = QpStatus::kInvalidProblem;
+    return false;
+  }
+  if (p.hasCrossedBounds()) {
+    res.status = QpStatus::kInfeasible;
+    res.max_violation = p.maxViolation(x);
+    res.objective = p.objective(x);
+    return false;
+  }
+  return true;
+}
+
+void QpSolver::finishResult(const QpProblem& p, Eigen::Ref<VecX> x, QpResult& res) {
+  const int n = p.numVars();
+  if (!x.head(n).allFinite()) {
+    x.head(n).setZero();
+    res.status = QpStatus::kNumericalError;
+  }
+  res.objective = p.objective(x);
+  res.max_violation = p.maxViolation(x);
+}
+
 std::unique_ptr<QpSolver> makeQpSolver(QpSolverKind kind, const QpSettings& settings, int max_vars, int max_rows,
                                        int max_rank) {
   switch (kind) {

@@ -51,6 +51,16 @@ class QpSolver {
   /// Warm start hint: the solver may start from x(0..n-1) on the next solve
   /// (ignored by solvers that cannot use it).
   virtual void setWarmStart(bool enabled) { (void)enabled; }
+
+ protected:
+  /// The entry checks every solver shares: sizes (`fits`: within the
+  /// solver's preallocated capacity), finite data, crossed bounds. Returns
+  /// true when the solve should go on (x(0..n-1) is then zero); otherwise
+  /// `res` holds the status and x is zeroed as far as it reaches.
+  static bool acceptProblem(const QpProblem& p, bool fits, Eigen::Ref<VecX> x, QpResult& res);
+  /// The shared exit: a non-finite x becomes zero with kNumericalError, and
+  /// the objective and largest violation are evaluated at the returned x.
+  static void finishResult(const QpProblem& p, Eigen::Ref<VecX> x, QpResult& res);
 };
 
 /// Creates a solver sized for problems up to the given dimensions.
