@@ -24,7 +24,7 @@ bool Args::parse(int argc, char** argv) {
       std::cout << help();
       return false;
     }
-    if (a.rfind("--", 0) != 0) throw Error("locoman " + command_ + ": unexpected argument '" + a + "'");
+    if (a.rfind("--", 0) != 0) throw Error("unexpected argument '" + a + "'");
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
     bool inline_value = eq != std::string::npos;
@@ -33,13 +33,13 @@ bool Args::parse(int argc, char** argv) {
       name = name.substr(0, eq);
     }
     const OptionSpec* spec = find(name);
-    if (!spec) throw Error("locoman " + command_ + ": unknown option '--" + name + "' (see --help)");
+    if (!spec) throw Error("unknown option '--" + name + "' (see --help)");
     if (spec->metavar.empty()) {
       values_[name] = "1";
       continue;
     }
     if (!inline_value) {
-      if (i + 1 >= argc) throw Error("locoman " + command_ + ": option --" + name + " needs a value");
+      if (i + 1 >= argc) throw Error("option --" + name + " needs a value");
       value = argv[++i];
     }
     values_[name] = value;
@@ -61,7 +61,7 @@ double Args::getDouble(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0') throw Error("locoman " + command_ + ": --" + name + " expects a number, got '" + v + "'");
+  if (v.empty() || *end != '\0') throw Error("--" + name + " expects a number, got '" + v + "'");
   return d;
 }
 
@@ -69,7 +69,7 @@ long Args::getInt(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
   const long d = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw Error("locoman " + command_ + ": --" + name + " expects an integer, got '" + v + "'");
+  if (v.empty() || *end != '\0') throw Error("--" + name + " expects an integer, got '" + v + "'");
   return d;
 }
 
@@ -85,7 +85,9 @@ std::string Args::help() const {
     if (!o.default_value.empty()) s << " (default: " << o.default_value << ")";
     s << "\n";
   }
-  s << "  --help                       show this help\n";
+  std::string left = "  --help";
+  left.resize(28, ' ');
+  s << left << " show this help\n";
   return s.str();
 }
 
@@ -93,7 +95,7 @@ std::vector<OptionSpec> simulationOptions(std::vector<OptionSpec> extra) {
   std::vector<OptionSpec> specs = {
       {"robot", "FILE", "robot configuration", "config/robot/aliengo.yaml"},
       {"world", "FILE", "simulated world (ground, objects, door)", "config/world/default.yaml"},
-      {"out", "DIR", "output folder for summary.json and timeseries.csv", "out"},
+      {"out", "DIR", "output folder (summary.json, timeseries.csv, can.log)", "out"},
   };
   for (auto& e : extra) specs.push_back(std::move(e));
   return specs;

@@ -76,12 +76,12 @@ int armCommand(int argc, char** argv) {
              {"fail-missed-above", "N", "exit 4 if more than N replies were missed (-1: off)", "-1"},
              {"fail-rms-above", "RAD", "exit 4 if the tracking RMS error exceeds RAD (0: off)", "0"}});
   if (!args.parse(argc, argv)) return 0;
-  if (args.get("can").empty()) throw Error("arm: --can IFACE is required");
+  if (args.get("can").empty()) throw Error("--can IFACE is required");
   const long wait_us = args.getInt("reply-wait-us");
   const long fail_missed = args.getInt("fail-missed-above");
   const double fail_rms = args.getDouble("fail-rms-above");
-  if (!(fail_rms >= 0.0)) throw Error("arm: --fail-rms-above must be >= 0");
-  if (wait_us < 0 || wait_us > 50000) throw Error("arm: --reply-wait-us must be in [0, 50000]");
+  if (!(fail_rms >= 0.0)) throw Error("--fail-rms-above must be >= 0");
+  if (wait_us < 0 || wait_us > 50000) throw Error("--reply-wait-us must be in [0, 50000]");
 
   const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
@@ -94,7 +94,7 @@ int armCommand(int argc, char** argv) {
   const std::string out_dir = args.get("out");
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
-  if (ec) throw Error("arm: cannot create " + out_dir + ": " + ec.message());
+  if (ec) throw Error("cannot create " + out_dir + ": " + ec.message());
 
   SocketCanOptions so;
   so.interface = args.get("can");
@@ -173,7 +173,7 @@ int armCommand(int argc, char** argv) {
     << "}\n";
   const std::string path = out_dir + "/summary.json";
   std::ofstream f(path);
-  if (!(f << j.str())) throw Error("arm: cannot write " + path);
+  if (!(f << j.str())) throw Error("cannot write " + path);
   std::printf("arm: %s (%s), %llu ticks, tracking RMS %.5f rad max %.5f rad, replies %u received %u missed, "
               "latency p50 %.1f us p99 %.1f us, faults %s -> %s\n",
               ok ? "ok" : "FAILED", ok ? "completed" : controller.failure(),

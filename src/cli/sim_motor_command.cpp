@@ -34,9 +34,9 @@ int simMotorCommand(int argc, char** argv) {
              {"initial-angle-rad", "Q", "start angle of the link (0 forward, pi/2 hanging)", "1.5707963267948966"},
              {"seconds", "S", "stop after S seconds (0: until a signal)", "0"}});
   if (!args.parse(argc, argv)) return 0;
-  if (args.get("can").empty()) throw Error("sim-motor: --can IFACE is required");
+  if (args.get("can").empty()) throw Error("--can IFACE is required");
   const double seconds = args.getDouble("seconds");
-  if (!(seconds >= 0.0)) throw Error("sim-motor: --seconds must be >= 0");
+  if (!(seconds >= 0.0)) throw Error("--seconds must be >= 0");
   const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   const RobotConfig robot = loadRobotConfig(args.get("robot"));
   sim::ArmRigConfig rc = sim::armRigConfigFromRobot(robot, args.getDouble("payload-kg"), model.physics.rotor_inertia_kgm2);
