@@ -10,27 +10,27 @@ namespace locoman::sim {
 
 SimMotor::SimMotor(const MotorModel& model) : model_(model) {
   mit::validateActuator(model_.actuator);
-  temperature_c_ = model_.physics.ambient_c;
+  s_.temperature_c = model_.physics.ambient_c;
 }
 
 std::uint8_t SimMotor::errorCode() const {
-  if (faults_.forced_error != 0) return faults_.forced_error;
+  if (s_.faults.forced_error != 0) return s_.faults.forced_error;
   if (temperature() > model_.physics.over_temperature_c)
     return static_cast<std::uint8_t>(mit::MotorError::kOverTemperature);
   return 0;
 }
 
 void SimMotor::sense(double q_joint_rad, double qd_joint_radps) {
-  q_joint_rad_ = q_joint_rad;
-  qd_joint_radps_ = qd_joint_radps;
+  s_.q_joint_rad = q_joint_rad;
+  s_.qd_joint_radps = qd_joint_radps;
 }
 
 CanFrame SimMotor::makeReply() const {
   mit::MotorReply r;
   r.motor_id = model_.actuator.can_id;
   r.p_rad = position();
-  r.v_radps = qd_joint_radps_;
-  r.t_nm = tau_nm_;
+  r.v_radps = s_.qd_joint_radps;
+  r.t_nm = s_.tau_nm;
   r.temperature_c = temperature();
   r.error_code = errorCode();
   r.bus_voltage_v = model_.physics.bus_voltage_v;
@@ -38,94 +38,74 @@ CanFrame SimMotor::makeReply() const {
 }
 
 bool SimMotor::onFrame(std::uint64_t now_us, const CanFrame& f, CanFrame& reply) {
-  if (faults_.deaf) return false;
+  if (s_.faults.deaf) return false;
   if (f.error || f.rtr || f.extended || f.id != static_cast<std::uint32_t>(model_.actuator.can_id)) return false;
-  ++frames_received_;
+  ++s_.frames_received;
   mit::SpecialFrame kind;
   if (mit::isSpecialFrame(f, kind)) {
     switch (kind) {
       case mit::SpecialFrame::kEnterMotorMode:
-        motor_mode_ = true;
-        limp_ = false;
-        cmd_ = mit::MotorCommand{};
-        last_command_us_ = now_us;  // entering counts as fresh: the watchdog starts now
+        s_.motor_mode = true;
+        s_.limp = false;
+        s_.command = mit::MotorCommand{};
+        s_.last_command_us = now_us;  // entering counts as fresh: the watchdog starts now
         break;
       case mit::SpecialFrame::kExitMotorMode:
-        motor_mode_ = false;
-        limp_ = true;
-        cmd_ = mit::MotorCommand{};
+        s_.motor_mode = false;
+        s_.limp = true;
+        s_.command = mit::MotorCommand{};
         break;
       case mit::SpecialFrame::kSetZero:
-        if (!(motor_mode_ && model_.firmware.zero_only_outside_motor_mode)) {
-          zero_offset_rad_ = q_joint_rad_;
-          ++zeroings_;
-          silent_window_ = true;
-          silent_until_us_ = now_us + static_cast<std::uint64_t>(model_.firmware.zero_silent_ms) * 1000u;
+        if (!(s_.motor_mode && model_.firmware.zero_only_outside_motor_mode)) {
+          s_.zero_offset_rad = s_.q_joint_rad;
+          ++s_.zeroings;
+          s_.silent_window = true;
+          s_.silent_until_us = now_us + static_cast<std::uint64_t>(model_.firmware.zero_silent_ms) * 1000u;
         }
         break;
     }
   } else {
     mit::MotorCommand c;
     if (!mit::unpackCommand(model_.actuator, f, c)) return false;  // wrong DLC: firmware drops it
-    if (motor_mode_) {
-      cmd_ = c;
-      last_command_us_ = now_us;
-      limp_ = false;
+    if (s_.motor_mode) {
+      s_.command = c;
+      s_.last_command_us = now_us;
+      s_.limp = false;
     } else {
-      ++commands_ignored_;
+      ++s_.commands_ignored;
     }
   }
-  if (silent_window_ && now_us < silent_until_us_) return false;
-  silent_window_ = false;
-  if (faults_.silent) return false;
+  if (s_.silent_window && now_us < s_.silent_until_us) return false;
+  s_.silent_window = false;
+  if (s_.faults.silent) return false;
   reply = makeReply();
-  ++replies_sent_;
+  ++s_.replies_sent;
   return true;
 }
 
 double SimMotor::update(std::uint64_t now_us, double q_joint_rad, double qd_joint_radps, double dt_s) {
   sense(q_joint_rad, qd_joint_radps);
   const std::uint64_t watchdog_us = static_cast<std::uint64_t>(model_.firmware.watchdog_ms) * 1000u;
-  if (motor_mode_ && !limp_ && now_us > last_command_us_ + watchdog_us) {
-    limp_ = true;
-    cmd_ = mit::MotorCommand{};
-    ++watchdog_trips_;
+  if (s_.motor_mode && !s_.limp && now_us > s_.last_command_us + watchdog_us) {
+    s_.limp = true;
+    s_.command = mit::MotorCommand{};
+    ++s_.watchdog_trips;
   }
   double tau = 0.0;
-  if (motor_mode_ && !limp_ && errorCode() == 0) {
+  if (s_.motor_mode && !s_.limp && errorCode() == 0) {
     const double p = position();
-    tau = cmd_.kp_nm_per_rad * (cmd_.p_des_rad - p) + cmd_.kd_nms_per_rad * (cmd_.v_des_radps - qd_joint_radps_) +
-          cmd_.t_ff_nm;
+    tau = s_.command.kp_nm_per_rad * (s_.command.p_des_rad - p) + s_.command.kd_nms_per_rad * (s_.command.v_des_radps - s_.qd_joint_radps) +
+          s_.command.t_ff_nm;
     tau = std::clamp(tau, -model_.physics.peak_torque_nm, model_.physics.peak_torque_nm);
   }
-  tau_nm_ = tau;
+  s_.tau_nm = tau;
   const MotorPhysicsConfig& ph = model_.physics;
-  temperature_c_ += dt_s * (ph.heating_c_per_nm2s * tau * tau - (temperature_c_ - ph.ambient_c) / ph.cooling_time_constant_s);
+  s_.temperature_c += dt_s * (ph.heating_c_per_nm2s * tau * tau - (s_.temperature_c - ph.ambient_c) / ph.cooling_time_constant_s);
   // Gearbox friction acts on the joint whether or not the motor is powered.
-  return tau - ph.viscous_friction_nms * qd_joint_radps_;
+  return tau - ph.viscous_friction_nms * s_.qd_joint_radps;
 }
 
-SimMotor::State SimMotor::saveState() const {
-  State s;
-  s.faults = faults_;
-  s.motor_mode = motor_mode_;
-  s.limp = limp_;
-  s.command = cmd_;
-  s.last_command_us = last_command_us_;
-  s.silent_until_us = silent_until_us_;
-  s.silent_window = silent_window_;
-  s.q_joint_rad = q_joint_rad_;
-  s.qd_joint_radps = qd_joint_radps_;
-  s.zero_offset_rad = zero_offset_rad_;
-  s.temperature_c = temperature_c_;
-  s.tau_nm = tau_nm_;
-  s.frames_received = frames_received_;
-  s.replies_sent = replies_sent_;
-  s.commands_ignored = commands_ignored_;
-  s.watchdog_trips = watchdog_trips_;
-  s.zeroings = zeroings_;
-  return s;
-}
+SimMotor::State SimMotor::saveState() const { return s_; }
 
 void SimMotor::restoreState(const State& s) {
   const mit::MotorCommand& c = s.command;
@@ -133,23 +113,7 @@ void SimMotor::restoreState(const State& s) {
                    s.faults.forced_temperature_c, c.p_des_rad, c.v_des_radps, c.kp_nm_per_rad, c.kd_nms_per_rad,
                    c.t_ff_nm})
     if (!std::isfinite(v)) throw Error("SimMotor::restoreState: non-finite value in the state");
-  faults_ = s.faults;
-  motor_mode_ = s.motor_mode;
-  limp_ = s.limp;
-  cmd_ = s.command;
-  last_command_us_ = s.last_command_us;
-  silent_until_us_ = s.silent_until_us;
-  silent_window_ = s.silent_window;
-  q_joint_rad_ = s.q_joint_rad;
-  qd_joint_radps_ = s.qd_joint_radps;
-  zero_offset_rad_ = s.zero_offset_rad;
-  temperature_c_ = s.temperature_c;
-  tau_nm_ = s.tau_nm;
-  frames_received_ = s.frames_received;
-  replies_sent_ = s.replies_sent;
-  commands_ignored_ = s.commands_ignored;
-  watchdog_trips_ = s.watchdog_trips;
-  zeroings_ = s.zeroings;
+  s_ = s;
 }
 
 std::uint64_t hashState(const SimMotor::State& s) {

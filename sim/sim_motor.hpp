@@ -51,25 +51,25 @@ class SimMotor {
   /// Sets the sensed joint state without advancing time (e.g. before the first frame).
   void sense(double q_joint_rad, double qd_joint_radps);
 
-  void setFaults(const SimMotorFaults& faults) { faults_ = faults; }
-  const SimMotorFaults& faults() const { return faults_; }
+  void setFaults(const SimMotorFaults& faults) { s_.faults = faults; }
+  const SimMotorFaults& faults() const { return s_.faults; }
 
-  bool motorMode() const { return motor_mode_; }
-  bool limp() const { return limp_; }
+  bool motorMode() const { return s_.motor_mode; }
+  bool limp() const { return s_.limp; }
   /// Motor position as reported (joint angle minus the zero offset).
-  double position() const { return q_joint_rad_ - zero_offset_rad_; }
-  double zeroOffset() const { return zero_offset_rad_; }
-  double temperature() const { return faults_.force_temperature ? faults_.forced_temperature_c : temperature_c_; }
+  double position() const { return s_.q_joint_rad - s_.zero_offset_rad; }
+  double zeroOffset() const { return s_.zero_offset_rad; }
+  double temperature() const { return s_.faults.force_temperature ? s_.faults.forced_temperature_c : s_.temperature_c; }
   std::uint8_t errorCode() const;
-  double lastTorque() const { return tau_nm_; }
-  const mit::MotorCommand& command() const { return cmd_; }
+  double lastTorque() const { return s_.tau_nm; }
+  const mit::MotorCommand& command() const { return s_.command; }
   const MotorModel& model() const { return model_; }
 
-  std::uint64_t framesReceived() const { return frames_received_; }
-  std::uint64_t repliesSent() const { return replies_sent_; }
-  std::uint64_t commandsIgnored() const { return commands_ignored_; }  ///< outside motor mode
-  std::uint64_t watchdogTrips() const { return watchdog_trips_; }
-  std::uint64_t zeroings() const { return zeroings_; }
+  std::uint64_t framesReceived() const { return s_.frames_received; }
+  std::uint64_t repliesSent() const { return s_.replies_sent; }
+  std::uint64_t commandsIgnored() const { return s_.commands_ignored; }  ///< outside motor mode
+  std::uint64_t watchdogTrips() const { return s_.watchdog_trips; }
+  std::uint64_t zeroings() const { return s_.zeroings; }
 
   /// Everything that changes while the motor runs (the model is configuration).
   struct State {
@@ -96,20 +96,7 @@ class SimMotor {
   CanFrame makeReply() const;
 
   MotorModel model_;
-  SimMotorFaults faults_;
-  bool motor_mode_ = false;
-  bool limp_ = true;
-  mit::MotorCommand cmd_;
-  std::uint64_t last_command_us_ = 0;
-  std::uint64_t silent_until_us_ = 0;
-  bool silent_window_ = false;
-  double q_joint_rad_ = 0.0;
-  double qd_joint_radps_ = 0.0;
-  double zero_offset_rad_ = 0.0;
-  double temperature_c_ = 0.0;
-  double tau_nm_ = 0.0;
-  std::uint64_t frames_received_ = 0, replies_sent_ = 0, commands_ignored_ = 0, watchdog_trips_ = 0,
-                zeroings_ = 0;
+  State s_;  ///< all mutable state, so saveState / restoreState cannot miss a field
 };
 
 /// FNV-1a 64 over every field of `state`.
