@@ -103,8 +103,7 @@ int walkCommand(int argc, char** argv) {
   if (start == "crouch") {
     const StandConfig stand = loadStandConfig(args.get("stand-config"));
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      Vec3 q = stand.crouch_joint_rad;
-      q[0] *= -legSideSign(leg);  // configured for the right legs, mirrored on the left
+      const Vec3 q = crouchJoints(stand, leg);
       for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
     }
   }

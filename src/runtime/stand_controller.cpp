@@ -52,11 +52,13 @@ StandController::StandController(const RobotModel& model, const StandConfig& con
   }
 }
 
-Vec3 StandController::crouchJoints(int leg) const {
-  Vec3 q = config_.crouch_joint_rad;
+Vec3 crouchJoints(const StandConfig& config, int leg) {
+  Vec3 q = config.crouch_joint_rad;
   q[0] *= -legSideSign(leg);  // configured for the right legs; mirror the hip on the left
   return q;
 }
+
+Vec3 StandController::crouchJoints(int leg) const { return locoman::crouchJoints(config_, leg); }
 
 void StandController::step(const CycleInput& in, CycleOutput& out) {
   out.can_tx.clear();

@@ -31,6 +31,10 @@ struct StandConfig {
 
 StandConfig loadStandConfig(const std::string& path);
 
+/// Crouch joint angles of one leg: the configured (right-leg) angles with the
+/// hip mirrored for the left legs.
+Vec3 crouchJoints(const StandConfig& config, int leg);
+
 class StandController : public Controller {
  public:
   enum Phase : int { kCrouch = 0, kStandingUp = 1, kHolding = 2 };
