@@ -17,6 +17,12 @@ endif
 
 RUN_OUT ?= out/run
 
+# ccache speeds up rebuilds where it is installed; the build does not need it.
+CCACHE := $(shell command -v ccache 2>/dev/null)
+ifneq ($(CCACHE),)
+CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
+endif
+
 .PHONY: all deps configure build run test test-unit test-vcan bench clean help
 
 all: build
