@@ -1,0 +1,69 @@
+# The paper's experiments E1-E6 (shared reference section 1) as runs of
+# `locoman run`: mission file, controllers, sweep points (`--set` overrides).
+# Read by tests/experiments/run_experiments.py (make experiments), which
+# writes docs/results.md. `pass:` holds each verdict's numbers.
+experiments:
+  - id: E1
+    title: lift 3 kg from the ground to a set arm angle in 2 s
+    claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
+    criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
+    mission: config/missions/experiments/e1_lift_3kg.yaml
+    controllers: [locomanip, baseline]
+    pass: {max_ratio: 0.5}
+  - id: E2
+    title: payload sweep 1-10 kg, lifted and carried
+    claim: the baseline MPC fails with objects heavier than 5 kg; the proposed controller lifts and carries 8 kg
+    criterion: locomanip succeeds at 8 kg, and the baseline fails at some payload where locomanip succeeds (the sweep shows where each stops)
+    mission: config/missions/experiments/e2_lift_carry.yaml
+    controllers: [locomanip, baseline]
+    sweep:
+      - {label: 1kg, set: [world.boxes.0.mass_kg=1]}
+      - {label: 2kg, set: [world.boxes.0.mass_kg=2]}
+      - {label: 3kg, set: [world.boxes.0.mass_kg=3]}
+      - {label: 4kg, set: [world.boxes.0.mass_kg=4]}
+      - {label: 5kg, set: [world.boxes.0.mass_kg=5]}
+      - {label: 6kg, set: [world.boxes.0.mass_kg=6]}
+      - {label: 7kg, set: [world.boxes.0.mass_kg=7]}
+      - {label: 8kg, set: [world.boxes.0.mass_kg=8]}
+      - {label: 9kg, set: [world.boxes.0.mass_kg=9]}
+      - {label: 10kg, set: [world.boxes.0.mass_kg=10]}
+    quick_points: [8kg]
+    pass: {locomanip_must_carry: 8kg}
+  - id: E3
+    title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
+    claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
+    criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
+    mission: config/missions/experiments/e3_dynamic_lift_10kg.yaml
+    controllers: [locomanip, fixed_force]
+    sweep:
+      - {label: 2s, set: [phases.1.lift_time_s=2.0]}
+      - {label: 0.5s, set: [phases.1.lift_time_s=0.5]}
+      - {label: 0.25s, set: [phases.1.lift_time_s=0.25]}
+    quick_points: [0.25s]
+    pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
+  - id: E4
+    title: low-object pick with the four pose-weight presets
+    claim: the weights give a baseline, a squatted, a pitched and a mixed pose; all complete the lift
+    criterion: all four presets lift; the squat preset's lowest CoM reference is below the baseline's and the pitch preset's largest pitch reference above the baseline's
+    mission: config/missions/experiments/e4_low_pick.yaml
+    controllers: [locomanip]
+    sweep:
+      - {label: baseline, set: [pose.preset=baseline]}
+      - {label: squat, set: [pose.preset=squat]}
+      - {label: pitch, set: [pose.preset=pitch]}
+      - {label: mixed, set: [pose.preset=mixed]}
+    pass: {}
+  - id: E5
+    title: open a heavy, resistant hinged door
+    claim: turn the handle by body roll, then push the door open, collision-free with the frame
+    criterion: door at 60 degrees or more, zero ticks of robot-frame contact
+    mission: config/missions/open_door.yaml
+    controllers: [locomanip]
+    pass: {min_angle_deg: 60}
+  - id: E6
+    title: carry 8 kg while walking
+    claim: the robot carries the 8 kg payload while walking
+    criterion: locomanip lifts the 8 kg box and carries it at least 3 m
+    mission: config/missions/experiments/e6_carry_8kg.yaml
+    controllers: [locomanip]
+    pass: {min_distance_m: 3.0}
