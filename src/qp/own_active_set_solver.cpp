@@ -38,6 +38,8 @@ OwnActiveSetSolver::OwnActiveSetSolver(const QpSettings& settings, int max_vars,
   wr_ = yr_ = VecX::Zero(r_max);
   cx_ = lo_lim_ = up_lim_ = VecX::Zero(std::max(max_rows, 1));
   active_.assign(static_cast<std::size_t>(q_max), -1);
+  active_eq_.assign(static_cast<std::size_t>(q_max), 0);
+  eq_row_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
   is_active_.assign(static_cast<std::size_t>(2 * std::max(max_rows, 1)), 0);
   row_begin_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
   row_len_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
@@ -177,7 +179,7 @@ void OwnActiveSetSolver::solveS(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX
 }
 
 bool OwnActiveSetSolver::addActive(int j, const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& w,
-                                   double atv, double mult) {
+                                   double atv, double mult, bool equality) {
   const int q = q_;
   const int n = static_cast<int>(x0_.size());
   if (q >= static_cast<int>(active_.size())) return false;
@@ -195,6 +197,9 @@ bool OwnActiveSetSolver::addActive(int j, const Eigen::Ref<const VecX>& v, const
   v_.col(q).head(n) = v.head(n);
   active_[q] = j;
   is_active_[j] = 1;
+  // an equality row occupies both of its sides (neither may be picked again)
+  if (equality) is_active_[j ^ 1] = 1;
+  active_eq_[q] = equality ? 1 : 0;
   mult_[q] = mult;
   ++q_;
   return true;
@@ -205,6 +210,7 @@ bool OwnActiveSetSolver::dropActive(int k) {
   is_active_[active_[k]] = 0;
   for (int i = k; i + 1 < q; ++i) {
     active_[i] = active_[i + 1];
+    active_eq_[i] = active_eq_[i + 1];
     mult_[i] = mult_[i + 1];
     v_.col(i) = v_.col(i + 1);
   }
@@ -263,6 +269,11 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       }
   }
   for (int j = 0; j < 2 * m; ++j) is_active_[j] = 0;
+  int pending_equalities = 0;
+  for (int i = 0; i < m; ++i) {
+    eq_row_[i] = std::isfinite(p.lower()[i]) && p.lower()[i] == p.upper()[i] ? 1 : 0;
+    pending_equalities += eq_row_[i];
+  }
 
   // Cost of the set-up: n^3/3 (Cholesky of H) against 2 r^3/3 (LU of I + W P).
   const double nd = n, rd = p.rank();
@@ -320,7 +331,23 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
               x.segment(g.var_offset, g.var_count);
       }
     }
-    for (int i = 0; i < m; ++i) {
+    // Equality rows first, each added once (even when already satisfied) and
+    // never dropped: their multipliers are free in sign.
+    bool pick_equality = false;
+    if (pending_equalities > 0) {
+      double largest = -1.0;
+      for (int i = 0; i < m; ++i) {
+        if (!eq_row_[i] || is_active_[2 * i]) continue;
+        const double res_i = cxv[i] - lo[i];
+        if (std::abs(res_i) > largest) {
+          largest = std::abs(res_i);
+          pick = res_i <= 0.0 ? 2 * i : 2 * i + 1;
+          worst = -std::abs(res_i);
+        }
+      }
+      pick_equality = pick >= 0;
+    }
+    for (int i = 0; i < m && !pick_equality; ++i) {
       const double cx = cxv[i];
       if (cx < lo_lim_[i] && !is_active_[2 * i]) {
         const double s = cx - lo[i];
@@ -362,11 +389,18 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       if (q_ > 0) z.noalias() -= v_.topLeftCorner(n, q_) * r_.head(q_);
       const double zn = dotA(p, pick, z_);
       const bool dependent = !(zn > kDependenceRatio * atv);
+      if (pick_equality && dependent &&
+          std::abs(slack) <= tol * std::max(1.0, std::abs(lo[pick >> 1]))) {
+        // a redundant equality (implied by the active ones): nothing to add
+        is_active_[pick] = is_active_[pick ^ 1] = 1;
+        --pending_equalities;
+        break;
+      }
       // Partial (dual) step: the first active multiplier to reach zero.
       double t1 = kQpInfinity;
       int drop = -1;
       for (int k = 0; k < q_; ++k)
-        if (r_[k] > 0.0) {
+        if (r_[k] > 0.0 && !active_eq_[k]) {
           const double t = std::max(0.0, mult_[k]) / r_[k];
           if (t < t1) {
             t1 = t;
@@ -387,7 +421,8 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
         slack += t * zn;
       }
       if (std::isfinite(t2) && t2 <= t1) {
-        if (!addActive(pick, vp_, w_, atv, mult_p)) {
+        if (pick_equality) --pending_equalities;
+        if (!addActive(pick, vp_, w_, atv, mult_p, pick_equality)) {
           status = QpStatus::kNumericalError;
           done = true;
           break;

@@ -323,6 +323,42 @@ TEST(QpSolver, DependentAndEqualityRows) {
   EXPECT_GT(rc.max_violation, 1e-6);
 }
 
+// Equality rows with multipliers of both signs, one redundant equality and an
+// inequality: the dual active set keeps the equalities exact (to rounding,
+// not only to the tolerance) and agrees with Ipopt.
+TEST(QpSolver, ActiveSetEqualitiesExactWithFreeSignMultipliers) {
+  QpSettings qs;
+  // min (x0-2)^2 + (x1-2)^2 + x2^2 + (x3+1)^2
+  // s.t. x0 + x1 = 1 (pulls down), x0 - x2 = 3 (pushes up), 2 x0 + 2 x1 = 2 (redundant), x3 >= 0.5
+  QpProblem p = smallProblem(4, 4);
+  p.H().setZero();
+  p.H().diagonal() << 2, 2, 2, 2;
+  p.g() << -4, -4, 0, 2;
+  p.C() << 1, 1, 0, 0, 1, 0, -1, 0, 2, 2, 0, 0, 0, 0, 0, 1;
+  p.lower()[0] = p.upper()[0] = 1.0;
+  p.lower()[1] = p.upper()[1] = 3.0;
+  p.lower()[2] = p.upper()[2] = 2.0;
+  p.lower()[3] = 0.5;
+  // KKT by hand: x3 = 0.5; x0 + x1 = 1, x0 - x2 = 3 with x1 = 1 - x0, x2 = x0 - 3:
+  // d/dx0 [(x0-2)^2 + (-1-x0)^2 + (x0-3)^2] = 0 -> 3 x0 = 4 -> x0 = 4/3.
+  const Eigen::Vector4d expect(4.0 / 3.0, -1.0 / 3.0, -5.0 / 3.0, 0.5);
+  OwnActiveSetSolver own(qs, 4, 4, 0);
+  VecX x = VecX::Zero(4);
+  const QpResult r = own.solve(p, x);
+  ASSERT_EQ(r.status, QpStatus::kOptimal);
+  EXPECT_LT((x - expect).cwiseAbs().maxCoeff(), 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(p.C().row(i).dot(x), p.lower()[i], 1e-13) << i;
+  IpoptQpSolver ipopt(qs, 4);
+  VecX xi = VecX::Zero(4);
+  ASSERT_EQ(ipopt.solve(p, xi).status, QpStatus::kOptimal);
+  EXPECT_LT((x - xi).cwiseAbs().maxCoeff(), 1e-6);
+  // a violated equality that the active ones contradict: infeasible, finite x
+  p.lower()[2] = p.upper()[2] = 2.5;
+  VecX xb = VecX::Zero(4);
+  EXPECT_EQ(own.solve(p, xb).status, QpStatus::kInfeasible);
+  EXPECT_TRUE(xb.allFinite());
+}
+
 TEST(QpSolver, InfeasibleAndDegenerateGiveClearStatusNeverNaN) {
   QpSettings qs;
   qs.max_iterations = 60;

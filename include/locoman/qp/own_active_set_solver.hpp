@@ -35,6 +35,12 @@
 ///     x = x0 + V S^-1 (b_A - N^T x0),  x0 = -H^-1 g,
 /// so that rounding does not accumulate along the iterations.
 ///
+/// Equality rows (lower == upper, finite) are handled natively: they are
+/// added first, one per outer iteration and even when already satisfied
+/// (so they then hold to rounding, not only to the tolerance), with a
+/// multiplier free in sign, and never dropped; a dependent but satisfied
+/// equality is skipped as redundant, a dependent violated one is infeasible.
+///
 /// Bounded by settings.max_iterations + (number of finite one-sided
 /// constraints) active-set changes (additions plus drops): a cold start adds
 /// each binding constraint once, and the MPC's QPs have up to about 50 of
@@ -80,7 +86,8 @@ class OwnActiveSetSolver final : public QpSolver {
   void solveA(const QpProblem& p, int j, Eigen::Ref<VecX> out);
   /// Appends constraint j with v = H^-1 a_j and w = N^T v to the factor of S;
   /// false when the new pivot is not positive (a_j dependent on the active set).
-  bool addActive(int j, const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& w, double atv, double mult);
+  bool addActive(int j, const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& w, double atv, double mult,
+                 bool equality);
   /// Removes active position k and refactors S; false if S lost definiteness.
   bool dropActive(int k);
   /// r = S^-1 w with the current factor.
@@ -107,6 +114,8 @@ class OwnActiveSetSolver final : public QpSolver {
   VecX x_, x0_, z_, vp_, w_, r_, mult_, tmp_q_, tmp_q2_;
   std::vector<int> active_;       ///< one-sided constraint ids, position order
   std::vector<char> is_active_;   ///< per one-sided constraint id
+  std::vector<char> active_eq_;   ///< per active position: an equality row (never dropped)
+  std::vector<char> eq_row_;      ///< per row: lower == upper (finite)
   std::vector<int> row_begin_, row_len_;  ///< support of each row (its group's variables)
 };
 
