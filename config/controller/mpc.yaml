@@ -18,3 +18,6 @@ mpc:
   solver: own_active_set      # own_active_set | own (interior point) | alglib | ipopt (docs/performance.md)
   max_iterations: 50
   tolerance: 1.0e-9
+  # Loco-manipulation MPC: f_m as QP variables fixed by f_m = f_m_des
+  # (decision, the paper's eq:fm_constr) or eliminated (known_input); same plan.
+  manipulation_force: decision

@@ -8,6 +8,13 @@
 namespace locoman {
 namespace {
 
+/// Weight (N^-2) of the term 1/2 w |f_m - f_m_des|^2 on the decision f_m: zero
+/// on the equality f_m = f_m_des, so the optimum is unchanged, but it puts the
+/// unconstrained minimiser's f_m at f_m_des instead of at the huge values the
+/// tiny force weight alpha would allow, which keeps the active-set solve as
+/// accurate as the known-input form (1e-9 N instead of 1e-8 N).
+constexpr double kFmAnchorWeight = 1.0;
+
 bool finite(const Vec3& v) { return v.allFinite(); }
 bool finite(const MpcState& s) {
   return finite(s.rpy_rad) && finite(s.position_m) && finite(s.omega_world_radps) && finite(s.velocity_world_mps);
@@ -42,6 +49,7 @@ CondensedQp::CondensedQp(const RobotModel& model, const MpcConfig& config)
   wrench_maps_.resize(N);
   gw_ = VecX::Zero(6 * N);
   for (auto& row : var_index_) row.fill(-1);
+  fm_index_.fill(-1);
 }
 
 bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
@@ -61,15 +69,23 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
     return false;
   }
 
-  // ---- variables: 3 per stance foot and step (eq:swing_constr removes swing feet) ----
-  int n = 0;
-  for (int k = 0; k < N; ++k)
+  // ---- variables: 3 per stance foot and step (eq:swing_constr removes swing feet),
+  //      then f_m of the step when it is a decision variable (eq:fm_constr) ----
+  const bool fm_decision =
+      in.has_manipulation_force && config_.manipulation_force == ManipulationForceForm::kDecision;
+  int n = 0, feet = 0;
+  for (int k = 0; k < N; ++k) {
     for (int leg = 0; leg < kNumLegs; ++leg) {
       var_index_[k][leg] = in.contact[k][leg] ? n : -1;
-      if (in.contact[k][leg]) n += 3;
+      if (in.contact[k][leg]) {
+        n += 3;
+        ++feet;
+      }
     }
-  const int feet = n / 3;
-  problem_.reset(n, kRowsPerFoot * feet, 6 * N, /*clear_dense=*/false);
+    fm_index_[k] = fm_decision ? n : -1;
+    if (fm_decision) n += 3;
+  }
+  problem_.reset(n, kRowsPerFoot * feet + (fm_decision ? 3 * N : 0), 6 * N, /*clear_dense=*/false);
 
   // ---- per-step model: yaw (unwrapped) and lever arms from x_k ----
   x0_ = srbStateVector(in.state, g);
@@ -82,10 +98,15 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
     srbDiscretize(A, Bw, dt, ad_[k], bd_[k]);  // eq:A, eq:B -> A_d, B_d
     for (int leg = 0; leg < kNumLegs; ++leg)
       if (in.contact[k][leg]) wrench_maps_[k][leg] = forceToWrench(in.foot_position_world_m[k][leg] - lever_origin);
-    // eq:fm_constr: f_m = f_m_des is a known input; its wrench (r_m x f_m, f_m) drives the free response.
+    // eq:fm_constr: f_m = f_m_des; as a known input its wrench (r_m x f_m, f_m)
+    // drives the free response, as a decision variable it enters through G.
     wm_[k].setZero();
-    if (in.has_manipulation_force)
-      wm_[k] = forceToWrench(in.gripper_position_world_m[k] - lever_origin) * in.manipulation_force_world_n[k];
+    fm_known_[k].setZero();
+    if (in.has_manipulation_force) {
+      fm_maps_[k] = forceToWrench(in.gripper_position_world_m[k] - lever_origin);
+      fm_known_[k] = in.manipulation_force_world_n[k];
+      if (!fm_decision) wm_[k] = fm_maps_[k] * in.manipulation_force_world_n[k];
+    }
     // reference for x_{k+1}, yaw unwrapped against the previous step
     xref_[k] = srbStateVector(in.reference[k], g);
     const double yaw_ref = yaw_prev + wrapAngle(in.reference[k].rpy_rad.z() - yaw_prev);
@@ -104,6 +125,10 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
   }
   cost_constant_ = 0.0;
   for (int k = 0; k < N; ++k) cost_constant_ += err_[k].dot(q_diag_.cwiseProduct(err_[k]));
+  // the decision f_m's 1/2 w |f_m|^2 - w f_m_des^T f_m is the constant -1/2 w |f_m_des|^2 at
+  // f_m = f_m_des, not part of eq:cost
+  if (fm_decision)
+    for (int k = 0; k < N; ++k) cost_constant_ += 0.5 * kFmAnchorWeight * fm_known_[k].squaredNorm();
 
   // ---- T_{k,j} = A_k ... A_{j+1} B_j (k >= j) ----
   for (int j = 0; j < N; ++j) {
@@ -170,6 +195,27 @@ bool CondensedQp::build(const MpcInput& in, bool dense_hessian) {
       problem_.groups().push_back(grp);
       row += kRowsPerFoot;
     }
+    if (fm_decision) {
+      // f_m of step k: its wrench in the step's stage, equality rows f_m = f_m_des (eq:fm_constr)
+      const int v = fm_index_[k];
+      stage_vars += 3;
+      G.block<6, 3>(6 * k, v) = fm_maps_[k];
+      gvec.segment<3>(v).noalias() = fm_maps_[k].transpose() * gw_.segment<6>(6 * k);
+      gvec.segment<3>(v) -= kFmAnchorWeight * fm_known_[k];
+      problem_.hessianDiagonal().segment<3>(v).setConstant(kFmAnchorWeight);
+      for (int c = 0; c < 3; ++c) {
+        C(row + c, v + c) = 1.0;
+        lo[row + c] = fm_known_[k][c];
+        up[row + c] = fm_known_[k][c];
+      }
+      QpGroup grp;
+      grp.var_offset = v;
+      grp.var_count = 3;
+      grp.row_offset = row;
+      grp.row_count = 3;
+      problem_.groups().push_back(grp);
+      row += 3;
+    }
     stage.var_count = stage_vars;  // 0 in flight: an empty stage
     step_start += stage_vars;
     problem_.stages().push_back(stage);
@@ -187,6 +233,12 @@ void CondensedQp::unpack(const Eigen::Ref<const VecX>& u, MpcOutput& out) const 
   SrbVec x = x0_;
   for (int k = 0; k < N; ++k) {
     Wrench w = wm_[k];
+    if (fm_index_[k] >= 0) {
+      out.manipulation_force_world_n[k] = u.segment<3>(fm_index_[k]);
+      w.noalias() += fm_maps_[k] * u.segment<3>(fm_index_[k]);
+    } else {
+      out.manipulation_force_world_n[k] = fm_known_[k];
+    }
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const int v = var_index_[k][leg];
       if (v < 0) {
@@ -206,6 +258,7 @@ void CondensedQp::unpack(const Eigen::Ref<const VecX>& u, MpcOutput& out) const 
   }
   for (int k = N; k < kMpcMaxHorizon; ++k) {
     for (auto& f : out.force_world_n[k]) f.setZero();
+    out.manipulation_force_world_n[k].setZero();
     out.predicted[k] = MpcState{};
   }
   out.foot_force_world_n = out.force_world_n[0];

@@ -8,6 +8,10 @@
 
 namespace locoman {
 
+const char* manipulationForceFormName(ManipulationForceForm form) {
+  return form == ManipulationForceForm::kDecision ? "decision" : "known_input";
+}
+
 MpcConfig parseMpcConfig(const ConfigNode& n) {
   MpcConfig c;
   c.horizon = n.getInt("horizon", 1, kMpcMaxHorizon);
@@ -23,6 +27,10 @@ MpcConfig parseMpcConfig(const ConfigNode& n) {
   c.solver = parseQpSolverKind(n.getEnum("solver", {"own", "alglib", "ipopt", "own_active_set"}));
   c.max_iterations = n.getInt("max_iterations", 1, 10000);
   c.tolerance = n.getDouble("tolerance", 1e-14, 1e-2);
+  if (n.has("manipulation_force"))
+    c.manipulation_force = n.getEnum("manipulation_force", {"decision", "known_input"}) == "decision"
+                               ? ManipulationForceForm::kDecision
+                               : ManipulationForceForm::kKnownInput;
   return c;
 }
 
@@ -96,6 +104,7 @@ bool ConvexMpc::solve(const MpcInput& in, MpcOutput& out) {
     for (int k = 0; k + 1 < N; ++k) {
       previous_.force_world_n[k] = previous_.force_world_n[k + 1];
       previous_.predicted[k] = previous_.predicted[k + 1];
+      previous_.manipulation_force_world_n[k] = previous_.manipulation_force_world_n[k + 1];
     }
   } else {
     previous_ = MpcOutput{};

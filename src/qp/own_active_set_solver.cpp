@@ -28,7 +28,7 @@ OwnActiveSetSolver::OwnActiveSetSolver(const QpSettings& settings, int max_vars,
   v_ = MatX::Zero(max_vars, q_max);
   s_ = MatX::Zero(q_max, q_max);
   ls_ = MatX::Zero(q_max, q_max);
-  x_ = x0_ = z_ = vp_ = VecX::Zero(max_vars);
+  x_ = x0_ = z_ = vp_ = x_backup_ = VecX::Zero(max_vars);
   w_ = r_ = mult_ = tmp_q_ = tmp_q2_ = VecX::Zero(q_max);
   const int r_max = std::max(max_rank, 1);
   m_r_ = MatX::Zero(r_max, r_max);
@@ -247,6 +247,38 @@ void OwnActiveSetSolver::recomputeX(const QpProblem& p) {
   x.noalias() += v_.topLeftCorner(n, q_) * r_.head(q_);
 }
 
+void OwnActiveSetSolver::refine(const QpProblem& p) {
+  const int n = p.numVars(), r = p.rank();
+  auto x = x_.head(n);
+  auto h = z_.head(n);
+  // h = -(H x + g), then h = H^-1 h
+  if (p.dense_hessian_valid) {
+    h.noalias() = p.H() * x;
+  } else {
+    auto gx = wr_.head(r);
+    gx.noalias() = p.G() * x;
+    auto wgx = yr_.head(r);
+    wgx.noalias() = p.W() * gx;
+    h = p.hessianDiagonal().cwiseProduct(x);
+    h.noalias() += p.G().transpose() * wgx;
+  }
+  h += p.g();
+  h = -h;
+  if (structured_) {
+    applyHinv(p, z_, 0, n);
+  } else {
+    const auto L = l_.topLeftCorner(n, n);
+    L.triangularView<Eigen::Lower>().solveInPlace(h);
+    L.triangularView<Eigen::Lower>().transpose().solveInPlace(h);
+  }
+  // dx = h + V mu with S mu = b_A - N^T (x + h): the Newton step of the
+  // equality-constrained QP on the final active set
+  for (int k = 0; k < q_; ++k) tmp_q_[k] = bound(p, active_[k]) - dotA(p, active_[k], x_) - dotA(p, active_[k], z_);
+  solveS(tmp_q_, r_);
+  x += h;
+  if (q_ > 0) x.noalias() += v_.topLeftCorner(n, q_) * r_.head(q_);
+}
+
 QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars(), m = p.numRows();
@@ -440,6 +472,14 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
         break;
       }
     }
+  }
+  if (status == QpStatus::kOptimal && x.allFinite()) {
+    // One step of iterative refinement on the final active set: the stage
+    // LU / Cholesky of an ill-conditioned H (alpha ~ 1e-5 against the
+    // condensed cost) leaves ~1e-8 N; this brings it to ~1e-10.
+    x_backup_.head(n) = x;
+    refine(p);
+    if (!x.allFinite()) x = x_backup_.head(n);
   }
   if (x.allFinite())
     x_out.head(n) = x;

@@ -417,6 +417,110 @@ TEST(ConvexMpc, OwnSolversGiveTheSameForces) {
   }
 }
 
+// ---------------- loco-manipulation MPC: f_m as decision variables ----------------
+
+double maxStateDiff(const MpcState& a, const MpcState& b) {
+  return std::max({(a.rpy_rad - b.rpy_rad).cwiseAbs().maxCoeff(), (a.position_m - b.position_m).cwiseAbs().maxCoeff(),
+                   (a.omega_world_radps - b.omega_world_radps).cwiseAbs().maxCoeff(),
+                   (a.velocity_world_mps - b.velocity_world_mps).cwiseAbs().maxCoeff()});
+}
+
+void expectSamePlan(const MpcOutput& a, const MpcOutput& b, int horizon, double tol, const std::string& what) {
+  for (int k = 0; k < horizon; ++k) {
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      EXPECT_LT((a.force_world_n[k][leg] - b.force_world_n[k][leg]).cwiseAbs().maxCoeff(), tol)
+          << what << " step " << k << " leg " << leg;
+    EXPECT_LT(maxStateDiff(a.predicted[k], b.predicted[k]), tol) << what << " step " << k;
+  }
+  EXPECT_NEAR(a.cost, b.cost, tol * std::max(1.0, std::abs(a.cost))) << what;
+}
+
+// eq:fm_constr with f_m = 0: the loco-manipulation MPC is the baseline MPC.
+TEST(LocoManipulationMpc, ZeroForceEqualsBaselineInBothForms) {
+  for (ManipulationForceForm form : {ManipulationForceForm::kDecision, ManipulationForceForm::kKnownInput}) {
+    MpcConfig cfg = config();
+    cfg.manipulation_force = form;
+    ConvexMpc base(model(), cfg), loco(model(), cfg);
+    for (unsigned seed = 0; seed < 6; ++seed) {
+      test::MpcScenarioOptions opt;
+      opt.stance_feet = seed % 2 ? 2 : 4;
+      opt.severity = 1.0 + 0.2 * seed;
+      MpcInput in = test::makeMpcScenario(model(), cfg, 300 + seed, opt);
+      in.has_manipulation_force = false;
+      MpcOutput ob, ol;
+      ASSERT_TRUE(base.solve(in, ob));
+      in.has_manipulation_force = true;
+      for (int k = 0; k < cfg.horizon; ++k) {
+        in.manipulation_force_world_n[k].setZero();
+        BasePose pose;
+        pose.position_m = in.reference[k].position_m;
+        in.gripper_position_world_m[k] = model().gripperPositionWorld(pose, 0.3);
+      }
+      ASSERT_TRUE(loco.solve(in, ol));
+      const int extra = form == ManipulationForceForm::kDecision ? 3 * cfg.horizon : 0;
+      EXPECT_EQ(ol.stance_variables, ob.stance_variables + extra);
+      expectSamePlan(ob, ol, cfg.horizon, 1e-9, std::string(manipulationForceFormName(form)) + " seed " +
+                                                    std::to_string(seed));
+    }
+  }
+}
+
+// A non-zero planned force: the decision form (f_m variables, equality rows)
+// and the known-input form give the same plan; the QP's f_m equals f_m_des.
+TEST(LocoManipulationMpc, DecisionAndKnownInputFormsAgree) {
+  MpcConfig dcfg = config(), kcfg = config();
+  dcfg.manipulation_force = ManipulationForceForm::kDecision;
+  kcfg.manipulation_force = ManipulationForceForm::kKnownInput;
+  ConvexMpc dec(model(), dcfg), known(model(), kcfg);
+  for (unsigned seed = 0; seed < 8; ++seed) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = seed % 2 ? 2 : 4;
+    opt.heavy_load = true;
+    opt.severity = 1.0 + 0.25 * seed;
+    MpcInput in = test::makeMpcScenario(model(), dcfg, 500 + seed, opt);
+    for (int k = 0; k < dcfg.horizon; ++k)  // a time-varying force: the lift's acceleration phase
+      in.manipulation_force_world_n[k] += Vec3(3.0 * std::sin(0.7 * k + seed), -2.0, -12.0 * std::cos(0.4 * k));
+    MpcOutput od, ok;
+    ASSERT_TRUE(dec.solve(in, od)) << seed;
+    ASSERT_TRUE(known.solve(in, ok)) << seed;
+    expectSamePlan(od, ok, dcfg.horizon, 1e-9, "seed " + std::to_string(seed));
+    for (int k = 0; k < dcfg.horizon; ++k) {
+      EXPECT_LT((od.manipulation_force_world_n[k] - in.manipulation_force_world_n[k]).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_EQ(ok.manipulation_force_world_n[k], in.manipulation_force_world_n[k]);
+    }
+    EXPECT_EQ(od.stance_variables, ok.stance_variables + 3 * dcfg.horizon);
+  }
+  CondensedQp qp(model(), dcfg);
+  ASSERT_TRUE(qp.build(test::makeMpcScenario(model(), dcfg, 1, {}), false));
+  EXPECT_EQ(qp.manipulationVarIndex(0), -1);  // the baseline has no f_m variables
+}
+
+// The IPM and Ipopt solve the decision form to the same plan (cross-check).
+TEST(LocoManipulationMpc, DecisionFormAgreesAcrossSolvers) {
+  MpcConfig cfg = config();
+  cfg.manipulation_force = ManipulationForceForm::kDecision;
+  test::MpcScenarioOptions opt;
+  opt.heavy_load = true;
+  const MpcInput in = test::makeMpcScenario(model(), cfg, 77, opt);
+  MpcOutput ref;
+  ConvexMpc own(model(), cfg);
+  ASSERT_TRUE(own.solve(in, ref));
+  for (QpSolverKind kind : {QpSolverKind::kOwn, QpSolverKind::kIpopt}) {
+    MpcConfig c = cfg;
+    c.solver = kind;
+    ConvexMpc other(model(), c);
+    MpcOutput o;
+    ASSERT_TRUE(other.solve(in, o)) << qpSolverKindName(kind);
+    for (int k = 0; k < cfg.horizon; ++k) {
+      for (int leg = 0; leg < kNumLegs; ++leg)
+        EXPECT_LT((o.force_world_n[k][leg] - ref.force_world_n[k][leg]).cwiseAbs().maxCoeff(), 0.5)
+            << qpSolverKindName(kind);
+      EXPECT_LT((o.manipulation_force_world_n[k] - in.manipulation_force_world_n[k]).cwiseAbs().maxCoeff(), 1e-4)
+          << qpSolverKindName(kind);
+    }
+  }
+}
+
 // ---------------- config ----------------
 
 TEST(MpcConfig, LoadsTheShippedFile) {
@@ -429,6 +533,7 @@ TEST(MpcConfig, LoadsTheShippedFile) {
   EXPECT_DOUBLE_EQ(c.state_weights[0], 5.0);
   EXPECT_DOUBLE_EQ(c.mu, 0.6);
   EXPECT_EQ(c.solver, QpSolverKind::kOwnActiveSet);
+  EXPECT_EQ(c.manipulation_force, ManipulationForceForm::kDecision);
 }
 
 std::string validYaml() {
@@ -446,6 +551,13 @@ void expectError(const std::string& text, const std::string& needle) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("mpc_test.yaml:"), std::string::npos) << e.what();
   }
+}
+
+TEST(MpcConfig, ManipulationForceFormIsOptionalAndChecked) {
+  EXPECT_EQ(loadMpcConfigFromString(validYaml(), "mpc_test.yaml").manipulation_force, ManipulationForceForm::kDecision);
+  EXPECT_EQ(loadMpcConfigFromString(validYaml() + "  manipulation_force: known_input\n", "mpc_test.yaml").manipulation_force,
+            ManipulationForceForm::kKnownInput);
+  expectError(validYaml() + "  manipulation_force: eliminated\n", "mpc.manipulation_force");
 }
 
 TEST(MpcConfig, StrictErrorsNameFileLineKey) {

@@ -1,10 +1,17 @@
 #pragma once
 /// @file
 /// The condensed QP of the convex MPC (paper eq:cost subject to eq:dyn_constr,
-/// eq:fric_constr, eq:swing_constr, eq:fm_constr), over the stance-foot forces
-/// only: swing feet have no variables (eq:swing_constr removes them), and the
-/// manipulation force, fixed by the equality eq:fm_constr, is eliminated into
-/// the free response (its wrench [r_m x f_m; f_m] drives x like a known input).
+/// eq:fric_constr, eq:swing_constr, eq:fm_constr), over the stance-foot forces:
+/// swing feet have no variables (eq:swing_constr removes them). The
+/// manipulation force (MpcConfig::manipulation_force) is either
+///  - kDecision (the paper's form): 3 more variables per step, after that
+///    step's feet, in the step's stage with the wrench map [[r_m]x; I]
+///    (eq:dyn_1, eq:dyn_2), one group of 3 equality rows f_m = f_m_des
+///    (eq:fm_constr), and the conditioning term 1/2 w |f_m - f_m_des|^2 (zero
+///    on the equality; w = 1 N^-2 in condensed_qp.cpp), whose constant part is
+///    in costConstant() so that both forms report the same eq:cost; or
+///  - kKnownInput: eliminated into the free response (its wrench
+///    [r_m x f_m; f_m] drives x like a known input).
 ///
 /// Dynamics per step k (time-varying: yaw and lever arms from the reference):
 ///   x_{k+1} = A_k x_k + B_k (w_k + w_m,k),   w_k = G_k u_k (net foot wrench),
@@ -42,11 +49,13 @@ class CondensedQp {
 
   const QpProblem& problem() const { return problem_; }
   int numVars() const { return problem_.numVars(); }
-  int maxVars() const { return 3 * kNumLegs * horizon_; }
-  int maxRows() const { return kRowsPerFoot * kNumLegs * horizon_; }
+  int maxVars() const { return 3 * (kNumLegs + 1) * horizon_; }
+  int maxRows() const { return (kRowsPerFoot * kNumLegs + 3) * horizon_; }
   int rank() const { return 6 * horizon_; }
   /// Offset of foot `leg`'s force at step k in the QP vector, -1 if swing.
   int varIndex(int k, int leg) const { return var_index_[k][leg]; }
+  /// Offset of f_m at step k in the QP vector, -1 unless it is a decision variable.
+  int manipulationVarIndex(int k) const { return fm_index_[k]; }
   /// c0: eq:cost = QP objective + c0.
   double costConstant() const { return cost_constant_; }
 
@@ -77,6 +86,9 @@ class CondensedQp {
   std::vector<Wrench> wm_;
   std::vector<std::array<WrenchMap, kNumLegs>> wrench_maps_;
   std::array<std::array<int, kNumLegs>, kMpcMaxHorizon> var_index_{};
+  std::array<int, kMpcMaxHorizon> fm_index_{};
+  std::array<WrenchMap, kMpcMaxHorizon> fm_maps_{};
+  std::array<Vec3, kMpcMaxHorizon> fm_known_{};
   SrbVec x0_ = SrbVec::Zero();
   VecX gw_;
   double cost_constant_ = 0.0;

@@ -37,6 +37,15 @@ class ConfigNode;
 /// Largest horizon any config may ask for (fixed-size input/output records).
 constexpr int kMpcMaxHorizon = 16;
 
+/// How the loco-manipulation MPC carries the planned manipulation force f_m
+/// (eq:fm_constr). kDecision: f_m is a QP variable per horizon step (3 per
+/// step, with its moment r_m x f_m in the step's wrench), fixed by the
+/// equality rows f_m = f_m_des, the paper's form. kKnownInput: f_m is
+/// eliminated into the free response. Both give the same forces and states
+/// (tests/unit/mpc_test.cpp); the known input is the smaller QP.
+enum class ManipulationForceForm : int { kDecision = 0, kKnownInput = 1 };
+const char* manipulationForceFormName(ManipulationForceForm form);
+
 struct MpcConfig {
   int horizon = 10;              ///< N
   double dt_s = 0.05;            ///< prediction step
@@ -50,6 +59,8 @@ struct MpcConfig {
   QpSolverKind solver = QpSolverKind::kOwnActiveSet;
   int max_iterations = 50;       ///< QP iteration cap
   double tolerance = 1e-9;       ///< QP optimality tolerance
+  /// YAML `manipulation_force: decision | known_input` (optional, default decision).
+  ManipulationForceForm manipulation_force = ManipulationForceForm::kDecision;
 };
 
 /// Parses the `mpc:` keys of a node (strict; errors name file:line:key).
@@ -96,6 +107,10 @@ struct MpcOutput {
   std::array<Vec3, kNumLegs> foot_force_world_n{};
   /// Whole-horizon forces force_world_n[k][leg].
   std::array<std::array<Vec3, kNumLegs>, kMpcMaxHorizon> force_world_n{};
+  /// The manipulation force on the robot per step that the solution used: the
+  /// QP's f_m variables in the decision form (equal to the input to rounding),
+  /// the input itself in the known-input form; zero for the baseline.
+  std::array<Vec3, kMpcMaxHorizon> manipulation_force_world_n{};
   /// Predicted states x_1..x_N under the returned forces.
   std::array<MpcState, kMpcMaxHorizon> predicted{};
   int horizon = 0;
@@ -103,7 +118,7 @@ struct MpcOutput {
   int iterations = 0;
   double cost = 0.0;               ///< eq:cost at the solution (sum of both norms)
   bool reused_previous = false;    ///< QP failed; this is the previous plan shifted
-  int stance_variables = 0;        ///< number of QP variables (3 per stance foot-step)
+  int stance_variables = 0;        ///< number of QP variables (3 per stance foot-step, + 3 per step for a decision f_m)
 };
 
 class SrbModel;

@@ -95,6 +95,8 @@ class OwnActiveSetSolver final : public QpSolver {
   /// x = x0 + V S^-1 (b_A - N^T x0).
   void recomputeX(const QpProblem& p);
   double bound(const QpProblem& p, int j) const;
+  /// One Newton step of the equality QP on the final active set (iterative refinement of x_).
+  void refine(const QpProblem& p);
 
   QpSettings settings_;
   bool force_dense_ = false;
@@ -111,7 +113,7 @@ class OwnActiveSetSolver final : public QpSolver {
   Eigen::PartialPivLU<MatX> lu_;
   VecX d_inv_, wr_, yr_;   ///< D^-1 and r-vectors
   VecX cx_, lo_lim_, up_lim_;  ///< C x and the violation limits per row
-  VecX x_, x0_, z_, vp_, w_, r_, mult_, tmp_q_, tmp_q2_;
+  VecX x_, x0_, z_, vp_, w_, r_, mult_, tmp_q_, tmp_q2_, x_backup_;
   std::vector<int> active_;       ///< one-sided constraint ids, position order
   std::vector<char> is_active_;   ///< per one-sided constraint id
   std::vector<char> active_eq_;   ///< per active position: an equality row (never dropped)
