@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <vector>
 
@@ -109,7 +110,48 @@ void mpcBuild(benchmark::State& state, int stance_feet, bool dense) {
   }
 }
 
+// The loco-manipulation MPC's two forms of f_m (eq:fm_constr) on the same 16
+// problems, every one with a planned force at the gripper (80 N plus a
+// time-varying part): `decision` (3 more variables per step and equality
+// rows, the paper's form) against `known_input` (eliminated).
+void mpcFmForm(benchmark::State& state, ManipulationForceForm form, int stance_feet) {
+  MpcConfig cfg = loadMpcConfig("config/controller/mpc.yaml");
+  cfg.manipulation_force = form;
+  cfg.mu = 0.4;
+  ConvexMpc mpc(benchModel(), cfg);
+  std::vector<MpcInput> problems;
+  for (int i = 0; i < 16; ++i) {
+    test::MpcScenarioOptions opt;
+    opt.stance_feet = stance_feet;
+    opt.heavy_load = true;
+    opt.severity = 0.5 + 0.1 * i;
+    MpcInput in = test::makeMpcScenario(benchModel(), cfg, 700 + i, opt);
+    for (int k = 0; k < cfg.horizon; ++k) in.manipulation_force_world_n[k] += Vec3(2.0, -1.0, -10.0 * std::sin(0.5 * k));
+    problems.push_back(in);
+  }
+  MpcOutput out;
+  std::size_t i = 0;
+  long iterations = 0, failures = 0, solves = 0;
+  for (auto _ : state) {
+    const bool ok = mpc.solve(problems[i], out);
+    benchmark::DoNotOptimize(out.foot_force_world_n[0]);
+    iterations += out.iterations;
+    failures += ok ? 0 : 1;
+    ++solves;
+    i = (i + 1) % problems.size();
+  }
+  state.counters["qp_iters"] = static_cast<double>(iterations) / static_cast<double>(std::max(1L, solves));
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["vars"] = out.stance_variables;
+}
+
 const bool kRegistered = [] {
+  for (ManipulationForceForm form : {ManipulationForceForm::kDecision, ManipulationForceForm::kKnownInput})
+    for (int feet : {4, 2})
+      benchmark::RegisterBenchmark(
+          (std::string("BM_MpcFmForm/") + manipulationForceFormName(form) + "/" + std::to_string(feet)).c_str(),
+          [form, feet](benchmark::State& s) { mpcFmForm(s, form, feet); })
+          ->Unit(benchmark::kMicrosecond);
   for (int feet : {4, 2}) {
     benchmark::RegisterBenchmark(("BM_MpcBuild/factored/" + std::to_string(feet)).c_str(),
                                  [feet](benchmark::State& s) { mpcBuild(s, feet, false); })
