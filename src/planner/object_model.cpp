@@ -85,6 +85,12 @@ Vec3 ObjectModel::handleTip(double phi, double theta) const {
   return pivot - door.handle_length_m * (std::cos(phi) * u + std::sin(phi) * a);
 }
 
+double ObjectModel::handleGravityTorque(double phi, double theta) const {
+  const Vec3 u = doorWidthDir(theta), a = door.hinge_axis, axis = -doorNormal(theta);
+  const Vec3 centre = 0.5 * door.handle_length_m * (-std::cos(phi) * u - std::sin(phi) * a);
+  return centre.cross(Vec3(0.0, 0.0, -door.handle_mass_kg * gravity)).dot(axis);
+}
+
 Vec3 ObjectModel::pushPoint(double theta) const {
   const DoorTask& t = task.door;
   return door.hinge_position_m + door.hinge_axis * t.push_height_m + doorWidthDir(theta) * t.push_distance_from_hinge_m -
@@ -109,6 +115,7 @@ const char* ObjectModel::setup(const ObjectTask& t, const PlannerConfig* cfg) {
   for (auto& d : dof) d = DofModel{};
   for (auto& row : jac)
     for (auto& j : row) j.setZero();
+  for (auto& row : bias_step) row.fill(0.0);
   has_direction_row = false;
   num_equalities = 0;
   box_lo.setConstant(-kQpInfinity);
@@ -214,6 +221,7 @@ const char* ObjectModel::setupDoor(const DoorTask& t, const PlannerConfig* cfg) 
   h.bias = -door.handle_spring_preload_nm + door.handle_spring_nm_per_rad * door.handle_min_rad;
   h.has_upper = true;
   h.upper = door.handle_max_rad;
+
   const Vec3& hp = door.handle_position_on_door_m;
   const double r_u = hp.x() - 0.5 * L, r_n = 0.5 * door.thickness_m + hp.z();
   d.inertia = door.mass_kg * (door.width_m * door.width_m / 3.0 + door.thickness_m * door.thickness_m / 12.0) +
@@ -252,10 +260,14 @@ const char* ObjectModel::setupDoor(const DoorTask& t, const PlannerConfig* cfg) 
       const Vec3 tangent = std::sin(ang) * u - std::cos(ang) * a;  // d tip / d phi, unit
       const Vec3 radial = -std::cos(ang) * u - std::sin(ang) * a;
       jac[k][0] = L * tangent;
+      // the lever's weight about its hinge, tau_g = (L/2 r(phi) x (-m_h g e_z)) . (-n),
+      // at the step's angle along the reference (a per-step f_mu term)
+      bias_step[k][0] = handleGravityTorque(ang, theta);
       direction[k] = tangent;
       equality[k] = {doorNormal(theta), radial};  // f along the lever tip's circle
       const double tau = std::max(0.0, door.handle_spring_preload_nm +
-                                           door.handle_spring_nm_per_rad * (ang - door.handle_min_rad));
+                                           door.handle_spring_nm_per_rad * (ang - door.handle_min_rad) -
+                                           handleGravityTorque(ang, theta));
       f_qs[k] = (tau / L) * tangent;
     }
   }

@@ -47,6 +47,8 @@ struct ObjectModel {
   /// j_{i,k}: generalized force of coordinate i per unit world force at step k.
   std::array<std::array<Vec3, kObjectMaxDofs>, kPlannerMaxHorizon> jac{};
   std::array<Vec3, kPlannerMaxHorizon> f_qs{};   ///< quasi-static force on the object
+  /// Per-step part of b (f_mu evaluated along the reference: the handle lever's weight).
+  std::array<std::array<double, kObjectMaxDofs>, kPlannerMaxHorizon> bias_step{};
   PlannerTrackingWeights weights;
   Vec3 box_lo = Vec3::Zero(), box_hi = Vec3::Zero();
   bool has_direction_row = false;
@@ -63,6 +65,8 @@ struct ObjectModel {
   Vec3 doorNormal(double theta) const;
   Vec3 handleTip(double phi, double theta) const;
   Vec3 pushPoint(double theta) const;
+  /// Torque of the lever's weight about the handle hinge (> 0 turns it).
+  double handleGravityTorque(double phi, double theta) const;
   void discretize(DofModel& d) const;
 };
 

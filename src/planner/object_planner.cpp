@@ -158,7 +158,7 @@ bool ObjectPlanner::build() {
     Eigen::Vector2d xf(om.q0[i], om.qd0[i]);
     for (int k = 0; k < N; ++k) {
       const int r = row_of(k, i);
-      xf = d.ad * xf + d.bd * d.bias;
+      xf = d.ad * xf + d.bd * (d.bias + om.bias_step[k][i]);
       xfree_.segment<2>(r) = xf;
       xref_[r] = om.q_ref[k][i];
       xref_[r + 1] = om.qd_ref[k][i];
@@ -244,7 +244,7 @@ void ObjectPlanner::unpack(const Eigen::Ref<const VecX>& f, ObjectPlan& out) con
         continue;
       }
       const DofModel& d = om.dof[i];
-      x = d.ad * x + d.bd * (om.jac[k][i].dot(f.segment<3>(3 * k)) + d.bias);
+      x = d.ad * x + d.bd * (om.jac[k][i].dot(f.segment<3>(3 * k)) + d.bias + om.bias_step[k][i]);
       out.q[k][i] = x[0];
       out.q_dot[k][i] = x[1];
       out.q_ref[k][i] = om.q_ref[k][i];

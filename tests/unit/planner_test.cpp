@@ -275,8 +275,14 @@ TEST(ObjectPlanner, HandleForceAlongTheLeverTipCircleDoorHeld) {
     EXPECT_LE(plan.q[k][0], d.handle_max_rad + 1e-9);
     EXPECT_EQ(plan.q[k][1], 0.0);  // latched door
   }
-  // the handle torque holds at least the spring preload
-  EXPECT_GT(plan.force_on_object_world_n[0].norm() * d.handle_length_m, d.handle_spring_preload_nm);
+  // held at the target after the turn: the torque balances spring, preload and the lever's weight
+  ObjectTask hold = handleTask(0.65, 0.0, 5.0);
+  ASSERT_TRUE(planner.solve(hold, plan)) << plan.error;
+  const double L = d.handle_length_m;
+  const double tau_static = d.handle_spring_preload_nm + d.handle_spring_nm_per_rad * 0.65 -
+                            d.handle_mass_kg * kG * 0.5 * L * std::cos(0.65);
+  EXPECT_NEAR(plan.force_on_object_world_n[0].norm() * L, tau_static, 1e-6);
+  EXPECT_NEAR(plan.q[N - 1][0], 0.65, 1e-9);
 }
 
 TEST(ObjectPlanner, BoundsRespectedOnADynamicLift) {
