@@ -90,8 +90,9 @@ struct MpcInput {
   std::array<MpcContact, kMpcMaxHorizon> contact{};
   /// Reference for x_{k+1}, k = 0..N-1 (eq:cost).
   std::array<MpcState, kMpcMaxHorizon> reference{};
-  /// Loco-manipulation MPC: a known force on the robot at the gripper per step
-  /// (eq:fm_constr f_m = f_m_des); false gives the baseline MPC.
+  /// Loco-manipulation MPC: the planned force on the robot at the gripper per
+  /// step, f_m_des of eq:fm_constr (a QP variable fixed to it, or an eliminated
+  /// input: MpcConfig::manipulation_force); false gives the baseline MPC.
   bool has_manipulation_force = false;
   std::array<Vec3, kMpcMaxHorizon> manipulation_force_world_n{};
   std::array<Vec3, kMpcMaxHorizon> gripper_position_world_m{};
