@@ -28,7 +28,7 @@ OwnActiveSetSolver::OwnActiveSetSolver(const QpSettings& settings, int max_vars,
   v_ = MatX::Zero(max_vars, q_max);
   s_ = MatX::Zero(q_max, q_max);
   ls_ = MatX::Zero(q_max, q_max);
-  x_ = x0_ = z_ = vp_ = VecX::Zero(max_vars);
+  x_ = x0_ = z_ = vp_ = x_backup_ = VecX::Zero(max_vars);
   w_ = r_ = mult_ = tmp_q_ = tmp_q2_ = VecX::Zero(q_max);
   const int r_max = std::max(max_rank, 1);
   m_r_ = MatX::Zero(r_max, r_max);
@@ -38,6 +38,8 @@ OwnActiveSetSolver::OwnActiveSetSolver(const QpSettings& settings, int max_vars,
   wr_ = yr_ = VecX::Zero(r_max);
   cx_ = lo_lim_ = up_lim_ = VecX::Zero(std::max(max_rows, 1));
   active_.assign(static_cast<std::size_t>(q_max), -1);
+  active_eq_.assign(static_cast<std::size_t>(q_max), 0);
+  eq_row_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
   is_active_.assign(static_cast<std::size_t>(2 * std::max(max_rows, 1)), 0);
   row_begin_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
   row_len_.assign(static_cast<std::size_t>(std::max(max_rows, 1)), 0);
@@ -177,7 +179,7 @@ void OwnActiveSetSolver::solveS(const Eigen::Ref<const VecX>& w, Eigen::Ref<VecX
 }
 
 bool OwnActiveSetSolver::addActive(int j, const Eigen::Ref<const VecX>& v, const Eigen::Ref<const VecX>& w,
-                                   double atv, double mult) {
+                                   double atv, double mult, bool equality) {
   const int q = q_;
   const int n = static_cast<int>(x0_.size());
   if (q >= static_cast<int>(active_.size())) return false;
@@ -195,6 +197,9 @@ bool OwnActiveSetSolver::addActive(int j, const Eigen::Ref<const VecX>& v, const
   v_.col(q).head(n) = v.head(n);
   active_[q] = j;
   is_active_[j] = 1;
+  // an equality row occupies both of its sides (neither may be picked again)
+  if (equality) is_active_[j ^ 1] = 1;
+  active_eq_[q] = equality ? 1 : 0;
   mult_[q] = mult;
   ++q_;
   return true;
@@ -205,6 +210,7 @@ bool OwnActiveSetSolver::dropActive(int k) {
   is_active_[active_[k]] = 0;
   for (int i = k; i + 1 < q; ++i) {
     active_[i] = active_[i + 1];
+    active_eq_[i] = active_eq_[i + 1];
     mult_[i] = mult_[i + 1];
     v_.col(i) = v_.col(i + 1);
   }
@@ -241,6 +247,38 @@ void OwnActiveSetSolver::recomputeX(const QpProblem& p) {
   x.noalias() += v_.topLeftCorner(n, q_) * r_.head(q_);
 }
 
+void OwnActiveSetSolver::refine(const QpProblem& p) {
+  const int n = p.numVars(), r = p.rank();
+  auto x = x_.head(n);
+  auto h = z_.head(n);
+  // h = -(H x + g), then h = H^-1 h
+  if (p.dense_hessian_valid) {
+    h.noalias() = p.H() * x;
+  } else {
+    auto gx = wr_.head(r);
+    gx.noalias() = p.G() * x;
+    auto wgx = yr_.head(r);
+    wgx.noalias() = p.W() * gx;
+    h = p.hessianDiagonal().cwiseProduct(x);
+    h.noalias() += p.G().transpose() * wgx;
+  }
+  h += p.g();
+  h = -h;
+  if (structured_) {
+    applyHinv(p, z_, 0, n);
+  } else {
+    const auto L = l_.topLeftCorner(n, n);
+    L.triangularView<Eigen::Lower>().solveInPlace(h);
+    L.triangularView<Eigen::Lower>().transpose().solveInPlace(h);
+  }
+  // dx = h + V mu with S mu = b_A - N^T (x + h): the Newton step of the
+  // equality-constrained QP on the final active set
+  for (int k = 0; k < q_; ++k) tmp_q_[k] = bound(p, active_[k]) - dotA(p, active_[k], x_) - dotA(p, active_[k], z_);
+  solveS(tmp_q_, r_);
+  x += h;
+  if (q_ > 0) x.noalias() += v_.topLeftCorner(n, q_) * r_.head(q_);
+}
+
 QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
   QpResult res;
   const int n = p.numVars(), m = p.numRows();
@@ -263,6 +301,11 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       }
   }
   for (int j = 0; j < 2 * m; ++j) is_active_[j] = 0;
+  int pending_equalities = 0;
+  for (int i = 0; i < m; ++i) {
+    eq_row_[i] = std::isfinite(p.lower()[i]) && p.lower()[i] == p.upper()[i] ? 1 : 0;
+    pending_equalities += eq_row_[i];
+  }
 
   // Cost of the set-up: n^3/3 (Cholesky of H) against 2 r^3/3 (LU of I + W P).
   const double nd = n, rd = p.rank();
@@ -320,7 +363,23 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
               x.segment(g.var_offset, g.var_count);
       }
     }
-    for (int i = 0; i < m; ++i) {
+    // Equality rows first, each added once (even when already satisfied) and
+    // never dropped: their multipliers are free in sign.
+    bool pick_equality = false;
+    if (pending_equalities > 0) {
+      double largest = -1.0;
+      for (int i = 0; i < m; ++i) {
+        if (!eq_row_[i] || is_active_[2 * i]) continue;
+        const double res_i = cxv[i] - lo[i];
+        if (std::abs(res_i) > largest) {
+          largest = std::abs(res_i);
+          pick = res_i <= 0.0 ? 2 * i : 2 * i + 1;
+          worst = -std::abs(res_i);
+        }
+      }
+      pick_equality = pick >= 0;
+    }
+    for (int i = 0; i < m && !pick_equality; ++i) {
       const double cx = cxv[i];
       if (cx < lo_lim_[i] && !is_active_[2 * i]) {
         const double s = cx - lo[i];
@@ -362,11 +421,18 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
       if (q_ > 0) z.noalias() -= v_.topLeftCorner(n, q_) * r_.head(q_);
       const double zn = dotA(p, pick, z_);
       const bool dependent = !(zn > kDependenceRatio * atv);
+      if (pick_equality && dependent &&
+          std::abs(slack) <= tol * std::max(1.0, std::abs(lo[pick >> 1]))) {
+        // a redundant equality (implied by the active ones): nothing to add
+        is_active_[pick] = is_active_[pick ^ 1] = 1;
+        --pending_equalities;
+        break;
+      }
       // Partial (dual) step: the first active multiplier to reach zero.
       double t1 = kQpInfinity;
       int drop = -1;
       for (int k = 0; k < q_; ++k)
-        if (r_[k] > 0.0) {
+        if (r_[k] > 0.0 && !active_eq_[k]) {
           const double t = std::max(0.0, mult_[k]) / r_[k];
           if (t < t1) {
             t1 = t;
@@ -387,7 +453,8 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
         slack += t * zn;
       }
       if (std::isfinite(t2) && t2 <= t1) {
-        if (!addActive(pick, vp_, w_, atv, mult_p)) {
+        if (pick_equality) --pending_equalities;
+        if (!addActive(pick, vp_, w_, atv, mult_p, pick_equality)) {
           status = QpStatus::kNumericalError;
           done = true;
           break;
@@ -405,6 +472,14 @@ QpResult OwnActiveSetSolver::solve(const QpProblem& p, Eigen::Ref<VecX> x_out) {
         break;
       }
     }
+  }
+  if (status == QpStatus::kOptimal && x.allFinite()) {
+    // One step of iterative refinement on the final active set: the stage
+    // LU / Cholesky of an ill-conditioned H (alpha ~ 1e-5 against the
+    // condensed cost) leaves ~1e-8 N; this brings it to ~1e-10.
+    x_backup_.head(n) = x;
+    refine(p);
+    if (!x.allFinite()) x = x_backup_.head(n);
   }
   if (x.allFinite())
     x_out.head(n) = x;
