@@ -6,6 +6,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/stand_controller.hpp"
+#include "sim/view_recorder.hpp"
 
 namespace locoman::sim {
 
@@ -34,7 +35,14 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   CycleLoop loop(plant.backend(), controller, opt);
   loop.addObserver(&report);
   loop.addObserver(&metrics);
+  ViewRecorder view(plant.world(), {"stand", kViewSampleEveryTicks, kStepSeconds, {"crouch", "standing_up", "holding"}});
+  view.setTrunkHeightReference(stand_cfg.height_m);
+  if (!o.view_path.empty()) {
+    view.reserve(ticks);
+    loop.addObserver(&view);
+  }
   const LoopStats stats = loop.run();
+  if (!o.view_path.empty()) view.write(o.view_path);
 
   report.setTicks(stats.ticks);
   report.setStateHash(plant.stateHash());  // world + arm motor + virtual bus

@@ -19,6 +19,8 @@ struct StandScenarioOptions {
   double settle_s = 0.5;
   /// When set, the arm's CAN traffic is written here as a candump log.
   std::string can_log_path;
+  /// When set, a ViewRecorder samples the run and writes its view data here (view.json).
+  std::string view_path;
 };
 
 /// Runs the scenario; the report carries ok, ticks, state_hash and metrics.

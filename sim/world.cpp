@@ -11,6 +11,7 @@
 
 #include "locoman/core/error.hpp"
 #include "locoman/core/rotation.hpp"
+#include "sim/door_geometry.hpp"
 
 namespace locoman::sim {
 namespace {
@@ -18,7 +19,6 @@ namespace {
 static_assert(sizeof(dReal) == sizeof(double), "locoman needs ODE built in double precision");
 
 constexpr int kMaxContactsPerCall = 8;
-constexpr double kHandleBarSection_m = 0.025;  // square cross-section of the handle lever
 constexpr double kStopMargin_rad = 0.01;       // ODE hinge stops must lie inside (-pi, pi)
 constexpr double kLimitTolerance_rad = 1e-6;
 
@@ -287,11 +287,7 @@ void World::buildDoor() {
   Ode& o = *ode_;
   // Door frame: u along the width (hinge -> free edge, closed), a up the
   // hinge axis, n = a x u the side the door opens toward (away from the robot).
-  const Vec3 a = d.hinge_axis, u = d.closed_direction, n = a.cross(u);
-  Mat3 R;
-  R.col(0) = u;
-  R.col(1) = n;
-  R.col(2) = a;
+  const Vec3 a = d.hinge_axis, n = a.cross(d.closed_direction);
   const Vec3 base = d.hinge_position_m;
 
   dBodyID door = dBodyCreate(o.world);
@@ -300,23 +296,22 @@ void World::buildDoor() {
   dMass m;
   dMassSetBoxTotal(&m, d.mass_kg, d.width_m, d.thickness_m, d.height_m);
   dBodySetMass(door, &m);
-  const Vec3 door_centre = base + u * (0.5 * d.width_m) + a * (d.bottom_clearance_m + 0.5 * d.height_m);
-  setPose(door, door_centre, R);
-  o.door_geom = dCreateBox(nullptr, d.width_m, d.thickness_m, d.height_m);
+  const PlacedBox panel = doorPanel(d, 0.0);
+  setPose(door, panel.centre_m, panel.rotation);
+  o.door_geom = dCreateBox(nullptr, panel.size_m.x(), panel.size_m.y(), panel.size_m.z());
   o.geoms.push_back(o.door_geom);
   dGeomSetBody(o.door_geom, door);
 
   const DoorHandleConfig& h = d.handle;
-  const Vec3 pivot = base + u * h.position_on_door_m.x() +
-                     a * (d.bottom_clearance_m + h.position_on_door_m.y()) -
-                     n * (0.5 * d.thickness_m + h.position_on_door_m.z());
+  const Vec3 pivot = doorHandlePivot(d, 0.0);
+  const PlacedBox lever = doorHandle(d, 0.0, 0.0);  // the lever points toward the hinge
   dBodyID handle = dBodyCreate(o.world);
   o.bodies.push_back(handle);
   o.handle = static_cast<int>(o.bodies.size()) - 1;
-  dMassSetBoxTotal(&m, h.mass_kg, h.length_m, kHandleBarSection_m, kHandleBarSection_m);
+  dMassSetBoxTotal(&m, h.mass_kg, lever.size_m.x(), lever.size_m.y(), lever.size_m.z());
   dBodySetMass(handle, &m);
-  setPose(handle, pivot - u * (0.5 * h.length_m), R);  // the lever points toward the hinge
-  o.handle_geom = dCreateBox(nullptr, h.length_m, kHandleBarSection_m, kHandleBarSection_m);
+  setPose(handle, lever.centre_m, lever.rotation);
+  o.handle_geom = dCreateBox(nullptr, lever.size_m.x(), lever.size_m.y(), lever.size_m.z());
   o.geoms.push_back(o.handle_geom);
   dGeomSetBody(o.handle_geom, handle);
 
@@ -340,24 +335,12 @@ void World::buildDoor() {
   dJointSetHingeParam(o.handle_joint, dParamHiStop, h.max_rad);
 
   // Frame: two posts and a lintel, static geometry.
-  const DoorFrameConfig& f = d.frame;
-  const double total_h = d.bottom_clearance_m + d.height_m + f.gap_m + f.lintel_height_m;
-  struct Piece {
-    Vec3 centre, size;  // size along (u, n, a)
-  };
-  const Piece pieces[3] = {
-      {base + u * (-f.gap_m - 0.5 * f.post_width_m) + a * (0.5 * total_h), Vec3(f.post_width_m, f.depth_m, total_h)},
-      {base + u * (d.width_m + f.gap_m + 0.5 * f.post_width_m) + a * (0.5 * total_h),
-       Vec3(f.post_width_m, f.depth_m, total_h)},
-      {base + u * (0.5 * d.width_m) + a * (total_h - 0.5 * f.lintel_height_m),
-       Vec3(d.width_m + 2.0 * (f.gap_m + f.post_width_m), f.depth_m, f.lintel_height_m)},
-  };
-  dMatrix3 r;
-  toOde(R, r);
-  for (const Piece& p : pieces) {
-    dGeomID g = dCreateBox(nullptr, p.size.x(), p.size.y(), p.size.z());
+  for (const PlacedBox& p : doorFrame(d)) {
+    dMatrix3 r;
+    toOde(p.rotation, r);
+    dGeomID g = dCreateBox(nullptr, p.size_m.x(), p.size_m.y(), p.size_m.z());
     o.geoms.push_back(g);
-    dGeomSetPosition(g, p.centre.x(), p.centre.y(), p.centre.z());
+    dGeomSetPosition(g, p.centre_m.x(), p.centre_m.y(), p.centre_m.z());
     dGeomSetRotation(g, r);
     o.frame_geom.push_back(g);
   }
@@ -531,7 +514,7 @@ bool World::attach(int box_index) {
 bool World::attachHandle() {
   if (!config_.door.enabled) throw Error("sim: attachHandle: this world has no door");
   if (attach_target_ != AttachTarget::kNone) return false;
-  const Vec3 half(0.5 * config_.door.handle.length_m, 0.5 * kHandleBarSection_m, 0.5 * kHandleBarSection_m);
+  const Vec3 half(0.5 * config_.door.handle.length_m, 0.5 * kDoorHandleSection_m, 0.5 * kDoorHandleSection_m);
   if (!gripperNear(ode_->handle, half)) return false;
   attach_target_ = AttachTarget::kHandle;
   attach_box_ = -1;

@@ -8,7 +8,7 @@ namespace locoman::cli {
 
 int standCommand(int argc, char** argv) {
   Args args("stand", "Stand the simulated robot up from a crouch with a joint PD controller and hold it; the arm is\n"
-            "held over CAN. Writes DIR/summary.json, DIR/timeseries.csv and DIR/can.log (candump format).",
+            "held over CAN. Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log (candump format)\nand DIR/view.json (for `locoman view DIR`).",
             simulationOptions({{"seconds", "S", "simulated time", "10"},
                                {"stand-config", "FILE", "stand controller configuration",
                                 "config/controller/stand.yaml"}}));
@@ -21,6 +21,7 @@ int standCommand(int argc, char** argv) {
   const std::string out_dir = args.get("out");
   makeDirectories(out_dir);
   o.can_log_path = out_dir + "/can.log";
+  o.view_path = out_dir + "/view.json";
   const RunReport report = sim::runStandScenario(o);
   report.write(out_dir);
   std::cout << report.summaryJson();

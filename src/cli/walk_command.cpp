@@ -17,6 +17,7 @@
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "sim/scenario.hpp"
+#include "sim/view_recorder.hpp"
 
 namespace locoman::cli {
 namespace {
@@ -43,7 +44,7 @@ int walkCommand(int argc, char** argv) {
   Args args("walk",
             "Walk the simulated robot with the convex-MPC walking controller: stand up, balance, then the\n"
             "configured gait at the commanded velocity. The arm rides along over CAN (arm driver ->\n"
-            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log.",
+            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log, DIR/view.json.",
             simulationOptions({
                 {"vx", "V", "forward speed command, m/s (yaw-aligned frame)", "0"},
                 {"vy", "V", "lateral speed command, m/s", "0"},
@@ -129,6 +130,11 @@ int walkCommand(int argc, char** argv) {
   loop.addObserver(&report);
   loop.addObserver(&metrics);
   loop.addObserver(&push);
+  sim::ViewRecorder view(world, {"walk", sim::kViewSampleEveryTicks, loco.tick_s, {"stand_up", "balance", "walking", "hold_no_estimate"}});
+  view.setPlan(&walk.lastMpcInput(), &walk.lastPlan(), mpc.horizon, mpc.dt_s);
+  view.setTrunkHeightReference(loco.start.default_height_m);
+  view.reserve(ticks);
+  loop.addObserver(&view);
 
   const LoopStats stats = loop.run();
   const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
@@ -159,6 +165,7 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
   report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
   report.write(out_dir);
+  view.write(out_dir + "/view.json");
 
   std::cout << "walk: " << (ok ? "ok" : (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)")) << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "

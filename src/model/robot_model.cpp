@@ -41,6 +41,18 @@ Vec3 RobotModel::footPositionInBody(int leg, const Vec3& q) const {
   return hipOffset(leg) + footPositionInHip(leg, q);
 }
 
+std::array<Vec3, 4> RobotModel::legChainInBody(int leg, const Vec3& q) const {
+  const double l1 = legSideSign(leg) * config_.legs.hip_link_m;
+  const double l2 = config_.legs.thigh_length_m;
+  const double s1 = std::sin(q[0]), c1 = std::cos(q[0]);
+  const double s2 = std::sin(q[1]), c2 = std::cos(q[1]);
+  const Vec3 hip = hipOffset(leg);
+  // Same chain as footPositionInHip with the calf length set to zero for the knee.
+  const Vec3 thigh_joint = hip + Vec3(0.0, l1 * c1, l1 * s1);
+  const Vec3 knee = hip + Vec3(-l2 * s2, l1 * c1 + l2 * c2 * s1, l1 * s1 - l2 * c2 * c1);
+  return {hip, thigh_joint, knee, footPositionInBody(leg, q)};
+}
+
 Mat3 RobotModel::footJacobian(int leg, const Vec3& q) const {
   const double l1 = legSideSign(leg) * config_.legs.hip_link_m;
   const double l2 = config_.legs.thigh_length_m, l3 = config_.legs.calf_length_m;

@@ -47,6 +47,21 @@ TEST(RobotModel, StraightLegPointsDown) {
   EXPECT_LT(model().footPositionInHip(0, Vec3(0, 0.3, 0)).x(), 0.0);
 }
 
+TEST(RobotModel, LegChainHasTheLinkLengthsAndEndsAtTheFoot) {
+  const Vec3 q(0.3, 0.9, -1.6);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const auto c = model().legChainInBody(leg, q);
+    EXPECT_LT((c[0] - model().hipOffset(leg)).norm(), 1e-12);
+    EXPECT_NEAR((c[1] - c[0]).norm(), 0.0868, 1e-12);
+    EXPECT_NEAR((c[2] - c[1]).norm(), 0.25, 1e-12);
+    EXPECT_NEAR((c[3] - c[2]).norm(), 0.25, 1e-12);
+    EXPECT_LT((c[3] - model().footPositionInBody(leg, q)).norm(), 1e-12);
+    // The hip link is perpendicular to the thigh and to the calf (both move in the leg plane).
+    EXPECT_NEAR((c[1] - c[0]).dot(c[2] - c[1]), 0.0, 1e-12);
+    EXPECT_NEAR((c[1] - c[0]).dot(c[3] - c[2]), 0.0, 1e-12);
+  }
+}
+
 TEST(RobotModel, FootJacobianMatchesFiniteDifferences) {
   const Vec3 lo = model().jointMin(), hi = model().jointMax();
   for (int leg = 0; leg < kNumLegs; ++leg)

@@ -37,6 +37,9 @@ class RobotModel {
   Vec3 footPositionInHip(int leg, const Vec3& q) const;
   /// Foot position in the body frame.
   Vec3 footPositionInBody(int leg, const Vec3& q) const;
+  /// The leg's chain in the body frame, for drawing: hip (abduction) joint,
+  /// thigh joint (after the lateral hip link), knee (end of the thigh), foot.
+  std::array<Vec3, 4> legChainInBody(int leg, const Vec3& q) const;
   /// d footPosition / dq (3x3), body frame.
   Mat3 footJacobian(int leg, const Vec3& q) const;
   /// Analytic inverse kinematics for a foot position relative to the hip
