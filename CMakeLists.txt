@@ -92,6 +92,15 @@ endif()
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})
 target_link_libraries(locoman PRIVATE locoman_hil)
+# The viewer page (src/cli/viewer/) is embedded into the program at build time.
+set(viewer_dir ${CMAKE_SOURCE_DIR}/src/cli/viewer)
+set(viewer_header ${CMAKE_BINARY_DIR}/generated/viewer_assets.hpp)
+add_custom_command(OUTPUT ${viewer_header}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${viewer_dir} -DOUT=${viewer_header} -P ${viewer_dir}/embed.cmake
+  DEPENDS ${viewer_dir}/viewer.html ${viewer_dir}/viewer.css ${viewer_dir}/viewer.js ${viewer_dir}/embed.cmake
+  COMMENT "Embedding the viewer page")
+target_sources(locoman PRIVATE ${viewer_header})
+target_include_directories(locoman PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 # --- Tests: one executable per test file, so a module's tests build alone.
 enable_testing()

@@ -3,7 +3,8 @@
 
 PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
             libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
-            can-utils user-mode-linux kmod iproute2 python3
+            can-utils user-mode-linux kmod iproute2 python3 \
+            libjs-three chromium
 
 JOBS  ?= 2
 SAN   ?= 0
@@ -30,7 +31,7 @@ all: build
 help:
 	@echo "make deps       install the Debian packages (root) or print the apt-get line"
 	@echo "make            build build/locoman and the libraries"
-	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/)"
+	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/, prints the viewer page)"
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
 	@echo "make bench      build and run build/locoman-bench"
@@ -60,6 +61,8 @@ build: configure
 
 run: build
 	$(BUILD)/locoman stand --seconds 5 --out $(RUN_OUT)
+	@$(BUILD)/locoman view $(RUN_OUT) >/dev/null
+	@echo "viewer page: file://$(abspath $(RUN_OUT))/view.html"
 
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

@@ -11,6 +11,11 @@ namespace locoman::cli {
 Args::Args(std::string command, std::string summary, std::vector<OptionSpec> specs)
     : command_(std::move(command)), summary_(std::move(summary)), specs_(std::move(specs)) {}
 
+void Args::expectPositional(std::string metavar, std::string help) {
+  positional_metavar_ = std::move(metavar);
+  positional_help_ = std::move(help);
+}
+
 const OptionSpec* Args::find(const std::string& name) const {
   for (const auto& s : specs_)
     if (s.name == name) return &s;
@@ -24,7 +29,12 @@ bool Args::parse(int argc, char** argv) {
       std::cout << help();
       return false;
     }
-    if (a.rfind("--", 0) != 0) throw Error("unexpected argument '" + a + "'");
+    if (a.rfind("--", 0) != 0) {
+      if (positional_metavar_.empty() || positional_given_) throw Error("unexpected argument '" + a + "'");
+      positional_value_ = a;
+      positional_given_ = true;
+      continue;
+    }
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
     bool inline_value = eq != std::string::npos;
@@ -44,6 +54,8 @@ bool Args::parse(int argc, char** argv) {
     }
     values_[name] = value;
   }
+  if (!positional_metavar_.empty() && !positional_given_)
+    throw Error("missing " + positional_metavar_ + " (see --help)");
   return true;
 }
 
@@ -77,7 +89,14 @@ bool Args::flag(const std::string& name) const { return given(name); }
 
 std::string Args::help() const {
   std::ostringstream s;
-  s << "usage: locoman " << command_ << " [options]\n" << summary_ << "\n\noptions:\n";
+  s << "usage: locoman " << command_ << (positional_metavar_.empty() ? "" : " " + positional_metavar_) << " [options]\n"
+    << summary_ << "\n\n";
+  if (!positional_metavar_.empty()) {
+    std::string left = "  " + positional_metavar_;
+    if (left.size() < 28) left.resize(28, ' ');
+    s << "arguments:\n" << left << " " << positional_help_ << "\n\n";
+  }
+  s << "options:\n";
   for (const auto& o : specs_) {
     std::string left = "  --" + o.name + (o.metavar.empty() ? "" : " " + o.metavar);
     if (left.size() < 28) left.resize(28, ' ');

@@ -18,6 +18,8 @@ struct OptionSpec {
 class Args {
  public:
   Args(std::string command, std::string summary, std::vector<OptionSpec> specs);
+  /// Declares one required positional argument (e.g. RUN_DIR); call before parse().
+  void expectPositional(std::string metavar, std::string help);
   /// Parses argv after the subcommand; returns false if --help was given (help printed).
   bool parse(int argc, char** argv);
   std::string get(const std::string& name) const;
@@ -25,6 +27,8 @@ class Args {
   long getInt(const std::string& name) const;
   bool flag(const std::string& name) const;
   bool given(const std::string& name) const;
+  /// The positional argument declared with expectPositional().
+  const std::string& positional() const { return positional_value_; }
   std::string help() const;
 
  private:
@@ -32,6 +36,8 @@ class Args {
   std::string command_, summary_;
   std::vector<OptionSpec> specs_;
   std::map<std::string, std::string> values_;
+  std::string positional_metavar_, positional_help_, positional_value_;
+  bool positional_given_ = false;
 };
 
 /// Options every simulation subcommand takes.

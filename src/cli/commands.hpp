@@ -9,4 +9,6 @@ int walkCommand(int argc, char** argv);
 int simMotorCommand(int argc, char** argv);
 int armCommand(int argc, char** argv);
 
+int viewCommand(int argc, char** argv);
+
 }  // namespace locoman::cli

@@ -20,6 +20,7 @@ const Command kCommands[] = {
     {"walk", "walk in simulation with the convex-MPC walking controller", locoman::cli::walkCommand},
     {"sim-motor", "serve the simulated MIT arm motor (ODE arm rig, real time) on a CAN interface", locoman::cli::simMotorCommand},
     {"arm", "arm bench over CAN: enable, zero, follow a trajectory, hold, disable", locoman::cli::armCommand},
+    {"view", "write a run's self-contained HTML viewer page (3D playback, plots, summary)", locoman::cli::viewCommand},
 };
 
 void usage() {

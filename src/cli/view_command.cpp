@@ -1,0 +1,144 @@
+// locoman view: one self-contained HTML page (3D playback, plots, summary) from a run folder.
+//
+// The page is src/cli/viewer/viewer.{html,css,js}, embedded at build time; the
+// JavaScript libraries (three.js r111 and its OrbitControls from the Debian
+// package libjs-three) are read from --js-dir when the page is written. Every
+// script, style and datum is inlined, and the page's Content-Security-Policy
+// (default-src 'none') forbids any network request, so it opens offline from a
+// file URL and can be mailed as one file.
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <sys/stat.h>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "locoman/core/error.hpp"
+#include "viewer_assets.hpp"
+
+namespace locoman::cli {
+namespace {
+
+bool fileExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+bool dirExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot read " + path);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+template <std::size_t N>
+std::string joined(const char* const (&chunks)[N]) {
+  std::string s;
+  for (const char* c : chunks) s += c;
+  return s;
+}
+
+// Inline <script> / JSON text must not close its element early: "</" becomes
+// "<\/" (the same string inside a JS or JSON string literal).
+std::string scriptSafe(const std::string& text) {
+  std::string o;
+  o.reserve(text.size() + 16);
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    o += text[i];
+    if (text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/') o += '\\';
+  }
+  return o;
+}
+
+// Replaces the placeholder `key` at or after `from` (placeholders are filled in
+// document order, so inserted data is never searched); returns the position
+// after the inserted text. A missing placeholder is a build defect.
+std::size_t fill(std::string& page, std::size_t from, const std::string& key, const std::string& value) {
+  const std::size_t at = page.find(key, from);
+  if (at == std::string::npos) throw Error("internal: viewer.html has no placeholder " + key);
+  page.replace(at, key.size(), value);
+  return at + value.size();
+}
+
+std::string htmlEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '&': o += "&amp;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+int viewCommand(int argc, char** argv) {
+  Args args("view",
+            "Write one self-contained HTML page for a run folder: 3D playback of the robot, boxes and door\n"
+            "with contact and manipulation forces and the MPC's planned CoM path, plots synced to the time\n"
+            "slider, and the run's summary. Reads RUN_DIR/view.json (written by stand and walk) and\n"
+            "RUN_DIR/summary.json; every script, style and datum is inlined (opens offline from a file URL).",
+            {{"out", "FILE", "output HTML file (default: RUN_DIR/view.html)", ""},
+             {"js-dir", "DIR", "Debian JavaScript packages (libjs-three)", "/usr/share/javascript"}});
+  args.expectPositional("RUN_DIR", "a run's output folder (--out of stand, walk)");
+  if (!args.parse(argc, argv)) return 0;
+  std::string run_dir = args.positional();
+  while (run_dir.size() > 1 && run_dir.back() == '/') run_dir.pop_back();
+  if (!dirExists(run_dir)) throw Error("run folder '" + run_dir + "' does not exist");
+  const std::string view_path = run_dir + "/view.json";
+  if (!fileExists(view_path))
+    throw Error(view_path + " not found: the run folder must come from a simulation command that writes view.json "
+                "(locoman stand / walk --out " + run_dir + ")");
+  const std::string view = readFile(view_path);
+  const std::string kMagic = "{\"format\":\"locoman-view\",\"version\":1,";
+  if (view.compare(0, kMagic.size(), kMagic) != 0)
+    throw Error(view_path + " is not a locoman view file of version 1 (it must start with " + kMagic + ")");
+  const std::string summary_path = run_dir + "/summary.json";
+  std::string summary = "null";
+  if (fileExists(summary_path)) {
+    summary = readFile(summary_path);
+    if (summary.find_first_not_of(" \t\r\n") == std::string::npos)
+      throw Error(summary_path + " is empty");
+  } else {
+    std::cerr << "locoman view: warning: " << summary_path << " not found; the summary panel stays empty\n";
+  }
+
+  const std::string js_dir = args.get("js-dir");
+  const std::string three_path = js_dir + "/three/three.min.js";
+  const std::string orbit_path = js_dir + "/three/examples/js/controls/OrbitControls.js";
+  for (const std::string& p : {three_path, orbit_path})
+    if (!fileExists(p))
+      throw Error(p + " not found: install the Debian package libjs-three (make deps), or point --js-dir at it");
+
+  std::string page = joined(viewer::k_html);
+  std::size_t at = 0;
+  at = fill(page, at, "<!--LOCOMAN_TITLE-->", htmlEscape("locoman view: " + run_dir));
+  at = fill(page, at, "/*LOCOMAN_CSS*/", joined(viewer::k_css));
+  at = fill(page, at, "<!--LOCOMAN_VIEW_DATA-->", scriptSafe(view));
+  at = fill(page, at, "<!--LOCOMAN_SUMMARY_DATA-->", scriptSafe(summary));
+  at = fill(page, at, "/*LOCOMAN_THREE*/", scriptSafe(readFile(three_path)));
+  at = fill(page, at, "/*LOCOMAN_ORBIT*/", scriptSafe(readFile(orbit_path)));
+  fill(page, at, "/*LOCOMAN_VIEWER_JS*/", scriptSafe(joined(viewer::k_js)));
+
+  const std::string out = args.get("out").empty() ? run_dir + "/view.html" : args.get("out");
+  std::ofstream f(out, std::ios::binary);
+  if (!f) throw Error("cannot write " + out);
+  f << page;
+  if (!f) throw Error("error while writing " + out);
+  std::cout << "view: " << out << " (" << page.size() / 1024 << " KiB)\n";
+  return 0;
+}
+
+}  // namespace locoman::cli
