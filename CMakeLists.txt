@@ -118,6 +118,12 @@ foreach(t ${test_srcs})
   set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
 endforeach()
 
+# The viewer page in headless Chromium (a script: it drives locoman and chromium, decodes the screenshots).
+add_test(NAME viewer_test
+  COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/integration/viewer_test.py $<TARGET_FILE:locoman> ${CMAKE_BINARY_DIR}/viewer_test
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900)
+
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
 file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)
 foreach(t ${hil_test_srcs})

@@ -14,6 +14,8 @@
   var JOINT_RADIUS_M = 0.028;
   var ARROW_RADIUS_M = 0.006;
   var GRID_CELL_M = 0.5, GRID_HALF_CELLS = 40;
+  // Camera offsets from the robot at the start (URL hash view=NAME).
+  var CAMERA_PRESETS = {front: [0.95, -1.2, 0.45], behind: [-1.5, -0.9, 0.75], side: [0, -1.6, 0.3], top: [0.01, 0, 2.2]};
   var PLOT_HEIGHT_PX = 112;
   var PLOT_LEFT_PX = 62, PLOT_RIGHT_PX = 12, PLOT_TOP_PX = 16, PLOT_BOTTOM_PX = 16;
 
@@ -140,7 +142,7 @@
       tb.set(b[0], b[1], b[2]);
       td.subVectors(tb, ta);
       var len = td.length();
-      m.visible = len > 1e-6;
+      m.visible = len > 1e-6;  // a boolean: three.js hides only on visible === false
       if (!m.visible) return;
       m.position.addVectors(ta, tb).multiplyScalar(0.5);
       m.quaternion.setFromUnitVectors(Y, td.normalize());
@@ -164,7 +166,7 @@
     }
     function placeArrow(a, at, f, visible) {
       var n = Math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-      a.visible = visible && n >= MIN_ARROW_N;
+      a.visible = !!visible && n >= MIN_ARROW_N;  // three.js hides only on visible === false
       if (!a.visible) return;
       var len = n * FORCE_SCALE_M_PER_N, head = Math.min(0.045, 0.4 * len);
       a.position.set(at[0], at[1], at[2]);
@@ -213,8 +215,9 @@
     }
 
     var p0 = v3('base_p_m', 0, 0, 1);
+    var eye = CAMERA_PRESETS[cameraPreset()] || CAMERA_PRESETS.front;
     controls.target.set(p0[0], p0[1], p0[2]);
-    camera.position.set(p0[0] + 0.95, p0[1] - 1.2, p0[2] + 0.45);
+    camera.position.set(p0[0] + eye[0], p0[1] + eye[1], p0[2] + eye[2]);
     controls.update();
     var lastBase = p0;
 
@@ -240,7 +243,7 @@
         feet[leg].position.set(c[3][0], c[3][1], c[3][2]);
         placeArrow(measured[leg], c[3], v3('foot_force_n', i, leg, 4), opt.measured);
         placeArrow(planned[leg], c[3], ser.plan_force_n ? v3('plan_force_n', i, leg, 4) : [0, 0, 0],
-                   opt.planned && ser.has_plan && ser.has_plan[i] === 1);
+                   !!(opt.planned && ser.has_plan && ser.has_plan[i] === 1));
       }
       var hinge = v3('arm_m', i, 0, 2), grip = v3('arm_m', i, 1, 2);
       placeRod(armRod, hinge, grip);
@@ -265,7 +268,7 @@
         }
         pos.needsUpdate = true;
         planLine.geometry.setDrawRange(0, n);
-        planLine.visible = planPts.visible = opt.plan && n > 1 && ser.has_plan[i] === 1;
+        planLine.visible = planPts.visible = !!(opt.plan && n > 1 && ser.has_plan[i] === 1);
       }
       if (opt.follow) {
         var d = [p[0] - lastBase[0], p[1] - lastBase[1], p[2] - lastBase[2]];
@@ -690,6 +693,10 @@
     playing = false;
     $('btn-play').textContent = 'play';
   }
+  function cameraPreset() {
+    var m = /[#&]view=([a-z]+)/.exec(window.location.hash);
+    return m ? m[1] : 'front';
+  }
   function fromHash() {
     var m = /[#&]t=([-0-9.eE]+)/.exec(window.location.hash);
     if (m) setIndex(nearestIndex(Number(m[1])));
@@ -762,6 +769,9 @@
       else if (e.key === 'End') { pause(); setIndex(N - 1); }
     });
     window.addEventListener('hashchange', fromHash);
+    // Problems after start-up (a late error, a blocked request) update the status too.
+    window.addEventListener('error', function () { report(true); });
+    document.addEventListener('securitypolicyviolation', function () { report(true); });
     window.addEventListener('resize', function () {
       if (view) view.resize();
       plots.forEach(function (p) { p.layout(); });
