@@ -13,7 +13,9 @@ usage: viewer_test.py LOCOMAN_BINARY WORK_DIR [--docs DIR]
 3. checks in the screenshots that the 3D view region is not blank (many
    colours, much of it unlike the background), that it differs between the
    two slider positions, and that the plot area drew;
-4. checks that the checks can fail: a copy of the page that throws, and one
+4. renders the page once more without WebGL (--disable-3d-apis): the
+   canvas-2D fallback must draw the 3D view;
+5. checks that the checks can fail: a copy of the page that throws, and one
    that requests a network resource, must be reported.
 With --docs DIR the screenshots are also written there (docs/viewer/).
 """
@@ -70,18 +72,18 @@ def chromium(page, hash_, extra):
         shutil.rmtree(profile, ignore_errors=True)
 
 
-def page_status(page, hash_):
-    dom = chromium(page, hash_, ["--dump-dom"])
+def page_status(page, hash_, extra=()):
+    dom = chromium(page, hash_, ["--dump-dom"] + list(extra))
     m = re.search(r'<pre id="status">LOCOMAN_STATUS (.*?)</pre>', dom, re.S)
     if not m:
         return None
     return json.loads(html.unescape(m.group(1)))
 
 
-def screenshot(page, hash_, png):
+def screenshot(page, hash_, png, extra=()):
     if os.path.exists(png):
         os.remove(png)
-    chromium(page, hash_, ["--screenshot=" + png])
+    chromium(page, hash_, ["--screenshot=" + png] + list(extra))
     if not os.path.exists(png):
         raise SystemExit("chromium wrote no screenshot for %s#%s" % (page, hash_))
     return read_png(png)
@@ -216,6 +218,16 @@ def main():
     img = screenshot(door_page, "t=4.0&view=behind", door_png)
     view = region(img, st["view_rect"])
     check(colours(view) >= 20 and most_common_share(view) < 0.9, "door #t=4.0: screenshot 3D view is not blank")
+
+    # Without WebGL the page falls back to its canvas-2D renderer, never a blank view.
+    no_gl = ["--disable-3d-apis"]
+    st = page_status(page, "t=2.5", no_gl)
+    check_status(st, "walk without WebGL #t=2.5", 2.5)
+    check(st is not None and st["renderer"] == "canvas2d", "without WebGL the renderer is canvas2d")
+    img = screenshot(page, "t=2.5", os.path.join(work, "walk_nogl_t2.5.png"), no_gl)
+    view = region(img, st["view_rect"])
+    check(colours(view) >= 8 and most_common_share(view) < 0.95,
+          "without WebGL: screenshot 3D view is not blank (%d colours, top colour %.2f)" % (colours(view), most_common_share(view)))
 
     # The detectors must be able to fail.
     bad = os.path.join(work, "bad_error.html")

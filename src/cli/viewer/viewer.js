@@ -300,7 +300,7 @@
     var canvas = document.createElement('canvas');
     container.appendChild(canvas);
     var ctx = canvas.getContext('2d');
-    var az = -0.9, el = 0.45, scale = 260, target = v3('base_p_m', 0, 0, 1), following = true;
+    var az = 2.24, el = 0.45, scale = 260, target = v3('base_p_m', 0, 0, 1), following = true;
     var drag = null, lastI = 0, lastOpt = {};
     this.canvas = canvas;
     function qrot(q, v) {
@@ -309,12 +309,13 @@
       var iz = w * v[2] + x * v[1] - y * v[0], iw = -x * v[0] - y * v[1] - z * v[2];
       return [ix * w + iw * -x + iy * -z - iz * -y, iy * w + iw * -y + iz * -x - ix * -z, iz * w + iw * -z + ix * -y - iy * -x];
     }
+    // Orthographic view along the azimuth az (world z up) tilted down by el.
     function proj(p) {
       var x = p[0] - target[0], y = p[1] - target[1], z = p[2] - target[2];
       var ca = Math.cos(az), sa = Math.sin(az);
       var xr = ca * x + sa * y, yr = -sa * x + ca * y;
       var ce = Math.cos(el), se = Math.sin(el);
-      return [canvas.width / 2 + scale * yr * -1, canvas.height * 0.6 - scale * (z * ce - xr * se)];
+      return [canvas.width / 2 - scale * yr, canvas.height * 0.6 - scale * (z * ce + xr * se)];
     }
     function line(a, b, color, width) {
       var pa = proj(a), pb = proj(b);
@@ -396,7 +397,7 @@
     window.addEventListener('mousemove', function (e) {
       if (!drag) return;
       az = drag[2] - (e.clientX - drag[0]) * 0.01;
-      el = Math.max(-0.2, Math.min(1.5, drag[3] + (e.clientY - drag[1]) * 0.01));
+      el = Math.max(0.0, Math.min(1.5, drag[3] + (e.clientY - drag[1]) * 0.01));
       self.render();
     });
     canvas.addEventListener('wheel', function (e) {
@@ -703,18 +704,22 @@
   }
 
   // ---------------------------------------------------------------- status (read by the test)
-  function report(ready) {
-    var rect = null, colours = null;
+  // The 3D view's colour count reads pixels back (slow): only at start-up and on a hash change.
+  var lastColours = null;
+  function report(ready, countColours) {
+    var rect = null;
     var el = $('view3d');
     if (el) {
       var r = el.getBoundingClientRect();
       rect = {x: Math.round(r.left), y: Math.round(r.top), w: Math.round(r.width), h: Math.round(r.height)};
     }
-    if (ready && view) {
-      try { colours = view.colours(); } catch (e) { colours = -1; }
+    if (ready && view && countColours) {
+      try { lastColours = view.colours(); } catch (e) { lastColours = -1; }
     }
+    var colours = lastColours;
     var resources = window.performance && performance.getEntriesByType ? performance.getEntriesByType('resource').length : -1;
-    var st = {ready: !!ready, renderer: mode, samples: V ? N : 0, index: cur, t: V ? T[cur] : null,
+    if (ready && readyMs === null && window.performance) readyMs = Math.round(performance.now());
+    var st = {ready: !!ready, ready_ms: readyMs, renderer: mode, samples: V ? N : 0, index: cur, t: V ? T[cur] : null,
               plots: plots.length, plots_drawn: plotsDrawn, view_colours: colours, view_rect: rect,
               resources: resources, errors: issues.errors.slice(0, 20), blocked: issues.blocked.slice(0, 20)};
     var good = ready && issues.errors.length === 0 && issues.blocked.length === 0;
@@ -725,7 +730,7 @@
   }
 
   // ---------------------------------------------------------------- start
-  var overlay = null;
+  var overlay = null, readyMs = null;
   function start() {
     var container = $('view3d');
     if (webglAvailable()) {
@@ -768,7 +773,7 @@
       else if (e.key === 'Home') { pause(); setIndex(0); }
       else if (e.key === 'End') { pause(); setIndex(N - 1); }
     });
-    window.addEventListener('hashchange', fromHash);
+    window.addEventListener('hashchange', function () { fromHash(); report(true, true); });
     // Problems after start-up (a late error, a blocked request) update the status too.
     window.addEventListener('error', function () { report(true); });
     document.addEventListener('securitypolicyviolation', function () { report(true); });
@@ -778,6 +783,7 @@
     });
     setIndex(0);
     fromHash();
+    report(true, true);
   }
   try {
     start();
