@@ -35,7 +35,7 @@ WINDOW = (1400, 1200)
 CHROMIUM_FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--disable-quic",
     "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--hide-scrollbars", "--virtual-time-budget=3000", "--window-size=%d,%d" % WINDOW,
+    "--disable-dev-shm-usage", "--hide-scrollbars", "--virtual-time-budget=3000", "--window-size=%d,%d" % WINDOW,
 ]
 failures = []
 passes = []

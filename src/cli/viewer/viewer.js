@@ -585,7 +585,7 @@
   }
   function value(v) {
     if (typeof v === 'boolean') return v ? '<span class="ok">yes</span>' : '<span class="fail">no</span>';
-    if (typeof v === 'number') return esc(Number.isInteger(v) ? String(v) : v.toPrecision(6));
+    if (typeof v === 'number') return esc(Number.isInteger(v) ? String(v) : String(Number(v.toPrecision(6))));
     if (v === null || v === undefined) return '-';
     if (typeof v === 'object') return esc(JSON.stringify(v));
     return esc(v);
