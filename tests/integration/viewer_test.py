@@ -13,7 +13,8 @@ usage: viewer_test.py LOCOMAN_BINARY WORK_DIR [--docs DIR]
 3. checks in the screenshots that the 3D view region is not blank (many
    colours, much of it unlike the background), that it differs between the
    two slider positions, and that the plot area drew;
-4. renders the page once more without WebGL (--disable-3d-apis): the
+4. plays the walk page (#t=0.5&play=1) and checks that the slider moved on;
+   renders the page once more without WebGL (--disable-3d-apis): the
    canvas-2D fallback must draw the 3D view;
 5. checks that the checks can fail: a copy of the page that throws, and one
    that requests a network resource, must be reported.
@@ -218,6 +219,11 @@ def main():
     img = screenshot(door_page, "t=4.0&view=behind", door_png)
     view = region(img, st["view_rect"])
     check(colours(view) >= 20 and most_common_share(view) < 0.9, "door #t=4.0: screenshot 3D view is not blank")
+
+    # Playback: #play=1 starts playing at 1x; after the virtual-time budget the slider has moved on.
+    st = page_status(page, "t=0.5&play=1")
+    check(st is not None and st["errors"] == [] and st["t"] >= 1.0,
+          "playback from t=0.5 advanced to t=%s" % (st and st["t"]))
 
     # Without WebGL the page falls back to its canvas-2D renderer, never a blank view.
     no_gl = ["--disable-3d-apis"]

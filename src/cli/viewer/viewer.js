@@ -784,6 +784,7 @@
     setIndex(0);
     fromHash();
     report(true, true);
+    if (/[#&]play=1/.test(window.location.hash)) play();
   }
   try {
     start();
