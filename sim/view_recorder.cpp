@@ -111,6 +111,9 @@ void ViewRecorder::setTrunkHeightReference(double height_m) {
 }
 
 void ViewRecorder::reserve(std::uint64_t ticks) {
+  if (!samples_.empty()) throw Error("view recorder: reserve() after the run started");
+  const std::uint64_t cap = options_.max_periodic_samples > 0 ? options_.max_periodic_samples : 1;
+  if (ticks / options_.sample_every_ticks > cap) options_.sample_every_ticks = (ticks + cap - 1) / cap;
   // Room for the periodic samples and as many event samples again.
   samples_.reserve(static_cast<std::size_t>(2 * (ticks / options_.sample_every_ticks) + 16));
 }

@@ -25,7 +25,7 @@
 ///   ViewRecorder view(plant.world(), {"walk", kViewSampleEveryTicks, tick_s, {"stand_up", ...}});
 ///   view.setPlan(&walk.lastMpcInput(), &walk.lastPlan(), mpc.horizon, mpc.dt_s);  // optional
 ///   view.setTrunkHeightReference(0.38);                                           // optional
-///   view.reserve(ticks);
+///   view.reserve(ticks);                       // also widens the period of very long runs
 ///   loop.addObserver(&view);
 ///   loop.run();
 ///   view.write(out_dir + "/view.json");
@@ -46,12 +46,15 @@ namespace locoman::sim {
 
 /// Default display rate: 50 Hz at the 1 kHz tick.
 constexpr std::uint64_t kViewSampleEveryTicks = 20;
+/// Periodic samples a run keeps at most (10 min at 50 Hz, about 25 MiB of view.json).
+constexpr std::uint64_t kViewMaxPeriodicSamples = 30000;
 
 struct ViewRecorderOptions {
   std::string scenario;                  ///< "stand", "walk", a mission name
   std::uint64_t sample_every_ticks = kViewSampleEveryTicks;
   double tick_s = kStepSeconds;
   std::vector<std::string> phase_names;  ///< index = CycleOutput::phase
+  std::uint64_t max_periodic_samples = kViewMaxPeriodicSamples;
 };
 
 class ViewRecorder : public CycleObserver {
@@ -64,8 +67,13 @@ class ViewRecorder : public CycleObserver {
   void setPlan(const MpcInput* input, const MpcOutput* plan, int horizon, double dt_s);
   /// Optional: a constant trunk-height reference (above the ground) for the plots.
   void setTrunkHeightReference(double height_m);
-  /// Preallocates samples for a run of `ticks` (plus room for event samples).
+  /// Prepares for a run of `ticks`: widens the sample period if the run would
+  /// take more than max_periodic_samples periodic samples (long runs stay a
+  /// page a browser opens quickly), then preallocates the periodic samples
+  /// and as many event samples again. Call before the run.
   void reserve(std::uint64_t ticks);
+  /// The sample period in use (after reserve()).
+  std::uint64_t sampleEveryTicks() const { return options_.sample_every_ticks; }
 
   void onCycle(const CycleInput& in, const CycleOutput& out) override;
 

@@ -77,6 +77,27 @@ TEST(SimViewRecorder, SamplesAtTheDisplayRateAndAtEveryEventTick) {
   EXPECT_TRUE(column(json, "plan_com_m").empty());
 }
 
+TEST(SimViewRecorder, LongRunsGetAWiderSamplePeriod) {
+  World world(robot(), loadWorldConfig("config/world/default.yaml"));
+  ViewRecorderOptions o{"long", 20, kStepSeconds, {}};
+  o.max_periodic_samples = 1000;
+  ViewRecorder view(world, o);
+  view.reserve(20000);  // exactly 1000 periods: unchanged
+  EXPECT_EQ(view.sampleEveryTicks(), 20u);
+  ViewRecorder longer(world, o);
+  longer.reserve(60001);
+  EXPECT_EQ(longer.sampleEveryTicks(), 61u);
+  CycleInput in;
+  CycleOutput out;
+  for (std::uint64_t t = 0; t < 200; ++t) {
+    in.tick = out.tick = t;
+    longer.onCycle(in, out);
+  }
+  EXPECT_EQ(column(longer.json(), "tick"), (std::vector<double>{0, 61, 122, 183}));
+  EXPECT_NE(longer.json().find("\"sample_every_ticks\":61"), std::string::npos);
+  EXPECT_THROW(longer.reserve(100), Error);
+}
+
 TEST(SimViewRecorder, ExportsTheModelsLegAndArmPositionsInTheWorld) {
   World world(robot(), loadWorldConfig("config/world/box_8kg.yaml"));
   BasePose pose;
