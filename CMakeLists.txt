@@ -92,6 +92,15 @@ endif()
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})
 target_link_libraries(locoman PRIVATE locoman_hil)
+# The viewer page (src/cli/viewer/) is embedded into the program at build time.
+set(viewer_dir ${CMAKE_SOURCE_DIR}/src/cli/viewer)
+set(viewer_header ${CMAKE_BINARY_DIR}/generated/viewer_assets.hpp)
+add_custom_command(OUTPUT ${viewer_header}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${viewer_dir} -DOUT=${viewer_header} -P ${viewer_dir}/embed.cmake
+  DEPENDS ${viewer_dir}/viewer.html ${viewer_dir}/viewer.css ${viewer_dir}/viewer.js ${viewer_dir}/embed.cmake
+  COMMENT "Embedding the viewer page")
+target_sources(locoman PRIVATE ${viewer_header})
+target_include_directories(locoman PRIVATE ${CMAKE_BINARY_DIR}/generated)
 
 # --- Tests: one executable per test file, so a module's tests build alone.
 enable_testing()
@@ -108,6 +117,12 @@ foreach(t ${test_srcs})
   add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
 endforeach()
+
+# The viewer page in headless Chromium (a script: it drives locoman and chromium, decodes the screenshots).
+add_test(NAME viewer_test
+  COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/integration/viewer_test.py $<TARGET_FILE:locoman> ${CMAKE_BINARY_DIR}/viewer_test
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900)
 
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
 file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)
