@@ -60,6 +60,13 @@ locoman_module(locomotion DEPS locoman_mpc locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
 locoman_module(runtime    DEPS locoman_mission locoman_arm locoman_locomotion)
 locoman_module(replay     DEPS locoman_runtime)
+# The run log's build id: the commit at configure time (no clock, so two builds of one commit agree).
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE LOCOMAN_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT LOCOMAN_GIT_COMMIT)
+  set(LOCOMAN_GIT_COMMIT unknown)
+endif()
+target_compile_definitions(locoman_replay PRIVATE LOCOMAN_GIT_COMMIT="${LOCOMAN_GIT_COMMIT}")
 
 add_library(locoman_all INTERFACE)
 target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locoman_mission
@@ -92,6 +99,14 @@ endif()
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})
 target_link_libraries(locoman PRIVATE locoman_hil)
+# Line editing and history for `locoman replay` on a terminal (libedit, BSD licence; optional).
+find_path(LIBEDIT_INCLUDE_DIR editline/readline.h)
+find_library(LIBEDIT_LIB edit)
+if(LIBEDIT_INCLUDE_DIR AND LIBEDIT_LIB)
+  target_include_directories(locoman SYSTEM PRIVATE ${LIBEDIT_INCLUDE_DIR})
+  target_link_libraries(locoman PRIVATE ${LIBEDIT_LIB})
+  target_compile_definitions(locoman PRIVATE LOCOMAN_HAVE_LIBEDIT=1)
+endif()
 
 # --- Tests: one executable per test file, so a module's tests build alone.
 enable_testing()

@@ -3,7 +3,7 @@
 
 PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
             libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
-            can-utils user-mode-linux kmod iproute2 python3
+            can-utils user-mode-linux kmod iproute2 python3 libedit-dev
 
 JOBS  ?= 2
 SAN   ?= 0

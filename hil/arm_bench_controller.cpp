@@ -1,6 +1,7 @@
 #include "hil/arm_bench_controller.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace locoman::hil {
 
@@ -123,6 +124,38 @@ void ArmBenchController::step(const CycleInput& in, CycleOutput& out) {
   last_q_des_valid_ = tracking && !cmd.hold && driver_.state() == ArmState::kEnabled;
   last_q_des_rad_ = cmd.q_des_rad;
   out.phase = static_cast<int>(phase_);
+}
+
+namespace {
+// failure_ points at one of these literals; a snapshot stores its index.
+const char* const kFailures[] = {"", "fault", "stop requested", "timeout in enable", "timeout in zero",
+                                 "timeout in disable"};
+}  // namespace
+
+void ArmBenchController::visitState(FieldVisitor& v) {
+  std::int32_t phase = static_cast<std::int32_t>(phase_);
+  v.field({"phase"}, phase);
+  phase_ = static_cast<BenchPhase>(phase);
+  v.field({"phase_ticks"}, phase_ticks_);
+  v.field({"zeroings_at_start"}, zeroings_at_start_);
+  v.field({"failed"}, failed_);
+  std::uint32_t failure = 0;
+  for (std::uint32_t i = 0; i < sizeof kFailures / sizeof kFailures[0]; ++i)
+    if (std::strcmp(failure_, kFailures[i]) == 0) failure = i;
+  v.field({"failure"}, failure);
+  failure_ = kFailures[failure < sizeof kFailures / sizeof kFailures[0] ? failure : 0];
+  v.field({"last_q_des_rad"}, last_q_des_rad_);
+  v.field({"last_q_des_valid"}, last_q_des_valid_);
+  v.field({"last_replies_ok"}, last_replies_ok_);
+  v.field({"events_seen"}, events_seen_);
+  v.beginGroup({"metrics"});
+  v.field({"samples"}, metrics_.samples);
+  v.field({"sum_sq_error"}, metrics_.sum_sq_error);
+  v.field({"max_abs_error_rad"}, metrics_.max_abs_error_rad);
+  v.endGroup();
+  v.beginGroup({"arm"});
+  driver_.visitState(v);
+  v.endGroup();
 }
 
 }  // namespace locoman::hil

@@ -38,12 +38,14 @@ struct BenchTimeouts {
   int disable_ticks = 100;
 };
 
-class ArmBenchController final : public Controller {
+class ArmBenchController final : public SnapshotableController {
  public:
   ArmBenchController(const ActuatorConfig& actuator, const ArmDriverConfig& driver, const ArmTrajectory& trajectory,
                      const BenchTimeouts& timeouts = BenchTimeouts{});
 
   void step(const CycleInput& in, CycleOutput& out) override;
+  /// Phase, timers, failure, tracking metrics and the arm driver's state.
+  void visitState(FieldVisitor& v) override;
 
   BenchPhase phase() const { return phase_; }
   /// True if the bench ran to the end without a fault, stop request or timeout.

@@ -303,4 +303,22 @@ std::uint32_t ArmDriver::step(std::uint64_t tick, const ArmFrameList& rx, const 
   return events;
 }
 
+void ArmDriver::visitState(FieldVisitor& v) {
+  std::int32_t state = static_cast<std::int32_t>(state_);
+  v.field({"state"}, state);
+  state_ = static_cast<ArmState>(state);
+  v.field({"faults"}, faults_);
+  field(v, {"phase_ticks"}, phase_ticks_);
+  field(v, {"missed_streak"}, missed_streak_);
+  v.field({"outstanding"}, outstanding_);
+  v.field({"in_motor_mode"}, in_motor_mode_);
+  v.field({"prev_zero"}, prev_zero_);
+  v.field({"prev_clear"}, prev_clear_);
+  v.field({"prev_hold"}, prev_hold_);
+  v.field({"zero_pending"}, zero_pending_);
+  v.field({"hold_q_rad"}, hold_q_rad_);
+  visitStruct(v, "joint", joint_);
+  visitStruct(v, "diag", diag_);
+}
+
 }  // namespace locoman

@@ -7,8 +7,9 @@
 
 namespace locoman {
 
-StandConfig loadStandConfig(const std::string& path) {
-  const ConfigNode root = ConfigNode::loadFile(path);
+namespace {
+
+StandConfig parseStandConfig(const ConfigNode& root) {
   StandConfig c;
   c.tick_rate_hz = root.getDouble("tick_rate_hz", 100.0, 10000.0);
   const ConfigNode crouch = root.child("crouch");
@@ -27,6 +28,14 @@ StandConfig loadStandConfig(const std::string& path) {
   c.arm_kd_nms_per_rad = arm.getDouble("kd_nms_per_rad", 0.0, 5.0);
   root.finish();
   return c;
+}
+
+}  // namespace
+
+StandConfig loadStandConfig(const std::string& path) { return parseStandConfig(ConfigNode::loadFile(path)); }
+
+StandConfig loadStandConfigFromString(const std::string& text, const std::string& source_name) {
+  return parseStandConfig(ConfigNode::loadString(text, source_name));
 }
 
 StandController::StandController(const RobotModel& model, const StandConfig& config,
@@ -97,6 +106,12 @@ void StandController::step(const CycleInput& in, CycleOutput& out) {
       c.tau_ff_nm = config_.gravity_feedforward ? s * stand_tau_ff_[leg][j] : 0.0;
     }
   }
+}
+
+void StandController::visitState(FieldVisitor& v) {
+  v.beginGroup({"arm"});
+  arm_.visitState(v);
+  v.endGroup();
 }
 
 }  // namespace locoman

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
+
 namespace locoman {
 
 struct ArmDiagnostics {
@@ -28,5 +30,29 @@ struct ArmDiagnostics {
   double tau_nm = 0.0;
   double temperature_c = 0.0;
 };
+
+/// Every field once, for the log codec (append new fields at the end).
+inline void visit(FieldVisitor& v, ArmDiagnostics& d) {
+  v.field({"state"}, d.state);
+  v.field({"fault_flags"}, d.fault_flags);
+  v.field({"frames_sent"}, d.frames_sent);
+  v.field({"replies_ok"}, d.replies_ok);
+  v.field({"replies_missed"}, d.replies_missed);
+  v.field({"bad_id"}, d.bad_id);
+  v.field({"bad_length"}, d.bad_length);
+  v.field({"comm_lost_events"}, d.comm_lost_events);
+  v.field({"motor_error_events"}, d.motor_error_events);
+  v.field({"bus_off_events"}, d.bus_off_events);
+  v.field({"foreign_frames"}, d.foreign_frames);
+  v.field({"clamped_commands"}, d.clamped_commands);
+  v.field({"tx_overflow"}, d.tx_overflow);
+  v.field({"zeroings"}, d.zeroings);
+  v.field({"last_error_code"}, d.last_error_code);
+  v.field({"reply_valid"}, d.reply_valid);
+  v.field({"q_rad"}, d.q_rad);
+  v.field({"qd_radps"}, d.qd_radps);
+  v.field({"tau_nm"}, d.tau_nm);
+  v.field({"temperature_c"}, d.temperature_c);
+}
 
 }  // namespace locoman

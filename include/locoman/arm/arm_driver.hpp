@@ -99,6 +99,16 @@ struct ArmJointState {
   std::uint64_t tick = 0;     ///< tick whose input carried the reply
 };
 
+inline void visit(FieldVisitor& v, ArmJointState& s) {
+  v.field({"valid"}, s.valid);
+  v.field({"q_rad"}, s.q_rad);
+  v.field({"qd_radps"}, s.qd_radps);
+  v.field({"tau_nm"}, s.tau_nm);
+  v.field({"temperature_c"}, s.temperature_c);
+  v.field({"error_code"}, s.error_code);
+  v.field({"tick"}, s.tick);
+}
+
 class ArmDriver {
  public:
   /// Throws Error if the actuator ranges or the driver configuration are invalid.
@@ -116,6 +126,10 @@ class ArmDriver {
   const ArmDiagnostics& diagnostics() const { return diag_; }
   const ActuatorConfig& actuator() const { return actuator_; }
   const ArmDriverConfig& config() const { return config_; }
+  /// Every mutable member once (snapshot save / load, printing): the
+  /// configuration is not state. Loading a state saved from a driver built
+  /// from the same configuration continues bit for bit.
+  void visitState(FieldVisitor& v);
 
  private:
   void processRx(std::uint64_t tick, const ArmFrameList& rx, bool& got_reply, bool& motor_error, bool& bus_off);

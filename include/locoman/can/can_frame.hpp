@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
+
 namespace locoman {
 
 struct CanFrame {
@@ -26,6 +28,16 @@ struct CanFrame {
   }
   bool operator!=(const CanFrame& o) const { return !(*this == o); }
 };
+
+/// The frame's fields for the log codec (core/field_visitor.hpp).
+inline void visit(FieldVisitor& v, CanFrame& f) {
+  v.field({"id"}, f.id);
+  v.field({"extended"}, f.extended);
+  v.field({"rtr"}, f.rtr);
+  v.field({"error"}, f.error);
+  v.field({"dlc"}, f.dlc);
+  visitArray(v, "data", f.data);
+}
 
 /// True when the frame can go on a classic CAN bus: dlc <= 8 and the ID fits
 /// its format (11 or 29 bits). Error frames carry the error class in the ID

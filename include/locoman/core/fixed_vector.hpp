@@ -17,6 +17,12 @@ class FixedVector {
   bool full() const { return size_ == Capacity; }
   static constexpr std::size_t capacity() { return Capacity; }
   void clear() { size_ = 0; }
+  /// Shrinks, or grows with value-initialised items; clamps to the capacity.
+  void resize(std::size_t n) {
+    if (n > Capacity) n = Capacity;
+    for (std::size_t i = size_; i < n; ++i) items_[i] = T{};
+    size_ = n;
+  }
 
   /// Appends; returns false (and drops the item) when full.
   bool push_back(const T& item) {

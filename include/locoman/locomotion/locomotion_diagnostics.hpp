@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
+
 namespace locoman {
 
 struct LocomotionDiagnostics {
@@ -15,5 +17,15 @@ struct LocomotionDiagnostics {
   std::uint32_t contact_change_solves = 0;   ///< extra MPC solves triggered by a contact change
   double max_swing_error_m = 0.0;         ///< largest swing-foot tracking error so far
 };
+
+/// Every field once, for the log codec (append new fields at the end).
+inline void visit(FieldVisitor& v, LocomotionDiagnostics& d) {
+  v.field({"gait"}, d.gait);
+  v.field({"stance_mask"}, d.stance_mask);
+  v.field({"clamped_ticks"}, d.clamped_ticks);
+  v.field({"invalid_estimate_ticks"}, d.invalid_estimate_ticks);
+  v.field({"contact_change_solves"}, d.contact_change_solves);
+  v.field({"max_swing_error_m"}, d.max_swing_error_m);
+}
 
 }  // namespace locoman

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
+
 namespace locoman {
 
 struct MpcDiagnostics {
@@ -14,5 +16,15 @@ struct MpcDiagnostics {
   std::uint32_t consecutive_failures = 0;  ///< failures since the last optimal solve
   double last_cost = 0.0;            ///< eq:cost of the latest optimal solve
 };
+
+/// Every field once, for the log codec (append new fields at the end).
+inline void visit(FieldVisitor& v, MpcDiagnostics& d) {
+  v.field({"solves"}, d.solves);
+  v.field({"failures"}, d.failures);
+  v.field({"last_status"}, d.last_status);
+  v.field({"last_iterations"}, d.last_iterations);
+  v.field({"consecutive_failures"}, d.consecutive_failures);
+  v.field({"last_cost"}, d.last_cost);
+}
 
 }  // namespace locoman

@@ -15,6 +15,19 @@ class Controller {
   virtual void step(const CycleInput& in, CycleOutput& out) = 0;
 };
 
+/// A controller whose whole mutable state can be saved and restored (the run
+/// log's snapshots, the replay debugger's `goto`). visitState() visits every
+/// mutable field once (core/field_visitor.hpp); the same function saves
+/// (an encoder reads the fields), loads (a decoder writes them) and prints.
+/// Contract: for two controllers built from the same configuration, loading
+/// into one the state saved from the other after tick t makes both produce
+/// identical outputs from tick t + 1 on. Configuration and values derived
+/// from it at construction are not state. Not called inside step().
+class SnapshotableController : public Controller {
+ public:
+  virtual void visitState(FieldVisitor& v) = 0;
+};
+
 /// The world side of the boundary: simulator, hardware or a replayed log.
 class IoBackend {
  public:

@@ -70,4 +70,58 @@ struct CycleOutput {
   Diagnostics diag;
 };
 
+// --- The records' fields, once each, for the run-log codec, printer, diff and
+// export (core/field_visitor.hpp). Adding a field to a record: one line in its
+// visit function below (at the end of it), and bump the record's version in
+// replay/log_format.hpp (kInputRecordVersion / kOutputRecordVersion).
+
+inline void visit(FieldVisitor& v, ImuReading& r) {
+  visitQuat(v, "orientation", r.orientation);
+  visitVec3(v, "gyro_radps", r.gyro_radps);
+  visitVec3(v, "accel_mps2", r.accel_mps2);
+}
+
+inline void visit(FieldVisitor& v, BaseStateEstimate& r) {
+  visitVec3(v, "position_m", r.position_m);
+  visitVec3(v, "rpy_rad", r.rpy_rad);
+  visitVec3(v, "velocity_mps", r.velocity_mps);
+  visitVec3(v, "omega_radps", r.omega_radps);
+  v.field({"valid"}, r.valid);
+}
+
+inline void visit(FieldVisitor& v, OperatorCommand& r) {
+  v.field({"vx_mps"}, r.vx_mps);
+  v.field({"vy_mps"}, r.vy_mps);
+  v.field({"yaw_rate_radps"}, r.yaw_rate_radps);
+  v.field({"height_m"}, r.height_m);
+  v.field({"stop"}, r.stop);
+}
+
+inline void visit(FieldVisitor& v, CycleInput& r) {
+  v.field({"tick"}, r.tick);
+  visitArray(v, "q_rad", r.q_rad);
+  visitArray(v, "qd_radps", r.qd_radps);
+  visitStruct(v, "imu", r.imu);
+  visitStruct(v, "base", r.base);
+  visitArray(v, "foot_contact", r.foot_contact);
+  visitList(v, "can_rx", r.can_rx);
+  visitStruct(v, "command", r.command);
+}
+
+inline void visit(FieldVisitor& v, JointCommand& r) {
+  v.field({"tau_ff_nm"}, r.tau_ff_nm);
+  v.field({"q_des_rad"}, r.q_des_rad);
+  v.field({"qd_des_radps"}, r.qd_des_radps);
+  v.field({"kp_nm_per_rad"}, r.kp_nm_per_rad);
+  v.field({"kd_nms_per_rad"}, r.kd_nms_per_rad);
+}
+
+inline void visit(FieldVisitor& v, CycleOutput& r) {
+  v.field({"tick"}, r.tick);
+  visitStructArray(v, "joints", r.joints);
+  visitList(v, "can_tx", r.can_tx);
+  field(v, {"phase"}, r.phase);
+  visitStruct(v, "diag", r.diag);
+}
+
 }  // namespace locoman

@@ -18,4 +18,12 @@ struct Diagnostics {
   std::uint32_t events = 0;          ///< bit mask of events raised this tick
 };
 
+/// Every field once, for the log codec (append new fields at the end).
+inline void visit(FieldVisitor& v, Diagnostics& d) {
+  visitStruct(v, "mpc", d.mpc);
+  visitStruct(v, "arm", d.arm);
+  visitStruct(v, "loco", d.loco);
+  v.field({"events"}, d.events);
+}
+
 }  // namespace locoman

@@ -30,17 +30,20 @@ struct StandConfig {
 };
 
 StandConfig loadStandConfig(const std::string& path);
+StandConfig loadStandConfigFromString(const std::string& text, const std::string& source_name);
 
 /// Crouch joint angles of one leg: the configured (right-leg) angles with the
 /// hip mirrored for the left legs.
 Vec3 crouchJoints(const StandConfig& config, int leg);
 
-class StandController : public Controller {
+class StandController : public SnapshotableController {
  public:
   enum Phase : int { kCrouch = 0, kStandingUp = 1, kHolding = 2 };
 
   StandController(const RobotModel& model, const StandConfig& config, const ArmDriverConfig& arm_config);
   void step(const CycleInput& in, CycleOutput& out) override;
+  /// The state is the arm driver's (the phase follows from the tick).
+  void visitState(FieldVisitor& v) override;
 
   /// Joint angles of one leg at the configured standing height.
   Vec3 standJoints(int leg) const { return stand_q_[leg]; }

@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// The run log's binary layout (docs/replay.md has every field). A log is a
+/// sequence of blocks, all little-endian:
+///
+///     u32 magic 'LMBK' | u16 block type | u16 block version | u32 payload bytes
+///     | u64 first cycle | u32 record count | payload | u64 FNV-1a 64 of all before it
+///
+/// followed, in a log that was closed, by a 16-byte footer (u64 offset of the
+/// index block, u64 kFooterMagic). Block and record type numbers are never
+/// reused or renumbered; a changed layout gets a new version, and readers
+/// reject versions they do not know, naming them.
+
+#include <cstdint>
+
+namespace locoman::replay {
+
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kBlockMagic = 0x4B424D4CU;                 ///< "LMBK" in file order
+constexpr std::uint64_t kFooterMagic = 0x5844494747474F4CULL;      ///< "LOGGGIDX" in file order
+constexpr std::size_t kBlockHeaderBytes = 24;
+constexpr std::size_t kBlockTrailerBytes = 8;
+constexpr std::size_t kFooterBytes = 16;
+
+/// Block types.
+enum class BlockType : std::uint16_t {
+  kHeader = 1,    ///< format version, build id, command line, controller kind, parameters, config texts
+  kCycles = 2,    ///< consecutive cycles: records below
+  kSnapshot = 3,  ///< the controller's whole state after the step of `first cycle`
+  kIndex = 4,     ///< every block before it: type, first cycle, count, file offset
+  kEnd = 5,       ///< cycles written, why the run ended, message, index offset
+};
+constexpr std::uint16_t kHeaderBlockVersion = 1;
+constexpr std::uint16_t kCyclesBlockVersion = 1;
+constexpr std::uint16_t kSnapshotBlockVersion = 1;
+constexpr std::uint16_t kIndexBlockVersion = 1;
+constexpr std::uint16_t kEndBlockVersion = 1;
+
+/// Record types inside a cycles block: u8 type | u8 version | u16 bytes | bytes.
+/// Each cycle is one kInput record followed by one kOutputHash or kOutput record.
+enum class RecordType : std::uint8_t {
+  kInput = 1,       ///< CycleInput, field by field (visit(FieldVisitor&, CycleInput&))
+  kOutputHash = 2,  ///< u64 FNV-1a 64 of the encoded CycleOutput
+  kOutput = 3,      ///< CycleOutput, field by field
+};
+/// Bump when a record's visit() function changes (a field appended, a type changed).
+constexpr std::uint8_t kInputRecordVersion = 1;
+constexpr std::uint8_t kOutputRecordVersion = 1;
+constexpr std::uint8_t kOutputHashRecordVersion = 1;
+
+/// Why a run ended (end block).
+enum class EndReason : std::uint32_t {
+  kCompleted = 0,  ///< the run ended normally (its own success is in its summary)
+  kStopped = 1,    ///< a signal (SIGINT, SIGTERM) ended it early
+  kError = 2,      ///< an error ended it (message in the end block)
+};
+const char* endReasonName(EndReason r);
+
+}  // namespace locoman::replay

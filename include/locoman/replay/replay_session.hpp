@@ -1,0 +1,107 @@
+#pragma once
+/// @file
+/// Replaying a run log: the controller rebuilt from the log's header is fed
+/// the logged inputs through the same CycleLoop as the run (a LogBackend is
+/// its IoBackend), and each output is compared with the logged hash.
+///
+///  - ReplaySession: step by step, goto any cycle (through the nearest
+///    snapshot when the controller is a SnapshotableController, else from the
+///    first cycle), the current records and state; the debugger's engine.
+///  - verifyLog: every cycle; the first divergent cycle with its fields.
+///  - diffLogs: the first cycle where two logs differ, in inputs or outputs.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "locoman/replay/codec.hpp"
+#include "locoman/replay/controller_registry.hpp"
+#include "locoman/replay/run_log_reader.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
+
+namespace locoman::replay {
+
+/// The IoBackend of a replay: read(tick) is the logged input; write() does nothing.
+class LogBackend final : public IoBackend {
+ public:
+  explicit LogBackend(const RunLogReader& log) : log_(log) {}
+  bool read(std::uint64_t tick, CycleInput& in) override;
+  void write(const CycleOutput&) override {}
+
+ private:
+  const RunLogReader& log_;
+};
+
+class ReplaySession {
+ public:
+  /// Throws Error if the log's controller kind is unknown or its configs do not load.
+  ReplaySession(const RunLogReader& log, const ControllerRegistry& registry);
+
+  const RunLogReader& log() const { return log_; }
+  const ControllerKind& kind() const { return kind_; }
+  /// True once a cycle has run (input(), output() are then that cycle's).
+  bool started() const { return started_; }
+  /// The cycle that ran last (valid when started()).
+  std::uint64_t cycle() const { return cycle_; }
+  /// The cycle step() runs next.
+  std::uint64_t nextCycle() const { return loop_->nextTick(); }
+  bool atEnd() const { return !log_.hasCycle(nextCycle()); }
+
+  /// Runs the next cycle; false at the end of the log.
+  bool step();
+  /// Rebuilds the controller and runs up to and including `cycle`, starting
+  /// after the nearest snapshot at or before it (or from the first cycle).
+  /// Returns how ("from snapshot 3000" / "from the first cycle").
+  std::string gotoCycle(std::uint64_t cycle);
+
+  const CycleInput& input() const { return loop_->lastInput(); }
+  const CycleOutput& output() const { return loop_->lastOutput(); }
+  /// The last step's output hash equals the logged one.
+  bool outputMatches() const { return matches_; }
+  /// The controller's state, or null if it does not expose one.
+  SnapshotableController* state() const { return built_.snapshotable; }
+  /// Every field of input, output and state ("in.*", "out.*", "state.*").
+  std::vector<FlatField> flatten() const;
+  /// The value at a full path; false if no such field.
+  bool lookup(const std::string& path, FieldValue& value) const;
+
+ private:
+  void rebuild(std::uint64_t first_cycle);
+
+  const RunLogReader& log_;
+  const ControllerKind& kind_;
+  LogBackend backend_;
+  BuiltController built_;
+  std::unique_ptr<CycleLoop> loop_;
+  std::vector<std::uint8_t> scratch_;
+  bool started_ = false;
+  std::uint64_t cycle_ = 0;
+  bool matches_ = true;
+};
+
+struct VerifyReport {
+  std::uint64_t cycles = 0;      ///< cycles replayed (up to and including a divergence)
+  bool identical = true;
+  std::uint64_t divergent_cycle = 0;
+  /// Fields that differ (logged = a, replayed = b) at the divergent cycle, or
+  /// at `fields_cycle` (the next cycle whose full output is logged) when only
+  /// the hash was logged there.
+  std::vector<FieldDifference> fields;
+  std::uint64_t fields_cycle = 0;
+};
+VerifyReport verifyLog(const RunLogReader& log, const ControllerRegistry& registry);
+
+struct LogDiff {
+  bool identical = true;
+  std::uint64_t cycle = 0;
+  std::string what;  ///< "input", "output", "length"
+  std::vector<FieldDifference> fields;
+  std::string note;
+  std::vector<std::string> config_differences;  ///< header roles / parameters whose text differs
+};
+/// Outputs that differ where only hashes are logged are rebuilt by replaying
+/// both logs (`registry` may be null: then only the hash difference is reported).
+LogDiff diffLogs(const RunLogReader& a, const RunLogReader& b, const ControllerRegistry* registry);
+
+}  // namespace locoman::replay

@@ -1,0 +1,332 @@
+#include "locoman/replay/codec.hpp"
+
+#include <charconv>
+#include <cstring>
+#include <map>
+
+#include "locoman/can/virtual_can_bus.hpp"
+
+namespace locoman::replay {
+
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the log format is little-endian; add byte swaps here");
+
+void ByteEncoder::put(const void* p, std::size_t n) {
+  if (overflow_ || n > cap_ - n_) {
+    overflow_ = true;
+    return;
+  }
+  std::memcpy(buf_ + n_, p, n);
+  n_ += n;
+}
+
+void ByteEncoder::str(const std::string& s) {
+  u32(static_cast<std::uint32_t>(s.size()));
+  put(s.data(), s.size());
+}
+
+void ByteDecoder::get(void* p, std::size_t n) {
+  if (failed_ || n > size_ - off_) {
+    failed_ = true;
+    return;
+  }
+  std::memcpy(p, p_ + off_, n);
+  off_ += n;
+}
+
+std::size_t ByteDecoder::listSize(FieldName, std::size_t, std::size_t capacity) {
+  std::uint16_t n = 0;
+  get(&n, 2);
+  if (n > capacity) failed_ = true;
+  return failed_ ? 0 : n;
+}
+
+std::uint8_t ByteDecoder::u8() {
+  std::uint8_t v = 0;
+  get(&v, 1);
+  return v;
+}
+std::uint16_t ByteDecoder::u16() {
+  std::uint16_t v = 0;
+  get(&v, 2);
+  return v;
+}
+std::uint32_t ByteDecoder::u32() {
+  std::uint32_t v = 0;
+  get(&v, 4);
+  return v;
+}
+std::uint64_t ByteDecoder::u64() {
+  std::uint64_t v = 0;
+  get(&v, 8);
+  return v;
+}
+std::string ByteDecoder::str() {
+  const std::uint32_t n = u32();
+  if (failed_ || n > size_ - off_) {
+    failed_ = true;
+    return {};
+  }
+  std::string s(reinterpret_cast<const char*>(p_ + off_), n);
+  off_ += n;
+  return s;
+}
+
+// --- values
+
+double FieldValue::asDouble() const {
+  switch (kind) {
+    case Kind::kBool:
+    case Kind::kUInt: return static_cast<double>(u);
+    case Kind::kInt: return static_cast<double>(i);
+    case Kind::kDouble: return d;
+  }
+  return d;
+}
+
+bool FieldValue::identical(const FieldValue& o) const {
+  if (kind != o.kind) return false;
+  switch (kind) {
+    case Kind::kBool:
+    case Kind::kUInt: return u == o.u;
+    case Kind::kInt: return i == o.i;
+    case Kind::kDouble: return std::memcmp(&d, &o.d, sizeof d) == 0;
+  }
+  return false;
+}
+
+std::string FieldValue::text() const {
+  char buf[64];
+  switch (kind) {
+    case Kind::kBool: return u ? "true" : "false";
+    case Kind::kUInt: return std::to_string(u);
+    case Kind::kInt: return std::to_string(i);
+    case Kind::kDouble: {
+      const auto r = std::to_chars(buf, buf + sizeof buf, d);
+      return std::string(buf, r.ptr);
+    }
+  }
+  return {};
+}
+
+namespace {
+
+FieldValue boolValue(bool x) {
+  FieldValue v;
+  v.kind = FieldValue::Kind::kBool;
+  v.u = x ? 1 : 0;
+  return v;
+}
+FieldValue uintValue(std::uint64_t x) {
+  FieldValue v;
+  v.kind = FieldValue::Kind::kUInt;
+  v.u = x;
+  return v;
+}
+FieldValue intValue(std::int64_t x) {
+  FieldValue v;
+  v.kind = FieldValue::Kind::kInt;
+  v.i = x;
+  return v;
+}
+FieldValue doubleValue(double x) {
+  FieldValue v;
+  v.kind = FieldValue::Kind::kDouble;
+  v.d = x;
+  return v;
+}
+
+void appendName(std::string& path, FieldName n) {
+  if (!path.empty()) path += '.';
+  path += n.name;
+  if (n.index >= 0) {
+    path += '[';
+    path += std::to_string(n.index);
+    path += ']';
+  }
+}
+
+}  // namespace
+
+// --- flattener
+
+FieldFlattener::FieldFlattener(std::vector<FlatField>& out, const std::string& prefix, bool list_items)
+    : out_(out), path_(prefix), list_items_(list_items) {}
+
+void FieldFlattener::add(FieldName n, const FieldValue& v) {
+  const std::size_t mark = path_.size();
+  appendName(path_, n);
+  out_.push_back(FlatField{path_, v});
+  path_.resize(mark);
+}
+void FieldFlattener::field(FieldName n, bool& x) { add(n, boolValue(x)); }
+void FieldFlattener::field(FieldName n, std::uint8_t& x) { add(n, uintValue(x)); }
+void FieldFlattener::field(FieldName n, std::int32_t& x) { add(n, intValue(x)); }
+void FieldFlattener::field(FieldName n, std::uint32_t& x) { add(n, uintValue(x)); }
+void FieldFlattener::field(FieldName n, std::uint64_t& x) { add(n, uintValue(x)); }
+void FieldFlattener::field(FieldName n, double& x) { add(n, doubleValue(x)); }
+void FieldFlattener::beginGroup(FieldName n) {
+  marks_.push_back(path_.size());
+  appendName(path_, n);
+}
+void FieldFlattener::endGroup() {
+  path_.resize(marks_.back());
+  marks_.pop_back();
+}
+std::size_t FieldFlattener::listSize(FieldName n, std::size_t size, std::size_t) {
+  const std::size_t mark = path_.size();
+  appendName(path_, n);
+  path_ += ".size";
+  out_.push_back(FlatField{path_, uintValue(size)});
+  path_.resize(mark);
+  return size;
+}
+
+// --- finder
+
+FieldFinder::FieldFinder(const std::string& prefix, const std::string& target) : target_(target), path_(prefix) {}
+
+void FieldFinder::reset(const std::string& prefix) {
+  path_ = prefix;
+  marks_.clear();
+  found_ = false;
+}
+
+void FieldFinder::check(FieldName n, const FieldValue& v) {
+  if (found_) return;
+  const std::size_t mark = path_.size();
+  appendName(path_, n);
+  if (path_ == target_) {
+    found_ = true;
+    value_ = v;
+  }
+  path_.resize(mark);
+}
+void FieldFinder::field(FieldName n, bool& x) { check(n, boolValue(x)); }
+void FieldFinder::field(FieldName n, std::uint8_t& x) { check(n, uintValue(x)); }
+void FieldFinder::field(FieldName n, std::int32_t& x) { check(n, intValue(x)); }
+void FieldFinder::field(FieldName n, std::uint32_t& x) { check(n, uintValue(x)); }
+void FieldFinder::field(FieldName n, std::uint64_t& x) { check(n, uintValue(x)); }
+void FieldFinder::field(FieldName n, double& x) { check(n, doubleValue(x)); }
+void FieldFinder::beginGroup(FieldName n) {
+  marks_.push_back(path_.size());
+  appendName(path_, n);
+}
+void FieldFinder::endGroup() {
+  path_.resize(marks_.back());
+  marks_.pop_back();
+}
+std::size_t FieldFinder::listSize(FieldName n, std::size_t size, std::size_t) {
+  if (!found_) {
+    const std::size_t mark = path_.size();
+    appendName(path_, n);
+    path_ += ".size";
+    if (path_ == target_) {
+      found_ = true;
+      value_ = uintValue(size);
+    }
+    path_.resize(mark);
+  }
+  return size;
+}
+
+// --- whole records
+
+namespace {
+
+template <typename Record>
+std::size_t maxBytes(Record r, CanFrameList& list) {
+  while (!list.full()) list.push_back(CanFrame{});
+  std::vector<std::uint8_t> scratch(1 << 16);
+  ByteEncoder e(scratch.data(), scratch.size());
+  visit(e, r);
+  return e.size();
+}
+
+}  // namespace
+
+std::size_t maxEncodedInputBytes() {
+  static const std::size_t n = [] {
+    CycleInput in;
+    return maxBytes(in, in.can_rx);
+  }();
+  return n;
+}
+
+std::size_t maxEncodedOutputBytes() {
+  static const std::size_t n = [] {
+    CycleOutput out;
+    return maxBytes(out, out.can_tx);
+  }();
+  return n;
+}
+
+std::size_t encodeInput(const CycleInput& in, std::uint8_t* buf, std::size_t capacity) {
+  ByteEncoder e(buf, capacity);
+  visit(e, asMutable(in));
+  return e.overflowed() ? 0 : e.size();
+}
+
+std::size_t encodeOutput(const CycleOutput& out, std::uint8_t* buf, std::size_t capacity) {
+  ByteEncoder e(buf, capacity);
+  visit(e, asMutable(out));
+  return e.overflowed() ? 0 : e.size();
+}
+
+bool decodeInput(const std::uint8_t* data, std::size_t size, CycleInput& in) {
+  ByteDecoder d(data, size);
+  in = CycleInput{};
+  visit(d, in);
+  return !d.failed() && d.atEnd();
+}
+
+bool decodeOutput(const std::uint8_t* data, std::size_t size, CycleOutput& out) {
+  ByteDecoder d(data, size);
+  out = CycleOutput{};
+  visit(d, out);
+  return !d.failed() && d.atEnd();
+}
+
+std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size) {
+  std::uint64_t h = kFnvOffsetBasis;
+  fnv1a64(h, data, size);
+  return h;
+}
+
+std::vector<FlatField> flattenInput(const CycleInput& in) {
+  std::vector<FlatField> v;
+  FieldFlattener f(v, "in");
+  visit(f, asMutable(in));
+  return v;
+}
+
+std::vector<FlatField> flattenOutput(const CycleOutput& out) {
+  std::vector<FlatField> v;
+  FieldFlattener f(v, "out");
+  visit(f, asMutable(out));
+  return v;
+}
+
+std::vector<FlatField> flattenState(SnapshotableController& controller) {
+  std::vector<FlatField> v;
+  FieldFlattener f(v, "state");
+  controller.visitState(f);
+  return v;
+}
+
+std::vector<FieldDifference> differences(const std::vector<FlatField>& a, const std::vector<FlatField>& b) {
+  std::vector<FieldDifference> d;
+  std::map<std::string, const FieldValue*> in_b;
+  for (const FlatField& f : b) in_b[f.path] = &f.value;
+  std::map<std::string, bool> seen;
+  for (const FlatField& f : a) {
+    seen[f.path] = true;
+    const auto it = in_b.find(f.path);
+    if (it == in_b.end()) d.push_back({f.path, f.value.text(), "-"});
+    else if (!f.value.identical(*it->second)) d.push_back({f.path, f.value.text(), it->second->text()});
+  }
+  for (const FlatField& f : b)
+    if (!seen.count(f.path)) d.push_back({f.path, "-", f.value.text()});
+  return d;
+}
+
+}  // namespace locoman::replay

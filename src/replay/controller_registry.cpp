@@ -1,0 +1,93 @@
+#include "locoman/replay/controller_registry.hpp"
+
+#include "locoman/arm/arm_driver.hpp"
+#include "locoman/config/robot_config.hpp"
+#include "locoman/core/error.hpp"
+#include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/model/robot_model.hpp"
+#include "locoman/mpc/convex_mpc.hpp"
+#include "locoman/runtime/stand_controller.hpp"
+#include "locoman/runtime/walk_controller.hpp"
+
+namespace locoman::replay {
+
+std::string ControllerKind::phaseName(int phase) const {
+  if (phase >= 0 && static_cast<std::size_t>(phase) < phase_names.size()) return phase_names[phase];
+  return std::to_string(phase);
+}
+
+int ControllerKind::phaseNumber(const std::string& n) const {
+  for (std::size_t i = 0; i < phase_names.size(); ++i)
+    if (phase_names[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+void ControllerRegistry::add(ControllerKind kind) {
+  for (auto& k : kinds_)
+    if (k.name == kind.name) {
+      k = std::move(kind);
+      return;
+    }
+  kinds_.push_back(std::move(kind));
+}
+
+const ControllerKind& ControllerRegistry::get(const std::string& name) const {
+  for (const auto& k : kinds_)
+    if (k.name == name) return k;
+  std::string known;
+  for (const auto& k : kinds_) known += (known.empty() ? "" : ", ") + k.name;
+  throw Error("unknown controller kind '" + name + "' (this build replays: " + known + ")");
+}
+
+std::vector<std::string> ControllerRegistry::names() const {
+  std::vector<std::string> v;
+  for (const auto& k : kinds_) v.push_back(k.name);
+  return v;
+}
+
+namespace {
+
+std::shared_ptr<RobotModel> robotFrom(const LogHeader& h) {
+  const LogConfigFile& f = h.file("robot");
+  return std::make_shared<RobotModel>(loadRobotConfigFromString(f.text, f.path));
+}
+
+ArmDriverConfig driverFrom(const LogHeader& h) {
+  const LogConfigFile& f = h.file("arm_driver");
+  return loadArmDriverConfigFromString(f.text, f.path);
+}
+
+BuiltController buildStand(const LogHeader& h) {
+  BuiltController b;
+  auto model = robotFrom(h);
+  const LogConfigFile& s = h.file("stand");
+  auto c = std::make_unique<StandController>(*model, loadStandConfigFromString(s.text, s.path), driverFrom(h));
+  b.snapshotable = c.get();
+  b.controller = std::move(c);
+  b.owned = model;
+  return b;
+}
+
+BuiltController buildWalk(const LogHeader& h) {
+  BuiltController b;
+  auto model = robotFrom(h);
+  const LogConfigFile& l = h.file("locomotion");
+  LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.path);
+  const std::string gait = h.param("gait");
+  if (!gait.empty()) loco.walking_gait = gaitFromName(gait);
+  const LogConfigFile& m = h.file("mpc");
+  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.path);
+  const ArmDriverConfig driver = driverFrom(h);
+  b.controller = std::make_unique<WalkController>(*model, loco, mpc, &driver);
+  b.owned = model;
+  return b;
+}
+
+}  // namespace
+
+void addRuntimeControllers(ControllerRegistry& r) {
+  r.add(ControllerKind{"stand", buildStand, {"crouch", "standing_up", "holding"}});
+  r.add(ControllerKind{"walk", buildWalk, {"stand_up", "balance", "walking", "hold_no_estimate"}});
+}
+
+}  // namespace locoman::replay
