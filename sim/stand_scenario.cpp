@@ -6,15 +6,33 @@
 #include "locoman/core/error.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/stand_controller.hpp"
+#include "locoman/replay/controller_registry.hpp"
 
 namespace locoman::sim {
+
+replay::LogHeader standLogHeader(const StandScenarioOptions& o) {
+  replay::LogHeader h;
+  h.build_id = replay::buildId();
+  h.command_line = o.command_line;
+  h.controller = "stand";
+  h.addFile("robot", o.files.robot);
+  h.addFile("world", o.files.world);
+  h.addFile("arm_driver", o.files.arm_driver);
+  h.addFile("stand", o.stand_config);
+  return h;
+}
 
 RunReport runStandScenario(const StandScenarioOptions& o) {
   if (!(o.seconds > 0.0)) throw Error("stand: --seconds must be positive");
   SimPlant plant(o.files);
   if (!o.can_log_path.empty()) plant.logCanTraffic(o.can_log_path);
-  const StandConfig stand_cfg = loadStandConfig(o.stand_config);
-  StandController controller(plant.model(), stand_cfg, loadArmDriverConfig(o.files.arm_driver));
+  // The controller is built from the header's texts, exactly as `replay` rebuilds it.
+  const replay::LogHeader header = standLogHeader(o);
+  replay::ControllerRegistry registry;
+  replay::addRuntimeControllers(registry);
+  replay::BuiltController built = registry.get("stand").build(header);
+  StandController& controller = static_cast<StandController&>(*built.controller);
+  const StandConfig stand_cfg = loadStandConfigFromString(header.file("stand").text, o.stand_config);
 
   LegJointArray q0{};
   for (int leg = 0; leg < kNumLegs; ++leg)
@@ -31,12 +49,23 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   MotionMetrics metrics(track_from, stand_cfg.height_m);
   LoopOptions opt;
   opt.max_ticks = ticks;
+  opt.stop_flag = o.stop_flag;
   CycleLoop loop(plant.backend(), controller, opt);
   loop.addObserver(&report);
   loop.addObserver(&metrics);
+  std::unique_ptr<replay::RunLogWriter> log;
+  if (!o.run_log_path.empty()) {
+    replay::RunLogOptions lo = o.run_log;
+    lo.expected_cycles = ticks;
+    log = std::make_unique<replay::RunLogWriter>(o.run_log_path, header, lo, built.snapshotable);
+    loop.addObserver(log.get());
+  }
   const LoopStats stats = loop.run();
+  if (log && !log->close(loop.stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
+    throw Error(log->error());
 
   report.setTicks(stats.ticks);
+  if (loop.stopped()) report.setNote("stopped", "by a signal");
   report.setStateHash(plant.stateHash());  // world + arm motor + virtual bus
   report.setMetric("final_base_height_m", metrics.finalHeight());
   report.setMetric("target_base_height_m", stand_cfg.height_m);
@@ -46,7 +75,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   report.setMetric("arm_q_rad", plant.world().sensors().arm_q_rad);
   report.setMetric("arm_fault_flags", metrics.armFaultFlags());
   report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
-  const bool stood = ticks > track_from && metrics.maxHeightError() <= o.height_tolerance_m;
+  const bool stood = !loop.stopped() && ticks > track_from && metrics.maxHeightError() <= o.height_tolerance_m;
   report.setOk(stood && metrics.armFaultFlags() == 0);
   if (ticks <= track_from) report.setNote("ok", "run too short to reach the holding phase");
   return report;

@@ -5,6 +5,9 @@
 
 #include <string>
 
+#include <csignal>
+
+#include "locoman/replay/run_log_writer.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "sim/scenario.hpp"
 
@@ -19,7 +22,17 @@ struct StandScenarioOptions {
   double settle_s = 0.5;
   /// When set, the arm's CAN traffic is written here as a candump log.
   std::string can_log_path;
+  /// When set, the run log (replay/run_log_writer.hpp) is written here.
+  std::string run_log_path;
+  replay::RunLogOptions run_log;
+  std::string command_line;  ///< recorded in the run log's header
+  /// Ends the run early when non-zero (a signal handler's flag); the log is closed as stopped.
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
 };
+
+/// The stand run's log header: controller "stand", files robot, world,
+/// arm_driver and stand read from `options`' paths.
+replay::LogHeader standLogHeader(const StandScenarioOptions& options);
 
 /// Runs the scenario; the report carries ok, ticks, state_hash and metrics.
 RunReport runStandScenario(const StandScenarioOptions& options);

@@ -14,6 +14,9 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "hil/arm_bench_controller.hpp"
+#include "hil/arm_bench_replay.hpp"
+#include "locoman/replay/run_log_writer.hpp"
+#include "run_log_support.hpp"
 #include "hil/socketcan_arm_backend.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/arm/arm_trajectory.hpp"
@@ -62,7 +65,8 @@ std::string faultNames(std::uint32_t f) {
 int armCommand(int argc, char** argv) {
   Args args("arm",
             "Arm bench over SocketCAN: enable, zero, follow a joint trajectory, hold, disable (real time, 1 kHz).\n"
-            "Works against a real motor (can0) or `locoman sim-motor` (vcan0). Writes DIR/summary.json.",
+            "Works against a real motor (can0) or `locoman sim-motor` (vcan0). Writes DIR/summary.json and\n"
+            "DIR/run.lmlog (the frames that arrived each cycle are logged inputs: it replays bit for bit).",
             {{"can", "IFACE", "CAN interface (can0, vcan0)", ""},
              {"trajectory", "FILE", "joint trajectory", "config/arm/trajectory.yaml"},
              {"out", "DIR", "output folder", "out/arm"},
@@ -83,13 +87,17 @@ int armCommand(int argc, char** argv) {
   if (!(fail_rms >= 0.0)) throw Error("--fail-rms-above must be >= 0");
   if (wait_us < 0 || wait_us > 50000) throw Error("--reply-wait-us must be in [0, 50000]");
 
-  const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
-  ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
-  // The motor model describes the firmware on the bus: its reply length and silent period win.
-  dc.reply_format = model.firmware.reply_format;
-  dc.zero_silent_ticks = std::max(dc.zero_silent_ticks, model.firmware.zero_silent_ms);
-  const ActuatorConfig& act = model.actuator;
-  const ArmTrajectory traj = loadArmTrajectory(args.get("trajectory"), act.p_min_rad, act.p_max_rad);
+  loadMotorModelByName(args.get("motors"), args.get("model"));  // a clear error for an unknown model
+  // The bench is built from the texts in the run log's header, exactly as `replay` rebuilds it.
+  replay::LogHeader header;
+  header.build_id = replay::buildId();
+  header.command_line = commandLine("arm", argc, argv);
+  header.controller = "arm-bench";
+  header.addFile("motor", motorModelPath(args.get("motors"), args.get("model")));
+  header.addFile("arm_driver", args.get("driver"));
+  header.addFile("trajectory", args.get("trajectory"));
+  const hil::ArmBenchSetup setup = hil::armBenchSetupFromHeader(header);
+  const ActuatorConfig& act = setup.motor.actuator;
 
   const std::string out_dir = args.get("out");
   std::error_code ec;
@@ -107,7 +115,8 @@ int armCommand(int argc, char** argv) {
   if (args.flag("can-log")) bo.can_log_path = out_dir + "/can.log";
   hil::SocketCanArmBackend backend(bus, bo);
   backend.setStopFlag(&g_stop);
-  hil::ArmBenchController controller(act, dc, traj);
+  const std::unique_ptr<hil::ArmBenchController> bench = hil::buildArmBench(setup);
+  hil::ArmBenchController& controller = *bench;
 
   struct sigaction sa {};
   sa.sa_handler = onSignal;
@@ -121,8 +130,14 @@ int armCommand(int argc, char** argv) {
   CycleLoop loop(backend, controller, lo);
   FinishObserver finish(backend);
   loop.addObserver(&finish);
+  replay::RunLogOptions log_options;
+  log_options.expected_cycles = controller.maxTicks();
+  replay::RunLogWriter run_log(out_dir + "/run.lmlog", header, log_options, &controller);
+  loop.addObserver(&run_log);
   backend.startClock();
   const LoopStats ls = loop.run();
+  if (!run_log.close(g_stop ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
+    std::fprintf(stderr, "arm: warning: %s\n", run_log.error().c_str());
   const double wall_s = backend.elapsedSeconds();
   backend.flushLog();
 
@@ -169,6 +184,7 @@ int armCommand(int argc, char** argv) {
     << "  \"latency_p50_us\": " << percentileUs(bs.latency_ns, 0.50) << ",\n"
     << "  \"latency_p99_us\": " << percentileUs(bs.latency_ns, 0.99) << ",\n"
     << "  \"latency_max_us\": " << percentileUs(bs.latency_ns, 1.0) << ",\n"
+    << "  \"run_log\": \"" << run_log.path() << "\",\n"
     << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : "\"" + bo.can_log_path + "\"") << "\n"
     << "}\n";
   const std::string path = out_dir + "/summary.json";

@@ -9,4 +9,8 @@ int walkCommand(int argc, char** argv);
 int simMotorCommand(int argc, char** argv);
 int armCommand(int argc, char** argv);
 
+int replayCommand(int argc, char** argv);
+int diffCommand(int argc, char** argv);
+int exportCommand(int argc, char** argv);
+
 }  // namespace locoman::cli

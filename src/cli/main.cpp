@@ -20,6 +20,9 @@ const Command kCommands[] = {
     {"walk", "walk in simulation with the convex-MPC walking controller", locoman::cli::walkCommand},
     {"sim-motor", "serve the simulated MIT arm motor (ODE arm rig, real time) on a CAN interface", locoman::cli::simMotorCommand},
     {"arm", "arm bench over CAN: enable, zero, follow a trajectory, hold, disable", locoman::cli::armCommand},
+    {"replay", "replay a run log: --verify bit for bit, or step through it in the debugger", locoman::cli::replayCommand},
+    {"diff", "the first cycle where two run logs differ", locoman::cli::diffCommand},
+    {"export", "export a run log as CSV or candump", locoman::cli::exportCommand},
 };
 
 void usage() {

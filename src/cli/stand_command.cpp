@@ -2,13 +2,15 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "run_log_support.hpp"
 #include "sim/stand_scenario.hpp"
 
 namespace locoman::cli {
 
 int standCommand(int argc, char** argv) {
   Args args("stand", "Stand the simulated robot up from a crouch with a joint PD controller and hold it; the arm is\n"
-            "held over CAN. Writes DIR/summary.json, DIR/timeseries.csv and DIR/can.log (candump format).",
+            "held over CAN. Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log (candump format) and\n"
+            "DIR/run.lmlog (the run log: `locoman replay DIR/run.lmlog`).",
             simulationOptions({{"seconds", "S", "simulated time", "10"},
                                {"stand-config", "FILE", "stand controller configuration",
                                 "config/controller/stand.yaml"}}));
@@ -21,6 +23,10 @@ int standCommand(int argc, char** argv) {
   const std::string out_dir = args.get("out");
   makeDirectories(out_dir);
   o.can_log_path = out_dir + "/can.log";
+  o.run_log_path = out_dir + "/run.lmlog";
+  o.command_line = commandLine("stand", argc, argv);
+  installStopSignals();
+  o.stop_flag = stopFlag();
   const RunReport report = sim::runStandScenario(o);
   report.write(out_dir);
   std::cout << report.summaryJson();

@@ -16,6 +16,8 @@
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
+#include "locoman/replay/run_log_writer.hpp"
+#include "run_log_support.hpp"
 #include "sim/scenario.hpp"
 
 namespace locoman::cli {
@@ -43,7 +45,8 @@ int walkCommand(int argc, char** argv) {
   Args args("walk",
             "Walk the simulated robot with the convex-MPC walking controller: stand up, balance, then the\n"
             "configured gait at the commanded velocity. The arm rides along over CAN (arm driver ->\n"
-            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log.",
+            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log and\n"
+            "DIR/run.lmlog (the run log: `locoman replay DIR/run.lmlog`).",
             simulationOptions({
                 {"vx", "V", "forward speed command, m/s (yaw-aligned frame)", "0"},
                 {"vy", "V", "lateral speed command, m/s", "0"},
@@ -87,13 +90,22 @@ int walkCommand(int argc, char** argv) {
   files.arm_driver = args.get("arm-driver");
   files.motor_dir = args.get("motor-dir");
   sim::SimPlant plant(files);
-  const RobotModel& model = plant.model();
   sim::World& world = plant.world();
-  LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
+  // The controller is built from the texts in the run log's header, exactly as `replay` rebuilds it.
+  replay::LogHeader header;
+  header.build_id = replay::buildId();
+  header.command_line = commandLine("walk", argc, argv);
+  header.controller = "walk";
+  header.addFile("robot", files.robot);
+  header.addFile("world", files.world);
+  header.addFile("arm_driver", files.arm_driver);
+  const std::string& loco_text = header.addFile("locomotion", args.get("locomotion"));
+  header.addFile("mpc", args.get("mpc"));
+  if (!args.get("gait").empty()) header.setParam("gait", args.get("gait"));
+  LocomotionConfig loco = loadLocomotionConfigFromString(loco_text, args.get("locomotion"));
   if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
-  const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
-  const ArmDriverConfig driver_config = loadArmDriverConfig(files.arm_driver);
-  WalkController walk(model, loco, mpc, &driver_config);
+  replay::BuiltController built = controllerRegistry().get("walk").build(header);
+  WalkController& walk = static_cast<WalkController&>(*built.controller);
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   const std::string start = args.get("start");
   if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
@@ -101,7 +113,8 @@ int walkCommand(int argc, char** argv) {
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
   if (start == "crouch") {
-    const StandConfig stand = loadStandConfig(args.get("stand-config"));
+    const std::string& stand_text = header.addFile("stand", args.get("stand-config"));
+    const StandConfig stand = loadStandConfigFromString(stand_text, args.get("stand-config"));
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const Vec3 q = crouchJoints(stand, leg);
       for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
@@ -116,8 +129,10 @@ int walkCommand(int argc, char** argv) {
   plant.logCanTraffic(out_dir + "/can.log");
 
   const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
+  installStopSignals();
   LoopOptions options;
   options.max_ticks = ticks;
+  options.stop_flag = stopFlag();
   CycleLoop loop(plant.backend(), walk, options);
   RunReport report("walk", 10, loco.tick_s);
   report.reserve(ticks);
@@ -129,8 +144,14 @@ int walkCommand(int argc, char** argv) {
   loop.addObserver(&report);
   loop.addObserver(&metrics);
   loop.addObserver(&push);
+  replay::RunLogOptions log_options;
+  log_options.expected_cycles = ticks;
+  replay::RunLogWriter run_log(out_dir + "/run.lmlog", header, log_options, built.snapshotable);
+  loop.addObserver(&run_log);
 
   const LoopStats stats = loop.run();
+  if (!run_log.close(loop.stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
+    throw Error(run_log.error());
   const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
   const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);

@@ -25,6 +25,10 @@ LoopStats CycleLoop::run() {
   const bool realtime = options_.pacing == Pacing::kRealTime;
   std::int64_t deadline = realtime ? monotonicClockNs() + options_.period_ns : 0;
   while (options_.max_ticks == 0 || stats_.ticks < options_.max_ticks) {
+    if (options_.stop_flag && *options_.stop_flag) {
+      stopped_ = true;
+      break;
+    }
     const std::int64_t start = realtime ? monotonicClockNs() : 0;
     if (!stepOnce()) break;
     if (realtime) {

@@ -5,6 +5,7 @@
 /// in real-time pacing mode it sleeps to the monotonic clock between cycles
 /// (outside the controller) and counts overruns.
 
+#include <csignal>
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct LoopOptions {
   std::uint64_t max_ticks = 0;           ///< 0: run until the backend ends
   Pacing pacing = Pacing::kAsFastAsPossible;
   std::int64_t period_ns = 1'000'000;    ///< 1 kHz
+  /// When set, run() ends before the next cycle once it is non-zero (a signal
+  /// handler's flag; the loop returns normally so observers can close logs).
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
 };
 
 struct LoopStats {
@@ -41,6 +45,8 @@ class CycleLoop {
   bool stepOnce();
   const CycleInput& lastInput() const { return in_; }
   const CycleOutput& lastOutput() const { return out_; }
+  /// True if run() ended because of LoopOptions::stop_flag.
+  bool stopped() const { return stopped_; }
   std::uint64_t nextTick() const { return tick_; }
 
  private:
@@ -52,6 +58,7 @@ class CycleLoop {
   CycleOutput out_;
   std::uint64_t tick_ = 0;
   LoopStats stats_;
+  bool stopped_ = false;
 };
 
 }  // namespace locoman

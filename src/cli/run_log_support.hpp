@@ -1,0 +1,23 @@
+#pragma once
+// What the run commands share for their run log (DIR/run.lmlog): the
+// controller kinds this program builds and replays, the stop signals, the
+// command line for the log header.
+
+#include <csignal>
+#include <string>
+
+#include "locoman/replay/controller_registry.hpp"
+
+namespace locoman::cli {
+
+/// "stand", "walk" (runtime) and "arm-bench" (hil).
+const replay::ControllerRegistry& controllerRegistry();
+
+/// SIGINT / SIGTERM set the flag; the run ends after the current cycle and closes its log.
+void installStopSignals();
+const volatile std::sig_atomic_t* stopFlag();
+
+/// "locoman <command> <args...>" for the log header (argv after the command).
+std::string commandLine(const char* command, int argc, char** argv);
+
+}  // namespace locoman::cli
