@@ -122,6 +122,11 @@ foreach(t ${test_srcs})
   target_link_libraries(${tname} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
   add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
+  if(tkind STREQUAL "integration")
+    # Integration tests may run the program itself (e.g. replay --verify on a CLI run).
+    add_dependencies(${tname} locoman)
+    target_compile_definitions(${tname} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
+  endif()
 endforeach()
 
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.

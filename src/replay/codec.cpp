@@ -234,7 +234,7 @@ std::size_t FieldFinder::listSize(FieldName n, std::size_t size, std::size_t) {
 namespace {
 
 template <typename Record>
-std::size_t maxBytes(Record r, CanFrameList& list) {
+std::size_t maxBytes(Record& r, CanFrameList& list) {
   while (!list.full()) list.push_back(CanFrame{});
   std::vector<std::uint8_t> scratch(1 << 16);
   ByteEncoder e(scratch.data(), scratch.size());

@@ -215,6 +215,8 @@ void RunLogWriter::flush() {
 }
 
 void RunLogWriter::appendRecord(RecordType type, std::uint8_t version, std::size_t bytes) {
+  // encode*() returns 0 only if a record outgrew maxEncoded*Bytes(): a codec bug, never silent.
+  if (bytes == 0 && error_.empty()) error_ = path_ + ": a record did not fit its encoding bound (codec bug)";
   std::uint8_t* p = block_.data() + block_len_;
   p[0] = static_cast<std::uint8_t>(type);
   p[1] = version;
