@@ -122,9 +122,10 @@ done < "$RESULTS"
 # The tests' own summaries, and the full output of anything that failed.
 [ -f "$WORK/socketcan_test.out" ] && grep -E '^\[ *(PASSED|FAILED|SKIPPED) *\]|tests? ran' "$WORK/socketcan_test.out"
 for s in canplayer_fixture canplayer_arm_log; do [ -f "$WORK/$s.out" ] && grep -h '^replayed' "$WORK/$s.out"; done
+[ -f "$WORK/replay_arm_log.out" ] && sed 's/^/replay --verify (vcan arm bench log): /' "$WORK/replay_arm_log.out"
 [ -f "$WORK/arm_bench.out" ] && tail -n 15 "$WORK/arm_bench.out"
 if [ $fail != 0 ]; then
-  for s in modules interfaces socketcan_test canplayer_fixture sim_motor arm_bench canplayer_arm_log; do show $s 60; done
+  for s in modules interfaces socketcan_test canplayer_fixture sim_motor arm_bench canplayer_arm_log replay_arm_log; do show $s 60; done
   echo "run-vcan-tests: FAILED ($MODE; logs in $WORK)"
   exit 1
 fi

@@ -155,6 +155,16 @@ if [ -x "$LOCOMAN" ] && "$LOCOMAN" --help 2>/dev/null | grep -qw sim-motor && "$
     replay_check "$out/can.log" canplayer_arm_log fast > "$WORK/canplayer_arm_log.out" 2>&1
     result canplayer_arm_log $?
   fi
+  # 4. The bench on real vcan is not repeatable live (kernel timing), but its
+  #    run log is: the frames that arrived each cycle are logged inputs, so the
+  #    rebuilt bench controller reproduces every output bit for bit.
+  if [ -f "$out/run.lmlog" ]; then
+    timeout -k 5 120 "$LOCOMAN" replay "$out/run.lmlog" --verify > "$WORK/replay_arm_log.out" 2>&1
+    result replay_arm_log $?
+  else
+    echo "no $out/run.lmlog" > "$WORK/replay_arm_log.out"
+    result replay_arm_log 1
+  fi
 else
   echo "build/locoman does not list both sim-motor and arm: arm bench not run" > "$WORK/arm_bench.out"
   result arm_bench_skipped 0
