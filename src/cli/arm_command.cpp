@@ -136,8 +136,8 @@ int armCommand(int argc, char** argv) {
   loop.addObserver(&run_log);
   backend.startClock();
   const LoopStats ls = loop.run();
-  if (!run_log.close(g_stop ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
-    std::fprintf(stderr, "arm: warning: %s\n", run_log.error().c_str());
+  const bool log_ok = run_log.close(g_stop ? replay::EndReason::kStopped : replay::EndReason::kCompleted);
+  if (!log_ok) std::fprintf(stderr, "arm: run log: %s\n", run_log.error().c_str());
   const double wall_s = backend.elapsedSeconds();
   backend.flushLog();
 
@@ -197,6 +197,7 @@ int armCommand(int argc, char** argv) {
               d.replies_missed, percentileUs(bs.latency_ns, 0.5), percentileUs(bs.latency_ns, 0.99),
               faultNames(d.fault_flags).c_str(), path.c_str());
   if (!ok) return 3;
+  if (!log_ok) return 5;
   if (fail_missed >= 0 && d.replies_missed > static_cast<unsigned long>(fail_missed)) {
     std::printf("arm: FAILED: %u replies missed (limit %ld)\n", d.replies_missed, fail_missed);
     return 4;

@@ -221,6 +221,21 @@ TEST(ReplayRuns, DamagedStandLogReplaysUpToItsLastGoodCycle) {
   EXPECT_GT(log.cycleCount(), 1000u);
 }
 
+TEST(ReplayRuns, ARunStoppedBySigintClosesItsLog) {
+  const fs::path d = tempDir("sigint");
+  std::string out;
+  // SIGINT after 3 s of a 10-minute run: the run ends after the current cycle.
+  const int rc = run("timeout -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
+  EXPECT_EQ(rc, 3) << out;  // not ok: it did not run its time
+  const replay::RunLogReader log((d / "run.lmlog").string());
+  EXPECT_FALSE(log.damaged()) << log.damage();
+  EXPECT_TRUE(log.closed());
+  EXPECT_EQ(log.endReason(), replay::EndReason::kStopped);
+  EXPECT_GT(log.cycleCount(), 100u);
+  EXPECT_LT(log.cycleCount(), 600000u);
+  EXPECT_TRUE(replay::verifyLog(log, registry()).identical);
+}
+
 TEST(ReplayRuns, ExportWritesEveryCycle) {
   const fs::path d = tempDir("export");
   sim::runStandScenario(standOptions(d / "run.lmlog"));
