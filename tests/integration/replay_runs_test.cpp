@@ -225,7 +225,7 @@ TEST(ReplayRuns, ARunStoppedBySigintClosesItsLog) {
   const fs::path d = tempDir("sigint");
   std::string out;
   // SIGINT after 3 s of a 10-minute run: the run ends after the current cycle.
-  const int rc = run("timeout -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
+  const int rc = run("timeout --preserve-status -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
   EXPECT_EQ(rc, 3) << out;  // not ok: it did not run its time
   const replay::RunLogReader log((d / "run.lmlog").string());
   EXPECT_FALSE(log.damaged()) << log.damage();
