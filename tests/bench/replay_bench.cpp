@@ -101,6 +101,31 @@ void BM_RunLogWriteCycle(benchmark::State& state) {
 }
 BENCHMARK(BM_RunLogWriteCycle);
 
+// Where the write cost goes: encoding one input and one output record ...
+void BM_EncodeCycleRecords(benchmark::State& state) {
+  const Records& rec = standRecords();
+  std::vector<std::uint8_t> buf(replay::maxEncodedInputBytes() + replay::maxEncodedOutputBytes());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    std::size_t n = replay::encodeInput(rec.in[i], buf.data(), buf.size());
+    n += replay::encodeOutput(rec.out[i], buf.data() + n, buf.size() - n);
+    benchmark::DoNotOptimize(n);
+    i = (i + 1) % rec.in.size();
+  }
+}
+BENCHMARK(BM_EncodeCycleRecords);
+
+// ... and FNV-1a 64 over the bytes one cycle hashes (output record + its share of the block checksum).
+void BM_HashCycleBytes(benchmark::State& state) {
+  const Records& rec = standRecords();
+  std::vector<std::uint8_t> buf(replay::maxEncodedInputBytes() + replay::maxEncodedOutputBytes());
+  std::size_t n = replay::encodeInput(rec.in[1], buf.data(), buf.size());
+  n += replay::encodeOutput(rec.out[1], buf.data() + n, buf.size() - n);
+  for (auto _ : state) benchmark::DoNotOptimize(replay::hashBytes(buf.data(), n));
+  state.counters["bytes"] = static_cast<double>(n);
+}
+BENCHMARK(BM_HashCycleBytes);
+
 // replay --verify of a whole log: rebuild the controller, feed every input, compare every output.
 void verifyBench(benchmark::State& state, const std::string& path) {
   const replay::RunLogReader log(path);
