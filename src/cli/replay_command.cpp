@@ -13,6 +13,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/replay/debugger.hpp"
 #include "locoman/replay/replay_session.hpp"
+#include "locoman/replay/run_log_writer.hpp"
 #include "run_log_support.hpp"
 
 #ifdef LOCOMAN_HAVE_LIBEDIT
@@ -106,6 +107,9 @@ int replayCommand(int argc, char** argv) {
   if (!args.parse(argc - 1, argv + 1)) return 0;
   const replay::RunLogReader log(path);
   if (log.damaged()) std::cerr << "locoman replay: " << log.damage() << "\n";
+  if (log.header().build_id != replay::buildId())
+    std::cerr << "locoman replay: note: the log was written by '" << log.header().build_id << "', this is '"
+              << replay::buildId() << "'\n";
   if (args.flag("verify")) return verify(log);
 
   replay::ReplaySession session(log, controllerRegistry());

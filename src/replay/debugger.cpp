@@ -191,7 +191,7 @@ void Debugger::run(std::uint64_t max_steps, bool stop_at_breaks) {
     const bool changed = updateWatches(true);
     if (!stop_at_breaks) continue;
     if (const Breakpoint* b = hit(previous_phase)) {
-      out_ << "breakpoint " << b->id << ": " << b->text << "\n";
+      out_ << "stopped at breakpoint " << b->id << ": " << b->text << "\n";
       break;
     }
     if (changed) break;
