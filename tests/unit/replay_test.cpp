@@ -370,6 +370,30 @@ TEST(ReplayLog, ADifferentControllerIsTheFirstDivergentCycle) {
   EXPECT_EQ(v.fields_cycle, 600u);  // 100 cycles after the phase change at 500: a full record
 }
 
+TEST(ReplayLog, DiffNamesTheFirstDifferentInputField) {
+  writeLog(tempPath("diff_a.lmlog"), 1000);
+  {
+    CounterController c;
+    RunLogWriter w(tempPath("diff_b.lmlog"), testHeader(), {}, &c);
+    CycleOutput out;
+    for (std::uint64_t t = 0; t < 1000; ++t) {
+      CycleInput in = inputAt(t);
+      if (t == 777) in.q_rad[3] += 1e-12;
+      c.step(in, out);
+      out.tick = t;
+      w.onCycle(in, out);
+    }
+  }
+  const RunLogReader a(tempPath("diff_a.lmlog")), b(tempPath("diff_b.lmlog"));
+  EXPECT_TRUE(diffLogs(a, a, nullptr).identical);
+  const LogDiff d = diffLogs(a, b, nullptr);
+  EXPECT_FALSE(d.identical);
+  EXPECT_EQ(d.cycle, 777u);
+  EXPECT_EQ(d.what, "input");
+  ASSERT_EQ(d.fields.size(), 1u);
+  EXPECT_EQ(d.fields[0].path, "in.q_rad[3]");
+}
+
 TEST(ReplayDebugger, ScriptedSession) {
   const std::string path = tempPath("dbg.lmlog");
   writeLog(path, 1200);
