@@ -6,6 +6,7 @@
 
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/qp/qp_solver.hpp"
 
 namespace locoman::replay {
 
@@ -115,6 +116,17 @@ void Debugger::where() const {
   out_ << "\n";
 }
 
+/// A name for enumerated values: phases, arm driver states, solver statuses.
+std::string Debugger::symbol(const std::string& path, const FieldValue& v) const {
+  const auto n = static_cast<int>(v.asDouble());
+  if (path == "out.phase") return s_.kind().phaseName(n);
+  if (endsWith(path, "arm.state") && n >= 0 && n <= static_cast<int>(ArmState::kFault))
+    return to_string(static_cast<ArmState>(n));
+  if (endsWith(path, "mpc.last_status") && n >= 0 && n <= static_cast<int>(QpStatus::kInvalidProblem))
+    return qpStatusName(static_cast<QpStatus>(n));
+  return {};
+}
+
 void Debugger::print(const std::string& path) const {
   if (!s_.started()) {
     out_ << "no cycle has run yet (step or goto first)\n";
@@ -123,7 +135,8 @@ void Debugger::print(const std::string& path) const {
   const std::string full = resolve(path);
   FieldValue v;
   if (!full.empty() && s_.lookup(full, v)) {
-    out_ << full << " = " << v.text() << "\n";
+    const std::string name = symbol(full, v);
+    out_ << full << " = " << v.text() << (name.empty() ? "" : " (" + name + ")") << "\n";
     return;
   }
   // A prefix: every field under it.

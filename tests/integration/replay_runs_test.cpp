@@ -129,11 +129,11 @@ TEST(ReplayRuns, ScriptedDebuggerSessionOnAStandRun) {
   EXPECT_NE(o.find("cycle " + std::to_string(settle) + " phase standing_up\n"), std::string::npos) << o;
   EXPECT_NE(o.find("in.base.rpy_rad[1] = " + pitch.text() + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle " + std::to_string(settle + 10) + " phase standing_up\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("out.phase = 1\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("out.phase = 1 (standing_up)\n"), std::string::npos) << o;
   EXPECT_NE(o.find("reached cycle 2100 from the snapshot after cycle 1999\ncycle 2100 phase holding\n"),
             std::string::npos)
       << o;
-  EXPECT_NE(o.find("state.arm.state = 2\n"), std::string::npos) << o;  // enabled
+  EXPECT_NE(o.find("state.arm.state = 2 (enabled)\n"), std::string::npos) << o;
   EXPECT_NE(o.find("watching in.base.position_m[2] = "), std::string::npos) << o;
   EXPECT_NE(o.find("controller stand, cycles 0..2499 (2500), 2 snapshots, closed: completed"), std::string::npos)
       << o;

@@ -12,7 +12,7 @@
 ///                       VALUE a number, true/false, ok (status 0), a phase or arm state name
 ///   delete N            remove breakpoint N
 ///   goto N              reach cycle N through the nearest snapshot
-///   print PATH          a field, or every field under a prefix ("print in.base")
+///   print PATH          a field (with its name for phases, arm states, solver statuses), or every field under a prefix
 ///   watch PATH          print PATH whenever it changes; continue stops there
 ///   info                the log, the current cycle, breakpoints and watches
 ///   help, quit
@@ -61,6 +61,7 @@ class Debugger {
   void info() const;
   void help() const;
   bool parseValue(const std::string& path, const std::string& text, double& value) const;
+  std::string symbol(const std::string& path, const FieldValue& value) const;
 
   ReplaySession& s_;
   std::ostream& out_;
