@@ -10,5 +10,8 @@ int simMotorCommand(int argc, char** argv);
 int armCommand(int argc, char** argv);
 
 int viewCommand(int argc, char** argv);
+int replayCommand(int argc, char** argv);
+int diffCommand(int argc, char** argv);
+int exportCommand(int argc, char** argv);
 
 }  // namespace locoman::cli

@@ -21,6 +21,9 @@ const Command kCommands[] = {
     {"sim-motor", "serve the simulated MIT arm motor (ODE arm rig, real time) on a CAN interface", locoman::cli::simMotorCommand},
     {"arm", "arm bench over CAN: enable, zero, follow a trajectory, hold, disable", locoman::cli::armCommand},
     {"view", "write a run's self-contained HTML viewer page (3D playback, plots, summary)", locoman::cli::viewCommand},
+    {"replay", "replay a run log: --verify bit for bit, or step through it in the debugger", locoman::cli::replayCommand},
+    {"diff", "the first cycle where two run logs differ", locoman::cli::diffCommand},
+    {"export", "export a run log as CSV or candump", locoman::cli::exportCommand},
 };
 
 void usage() {

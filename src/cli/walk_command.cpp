@@ -16,6 +16,8 @@
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
+#include "locoman/replay/run_log_writer.hpp"
+#include "run_log_support.hpp"
 #include "sim/scenario.hpp"
 #include "sim/view_recorder.hpp"
 
@@ -44,7 +46,8 @@ int walkCommand(int argc, char** argv) {
   Args args("walk",
             "Walk the simulated robot with the convex-MPC walking controller: stand up, balance, then the\n"
             "configured gait at the commanded velocity. The arm rides along over CAN (arm driver ->\n"
-            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log, DIR/view.json.",
+            "virtual bus -> simulated MIT motor). Writes DIR/summary.json, DIR/timeseries.csv, DIR/can.log,\n"
+            "DIR/run.lmlog (the run log: `locoman replay DIR/run.lmlog`) and DIR/view.json.",
             simulationOptions({
                 {"vx", "V", "forward speed command, m/s (yaw-aligned frame)", "0"},
                 {"vy", "V", "lateral speed command, m/s", "0"},
@@ -88,13 +91,22 @@ int walkCommand(int argc, char** argv) {
   files.arm_driver = args.get("arm-driver");
   files.motor_dir = args.get("motor-dir");
   sim::SimPlant plant(files);
-  const RobotModel& model = plant.model();
   sim::World& world = plant.world();
-  LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
+  // The controller is built from the texts in the run log's header, exactly as `replay` rebuilds it.
+  replay::LogHeader header;
+  header.build_id = replay::buildId();
+  header.command_line = commandLine("walk", argc, argv);
+  header.controller = "walk";
+  header.addFile("robot", files.robot);
+  header.addFile("world", files.world);
+  header.addFile("arm_driver", files.arm_driver);
+  const std::string& loco_text = header.addFile("locomotion", args.get("locomotion"));
+  header.addFile("mpc", args.get("mpc"));
+  if (!args.get("gait").empty()) header.setParam("gait", args.get("gait"));
+  LocomotionConfig loco = loadLocomotionConfigFromString(loco_text, args.get("locomotion"));
   if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
-  const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
-  const ArmDriverConfig driver_config = loadArmDriverConfig(files.arm_driver);
-  WalkController walk(model, loco, mpc, &driver_config);
+  replay::BuiltController built = controllerRegistry().get("walk").build(header);
+  WalkController& walk = static_cast<WalkController&>(*built.controller);
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   const std::string start = args.get("start");
   if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
@@ -102,7 +114,8 @@ int walkCommand(int argc, char** argv) {
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
   if (start == "crouch") {
-    const StandConfig stand = loadStandConfig(args.get("stand-config"));
+    const std::string& stand_text = header.addFile("stand", args.get("stand-config"));
+    const StandConfig stand = loadStandConfigFromString(stand_text, args.get("stand-config"));
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const Vec3 q = crouchJoints(stand, leg);
       for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
@@ -117,8 +130,10 @@ int walkCommand(int argc, char** argv) {
   plant.logCanTraffic(out_dir + "/can.log");
 
   const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
+  installStopSignals();
   LoopOptions options;
   options.max_ticks = ticks;
+  options.stop_flag = stopFlag();
   CycleLoop loop(plant.backend(), walk, options);
   RunReport report("walk", 10, loco.tick_s);
   report.reserve(ticks);
@@ -135,8 +150,14 @@ int walkCommand(int argc, char** argv) {
   view.setTrunkHeightReference(loco.start.default_height_m);
   view.reserve(ticks);
   loop.addObserver(&view);
+  replay::RunLogOptions log_options;
+  log_options.expected_cycles = ticks;
+  replay::RunLogWriter run_log(out_dir + "/run.lmlog", header, log_options, built.snapshotable);
+  loop.addObserver(&run_log);
 
   const LoopStats stats = loop.run();
+  if (!run_log.close(loop.stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
+    throw Error(run_log.error());
   const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
   const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
