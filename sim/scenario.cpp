@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/error.hpp"
 
 namespace locoman::sim {
 
@@ -45,8 +46,8 @@ std::string SimPlant::stateHash() const {
   const OperatorCommand& cmd = backend_->operatorCommand();
   for (double v : {cmd.vx_mps, cmd.vy_mps, cmd.yaw_rate_radps, cmd.height_m})
     fnv1a64(h, &v, sizeof v);
-  const std::uint8_t stop = cmd.stop ? 1 : 0;
-  fnv1a64(h, &stop, 1);
+  const std::uint8_t flags = static_cast<std::uint8_t>((cmd.stop ? 1 : 0) | (cmd.pause ? 2 : 0));
+  fnv1a64(h, &flags, 1);
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;
@@ -60,14 +61,70 @@ void SimPlant::logCanTraffic(const std::string& path) {
   arm_->bus().setObserver(can_logger_.get());
 }
 
-void MotionMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {
-  max_roll_ = std::max(max_roll_, std::abs(in.base.rpy_rad.x()));
-  max_pitch_ = std::max(max_pitch_, std::abs(in.base.rpy_rad.y()));
-  final_height_ = in.base.position_m.z();
-  if (in.tick >= from_tick_)
-    max_height_error_ = std::max(max_height_error_, std::abs(in.base.position_m.z() - target_m_));
-  arm_faults_ |= out.diag.arm.fault_flags;
-  mpc_failures_ = out.diag.mpc.failures;
+Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
+  if (!(d.seconds > 0.0) || !std::isfinite(d.seconds)) throw Error("scenario: the run length (seconds) must be positive");
+  plant_ = std::make_unique<SimPlant>(d.files);
+  if (!d.can_log_path.empty()) plant_->logCanTraffic(d.can_log_path);
+  const bool stand = d.controller == ScenarioController::kStand;
+  loco_ = d.locomotion ? *d.locomotion : loadLocomotionConfig(d.locomotion_file);
+  if (d.walking_gait) loco_.walking_gait = *d.walking_gait;
+  mpc_ = d.mpc ? *d.mpc : (stand ? MpcConfig{} : loadMpcConfig(d.mpc_file));
+  ScenarioStart start = d.start;
+  if (start == ScenarioStart::kDefault) start = stand ? ScenarioStart::kCrouch : ScenarioStart::kNominalStance;
+  if (stand || start == ScenarioStart::kCrouch) stand_config_ = loadStandConfig(d.stand_file);
+  arm_driver_ = loadArmDriverConfig(d.files.arm_driver);
+  const RobotModel& model = plant_->model();
+
+  std::uint64_t from_tick = 0;
+  double height_m = 0.0;
+  if (stand) {
+    auto c = std::make_unique<StandController>(model, stand_config_, arm_driver_);
+    stand_ = c.get();
+    from_tick = c->settleTicks() + c->standUpTicks() + static_cast<std::uint64_t>(std::llround(0.5 / kStepSeconds));
+    height_m = stand_config_.height_m;
+    controller_ = std::move(c);
+  } else {
+    if (d.controller == ScenarioController::kWalk) {
+      auto c = std::make_unique<WalkController>(model, loco_, mpc_, &arm_driver_);
+      walk_ = c.get();
+      core_ = c.get();
+      controller_ = std::move(c);
+    } else {
+      auto c = std::make_unique<GoalController>(model, loco_, mpc_, &arm_driver_);
+      goal_ = c.get();
+      core_ = c.get();
+      controller_ = std::move(c);
+    }
+    from_tick = core_->walkStartTick() + static_cast<std::uint64_t>(std::llround(1.0 / loco_.tick_s));
+    height_m = loco_.start.default_height_m;
+  }
+
+  // Start pose: at rest, the lowest foot just touching the ground.
+  LegJointArray q0{};
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 q = start == ScenarioStart::kCrouch ? crouchJoints(stand_config_, leg) : core_->standJoints(leg);
+    for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
+  }
+  if (stand && start == ScenarioStart::kNominalStance)
+    throw Error("scenario: the stand controller starts from its crouch (start: crouch or default)");
+  BasePose pose;
+  pose.position_m = Vec3(d.start_x_m, d.start_y_m, plant_->world().groundTouchHeight(q0));
+  pose.rpy_rad = Vec3(0.0, 0.0, d.start_yaw_rad);
+  const double arm_q = d.arm_q_rad ? *d.arm_q_rad : (stand ? stand_config_.arm_q_rad : loco_.start.com_arm_q_rad);
+  plant_->world().setInitialPose(pose, q0, arm_q);
+  plant_->backend().setOperatorCommand(d.command);
+
+  metrics_ = std::make_unique<RunMetrics>(d.metrics_from_tick ? *d.metrics_from_tick : from_tick,
+                                          d.metrics_height_m ? *d.metrics_height_m : height_m);
+  options_.max_ticks = static_cast<std::uint64_t>(std::llround(d.seconds / kStepSeconds));
+  loop_ = std::make_unique<CycleLoop>(plant_->backend(), *controller_, options_);
+  loop_->addObserver(metrics_.get());
+}
+
+bool Scenario::runTicks(std::uint64_t n) {
+  for (std::uint64_t i = 0; i < n; ++i)
+    if (!loop_->stepOnce()) return false;
+  return true;
 }
 
 }  // namespace locoman::sim

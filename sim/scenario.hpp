@@ -1,17 +1,27 @@
 #pragma once
 /// @file
-/// What every simulated scenario shares: the files it loads, the plant
-/// (ODE world + the arm's simulated motor behind the virtual CAN bus) and the
-/// metrics observer. A scenario = a plant + a controller + a CycleLoop.
+/// The one scenario builder: a simulated run = the plant (ODE world + the
+/// arm's simulated motor behind the virtual CAN bus) + a controller + the
+/// RunMetrics observer + a CycleLoop, built from files, overrides and a start
+/// pose (ScenarioDescription -> Scenario). The `stand` and `walk` commands and
+/// the simulation tests all build their runs here.
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/can/candump.hpp"
 #include "locoman/can/candump_bus_logger.hpp"
 #include "locoman/model/robot_model.hpp"
+#include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/controller.hpp"
+#include "locoman/runtime/core_controller.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/run_metrics.hpp"
+#include "locoman/runtime/stand_controller.hpp"
+#include "locoman/runtime/walk_controller.hpp"
 #include "sim/can_arm_plant.hpp"
 #include "sim/sim_backend.hpp"
 #include "sim/world.hpp"
@@ -72,26 +82,100 @@ class SimPlant {
   std::unique_ptr<CandumpBusLogger> can_logger_;
 };
 
-/// Tracks attitude and height from the ground truth in the input records.
-class MotionMetrics : public CycleObserver {
- public:
-  /// Height error is tracked for ticks >= `track_from_tick` against `height_target_m`.
-  MotionMetrics(std::uint64_t track_from_tick, double height_target_m)
-      : from_tick_(track_from_tick), target_m_(height_target_m) {}
-  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+/// Which controller a scenario runs.
+enum class ScenarioController {
+  kStand,  ///< StandController: crouch, joint-PD stand-up, hold (config/controller/stand.yaml)
+  kWalk,   ///< WalkController: the goal from the operator command (baseline MPC)
+  kGoal,   ///< GoalController: a LocomotionGoal the caller sets (scenario.goalController())
+};
 
-  double maxAbsRoll() const { return max_roll_; }
-  double maxAbsPitch() const { return max_pitch_; }
-  double maxHeightError() const { return max_height_error_; }
-  double finalHeight() const { return final_height_; }
-  std::uint32_t armFaultFlags() const { return arm_faults_; }
-  std::uint32_t mpcFailures() const { return mpc_failures_; }
+/// How the robot starts (at rest, feet just touching the ground).
+enum class ScenarioStart {
+  kDefault,         ///< the controller's own: kCrouch for kStand, kNominalStance otherwise
+  kNominalStance,   ///< the locomotion core's nominal stance at the configured height
+  kCrouch,          ///< the stand configuration's crouch
+};
+
+/// A simulated run: files, overrides and start pose.
+struct ScenarioDescription {
+  ScenarioFiles files;
+  std::string locomotion_file = "config/controller/locomotion.yaml";
+  std::string mpc_file = "config/controller/mpc.yaml";
+  std::string stand_file = "config/controller/stand.yaml";
+  ScenarioController controller = ScenarioController::kWalk;
+  /// Overrides: used instead of the files when set.
+  std::optional<LocomotionConfig> locomotion;
+  std::optional<MpcConfig> mpc;
+  std::optional<GaitType> walking_gait;   ///< replaces locomotion.walking_gait
+  /// Start pose: base x, y, yaw in the world; the arm angle (unset: the stand
+  /// config's arm.q_rad for kStand, the locomotion start.com_arm_q_rad otherwise).
+  ScenarioStart start = ScenarioStart::kDefault;
+  double start_x_m = 0.0;
+  double start_y_m = 0.0;
+  double start_yaw_rad = 0.0;
+  std::optional<double> arm_q_rad;
+  /// Operator command the backend puts into every CycleInput.
+  OperatorCommand command;
+  /// Run length (LoopOptions::max_ticks = seconds / 1 ms); must be > 0.
+  double seconds = 10.0;
+  /// RunMetrics window start (unset: kStand: settle + stand-up + 0.5 s;
+  /// otherwise the goal phase + 1 s, after the command ramp) and height target
+  /// (unset: the stand height / start.default_height_m).
+  std::optional<std::uint64_t> metrics_from_tick;
+  std::optional<double> metrics_height_m;
+  /// When set, the arm's CAN traffic is written here as a candump log.
+  std::string can_log_path;
+};
+
+/// A built run: plant + controller + metrics observer + loop, ready to run.
+/// The arm is always driven over CAN (arm driver -> virtual bus -> SimMotor).
+class Scenario {
+ public:
+  /// Loads every file, builds the plant and the controller, places the robot
+  /// and sets the operator command. Throws Error naming the bad file / value.
+  explicit Scenario(const ScenarioDescription& description);
+  Scenario(const Scenario&) = delete;
+  Scenario& operator=(const Scenario&) = delete;
+
+  const ScenarioDescription& description() const { return description_; }
+  SimPlant& plant() { return *plant_; }
+  World& world() { return plant_->world(); }
+  const RobotModel& model() const { return plant_->model(); }
+  Controller& controller() { return *controller_; }
+  /// The controller by kind (null when it is another kind).
+  StandController* standController() { return stand_; }
+  CoreController* coreController() { return core_; }
+  WalkController* walkController() { return walk_; }
+  GoalController* goalController() { return goal_; }
+  RunMetrics& metrics() { return *metrics_; }
+  /// The loop (observers: the metrics; add more before running).
+  CycleLoop& loop() { return *loop_; }
+  const LoopOptions& loopOptions() const { return options_; }
+  std::uint64_t ticks() const { return options_.max_ticks; }
+  const LocomotionConfig& locomotionConfig() const { return loco_; }
+  const MpcConfig& mpcConfig() const { return mpc_; }
+  const StandConfig& standConfig() const { return stand_config_; }
+
+  /// Runs to the end (loop().run()).
+  LoopStats run() { return loop_->run(); }
+  /// Runs `n` more cycles; false if the backend ended.
+  bool runTicks(std::uint64_t n);
 
  private:
-  std::uint64_t from_tick_;
-  double target_m_;
-  double max_roll_ = 0.0, max_pitch_ = 0.0, max_height_error_ = 0.0, final_height_ = 0.0;
-  std::uint32_t arm_faults_ = 0, mpc_failures_ = 0;
+  ScenarioDescription description_;
+  std::unique_ptr<SimPlant> plant_;
+  LocomotionConfig loco_;
+  MpcConfig mpc_;
+  StandConfig stand_config_;
+  ArmDriverConfig arm_driver_;
+  std::unique_ptr<Controller> controller_;
+  StandController* stand_ = nullptr;
+  CoreController* core_ = nullptr;
+  WalkController* walk_ = nullptr;
+  GoalController* goal_ = nullptr;
+  std::unique_ptr<RunMetrics> metrics_;
+  LoopOptions options_;
+  std::unique_ptr<CycleLoop> loop_;
 };
 
 }  // namespace locoman::sim

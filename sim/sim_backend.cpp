@@ -12,6 +12,12 @@ double jointTorqueFromCommand(const JointCommand& c, double q, double qd, double
   return std::clamp(tau, -limit, limit);
 }
 
+Vec3 graspPointInBox(const BoxConfig& box) { return Vec3(0.0, 0.0, 0.5 * box.size_m.z()); }
+
+Vec3 graspPointWorld(const BoxConfig& box, const BodyState& state) {
+  return state.position_m + state.orientation * graspPointInBox(box);
+}
+
 SimBackend::SimBackend(World& world, ArmPlant& arm) : world_(world), arm_(arm) {}
 
 bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
@@ -30,6 +36,33 @@ bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
   in.can_rx.clear();
   arm_.collectReplies(tick, in.can_rx);
   in.command = command_;
+  // Objects and door: the simulator's ground truth.
+  for (int i = 0; i < kMaxObservedObjects; ++i) {
+    ObjectObservation& o = in.objects[i];
+    o = ObjectObservation{};
+    if (i >= s.num_boxes) continue;
+    const BoxSensor& b = s.boxes[i];
+    o.valid = true;
+    o.source = ObservationSource::kGroundTruth;
+    o.index = i;
+    o.position_m = b.state.position_m;
+    o.orientation = b.state.orientation;
+    o.velocity_mps = b.state.velocity_mps;
+    o.omega_radps = b.state.omega_radps;
+    o.attached = b.attached;
+  }
+  in.door = DoorObservation{};
+  if (s.door.present) {
+    in.door.valid = true;
+    in.door.source = ObservationSource::kGroundTruth;
+    in.door.angle_rad = s.door.angle_rad;
+    in.door.rate_radps = s.door.velocity_radps;
+    in.door.handle_angle_rad = s.door.handle_angle_rad;
+    in.door.latched = s.door.latched;
+    in.door.handle_attached = s.door.handle_attached;
+    in.door.frame_contact_count = s.door.robot_frame_contact_ticks;
+  }
+  if (estimator_) estimator_->estimate(in);
   return true;
 }
 
@@ -42,7 +75,32 @@ void SimBackend::write(const CycleOutput& out) {
   arm_.onControllerFrames(tick_, out.can_tx);
   const double arm_tau = arm_.jointTorque(tick_, s.arm_q_rad, s.arm_qd_radps);
   world_.setArmTorque(std::isfinite(arm_tau) ? arm_tau : 0.0);
+  applyGripper(out.gripper);
   world_.step();
+}
+
+void SimBackend::applyGripper(GripperCommand command) {
+  if (command == GripperCommand::kOpen) {
+    world_.release();
+    return;
+  }
+  if (command != GripperCommand::kClose || world_.attachTarget() != AttachTarget::kNone) return;
+  const Sensors& s = world_.sensors();
+  const WorldConfig& wc = world_.worldConfig();
+  int best = -1;
+  double best_d = world_.robotConfig().gripper.grasp_distance_m;
+  for (int i = 0; i < s.num_boxes; ++i) {
+    const double d = (graspPointWorld(wc.boxes[i], s.boxes[i].state) - s.gripper_position_world_m).norm();
+    if (d <= best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  if (best >= 0) {
+    world_.attach(best);
+  } else if (wc.door.enabled) {
+    world_.attachHandle();
+  }
 }
 
 }  // namespace locoman::sim

@@ -7,6 +7,18 @@
 /// the 1 kHz step, as on the robot's motor drivers). The controller's CAN
 /// frames go to the ArmPlant, which torques the arm joint and answers.
 /// Base estimate = simulator ground truth (BaseStateEstimate::valid = true).
+/// Object and door observations = simulator ground truth too (source
+/// kGroundTruth; the first kMaxObservedObjects boxes of the world), unless an
+/// ObservationEstimator is set, which then replaces them.
+///
+/// Gripper (CycleOutput::gripper, applied in write() before the world steps):
+///  - kClose with nothing held: the box whose grasp point (graspPointInBox)
+///    is nearest to the gripper point is attached with a fixed joint if it is
+///    within robot.gripper.grasp_distance_m (World::attach); with no box in
+///    reach, the door handle if the world's own check accepts it
+///    (World::attachHandle); otherwise nothing (retried every tick while
+///    close is commanded, as if the object came into the closing gripper);
+///  - kOpen: releases whatever is held; kKeep: nothing.
 
 #include <cstdint>
 
@@ -28,6 +40,9 @@ class SimBackend final : public IoBackend {
   /// plant, applies its torque, and steps the world 1 ms.
   void write(const CycleOutput& out) override;
 
+  /// Replaces the ground-truth object / door observations (not owned; null: ground truth).
+  void setObservationEstimator(ObservationEstimator* estimator) { estimator_ = estimator; }
+
   /// Operator command copied into every CycleInput (default: all zero).
   void setOperatorCommand(const OperatorCommand& command) { command_ = command; }
   const OperatorCommand& operatorCommand() const { return command_; }
@@ -41,12 +56,20 @@ class SimBackend final : public IoBackend {
   const LegJointArray& lastLegTorques() const { return tau_; }
 
  private:
+  void applyGripper(GripperCommand command);
+
   World& world_;
   ArmPlant& arm_;
+  ObservationEstimator* estimator_ = nullptr;
   OperatorCommand command_;
   std::uint64_t tick_ = 0;
   LegJointArray tau_{};
 };
+
+/// The grasp point of a box in its own frame: the centre of its top face.
+Vec3 graspPointInBox(const BoxConfig& box);
+/// The same point in the world for the box's current state.
+Vec3 graspPointWorld(const BoxConfig& box, const BodyState& state);
 
 /// Leg torque for one joint command at measured (q, qd): tau_ff + kp (q_des - q)
 /// + kd (qd_des - qd), clamped to [-limit, limit]. Non-finite commands give 0.

@@ -61,3 +61,17 @@ start:                        # walking controller start-up and command limits
   height_integral_limit_m: 0.04
   com_offset: true            # the MPC's rigid body sits at the whole-robot CoM, not the trunk centre
   com_arm_q_rad: 0.0          # arm angle for that CoM when no arm driver reports one (matches held_arm)
+
+goal:                         # limits of a LocomotionGoal (locomotion/locomotion_goal.hpp)
+  min_height_m: 0.15          # trunk height references are clamped to [min, max]
+  max_height_m: 0.6
+  max_body_angle_rad: 0.4     # |roll| and |pitch| references
+  max_body_offset_m: 0.1      # horizontal trunk offset from the path (norm)
+  walk_to_pose:               # v = clamp(gain * error) towards the target pose
+    position_gain_per_s: 1.0
+    yaw_gain_per_s: 1.0
+
+arm:                          # the core's arm setpoint when the goal tracks a target (not hold)
+  kp_nm_per_rad: 60.0         # used when the goal gives no gains
+  kd_nms_per_rad: 2.0
+  gravity_feedforward: true   # add the link's own weight torque, -m g (L/2) cos(q + pitch)

@@ -55,3 +55,10 @@ arm:
     torque_range_nm: [-65.0, 65.0]
     kp_range: [0.0, 500.0]
     kd_range: [0.0, 5.0]
+
+# The gripper at the arm's tip. In simulation a close command grasps (fixed
+# joint) an object whose grasp point (a box: the centre of its top face) lies
+# within grasp_distance_m of the gripper point; open releases it. Keep it at
+# most the world's gripper.attach_max_distance_m (the simulator's own check).
+gripper:
+  grasp_distance_m: 0.04

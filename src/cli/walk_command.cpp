@@ -2,19 +2,14 @@
 
 #include <cmath>
 #include <iostream>
-#include <memory>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/core/error.hpp"
-#include "locoman/config/robot_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
-#include "locoman/model/robot_model.hpp"
-#include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/run_metrics.hpp"
 #include "locoman/runtime/run_report.hpp"
-#include "locoman/runtime/stand_controller.hpp"
-#include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "sim/scenario.hpp"
 
@@ -81,53 +76,38 @@ int walkCommand(int argc, char** argv) {
   if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
     throw Error("--push-at-s must be >= 0 and --push-duration-s in (0, 10]");
 
-  sim::ScenarioFiles files;
-  files.robot = args.get("robot");
-  files.world = args.get("world");
-  files.arm_driver = args.get("arm-driver");
-  files.motor_dir = args.get("motor-dir");
-  sim::SimPlant plant(files);
-  const RobotModel& model = plant.model();
-  sim::World& world = plant.world();
-  LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
-  if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
-  const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
-  const ArmDriverConfig driver_config = loadArmDriverConfig(files.arm_driver);
-  WalkController walk(model, loco, mpc, &driver_config);
-  // Start in the nominal stance (or the crouch), feet just touching the ground.
   const std::string start = args.get("start");
   if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
-  LegJointArray q0{};
-  for (int leg = 0; leg < kNumLegs; ++leg)
-    for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
-  if (start == "crouch") {
-    const StandConfig stand = loadStandConfig(args.get("stand-config"));
-    for (int leg = 0; leg < kNumLegs; ++leg) {
-      const Vec3 q = crouchJoints(stand, leg);
-      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
-    }
-  }
-  BasePose pose;
-  pose.position_m = Vec3(0.0, 0.0, world.groundTouchHeight(q0));
-  world.setInitialPose(pose, q0, loco.start.com_arm_q_rad);
-  plant.backend().setOperatorCommand(command);
+  sim::ScenarioDescription d;
+  d.files.robot = args.get("robot");
+  d.files.world = args.get("world");
+  d.files.arm_driver = args.get("arm-driver");
+  d.files.motor_dir = args.get("motor-dir");
+  d.locomotion_file = args.get("locomotion");
+  d.mpc_file = args.get("mpc");
+  d.stand_file = args.get("stand-config");
+  d.controller = sim::ScenarioController::kWalk;
+  if (!args.get("gait").empty()) d.walking_gait = gaitFromName(args.get("gait"));
+  // Start in the nominal stance (or the crouch), feet just touching the ground.
+  d.start = start == "crouch" ? sim::ScenarioStart::kCrouch : sim::ScenarioStart::kNominalStance;
+  d.command = command;
+  d.seconds = seconds;
   const std::string out_dir = args.get("out");
   makeDirectories(out_dir);
-  plant.logCanTraffic(out_dir + "/can.log");
-
-  const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
-  LoopOptions options;
-  options.max_ticks = ticks;
-  CycleLoop loop(plant.backend(), walk, options);
+  d.can_log_path = out_dir + "/can.log";
+  sim::Scenario scenario(d);
+  const LocomotionConfig& loco = scenario.locomotionConfig();
+  sim::World& world = scenario.world();
+  CycleLoop& loop = scenario.loop();
+  const RunMetrics& metrics = scenario.metrics();
+  const std::uint64_t ticks = scenario.ticks();
   RunReport report("walk", 10, loco.tick_s);
   report.reserve(ticks);
   // Metrics from one second after the gait starts (after the command ramp).
-  const std::uint64_t from_tick = walk.walkStartTick() + static_cast<std::uint64_t>(std::llround(1.0 / loco.tick_s));
-  WalkMetrics metrics(from_tick, loco.start.default_height_m);
+  const std::uint64_t from_tick = metrics.fromTick();
   PushObserver push(world, static_cast<std::uint64_t>(std::llround(push_at_s / loco.tick_s)),
                     push_n != 0.0 ? static_cast<int>(std::llround(push_duration_s / loco.tick_s)) : 0, push_n);
   loop.addObserver(&report);
-  loop.addObserver(&metrics);
   loop.addObserver(&push);
 
   const LoopStats stats = loop.run();
@@ -135,7 +115,7 @@ int walkCommand(int argc, char** argv) {
   const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
   report.setTicks(stats.ticks);
-  report.setStateHash(plant.stateHash());  // world + arm motor + virtual bus
+  report.setStateHash(scenario.plant().stateHash());  // world + arm motor + virtual bus
   report.setNote("controller", controller);
   report.setNote("gait", gaitName(loco.walking_gait));
   report.setNote("base_state", "simulator ground truth");

@@ -56,6 +56,9 @@ RobotConfig parse(const ConfigNode& root) {
   readRange(arm, "joint_limits_rad", -3.2, 3.2, a.joint_min_rad, a.joint_max_rad);
   a.joint_damping_nms = arm.getDouble("joint_damping_nms", 0.0, 10.0);
   a.actuator = parseActuatorConfig(arm.child("actuator"));
+
+  const ConfigNode gripper = root.child("gripper");
+  c.gripper.grasp_distance_m = gripper.getDouble("grasp_distance_m", 0.001, 0.5);
   root.finish();
   return c;
 }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "locoman/core/error.hpp"
+#include "locoman/core/hash.hpp"
 
 namespace locoman {
 namespace {
@@ -122,6 +123,23 @@ std::array<bool, kNumLegs> GaitScheduler::contactAt(std::uint64_t tick) const {
 void GaitScheduler::contactSchedule(std::uint64_t tick, int steps, std::int64_t dt_ticks,
                                     std::array<bool, kNumLegs>* out) const {
   for (int k = 0; k < steps; ++k) out[k] = contactAt(tick + static_cast<std::uint64_t>(k * dt_ticks));
+}
+
+void GaitScheduler::hashInto(std::uint64_t& h) const {
+  FieldHasher x{h};
+  x.i64(static_cast<std::int64_t>(gait_));
+  x.i64(static_cast<std::int64_t>(pending_));
+  x.u64(start_tick_);
+  x.u64(tick_);
+  x.flag(updated_);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    x.flag(legs_[leg].stance);
+    x.f64(legs_[leg].phase);
+    x.i64(legs_[leg].ticks_left);
+    x.flag(lifted_[leg]);
+    x.flag(touched_[leg]);
+  }
+  h = x.h;
 }
 
 }  // namespace locoman

@@ -84,6 +84,23 @@ LocomotionConfig parse(const ConfigNode& root) {
   c.start.height_integral_limit_m = w.getDouble("height_integral_limit_m", 0.0, 0.1);
   c.start.com_offset = w.getBool("com_offset");
   c.start.com_arm_q_rad = w.getDouble("com_arm_q_rad", -3.2, 3.2);
+
+  const ConfigNode g = root.child("goal");
+  c.goal.min_height_m = g.getDouble("min_height_m", 0.05, 1.0);
+  c.goal.max_height_m = g.getDouble("max_height_m", 0.05, 1.0);
+  if (!(c.goal.max_height_m > c.goal.min_height_m)) g.fail("max_height_m", "must be greater than min_height_m");
+  if (c.start.default_height_m < c.goal.min_height_m || c.start.default_height_m > c.goal.max_height_m)
+    g.fail("min_height_m", "start.default_height_m lies outside [min_height_m, max_height_m]");
+  c.goal.max_body_angle_rad = g.getDouble("max_body_angle_rad", 0.0, 1.0);
+  c.goal.max_body_offset_m = g.getDouble("max_body_offset_m", 0.0, 0.5);
+  const ConfigNode p = g.child("walk_to_pose");
+  c.goal.position_gain_per_s = p.getDouble("position_gain_per_s", 0.01, 20.0);
+  c.goal.yaw_gain_per_s = p.getDouble("yaw_gain_per_s", 0.01, 20.0);
+
+  const ConfigNode a = root.child("arm");
+  c.arm.kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
+  c.arm.kd_nms_per_rad = a.getDouble("kd_nms_per_rad", 0.0, 5.0);
+  c.arm.gravity_feedforward = a.getBool("gravity_feedforward");
   root.finish();
   return c;
 }

@@ -64,7 +64,7 @@ QpResult ConvexMpc::resolveWith(QpSolver& solver, Eigen::Ref<VecX> x) const {
 }
 
 bool ConvexMpc::solve(const MpcInput& in, MpcOutput& out) {
-  ++diagnostics_.solves;
+  ++state_.diagnostics.solves;
   QpResult res;
   const bool built = qp_->build(in, solver_->kind() != QpSolverKind::kOwn && solver_->kind() != QpSolverKind::kOwnActiveSet);
   if (built) {
@@ -72,8 +72,8 @@ bool ConvexMpc::solve(const MpcInput& in, MpcOutput& out) {
   } else {
     res.status = QpStatus::kInvalidProblem;
   }
-  diagnostics_.last_status = static_cast<std::int32_t>(res.status);
-  diagnostics_.last_iterations = res.iterations;
+  state_.diagnostics.last_status = static_cast<std::int32_t>(res.status);
+  state_.diagnostics.last_iterations = res.iterations;
   if (res.status == QpStatus::kOptimal) {
     qp_->unpack(solution_, out);
     out.status = res.status;
@@ -81,27 +81,27 @@ bool ConvexMpc::solve(const MpcInput& in, MpcOutput& out) {
     out.cost = res.objective + qp_->costConstant();
     out.reused_previous = false;
     out.stance_variables = qp_->numVars();
-    diagnostics_.last_cost = out.cost;
-    diagnostics_.consecutive_failures = 0;
-    previous_ = out;
-    has_previous_ = true;
+    state_.diagnostics.last_cost = out.cost;
+    state_.diagnostics.consecutive_failures = 0;
+    state_.previous = out;
+    state_.has_previous = true;
     return true;
   }
   // Failure: shift the previous plan by one step and reuse it; feet that are
   // not in stance in the new schedule get zero force.
-  ++diagnostics_.failures;
-  ++diagnostics_.consecutive_failures;
+  ++state_.diagnostics.failures;
+  ++state_.diagnostics.consecutive_failures;
   const int N = config_.horizon;
-  if (has_previous_) {
+  if (state_.has_previous) {
     for (int k = 0; k + 1 < N; ++k) {
-      previous_.force_world_n[k] = previous_.force_world_n[k + 1];
-      previous_.predicted[k] = previous_.predicted[k + 1];
+      state_.previous.force_world_n[k] = state_.previous.force_world_n[k + 1];
+      state_.previous.predicted[k] = state_.previous.predicted[k + 1];
     }
   } else {
-    previous_ = MpcOutput{};
-    previous_.horizon = N;
+    state_.previous = MpcOutput{};
+    state_.previous.horizon = N;
   }
-  out = previous_;
+  out = state_.previous;
   for (int k = 0; k < N; ++k)
     for (int leg = 0; leg < kNumLegs; ++leg)
       if (!in.contact[k][leg]) out.force_world_n[k][leg].setZero();

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "locoman/can/can_bus.hpp"
+#include "locoman/core/hash.hpp"  // fnv1a64, kFnvOffsetBasis
 
 namespace locoman {
 
@@ -210,8 +211,5 @@ class VirtualCanBus {
 
 /// FNV-1a 64 over every field of `state` (field by field, no padding bytes).
 std::uint64_t hashState(const VirtualCanBus::State& state);
-/// Folds `n` bytes into an FNV-1a 64 hash `h` (start from kFnvOffsetBasis).
-void fnv1a64(std::uint64_t& h, const void* data, std::size_t n);
-inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ULL;
 
 }  // namespace locoman

@@ -52,6 +52,13 @@ struct ArmConfig {
   ActuatorConfig actuator;
 };
 
+/// The gripper at the arm's tip (section `gripper:`). In simulation a close
+/// command attaches an object whose grasp point is within grasp_distance_m of
+/// the gripper point (docs/simulator.md).
+struct GraspConfig {
+  double grasp_distance_m = 0.04;       ///< gripper point -> object grasp point, for a close to grasp
+};
+
 struct RobotConfig {
   std::string name;
   double gravity_mps2 = 9.81;
@@ -60,6 +67,7 @@ struct RobotConfig {
   Vec3 trunk_size_m = Vec3::Zero();
   LegConfig legs;
   ArmConfig arm;
+  GraspConfig gripper;
 };
 
 class ConfigNode;

@@ -59,6 +59,10 @@ class GaitScheduler {
   void contactSchedule(std::uint64_t tick, int steps, std::int64_t dt_ticks,
                        std::array<bool, kNumLegs>* out) const;
 
+  /// Folds the scheduler's mutable state (gait, pending gait, start and last
+  /// tick, per-leg phases and edges) into an FNV-1a 64 hash (core/hash.hpp).
+  void hashInto(std::uint64_t& h) const;
+
   /// Phase state of `leg` for a given pattern and start tick (pure function).
   static LegPhase legPhase(const GaitPattern& g, std::uint64_t start_tick, std::uint64_t tick, int leg);
 

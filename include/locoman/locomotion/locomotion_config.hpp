@@ -70,6 +70,24 @@ struct WalkStartConfig {
   double com_arm_q_rad = 0.0;             ///< arm angle assumed for the CoM when no arm driver reports one
 };
 
+/// Limits of a LocomotionGoal and the walk-to-pose controller (section `goal:`).
+struct GoalConfig {
+  double min_height_m = 0.15;             ///< height references are clamped to [min, max]
+  double max_height_m = 0.6;
+  double max_body_angle_rad = 0.4;        ///< |roll| and |pitch| references are clamped to this
+  double max_body_offset_m = 0.1;         ///< norm bound of the horizontal body offset
+  double position_gain_per_s = 1.0;       ///< walk to pose: commanded speed per metre of error
+  double yaw_gain_per_s = 1.0;            ///< walk to pose: commanded yaw rate per radian of error
+};
+
+/// Arm setpoint defaults of the core (section `arm:`), used when the goal does
+/// not hold and gives no gains.
+struct ArmSetpointConfig {
+  double kp_nm_per_rad = 60.0;
+  double kd_nms_per_rad = 2.0;
+  bool gravity_feedforward = true;        ///< add the link's own weight torque at the target angle
+};
+
 struct LocomotionConfig {
   double tick_s = 0.001;                  ///< the base tick the gait counts
   std::array<GaitPattern, kNumGaitTypes> gaits{};
@@ -77,6 +95,8 @@ struct LocomotionConfig {
   SwingConfig swing;
   LegControlConfig leg;
   WalkStartConfig start;
+  GoalConfig goal;
+  ArmSetpointConfig arm;
 };
 
 /// Loads and validates a locomotion file; errors name file, line and key.

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// The locomotion layer's diagnostics block carried in every CycleOutput
-/// (owned by the locomotion layer; filled by the walking controller).
+/// (owned by the locomotion layer; filled by LocomotionCore).
 
 #include <cstdint>
 
@@ -14,6 +14,11 @@ struct LocomotionDiagnostics {
   std::uint32_t invalid_estimate_ticks = 0;  ///< ticks without a valid base estimate (joints held)
   std::uint32_t contact_change_solves = 0;   ///< extra MPC solves triggered by a contact change
   double max_swing_error_m = 0.0;         ///< largest swing-foot tracking error so far
+  std::int32_t mode = 0;                  ///< LocomotionMode of the goal in use
+  std::uint32_t goal_reached = 0;         ///< 1: the kWalkToPose target is reached (latched)
+  double goal_distance_m = 0.0;           ///< kWalkToPose: horizontal trunk distance to the target
+  double goal_yaw_error_rad = 0.0;        ///< kWalkToPose: target yaw - yaw, wrapped
+  std::uint32_t manipulation_force = 0;   ///< 1: the latest MPC solve included a manipulation force
 };
 
 }  // namespace locoman

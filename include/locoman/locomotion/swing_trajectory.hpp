@@ -33,6 +33,7 @@ class SwingTrajectory {
   const Vec3& liftoff() const { return liftoff_; }
   const Vec3& touchdown() const { return touchdown_; }
   double durationS() const { return duration_s_; }
+  double apexHeightM() const { return apex_height_m_; }
 
  private:
   Vec3 liftoff_ = Vec3::Zero();

@@ -122,8 +122,22 @@ class ConvexMpc {
   /// forces when there is none yet, and reused_previous is set). Never NaN.
   bool solve(const MpcInput& in, MpcOutput& out);
 
+  /// Everything of the MPC that decides its future outputs besides its
+  /// inputs: the previous plan (the fallback of a failed solve) and the
+  /// diagnostics counters. The QP workspace (condensed matrices, solver
+  /// buffers, solution vector) is rebuilt by every solve and is not part of
+  /// it, so restoreState(state()) + the same inputs give the same bits as an
+  /// uninterrupted run. Fixed-size: a copy is a snapshot (allocation-free).
+  struct State {
+    MpcOutput previous;
+    bool has_previous = false;
+    MpcDiagnostics diagnostics;
+  };
+  const State& state() const { return state_; }
+  void restoreState(const State& state) { state_ = state; }
+
   const MpcConfig& config() const { return config_; }
-  const MpcDiagnostics& diagnostics() const { return diagnostics_; }
+  const MpcDiagnostics& diagnostics() const { return state_.diagnostics; }
   /// The QP of the latest solve (tests, benchmarks, the solver cross-check).
   const QpProblem& lastProblem() const;
   /// Solves the latest QP again with another solver (tests/benchmarks only:
@@ -136,9 +150,7 @@ class ConvexMpc {
   std::unique_ptr<CondensedQp> qp_;
   std::unique_ptr<QpSolver> solver_;
   VecX solution_;
-  MpcOutput previous_;
-  bool has_previous_ = false;
-  MpcDiagnostics diagnostics_;
+  State state_;
 };
 
 }  // namespace locoman

@@ -25,6 +25,19 @@ class IoBackend {
   virtual void write(const CycleOutput& out) = 0;
 };
 
+/// Replaces the object and door observations of a CycleInput: an estimator
+/// (camera, motion capture, ...) in place of the simulator's ground truth.
+/// The IO backend calls it after filling the rest of the record, so it sees
+/// the whole input (in simulation including the ground truth it replaces).
+/// It must set `source = ObservationSource::kEstimate` on what it writes and
+/// may clear `valid`. Runs inside the cycle: same determinism rules as a
+/// controller (no clock, random source, file, thread or allocation).
+class ObservationEstimator {
+ public:
+  virtual ~ObservationEstimator() = default;
+  virtual void estimate(CycleInput& in) = 0;
+};
+
 /// Sees every record pair (run log, metrics). Called outside the controller.
 class CycleObserver {
  public:

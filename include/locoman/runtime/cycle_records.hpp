@@ -8,8 +8,10 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/arm/arm_driver.hpp"  // ArmCommand
 #include "locoman/can/can_frame.hpp"
 #include "locoman/core/fixed_vector.hpp"
+#include "locoman/core/robot_state.hpp"  // BaseStateEstimate, JointCommand, observations, GripperCommand
 #include "locoman/core/types.hpp"
 #include "locoman/runtime/diagnostics.hpp"
 
@@ -24,14 +26,6 @@ struct ImuReading {
   Vec3 accel_mps2 = Vec3::Zero();       ///< specific force, body frame
 };
 
-/// Base state as the IO backend provides it (in simulation: ground truth).
-struct BaseStateEstimate {
-  Vec3 position_m = Vec3::Zero();       ///< trunk centre, world
-  Vec3 rpy_rad = Vec3::Zero();          ///< ZYX Euler angles
-  Vec3 velocity_mps = Vec3::Zero();     ///< world frame
-  Vec3 omega_radps = Vec3::Zero();      ///< world frame
-  bool valid = false;
-};
 
 /// Operator / mission-level commands.
 struct OperatorCommand {
@@ -39,8 +33,14 @@ struct OperatorCommand {
   double vy_mps = 0.0;         ///< lateral speed, yaw-aligned frame
   double yaw_rate_radps = 0.0;
   double height_m = 0.0;       ///< 0: use the configured default
-  bool stop = false;           ///< request a safe stop
+  /// Operator abort / safe stop. Consumers latch it: once seen, a mission
+  /// aborts to its safe stop even if the flag drops again.
+  bool stop = false;
+  /// Operator pause, a level: paused while set, resumed when cleared.
+  bool pause = false;
 };
+
+using ObjectObservationList = std::array<ObjectObservation, kMaxObservedObjects>;
 
 struct CycleInput {
   std::uint64_t tick = 0;                 ///< 1 kHz tick index
@@ -51,22 +51,24 @@ struct CycleInput {
   std::array<bool, kNumLegs> foot_contact{};
   CanFrameList can_rx;                    ///< frames received since the last tick, in order
   OperatorCommand command;
+  /// Objects (boxes) and the door as observed. In simulation these are the
+  /// simulator's ground truth (source = kGroundTruth), as `base` is; an
+  /// ObservationEstimator (runtime/controller.hpp) may replace them. Entries
+  /// past the world's objects have valid = false.
+  ObjectObservationList objects{};
+  DoorObservation door;
 };
 
-/// Per-joint command: tau = tau_ff + kp (q_des - q) + kd (qd_des - qd).
-struct JointCommand {
-  double tau_ff_nm = 0.0;
-  double q_des_rad = 0.0;
-  double qd_des_radps = 0.0;
-  double kp_nm_per_rad = 0.0;
-  double kd_nms_per_rad = 0.0;
-};
 
 struct CycleOutput {
   std::uint64_t tick = 0;
   std::array<JointCommand, kNumLegJoints> joints{};
   CanFrameList can_tx;                    ///< frames to send this tick, in order
   int phase = 0;                          ///< controller-defined phase index
+  GripperCommand gripper = GripperCommand::kKeep;
+  /// The command handed to the arm driver this tick (what the driver then
+  /// sends depends on its state: diag.arm). All zero / disabled without an arm driver.
+  ArmCommand arm_command;
   Diagnostics diag;
 };
 

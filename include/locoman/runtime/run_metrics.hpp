@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// The one metrics observer of simulated and real runs (a CycleObserver,
+/// outside the controller). The base state is CycleInput::base (in
+/// simulation, ground truth).
+///
+/// Over the whole run: largest |roll| and |pitch|, the final height, the OR of
+/// the arm driver's fault flags, the latest MPC solve / failure counters.
+/// From `from_tick` on (the "window"): means of the yaw-aligned forward and
+/// lateral base velocity and of the yaw rate, the largest trunk-height error
+/// against `height_m` above `ground_z_m`, the smallest height, the largest
+/// |roll| and |pitch|, and whether the robot fell (trunk below half the
+/// height, |roll| or |pitch| above 1 rad, or a non-finite height).
+
+#include <cstdint>
+
+#include "locoman/runtime/controller.hpp"
+
+namespace locoman {
+
+class RunMetrics : public CycleObserver {
+ public:
+  RunMetrics(std::uint64_t from_tick, double height_m, double ground_z_m = 0.0);
+  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+
+  std::uint64_t fromTick() const { return from_tick_; }
+  // Window (ticks >= from_tick).
+  std::uint64_t samples() const { return n_; }
+  double meanForwardSpeed() const { return n_ ? sum_forward_ / static_cast<double>(n_) : 0.0; }
+  double meanLateralSpeed() const { return n_ ? sum_lateral_ / static_cast<double>(n_) : 0.0; }
+  double meanYawRate() const { return n_ ? sum_yaw_rate_ / static_cast<double>(n_) : 0.0; }
+  double maxHeightError() const { return max_height_error_; }
+  double maxAbsRoll() const { return max_roll_; }
+  double maxAbsPitch() const { return max_pitch_; }
+  double minHeight() const { return min_height_; }
+  bool fell() const { return fell_; }
+  // Whole run.
+  double maxAbsRollOverRun() const { return run_max_roll_; }
+  double maxAbsPitchOverRun() const { return run_max_pitch_; }
+  double finalHeight() const { return final_height_; }
+  std::uint32_t armFaultFlags() const { return arm_faults_; }
+  std::uint32_t mpcFailures() const { return mpc_failures_; }
+  std::uint32_t mpcSolves() const { return mpc_solves_; }
+
+ private:
+  std::uint64_t from_tick_;
+  double height_m_, ground_z_m_;
+  std::uint64_t n_ = 0;
+  double sum_forward_ = 0.0, sum_lateral_ = 0.0, sum_yaw_rate_ = 0.0;
+  double max_height_error_ = 0.0, max_roll_ = 0.0, max_pitch_ = 0.0, min_height_ = 1e9;
+  bool fell_ = false;
+  double run_max_roll_ = 0.0, run_max_pitch_ = 0.0, final_height_ = 0.0;
+  std::uint32_t arm_faults_ = 0, mpc_failures_ = 0, mpc_solves_ = 0;
+};
+
+}  // namespace locoman
