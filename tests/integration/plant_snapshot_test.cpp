@@ -3,8 +3,10 @@
 // operator command, so a stand run resumed from tick 3000 (same plant or a
 // fresh one, the controller restored from a copy) ends in the same state as
 // the uninterrupted run, also with bus faults active across the snapshot.
-// The walking controller is not copyable (ConvexMpc owns its solver); it is
-// resumed by re-running its recorded inputs, checked here too.
+// The walking controller is not copyable (ConvexMpc owns its solver
+// workspace); it is resumed from a copy of its State (CoreController::
+// saveState / restoreState), or by re-running its recorded inputs, both
+// checked here too.
 
 #include <gtest/gtest.h>
 
@@ -20,6 +22,7 @@
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
+#include "locoman/locomotion/locomotion_core.hpp"
 #include "sim/scenario.hpp"
 
 namespace locoman {
@@ -30,26 +33,21 @@ namespace {
 static_assert(std::is_copy_constructible_v<StandController>, "StandController must stay copyable (snapshots)");
 static_assert(!std::is_copy_constructible_v<WalkController>,
               "WalkController became copyable: snapshot it by copy and update this test and docs/simulator.md");
+static_assert(std::is_copy_constructible_v<CoreController::State>, "the core controller's state must be a value");
 
 constexpr std::uint64_t kSnapTick = 3000;
 constexpr std::uint64_t kEndTick = 6000;
 
-/// The stand scenario's plant and controller, set up as runStandScenario does.
+/// The stand scenario's plant and controller, built by the scenario builder
+/// (as runStandScenario does); driven here by loops of its own.
 struct StandRig {
-  sim::ScenarioFiles files;
-  sim::SimPlant plant{files};
-  StandConfig config = loadStandConfig("config/controller/stand.yaml");
-  ArmDriverConfig arm = loadArmDriverConfig(files.arm_driver);
-  StandController controller{plant.model(), config, arm};
-
-  StandRig() {
-    LegJointArray q0{};
-    for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = controller.crouchJoints(leg)[j];
-    BasePose start;
-    start.position_m = Vec3(0.0, 0.0, plant.world().groundTouchHeight(q0));
-    plant.world().setInitialPose(start, q0, config.arm_q_rad);
-  }
+  sim::Scenario scenario{[] {
+    sim::ScenarioDescription d;
+    d.controller = sim::ScenarioController::kStand;
+    return d;
+  }()};
+  sim::SimPlant& plant = scenario.plant();
+  StandController& controller = *scenario.standController();
 };
 
 /// Runs ticks [first, last) with a new CycleLoop.
@@ -193,47 +191,34 @@ class InputRecorder : public CycleObserver {
 // restored the run continues identically.
 TEST(PlantSnapshot, WalkResumesByReplayingTheRecordedInputs) {
   constexpr std::uint64_t kSnap = 1500, kEnd = 2500;  // stand-up ends at 1000, then MPC balance
-  const sim::ScenarioFiles files;
-  const LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
-  const MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
-  const ArmDriverConfig arm = loadArmDriverConfig(files.arm_driver);
-  OperatorCommand command;
-  command.vx_mps = 0.2;
-  const auto setUp = [&](sim::SimPlant& plant, WalkController& walk) {
-    LegJointArray q0{};
-    for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * 3 + j] = walk.standJoints(leg)[j];
-    BasePose pose;
-    pose.position_m = Vec3(0.0, 0.0, plant.world().groundTouchHeight(q0));
-    plant.world().setInitialPose(pose, q0, 0.0);
-    plant.backend().setOperatorCommand(command);
-  };
+  sim::ScenarioDescription d;
+  d.controller = sim::ScenarioController::kWalk;
+  d.command.vx_mps = 0.2;
+  const LocomotionConfig loco = loadLocomotionConfig(d.locomotion_file);
+  const MpcConfig mpc = loadMpcConfig(d.mpc_file);
+  const ArmDriverConfig arm = loadArmDriverConfig(d.files.arm_driver);
 
-  sim::SimPlant ref(files);
-  WalkController ref_walk(ref.model(), loco, mpc, &arm);
-  setUp(ref, ref_walk);
-  run(ref, ref_walk, 0, kEnd);
-  const std::string hash_a = ref.stateHash();
+  sim::Scenario ref(d);
+  run(ref.plant(), ref.controller(), 0, kEnd);
+  const std::string hash_a = ref.plant().stateHash();
 
-  sim::SimPlant b(files);
-  WalkController walk(b.model(), loco, mpc, &arm);
-  setUp(b, walk);
+  sim::Scenario b(d);
   InputRecorder rec;
   {
     LoopOptions o;
     o.max_ticks = kSnap;
-    CycleLoop loop(b.backend(), walk, o);
+    CycleLoop loop(b.plant().backend(), b.controller(), o);
     loop.addObserver(&rec);
     loop.run();
   }
-  const sim::PlantSnapshot snap = b.snapshot();
+  const sim::PlantSnapshot snap = b.plant().snapshot();
   ASSERT_EQ(rec.inputs.size(), kSnap);
-  run(b, walk, kSnap, kEnd);
-  EXPECT_EQ(b.stateHash(), hash_a);
+  run(b.plant(), b.controller(), kSnap, kEnd);
+  EXPECT_EQ(b.plant().stateHash(), hash_a);
 
   // Fresh plant from the snapshot; fresh controller brought to tick kSnap by
   // its recorded inputs (the outputs are discarded: the plant already has them).
-  sim::SimPlant c(files);
+  sim::SimPlant c(d.files);
   c.restore(snap);
   WalkController replayed(c.model(), loco, mpc, &arm);
   CycleOutput scratch;
@@ -243,11 +228,47 @@ TEST(PlantSnapshot, WalkResumesByReplayingTheRecordedInputs) {
   EXPECT_EQ(c.world().stateHash(), ref.world().stateHash());
 
   // Without the replay the controller starts over (stand-up from tick kSnap) and the run differs.
-  sim::SimPlant d(files);
-  d.restore(snap);
-  WalkController cold(d.model(), loco, mpc, &arm);
-  run(d, cold, kSnap, kEnd);
-  EXPECT_NE(d.stateHash(), hash_a);
+  sim::SimPlant e(d.files);
+  e.restore(snap);
+  WalkController cold(e.model(), loco, mpc, &arm);
+  run(e, cold, kSnap, kEnd);
+  EXPECT_NE(e.stateHash(), hash_a);
+}
+
+// The step debugger's goto: plant snapshot + a copy of the controller's State,
+// restored into a fresh plant and a fresh controller, continue bit for bit
+// (trotting, with MPC solves, swings and the arm driver inside the window).
+TEST(PlantSnapshot, WalkResumesFromACopyOfTheControllerState) {
+  constexpr std::uint64_t kSnap = 2300, kEnd = 3300;  // goal phase (trot) from 1500
+  sim::ScenarioDescription d;
+  d.controller = sim::ScenarioController::kWalk;
+  d.command.vx_mps = 0.3;
+  d.command.yaw_rate_radps = 0.2;
+
+  sim::Scenario ref(d);
+  run(ref.plant(), ref.controller(), 0, kEnd);
+  const std::string hash_a = ref.plant().stateHash();
+  const std::uint64_t core_a = LocomotionCore::stateHash(ref.walkController()->core().state());
+
+  sim::Scenario b(d);
+  run(b.plant(), b.controller(), 0, kSnap);
+  const sim::PlantSnapshot snap = b.plant().snapshot();
+  const CoreController::State saved = b.walkController()->saveState();
+  EXPECT_EQ(LocomotionCore::stateHash(saved.core), LocomotionCore::stateHash(b.walkController()->core().state()));
+  ASSERT_EQ(b.walkController()->gait().gait(), GaitType::kTrot);
+
+  sim::Scenario c(d);  // fresh plant and controller
+  c.plant().restore(snap);
+  c.walkController()->restoreState(saved);
+  run(c.plant(), c.controller(), kSnap, kEnd);
+  EXPECT_EQ(c.plant().stateHash(), hash_a);
+  EXPECT_EQ(LocomotionCore::stateHash(c.walkController()->core().state()), core_a);
+
+  // The state matters: a restored plant with the fresh controller's own state diverges.
+  sim::Scenario e(d);
+  e.plant().restore(snap);
+  run(e.plant(), e.controller(), kSnap, kEnd);
+  EXPECT_NE(e.plant().stateHash(), hash_a);
 }
 
 }  // namespace

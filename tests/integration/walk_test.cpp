@@ -9,11 +9,11 @@
 #include <string>
 #include <memory>
 
-#include "locoman/config/robot_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/run_metrics.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "sim/scenario.hpp"
@@ -23,39 +23,30 @@ namespace {
 
 constexpr double kTick = 0.001;
 
+/// A walk run built by the scenario builder (plant, WalkController, arm over CAN).
 struct WalkSim {
-  // The plant: ODE world, arm motor on the virtual CAN bus, sim backend.
-  sim::SimPlant plant{sim::ScenarioFiles{}};
-  const RobotModel& model = plant.model();
-  ArmDriverConfig arm_driver = loadArmDriverConfig("config/arm/driver.yaml");
-  LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
-  MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
-  std::unique_ptr<WalkController> walk;
-  sim::World* world = &plant.world();
-  sim::SimBackend* backend = &plant.backend();
-  std::unique_ptr<CycleLoop> loop;
+  std::unique_ptr<sim::Scenario> scenario;
+  LocomotionConfig loco;
+  WalkController* walk = nullptr;
+  sim::World* world = nullptr;
+  CycleLoop* loop = nullptr;
 
-  /// `crouch_q`: start from these joints (right-leg hip sign, mirrored) instead of the nominal stance.
-  explicit WalkSim(GaitType gait, const OperatorCommand& command, const Vec3* crouch_q = nullptr) {
-    loco.walking_gait = gait;
-    walk = std::make_unique<WalkController>(model, loco, mpc, &arm_driver);
-    LegJointArray q0{};
-    for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) {
-        q0[leg * 3 + j] = crouch_q ? (*crouch_q)[j] : walk->standJoints(leg)[j];
-        if (crouch_q && j == 0) q0[leg * 3] *= -legSideSign(leg);
-      }
-    BasePose pose;
-    pose.position_m = Vec3(0.0, 0.0, world->groundTouchHeight(q0));
-    world->setInitialPose(pose, q0, 0.0);
-    backend->setOperatorCommand(command);
-    loop = std::make_unique<CycleLoop>(*backend, *walk, LoopOptions{});
+  /// `crouch`: start from the stand configuration's crouch instead of the nominal stance.
+  WalkSim(GaitType gait, const OperatorCommand& command, bool crouch = false) {
+    sim::ScenarioDescription d;
+    d.controller = sim::ScenarioController::kWalk;
+    d.walking_gait = gait;
+    d.command = command;
+    d.start = crouch ? sim::ScenarioStart::kCrouch : sim::ScenarioStart::kNominalStance;
+    scenario = std::make_unique<sim::Scenario>(d);
+    loco = scenario->locomotionConfig();
+    walk = scenario->walkController();
+    world = &scenario->world();
+    loop = &scenario->loop();
   }
   /// Gait start + 1 s (the command ramp is over by then).
   std::uint64_t settledTick() const { return walk->walkStartTick() + 1000; }
-  void run(std::uint64_t ticks) {
-    for (std::uint64_t i = 0; i < ticks; ++i) ASSERT_TRUE(loop->stepOnce());
-  }
+  void run(std::uint64_t ticks) { ASSERT_TRUE(scenario->runTicks(ticks)); }
 };
 
 OperatorCommand cmd(double vx, double vy, double wz) {
@@ -75,7 +66,7 @@ class LateralSpeedPeak : public CycleObserver {
   double peak = 0.0;
 };
 
-void expectUpright(const WalkMetrics& m, double height_tol, double angle_tol) {
+void expectUpright(const RunMetrics& m, double height_tol, double angle_tol) {
   EXPECT_FALSE(m.fell());
   EXPECT_LT(m.maxHeightError(), height_tol);
   EXPECT_LT(m.maxAbsRoll(), angle_tol);
@@ -85,7 +76,7 @@ void expectUpright(const WalkMetrics& m, double height_tol, double angle_tol) {
 
 TEST(Walk, StandsTenSeconds) {
   WalkSim s(GaitType::kStand, cmd(0, 0, 0));
-  WalkMetrics m(s.walk->balanceStartTick() + 500, s.loco.start.default_height_m);
+  RunMetrics m(s.walk->balanceStartTick() + 500, s.loco.start.default_height_m);
   s.loop->addObserver(&m);
   s.run(10000);
   expectUpright(m, 0.01, 0.02);
@@ -97,7 +88,7 @@ TEST(Walk, StandsTenSeconds) {
 
 TEST(Walk, TrotsInPlaceTenSeconds) {
   WalkSim s(GaitType::kTrot, cmd(0, 0, 0));
-  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  RunMetrics m(s.settledTick(), s.loco.start.default_height_m);
   s.loop->addObserver(&m);
   s.run(s.walk->walkStartTick() + 10000);
   expectUpright(m, 0.03, 0.1);
@@ -110,7 +101,7 @@ TEST(Walk, TrotsInPlaceTenSeconds) {
 
 TEST(Walk, TrotsForwardAtHalfMetrePerSecond) {
   WalkSim s(GaitType::kTrot, cmd(0.5, 0, 0));
-  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  RunMetrics m(s.settledTick(), s.loco.start.default_height_m);
   s.loop->addObserver(&m);
   s.run(s.walk->walkStartTick() + 10000);
   expectUpright(m, 0.03, 0.1);
@@ -131,7 +122,7 @@ TEST(Walk, TrotsForwardAtHalfMetrePerSecond) {
 
 TEST(Walk, TurnsInPlace) {
   WalkSim s(GaitType::kTrot, cmd(0, 0, 0.5));
-  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  RunMetrics m(s.settledTick(), s.loco.start.default_height_m);
   s.loop->addObserver(&m);
   s.run(s.walk->walkStartTick() + 10000);
   expectUpright(m, 0.03, 0.1);
@@ -143,14 +134,14 @@ TEST(Walk, TurnsInPlace) {
 TEST(Walk, RecoversFromLateralPush) {
   WalkSim s(GaitType::kTrot, cmd(0.3, 0, 0));
   const std::uint64_t push_tick = s.settledTick() + 1000;
-  WalkMetrics before(s.settledTick(), s.loco.start.default_height_m);
+  RunMetrics before(s.settledTick(), s.loco.start.default_height_m);
   s.loop->addObserver(&before);
   s.run(push_tick - s.loop->nextTick());
   // 60 N for 0.1 s at the trunk centre, to the left.
   s.world->applyExternalForce(Vec3(0.0, 60.0, 0.0), 100);
   const double y_push = s.world->sensors().base.position_m.y();
-  WalkMetrics after(push_tick, s.loco.start.default_height_m);
-  WalkMetrics recovered(push_tick + 2000, s.loco.start.default_height_m);
+  RunMetrics after(push_tick, s.loco.start.default_height_m);
+  RunMetrics recovered(push_tick + 2000, s.loco.start.default_height_m);
   LateralSpeedPeak peak;
   s.loop->addObserver(&after);
   s.loop->addObserver(&recovered);
@@ -169,11 +160,10 @@ TEST(Walk, RecoversFromLateralPush) {
 }
 
 TEST(Walk, StandsUpFromACrouchAndTrots) {
-  const Vec3 crouch(0.0, 1.25, -2.6);
-  WalkSim s(GaitType::kTrot, cmd(0.3, 0, 0), &crouch);
+  WalkSim s(GaitType::kTrot, cmd(0.3, 0, 0), true);
   const double z0 = s.world->sensors().base.position_m.z();
   ASSERT_LT(z0, 0.2);
-  WalkMetrics m(s.settledTick(), s.loco.start.default_height_m);
+  RunMetrics m(s.settledTick(), s.loco.start.default_height_m);
   s.loop->addObserver(&m);
   s.run(s.settledTick() + 3000);
   expectUpright(m, 0.03, 0.1);

@@ -115,6 +115,12 @@ struct LocomotionGoal {
   ManipulationPoint manipulation_point = ManipulationPoint::kGripper;
   std::array<Vec3, kMpcMaxHorizon> manipulation_point_world_m{};  ///< kGiven only
 
+  /// Every vector zero (Eigen leaves a default-constructed vector uninitialised).
+  LocomotionGoal() {
+    for (Vec3& f : manipulation_force_world_n) f.setZero();
+    for (Vec3& p : manipulation_point_world_m) p.setZero();
+  }
+
   /// Fills body[0..kMpcMaxHorizon) with one reference and sets has_body_reference.
   void setBodyReference(const BodyReference& ref) {
     has_body_reference = true;

@@ -85,6 +85,14 @@ struct MpcInput {
   std::array<Vec3, kMpcMaxHorizon> manipulation_force_world_n{};
   std::array<Vec3, kMpcMaxHorizon> gripper_position_world_m{};
 
+  /// Every entry zero (Eigen leaves a default-constructed vector uninitialised).
+  MpcInput() {
+    for (auto& step : foot_position_world_m)
+      for (Vec3& f : step) f.setZero();
+    for (Vec3& f : manipulation_force_world_n) f.setZero();
+    for (Vec3& g : gripper_position_world_m) g.setZero();
+  }
+
   /// Convenience: same feet for every step.
   void setFeetConstant(const std::array<Vec3, kNumLegs>& feet_world_m) {
     for (auto& step : foot_position_world_m) step = feet_world_m;
@@ -104,6 +112,13 @@ struct MpcOutput {
   double cost = 0.0;               ///< eq:cost at the solution (sum of both norms)
   bool reused_previous = false;    ///< QP failed; this is the previous plan shifted
   int stance_variables = 0;        ///< number of QP variables (3 per stance foot-step)
+
+  /// Every force zero (Eigen leaves a default-constructed vector uninitialised).
+  MpcOutput() {
+    for (Vec3& f : foot_force_world_n) f.setZero();
+    for (auto& step : force_world_n)
+      for (Vec3& f : step) f.setZero();
+  }
 };
 
 class SrbModel;
