@@ -146,6 +146,18 @@ void LocomotionCore::step(const LocomotionInput& in, const LocomotionGoal& goal,
     if (s.goal_phase) s.gait.requestGait(moving ? goal.gait : GaitType::kStand);
     s.gait.update(in.tick);
     updateCommand(in, goalVelocity(in, goal, moving), goalHeight(goal, 0));
+    if (to_pose && s.goal_phase) {
+      // Near the target the reference pose is the target itself, so the trunk
+      // settles on it when the gait stops (the velocity alone leaves the lag).
+      const PoseTarget& p = goal.pose;
+      const double yaw = in.base.rpy_rad.z();
+      if (std::hypot(p.x_m - in.base.position_m.x(), p.y_m - in.base.position_m.y()) <= loco_.start.max_position_lag_m) {
+        s.p_des.x() = p.x_m;
+        s.p_des.y() = p.y_m;
+      }
+      const double e_yaw = wrapAngle(p.yaw_rad - yaw);
+      if (std::abs(e_yaw) <= loco_.start.max_yaw_lag_rad) s.yaw_des = yaw + e_yaw;
+    }
     const BaseKinematics base = kinematicsOf(in.base);
     updateFootholds(in, base, referenceHeight(goalHeight(goal, 0), in.tick));
 
