@@ -1,6 +1,8 @@
 // The walking controller's 1 kHz path allocates nothing: 1000 ticks of
 // WalkController::step on a fixed standing input (balance, then trot with
-// lift-offs, touch-downs and MPC solves) under a counting global operator new.
+// lift-offs, touch-downs and MPC solves) under a counting global operator new;
+// the same for a GoalController whose goal has body references and a
+// manipulation force, with the arm driver.
 
 #include <gtest/gtest.h>
 
@@ -9,6 +11,7 @@
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
+#include "locoman/runtime/core_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "support/alloc_counter.hpp"
 
@@ -83,6 +86,49 @@ TEST(LocomotionAlloc, WithTheArmDriverStepped) {
   }
   EXPECT_EQ(test::allocationCount() - before, 0);
   EXPECT_GT(frames, 0u);
+}
+
+TEST(LocomotionAlloc, GoalWithManipulationForceAndBodyReferences) {
+  const RobotModel model(loadRobotConfig("config/robot/aliengo.yaml"));
+  LocomotionConfig loco = loadLocomotionConfig("config/controller/locomotion.yaml");
+  loco.start.stand_up_ticks = 50;
+  loco.start.balance_ticks = 100;
+  const MpcConfig mpc = loadMpcConfig("config/controller/mpc.yaml");
+  const ArmDriverConfig arm = loadArmDriverConfig("config/arm/driver.yaml");
+  GoalController ctrl(model, loco, mpc, &arm);
+  LocomotionGoal goal;
+  goal.mode = LocomotionMode::kVelocity;
+  goal.vx_mps = 0.3;
+  BodyReference b;
+  b.height_m = 0.36;
+  b.pitch_rad = 0.05;
+  b.roll_rad = -0.02;
+  b.offset_x_m = 0.03;
+  goal.setBodyReference(b);
+  goal.setManipulationForce(Vec3(0.0, 0.0, -29.43));
+  goal.arm.hold = false;
+  goal.arm.q_rad = 0.5;
+  ctrl.setGoal(goal);
+  ctrl.setGripper(GripperCommand::kClose);
+  CycleInput in;
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    for (int j = 0; j < kJointsPerLeg; ++j) in.q_rad[leg * 3 + j] = ctrl.standJoints(leg)[j];
+  in.base.position_m = Vec3(0.0, 0.0, loco.start.default_height_m);
+  in.base.valid = true;
+  CycleOutput out;
+  int liftoffs = 0;
+  const long before = test::allocationCount();
+  for (std::uint64_t t = 0; t < 1000; ++t) {
+    in.tick = t;
+    ctrl.step(in, out);
+    for (int leg = 0; leg < kNumLegs; ++leg) liftoffs += ctrl.gait().liftedOff(leg) ? 1 : 0;
+  }
+  EXPECT_EQ(test::allocationCount() - before, 0);
+  EXPECT_GE(out.diag.mpc.solves, 25u);
+  EXPECT_GE(liftoffs, 8);
+  EXPECT_TRUE(ctrl.lastMpcInput().has_manipulation_force);
+  EXPECT_EQ(out.gripper, GripperCommand::kClose);
+  EXPECT_FALSE(out.arm_command.hold);
 }
 
 }  // namespace
