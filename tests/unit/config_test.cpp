@@ -123,3 +123,13 @@ TEST(Config, GenericNodeAccessors) {
   EXPECT_THROW(m.getInt("a", 4, 10), Error);
   EXPECT_THROW(ConfigNode::loadString("x: 1.5\n", "t.yaml").getInt("x", 0, 3), Error);
 }
+
+TEST(Config, GripperGraspDistance) {
+  EXPECT_DOUBLE_EQ(loadRobotConfig("config/robot/aliengo.yaml").gripper.grasp_distance_m, 0.04);
+  const std::string bad = replaceOnce(robotText(), "grasp_distance_m: 0.04", "grasp_distance_m: -0.1");
+  const std::string err = errorOf(bad);
+  EXPECT_NE(err.find("gripper.grasp_distance_m"), std::string::npos) << err;
+  EXPECT_NE(err.find("robot.yaml:" + std::to_string(lineOf(bad, "grasp_distance_m: -0.1"))), std::string::npos) << err;
+  const std::string missing = errorOf(replaceOnce(robotText(), "  grasp_distance_m: 0.04\n", ""));
+  EXPECT_NE(missing.find("key 'gripper'"), std::string::npos) << missing;  // the section is then empty
+}

@@ -81,6 +81,20 @@ TEST(LocomotionConfig, StrictErrorsNameFileLineKey) {
               "gaits.trot.phase_offsets");
 }
 
+TEST(LocomotionConfig, GoalAndArmSections) {
+  const LocomotionConfig& c = config();
+  EXPECT_DOUBLE_EQ(c.goal.min_height_m, 0.15);
+  EXPECT_DOUBLE_EQ(c.goal.max_height_m, 0.6);
+  EXPECT_DOUBLE_EQ(c.goal.position_gain_per_s, 1.0);
+  EXPECT_TRUE(c.arm.gravity_feedforward);
+  const std::string base = shippedText();
+  expectError(replaceOnce(base, "max_height_m: 0.6", "max_height_m: 0.1"), "goal.max_height_m");
+  expectError(replaceOnce(base, "min_height_m: 0.15", "min_height_m: 0.4"), "goal.min_height_m");
+  expectError(replaceOnce(base, "position_gain_per_s: 1.0", "position_gain_per_s: 0"),
+              "goal.walk_to_pose.position_gain_per_s");
+  expectError(replaceOnce(base, "  gravity_feedforward: true", "  gravity_feedforward: 3"), "arm.gravity_feedforward");
+}
+
 TEST(LocomotionConfig, GaitNames) {
   EXPECT_EQ(gaitFromName("pace"), GaitType::kPace);
   EXPECT_STREQ(gaitName(GaitType::kWalk), "walk");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "locoman/core/error.hpp"
@@ -157,6 +158,125 @@ TEST(SimBackend, HeldArmHoldsItsAngle) {
   // Static PD droop: gravity torque of the link / kp.
   EXPECT_NEAR(w.sensors().arm_q_rad, 0.6, 0.15);
   EXPECT_LT(std::abs(w.sensors().arm_qd_radps), 0.01);
+}
+
+}  // namespace
+}  // namespace locoman::sim
+
+namespace locoman::sim {
+namespace {
+
+/// The robot above the 3 kg box with the gripper `gap_m` above its grasp point
+/// (legs folded, the trunk placed so; a few ticks of free fall do not matter).
+struct GripperRig {
+  World world{robot(), loadWorldConfig("config/world/box_3kg.yaml")};
+  HeldArmConfig held;
+  std::unique_ptr<HeldArmPlant> arm;
+  std::unique_ptr<SimBackend> backend;
+  CycleInput in;
+  CycleOutput out;
+
+  explicit GripperRig(double gap_m) {
+    const double q_arm = 0.963;  // gripper x = 0.30 + 0.35 cos q = 0.5 m, over the box centre
+    const RobotConfig& rc = world.robotConfig();
+    const BoxConfig& box = world.worldConfig().boxes[0];
+    const Vec3 grasp = box.position_m + graspPointInBox(box);
+    BasePose p;
+    p.position_m = Vec3(grasp.x() - rc.arm.mount_m.x() - rc.arm.link_length_m * std::cos(q_arm), 0.0,
+                        grasp.z() + gap_m - rc.arm.mount_m.z() + rc.arm.link_length_m * std::sin(q_arm));
+    world.setInitialPose(p, legPose(1.2, -2.4), q_arm);
+    held.q_rad = q_arm;
+    arm = std::make_unique<HeldArmPlant>(held, rc.arm.actuator.torque_limit_nm);
+    backend = std::make_unique<SimBackend>(world, *arm);
+  }
+  void tick(GripperCommand g) {
+    backend->read(world.tick(), in);
+    out = CycleOutput{};
+    out.gripper = g;
+    for (JointCommand& c : out.joints) c.kd_nms_per_rad = 0.0;
+    backend->write(out);
+  }
+};
+
+TEST(SimBackendObjects, GraspPointIsTheTopFaceCentre) {
+  BoxConfig b;
+  b.size_m = Vec3(0.2, 0.3, 0.14);
+  EXPECT_EQ(graspPointInBox(b), Vec3(0.0, 0.0, 0.07));
+  BodyState s;
+  s.position_m = Vec3(1.0, 2.0, 0.07);
+  s.orientation = Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitX()));  // top face now towards -y
+  EXPECT_LT((graspPointWorld(b, s) - Vec3(1.0, 2.0 - 0.07, 0.07)).norm(), 1e-12);
+}
+
+TEST(SimBackendObjects, ObservationsAreTheGroundTruth) {
+  GripperRig r(0.01);
+  r.tick(GripperCommand::kKeep);
+  r.backend->read(r.world.tick(), r.in);
+  const ObjectObservation& o = r.in.objects[0];
+  EXPECT_TRUE(o.valid);
+  EXPECT_EQ(o.source, ObservationSource::kGroundTruth);
+  EXPECT_EQ(o.index, 0);
+  EXPECT_EQ(o.position_m, r.world.sensors().boxes[0].state.position_m);
+  EXPECT_FALSE(o.attached);
+  for (int i = 1; i < kMaxObservedObjects; ++i) EXPECT_FALSE(r.in.objects[i].valid) << i;
+  EXPECT_FALSE(r.in.door.valid);  // this world has no door
+
+  // A door world: the door is observed, latched and closed.
+  World w(robot(), loadWorldConfig("config/world/door.yaml"));
+  HeldArmPlant arm(HeldArmConfig{}, 48.0);
+  SimBackend b(w, arm);
+  CycleInput in;
+  b.read(0, in);
+  EXPECT_TRUE(in.door.valid);
+  EXPECT_EQ(in.door.source, ObservationSource::kGroundTruth);
+  EXPECT_TRUE(in.door.latched);
+  EXPECT_NEAR(in.door.angle_rad, 0.0, 1e-9);
+  EXPECT_FALSE(in.objects[0].valid);
+}
+
+/// Replaces the ground truth (as a real estimator would), shifted by 1 cm.
+class ShiftEstimator : public ObservationEstimator {
+ public:
+  void estimate(CycleInput& in) override {
+    for (ObjectObservation& o : in.objects) {
+      if (!o.valid) continue;
+      o.position_m.x() += 0.01;
+      o.source = ObservationSource::kEstimate;
+    }
+  }
+};
+
+TEST(SimBackendObjects, AnEstimatorReplacesTheGroundTruth) {
+  GripperRig r(0.01);
+  ShiftEstimator est;
+  r.backend->setObservationEstimator(&est);
+  r.backend->read(r.world.tick(), r.in);
+  EXPECT_EQ(r.in.objects[0].source, ObservationSource::kEstimate);
+  EXPECT_NEAR(r.in.objects[0].position_m.x() - r.world.sensors().boxes[0].state.position_m.x(), 0.01, 1e-12);
+  r.backend->setObservationEstimator(nullptr);
+  r.backend->read(r.world.tick(), r.in);
+  EXPECT_EQ(r.in.objects[0].source, ObservationSource::kGroundTruth);
+}
+
+TEST(SimBackendObjects, CloseAttachesWithinTheGraspDistanceOpenReleases) {
+  const double reach = robot().gripper.grasp_distance_m;
+  {
+    GripperRig far(reach + 0.03);  // out of reach: close grasps nothing
+    far.tick(GripperCommand::kClose);
+    EXPECT_EQ(far.world.attachTarget(), AttachTarget::kNone);
+  }
+  GripperRig r(0.5 * reach);
+  r.tick(GripperCommand::kKeep);
+  EXPECT_EQ(r.world.attachTarget(), AttachTarget::kNone);  // keep does not grasp
+  r.tick(GripperCommand::kClose);
+  EXPECT_EQ(r.world.attachTarget(), AttachTarget::kBox);
+  r.tick(GripperCommand::kKeep);
+  r.backend->read(r.world.tick(), r.in);
+  EXPECT_TRUE(r.in.objects[0].attached);
+  r.tick(GripperCommand::kOpen);
+  EXPECT_EQ(r.world.attachTarget(), AttachTarget::kNone);
+  r.backend->read(r.world.tick(), r.in);
+  EXPECT_FALSE(r.in.objects[0].attached);
 }
 
 }  // namespace
