@@ -89,9 +89,15 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
       walk_ = c.get();
       core_ = c.get();
       controller_ = std::move(c);
-    } else {
+    } else if (d.controller == ScenarioController::kGoal) {
       auto c = std::make_unique<GoalController>(model, loco_, mpc_, &arm_driver_);
       goal_ = c.get();
+      core_ = c.get();
+      controller_ = std::move(c);
+    } else {
+      if (!d.make_controller) throw Error("scenario: a custom controller needs make_controller");
+      std::unique_ptr<CoreController> c = d.make_controller(model, loco_, mpc_, &arm_driver_);
+      if (!c) throw Error("scenario: make_controller returned no controller");
       core_ = c.get();
       controller_ = std::move(c);
     }

@@ -6,6 +6,7 @@
 /// pose (ScenarioDescription -> Scenario). The `stand` and `walk` commands and
 /// the simulation tests all build their runs here.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -87,7 +88,13 @@ enum class ScenarioController {
   kStand,  ///< StandController: crouch, joint-PD stand-up, hold (config/controller/stand.yaml)
   kWalk,   ///< WalkController: the goal from the operator command (baseline MPC)
   kGoal,   ///< GoalController: a LocomotionGoal the caller sets (scenario.goalController())
+  kCustom, ///< a CoreController from ScenarioDescription::make_controller (e.g. the mission controller)
 };
+
+/// Builds the controller of a kCustom scenario from the loaded configs (the
+/// arm driver config is always given: the arm runs over CAN).
+using CoreControllerFactory = std::function<std::unique_ptr<CoreController>(
+    const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc, const ArmDriverConfig* arm_driver)>;
 
 /// How the robot starts (at rest, feet just touching the ground).
 enum class ScenarioStart {
@@ -103,6 +110,7 @@ struct ScenarioDescription {
   std::string mpc_file = "config/controller/mpc.yaml";
   std::string stand_file = "config/controller/stand.yaml";
   ScenarioController controller = ScenarioController::kWalk;
+  CoreControllerFactory make_controller;   ///< kCustom only
   /// Overrides: used instead of the files when set.
   std::optional<LocomotionConfig> locomotion;
   std::optional<MpcConfig> mpc;

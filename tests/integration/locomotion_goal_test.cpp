@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 
+#include "locoman/core/error.hpp"
 #include "locoman/locomotion/locomotion_goal.hpp"
 #include "locoman/runtime/core_controller.hpp"
 #include "locoman/runtime/run_metrics.hpp"
@@ -184,6 +185,31 @@ TEST(LocomotionGoal, ManipulationForceOfAHeldBoxKeepsTheHeightErrorSmaller) {
   std::printf("height error: baseline %.4f m, with f_m %.4f m; |pitch| %.4f / %.4f rad\n", base.max_height_error_m,
               loco.max_height_error_m, base.max_abs_pitch_rad, loco.max_abs_pitch_rad);
   EXPECT_LT(loco.max_height_error_m, base.max_height_error_m);
+}
+
+// A controller of the caller's own (kCustom), built by the scenario builder
+// from the same configs: here a CoreController that stands at 0.34 m.
+class LowStand final : public CoreController {
+ public:
+  using CoreController::CoreController;
+
+ protected:
+  void makeGoal(const CycleInput&, LocomotionGoal& goal, GripperCommand&) override { goal.height_m = 0.34; }
+};
+
+TEST(LocomotionGoal, ScenarioBuildsACustomCoreController) {
+  sim::ScenarioDescription d;
+  d.controller = sim::ScenarioController::kCustom;
+  d.make_controller = [](const RobotModel& m, const LocomotionConfig& l, const MpcConfig& c,
+                         const ArmDriverConfig* a) { return std::make_unique<LowStand>(m, l, c, a); };
+  sim::Scenario s(d);
+  ASSERT_NE(s.coreController(), nullptr);
+  EXPECT_EQ(s.goalController(), nullptr);
+  ASSERT_NE(s.coreController()->armDriver(), nullptr);
+  ASSERT_TRUE(s.runTicks(s.coreController()->walkStartTick() + 2000));
+  EXPECT_NEAR(s.world().sensors().base.position_m.z(), 0.34, 0.01);
+  d.make_controller = nullptr;
+  EXPECT_THROW(sim::Scenario{d}, Error);
 }
 
 }  // namespace

@@ -154,6 +154,35 @@ TEST(WalkController, StopCommandReturnsToStandAtASafeTick) {
   EXPECT_EQ(out.diag.loco.stance_mask, 0xFu);
 }
 
+TEST(WalkController, PauseStandsUntilResumed) {
+  Fixture f;
+  WalkController w(f.model, f.loco, f.mpc);
+  CycleInput in = f.standing(w);
+  in.command.vx_mps = 0.5;
+  CycleOutput out;
+  std::uint64_t t = 0;
+  for (; t < 600; ++t) {
+    in.tick = t;
+    w.step(in, out);
+  }
+  ASSERT_EQ(w.gait().gait(), GaitType::kTrot);
+  in.command.pause = true;
+  for (; t < 1600; ++t) {
+    in.tick = t;
+    w.step(in, out);
+  }
+  EXPECT_EQ(w.gait().gait(), GaitType::kStand);
+  EXPECT_EQ(w.filteredCommand(), Vec3::Zero());
+  EXPECT_EQ(w.goal().mode, LocomotionMode::kStand);
+  in.command.pause = false;  // a level: resumes
+  for (; t < 2200; ++t) {
+    in.tick = t;
+    w.step(in, out);
+  }
+  EXPECT_EQ(w.gait().gait(), GaitType::kTrot);
+  EXPECT_GT(w.filteredCommand().x(), 0.4);
+}
+
 TEST(WalkController, StepsTheArmDriver) {
   Fixture f;
   const ArmDriverConfig arm = loadArmDriverConfig("config/arm/driver.yaml");
@@ -170,6 +199,10 @@ TEST(WalkController, StepsTheArmDriver) {
   // Enabling sends frames to the motor (no motor answers here, so it later faults).
   EXPECT_GT(frames, 0);
   EXPECT_GT(out.diag.arm.frames_sent, 0u);
+  // The command handed to the driver is in the record: enabled, holding.
+  EXPECT_TRUE(out.arm_command.enable);
+  EXPECT_TRUE(out.arm_command.hold);
+  EXPECT_EQ(out.gripper, GripperCommand::kKeep);
 }
 
 TEST(WalkController, RejectsMpcStepThatIsNotWholeTicks) {
