@@ -59,6 +59,8 @@ class CoreController : public Controller {
 
   void step(const CycleInput& in, CycleOutput& out) final;
 
+  /// A copy of the whole state. Allocates (the arm driver's configuration
+  /// strings): call it outside the 1 kHz path, like SimPlant::snapshot().
   State saveState() const;
   /// Restores a state saved from a controller built with the same model and configs.
   void restoreState(const State& state);
