@@ -505,6 +505,7 @@ void hashPlan(FieldHasher& x, const MpcOutput& o) {
   for (const Vec3& f : o.foot_force_world_n) x.vec3(f);
   for (const auto& step : o.force_world_n)
     for (const Vec3& f : step) x.vec3(f);
+  for (const Vec3& f : o.manipulation_force_world_n) x.vec3(f);
   for (const MpcState& st : o.predicted) hashMpcState(x, st);
   x.i64(o.horizon);
   x.i64(static_cast<std::int64_t>(o.status));
