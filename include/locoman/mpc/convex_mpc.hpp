@@ -97,6 +97,14 @@ struct MpcInput {
   std::array<Vec3, kMpcMaxHorizon> manipulation_force_world_n{};
   std::array<Vec3, kMpcMaxHorizon> gripper_position_world_m{};
 
+  /// Every entry zero (Eigen leaves a default-constructed vector uninitialised).
+  MpcInput() {
+    for (auto& step : foot_position_world_m)
+      for (Vec3& f : step) f.setZero();
+    for (Vec3& f : manipulation_force_world_n) f.setZero();
+    for (Vec3& g : gripper_position_world_m) g.setZero();
+  }
+
   /// Convenience: same feet for every step.
   void setFeetConstant(const std::array<Vec3, kNumLegs>& feet_world_m) {
     for (auto& step : foot_position_world_m) step = feet_world_m;
@@ -120,6 +128,14 @@ struct MpcOutput {
   double cost = 0.0;               ///< eq:cost at the solution (sum of both norms)
   bool reused_previous = false;    ///< QP failed; this is the previous plan shifted
   int stance_variables = 0;        ///< number of QP variables (3 per stance foot-step, + 3 per step for a decision f_m)
+
+  /// Every force zero (Eigen leaves a default-constructed vector uninitialised).
+  MpcOutput() {
+    for (Vec3& f : foot_force_world_n) f.setZero();
+    for (auto& step : force_world_n)
+      for (Vec3& f : step) f.setZero();
+    for (Vec3& f : manipulation_force_world_n) f.setZero();
+  }
 };
 
 class SrbModel;
@@ -138,8 +154,22 @@ class ConvexMpc {
   /// forces when there is none yet, and reused_previous is set). Never NaN.
   bool solve(const MpcInput& in, MpcOutput& out);
 
+  /// Everything of the MPC that decides its future outputs besides its
+  /// inputs: the previous plan (the fallback of a failed solve) and the
+  /// diagnostics counters. The QP workspace (condensed matrices, solver
+  /// buffers, solution vector) is rebuilt by every solve and is not part of
+  /// it, so restoreState(state()) + the same inputs give the same bits as an
+  /// uninterrupted run. Fixed-size: a copy is a snapshot (allocation-free).
+  struct State {
+    MpcOutput previous;
+    bool has_previous = false;
+    MpcDiagnostics diagnostics;
+  };
+  const State& state() const { return state_; }
+  void restoreState(const State& state) { state_ = state; }
+
   const MpcConfig& config() const { return config_; }
-  const MpcDiagnostics& diagnostics() const { return diagnostics_; }
+  const MpcDiagnostics& diagnostics() const { return state_.diagnostics; }
   /// The QP of the latest solve (tests, benchmarks, the solver cross-check).
   const QpProblem& lastProblem() const;
   /// Solves the latest QP again with another solver (tests/benchmarks only:
@@ -152,9 +182,7 @@ class ConvexMpc {
   std::unique_ptr<CondensedQp> qp_;
   std::unique_ptr<QpSolver> solver_;
   VecX solution_;
-  MpcOutput previous_;
-  bool has_previous_ = false;
-  MpcDiagnostics diagnostics_;
+  State state_;
 };
 
 }  // namespace locoman
