@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "locoman/runtime/cycle_records.hpp"
-#include "sim/world_config.hpp"
+#include "locoman/config/world_config.hpp"
 
 namespace locoman::sim {
 

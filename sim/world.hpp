@@ -23,7 +23,7 @@
 #include "locoman/config/robot_config.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/cycle_records.hpp"
-#include "sim/world_config.hpp"
+#include "locoman/config/world_config.hpp"
 
 namespace locoman::sim {
 

@@ -10,9 +10,9 @@ namespace {
 
 using namespace locoman;
 
-void runTicks(benchmark::State& state, sim::Stepper stepper) {
+void runTicks(benchmark::State& state, Stepper stepper) {
   const RobotConfig robot = loadRobotConfig("config/robot/aliengo.yaml");
-  sim::WorldConfig wc = sim::loadWorldConfig("config/world/default.yaml");
+  WorldConfig wc = loadWorldConfig("config/world/default.yaml");
   wc.solver.stepper = stepper;
   sim::World world(robot, wc);
   LegJointArray q{};
@@ -45,8 +45,8 @@ void runTicks(benchmark::State& state, sim::Stepper stepper) {
   state.counters["base_z_m"] = world.sensors().base.position_m.z();
 }
 
-void BM_SimTick(benchmark::State& state) { runTicks(state, sim::Stepper::kWorldStep); }
-void BM_SimTickQuickStep(benchmark::State& state) { runTicks(state, sim::Stepper::kQuickStep); }
+void BM_SimTick(benchmark::State& state) { runTicks(state, Stepper::kWorldStep); }
+void BM_SimTickQuickStep(benchmark::State& state) { runTicks(state, Stepper::kQuickStep); }
 
 }  // namespace
 

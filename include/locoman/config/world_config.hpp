@@ -1,9 +1,11 @@
 #pragma once
 /// @file
-/// The simulated world around the robot (config/world/*.yaml): ground
-/// contact, solver, boxes to lift and an optional hinged door with a latched
-/// handle. Loaded strictly: every error names file:line:key, unknown keys are
-/// errors. Gravity is not here; it comes from the robot configuration.
+/// The world around the robot (config/world/*.yaml, or the `world:` section
+/// of a mission file): ground contact, solver, boxes to lift, an optional
+/// hinged door with a latched handle, and where the robot starts. One
+/// description read by both the simulator (sim/) and the mission layer.
+/// Loaded strictly: every error names file:line:key, unknown keys are errors.
+/// Gravity is not here; it comes from the robot configuration.
 
 #include <cstdint>
 #include <string>
@@ -11,7 +13,7 @@
 
 #include "locoman/core/types.hpp"
 
-namespace locoman::sim {
+namespace locoman {
 
 /// Which ODE stepper advances the world.
 enum class Stepper {
@@ -48,6 +50,8 @@ struct BoxConfig {
   Vec3 position_m = Vec3::Zero();        ///< centre, world
   Vec3 rpy_rad = Vec3::Zero();           ///< ZYX Euler angles
   double friction = 0.6;
+  /// Where the gripper holds the box, box frame (default: top-face centre).
+  Vec3 grasp_point_m = Vec3(0.0, 0.0, 0.05);
 };
 
 /// The door frame: two posts and a lintel around the door opening.
@@ -109,6 +113,12 @@ struct HeldArmConfig {
   double kd_nms_per_rad = 2.0;
 };
 
+/// The robot's start pose on the ground (the height follows from the legs).
+struct RobotStartConfig {
+  Vec3 position_m = Vec3::Zero();        ///< x, y of the trunk centre, world; z ignored (0)
+  double yaw_rad = 0.0;
+};
+
 struct WorldConfig {
   std::string source;                    ///< file the config came from (for messages)
   ContactConfig contact;
@@ -117,6 +127,7 @@ struct WorldConfig {
   HeldArmConfig held_arm;
   std::vector<BoxConfig> boxes;
   DoorConfig door;
+  RobotStartConfig robot_start;          ///< optional `robot_start:` section (default: origin, facing +x)
 };
 
 /// Maximum number of boxes a world may hold (fixed-size sensor records).
@@ -126,5 +137,9 @@ constexpr int kMaxBoxes = 8;
 WorldConfig loadWorldConfig(const std::string& path);
 /// Same from YAML text; `source_name` stands in for the file in errors.
 WorldConfig loadWorldConfigFromString(const std::string& text, const std::string& source_name);
+class ConfigNode;
+/// Parses a world mapping node (a world file's root, or a mission's `world:`
+/// section); reads every key below `node` but does not call finish().
+WorldConfig parseWorldConfig(const ConfigNode& node);
 
-}  // namespace locoman::sim
+}  // namespace locoman

@@ -1,4 +1,4 @@
-#include "sim/world_config.hpp"
+#include "locoman/config/world_config.hpp"
 
 #include <cmath>
 #include <set>
@@ -6,7 +6,7 @@
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
 
-namespace locoman::sim {
+namespace locoman {
 namespace {
 
 constexpr double kBig = 1e6;  // generous bound for positions and sizes
@@ -50,6 +50,14 @@ BoxConfig parseBox(const ConfigNode& n) {
   b.position_m = n.getVec3("position_m", -kBig, kBig);
   b.rpy_rad = n.getVec3("rpy_rad", -M_PI, M_PI);
   b.friction = n.getDouble("friction", 0.0, 10.0);
+  b.grasp_point_m = Vec3(0.0, 0.0, 0.5 * b.size_m.z());
+  if (n.has("grasp_point_m")) {
+    b.grasp_point_m = n.getVec3("grasp_point_m", -10.0, 10.0);
+    // The grasp point must lie on or in the box (a small tolerance for a point on a face).
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(b.grasp_point_m[i]) > 0.5 * b.size_m[i] + 1e-9)
+        n.fail("grasp_point_m", "must lie within the box (|offset| <= size_m / 2 on every axis)");
+  }
   return b;
 }
 
@@ -109,7 +117,9 @@ DoorConfig parseDoor(const ConfigNode& n) {
   return d;
 }
 
-WorldConfig parse(const ConfigNode& root) {
+}  // namespace
+
+WorldConfig parseWorldConfig(const ConfigNode& root) {
   WorldConfig w;
   w.source = root.file();
   w.contact = parseContact(root.child("contact"));
@@ -137,6 +147,19 @@ WorldConfig parse(const ConfigNode& root) {
     }
   }
   if (root.has("door")) w.door = parseDoor(root.child("door"));
+  if (root.has("robot_start")) {
+    const ConfigNode r = root.child("robot_start");
+    const auto xy = r.getDoubleList("position_xy_m", 2, -kBig, kBig);
+    w.robot_start.position_m = Vec3(xy[0], xy[1], 0.0);
+    w.robot_start.yaw_rad = r.getDouble("yaw_rad", -M_PI, M_PI, 0.0);
+  }
+  return w;
+}
+
+namespace {
+
+WorldConfig parse(const ConfigNode& root) {
+  WorldConfig w = parseWorldConfig(root);
   root.finish();
   return w;
 }
@@ -149,4 +172,4 @@ WorldConfig loadWorldConfigFromString(const std::string& text, const std::string
   return parse(ConfigNode::loadString(text, source_name));
 }
 
-}  // namespace locoman::sim
+}  // namespace locoman
