@@ -63,10 +63,27 @@ std::string ConfigNode::keyPath(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
+std::string ConfigNode::locate(const YAML::Node& n, const std::string& full_path) const {
+  // The longest overridden path that is full_path or one of its parents.
+  const std::string* origin = nullptr;
+  std::size_t best = 0;
+  for (const auto& o : state_->overridden) {
+    const std::string& p = o.first;
+    const bool parent = full_path.size() > p.size() && full_path.compare(0, p.size(), p) == 0 &&
+                        (full_path[p.size()] == '.' || full_path[p.size()] == '[');
+    if ((p == full_path || parent) && p.size() >= best) {
+      origin = &o.second;
+      best = p.size();
+    }
+  }
+  if (origin) return state_->file + " (" + *origin + ")";
+  return state_->file + ":" + std::to_string(lineOf(n));
+}
+
 std::string ConfigNode::where(const std::string& key) const {
-  int line = lineOf(node_);
-  if (!key.empty() && node_.IsMap() && node_[key]) line = lineOf(node_[key]);
-  return state_->file + ":" + std::to_string(line) + ": key '" + keyPath(key) + "': ";
+  YAML::Node n = node_;
+  if (!key.empty() && node_.IsMap() && node_[key]) n = node_[key];
+  return locate(n, keyPath(key)) + ": key '" + keyPath(key) + "': ";
 }
 
 void ConfigNode::fail(const std::string& key, const std::string& message) const {
@@ -218,24 +235,184 @@ double ConfigNode::asDouble(double min, double max) const {
   return v;
 }
 
-void ConfigNode::checkUnread(const YAML::Node& node, const std::string& path) const {
+void ConfigNode::collectUnread(const YAML::Node& node, const std::string& path,
+                               std::vector<std::pair<std::string, std::string>>& out) const {
   if (node.IsMap()) {
     for (auto it = node.begin(); it != node.end(); ++it) {
       const std::string key = it->first.as<std::string>();
       const std::string p = path.empty() ? key : path + "." + key;
-      if (!state_->read_paths.count(p))
-        throw Error(state_->file + ":" + std::to_string(lineOf(it->first)) + ": key '" + p +
-                    "': unknown key");
-      checkUnread(it->second, p);
+      if (!state_->read_paths.count(p)) {
+        out.emplace_back(p, locate(it->first, p) + ": key '" + p + "': unknown key");
+        continue;
+      }
+      collectUnread(it->second, p, out);
     }
   } else if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string p = path + "[" + std::to_string(i) + "]";
-      if (state_->read_paths.count(p)) checkUnread(node[i], p);
+      if (state_->read_paths.count(p)) collectUnread(node[i], p, out);
     }
   }
 }
 
-void ConfigNode::finish() const { checkUnread(node_, path_); }
+std::vector<std::pair<std::string, std::string>> ConfigNode::unknownKeys() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  collectUnread(node_, path_, out);
+  return out;
+}
+
+void ConfigNode::finish() const {
+  const auto unknown = unknownKeys();
+  if (!unknown.empty()) throw Error(unknown.front().second);
+}
+
+// --- Overrides ---------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> splitPath(const std::string& path) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (char c : path) {
+    if (c == '.') {
+      parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  parts.push_back(cur);
+  return parts;
+}
+
+bool isIndex(const std::string& s) {
+  if (s.empty() || s.size() > 9) return false;
+  for (char c : s)
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+}  // namespace
+
+ConfigOverride parseConfigOverride(const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos)
+    throw Error("--set '" + spec + "': expected dotted.path=value");
+  ConfigOverride o{spec.substr(0, eq), spec.substr(eq + 1)};
+  if (o.path.empty()) throw Error("--set '" + spec + "': empty path before '='");
+  for (const auto& part : splitPath(o.path))
+    if (part.empty()) throw Error("--set '" + spec + "': empty component in path '" + o.path + "'");
+  if (o.value.empty()) throw Error("--set '" + spec + "': empty value after '='");
+  return o;
+}
+
+std::vector<ConfigOverride> parseConfigOverrides(const std::vector<std::string>& specs) {
+  std::vector<ConfigOverride> out;
+  for (const auto& s : specs) out.push_back(parseConfigOverride(s));
+  return out;
+}
+
+std::vector<ConfigOverride> overridesUnder(const std::vector<ConfigOverride>& all, const std::string& prefix) {
+  std::vector<ConfigOverride> out;
+  const std::string head = prefix + ".";
+  for (const auto& o : all)
+    if (o.path.compare(0, head.size(), head) == 0 && o.path.size() > head.size())
+      out.push_back({o.path.substr(head.size()), o.value});
+  return out;
+}
+
+std::vector<ConfigOverride> overridesNotUnder(const std::vector<ConfigOverride>& all,
+                                              const std::vector<std::string>& prefixes) {
+  std::vector<ConfigOverride> out;
+  for (const auto& o : all) {
+    const std::string first = splitPath(o.path).front();
+    bool under = false;
+    for (const auto& p : prefixes) under = under || (first == p && o.path.size() > p.size());
+    if (!under) out.push_back(o);
+  }
+  return out;
+}
+
+ConfigNode ConfigNode::withOverrides(YAML::Node root, std::shared_ptr<State> state,
+                                     const std::vector<ConfigOverride>& overrides) {
+  std::vector<std::string> problems;
+  for (const auto& o : overrides) {
+    const std::vector<std::string> parts = splitPath(o.path);
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      problems.push_back(state->file + " (" + o.text() + "): value is not valid YAML: " + e.msg);
+      continue;
+    }
+    // Walk to the parent of the last component; `cur.reset` rebinds without
+    // assigning into the tree (Node::operator= would overwrite the node).
+    YAML::Node cur;
+    cur.reset(root);
+    std::string walked;     // dotted, as the user wrote it
+    std::string key_path;   // ConfigNode form: a.b[2].c
+    bool ok = true;
+    for (std::size_t i = 0; i < parts.size() && ok; ++i) {
+      const std::string& part = parts[i];
+      const bool last = i + 1 == parts.size();
+      const std::string parent = walked.empty() ? "the top level" : "'" + walked + "'";
+      if (cur.IsSequence()) {
+        if (!isIndex(part)) {
+          problems.push_back(state->file + " (" + o.text() + "): " + parent + " is a list; '" + part +
+                             "' is not an index");
+          ok = false;
+          break;
+        }
+        const std::size_t idx = std::stoul(part);
+        if (idx >= cur.size()) {
+          problems.push_back(state->file + " (" + o.text() + "): path '" +
+                             (walked.empty() ? part : walked + "." + part) + "' does not exist (" + parent +
+                             " has " + std::to_string(cur.size()) + " elements)");
+          ok = false;
+          break;
+        }
+        key_path += "[" + part + "]";
+        if (last) {
+          cur[idx] = value;
+        } else {
+          YAML::Node next = cur[idx];
+          cur.reset(next);
+        }
+      } else if (cur.IsMap() || cur.IsNull()) {
+        key_path += (key_path.empty() ? "" : ".") + part;
+        if (last) {
+          cur[part] = value;
+        } else {
+          if (!cur[part]) cur[part] = YAML::Node(YAML::NodeType::Map);
+          YAML::Node next = cur[part];
+          cur.reset(next);
+        }
+      } else {
+        problems.push_back(state->file + " (" + o.text() + "): path '" + walked + "." + part +
+                           "' does not exist ('" + walked + "' is a value, not a mapping or list)");
+        ok = false;
+      }
+      walked += (walked.empty() ? "" : ".") + part;
+    }
+    if (ok) state->overridden.emplace_back(key_path, o.text());
+  }
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "\n") + p;
+    throw Error(msg);
+  }
+  return ConfigNode(root, state, "");
+}
+
+ConfigNode ConfigNode::loadFile(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  ConfigNode n = loadFile(path);
+  return withOverrides(n.node_, n.state_, overrides);
+}
+
+ConfigNode ConfigNode::loadString(const std::string& text, const std::string& source_name,
+                                  const std::vector<ConfigOverride>& overrides) {
+  ConfigNode n = loadString(text, source_name);
+  return withOverrides(n.node_, n.state_, overrides);
+}
 
 }  // namespace locoman

@@ -92,6 +92,8 @@ DoorHandleConfig parseHandle(const ConfigNode& n, const DoorConfig& door) {
 DoorConfig parseDoor(const ConfigNode& n) {
   DoorConfig d;
   d.enabled = true;
+  d.name = n.getString("name", d.name);
+  if (d.name.empty()) n.fail("name", "must not be empty");
   d.hinge_position_m = n.getVec3("hinge_position_m", -kBig, kBig);
   d.hinge_axis = unitVector(n, "hinge_axis");
   d.closed_direction = unitVector(n, "closed_direction");

@@ -3,10 +3,20 @@
 /// Strict YAML access. Every error names the file, the line and the full key
 /// path ("file.yaml:12: key 'trunk.mass_kg': ..."); keys that a loader never
 /// read are reported as unknown by finish(), which catches typos.
+///
+/// Overrides (`--set a.b.c=value`): one mechanism for every configuration
+/// file. A dotted path walks the YAML tree (a component indexes a list when
+/// the node there is a list: `phases.2.lift_time_s`); the value is YAML text
+/// (`0.5`, `true`, `[0.2, 0.2, 0.25]`). The overrides are applied to the tree
+/// before any loader reads it, so the loader validates them exactly like the
+/// file's own values; an error on an overridden key names the override
+/// instead of a line ("mission.yaml (--set phases.2.lift_time_s=-1): key
+/// 'phases[2].lift_time_s': ...").
 
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -15,12 +25,39 @@
 
 namespace locoman {
 
+/// One `dotted.path=value` override.
+struct ConfigOverride {
+  std::string path;   ///< dotted, e.g. "world.boxes.0.mass_kg"
+  std::string value;  ///< YAML text
+  /// "--set path=value", as the user wrote it (for messages).
+  std::string text() const { return "--set " + path + "=" + value; }
+};
+
+/// Parses "dotted.path=value"; throws Error naming the spec when it has no
+/// '=', an empty path, an empty path component or an empty value.
+ConfigOverride parseConfigOverride(const std::string& spec);
+std::vector<ConfigOverride> parseConfigOverrides(const std::vector<std::string>& specs);
+/// The overrides whose path starts with "`prefix`.", with that prefix removed
+/// (for a referenced file: "robot.trunk_mass_kg=12" -> "trunk_mass_kg=12").
+std::vector<ConfigOverride> overridesUnder(const std::vector<ConfigOverride>& all, const std::string& prefix);
+/// The overrides whose first path component is none of `prefixes`.
+std::vector<ConfigOverride> overridesNotUnder(const std::vector<ConfigOverride>& all,
+                                              const std::vector<std::string>& prefixes);
+
 class ConfigNode {
  public:
   /// Parses a YAML file; a syntax error names file and line.
   static ConfigNode loadFile(const std::string& path);
   /// Parses YAML text; `source_name` stands in for the file name in errors.
   static ConfigNode loadString(const std::string& text, const std::string& source_name);
+  /// Same, then applies `overrides` in order (see the file comment). A path
+  /// that cannot exist (an index past a list's end, a component below a
+  /// scalar, a non-number indexing a list) is an error; a missing last map
+  /// key (or missing intermediate map) is created, and the strict loader
+  /// then rejects it if it is unknown. All bad paths are reported in one Error.
+  static ConfigNode loadFile(const std::string& path, const std::vector<ConfigOverride>& overrides);
+  static ConfigNode loadString(const std::string& text, const std::string& source_name,
+                               const std::vector<ConfigOverride>& overrides);
 
   bool has(const std::string& key) const;
   /// A required mapping or sequence child.
@@ -51,6 +88,10 @@ class ConfigNode {
 
   /// Throws if any key below this node was never read.
   void finish() const;
+  /// Every key below this node that was never read, in file order: the full
+  /// key path and the "file:line: key 'p': unknown key" message (for loaders
+  /// that report all problems at once).
+  std::vector<std::pair<std::string, std::string>> unknownKeys() const;
 
   /// "file:line: key 'a.b': " prefix for a key of this node, for loaders' own checks.
   std::string where(const std::string& key) const;
@@ -63,12 +104,19 @@ class ConfigNode {
   struct State {
     std::string file;
     std::set<std::string> read_paths;
+    /// Key path ("phases[2].lift_time_s") -> "--set phases.2.lift_time_s=..." for overridden nodes.
+    std::vector<std::pair<std::string, std::string>> overridden;
   };
+  static ConfigNode withOverrides(YAML::Node root, std::shared_ptr<State> state,
+                                  const std::vector<ConfigOverride>& overrides);
+  /// "file:line" for a node, or "file (--set ...)" when `full_path` (or a parent) was overridden.
+  std::string locate(const YAML::Node& n, const std::string& full_path) const;
   ConfigNode(YAML::Node node, std::shared_ptr<State> state, std::string path);
   YAML::Node require(const std::string& key) const;
   std::string keyPath(const std::string& key) const;
   void markRead(const std::string& full_path) const;
-  void checkUnread(const YAML::Node& node, const std::string& path) const;
+  void collectUnread(const YAML::Node& node, const std::string& path,
+                     std::vector<std::pair<std::string, std::string>>& out) const;
 
   YAML::Node node_;
   std::shared_ptr<State> state_;

@@ -83,6 +83,7 @@ struct DoorHandleConfig {
 /// A hinged door. Positive angle swings the door away from the robot side.
 struct DoorConfig {
   bool enabled = false;
+  std::string name = "door";             ///< optional `name:`; mission phases refer to the door by it
   Vec3 hinge_position_m = Vec3::Zero();  ///< point on the hinge axis at floor level, world
   Vec3 hinge_axis = Vec3::UnitZ();       ///< unit, world
   Vec3 closed_direction = Vec3::UnitY(); ///< unit, from the hinge to the free edge when closed

@@ -1,0 +1,262 @@
+#pragma once
+/// @file
+/// The mission state machine: a pure, tick-driven function (in the style of
+/// PX4's failsafe framework: the rules apart from the machinery).
+///
+///     PhaseRequest update(const Mission&, tick, const MissionObservation&, MissionState&)
+///
+/// Inputs: the validated mission, the tick, what the layers below observe
+/// this tick. State: one value (MissionState), so a snapshot is a copy.
+/// Output: what the active phase wants from the layers below (locomotion
+/// mode and targets, the tracked object, gripper, lift / place / door
+/// targets, which planning layers are active, safe stop), plus the events of
+/// this tick (fixed capacity; update() allocates nothing).
+///
+/// Machinery, per tick, in this order (the first rule that fires wins):
+///  1. first call: enter phase 0 (entry action), event kMissionStarted + kPhaseStarted;
+///  2. safe stop (terminal): stand still, escalate to sit down when standing
+///     is no longer possible (fall limits of the failed phase, invalid base estimate);
+///  3. operator abort -> safe stop, outcome aborted;
+///  4. invalid base estimate -> safe stop (sit down);
+///  5. fall (base height below, |roll| or |pitch| above the phase's abort
+///     limits) -> safe stop (sit down);
+///  6. arm fault -> safe stop (stand still);
+///  7. solver failures >= safety.max_consecutive_solver_failures -> safe stop;
+///  8. operator pause: the phase's timers hold, stand still (gripper kept);
+///     event kPaused on the rising edge, kResumed on the falling edge;
+///  9. the phase's own abort (held object no longer attached) -> safe stop;
+/// 10. the phase's guard (success condition): sub-phase or phase exit
+///     action, next phase's entry action in the same tick; after the last
+///     phase the mission succeeded (stand still, final);
+/// 11. timeout: the phase's unpaused ticks reach timeout_ticks -> safe stop.
+///
+/// Timers count unpaused ticks since the phase's entry tick (entry tick = 0;
+/// each later update adds tick - previous tick unless paused), so without a
+/// pause a phase entered at tick t0 times out at t0 + timeout_ticks.
+///
+/// Safe stop: the arm goes to a damped hold (no stiffness), the legs stand
+/// still at the height where the stop began (LocomotionMode::kStand), the
+/// gripper keeps its last command (a held object is not dropped); when
+/// standing is no longer possible (fall limits exceeded or no valid base
+/// estimate) the legs sit down (LocomotionMode::kSitDown, final).
+
+#include <array>
+#include <cstdint>
+
+#include "locoman/core/fixed_vector.hpp"
+#include "locoman/core/types.hpp"
+#include "locoman/mission/mission.hpp"
+
+namespace locoman {
+
+/// Sub-phases (kNone for single-step phases).
+enum class SubPhase : std::uint8_t {
+  kNone,
+  kReach,       ///< grasp: gripper to the grasp point, open
+  kClose,       ///< grasp: closing, waiting for the object to attach
+  kTurnHandle,  ///< open_door: turn the handle past the latch angle
+  kPush,        ///< open_door: push the door to the target angle
+};
+const char* subPhaseName(SubPhase s);
+
+enum class MissionStatus : std::uint8_t {
+  kNotStarted,
+  kRunning,
+  kSucceeded,  ///< every phase succeeded (final: stand still)
+  kFailed,     ///< a phase failed -> safe stop (final)
+  kAborted,    ///< operator abort -> safe stop (final)
+};
+const char* missionStatusName(MissionStatus s);
+
+enum class SafeStopKind : std::uint8_t {
+  kNone,
+  kStandStill,  ///< arm damped hold, legs stand still
+  kSitDown,     ///< arm damped hold, legs sit down (standing no longer possible)
+};
+const char* safeStopKindName(SafeStopKind k);
+
+/// Why a transition happened.
+enum class MissionReason : std::uint8_t {
+  kNone,
+  kStart,                ///< the mission's first tick
+  kSuccess,              ///< the phase's success condition held
+  kTimeout,
+  kFallHeight,           ///< base below abort.min_base_height_m
+  kFallRoll,             ///< |roll| above abort.max_abs_roll_rad
+  kFallPitch,            ///< |pitch| above abort.max_abs_pitch_rad
+  kBaseEstimateInvalid,
+  kArmFault,
+  kSolverFailures,       ///< consecutive solver failures reached the limit
+  kObjectDropped,        ///< the held object is no longer attached
+  kOperatorPause,
+  kOperatorResume,
+  kOperatorAbort,
+};
+const char* missionReasonName(MissionReason r);
+
+enum class MissionEventKind : std::uint8_t {
+  kMissionStarted,
+  kPhaseStarted,
+  kSubPhaseStarted,
+  kPhaseSucceeded,
+  kPhaseFailed,      ///< timeout, abort condition, fault (reason says which)
+  kPhaseAborted,     ///< operator abort
+  kPaused,
+  kResumed,
+  kSafeStop,         ///< safe stop entered (kind in safe_stop)
+  kSafeStopEscalated,  ///< stand still -> sit down
+  kMissionSucceeded,
+};
+const char* missionEventKindName(MissionEventKind k);
+
+struct MissionEvent {
+  std::uint64_t tick = 0;
+  MissionEventKind kind = MissionEventKind::kMissionStarted;
+  int phase = -1;                  ///< phase index (-1: none)
+  SubPhase sub_phase = SubPhase::kNone;
+  MissionReason reason = MissionReason::kNone;
+  SafeStopKind safe_stop = SafeStopKind::kNone;
+};
+
+/// Events of one update() call (a tick sees at most a phase end, the next
+/// phase's start and its first sub-phase, or a safe stop).
+constexpr std::size_t kMaxMissionEventsPerTick = 8;
+using MissionEvents = FixedVector<MissionEvent, kMaxMissionEventsPerTick>;
+
+struct ObjectObservation {
+  Vec3 position_m = Vec3::Zero();  ///< box centre, world
+  Vec3 rpy_rad = Vec3::Zero();     ///< ZYX Euler angles
+  bool attached = false;           ///< held by the gripper (in simulation: the fixed joint exists)
+};
+
+/// What the mission sees each tick (filled by the mission controller from
+/// the cycle input and the layers below). Objects are indexed as
+/// Mission::world.boxes.
+struct MissionObservation {
+  bool base_valid = true;                  ///< the base estimate is usable
+  Vec3 base_position_m = Vec3::Zero();     ///< trunk centre, world
+  Vec3 base_rpy_rad = Vec3::Zero();        ///< ZYX Euler angles
+  Vec3 base_velocity_mps = Vec3::Zero();   ///< world
+  std::array<ObjectObservation, kMaxBoxes> objects{};
+  double door_angle_rad = 0.0;             ///< > 0: open, away from the robot side
+  double handle_angle_rad = 0.0;
+  double arm_q_rad = 0.0;                  ///< arm joint (q > 0 lowers the link)
+  Vec3 gripper_position_m = Vec3::Zero();  ///< gripper point, world
+  bool gripper_closed = false;             ///< the gripper reports closed
+  bool arm_fault = false;                  ///< the arm driver is in a fault state
+  int consecutive_solver_failures = 0;     ///< MPC / planner / pose solves failed in a row
+  bool pose_reached = false;               ///< locomotion: the walk-to goal is reached and the base settled
+  bool operator_pause = false;             ///< level: paused while true
+  bool operator_abort = false;             ///< level: abort once seen
+};
+
+enum class LocomotionMode : std::uint8_t {
+  kStand,       ///< stand still (four feet) at stand_height_m
+  kVelocity,    ///< walk (trot) at velocity
+  kWalkToPose,  ///< walk (trot) to walk_goal at most walk_speed_mps, stop there
+  kSitDown,     ///< lower the trunk to the ground (safe stop when standing is impossible)
+};
+const char* locomotionModeName(LocomotionMode m);
+
+enum class ArmMode : std::uint8_t {
+  kHold,        ///< hold the current joint angle (stiff)
+  kDampedHold,  ///< safe stop: damping only
+  kReach,       ///< reach the gripper to the tracked object's grasp point (arm + body pose)
+  kLift,        ///< move the held object along object_motion (or the arm to lift_arm_angle_rad)
+  kCarry,       ///< hold the held object while walking
+  kPlace,       ///< lower the held object along object_motion
+  kHandle,      ///< hold the door handle and turn it to handle_target_rad
+  kPushDoor,    ///< push the door to door_target_rad (force perpendicular to the door)
+};
+const char* armModeName(ArmMode m);
+
+enum class GripperCommand : std::uint8_t { kOpen, kClose };
+
+/// An object height profile: from start_z to target_z (centre, world) over
+/// duration_ticks starting at start_tick (the planner shapes it, eq:obj_dyn).
+struct ObjectMotion {
+  double start_z_m = 0.0;
+  double target_z_m = 0.0;
+  std::uint64_t start_tick = 0;
+  std::uint64_t duration_ticks = 0;
+};
+
+struct PhaseRequest {
+  MissionStatus status = MissionStatus::kNotStarted;
+  int phase = -1;                          ///< active (or failed) phase index, -1 before the start
+  PhaseKind phase_kind = PhaseKind::kWait;
+  SubPhase sub_phase = SubPhase::kNone;
+  bool paused = false;
+  // Locomotion.
+  LocomotionMode locomotion = LocomotionMode::kStand;
+  double stand_height_m = 0.0;             ///< kStand (and the height while walking)
+  Vec3 velocity = Vec3::Zero();            ///< kVelocity: vx, vy (m/s), yaw rate (rad/s), yaw-aligned frame
+  PlanarPose walk_goal;                    ///< kWalkToPose, world
+  double walk_speed_mps = 0.0;             ///< kWalkToPose
+  // Manipulation.
+  ArmMode arm = ArmMode::kHold;
+  int object = -1;                         ///< tracked object (index into Mission::world.boxes), -1 none
+  Vec3 grasp_point_m = Vec3::Zero();       ///< tracked object's grasp point, world (this tick)
+  GripperCommand gripper = GripperCommand::kOpen;
+  ObjectMotion object_motion;              ///< kLift (by height), kPlace
+  bool lift_by_arm_angle = false;          ///< kLift: target is lift_arm_angle_rad over lift_ticks
+  double lift_arm_angle_rad = 0.0;
+  std::uint64_t lift_ticks = 0;
+  double door_target_rad = 0.0;            ///< kPushDoor
+  double handle_target_rad = 0.0;          ///< kHandle, kPushDoor (kept turned)
+  bool object_planner_active = false;      ///< the object manipulation planner runs (eq:obj_dyn)
+  bool pose_optimization_active = false;   ///< the pose optimisation runs (eq:nlp_cost)
+  // Safety.
+  SafeStopKind safe_stop = SafeStopKind::kNone;
+  MissionEvents events;                    ///< transitions of this tick, in order
+};
+
+/// Outcome of one finished (or failed) phase.
+enum class PhaseOutcome : std::uint8_t { kSucceeded, kFailed, kAborted };
+const char* phaseOutcomeName(PhaseOutcome o);
+
+struct PhaseRecord {
+  int phase = -1;
+  PhaseKind kind = PhaseKind::kWait;
+  std::uint64_t start_tick = 0;
+  std::uint64_t end_tick = 0;
+  PhaseOutcome outcome = PhaseOutcome::kSucceeded;
+  MissionReason reason = MissionReason::kNone;
+};
+
+/// All mutable state of the mission in one value (snapshot = copy).
+struct MissionState {
+  MissionStatus status = MissionStatus::kNotStarted;
+  int phase = -1;
+  SubPhase sub_phase = SubPhase::kNone;
+  std::uint64_t phase_entry_tick = 0;
+  std::uint64_t sub_phase_entry_tick = 0;
+  std::uint64_t last_tick = 0;
+  std::uint64_t phase_active_ticks = 0;      ///< unpaused ticks since phase entry
+  std::uint64_t sub_phase_active_ticks = 0;  ///< unpaused ticks since sub-phase entry
+  std::uint64_t settle_ticks = 0;            ///< stand: consecutive ticks inside the success band
+  bool paused = false;                       ///< latched operator pause (edge detection)
+  int held_object = -1;                      ///< object the gripper holds (after a successful grasp)
+  GripperCommand gripper = GripperCommand::kOpen;
+  double stand_height_m = 0.0;               ///< last stand phase's height (lift, grasp, ... stand at it)
+  // Captured by entry actions.
+  PlanarPose walk_goal;
+  ObjectMotion object_motion;
+  // Safe stop (latched).
+  SafeStopKind safe_stop = SafeStopKind::kNone;
+  MissionReason stop_reason = MissionReason::kNone;
+  double safe_stop_height_m = 0.0;
+  FixedVector<PhaseRecord, kMaxMissionPhases> outcomes;
+};
+
+/// The state before the first tick (stand height from the first stand phase
+/// or the defaults of the mission's first phase of kind stand).
+MissionState initialMissionState(const Mission& mission);
+
+/// Advances the mission by one tick (see the file comment). Pure: the same
+/// mission, ticks, observations and state give the same requests and state.
+/// Allocates nothing.
+PhaseRequest update(const Mission& mission, std::uint64_t tick, const MissionObservation& obs,
+                    MissionState& state);
+
+}  // namespace locoman

@@ -1,0 +1,610 @@
+#include "locoman/mission/mission.hpp"
+
+#include <cmath>
+#include <functional>
+#include <set>
+
+#include "locoman/can/can_fault_config.hpp"
+#include "locoman/core/rotation.hpp"
+
+namespace locoman {
+namespace {
+
+constexpr double kBig = 1e6;          // generous bound for positions
+constexpr double kMaxTime_s = 3600.0; // any duration in a mission file
+constexpr double kMaxSpeed_mps = 2.0;
+
+const char* const kKindNames[kNumPhaseKinds] = {"stand", "approach", "grasp", "lift",  "carry",
+                                                "place", "release",  "open_door", "walk", "wait"};
+
+/// Collects problems: every check runs, its Error (if any) becomes one line.
+/// Subtrees whose parse stopped early are remembered so their unread keys
+/// are not reported as unknown on top of the real problem.
+class Problems {
+ public:
+  /// Runs `f`; on Error records it and returns false.
+  bool check(const std::function<void()>& f, const std::string& skip_unknown_below = "") {
+    try {
+      f();
+      return true;
+    } catch (const MissionError& e) {
+      for (const auto& p : e.problems()) list_.push_back(p);
+    } catch (const Error& e) {
+      list_.push_back(e.what());
+    }
+    if (!skip_unknown_below.empty()) skipped_.push_back(skip_unknown_below);
+    return false;
+  }
+  void add(const std::string& p) { list_.push_back(p); }
+  void skipUnknownBelow(const std::string& path) { skipped_.push_back(path); }
+  /// Adds the unknown keys of `root`, except below skipped subtrees.
+  void addUnknown(const ConfigNode& root) {
+    for (const auto& u : root.unknownKeys()) {
+      bool skip = false;
+      for (const auto& s : skipped_)
+        skip = skip || u.first == s || u.first.compare(0, s.size() + 1, s + ".") == 0 ||
+               u.first.compare(0, s.size() + 1, s + "[") == 0;
+      if (!skip) list_.push_back(u.second);
+    }
+  }
+  bool empty() const { return list_.empty(); }
+  const std::vector<std::string>& list() const { return list_; }
+  void throwIfAny() const {
+    if (!list_.empty()) throw MissionError(list_);
+  }
+
+ private:
+  std::vector<std::string> list_;
+  std::vector<std::string> skipped_;
+};
+
+/// Reads phase parameters into `p`. In the defaults file (`required`) every
+/// tunable key must be present; in a mission a tunable key is optional and
+/// falls back to the value already in the field.
+struct Reader {
+  const ConfigNode& n;
+  Problems& pr;
+  bool required;
+
+  void number(const std::string& key, double min, double max, double& field) const {
+    if (!required && !n.has(key)) return;
+    pr.check([&] { field = n.getDouble(key, min, max); });
+  }
+  /// A time or length that must be strictly positive.
+  void positive(const std::string& key, double max, double& field) const {
+    if (!required && !n.has(key)) return;
+    pr.check([&] {
+      const double v = n.getDouble(key, -kBig, kBig);
+      if (!(v > 0.0)) n.fail(key, "must be > 0, got " + std::to_string(v));
+      if (v > max) n.fail(key, "must be <= " + std::to_string(max) + ", got " + std::to_string(v));
+      field = v;
+    });
+  }
+  void abortLimits(AbortLimits& a) const {
+    if (!n.has("abort")) return;
+    pr.check(
+        [&] {
+          const ConfigNode c = n.child("abort");
+          Reader r{c, pr, false};
+          r.positive("min_base_height_m", 2.0, a.min_base_height_m);
+          r.positive("max_abs_roll_rad", M_PI, a.max_abs_roll_rad);
+          r.positive("max_abs_pitch_rad", M_PI, a.max_abs_pitch_rad);
+        },
+        n.path().empty() ? "abort" : n.path() + ".abort");
+  }
+};
+
+/// The tunable keys of a kind (present in the defaults file, optional in a mission).
+void readTunables(const Reader& r, Phase& p) {
+  r.positive("timeout_s", kMaxTime_s, p.timeout_s);
+  r.abortLimits(p.abort);
+  switch (p.kind) {
+    case PhaseKind::kStand:
+      r.positive("height_m", 1.0, p.stand.height_m);
+      r.positive("height_tolerance_m", 0.5, p.stand.height_tolerance_m);
+      r.positive("settle_speed_mps", kMaxSpeed_mps, p.stand.settle_speed_mps);
+      r.number("settle_time_s", 0.0, kMaxTime_s, p.stand.settle_time_s);
+      break;
+    case PhaseKind::kApproach:
+      r.number("standoff_m", 0.0, 10.0, p.walk_to.standoff_m);
+      r.positive("speed_mps", kMaxSpeed_mps, p.walk_to.speed_mps);
+      r.positive("position_tolerance_m", 1.0, p.walk_to.position_tolerance_m);
+      r.positive("yaw_tolerance_rad", M_PI, p.walk_to.yaw_tolerance_rad);
+      break;
+    case PhaseKind::kGrasp:
+      r.positive("reach_tolerance_m", 0.5, p.grasp.reach_tolerance_m);
+      r.number("close_time_s", 0.0, kMaxTime_s, p.grasp.close_time_s);
+      break;
+    case PhaseKind::kLift:
+      r.positive("lift_time_s", kMaxTime_s, p.lift.lift_time_s);
+      r.positive("height_tolerance_m", 0.5, p.lift.height_tolerance_m);
+      r.positive("arm_angle_tolerance_rad", M_PI, p.lift.arm_angle_tolerance_rad);
+      break;
+    case PhaseKind::kCarry:
+      r.positive("speed_mps", kMaxSpeed_mps, p.walk_to.speed_mps);
+      r.positive("position_tolerance_m", 1.0, p.walk_to.position_tolerance_m);
+      r.positive("yaw_tolerance_rad", M_PI, p.walk_to.yaw_tolerance_rad);
+      break;
+    case PhaseKind::kPlace:
+      r.number("surface_height_m", 0.0, 2.0, p.place.surface_height_m);
+      r.positive("lower_time_s", kMaxTime_s, p.place.lower_time_s);
+      r.positive("height_tolerance_m", 0.5, p.place.height_tolerance_m);
+      break;
+    case PhaseKind::kRelease:
+      r.number("open_time_s", 0.0, kMaxTime_s, p.release.open_time_s);
+      break;
+    case PhaseKind::kOpenDoor:
+      r.positive("angle_tolerance_rad", 1.0, p.door.angle_tolerance_rad);
+      break;
+    case PhaseKind::kWalk:
+    case PhaseKind::kWait:
+      break;
+  }
+}
+
+struct Defaults {
+  MissionSafety safety;
+  Phase phase[kNumPhaseKinds];
+};
+
+Defaults loadDefaults(const std::string& path) {
+  Problems pr;
+  Defaults d;
+  ConfigNode root = ConfigNode::loadFile(path);  // a missing file or bad syntax throws at once
+  pr.check([&] {
+    d.safety.max_consecutive_solver_failures =
+        root.child("safety").getInt("max_consecutive_solver_failures", 1, 1000000);
+  });
+  AbortLimits global;
+  pr.check([&] {
+    const ConfigNode a = root.child("abort");
+    Reader r{a, pr, true};
+    r.positive("min_base_height_m", 2.0, global.min_base_height_m);
+    r.positive("max_abs_roll_rad", M_PI, global.max_abs_roll_rad);
+    r.positive("max_abs_pitch_rad", M_PI, global.max_abs_pitch_rad);
+  });
+  pr.check([&] {
+    const ConfigNode phases = root.child("phases");
+    for (int k = 0; k < kNumPhaseKinds; ++k) {
+      Phase& p = d.phase[k];
+      p.kind = static_cast<PhaseKind>(k);
+      p.abort = global;
+      pr.check([&] {
+        const ConfigNode n = phases.child(kKindNames[k]);
+        readTunables(Reader{n, pr, true}, p);
+      });
+    }
+  });
+  pr.addUnknown(root);
+  pr.throwIfAny();
+  return d;
+}
+
+std::string boxList(const WorldConfig& w) {
+  std::string s;
+  for (const auto& b : w.boxes) s += (s.empty() ? "" : ", ") + b.name;
+  return s.empty() ? "none" : s;
+}
+
+int findBox(const ConfigNode& n, const std::string& key, const WorldConfig& w) {
+  const std::string name = n.getString(key);
+  for (std::size_t i = 0; i < w.boxes.size(); ++i)
+    if (w.boxes[i].name == name) return static_cast<int>(i);
+  n.fail(key, "no object named '" + name + "' in the world (objects: " + boxList(w) + ")");
+}
+
+/// `pose: {position_xy_m: [x, y], yaw_rad: a}` (yaw optional).
+void readPose(const ConfigNode& n, const std::string& key, Problems& pr, WalkToParams& w) {
+  pr.check(
+      [&] {
+        const ConfigNode c = n.child(key);
+        if (!c.isMap()) c.fail("", "expected a mapping with position_xy_m and optionally yaw_rad");
+        pr.check([&] {
+          const auto xy = c.getDoubleList("position_xy_m", 2, -kBig, kBig);
+          w.pose.x_m = xy[0];
+          w.pose.y_m = xy[1];
+        });
+        if (c.has("yaw_rad")) {
+          w.pose_has_yaw = true;
+          pr.check([&] { w.pose.yaw_rad = c.getDouble("yaw_rad", -M_PI, M_PI); });
+        }
+      },
+      n.path() + "." + key);
+  w.goal = GoalKind::kPose;
+}
+
+/// The keys that only a mission phase has (targets, objects, durations).
+void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bool world_ok, Problems& pr) {
+  auto exactlyOne = [&](const std::string& a, const std::string& b) {
+    const bool ha = n.has(a), hb = n.has(b);
+    if (ha && hb) {
+      pr.add(n.where(b) + "give either '" + a + "' or '" + b + "', not both");
+      return 0;
+    }
+    if (!ha && !hb) {
+      pr.add(n.where("") + "missing required key: one of '" + a + "' or '" + b + "'");
+      return 0;
+    }
+    return ha ? 1 : 2;
+  };
+  auto object = [&](const std::string& key, int& field) {
+    if (!world_ok) {  // the world has its own problem; only the key's presence and type are checked
+      pr.check([&] { n.getString(key); });
+      return;
+    }
+    pr.check([&] { field = findBox(n, key, world); });
+  };
+  switch (p.kind) {
+    case PhaseKind::kStand:
+      break;
+    case PhaseKind::kApproach: {
+      const int which = exactlyOne("object", "pose");
+      if (which == 1) {
+        p.walk_to.goal = GoalKind::kObject;
+        object("object", p.walk_to.object);
+      } else if (which == 2) {
+        readPose(n, "pose", pr, p.walk_to);
+      }
+      break;
+    }
+    case PhaseKind::kGrasp:
+      object("object", p.grasp.object);
+      break;
+    case PhaseKind::kLift: {
+      const int which = exactlyOne("height_m", "arm_angle_rad");
+      if (which == 1) {
+        Reader{n, pr, true}.positive("height_m", 2.0, p.lift.height_m);
+      } else if (which == 2) {
+        p.lift.by_arm_angle = true;
+        pr.check([&] { p.lift.arm_angle_rad = n.getDouble("arm_angle_rad", -M_PI, M_PI); });
+      }
+      break;
+    }
+    case PhaseKind::kCarry: {
+      const int which = exactlyOne("pose", "distance_m");
+      if (which == 1) {
+        readPose(n, "pose", pr, p.walk_to);
+      } else if (which == 2) {
+        p.walk_to.goal = GoalKind::kDistance;
+        pr.check([&] { p.walk_to.distance_m = n.getDouble("distance_m", -100.0, 100.0); });
+      }
+      break;
+    }
+    case PhaseKind::kPlace:
+    case PhaseKind::kRelease:
+      break;
+    case PhaseKind::kOpenDoor: {
+      bool door_ok = false;
+      pr.check([&] {
+        const std::string name = n.getString("door");
+        if (!world_ok) return;
+        if (!world.door.enabled) n.fail("door", "the world has no door");
+        if (name != world.door.name)
+          n.fail("door", "no door named '" + name + "' in the world (door: " + world.door.name + ")");
+        door_ok = true;
+      });
+      pr.check([&] {
+        p.door.target_angle_rad = n.getDouble("target_angle_rad", -M_PI, M_PI);
+        if (!(p.door.target_angle_rad > 0.0)) n.fail("target_angle_rad", "must be > 0 (the door opens to positive angles)");
+        if (door_ok && p.door.target_angle_rad > world.door.open_limit_rad)
+          n.fail("target_angle_rad", std::to_string(p.door.target_angle_rad) +
+                                         " rad is past the door's hinge limit (open_limit_rad " +
+                                         std::to_string(world.door.open_limit_rad) + " rad)");
+      });
+      if (door_ok) p.door.handle_angle_rad = world.door.handle.max_rad;
+      if (n.has("handle_angle_rad")) {
+        pr.check([&] {
+          p.door.handle_angle_rad = n.getDouble("handle_angle_rad", -M_PI, M_PI);
+          if (door_ok && (p.door.handle_angle_rad <= world.door.handle.latch_angle_rad ||
+                          p.door.handle_angle_rad > world.door.handle.max_rad))
+            n.fail("handle_angle_rad", "must lie in (latch_angle_rad " +
+                                           std::to_string(world.door.handle.latch_angle_rad) + ", handle stop " +
+                                           std::to_string(world.door.handle.max_rad) + "] rad");
+        });
+      }
+      break;
+    }
+    case PhaseKind::kWalk:
+      pr.check([&] { p.timed.velocity = n.getVec3("velocity", -kMaxSpeed_mps * 2.0, kMaxSpeed_mps * 2.0); });
+      [[fallthrough]];
+    case PhaseKind::kWait:
+      pr.check([&] {
+        p.timed.duration_s = n.getDouble("duration_s", -kBig, kBig);
+        if (!(p.timed.duration_s > 0.0)) n.fail("duration_s", "must be > 0");
+        if (p.timed.duration_s >= p.timeout_s)
+          n.fail("duration_s", "must be shorter than the phase's timeout_s (" + std::to_string(p.timeout_s) +
+                                   " s); set timeout_s");
+      });
+      break;
+  }
+}
+
+std::uint64_t toTicks(double s, double tick_s, bool at_least_one) {
+  const auto t = static_cast<std::uint64_t>(std::llround(s / tick_s));
+  return (at_least_one && t == 0) ? 1 : t;
+}
+
+void convertTicks(Phase& p, double tick_s) {
+  p.timeout_ticks = toTicks(p.timeout_s, tick_s, true);
+  p.stand.settle_ticks = toTicks(p.stand.settle_time_s, tick_s, false);
+  p.grasp.close_ticks = toTicks(p.grasp.close_time_s, tick_s, false);
+  p.lift.lift_ticks = toTicks(p.lift.lift_time_s, tick_s, true);
+  p.place.lower_ticks = toTicks(p.place.lower_time_s, tick_s, true);
+  p.release.open_ticks = toTicks(p.release.open_time_s, tick_s, false);
+  p.timed.duration_ticks = toTicks(p.timed.duration_s, tick_s, true);
+}
+
+/// Simulates the held object through the phase list: the order must work.
+void checkOrder(const std::vector<Phase>& phases, const std::vector<ConfigNode>& nodes, const WorldConfig& world,
+                Problems& pr) {
+  int held = -1;
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const Phase& p = phases[i];
+    const ConfigNode& n = nodes[i];
+    const std::string kind = kKindNames[static_cast<int>(p.kind)];
+    auto heldName = [&] { return held >= 0 && held < static_cast<int>(world.boxes.size()) ? world.boxes[held].name : "?"; };
+    switch (p.kind) {
+      case PhaseKind::kGrasp:
+        if (held >= 0)
+          pr.add(n.where("type") + "grasp while the gripper already holds '" + heldName() + "' (release it first)");
+        held = p.grasp.object >= 0 ? p.grasp.object : 0;
+        break;
+      case PhaseKind::kLift:
+      case PhaseKind::kCarry:
+      case PhaseKind::kPlace:
+      case PhaseKind::kRelease:
+        if (held < 0)
+          pr.add(n.where("type") + kind + " needs a held object, but no grasp precedes it" +
+                 (i > 0 ? " (or the object was released before)" : ""));
+        if (p.kind == PhaseKind::kRelease) held = -1;
+        break;
+      case PhaseKind::kOpenDoor:
+        if (held >= 0) pr.add(n.where("type") + "open_door needs a free gripper, but it holds '" + heldName() + "'");
+        break;
+      case PhaseKind::kApproach:
+        if (held >= 0 && p.walk_to.goal == GoalKind::kObject)
+          pr.add(n.where("object") + "approach to an object while the gripper holds '" + heldName() + "'");
+        break;
+      default:
+        break;
+    }
+  }
+}
+
+Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& world_overrides,
+                     const std::vector<ConfigOverride>& applied, double tick_s, Problems& pr) {
+  Mission m;
+  m.source = root.file();
+  m.tick_s = tick_s;
+  m.applied_overrides = applied;
+  if (!(tick_s > 0.0) || !std::isfinite(tick_s)) pr.add(m.source + ": tick period must be > 0");
+  pr.check([&] { m.name = root.getString("name"); });
+  pr.check([&] { m.description = root.getString("description", ""); });
+
+  // configs: the files the run reads.
+  pr.check(
+      [&] {
+        const ConfigNode c = root.child("configs");
+        pr.check([&] { m.configs.robot = c.getString("robot"); });
+        pr.check([&] { m.configs.locomotion = c.getString("locomotion"); });
+        pr.check([&] { m.configs.mpc = c.getString("mpc"); });
+        pr.check([&] { m.configs.stand = c.getString("stand"); });
+        pr.check([&] { m.configs.arm_driver = c.getString("arm_driver"); });
+        pr.check([&] { m.configs.motor_dir = c.getString("motor_dir"); });
+      },
+      "configs");
+
+  // phase defaults (a file; the default path is the shipped one).
+  Defaults defaults;
+  bool defaults_ok = false;
+  pr.check([&] {
+    m.phase_defaults_source = root.getString("phase_defaults");
+    defaults = loadDefaults(m.phase_defaults_source);
+    defaults_ok = true;
+  });
+  m.safety = defaults.safety;
+  m.default_stand_height_m = defaults.phase[static_cast<int>(PhaseKind::kStand)].stand.height_m;
+
+  // world: inline mapping or a path.
+  bool world_ok = false;
+  if (!root.has("world")) {
+    pr.add(root.where("world") + "missing required key");
+  } else {
+    bool is_path = false;
+    try {
+      root.getString("world");
+      is_path = true;
+    } catch (const Error&) {
+    }
+    if (is_path) {
+      pr.check([&] {
+        m.world_source = root.getString("world");
+        const ConfigNode w = ConfigNode::loadFile(m.world_source, world_overrides);
+        m.world = parseWorldConfig(w);
+        w.finish();
+        world_ok = true;
+      });
+    } else {
+      m.world_source = m.source;
+      world_ok = pr.check([&] { m.world = parseWorldConfig(root.child("world")); }, "world");
+    }
+  }
+
+  // faults: optional, arm bus endpoints.
+  if (root.has("faults")) {
+    pr.check(
+        [&] {
+          const ConfigNode f = root.child("faults");
+          const ConfigNode bus = f.child("arm_bus");
+          if (bus.has("controller")) {
+            m.faults.arm_controller_set = true;
+            pr.check([&] { m.faults.arm_controller = loadCanEndpointFaults(bus.child("controller")); },
+                     "faults.arm_bus.controller");
+          }
+          if (bus.has("motor")) {
+            m.faults.arm_motor_set = true;
+            pr.check([&] { m.faults.arm_motor = loadCanEndpointFaults(bus.child("motor")); },
+                     "faults.arm_bus.motor");
+          }
+        },
+        "faults");
+  }
+
+  // phases.
+  std::vector<ConfigNode> nodes;
+  bool phases_ok = false;
+  pr.check(
+      [&] {
+        const ConfigNode list = root.child("phases");
+        if (!list.isSequence()) list.fail("", "expected a list of phases");
+        const auto elems = list.elements();
+        if (elems.empty()) list.fail("", "a mission needs at least one phase");
+        if (static_cast<int>(elems.size()) > kMaxMissionPhases)
+          list.fail("", "at most " + std::to_string(kMaxMissionPhases) + " phases");
+        phases_ok = true;
+        for (const ConfigNode& n : elems) {
+          Phase p;
+          p.line = n.line();
+          bool kind_ok = false;
+          pr.check([&] {
+            if (!n.isMap()) n.fail("", "expected a mapping with 'type:' and the phase's keys");
+            const std::string type = n.getString("type");
+            for (int k = 0; k < kNumPhaseKinds; ++k)
+              if (type == kKindNames[k]) {
+                p = defaults.phase[k];
+                p.line = n.line();
+                kind_ok = true;
+              }
+            if (!kind_ok) {
+              std::string all;
+              for (const char* k : kKindNames) all += (all.empty() ? "" : ", ") + std::string(k);
+              n.fail("type", "unknown phase '" + type + "' (phases: " + all + ")");
+            }
+          }, n.path());
+          if (!kind_ok) {
+            phases_ok = false;
+            continue;
+          }
+          p.name = kKindNames[static_cast<int>(p.kind)];
+          pr.check([&] { p.name = n.getString("name", p.name); });
+          if (defaults_ok) {
+            readTunables(Reader{n, pr, false}, p);
+            readMissionOnly(n, p, m.world, world_ok, pr);
+          } else {
+            pr.skipUnknownBelow(n.path());
+          }
+          convertTicks(p, tick_s > 0.0 ? tick_s : 1.0);
+          m.phases.push_back(p);
+          nodes.push_back(n);
+        }
+      },
+      "phases");
+  if (phases_ok && world_ok && defaults_ok) checkOrder(m.phases, nodes, m.world, pr);
+  return m;
+}
+
+Mission loadFromRoot(const std::function<ConfigNode(const std::vector<ConfigOverride>&)>& open,
+                     const std::string& source, const std::vector<ConfigOverride>& overrides, double tick_s) {
+  Mission m;
+  // Overrides for referenced config files stay with the mission; a world
+  // given as a path takes the world.* overrides itself.
+  std::vector<std::string> prefixes = missionConfigFileKeys();
+  std::vector<ConfigOverride> own = overridesNotUnder(overrides, prefixes);
+  Problems pr;
+  ConfigNode root = [&] {
+    // Peek whether world is a path: then world.* goes to that file.
+    const ConfigNode plain = open({});
+    bool world_is_path = false;
+    try {
+      if (plain.has("world")) {
+        plain.getString("world");
+        world_is_path = true;
+      }
+    } catch (const Error&) {
+    }
+    std::vector<ConfigOverride> world_ov;
+    if (world_is_path) {
+      world_ov = overridesUnder(own, "world");
+      own = overridesNotUnder(own, {"world"});
+    }
+    try {
+      ConfigNode r = open(own);
+      m = parseMission(r, world_ov, overrides, tick_s, pr);
+      return r;
+    } catch (const Error& e) {
+      // Bad override paths: nothing else is meaningful.
+      std::vector<std::string> lines;
+      std::string s = e.what(), cur;
+      for (char c : s) {
+        if (c == '\n') {
+          lines.push_back(cur);
+          cur.clear();
+        } else {
+          cur += c;
+        }
+      }
+      if (!cur.empty()) lines.push_back(cur);
+      throw MissionError(lines);
+    }
+  }();
+  for (const auto& key : prefixes) {
+    auto ov = overridesUnder(overrides, key);
+    if (!ov.empty()) m.config_overrides.emplace_back(key, ov);
+  }
+  pr.addUnknown(root);
+  pr.throwIfAny();
+  (void)source;
+  return m;
+}
+
+}  // namespace
+
+const char* phaseKindName(PhaseKind kind) { return kKindNames[static_cast<int>(kind)]; }
+
+const std::vector<std::string>& missionConfigFileKeys() {
+  static const std::vector<std::string> keys = {"robot", "locomotion", "mpc", "stand", "arm_driver"};
+  return keys;
+}
+
+MissionError::MissionError(std::vector<std::string> problems)
+    : Error([&] {
+        std::string s;
+        for (const auto& p : problems) s += (s.empty() ? "" : "\n") + p;
+        return s;
+      }()),
+      problems_(std::move(problems)) {}
+
+Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides, double tick_s) {
+  return loadFromRoot([&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadFile(path, ov); }, path,
+                      overrides, tick_s);
+}
+
+Mission loadMissionFromString(const std::string& text, const std::string& source_name,
+                              const std::vector<ConfigOverride>& overrides, double tick_s) {
+  return loadFromRoot(
+      [&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadString(text, source_name, ov); },
+      source_name, overrides, tick_s);
+}
+
+MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  Problems pr;
+  MissionConfigFiles files;
+  pr.check([&] {
+    const ConfigNode root = ConfigNode::loadFile(path, overridesNotUnder(overrides, missionConfigFileKeys()));
+    const ConfigNode c = root.child("configs");
+    files.robot = c.getString("robot");
+    files.locomotion = c.getString("locomotion");
+    files.mpc = c.getString("mpc");
+    files.stand = c.getString("stand");
+    files.arm_driver = c.getString("arm_driver");
+    files.motor_dir = c.getString("motor_dir");
+  });
+  pr.throwIfAny();
+  return files;
+}
+
+Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Vec3& rpy_rad) {
+  return centre_m + rotationFromEuler(rpy_rad) * box.grasp_point_m;
+}
+
+}  // namespace locoman

@@ -1,0 +1,488 @@
+#include "locoman/mission/mission_state_machine.hpp"
+
+#include <cmath>
+
+namespace locoman {
+namespace {
+
+double wrapAngle(double a) {
+  while (a > M_PI) a -= 2.0 * M_PI;
+  while (a < -M_PI) a += 2.0 * M_PI;
+  return a;
+}
+
+bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int>(m.world.boxes.size()); }
+
+Vec3 graspPoint(const Mission& m, const MissionObservation& obs, int i) {
+  return graspPointWorld(m.world.boxes[i], obs.objects[i].position_m, obs.objects[i].rpy_rad);
+}
+
+/// The object a phase tracks (the held one, else the phase's own).
+int trackedObject(const Phase& p, const MissionState& s) {
+  if (s.held_object >= 0) return s.held_object;
+  if (p.kind == PhaseKind::kGrasp) return p.grasp.object;
+  if (p.kind == PhaseKind::kApproach && p.walk_to.goal == GoalKind::kObject) return p.walk_to.object;
+  return -1;
+}
+
+void emit(PhaseRequest& r, std::uint64_t tick, MissionEventKind kind, const MissionState& s, MissionReason reason) {
+  MissionEvent e;
+  e.tick = tick;
+  e.kind = kind;
+  e.phase = s.phase;
+  e.sub_phase = s.sub_phase;
+  e.reason = reason;
+  e.safe_stop = s.safe_stop;
+  r.events.push_back(e);  // capacity covers the worst tick; a full list drops (never allocates)
+}
+
+void record(const Mission& m, std::uint64_t tick, PhaseOutcome outcome, MissionReason reason, MissionState& s) {
+  PhaseRecord rec;
+  rec.phase = s.phase;
+  rec.kind = m.phases[s.phase].kind;
+  rec.start_tick = s.phase_entry_tick;
+  rec.end_tick = tick;
+  rec.outcome = outcome;
+  rec.reason = reason;
+  s.outcomes.push_back(rec);
+}
+
+void enterSubPhase(SubPhase sub, std::uint64_t tick, MissionState& s, PhaseRequest& r) {
+  s.sub_phase = sub;
+  s.sub_phase_entry_tick = tick;
+  s.sub_phase_active_ticks = 0;
+  if (sub != SubPhase::kNone) emit(r, tick, MissionEventKind::kSubPhaseStarted, s, MissionReason::kSuccess);
+}
+
+/// Entry actions of a phase: capture goals and profiles from this tick's observation.
+void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionObservation& obs, MissionState& s,
+                PhaseRequest& r, MissionReason reason) {
+  const Phase& p = m.phases[index];
+  s.phase = index;
+  s.phase_entry_tick = tick;
+  s.phase_active_ticks = 0;
+  s.settle_ticks = 0;
+  s.sub_phase = SubPhase::kNone;
+  s.sub_phase_active_ticks = 0;
+  s.sub_phase_entry_tick = tick;
+  emit(r, tick, MissionEventKind::kPhaseStarted, s, reason);
+  const double yaw = obs.base_rpy_rad.z();
+  switch (p.kind) {
+    case PhaseKind::kStand:
+      s.stand_height_m = p.stand.height_m;
+      break;
+    case PhaseKind::kApproach:
+    case PhaseKind::kCarry:
+      if (p.walk_to.goal == GoalKind::kObject && validObject(m, p.walk_to.object)) {
+        // Face the grasp point from where the robot is, stop standoff_m short of it.
+        const Vec3 g = graspPoint(m, obs, p.walk_to.object);
+        const double dx = g.x() - obs.base_position_m.x(), dy = g.y() - obs.base_position_m.y();
+        const double d = std::hypot(dx, dy);
+        const double heading = d > 1e-9 ? std::atan2(dy, dx) : yaw;
+        s.walk_goal.x_m = g.x() - p.walk_to.standoff_m * std::cos(heading);
+        s.walk_goal.y_m = g.y() - p.walk_to.standoff_m * std::sin(heading);
+        s.walk_goal.yaw_rad = heading;
+      } else if (p.walk_to.goal == GoalKind::kDistance) {
+        s.walk_goal.x_m = obs.base_position_m.x() + p.walk_to.distance_m * std::cos(yaw);
+        s.walk_goal.y_m = obs.base_position_m.y() + p.walk_to.distance_m * std::sin(yaw);
+        s.walk_goal.yaw_rad = yaw;
+      } else {
+        s.walk_goal = p.walk_to.pose;
+        if (!p.walk_to.pose_has_yaw) {
+          const double dx = p.walk_to.pose.x_m - obs.base_position_m.x();
+          const double dy = p.walk_to.pose.y_m - obs.base_position_m.y();
+          s.walk_goal.yaw_rad = std::hypot(dx, dy) > 1e-9 ? std::atan2(dy, dx) : yaw;
+        }
+      }
+      break;
+    case PhaseKind::kGrasp:
+      s.gripper = GripperCommand::kOpen;
+      enterSubPhase(SubPhase::kReach, tick, s, r);
+      break;
+    case PhaseKind::kLift:
+      if (validObject(m, s.held_object)) {
+        const double z = obs.objects[s.held_object].position_m.z();
+        s.object_motion = {z, z + p.lift.height_m, tick, p.lift.lift_ticks};
+      }
+      break;
+    case PhaseKind::kPlace:
+      if (validObject(m, s.held_object)) {
+        const double z = obs.objects[s.held_object].position_m.z();
+        const double rest = p.place.surface_height_m + 0.5 * m.world.boxes[s.held_object].size_m.z();
+        s.object_motion = {z, rest, tick, p.place.lower_ticks};
+      }
+      break;
+    case PhaseKind::kRelease:
+      s.gripper = GripperCommand::kOpen;
+      break;
+    case PhaseKind::kOpenDoor:
+      enterSubPhase(SubPhase::kTurnHandle, tick, s, r);
+      break;
+    case PhaseKind::kWalk:
+    case PhaseKind::kWait:
+      break;
+  }
+}
+
+/// The phase's success condition (guard). May advance a sub-phase.
+bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservation& obs, MissionState& s,
+                    PhaseRequest& r) {
+  const Phase& p = m.phases[s.phase];
+  switch (p.kind) {
+    case PhaseKind::kStand: {
+      const bool in_band = std::abs(obs.base_position_m.z() - p.stand.height_m) <= p.stand.height_tolerance_m &&
+                           obs.base_velocity_mps.norm() <= p.stand.settle_speed_mps;
+      s.settle_ticks = in_band ? s.settle_ticks + 1 : 0;
+      return in_band && s.settle_ticks > p.stand.settle_ticks;
+    }
+    case PhaseKind::kApproach:
+    case PhaseKind::kCarry: {
+      const double dist = std::hypot(obs.base_position_m.x() - s.walk_goal.x_m, obs.base_position_m.y() - s.walk_goal.y_m);
+      const double dyaw = std::abs(wrapAngle(obs.base_rpy_rad.z() - s.walk_goal.yaw_rad));
+      return obs.pose_reached && dist <= p.walk_to.position_tolerance_m && dyaw <= p.walk_to.yaw_tolerance_rad;
+    }
+    case PhaseKind::kGrasp: {
+      if (!validObject(m, p.grasp.object)) return false;
+      if (s.sub_phase == SubPhase::kReach) {
+        if ((obs.gripper_position_m - graspPoint(m, obs, p.grasp.object)).norm() <= p.grasp.reach_tolerance_m) {
+          s.gripper = GripperCommand::kClose;
+          enterSubPhase(SubPhase::kClose, tick, s, r);
+        }
+        return false;
+      }
+      if (s.sub_phase_active_ticks >= p.grasp.close_ticks && obs.objects[p.grasp.object].attached &&
+          obs.gripper_closed) {
+        s.held_object = p.grasp.object;
+        return true;
+      }
+      return false;
+    }
+    case PhaseKind::kLift:
+      if (p.lift.by_arm_angle) return std::abs(obs.arm_q_rad - p.lift.arm_angle_rad) <= p.lift.arm_angle_tolerance_rad;
+      return validObject(m, s.held_object) &&
+             obs.objects[s.held_object].position_m.z() - s.object_motion.start_z_m >=
+                 p.lift.height_m - p.lift.height_tolerance_m;
+    case PhaseKind::kPlace:
+      return validObject(m, s.held_object) &&
+             obs.objects[s.held_object].position_m.z() <= s.object_motion.target_z_m + p.place.height_tolerance_m;
+    case PhaseKind::kRelease: {
+      const bool detached = !validObject(m, s.held_object) || !obs.objects[s.held_object].attached;
+      if (s.phase_active_ticks >= p.release.open_ticks && detached && !obs.gripper_closed) {
+        s.held_object = -1;
+        return true;
+      }
+      return false;
+    }
+    case PhaseKind::kOpenDoor:
+      if (s.sub_phase == SubPhase::kTurnHandle) {
+        if (obs.handle_angle_rad >= m.world.door.handle.latch_angle_rad) enterSubPhase(SubPhase::kPush, tick, s, r);
+        return false;
+      }
+      return obs.door_angle_rad >= p.door.target_angle_rad - p.door.angle_tolerance_rad;
+    case PhaseKind::kWalk:
+    case PhaseKind::kWait:
+      return s.phase_active_ticks >= p.timed.duration_ticks;
+  }
+  return false;
+}
+
+/// Fall rules of the active phase; kNone when the base is inside them.
+MissionReason fallReason(const AbortLimits& a, const MissionObservation& obs) {
+  if (obs.base_position_m.z() < a.min_base_height_m) return MissionReason::kFallHeight;
+  if (std::abs(obs.base_rpy_rad.x()) > a.max_abs_roll_rad) return MissionReason::kFallRoll;
+  if (std::abs(obs.base_rpy_rad.y()) > a.max_abs_pitch_rad) return MissionReason::kFallPitch;
+  return MissionReason::kNone;
+}
+
+void enterSafeStop(const Mission& m, std::uint64_t tick, const MissionObservation& obs, SafeStopKind kind,
+                   MissionReason reason, bool operator_abort, MissionState& s, PhaseRequest& r) {
+  record(m, tick, operator_abort ? PhaseOutcome::kAborted : PhaseOutcome::kFailed, reason, s);
+  emit(r, tick, operator_abort ? MissionEventKind::kPhaseAborted : MissionEventKind::kPhaseFailed, s, reason);
+  s.status = operator_abort ? MissionStatus::kAborted : MissionStatus::kFailed;
+  s.safe_stop = kind;
+  s.stop_reason = reason;
+  s.paused = false;
+  s.safe_stop_height_m = obs.base_valid ? obs.base_position_m.z() : s.stand_height_m;
+  emit(r, tick, MissionEventKind::kSafeStop, s, reason);
+}
+
+/// Fills the request from the state (after the transitions of this tick).
+void fillRequest(const Mission& m, const MissionObservation& obs, const MissionState& s, PhaseRequest& r) {
+  r.status = s.status;
+  r.phase = s.phase;
+  r.sub_phase = s.sub_phase;
+  r.paused = s.paused;
+  r.gripper = s.gripper;
+  r.stand_height_m = s.stand_height_m;
+  r.safe_stop = s.safe_stop;
+  if (s.phase < 0) return;
+  const Phase& p = m.phases[s.phase];
+  r.phase_kind = p.kind;
+  r.object = trackedObject(p, s);
+  if (validObject(m, r.object)) r.grasp_point_m = graspPoint(m, obs, r.object);
+  const bool holding = s.held_object >= 0;
+
+  if (s.safe_stop != SafeStopKind::kNone) {
+    r.locomotion = s.safe_stop == SafeStopKind::kSitDown ? LocomotionMode::kSitDown : LocomotionMode::kStand;
+    r.stand_height_m = s.safe_stop_height_m;
+    r.arm = ArmMode::kDampedHold;
+    return;
+  }
+  r.locomotion = LocomotionMode::kStand;
+  r.arm = holding ? ArmMode::kCarry : ArmMode::kHold;
+  r.object_planner_active = holding;
+  r.pose_optimization_active = holding;
+  if (s.status == MissionStatus::kSucceeded || s.paused) return;  // stand still
+
+  switch (p.kind) {
+    case PhaseKind::kStand:
+    case PhaseKind::kWait:
+      break;
+    case PhaseKind::kApproach:
+    case PhaseKind::kCarry:
+      r.locomotion = LocomotionMode::kWalkToPose;
+      r.walk_goal = s.walk_goal;
+      r.walk_speed_mps = p.walk_to.speed_mps;
+      break;
+    case PhaseKind::kGrasp:
+      r.arm = ArmMode::kReach;
+      r.pose_optimization_active = true;
+      break;
+    case PhaseKind::kLift:
+      r.arm = ArmMode::kLift;
+      r.object_planner_active = true;
+      r.pose_optimization_active = true;
+      r.object_motion = s.object_motion;
+      r.lift_by_arm_angle = p.lift.by_arm_angle;
+      r.lift_arm_angle_rad = p.lift.arm_angle_rad;
+      r.lift_ticks = p.lift.lift_ticks;
+      break;
+    case PhaseKind::kPlace:
+      r.arm = ArmMode::kPlace;
+      r.object_planner_active = true;
+      r.pose_optimization_active = true;
+      r.object_motion = s.object_motion;
+      break;
+    case PhaseKind::kRelease:
+      break;
+    case PhaseKind::kOpenDoor:
+      r.arm = s.sub_phase == SubPhase::kTurnHandle ? ArmMode::kHandle : ArmMode::kPushDoor;
+      r.object_planner_active = true;
+      r.pose_optimization_active = true;
+      r.handle_target_rad = p.door.handle_angle_rad;
+      r.door_target_rad = s.sub_phase == SubPhase::kPush ? p.door.target_angle_rad : 0.0;
+      break;
+    case PhaseKind::kWalk:
+      r.locomotion = LocomotionMode::kVelocity;
+      r.velocity = p.timed.velocity;
+      break;
+  }
+}
+
+}  // namespace
+
+const char* subPhaseName(SubPhase s) {
+  switch (s) {
+    case SubPhase::kNone: return "none";
+    case SubPhase::kReach: return "reach";
+    case SubPhase::kClose: return "close";
+    case SubPhase::kTurnHandle: return "turn_handle";
+    case SubPhase::kPush: return "push";
+  }
+  return "?";
+}
+
+const char* missionStatusName(MissionStatus s) {
+  switch (s) {
+    case MissionStatus::kNotStarted: return "not_started";
+    case MissionStatus::kRunning: return "running";
+    case MissionStatus::kSucceeded: return "succeeded";
+    case MissionStatus::kFailed: return "failed";
+    case MissionStatus::kAborted: return "aborted";
+  }
+  return "?";
+}
+
+const char* safeStopKindName(SafeStopKind k) {
+  switch (k) {
+    case SafeStopKind::kNone: return "none";
+    case SafeStopKind::kStandStill: return "stand_still";
+    case SafeStopKind::kSitDown: return "sit_down";
+  }
+  return "?";
+}
+
+const char* missionReasonName(MissionReason r) {
+  switch (r) {
+    case MissionReason::kNone: return "none";
+    case MissionReason::kStart: return "start";
+    case MissionReason::kSuccess: return "success";
+    case MissionReason::kTimeout: return "timeout";
+    case MissionReason::kFallHeight: return "fall_height";
+    case MissionReason::kFallRoll: return "fall_roll";
+    case MissionReason::kFallPitch: return "fall_pitch";
+    case MissionReason::kBaseEstimateInvalid: return "base_estimate_invalid";
+    case MissionReason::kArmFault: return "arm_fault";
+    case MissionReason::kSolverFailures: return "solver_failures";
+    case MissionReason::kObjectDropped: return "object_dropped";
+    case MissionReason::kOperatorPause: return "operator_pause";
+    case MissionReason::kOperatorResume: return "operator_resume";
+    case MissionReason::kOperatorAbort: return "operator_abort";
+  }
+  return "?";
+}
+
+const char* missionEventKindName(MissionEventKind k) {
+  switch (k) {
+    case MissionEventKind::kMissionStarted: return "mission_started";
+    case MissionEventKind::kPhaseStarted: return "phase_started";
+    case MissionEventKind::kSubPhaseStarted: return "sub_phase_started";
+    case MissionEventKind::kPhaseSucceeded: return "phase_succeeded";
+    case MissionEventKind::kPhaseFailed: return "phase_failed";
+    case MissionEventKind::kPhaseAborted: return "phase_aborted";
+    case MissionEventKind::kPaused: return "paused";
+    case MissionEventKind::kResumed: return "resumed";
+    case MissionEventKind::kSafeStop: return "safe_stop";
+    case MissionEventKind::kSafeStopEscalated: return "safe_stop_escalated";
+    case MissionEventKind::kMissionSucceeded: return "mission_succeeded";
+  }
+  return "?";
+}
+
+const char* locomotionModeName(LocomotionMode m) {
+  switch (m) {
+    case LocomotionMode::kStand: return "stand";
+    case LocomotionMode::kVelocity: return "velocity";
+    case LocomotionMode::kWalkToPose: return "walk_to_pose";
+    case LocomotionMode::kSitDown: return "sit_down";
+  }
+  return "?";
+}
+
+const char* armModeName(ArmMode m) {
+  switch (m) {
+    case ArmMode::kHold: return "hold";
+    case ArmMode::kDampedHold: return "damped_hold";
+    case ArmMode::kReach: return "reach";
+    case ArmMode::kLift: return "lift";
+    case ArmMode::kCarry: return "carry";
+    case ArmMode::kPlace: return "place";
+    case ArmMode::kHandle: return "handle";
+    case ArmMode::kPushDoor: return "push_door";
+  }
+  return "?";
+}
+
+const char* phaseOutcomeName(PhaseOutcome o) {
+  switch (o) {
+    case PhaseOutcome::kSucceeded: return "succeeded";
+    case PhaseOutcome::kFailed: return "failed";
+    case PhaseOutcome::kAborted: return "aborted";
+  }
+  return "?";
+}
+
+MissionState initialMissionState(const Mission& mission) {
+  MissionState s;
+  s.stand_height_m = mission.default_stand_height_m;
+  return s;
+}
+
+PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservation& obs, MissionState& s) {
+  PhaseRequest r;
+  const std::uint64_t dt = (s.status == MissionStatus::kNotStarted || tick < s.last_tick) ? 0 : tick - s.last_tick;
+  s.last_tick = tick;
+
+  // 1. Start.
+  if (s.status == MissionStatus::kNotStarted) {
+    if (m.phases.empty()) {
+      s.status = MissionStatus::kSucceeded;
+      emit(r, tick, MissionEventKind::kMissionSucceeded, s, MissionReason::kSuccess);
+    } else {
+      s.status = MissionStatus::kRunning;
+      emit(r, tick, MissionEventKind::kMissionStarted, s, MissionReason::kStart);
+      enterPhase(m, 0, tick, obs, s, r, MissionReason::kStart);
+    }
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+
+  // 2. Safe stop (terminal): escalate to sitting when standing is impossible.
+  if (s.safe_stop != SafeStopKind::kNone) {
+    if (s.safe_stop == SafeStopKind::kStandStill) {
+      const MissionReason why =
+          !obs.base_valid ? MissionReason::kBaseEstimateInvalid : fallReason(m.phases[s.phase].abort, obs);
+      if (why != MissionReason::kNone) {
+        s.safe_stop = SafeStopKind::kSitDown;
+        emit(r, tick, MissionEventKind::kSafeStopEscalated, s, why);
+      }
+    }
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+  if (s.status != MissionStatus::kRunning) {  // succeeded: stand still
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+
+  const Phase& p = m.phases[s.phase];
+  // 3.-7. Faults and operator abort, also while paused.
+  if (obs.operator_abort) {
+    const MissionReason fall = obs.base_valid ? fallReason(p.abort, obs) : MissionReason::kBaseEstimateInvalid;
+    enterSafeStop(m, tick, obs, fall == MissionReason::kNone ? SafeStopKind::kStandStill : SafeStopKind::kSitDown,
+                  MissionReason::kOperatorAbort, true, s, r);
+  } else if (!obs.base_valid) {
+    enterSafeStop(m, tick, obs, SafeStopKind::kSitDown, MissionReason::kBaseEstimateInvalid, false, s, r);
+  } else if (const MissionReason fall = fallReason(p.abort, obs); fall != MissionReason::kNone) {
+    enterSafeStop(m, tick, obs, SafeStopKind::kSitDown, fall, false, s, r);
+  } else if (obs.arm_fault) {
+    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kArmFault, false, s, r);
+  } else if (obs.consecutive_solver_failures >= m.safety.max_consecutive_solver_failures) {
+    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kSolverFailures, false, s, r);
+  }
+  if (s.safe_stop != SafeStopKind::kNone) {
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+
+  // 8. Operator pause: timers hold.
+  if (obs.operator_pause != s.paused) {
+    s.paused = obs.operator_pause;
+    emit(r, tick, s.paused ? MissionEventKind::kPaused : MissionEventKind::kResumed, s,
+         s.paused ? MissionReason::kOperatorPause : MissionReason::kOperatorResume);
+  }
+  if (s.paused) {
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+  s.phase_active_ticks += dt;
+  s.sub_phase_active_ticks += dt;
+
+  // 9. The phase's own abort: the held object fell out of the gripper.
+  const bool needs_hold = p.kind == PhaseKind::kLift || p.kind == PhaseKind::kCarry || p.kind == PhaseKind::kPlace;
+  if (needs_hold && validObject(m, s.held_object) && !obs.objects[s.held_object].attached) {
+    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kObjectDropped, false, s, r);
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+
+  // 10. Guard: success -> exit action (record), next phase's entry action.
+  if (phaseSucceeded(m, tick, obs, s, r)) {
+    record(m, tick, PhaseOutcome::kSucceeded, MissionReason::kSuccess, s);
+    emit(r, tick, MissionEventKind::kPhaseSucceeded, s, MissionReason::kSuccess);
+    if (s.phase + 1 < static_cast<int>(m.phases.size())) {
+      enterPhase(m, s.phase + 1, tick, obs, s, r, MissionReason::kSuccess);
+    } else {
+      s.status = MissionStatus::kSucceeded;
+      s.sub_phase = SubPhase::kNone;
+      emit(r, tick, MissionEventKind::kMissionSucceeded, s, MissionReason::kSuccess);
+    }
+  } else if (s.phase_active_ticks >= p.timeout_ticks) {
+    // 11. Timeout.
+    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kTimeout, false, s, r);
+  }
+  fillRequest(m, obs, s, r);
+  return r;
+}
+
+}  // namespace locoman
