@@ -81,8 +81,10 @@ std::string ConfigNode::locate(const YAML::Node& n, const std::string& full_path
 }
 
 std::string ConfigNode::where(const std::string& key) const {
-  YAML::Node n = node_;
-  if (!key.empty() && node_.IsMap() && node_[key]) n = node_[key];
+  // reset() rebinds; Node::operator= would write into the tree.
+  YAML::Node n;
+  n.reset(node_);
+  if (!key.empty() && node_.IsMap() && node_[key]) n.reset(node_[key]);
   return locate(n, keyPath(key)) + ": key '" + keyPath(key) + "': ";
 }
 

@@ -80,6 +80,10 @@ ActuatorConfig parseActuatorConfig(const ConfigNode& n) {
 
 RobotConfig loadRobotConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
 
+RobotConfig loadRobotConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parse(ConfigNode::loadFile(path, overrides));
+}
+
 RobotConfig loadRobotConfigFromString(const std::string& text, const std::string& source_name) {
   return parse(ConfigNode::loadString(text, source_name));
 }

@@ -170,6 +170,10 @@ WorldConfig parse(const ConfigNode& root) {
 
 WorldConfig loadWorldConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
 
+WorldConfig loadWorldConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parse(ConfigNode::loadFile(path, overrides));
+}
+
 WorldConfig loadWorldConfigFromString(const std::string& text, const std::string& source_name) {
   return parse(ConfigNode::loadString(text, source_name));
 }

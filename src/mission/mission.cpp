@@ -1,8 +1,10 @@
 #include "locoman/mission/mission.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <set>
+#include <sstream>
 
 #include "locoman/can/can_fault_config.hpp"
 #include "locoman/core/rotation.hpp"
@@ -13,6 +15,12 @@ namespace {
 constexpr double kBig = 1e6;          // generous bound for positions
 constexpr double kMaxTime_s = 3600.0; // any duration in a mission file
 constexpr double kMaxSpeed_mps = 2.0;
+
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
 
 const char* const kKindNames[kNumPhaseKinds] = {"stand", "approach", "grasp", "lift",  "carry",
                                                 "place", "release",  "open_door", "walk", "wait"};
@@ -75,8 +83,8 @@ struct Reader {
     if (!required && !n.has(key)) return;
     pr.check([&] {
       const double v = n.getDouble(key, -kBig, kBig);
-      if (!(v > 0.0)) n.fail(key, "must be > 0, got " + std::to_string(v));
-      if (v > max) n.fail(key, "must be <= " + std::to_string(max) + ", got " + std::to_string(v));
+      if (!(v > 0.0)) n.fail(key, "must be > 0, got " + num(v));
+      if (v > max) n.fail(key, "must be <= " + num(max) + ", got " + num(v));
       field = v;
     });
   }
@@ -219,6 +227,8 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
     const bool ha = n.has(a), hb = n.has(b);
     if (ha && hb) {
       pr.add(n.where(b) + "give either '" + a + "' or '" + b + "', not both");
+      pr.skipUnknownBelow(n.path() + "." + a);
+      pr.skipUnknownBelow(n.path() + "." + b);
       return 0;
     }
     if (!ha && !hb) {
@@ -287,9 +297,9 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
         p.door.target_angle_rad = n.getDouble("target_angle_rad", -M_PI, M_PI);
         if (!(p.door.target_angle_rad > 0.0)) n.fail("target_angle_rad", "must be > 0 (the door opens to positive angles)");
         if (door_ok && p.door.target_angle_rad > world.door.open_limit_rad)
-          n.fail("target_angle_rad", std::to_string(p.door.target_angle_rad) +
+          n.fail("target_angle_rad", num(p.door.target_angle_rad) +
                                          " rad is past the door's hinge limit (open_limit_rad " +
-                                         std::to_string(world.door.open_limit_rad) + " rad)");
+                                         num(world.door.open_limit_rad) + " rad)");
       });
       if (door_ok) p.door.handle_angle_rad = world.door.handle.max_rad;
       if (n.has("handle_angle_rad")) {
@@ -298,8 +308,8 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
           if (door_ok && (p.door.handle_angle_rad <= world.door.handle.latch_angle_rad ||
                           p.door.handle_angle_rad > world.door.handle.max_rad))
             n.fail("handle_angle_rad", "must lie in (latch_angle_rad " +
-                                           std::to_string(world.door.handle.latch_angle_rad) + ", handle stop " +
-                                           std::to_string(world.door.handle.max_rad) + "] rad");
+                                           num(world.door.handle.latch_angle_rad) + ", handle stop " +
+                                           num(world.door.handle.max_rad) + "] rad");
         });
       }
       break;
@@ -312,7 +322,7 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
         p.timed.duration_s = n.getDouble("duration_s", -kBig, kBig);
         if (!(p.timed.duration_s > 0.0)) n.fail("duration_s", "must be > 0");
         if (p.timed.duration_s >= p.timeout_s)
-          n.fail("duration_s", "must be shorter than the phase's timeout_s (" + std::to_string(p.timeout_s) +
+          n.fail("duration_s", "must be shorter than the phase's timeout_s (" + num(p.timeout_s) +
                                    " s); set timeout_s");
       });
       break;
@@ -338,6 +348,7 @@ void convertTicks(Phase& p, double tick_s) {
 void checkOrder(const std::vector<Phase>& phases, const std::vector<ConfigNode>& nodes, const WorldConfig& world,
                 Problems& pr) {
   int held = -1;
+  int released_at = -1;  // phase index of the last release
   for (std::size_t i = 0; i < phases.size(); ++i) {
     const Phase& p = phases[i];
     const ConfigNode& n = nodes[i];
@@ -354,9 +365,13 @@ void checkOrder(const std::vector<Phase>& phases, const std::vector<ConfigNode>&
       case PhaseKind::kPlace:
       case PhaseKind::kRelease:
         if (held < 0)
-          pr.add(n.where("type") + kind + " needs a held object, but no grasp precedes it" +
-                 (i > 0 ? " (or the object was released before)" : ""));
-        if (p.kind == PhaseKind::kRelease) held = -1;
+          pr.add(n.where("type") + kind + " needs a held object, but " +
+                 (released_at < 0 ? std::string("no grasp precedes it")
+                                  : "the object was released in phases[" + std::to_string(released_at) + "]"));
+        if (p.kind == PhaseKind::kRelease) {
+          held = -1;
+          released_at = static_cast<int>(i);
+        }
         break;
       case PhaseKind::kOpenDoor:
         if (held >= 0) pr.add(n.where("type") + "open_door needs a free gripper, but it holds '" + heldName() + "'");
@@ -419,6 +434,8 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
     if (is_path) {
       pr.check([&] {
         m.world_source = root.getString("world");
+        if (!std::ifstream(m.world_source).good())
+          root.fail("world", "cannot open world file '" + m.world_source + "'");
         const ConfigNode w = ConfigNode::loadFile(m.world_source, world_overrides);
         m.world = parseWorldConfig(w);
         w.finish();

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "locoman/core/types.hpp"
 
@@ -63,9 +64,13 @@ struct RobotConfig {
 };
 
 class ConfigNode;
+struct ConfigOverride;
 
 /// Loads and validates a robot file; errors name file, line and key.
 RobotConfig loadRobotConfig(const std::string& path);
+/// Same with `--set` overrides applied first (config_node.hpp), e.g. the
+/// mission's config_overrides for "robot".
+RobotConfig loadRobotConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 /// Same from YAML text (for tests); `source_name` stands in for the file.
 RobotConfig loadRobotConfigFromString(const std::string& text, const std::string& source_name);
 /// Parses an `actuator:` block (shared with the motor model files).

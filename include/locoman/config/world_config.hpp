@@ -136,6 +136,9 @@ constexpr int kMaxBoxes = 8;
 
 /// Loads and validates a world file; errors name file, line and key.
 WorldConfig loadWorldConfig(const std::string& path);
+struct ConfigOverride;
+/// Same with `--set` overrides applied first (config_node.hpp).
+WorldConfig loadWorldConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 /// Same from YAML text; `source_name` stands in for the file in errors.
 WorldConfig loadWorldConfigFromString(const std::string& text, const std::string& source_name);
 class ConfigNode;
