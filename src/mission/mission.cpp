@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -520,57 +521,55 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
   return m;
 }
 
-Mission loadFromRoot(const std::function<ConfigNode(const std::vector<ConfigOverride>&)>& open,
-                     const std::string& source, const std::vector<ConfigOverride>& overrides, double tick_s) {
-  Mission m;
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::string cur;
+  for (char c : text) {
+    if (c == '\n') {
+      lines.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) lines.push_back(cur);
+  return lines;
+}
+
+/// `open(overrides)` parses the mission text with overrides applied.
+Mission loadWith(const std::function<ConfigNode(const std::vector<ConfigOverride>&)>& open,
+                 const std::vector<ConfigOverride>& overrides, double tick_s) {
   // Overrides for referenced config files stay with the mission; a world
   // given as a path takes the world.* overrides itself.
-  std::vector<std::string> prefixes = missionConfigFileKeys();
-  std::vector<ConfigOverride> own = overridesNotUnder(overrides, prefixes);
-  Problems pr;
-  ConfigNode root = [&] {
-    // Peek whether world is a path: then world.* goes to that file.
-    const ConfigNode plain = open({});
+  const std::vector<ConfigOverride> own = overridesNotUnder(overrides, missionConfigFileKeys());
+  const std::vector<ConfigOverride> not_world = overridesNotUnder(own, {"world"});
+  std::optional<ConfigNode> root;
+  std::vector<ConfigOverride> world_ov;
+  try {
     bool world_is_path = false;
-    try {
-      if (plain.has("world")) {
-        plain.getString("world");
-        world_is_path = true;
-      }
-    } catch (const Error&) {
-    }
-    std::vector<ConfigOverride> world_ov;
-    if (world_is_path) {
-      world_ov = overridesUnder(own, "world");
-      own = overridesNotUnder(own, {"world"});
-    }
-    try {
-      ConfigNode r = open(own);
-      m = parseMission(r, world_ov, overrides, tick_s, pr);
-      return r;
-    } catch (const Error& e) {
-      // Bad override paths: nothing else is meaningful.
-      std::vector<std::string> lines;
-      std::string s = e.what(), cur;
-      for (char c : s) {
-        if (c == '\n') {
-          lines.push_back(cur);
-          cur.clear();
-        } else {
-          cur += c;
+    {
+      const ConfigNode peek = open(not_world);
+      try {
+        if (peek.has("world")) {
+          peek.getString("world");
+          world_is_path = true;
         }
+      } catch (const Error&) {  // an inline mapping
       }
-      if (!cur.empty()) lines.push_back(cur);
-      throw MissionError(lines);
     }
-  }();
-  for (const auto& key : prefixes) {
+    if (world_is_path) world_ov = overridesUnder(own, "world");
+    root.emplace(open(world_is_path ? not_world : own));
+  } catch (const Error& e) {  // syntax error or impossible override paths: nothing else is meaningful
+    throw MissionError(splitLines(e.what()));
+  }
+  Problems pr;
+  Mission m = parseMission(*root, world_ov, overrides, tick_s, pr);
+  for (const auto& key : missionConfigFileKeys()) {
     auto ov = overridesUnder(overrides, key);
     if (!ov.empty()) m.config_overrides.emplace_back(key, ov);
   }
-  pr.addUnknown(root);
+  pr.addUnknown(*root);
   pr.throwIfAny();
-  (void)source;
   return m;
 }
 
@@ -592,15 +591,15 @@ MissionError::MissionError(std::vector<std::string> problems)
       problems_(std::move(problems)) {}
 
 Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadFromRoot([&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadFile(path, ov); }, path,
-                      overrides, tick_s);
+  return loadWith([&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadFile(path, ov); }, overrides,
+                  tick_s);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadFromRoot(
+  return loadWith(
       [&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadString(text, source_name, ov); },
-      source_name, overrides, tick_s);
+      overrides, tick_s);
 }
 
 MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides) {

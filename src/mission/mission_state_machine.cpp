@@ -47,11 +47,12 @@ void record(const Mission& m, std::uint64_t tick, PhaseOutcome outcome, MissionR
   s.outcomes.push_back(rec);
 }
 
-void enterSubPhase(SubPhase sub, std::uint64_t tick, MissionState& s, PhaseRequest& r) {
+/// `reason`: kStart for a phase's first sub-phase, kSuccess when the previous one's guard held.
+void enterSubPhase(SubPhase sub, std::uint64_t tick, MissionReason reason, MissionState& s, PhaseRequest& r) {
   s.sub_phase = sub;
   s.sub_phase_entry_tick = tick;
   s.sub_phase_active_ticks = 0;
-  if (sub != SubPhase::kNone) emit(r, tick, MissionEventKind::kSubPhaseStarted, s, MissionReason::kSuccess);
+  emit(r, tick, MissionEventKind::kSubPhaseStarted, s, reason);
 }
 
 /// Entry actions of a phase: capture goals and profiles from this tick's observation.
@@ -97,7 +98,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
       break;
     case PhaseKind::kGrasp:
       s.gripper = GripperCommand::kOpen;
-      enterSubPhase(SubPhase::kReach, tick, s, r);
+      enterSubPhase(SubPhase::kReach, tick, MissionReason::kStart, s, r);
       break;
     case PhaseKind::kLift:
       if (validObject(m, s.held_object)) {
@@ -116,7 +117,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
       s.gripper = GripperCommand::kOpen;
       break;
     case PhaseKind::kOpenDoor:
-      enterSubPhase(SubPhase::kTurnHandle, tick, s, r);
+      enterSubPhase(SubPhase::kTurnHandle, tick, MissionReason::kStart, s, r);
       break;
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
@@ -146,7 +147,7 @@ bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservati
       if (s.sub_phase == SubPhase::kReach) {
         if ((obs.gripper_position_m - graspPoint(m, obs, p.grasp.object)).norm() <= p.grasp.reach_tolerance_m) {
           s.gripper = GripperCommand::kClose;
-          enterSubPhase(SubPhase::kClose, tick, s, r);
+          enterSubPhase(SubPhase::kClose, tick, MissionReason::kSuccess, s, r);
         }
         return false;
       }
@@ -175,7 +176,7 @@ bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservati
     }
     case PhaseKind::kOpenDoor:
       if (s.sub_phase == SubPhase::kTurnHandle) {
-        if (obs.handle_angle_rad >= m.world.door.handle.latch_angle_rad) enterSubPhase(SubPhase::kPush, tick, s, r);
+        if (obs.handle_angle_rad >= m.world.door.handle.latch_angle_rad) enterSubPhase(SubPhase::kPush, tick, MissionReason::kSuccess, s, r);
         return false;
       }
       return obs.door_angle_rad >= p.door.target_angle_rad - p.door.angle_tolerance_rad;

@@ -172,6 +172,17 @@ TEST(MissionOverrides, WorldFileTakesWorldOverrides) {
   EXPECT_EQ(w[0], "config/world/door.yaml (--set door.mass_kg=-1): key 'door.mass_kg': value -1 out of range [0.1, 500]");
 }
 
+TEST(MissionOverrides, WorldReplacedByAPathTakesTheWorldOverrides) {
+  const Mission m = loadMission("config/missions/default.yaml",
+                                parseConfigOverrides({"world=config/world/box_3kg.yaml", "world.boxes.0.mass_kg=5",
+                                                      "phases.1.object=payload", "phases.2.object=payload"}),
+                                kTick);
+  EXPECT_EQ(m.world_source, "config/world/box_3kg.yaml");
+  ASSERT_EQ(m.world.boxes.size(), 1u);
+  EXPECT_EQ(m.world.boxes[0].name, "payload");
+  EXPECT_DOUBLE_EQ(m.world.boxes[0].mass_kg, 5.0);
+}
+
 TEST(MissionOverrides, ConfigFileOverridesAreKeptForTheirFile) {
   const Mission m = loadMission("config/missions/default.yaml",
                                 parseConfigOverrides({"robot.trunk.mass_kg=12", "mpc.mpc.horizon_steps=12",

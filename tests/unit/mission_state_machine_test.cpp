@@ -163,7 +163,9 @@ TEST(MissionStateMachine, EveryPhaseSucceedsInOrder) {
     EXPECT_EQ(rec.outcome, PhaseOutcome::kSucceeded) << i;
     EXPECT_EQ(rec.reason, MissionReason::kSuccess) << i;
     EXPECT_EQ(rec.end_tick - rec.start_tick, want[i]) << "phase " << i << " " << phaseKindName(rec.kind);
-    if (i > 0) EXPECT_EQ(rec.start_tick, t.s.outcomes[i - 1].end_tick) << i;  // next phase enters the same tick
+    if (i > 0) {
+      EXPECT_EQ(rec.start_tick, t.s.outcomes[i - 1].end_tick) << i;  // next phase enters the same tick
+    }
   }
   // Event sequence: started, then per phase started / (sub-phases) / succeeded, mission succeeded.
   ASSERT_GE(t.events.size(), 3u);
@@ -175,6 +177,8 @@ TEST(MissionStateMachine, EveryPhaseSucceedsInOrder) {
   const MissionEvent* close = t.find(MissionEventKind::kSubPhaseStarted, 2);
   ASSERT_NE(close, nullptr);
   EXPECT_EQ(close->sub_phase, SubPhase::kReach);
+  EXPECT_EQ(close->reason, MissionReason::kStart);
+  EXPECT_EQ(close->tick, t.s.outcomes[2].start_tick);
   int subs_door = 0;
   for (const auto& e : t.events)
     if (e.kind == MissionEventKind::kSubPhaseStarted && e.phase == 8) ++subs_door;
