@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "locoman/config/robot_config.hpp"
 #include "locoman/mission/mission.hpp"
 
 namespace locoman {
@@ -103,11 +104,16 @@ TEST(Mission, DefaultMissionValidates) {
   EXPECT_EQ(m.safety.max_consecutive_solver_failures, 10);
   EXPECT_DOUBLE_EQ(m.default_stand_height_m, 0.38);
   EXPECT_FALSE(m.faults.arm_controller_set);
-  // The gripper reaches the grasp point from the approach pose (docs in the file):
-  // hinge 0.30 m ahead, 0.03 m above the trunk centre at 0.38 m, link 0.35 m.
-  const double hinge_z = 0.38 + 0.03, drop = hinge_z - (box.position_m.z() + box.grasp_point_m.z());
-  const double q = std::asin(drop / 0.35);
-  EXPECT_NEAR(0.30 + 0.35 * std::cos(q), m.phases[1].walk_to.standoff_m, 0.01);
+  // The gripper reaches the grasp point from the approach pose (docs in the file).
+  const ArmConfig arm = loadRobotConfig(m.configs.robot).arm;
+  const double hinge_z = m.phases[0].stand.height_m + arm.mount_m.z();
+  const double drop = hinge_z - (box.position_m.z() + box.grasp_point_m.z());
+  const double q = std::asin(drop / arm.link_length_m);
+  EXPECT_NEAR(arm.mount_m.x() + arm.link_length_m * std::cos(q), m.phases[1].walk_to.standoff_m, 0.01);
+  EXPECT_LT(q, arm.joint_max_rad);
+  // Lifted by 0.25 m the grasp point is still within the arm's range.
+  const double q_lifted = std::asin((drop - m.phases[3].lift.height_m) / arm.link_length_m);
+  EXPECT_GT(q_lifted, arm.joint_min_rad);
 }
 
 TEST(Mission, DoorMissionValidates) {
@@ -121,6 +127,24 @@ TEST(Mission, DoorMissionValidates) {
   EXPECT_DOUBLE_EQ(door.door.handle_angle_rad, m.world.door.handle.max_rad);  // default: fully turned
   EXPECT_EQ(m.phases[1].walk_to.goal, GoalKind::kPose);
   EXPECT_TRUE(m.phases[1].walk_to.pose_has_yaw);
+}
+
+TEST(Mission, DoorMissionApproachPoseReachesTheHandle) {
+  const Mission m = loadMission("config/missions/open_door.yaml", {}, kTick);
+  const DoorConfig& d = m.world.door;
+  // Handle pivot as the simulator places it (sim/world.cpp): n = axis x closed_direction
+  // points away from the robot, the handle stands off toward the robot.
+  const Vec3 n = d.hinge_axis.cross(d.closed_direction);
+  const Vec3 pivot = d.hinge_position_m + d.closed_direction * d.handle.position_on_door_m.x() +
+                     d.hinge_axis * (d.bottom_clearance_m + d.handle.position_on_door_m.y()) -
+                     n * (0.5 * d.thickness_m + d.handle.position_on_door_m.z());
+  const PlanarPose goal = m.phases[1].walk_to.pose;
+  const double stand_z = m.phases[0].stand.height_m;
+  const ArmConfig arm = loadRobotConfig(m.configs.robot).arm;
+  const double q = std::asin((stand_z + arm.mount_m.z() - pivot.z()) / arm.link_length_m);
+  EXPECT_NEAR(goal.x_m + arm.mount_m.x() + arm.link_length_m * std::cos(q), pivot.x(), 0.02);
+  EXPECT_NEAR(goal.y_m, pivot.y(), 1e-9);
+  EXPECT_GT(q, arm.joint_min_rad);
 }
 
 TEST(Mission, FaultsSectionIsStored) {
