@@ -563,7 +563,7 @@ Mission loadWith(const std::function<ConfigNode(const std::vector<ConfigOverride
     throw MissionError(splitLines(e.what()));
   }
   Problems pr;
-  Mission m = parseMission(*root, world_ov, overrides, tick_s, pr);
+  Mission m = parseMission(*root, world_ov, own, tick_s, pr);
   for (const auto& key : missionConfigFileKeys()) {
     auto ov = overridesUnder(overrides, key);
     if (!ov.empty()) m.config_overrides.emplace_back(key, ov);

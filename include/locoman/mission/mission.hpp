@@ -195,7 +195,7 @@ struct Mission {
   MissionSafety safety;
   double default_stand_height_m = 0.0;  ///< phase defaults' stand height (before any stand phase)
   std::vector<Phase> phases;
-  /// Overrides applied to the mission (and the world file when it is a path).
+  /// Overrides applied to the mission tree (and to the world file when `world:` is a path).
   std::vector<ConfigOverride> applied_overrides;
 };
 
