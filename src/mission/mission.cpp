@@ -38,8 +38,17 @@ class Problems {
       return true;
     } catch (const MissionError& e) {
       for (const auto& p : e.problems()) list_.push_back(p);
-    } catch (const Error& e) {
-      list_.push_back(e.what());
+    } catch (const Error& e) {  // several lines: several problems (e.g. bad override paths)
+      std::string line;
+      for (const char* c = e.what(); *c; ++c) {
+        if (*c == '\n') {
+          list_.push_back(line);
+          line.clear();
+        } else {
+          line += *c;
+        }
+      }
+      if (!line.empty()) list_.push_back(line);
     }
     if (!skip_unknown_below.empty()) skipped_.push_back(skip_unknown_below);
     return false;
@@ -410,7 +419,7 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
       },
       "configs");
 
-  // phase defaults (a file; the default path is the shipped one).
+  // phase defaults: a file (config/missions/phase_defaults.yaml in the shipped missions).
   Defaults defaults;
   bool defaults_ok = false;
   pr.check([&] {

@@ -191,6 +191,12 @@ TEST(MissionOverrides, WorldFileTakesWorldOverrides) {
   ASSERT_EQ(p.size(), 1u);
   EXPECT_EQ(p[0], "config/missions/open_door.yaml (--set phases.2.target_angle_rad=1.7): key "
                   "'phases[2].target_angle_rad': 1.7 rad is past the door's hinge limit (open_limit_rad 1.6 rad)");
+  const auto bad = problemsOf("config/missions/open_door.yaml", {"world.door.mass_kg.x=1", "world.boxes.3.mass_kg=1"});
+  ASSERT_EQ(bad.size(), 2u);
+  EXPECT_EQ(bad[0], "config/world/door.yaml (--set door.mass_kg.x=1): path 'door.mass_kg.x' does not exist "
+                    "('door.mass_kg' is a value, not a mapping or list)");
+  EXPECT_EQ(bad[1], "config/world/door.yaml (--set boxes.3.mass_kg=1): path 'boxes.3' does not exist ('boxes' has 0 "
+                    "elements)");
   const auto w = problemsOf("config/missions/open_door.yaml", {"world.door.mass_kg=-1"});
   ASSERT_EQ(w.size(), 1u);
   EXPECT_EQ(w[0], "config/world/door.yaml (--set door.mass_kg=-1): key 'door.mass_kg': value -1 out of range [0.1, 500]");
