@@ -195,6 +195,25 @@ MissionReason fallReason(const AbortLimits& a, const MissionObservation& obs) {
   return MissionReason::kNone;
 }
 
+/// The safety rules (rules 3-7 of the header), apart from the machinery:
+/// which safe stop this observation demands, if any.
+struct SafetyVerdict {
+  MissionReason reason = MissionReason::kNone;
+  SafeStopKind kind = SafeStopKind::kNone;
+};
+
+SafetyVerdict safetyRules(const Mission& m, const Phase& p, const MissionObservation& obs) {
+  const MissionReason fall = obs.base_valid ? fallReason(p.abort, obs) : MissionReason::kBaseEstimateInvalid;
+  if (obs.operator_abort)
+    return {MissionReason::kOperatorAbort, fall == MissionReason::kNone ? SafeStopKind::kStandStill
+                                                                        : SafeStopKind::kSitDown};
+  if (fall != MissionReason::kNone) return {fall, SafeStopKind::kSitDown};  // invalid estimate or fall
+  if (obs.arm_fault) return {MissionReason::kArmFault, SafeStopKind::kStandStill};
+  if (obs.consecutive_solver_failures >= m.safety.max_consecutive_solver_failures)
+    return {MissionReason::kSolverFailures, SafeStopKind::kStandStill};
+  return {};
+}
+
 void enterSafeStop(const Mission& m, std::uint64_t tick, const MissionObservation& obs, SafeStopKind kind,
                    MissionReason reason, bool operator_abort, MissionState& s, PhaseRequest& r) {
   record(m, tick, operator_abort ? PhaseOutcome::kAborted : PhaseOutcome::kFailed, reason, s);
@@ -428,20 +447,9 @@ PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservati
 
   const Phase& p = m.phases[s.phase];
   // 3.-7. Faults and operator abort, also while paused.
-  if (obs.operator_abort) {
-    const MissionReason fall = obs.base_valid ? fallReason(p.abort, obs) : MissionReason::kBaseEstimateInvalid;
-    enterSafeStop(m, tick, obs, fall == MissionReason::kNone ? SafeStopKind::kStandStill : SafeStopKind::kSitDown,
-                  MissionReason::kOperatorAbort, true, s, r);
-  } else if (!obs.base_valid) {
-    enterSafeStop(m, tick, obs, SafeStopKind::kSitDown, MissionReason::kBaseEstimateInvalid, false, s, r);
-  } else if (const MissionReason fall = fallReason(p.abort, obs); fall != MissionReason::kNone) {
-    enterSafeStop(m, tick, obs, SafeStopKind::kSitDown, fall, false, s, r);
-  } else if (obs.arm_fault) {
-    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kArmFault, false, s, r);
-  } else if (obs.consecutive_solver_failures >= m.safety.max_consecutive_solver_failures) {
-    enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kSolverFailures, false, s, r);
-  }
-  if (s.safe_stop != SafeStopKind::kNone) {
+  const SafetyVerdict v = safetyRules(m, p, obs);
+  if (v.reason != MissionReason::kNone) {
+    enterSafeStop(m, tick, obs, v.kind, v.reason, v.reason == MissionReason::kOperatorAbort, s, r);
     fillRequest(m, obs, s, r);
     return r;
   }
