@@ -14,7 +14,7 @@
 #include <array>
 
 #include "locoman/core/types.hpp"
-#include "sim/world_config.hpp"
+#include "locoman/config/world_config.hpp"
 
 namespace locoman::sim {
 

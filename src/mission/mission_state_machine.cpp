@@ -97,7 +97,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
       }
       break;
     case PhaseKind::kGrasp:
-      s.gripper = GripperCommand::kOpen;
+      s.gripper = MissionGripper::kOpen;
       enterSubPhase(SubPhase::kReach, tick, MissionReason::kStart, s, r);
       break;
     case PhaseKind::kLift:
@@ -114,7 +114,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
       }
       break;
     case PhaseKind::kRelease:
-      s.gripper = GripperCommand::kOpen;
+      s.gripper = MissionGripper::kOpen;
       break;
     case PhaseKind::kOpenDoor:
       enterSubPhase(SubPhase::kTurnHandle, tick, MissionReason::kStart, s, r);
@@ -146,7 +146,7 @@ bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservati
       if (!validObject(m, p.grasp.object)) return false;
       if (s.sub_phase == SubPhase::kReach) {
         if ((obs.gripper_position_m - graspPoint(m, obs, p.grasp.object)).norm() <= p.grasp.reach_tolerance_m) {
-          s.gripper = GripperCommand::kClose;
+          s.gripper = MissionGripper::kClose;
           enterSubPhase(SubPhase::kClose, tick, MissionReason::kSuccess, s, r);
         }
         return false;
@@ -243,12 +243,12 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
   const bool holding = s.held_object >= 0;
 
   if (s.safe_stop != SafeStopKind::kNone) {
-    r.locomotion = s.safe_stop == SafeStopKind::kSitDown ? LocomotionMode::kSitDown : LocomotionMode::kStand;
+    r.locomotion = s.safe_stop == SafeStopKind::kSitDown ? MotionRequest::kSitDown : MotionRequest::kStand;
     r.stand_height_m = s.safe_stop_height_m;
     r.arm = ArmMode::kDampedHold;
     return;
   }
-  r.locomotion = LocomotionMode::kStand;
+  r.locomotion = MotionRequest::kStand;
   r.arm = holding ? ArmMode::kCarry : ArmMode::kHold;
   r.object_planner_active = holding;
   r.pose_optimization_active = holding;
@@ -260,7 +260,7 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
       break;
     case PhaseKind::kApproach:
     case PhaseKind::kCarry:
-      r.locomotion = LocomotionMode::kWalkToPose;
+      r.locomotion = MotionRequest::kWalkToPose;
       r.walk_goal = s.walk_goal;
       r.walk_speed_mps = p.walk_to.speed_mps;
       break;
@@ -293,7 +293,7 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
       r.door_target_rad = s.sub_phase == SubPhase::kPush ? p.door.target_angle_rad : 0.0;
       break;
     case PhaseKind::kWalk:
-      r.locomotion = LocomotionMode::kVelocity;
+      r.locomotion = MotionRequest::kVelocity;
       r.velocity = p.timed.velocity;
       break;
   }
@@ -369,12 +369,12 @@ const char* missionEventKindName(MissionEventKind k) {
   return "?";
 }
 
-const char* locomotionModeName(LocomotionMode m) {
+const char* motionRequestName(MotionRequest m) {
   switch (m) {
-    case LocomotionMode::kStand: return "stand";
-    case LocomotionMode::kVelocity: return "velocity";
-    case LocomotionMode::kWalkToPose: return "walk_to_pose";
-    case LocomotionMode::kSitDown: return "sit_down";
+    case MotionRequest::kStand: return "stand";
+    case MotionRequest::kVelocity: return "velocity";
+    case MotionRequest::kWalkToPose: return "walk_to_pose";
+    case MotionRequest::kSitDown: return "sit_down";
   }
   return "?";
 }

@@ -29,6 +29,32 @@ Eigen::Matrix3d expm3(const Eigen::Matrix3d& m) {
 
 }  // namespace
 
+DoorModelParams doorModelFromWorld(const DoorConfig& d) {
+  DoorModelParams p;
+  p.enabled = d.enabled;
+  p.hinge_position_m = d.hinge_position_m;
+  p.hinge_axis = d.hinge_axis;
+  p.closed_direction = d.closed_direction;
+  p.width_m = d.width_m;
+  p.thickness_m = d.thickness_m;
+  p.mass_kg = d.mass_kg;
+  p.bottom_clearance_m = d.bottom_clearance_m;
+  p.open_limit_rad = d.open_limit_rad;
+  p.damping_nms_per_rad = d.damping_nms_per_rad;
+  p.spring_nm_per_rad = d.spring_nm_per_rad;
+  p.coulomb_friction_nm = d.coulomb_friction_nm;
+  p.handle_position_on_door_m = d.handle.position_on_door_m;
+  p.handle_length_m = d.handle.length_m;
+  p.handle_mass_kg = d.handle.mass_kg;
+  p.handle_spring_nm_per_rad = d.handle.spring_nm_per_rad;
+  p.handle_spring_preload_nm = d.handle.spring_preload_nm;
+  p.handle_damping_nms_per_rad = d.handle.damping_nms_per_rad;
+  p.handle_min_rad = d.handle.min_rad;
+  p.handle_max_rad = d.handle.max_rad;
+  p.latch_angle_rad = d.handle.latch_angle_rad;
+  return p;
+}
+
 void minimumJerkProfile(double start, double target, double duration_s, double t_s, double& value, double& rate) {
   const double tau = std::clamp(t_s / duration_s, 0.0, 1.0);
   const double tau2 = tau * tau, tau3 = tau2 * tau;

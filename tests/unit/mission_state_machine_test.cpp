@@ -70,7 +70,7 @@ void satisfy(const Mission& m, const PhaseRequest& r, MissionObservation& o) {
     case PhaseKind::kGrasp:
       o.pose_reached = false;
       o.gripper_position_m = r.grasp_point_m;
-      if (r.gripper == GripperCommand::kClose) {
+      if (r.gripper == MissionGripper::kClose) {
         o.objects[r.object].attached = true;
         o.gripper_closed = true;
       }
@@ -184,7 +184,7 @@ TEST(MissionStateMachine, EveryPhaseSucceedsInOrder) {
     if (e.kind == MissionEventKind::kSubPhaseStarted && e.phase == 8) ++subs_door;
   EXPECT_EQ(subs_door, 2);  // turn_handle, push
   // After success: stand still, nothing active.
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kStand);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kStand);
   EXPECT_EQ(t.last.safe_stop, SafeStopKind::kNone);
 }
 
@@ -194,7 +194,7 @@ TEST(MissionStateMachine, RequestsCarryEachPhasesTargets) {
   t.runToPhase(1);
   // Approach: stand-off pose in front of the grasp point (1.5, 1.0, 0.25), facing it.
   const double heading = std::atan2(1.0, 1.5);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kWalkToPose);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kWalkToPose);
   EXPECT_NEAR(t.last.walk_goal.x_m, 1.5 - 0.61 * std::cos(heading), 1e-12);
   EXPECT_NEAR(t.last.walk_goal.y_m, 1.0 - 0.61 * std::sin(heading), 1e-12);
   EXPECT_NEAR(t.last.walk_goal.yaw_rad, heading, 1e-12);
@@ -205,34 +205,34 @@ TEST(MissionStateMachine, RequestsCarryEachPhasesTargets) {
   t.runToPhase(2);
   EXPECT_EQ(t.last.arm, ArmMode::kReach);
   EXPECT_TRUE(t.last.pose_optimization_active);
-  EXPECT_EQ(t.last.gripper, GripperCommand::kOpen);
+  EXPECT_EQ(t.last.gripper, MissionGripper::kOpen);
   t.runToPhase(3);
   EXPECT_EQ(t.last.arm, ArmMode::kLift);
-  EXPECT_EQ(t.last.gripper, GripperCommand::kClose);
+  EXPECT_EQ(t.last.gripper, MissionGripper::kClose);
   EXPECT_TRUE(t.last.object_planner_active);
   EXPECT_DOUBLE_EQ(t.last.object_motion.start_z_m, 0.125);
   EXPECT_DOUBLE_EQ(t.last.object_motion.target_z_m, 0.375);
   EXPECT_EQ(t.last.object_motion.duration_ticks, 1000u);
   EXPECT_EQ(t.last.object_motion.start_tick, t.s.phase_entry_tick);
   t.runToPhase(4);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kWalkToPose);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kWalkToPose);
   EXPECT_EQ(t.last.arm, ArmMode::kCarry);
   EXPECT_NEAR(t.last.walk_goal.x_m, t.o.base_position_m.x() + std::cos(t.o.base_rpy_rad.z()), 1e-12);
   t.runToPhase(5);
   EXPECT_EQ(t.last.arm, ArmMode::kPlace);
   EXPECT_DOUBLE_EQ(t.last.object_motion.target_z_m, 0.125);  // resting on the ground
   t.runToPhase(6);
-  EXPECT_EQ(t.last.gripper, GripperCommand::kOpen);
+  EXPECT_EQ(t.last.gripper, MissionGripper::kOpen);
   t.runToPhase(8);
   EXPECT_EQ(t.last.arm, ArmMode::kHandle);
   EXPECT_DOUBLE_EQ(t.last.handle_target_rad, m.world.door.handle.max_rad);
   t.runToPhase(9);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kVelocity);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kVelocity);
   EXPECT_DOUBLE_EQ(t.last.velocity.x(), 0.2);
   EXPECT_DOUBLE_EQ(t.last.velocity.z(), 0.1);
   EXPECT_EQ(t.last.object, -1);
   t.runToPhase(10);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kStand);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kStand);
 }
 
 // Timeout and abort paths, one per phase index of the timeline mission.
@@ -264,7 +264,7 @@ TEST_P(PhasePaths, TimeoutStopsAtEntryPlusTimeoutTicks) {
   EXPECT_EQ(t.s.outcomes[t.s.outcomes.size() - 1].end_tick, failed->tick);
   // Safe stop: damped arm, legs stand still where the stop began, gripper kept.
   EXPECT_EQ(t.last.arm, ArmMode::kDampedHold);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kStand);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kStand);
   EXPECT_DOUBLE_EQ(t.last.stand_height_m, t.o.base_position_m.z());
   EXPECT_FALSE(t.last.object_planner_active);
   // Terminal: later ticks change nothing and report nothing.
@@ -292,7 +292,7 @@ TEST_P(PhasePaths, FallAbortSitsDown) {
   EXPECT_EQ(failed->phase, k);
   EXPECT_EQ(failed->tick, at);
   EXPECT_EQ(failed->reason, MissionReason::kFallPitch);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kSitDown);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kSitDown);
   EXPECT_EQ(t.last.safe_stop, SafeStopKind::kSitDown);
   EXPECT_EQ(t.last.arm, ArmMode::kDampedHold);
 }
@@ -345,7 +345,7 @@ TEST(MissionStateMachine, PauseHoldsTimersAndResumeContinues) {
   while (t.tick < entry + 5000) {  // paused far beyond the timeout: nothing fails
     const PhaseRequest& r = t.step();
     EXPECT_TRUE(r.paused);
-    EXPECT_EQ(r.locomotion, LocomotionMode::kStand);
+    EXPECT_EQ(r.locomotion, MotionRequest::kStand);
   }
   EXPECT_EQ(t.s.status, MissionStatus::kRunning);
   EXPECT_EQ(t.s.phase_active_ticks, 99u);
@@ -371,8 +371,8 @@ TEST(MissionStateMachine, PauseKeepsTheGripperClosedOnAHeldObject) {
   t.o.operator_pause = true;
   const PhaseRequest& r = t.step();
   EXPECT_TRUE(r.paused);
-  EXPECT_EQ(r.locomotion, LocomotionMode::kStand);
-  EXPECT_EQ(r.gripper, GripperCommand::kClose);
+  EXPECT_EQ(r.locomotion, MotionRequest::kStand);
+  EXPECT_EQ(r.gripper, MissionGripper::kClose);
   EXPECT_EQ(r.arm, ArmMode::kCarry);
   EXPECT_TRUE(r.object_planner_active);  // the held object's force still needs the planner
 }
@@ -393,7 +393,7 @@ TEST(MissionStateMachine, OperatorAbortEndsAborted) {
   EXPECT_EQ(t.s.outcomes[3].outcome, PhaseOutcome::kAborted);
   EXPECT_EQ(t.last.safe_stop, SafeStopKind::kStandStill);
   EXPECT_EQ(t.last.arm, ArmMode::kDampedHold);
-  EXPECT_EQ(t.last.gripper, GripperCommand::kClose);  // the object is not dropped
+  EXPECT_EQ(t.last.gripper, MissionGripper::kClose);  // the object is not dropped
 }
 
 TEST(MissionStateMachine, OperatorAbortWhilePaused) {
@@ -457,7 +457,7 @@ TEST(MissionStateMachine, SafeStopEscalatesToSittingWhenStandingFails) {
   EXPECT_EQ(esc->tick, at);
   EXPECT_EQ(esc->reason, MissionReason::kFallHeight);
   EXPECT_EQ(esc->safe_stop, SafeStopKind::kSitDown);
-  EXPECT_EQ(t.last.locomotion, LocomotionMode::kSitDown);
+  EXPECT_EQ(t.last.locomotion, MotionRequest::kSitDown);
   EXPECT_EQ(t.s.status, MissionStatus::kFailed);
 }
 

@@ -37,32 +37,6 @@ std::string doorWorld(double damping, double spring, double coulomb) {
          "    latch_angle_rad: 0.5\n    relatch: true\n    relatch_door_angle_rad: 0.02\n";
 }
 
-/// The mapping of docs/planner.md, field by field.
-DoorModelParams fromWorld(const sim::DoorConfig& d) {
-  DoorModelParams p;
-  p.enabled = d.enabled;
-  p.hinge_position_m = d.hinge_position_m;
-  p.hinge_axis = d.hinge_axis;
-  p.closed_direction = d.closed_direction;
-  p.width_m = d.width_m;
-  p.thickness_m = d.thickness_m;
-  p.mass_kg = d.mass_kg;
-  p.bottom_clearance_m = d.bottom_clearance_m;
-  p.open_limit_rad = d.open_limit_rad;
-  p.damping_nms_per_rad = d.damping_nms_per_rad;
-  p.spring_nm_per_rad = d.spring_nm_per_rad;
-  p.coulomb_friction_nm = d.coulomb_friction_nm;
-  p.handle_position_on_door_m = d.handle.position_on_door_m;
-  p.handle_length_m = d.handle.length_m;
-  p.handle_mass_kg = d.handle.mass_kg;
-  p.handle_spring_nm_per_rad = d.handle.spring_nm_per_rad;
-  p.handle_spring_preload_nm = d.handle.spring_preload_nm;
-  p.handle_damping_nms_per_rad = d.handle.damping_nms_per_rad;
-  p.handle_min_rad = d.handle.min_rad;
-  p.handle_max_rad = d.handle.max_rad;
-  p.latch_angle_rad = d.handle.latch_angle_rad;
-  return p;
-}
 
 Vec3 normalDir(const DoorModelParams& d, double th) {
   return std::cos(th) * d.hinge_axis.cross(d.closed_direction) - std::sin(th) * d.closed_direction;
@@ -71,9 +45,9 @@ Vec3 normalDir(const DoorModelParams& d, double th) {
 constexpr int kTicksPerStep = 50;  // dt 0.05 s at the simulator's 1 ms
 
 TEST(PlannerSimDoor, PlannedPushMovesTheSimulatedDoorAsPredicted) {
-  const sim::WorldConfig wc = sim::loadWorldConfigFromString(doorWorld(5.0, 2.0, 1.5), "door.yaml");
+  const WorldConfig wc = loadWorldConfigFromString(doorWorld(5.0, 2.0, 1.5), "door.yaml");
   sim::World w(loadRobotConfig("config/robot/aliengo.yaml"), wc);
-  const DoorModelParams door = fromWorld(wc.door);
+  const DoorModelParams door = doorModelFromWorld(wc.door);
   w.applyHandleTorque(1.2, 1000000);  // hold the handle past the latch for the whole test
   for (int i = 0; i < 400; ++i) w.step();
   ASSERT_FALSE(w.sensors().door.latched);
@@ -107,9 +81,9 @@ TEST(PlannerSimDoor, PlannedPushMovesTheSimulatedDoorAsPredicted) {
 }
 
 TEST(PlannerSimDoor, PlannedHandleTurnMovesTheSimulatedHandleAsPredicted) {
-  const sim::WorldConfig wc = sim::loadWorldConfigFromString(doorWorld(5.0, 2.0, 1.5), "door.yaml");
+  const WorldConfig wc = loadWorldConfigFromString(doorWorld(5.0, 2.0, 1.5), "door.yaml");
   sim::World w(loadRobotConfig("config/robot/aliengo.yaml"), wc);
-  const DoorModelParams door = fromWorld(wc.door);
+  const DoorModelParams door = doorModelFromWorld(wc.door);
   for (int i = 0; i < 100; ++i) w.step();
   const int N = 10;
   ObjectPlanner planner(loadPlannerConfig("config/controller/planner.yaml"), N, 0.05, 9.81, door);

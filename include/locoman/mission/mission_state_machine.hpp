@@ -35,10 +35,10 @@
 /// pause a phase entered at tick t0 times out at t0 + timeout_ticks.
 ///
 /// Safe stop: the arm goes to a damped hold (no stiffness), the legs stand
-/// still at the height where the stop began (LocomotionMode::kStand), the
+/// still at the height where the stop began (MotionRequest::kStand), the
 /// gripper keeps its last command (a held object is not dropped); when
 /// standing is no longer possible (fall limits exceeded or no valid base
-/// estimate) the legs sit down (LocomotionMode::kSitDown, final).
+/// estimate) the legs sit down (MotionRequest::kSitDown, final).
 
 #include <array>
 #include <cstdint>
@@ -123,7 +123,7 @@ struct MissionEvent {
 constexpr std::size_t kMaxMissionEventsPerTick = 8;
 using MissionEvents = FixedVector<MissionEvent, kMaxMissionEventsPerTick>;
 
-struct ObjectObservation {
+struct MissionObject {
   Vec3 position_m = Vec3::Zero();  ///< box centre, world
   Vec3 rpy_rad = Vec3::Zero();     ///< ZYX Euler angles
   bool attached = false;           ///< held by the gripper (in simulation: the fixed joint exists)
@@ -137,7 +137,7 @@ struct MissionObservation {
   Vec3 base_position_m = Vec3::Zero();     ///< trunk centre, world
   Vec3 base_rpy_rad = Vec3::Zero();        ///< ZYX Euler angles
   Vec3 base_velocity_mps = Vec3::Zero();   ///< world
-  std::array<ObjectObservation, kMaxBoxes> objects{};
+  std::array<MissionObject, kMaxBoxes> objects{};
   double door_angle_rad = 0.0;             ///< > 0: open, away from the robot side
   double handle_angle_rad = 0.0;
   double arm_q_rad = 0.0;                  ///< arm joint (q > 0 lowers the link)
@@ -150,13 +150,13 @@ struct MissionObservation {
   bool operator_abort = false;             ///< level: abort once seen
 };
 
-enum class LocomotionMode : std::uint8_t {
+enum class MotionRequest : std::uint8_t {
   kStand,       ///< stand still (four feet) at stand_height_m
   kVelocity,    ///< walk (trot) at velocity
   kWalkToPose,  ///< walk (trot) to walk_goal at most walk_speed_mps, stop there
   kSitDown,     ///< lower the trunk to the ground (safe stop when standing is impossible)
 };
-const char* locomotionModeName(LocomotionMode m);
+const char* motionRequestName(MotionRequest m);
 
 enum class ArmMode : std::uint8_t {
   kHold,        ///< hold the current joint angle (stiff)
@@ -170,7 +170,7 @@ enum class ArmMode : std::uint8_t {
 };
 const char* armModeName(ArmMode m);
 
-enum class GripperCommand : std::uint8_t { kOpen, kClose };
+enum class MissionGripper : std::uint8_t { kOpen, kClose };
 
 /// An object height profile: from start_z to target_z (centre, world) over
 /// duration_ticks starting at start_tick (the planner shapes it, eq:obj_dyn).
@@ -188,7 +188,7 @@ struct PhaseRequest {
   SubPhase sub_phase = SubPhase::kNone;
   bool paused = false;
   // Locomotion.
-  LocomotionMode locomotion = LocomotionMode::kStand;
+  MotionRequest locomotion = MotionRequest::kStand;
   double stand_height_m = 0.0;             ///< kStand (and the height while walking)
   Vec3 velocity = Vec3::Zero();            ///< kVelocity: vx, vy (m/s), yaw rate (rad/s), yaw-aligned frame
   PlanarPose walk_goal;                    ///< kWalkToPose, world
@@ -197,7 +197,7 @@ struct PhaseRequest {
   ArmMode arm = ArmMode::kHold;
   int object = -1;                         ///< tracked object (index into Mission::world.boxes), -1 none
   Vec3 grasp_point_m = Vec3::Zero();       ///< tracked object's grasp point, world (this tick)
-  GripperCommand gripper = GripperCommand::kOpen;
+  MissionGripper gripper = MissionGripper::kOpen;
   ObjectMotion object_motion;              ///< kLift (by height), kPlace
   bool lift_by_arm_angle = false;          ///< kLift: target is lift_arm_angle_rad over lift_ticks
   double lift_arm_angle_rad = 0.0;
@@ -237,7 +237,7 @@ struct MissionState {
   std::uint64_t settle_ticks = 0;            ///< stand: consecutive ticks inside the success band
   bool paused = false;                       ///< latched operator pause (edge detection)
   int held_object = -1;                      ///< object the gripper holds (after a successful grasp)
-  GripperCommand gripper = GripperCommand::kOpen;
+  MissionGripper gripper = MissionGripper::kOpen;
   double stand_height_m = 0.0;               ///< last stand phase's height (lift, grasp, ... stand at it)
   // Captured by entry actions.
   PlanarPose walk_goal;

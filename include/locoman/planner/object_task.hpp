@@ -18,6 +18,7 @@
 
 #include <array>
 
+#include "locoman/config/world_config.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -97,8 +98,7 @@ struct ObjectTask {
 };
 
 /// The door's physical model, the same as the simulator's door (sim/world.cpp).
-/// The lead fills it from the world config's DoorConfig (sim/world_config.hpp,
-/// moving to include/locoman/config/world_config.hpp) field by field:
+/// The lead fills it from the world config's DoorConfig (include/locoman/config/world_config.hpp) field by field:
 ///   hinge_position_m, hinge_axis, closed_direction, width_m, thickness_m,
 ///   mass_kg, bottom_clearance_m, open_limit_rad, damping_nms_per_rad,
 ///   spring_nm_per_rad, coulomb_friction_nm   <- DoorConfig fields of the same name;
@@ -142,6 +142,9 @@ struct DoorModelParams {
   double handle_max_rad = 0.9;
   double latch_angle_rad = 0.5;
 };
+
+/// The door model of a world's door (the simulator's), field by field as above.
+DoorModelParams doorModelFromWorld(const DoorConfig& door);
 
 /// The minimum-jerk profile above: value and rate at time t.
 void minimumJerkProfile(double start, double target, double duration_s, double t_s, double& value, double& rate);
