@@ -50,7 +50,7 @@ pose:
     arm_fractions: [0.5, 1.0]   # along the arm link from the hinge (1 = gripper point)
   solver:
     mode: stacked               # stacked (one NLP over all knots) | per_knot (docs/performance.md)
-    max_iterations: 40          # Ipopt max_iter; never max_cpu_time
+    max_iterations: 25          # Ipopt max_iter, never max_cpu_time: at most 27 slices (docs/pose.md)
     tolerance: 1.0e-8
     constraint_tolerance: 1.0e-8
     acceptable_tolerance: 1.0e-6

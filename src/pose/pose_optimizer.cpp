@@ -50,6 +50,7 @@ class PoseTnlp : public Ipopt::TNLP {
     warm_ = warm;
     hook_ = hook;
     hook_ctx_ = ctx;
+    last_iteration_ = -1;
     result_.finalized = false;
   }
   const Result& result() const { return result_; }
@@ -130,6 +131,14 @@ class PoseTnlp : public Ipopt::TNLP {
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* iRow,
               Index* jCol, Number* values) override {
     const int rows = nlp_.rowsPerKnot();
+    if (values != nullptr && hook_ != nullptr) {
+      PoseIterationInfo info;
+      info.point = PoseHookPoint::kHessian;
+      info.first_knot = first_;
+      info.num_knots = count_;
+      info.iteration = last_iteration_ + 1;
+      hook_(hook_ctx_, info);
+    }
     if (values == nullptr) {
       int r[kPoseHessianPerKnot], c[kPoseHessianPerKnot];
       PoseNlp::hessianPattern(r, c);
@@ -158,8 +167,10 @@ class PoseTnlp : public Ipopt::TNLP {
 
   bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number, Number, Number,
                              Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    last_iteration_ = iter;
     if (hook_ != nullptr) {
       PoseIterationInfo info;
+      info.point = PoseHookPoint::kIterationEnd;
       info.first_knot = first_;
       info.num_knots = count_;
       info.iteration = iter;
@@ -173,6 +184,7 @@ class PoseTnlp : public Ipopt::TNLP {
   const PoseOptimizer::State& state_;
   int first_ = 0, count_ = 1;
   bool warm_ = false;
+  int last_iteration_ = -1;
   const double* start_ = nullptr;
   PoseOptimizer::IterationHook hook_ = nullptr;
   void* hook_ctx_ = nullptr;
@@ -291,6 +303,7 @@ const PosePlan& PoseOptimizer::solve(const PoseInput& in) {
         PoseIterationInfo info;
         info.first_knot = k;
         info.num_knots = 1;
+        info.point = PoseHookPoint::kBetweenSolves;
         info.iteration = -1;
         info.between_solves = true;
         hook_(hook_context_, info);

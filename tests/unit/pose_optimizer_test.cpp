@@ -320,16 +320,21 @@ TEST(PoseOptimizer, StackedMatchesPerKnotWithinOneMillimetreAndMilliradian) {
   PoseOptimizer stacked(model(), cfg), per(model(), cfg);
   stacked.setMode(PoseSolveMode::kStacked);
   per.setMode(PoseSolveMode::kPerKnot);
-  for (int cycle = 0; cycle < 3; ++cycle) {
-    const PoseInput in = liftInput(10, 0.003 * cycle);
+  double max_p = 0.0, max_a = 0.0;
+  for (int cycle = 0; cycle < 8; ++cycle) {
+    const PoseInput in = liftInput(10, 0.004 * cycle);
     const PosePlan& a = stacked.solve(in);
     const PosePlan& b = per.solve(in);
     for (int k = 0; k < 10; ++k) {
-      EXPECT_LT((a.knots[k].com_position_m - b.knots[k].com_position_m).cwiseAbs().maxCoeff(), 1e-4);
-      EXPECT_LT((a.knots[k].rpy_rad - b.knots[k].rpy_rad).cwiseAbs().maxCoeff(), 1e-4);
-      EXPECT_LT(std::abs(a.knots[k].arm_q_rad - b.knots[k].arm_q_rad), 1e-4);
+      max_p = std::max(max_p, (a.knots[k].com_position_m - b.knots[k].com_position_m).cwiseAbs().maxCoeff());
+      max_a = std::max({max_a, (a.knots[k].rpy_rad - b.knots[k].rpy_rad).cwiseAbs().maxCoeff(),
+                        std::abs(a.knots[k].arm_q_rad - b.knots[k].arm_q_rad)});
     }
   }
+  // The paper's budget is 1 mm / 1 mrad; the two forms are the same problem, so far closer.
+  EXPECT_LT(max_p, 1e-4);
+  EXPECT_LT(max_a, 1e-4);
+  std::printf("[ info     ] stacked vs per knot over 8 cycles: max |dp| %.2e m, max |dangle| %.2e rad\n", max_p, max_a);
 }
 
 TEST(PoseOptimizer, DoorFrameConstraintBecomesActive) {
@@ -410,7 +415,12 @@ struct SlicedSolve {
   const PoseInput* in;
   void operator()(Coroutine&) { opt->solve(*in); }
 };
-void yieldHook(void* ctx, const PoseIterationInfo&) { static_cast<Coroutine*>(ctx)->yield(); }
+// Yields once per Ipopt iteration (and between knot solves).
+void yieldHook(void* ctx, const PoseIterationInfo& info) {
+  if (info.point != PoseHookPoint::kHessian) static_cast<Coroutine*>(ctx)->yield();
+}
+// Yields at every hook point (twice per iteration).
+void yieldEverywhere(void* ctx, const PoseIterationInfo&) { static_cast<Coroutine*>(ctx)->yield(); }
 
 bool samePlan(const PosePlan& a, const PosePlan& b) {
   if (a.num_knots != b.num_knots || a.status != b.status || a.iterations != b.iterations) return false;
@@ -429,26 +439,32 @@ bool samePlan(const PosePlan& a, const PosePlan& b) {
 TEST(PoseOptimizer, CoroutineSolveIsBitIdentical) {
   const PoseConfig cfg = config();
   for (PoseSolveMode mode : {PoseSolveMode::kStacked, PoseSolveMode::kPerKnot}) {
-    PoseOptimizer straight(model(), cfg), sliced(model(), cfg);
-    straight.setMode(mode);
-    sliced.setMode(mode);
-    Coroutine co(Coroutine::kDefaultStackBytes);
-    sliced.setIterationHook(&yieldHook, &co);
-    for (int cycle = 0; cycle < 3; ++cycle) {
-      const PoseInput in = liftInput(10, 0.004 * cycle);
-      straight.solve(in);
-      SlicedSolve body{&sliced, &in};
-      co.start(body);
-      int ticks = 0;
-      while (co.resume()) ++ticks;  // one resume per simulated tick
-      ASSERT_EQ(co.status(), Coroutine::Status::kDone) << co.error();
-      EXPECT_TRUE(samePlan(straight.plan(), sliced.plan())) << "cycle " << cycle;
-      // One slice per Ipopt iteration (+ initialisation, + one between knot solves).
-      const int expect = sliced.plan().iterations + sliced.plan().solves + (mode == PoseSolveMode::kPerKnot ? 9 : 0);
-      EXPECT_EQ(ticks, expect);
-      std::printf("[ info ] %s cycle %d: %d iterations in %d solves, %d ticks\n",
-                  mode == PoseSolveMode::kStacked ? "stacked" : "per_knot", cycle, sliced.plan().iterations,
-                  sliced.plan().solves, ticks + 1);
+    for (bool everywhere : {false, true}) {
+      PoseOptimizer straight(model(), cfg), sliced(model(), cfg);
+      straight.setMode(mode);
+      sliced.setMode(mode);
+      Coroutine co(Coroutine::kDefaultStackBytes);
+      sliced.setIterationHook(everywhere ? &yieldEverywhere : &yieldHook, &co);
+      for (int cycle = 0; cycle < 5; ++cycle) {
+        const PoseInput in = liftInput(10, 0.004 * cycle);
+        straight.solve(in);
+        SlicedSolve body{&sliced, &in};
+        co.start(body);
+        int ticks = 0;
+        while (co.resume()) ++ticks;  // one resume per simulated tick
+        ASSERT_EQ(co.status(), Coroutine::Status::kDone) << co.error();
+        EXPECT_TRUE(samePlan(straight.plan(), sliced.plan())) << "cycle " << cycle;
+        const PosePlan& p = sliced.plan();
+        if (!everywhere) {
+          // One slice per Ipopt iteration (+ initialisation, + one between knot solves).
+          EXPECT_EQ(ticks, p.iterations + p.solves + (mode == PoseSolveMode::kPerKnot ? p.num_knots - 1 : 0));
+        } else {
+          EXPECT_GT(ticks, p.iterations + p.solves);
+        }
+        std::printf("[ info     ] %s, yield at %s, cycle %d: %d Ipopt iterations in %d solve(s), %d resumes\n",
+                    mode == PoseSolveMode::kStacked ? "stacked" : "per_knot",
+                    everywhere ? "iterations + Hessian" : "iterations", cycle, p.iterations, p.solves, ticks + 1);
+      }
     }
   }
 }

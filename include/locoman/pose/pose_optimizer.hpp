@@ -25,8 +25,11 @@
 /// Output values are always finite.
 ///
 /// Cooperative slicing: setIterationHook() installs a function called after
-/// every Ipopt iteration (from intermediate_callback) and, in per-knot mode,
-/// between two knot solves. Calling Coroutine::yield() there makes solve()
+/// every Ipopt iteration (from intermediate_callback), at every Hessian
+/// evaluation (the middle of an iteration, before the KKT factorisation) and,
+/// in per-knot mode, between two knot solves; PoseIterationInfo::point says
+/// which. A hook that yields at kIterationEnd only gives one slice per
+/// iteration; yielding at kHessian too halves the longest slice. Calling Coroutine::yield() there makes solve()
 /// resumable across ticks on one thread; the result does not depend on where
 /// it is suspended (tests: PoseOptimizer.CoroutineSolveIsBitIdentical).
 ///
@@ -44,11 +47,19 @@
 
 namespace locoman {
 
+/// Where the hook is called from.
+enum class PoseHookPoint : std::uint8_t {
+  kIterationEnd,    ///< Ipopt's intermediate_callback: an iteration (or the initialisation) finished
+  kHessian,         ///< eval_h, once per iteration before the factorisation of the KKT system
+  kBetweenSolves,   ///< per-knot mode: one knot solved, the next not started
+};
+
 struct PoseIterationInfo {
+  PoseHookPoint point = PoseHookPoint::kIterationEnd;
   int first_knot = 0;         ///< the NLP being solved covers knots [first_knot, first_knot + num_knots)
   int num_knots = 0;
-  int iteration = 0;          ///< Ipopt iteration just finished (0 = after initialisation); -1 between solves
-  bool between_solves = false;
+  int iteration = 0;          ///< Ipopt iteration (at kIterationEnd: just finished, 0 = initialisation); -1 between solves
+  bool between_solves = false;  ///< = (point == kBetweenSolves)
 };
 
 class PoseOptimizer {
