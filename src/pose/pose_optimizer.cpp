@@ -98,22 +98,26 @@ class PoseTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_f(Index, const Number* x, bool, Number& obj) override {
+  bool eval_f(Index, const Number* x, bool new_x, Number& obj) override {
+    if (new_x) callHook(PoseHookPoint::kTrialPoint);
     obj = 0.0;
     for (int j = 0; j < count_; ++j) obj += nlp_.cost(first_ + j, x + j * kPoseVarsPerKnot);
     return std::isfinite(obj);
   }
-  bool eval_grad_f(Index, const Number* x, bool, Number* grad) override {
+  bool eval_grad_f(Index, const Number* x, bool new_x, Number* grad) override {
+    if (new_x) callHook(PoseHookPoint::kTrialPoint);
     for (int j = 0; j < count_; ++j)
       nlp_.gradient(first_ + j, x + j * kPoseVarsPerKnot, grad + j * kPoseVarsPerKnot);
     return true;
   }
-  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+  bool eval_g(Index, const Number* x, bool new_x, Index, Number* g) override {
+    if (new_x) callHook(PoseHookPoint::kTrialPoint);
     const int rows = nlp_.rowsPerKnot();
     for (int j = 0; j < count_; ++j) nlp_.constraints(first_ + j, x + j * kPoseVarsPerKnot, g + j * rows);
     return true;
   }
-  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow, Index* jCol, Number* values) override {
+  bool eval_jac_g(Index, const Number* x, bool new_x, Index, Index, Index* iRow, Index* jCol, Number* values) override {
+    if (new_x && values != nullptr) callHook(PoseHookPoint::kTrialPoint);
     const int nnz = nlp_.jacobianNonzerosPerKnot(), rows = nlp_.rowsPerKnot();
     if (values == nullptr) {
       int r[kPoseMaxJacobianPerKnot], c[kPoseMaxJacobianPerKnot];
@@ -131,14 +135,7 @@ class PoseTnlp : public Ipopt::TNLP {
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* iRow,
               Index* jCol, Number* values) override {
     const int rows = nlp_.rowsPerKnot();
-    if (values != nullptr && hook_ != nullptr) {
-      PoseIterationInfo info;
-      info.point = PoseHookPoint::kHessian;
-      info.first_knot = first_;
-      info.num_knots = count_;
-      info.iteration = last_iteration_ + 1;
-      hook_(hook_ctx_, info);
-    }
+    if (values != nullptr) callHook(PoseHookPoint::kHessian);
     if (values == nullptr) {
       int r[kPoseHessianPerKnot], c[kPoseHessianPerKnot];
       PoseNlp::hessianPattern(r, c);
@@ -153,6 +150,16 @@ class PoseTnlp : public Ipopt::TNLP {
                            values + j * kPoseHessianPerKnot);
     }
     return true;
+  }
+
+  void callHook(PoseHookPoint point) {
+    if (hook_ == nullptr) return;
+    PoseIterationInfo info;
+    info.point = point;
+    info.first_knot = first_;
+    info.num_knots = count_;
+    info.iteration = last_iteration_ + 1;  // the iteration in progress
+    hook_(hook_ctx_, info);
   }
 
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_l, const Number* z_u, Index m,

@@ -7,8 +7,8 @@
 //
 // BM_PoseSlice/<form>: the same warm cycles run in a Coroutine that yields
 // after every Ipopt iteration (and between knot solves), resumed once per
-// simulated tick; "iterations+hessian" also yields at every Hessian
-// evaluation (mid-iteration). slices = resumes per cycle; slice_cpu_* = thread
+// simulated tick; "all_points" also yields at every Hessian evaluation and
+// every line-search trial point (PoseHookPoint). slices = resumes per cycle; slice_cpu_* = thread
 // CPU time of one resume (median, p99, max), slice_wall_* = its wall time
 // (measured here in the benchmark, not in the core).
 
@@ -88,7 +88,8 @@ double threadCpuUs() {
 }
 
 void yieldAtIterations(void* ctx, const PoseIterationInfo& info) {
-  if (info.point != PoseHookPoint::kHessian) static_cast<Coroutine*>(ctx)->yield();
+  if (info.point == PoseHookPoint::kIterationEnd || info.point == PoseHookPoint::kBetweenSolves)
+    static_cast<Coroutine*>(ctx)->yield();
 }
 void yieldEverywhere(void* ctx, const PoseIterationInfo&) { static_cast<Coroutine*>(ctx)->yield(); }
 
@@ -159,7 +160,7 @@ BENCHMARK_CAPTURE(poseSolve, per_knot_cold, PoseSolveMode::kPerKnot, false)
 BENCHMARK_CAPTURE(poseSlice, stacked, PoseSolveMode::kStacked, false)
     ->Name("BM_PoseSlice/stacked/iterations")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(poseSlice, stacked_all, PoseSolveMode::kStacked, true)
-    ->Name("BM_PoseSlice/stacked/iterations+hessian")->Unit(benchmark::kMicrosecond);
+    ->Name("BM_PoseSlice/stacked/all_points")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(poseSlice, per_knot, PoseSolveMode::kPerKnot, false)
     ->Name("BM_PoseSlice/per_knot/iterations")->Unit(benchmark::kMicrosecond);
 

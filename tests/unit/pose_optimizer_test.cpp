@@ -417,9 +417,10 @@ struct SlicedSolve {
 };
 // Yields once per Ipopt iteration (and between knot solves).
 void yieldHook(void* ctx, const PoseIterationInfo& info) {
-  if (info.point != PoseHookPoint::kHessian) static_cast<Coroutine*>(ctx)->yield();
+  if (info.point == PoseHookPoint::kIterationEnd || info.point == PoseHookPoint::kBetweenSolves)
+    static_cast<Coroutine*>(ctx)->yield();
 }
-// Yields at every hook point (twice per iteration).
+// Yields at every hook point (about three times per iteration).
 void yieldEverywhere(void* ctx, const PoseIterationInfo&) { static_cast<Coroutine*>(ctx)->yield(); }
 
 bool samePlan(const PosePlan& a, const PosePlan& b) {
@@ -463,7 +464,7 @@ TEST(PoseOptimizer, CoroutineSolveIsBitIdentical) {
         }
         std::printf("[ info     ] %s, yield at %s, cycle %d: %d Ipopt iterations in %d solve(s), %d resumes\n",
                     mode == PoseSolveMode::kStacked ? "stacked" : "per_knot",
-                    everywhere ? "iterations + Hessian" : "iterations", cycle, p.iterations, p.solves, ticks + 1);
+                    everywhere ? "every hook point" : "iterations", cycle, p.iterations, p.solves, ticks + 1);
       }
     }
   }

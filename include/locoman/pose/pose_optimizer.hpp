@@ -26,10 +26,11 @@
 ///
 /// Cooperative slicing: setIterationHook() installs a function called after
 /// every Ipopt iteration (from intermediate_callback), at every Hessian
-/// evaluation (the middle of an iteration, before the KKT factorisation) and,
-/// in per-knot mode, between two knot solves; PoseIterationInfo::point says
-/// which. A hook that yields at kIterationEnd only gives one slice per
-/// iteration; yielding at kHessian too halves the longest slice. Calling Coroutine::yield() there makes solve()
+/// evaluation (before the KKT factorisation), at every objective evaluation
+/// at a new point (after the step, in the line search) and, in per-knot mode,
+/// between two knot solves; PoseIterationInfo::point says which. A hook that
+/// yields at kIterationEnd only gives one slice per iteration; yielding at
+/// every point gives about three per iteration (docs/pose.md). Calling Coroutine::yield() there makes solve()
 /// resumable across ticks on one thread; the result does not depend on where
 /// it is suspended (tests: PoseOptimizer.CoroutineSolveIsBitIdentical).
 ///
@@ -51,6 +52,7 @@ namespace locoman {
 enum class PoseHookPoint : std::uint8_t {
   kIterationEnd,    ///< Ipopt's intermediate_callback: an iteration (or the initialisation) finished
   kHessian,         ///< eval_h, once per iteration before the factorisation of the KKT system
+  kTrialPoint,      ///< first evaluation at a new point (after the step computation: a line-search trial)
   kBetweenSolves,   ///< per-knot mode: one knot solved, the next not started
 };
 
