@@ -312,15 +312,21 @@ void PoseNlp::jacobianValues(int k, const double* x, double* values) const {
 }
 
 void PoseNlp::hessianValues(int k, const double* x, double obj_factor, const double* lambda, double* values) const {
-  const MatX H = hessianDense(k, x, obj_factor, lambda);
+  KnotHessian H;
+  hessianBlock(k, x, obj_factor, lambda, H);
   int n = 0;
   for (int i = 0; i < kPoseVarsPerKnot; ++i)
     for (int j = 0; j <= i; ++j) values[n++] = H(i, j);
 }
 
 MatX PoseNlp::hessianDense(int k, const double* x, double obj_factor, const double* lambda) const {
+  KnotHessian H;
+  hessianBlock(k, x, obj_factor, lambda, H);
+  return H;
+}
+
+void PoseNlp::hessianBlock(int k, const double* x, double obj_factor, const double* lambda, KnotHessian& H) const {
   (void)k;
-  Eigen::Matrix<double, kPoseVarsPerKnot, kPoseVarsPerKnot> H;
   H.setZero();
   const Rotations r = rotations(x);
   // Adds lambda * e . Hessian(P) over the (Theta, q) block (P is linear in p).
@@ -394,7 +400,6 @@ MatX PoseNlp::hessianDense(int k, const double* x, double obj_factor, const doub
       addPoint(e, Vec3(2.0 * lam * dx, 2.0 * lam * dy, 0.0));
     }
   }
-  return H;
 }
 
 MatX PoseNlp::jacobianDense(int k, const double* x) const {

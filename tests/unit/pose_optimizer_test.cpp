@@ -17,6 +17,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/core/rotation.hpp"
 #include "locoman/pose/pose_optimizer.hpp"
+#include "support/alloc_counter.hpp"
 
 using namespace locoman;
 
@@ -218,6 +219,27 @@ TEST(PoseNlp, AnalyticDerivativesMatchCentralDifferences) {
     }
     EXPECT_EQ(nlp.jacobianNonzerosPerKnot(), static_cast<int>(inPattern.sum()));
   }
+}
+
+TEST(PoseNlp, EvaluationsAllocateNothing) {
+  PoseNlp nlp(model(), config());
+  nlp.setInput(fullInput());
+  double x[kPoseVarsPerKnot], g[kPoseMaxRowsPerKnot], grad[kPoseVarsPerKnot], jac[kPoseMaxJacobianPerKnot],
+      hess[kPoseHessianPerKnot], lambda[kPoseMaxRowsPerKnot], xl[kPoseVarsPerKnot], xu[kPoseVarsPerKnot],
+      gl[kPoseMaxRowsPerKnot], gu[kPoseMaxRowsPerKnot];
+  for (double& l : lambda) l = 0.5;
+  testPoint(1, x);
+  const long before = locoman::test::allocationCount();
+  double sum = nlp.cost(1, x);
+  nlp.gradient(1, x, grad);
+  nlp.constraints(1, x, g);
+  nlp.jacobianValues(1, x, jac);
+  nlp.hessianValues(1, x, 1.0, lambda, hess);
+  nlp.bounds(1, xl, xu, gl, gu);
+  sum += nlp.violation(1, x) + nlp.reference(1, x).arm_torque_nm;
+  nlp.initialGuess(1, x);
+  EXPECT_EQ(locoman::test::allocationCount() - before, 0);
+  EXPECT_TRUE(std::isfinite(sum + hess[0] + jac[0] + g[0] + grad[0]));
 }
 
 TEST(PoseOptimizer, PassesIpoptSecondOrderDerivativeChecker) {

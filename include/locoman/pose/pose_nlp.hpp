@@ -94,6 +94,8 @@ class PoseNlp {
     std::array<Vec3, 3> dth, dthq;
     std::array<Vec3, 6> dthth;
   };
+  using KnotHessian = Eigen::Matrix<double, kPoseVarsPerKnot, kPoseVarsPerKnot>;
+  void hessianBlock(int k, const double* x, double obj_factor, const double* lambda, KnotHessian& H) const;
   static Rotations rotations(const double* x);
   static PointEval evalPoint(const PointCoeffs& c, const Rotations& r, const double* x);
   static int pairIndex(int i, int j);
