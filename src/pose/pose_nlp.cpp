@@ -42,6 +42,17 @@ Vec3 armComOffsetInBody(const RobotModel& model, double q) {
   return kappa * (a.mount_m + 0.5 * a.link_length_m * Vec3(std::cos(q), 0.0, -std::sin(q)));
 }
 
+int doorFramePostObstacles(const Vec3& hinge_m, const Vec3& closed_direction, double door_width_m, double gap_m,
+                           double post_width_m, double post_depth_m, PoseObstacle* out) {
+  const Vec3 u = closed_direction.normalized();
+  const double r = 0.5 * std::hypot(post_width_m, post_depth_m);
+  const Vec3 a = hinge_m + u * (-gap_m - 0.5 * post_width_m);
+  const Vec3 b = hinge_m + u * (door_width_m + gap_m + 0.5 * post_width_m);
+  out[0] = {a.x(), a.y(), r};
+  out[1] = {b.x(), b.y(), r};
+  return 2;
+}
+
 PoseNlp::PoseNlp(const RobotModel& model, const PoseConfig& config) : model_(model), config_(config) {
   if (!(config.hip_height_max_m > config.hip_height_min_m)) throw Error("PoseNlp: empty hip height band");
   const ArmConfig& a = model.config().arm;

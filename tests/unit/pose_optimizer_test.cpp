@@ -282,9 +282,14 @@ TEST(PoseOptimizer, EveryConstraintHoldsAtTheSolution) {
   PoseOptimizer opt(model(), cfg);
   PoseInput in = doorInput(10);
   in.constrain_roll = true;
-  in.num_obstacles = 2;
-  in.obstacles[0] = {1.0, -0.50, 0.072};
-  in.obstacles[1] = {1.0, 0.50, 0.072};
+  // config/world/door.yaml: hinge (1, 0.45, 0), closed direction -y, width 0.9, gap 0.01, posts 0.08 x 0.12.
+  in.num_obstacles =
+      doorFramePostObstacles(Vec3(1.0, 0.45, 0.0), Vec3(0.0, -1.0, 0.0), 0.9, 0.01, 0.08, 0.12, in.obstacles.data());
+  ASSERT_EQ(in.num_obstacles, 2);
+  EXPECT_NEAR(in.obstacles[0].y_m, 0.50, 1e-12);
+  EXPECT_NEAR(in.obstacles[1].y_m, -0.50, 1e-12);
+  EXPECT_NEAR(in.obstacles[1].x_m, 1.0, 1e-12);
+  EXPECT_NEAR(in.obstacles[1].radius_m, 0.5 * std::hypot(0.08, 0.12), 1e-12);
   const PosePlan& plan = opt.solve(in);
   EXPECT_TRUE(poseStatusGood(plan.status)) << poseStatusName(plan.status);
   expectAllConstraintsHold(cfg, in, plan, 1e-6);

@@ -46,6 +46,14 @@ struct PoseObstacle {
   double radius_m = 0.0;
 };
 
+/// The two posts of a door frame as obstacles (the simulator's frame geometry,
+/// sim/world.cpp): posts centred at hinge + u (-gap - w/2) and
+/// hinge + u (width + gap + w/2), u the closed direction (hinge -> free edge),
+/// radius 0.5 hypot(w, depth) (the circle around the post's rectangle).
+/// Returns the number written (2).
+int doorFramePostObstacles(const Vec3& hinge_m, const Vec3& closed_direction, double door_width_m, double gap_m,
+                           double post_width_m, double post_depth_m, PoseObstacle* out);
+
 struct PoseInput {
   int num_knots = 0;                                  ///< 1 .. kPoseMaxKnots
   std::array<PoseKnotInput, kPoseMaxKnots> knots{};
