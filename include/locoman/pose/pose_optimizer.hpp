@@ -34,6 +34,14 @@
 /// resumable across ticks on one thread; the result does not depend on where
 /// it is suspended (tests: PoseOptimizer.CoroutineSolveIsBitIdentical).
 ///
+/// Pattern (tests/unit/pose_optimizer_test.cpp, CoroutineSolveIsBitIdentical):
+///   Coroutine co;                                   // at construction
+///   pose.setIterationHook([](void* c, const PoseIterationInfo&) {
+///     static_cast<Coroutine*>(c)->yield(); }, &co);
+///   co.start(planning_body);   // planning_body(Coroutine&) calls pose.solve(in), ...
+///   every tick: if (co.active()) co.resume();      // one slice per tick
+/// The hook must not throw (Ipopt would report the solve as failed).
+///
 /// Determinism: the answer depends only on the inputs and State (warm start),
 /// not on timing. Ipopt allocates on the heap inside a solve (planning work,
 /// not the 1 kHz low level).
