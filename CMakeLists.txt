@@ -58,7 +58,7 @@ locoman_module(planner    DEPS locoman_qp locoman_model)
 locoman_module(pose       DEPS locoman_model EXTERNAL PkgConfig::IPOPT)
 locoman_module(locomotion DEPS locoman_mpc locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
-locoman_module(runtime    DEPS locoman_mission locoman_arm locoman_locomotion)
+locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion)
 locoman_module(replay     DEPS locoman_runtime)
 # The run log's build id: the commit at configure time (no clock, so two builds of one commit agree).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

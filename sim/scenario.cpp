@@ -8,8 +8,11 @@
 
 namespace locoman::sim {
 
-SimPlant::SimPlant(const ScenarioFiles& files) : model_(loadRobotConfig(files.robot)) {
-  world_ = std::make_unique<World>(model_.config(), loadWorldConfig(files.world));
+SimPlant::SimPlant(const ScenarioFiles& files) : SimPlant(files, loadWorldConfig(files.world)) {}
+
+SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world)
+    : model_(loadRobotConfig(files.robot, files.robot_overrides)) {
+  world_ = std::make_unique<World>(model_.config(), world);
   const ActuatorConfig& actuator = model_.config().arm.actuator;
   arm_ = std::make_unique<CanArmPlant>(loadMotorModel(motorModelPath(files.motor_dir, actuator.model)), actuator,
                                        kStepSeconds);
@@ -63,7 +66,7 @@ void SimPlant::logCanTraffic(const std::string& path) {
 
 Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   if (!(d.seconds > 0.0) || !std::isfinite(d.seconds)) throw Error("scenario: the run length (seconds) must be positive");
-  plant_ = std::make_unique<SimPlant>(d.files);
+  plant_ = d.world ? std::make_unique<SimPlant>(d.files, *d.world) : std::make_unique<SimPlant>(d.files);
   if (!d.can_log_path.empty()) plant_->logCanTraffic(d.can_log_path);
   const bool stand = d.controller == ScenarioController::kStand;
   loco_ = d.locomotion ? *d.locomotion : loadLocomotionConfig(d.locomotion_file);

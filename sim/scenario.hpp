@@ -11,8 +11,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "locoman/arm/motor_model.hpp"
+#include "locoman/config/config_node.hpp"
 #include "locoman/can/candump.hpp"
 #include "locoman/can/candump_bus_logger.hpp"
 #include "locoman/model/robot_model.hpp"
@@ -36,6 +38,7 @@ struct ScenarioFiles {
   std::string world = "config/world/default.yaml";
   std::string arm_driver = "config/arm/driver.yaml";
   std::string motor_dir = "config/arm/motors";
+  std::vector<ConfigOverride> robot_overrides;  ///< `--set robot.*` applied to the robot file
 };
 
 /// The whole plant's state: restore() + continue is bit-identical to an
@@ -51,6 +54,8 @@ struct PlantSnapshot {
 class SimPlant {
  public:
   explicit SimPlant(const ScenarioFiles& files);
+  /// Same with the world given (a mission's inline world) instead of files.world.
+  SimPlant(const ScenarioFiles& files, const WorldConfig& world);
   const RobotModel& model() const { return model_; }
   World& world() { return *world_; }
   CanArmPlant& arm() { return *arm_; }
@@ -107,6 +112,8 @@ enum class ScenarioStart {
 /// A simulated run: files, overrides and start pose.
 struct ScenarioDescription {
   ScenarioFiles files;
+  /// The world, when given (a mission's world), instead of files.world.
+  std::optional<WorldConfig> world;
   std::string locomotion_file = "config/controller/locomotion.yaml";
   std::string mpc_file = "config/controller/mpc.yaml";
   std::string stand_file = "config/controller/stand.yaml";

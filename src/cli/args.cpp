@@ -53,6 +53,7 @@ bool Args::parse(int argc, char** argv) {
       value = argv[++i];
     }
     values_[name] = value;
+    all_values_[name].push_back(value);
   }
   if (!positional_metavar_.empty() && !positional_given_)
     throw Error("missing " + positional_metavar_ + " (see --help)");
@@ -60,6 +61,11 @@ bool Args::parse(int argc, char** argv) {
 }
 
 bool Args::given(const std::string& name) const { return values_.count(name) > 0; }
+
+std::vector<std::string> Args::getAll(const std::string& name) const {
+  auto it = all_values_.find(name);
+  return it == all_values_.end() ? std::vector<std::string>{} : it->second;
+}
 
 std::string Args::get(const std::string& name) const {
   auto it = values_.find(name);

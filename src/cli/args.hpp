@@ -27,6 +27,8 @@ class Args {
   long getInt(const std::string& name) const;
   bool flag(const std::string& name) const;
   bool given(const std::string& name) const;
+  /// Every value given for a repeatable option (--set a=1 --set b=2), in order.
+  std::vector<std::string> getAll(const std::string& name) const;
   /// The positional argument declared with expectPositional().
   const std::string& positional() const { return positional_value_; }
   std::string help() const;
@@ -36,6 +38,7 @@ class Args {
   std::string command_, summary_;
   std::vector<OptionSpec> specs_;
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> all_values_;
   std::string positional_metavar_, positional_help_, positional_value_;
   bool positional_given_ = false;
 };

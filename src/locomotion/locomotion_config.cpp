@@ -120,6 +120,10 @@ GaitType gaitFromName(const std::string& name) {
 
 LocomotionConfig loadLocomotionConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
 
+LocomotionConfig loadLocomotionConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parse(ConfigNode::loadFile(path, overrides));
+}
+
 LocomotionConfig loadLocomotionConfigFromString(const std::string& text, const std::string& source_name) {
   return parse(ConfigNode::loadString(text, source_name));
 }

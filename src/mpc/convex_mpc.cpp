@@ -44,6 +44,10 @@ MpcConfig parseRoot(const ConfigNode& root) {
 
 MpcConfig loadMpcConfig(const std::string& path) { return parseRoot(ConfigNode::loadFile(path)); }
 
+MpcConfig loadMpcConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parseRoot(ConfigNode::loadFile(path, overrides));
+}
+
 MpcConfig loadMpcConfigFromString(const std::string& text, const std::string& source_name) {
   return parseRoot(ConfigNode::loadString(text, source_name));
 }

@@ -115,6 +115,10 @@ PlannerConfig parseRoot(const ConfigNode& root) {
 
 PlannerConfig loadPlannerConfig(const std::string& path) { return parseRoot(ConfigNode::loadFile(path)); }
 
+PlannerConfig loadPlannerConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parseRoot(ConfigNode::loadFile(path, overrides));
+}
+
 PlannerConfig loadPlannerConfigFromString(const std::string& text, const std::string& source_name) {
   return parseRoot(ConfigNode::loadString(text, source_name));
 }

@@ -86,6 +86,10 @@ PosePreset posePresetFromName(const std::string& name) {
 
 PoseConfig loadPoseConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
 
+PoseConfig loadPoseConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  return parse(ConfigNode::loadFile(path, overrides));
+}
+
 PoseConfig loadPoseConfigFromString(const std::string& text, const std::string& source_name) {
   return parse(ConfigNode::loadString(text, source_name));
 }

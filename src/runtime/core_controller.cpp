@@ -46,6 +46,7 @@ void CoreController::step(const CycleInput& in, CycleOutput& out) {
   out.gripper = gripper_;
   out.diag.mpc = lo.mpc;
   out.diag.loco = lo.diag;
+  finishOutput(in, out);
 }
 
 CoreController::State CoreController::saveState() const {

@@ -59,7 +59,14 @@ void RunReport::reserve(std::uint64_t ticks) { rows_.reserve(ticks / row_every_t
 
 void RunReport::onCycle(const CycleInput& in, const CycleOutput& out) {
   if (in.tick % row_every_ticks_ != 0) return;
-  rows_.push_back(Row{static_cast<double>(in.tick) * tick_s_, in.base.position_m, in.base.rpy_rad, in.q_rad, out.phase});
+  const MissionDiagnostics& m = out.diag.mission;
+  const int held = m.held_object >= 0 && m.held_object < kMaxObservedObjects ? m.held_object : 0;
+  const ObjectObservation& ob = in.objects[static_cast<std::size_t>(held)];
+  rows_.push_back(Row{static_cast<double>(in.tick) * tick_s_, in.base.position_m, in.base.rpy_rad, in.q_rad, out.phase,
+                      m.ref_height_m, m.ref_roll_rad, m.ref_pitch_rad, out.diag.arm.q_rad, m.arm_q_target_rad,
+                      out.diag.arm.tau_nm, m.arm_tau_ff_nm, static_cast<int>(out.gripper),
+                      ob.valid ? ob.position_m : Vec3(Vec3::Constant(NAN)), m.manipulation_force_world_n,
+                      in.door.valid ? in.door.angle_rad : NAN});
 }
 
 std::string RunReport::summaryJson() const {
@@ -82,6 +89,7 @@ std::string RunReport::summaryJson() const {
     }
     s << "\n  }";
   }
+  for (const auto& [k, v] : json_) s << ",\n  " << jsonString(k) << ": " << v;
   s << "\n}\n";
   return s.str();
 }
@@ -100,7 +108,8 @@ void RunReport::write(const std::string& dir) const {
   static const char* kJoint[] = {"hip", "thigh", "calf"};
   for (int l = 0; l < kNumLegs; ++l)
     for (int j = 0; j < kJointsPerLeg; ++j) f << ",q_" << kLeg[l] << "_" << kJoint[j] << "_rad";
-  f << ",phase\n";
+  f << ",phase,ref_height_m,ref_roll_rad,ref_pitch_rad,arm_q_rad,arm_q_target_rad,arm_tau_nm,arm_tau_ff_nm,gripper,"
+       "object_x_m,object_y_m,object_z_m,fm_x_n,fm_y_n,fm_z_n,door_angle_rad\n";
   char buf[64];
   for (const Row& r : rows_) {
     std::snprintf(buf, sizeof buf, "%.3f", r.t_s);
@@ -113,7 +122,17 @@ void RunReport::write(const std::string& dir) const {
       std::snprintf(buf, sizeof buf, ",%.6f", v);
       f << buf;
     }
-    f << "," << r.phase << "\n";
+    f << "," << r.phase;
+    for (double v : {r.ref_z, r.ref_roll, r.ref_pitch, r.arm_q, r.arm_q_target, r.arm_tau, r.arm_tau_ff}) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      f << buf;
+    }
+    f << "," << r.gripper;
+    for (double v : {r.object.x(), r.object.y(), r.object.z(), r.fm.x(), r.fm.y(), r.fm.z(), r.door}) {
+      std::snprintf(buf, sizeof buf, ",%.6f", v);
+      f << buf;
+    }
+    f << "\n";
   }
   if (!f) throw Error("error while writing " + dir + "/timeseries.csv");
 }

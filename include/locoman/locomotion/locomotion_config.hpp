@@ -8,6 +8,9 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "locoman/config/config_node.hpp"
 
 #include "locoman/core/types.hpp"
 
@@ -101,6 +104,8 @@ struct LocomotionConfig {
 
 /// Loads and validates a locomotion file; errors name file, line and key.
 LocomotionConfig loadLocomotionConfig(const std::string& path);
+/// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
+LocomotionConfig loadLocomotionConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 /// Same from YAML text (tests); `source_name` stands in for the file name.
 LocomotionConfig loadLocomotionConfigFromString(const std::string& text, const std::string& source_name);
 

@@ -24,6 +24,9 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "locoman/config/config_node.hpp"
 
 #include "locoman/core/types.hpp"
 #include "locoman/model/robot_model.hpp"
@@ -67,6 +70,8 @@ struct MpcConfig {
 MpcConfig parseMpcConfig(const ConfigNode& node);
 /// Loads config/controller/mpc.yaml (strict: unknown keys are errors).
 MpcConfig loadMpcConfig(const std::string& path);
+/// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
+MpcConfig loadMpcConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 /// Same from text (tests); `source_name` stands in for the file name.
 MpcConfig loadMpcConfigFromString(const std::string& text, const std::string& source_name);
 

@@ -48,6 +48,9 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "locoman/config/config_node.hpp"
 
 #include "locoman/planner/object_task.hpp"
 #include "locoman/qp/qp_problem.hpp"
@@ -82,6 +85,8 @@ struct PlannerConfig {
 PlannerConfig parsePlannerConfig(const ConfigNode& node);
 /// Loads config/controller/planner.yaml (strict).
 PlannerConfig loadPlannerConfig(const std::string& path);
+/// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
+PlannerConfig loadPlannerConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 PlannerConfig loadPlannerConfigFromString(const std::string& text, const std::string& source_name);
 
 /// The plan over the horizon (fixed size). Coordinates per task: lift q[.][0]

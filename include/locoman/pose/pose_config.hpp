@@ -7,6 +7,9 @@
 
 #include <array>
 #include <string>
+#include <vector>
+
+#include "locoman/config/config_node.hpp"
 
 #include "locoman/core/types.hpp"
 
@@ -75,6 +78,8 @@ struct PoseConfig {
 };
 
 PoseConfig loadPoseConfig(const std::string& path);
+/// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
+PoseConfig loadPoseConfig(const std::string& path, const std::vector<ConfigOverride>& overrides);
 PoseConfig loadPoseConfigFromString(const std::string& text, const std::string& source_name);
 
 }  // namespace locoman

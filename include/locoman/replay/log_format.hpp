@@ -44,8 +44,8 @@ enum class RecordType : std::uint8_t {
   kOutput = 3,      ///< CycleOutput, field by field
 };
 /// Bump when a record's visit() function changes (a field appended, a type changed).
-constexpr std::uint8_t kInputRecordVersion = 1;
-constexpr std::uint8_t kOutputRecordVersion = 1;
+constexpr std::uint8_t kInputRecordVersion = 2;   // 2: pause, objects, door
+constexpr std::uint8_t kOutputRecordVersion = 2;  // 2: gripper, arm_command, diag.mission
 constexpr std::uint8_t kOutputHashRecordVersion = 1;
 
 /// Why a run ended (end block).

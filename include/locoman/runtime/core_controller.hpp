@@ -86,6 +86,9 @@ class CoreController : public Controller {
   /// Updates the goal and the gripper command for this tick (both keep their
   /// previous value unless written).
   virtual void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) = 0;
+  /// Called at the end of every step with the filled record (e.g. the mission
+  /// controller's phase index instead of the core's); default: nothing.
+  virtual void finishOutput(const CycleInput& in, CycleOutput& out) {}
 
  private:
   LocomotionCore core_;

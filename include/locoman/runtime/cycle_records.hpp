@@ -97,6 +97,49 @@ inline void visit(FieldVisitor& v, OperatorCommand& r) {
   v.field({"yaw_rate_radps"}, r.yaw_rate_radps);
   v.field({"height_m"}, r.height_m);
   v.field({"stop"}, r.stop);
+  v.field({"pause"}, r.pause);
+}
+
+/// An enum through its int32 value (the log keeps the number; names in docs/replay.md).
+template <typename E>
+void visitEnum(FieldVisitor& v, const char* name, E& e) {
+  std::int32_t x = static_cast<std::int32_t>(e);
+  v.field({name}, x);
+  e = static_cast<E>(x);
+}
+
+inline void visit(FieldVisitor& v, ObjectObservation& r) {
+  v.field({"valid"}, r.valid);
+  visitEnum(v, "source", r.source);
+  v.field({"index"}, r.index);
+  visitVec3(v, "position_m", r.position_m);
+  visitQuat(v, "orientation", r.orientation);
+  visitVec3(v, "velocity_mps", r.velocity_mps);
+  visitVec3(v, "omega_radps", r.omega_radps);
+  v.field({"attached"}, r.attached);
+}
+
+inline void visit(FieldVisitor& v, DoorObservation& r) {
+  v.field({"valid"}, r.valid);
+  visitEnum(v, "source", r.source);
+  v.field({"angle_rad"}, r.angle_rad);
+  v.field({"rate_radps"}, r.rate_radps);
+  v.field({"handle_angle_rad"}, r.handle_angle_rad);
+  v.field({"latched"}, r.latched);
+  v.field({"handle_attached"}, r.handle_attached);
+  v.field({"frame_contact_count"}, r.frame_contact_count);
+}
+
+inline void visit(FieldVisitor& v, ArmCommand& r) {
+  v.field({"enable"}, r.enable);
+  v.field({"zero"}, r.zero);
+  v.field({"clear_faults"}, r.clear_faults);
+  v.field({"hold"}, r.hold);
+  v.field({"q_des_rad"}, r.q_des_rad);
+  v.field({"qd_des_radps"}, r.qd_des_radps);
+  v.field({"kp_nm_per_rad"}, r.kp_nm_per_rad);
+  v.field({"kd_nms_per_rad"}, r.kd_nms_per_rad);
+  v.field({"tau_ff_nm"}, r.tau_ff_nm);
 }
 
 inline void visit(FieldVisitor& v, CycleInput& r) {
@@ -108,6 +151,8 @@ inline void visit(FieldVisitor& v, CycleInput& r) {
   visitArray(v, "foot_contact", r.foot_contact);
   visitList(v, "can_rx", r.can_rx);
   visitStruct(v, "command", r.command);
+  visitStructArray(v, "objects", r.objects);
+  visitStruct(v, "door", r.door);
 }
 
 inline void visit(FieldVisitor& v, JointCommand& r) {
@@ -124,6 +169,8 @@ inline void visit(FieldVisitor& v, CycleOutput& r) {
   visitList(v, "can_tx", r.can_tx);
   field(v, {"phase"}, r.phase);
   visitStruct(v, "diag", r.diag);
+  visitEnum(v, "gripper", r.gripper);
+  visitStruct(v, "arm_command", r.arm_command);
 }
 
 }  // namespace locoman

@@ -11,11 +11,53 @@
 
 namespace locoman {
 
+/// The mission controller's view of a tick (zero for other controllers).
+struct MissionDiagnostics {
+  std::int32_t phase = -1;               ///< mission phase index (-1: none)
+  std::int32_t status = 0;               ///< MissionStatus
+  std::int32_t sub_phase = 0;            ///< SubPhase
+  std::int32_t safe_stop = 0;            ///< SafeStopKind
+  std::int32_t held_object = -1;
+  std::uint32_t planning_published = 0;  ///< planning cycles published so far
+  std::uint32_t planning_late = 0;       ///< cycles dropped as late
+  std::uint32_t planner_failures = 0;
+  std::uint32_t pose_failures = 0;
+  std::int32_t pose_iterations = 0;      ///< Ipopt iterations of the latest cycle
+  std::int32_t planning_slices = 0;      ///< ticks the latest cycle took
+  Vec3 manipulation_force_world_n = Vec3::Zero();  ///< f_m on the robot given to the MPC (step 0)
+  double ref_height_m = 0.0;             ///< trunk height reference (step 0), above the ground
+  double ref_roll_rad = 0.0;
+  double ref_pitch_rad = 0.0;
+  double arm_q_target_rad = 0.0;
+  double arm_tau_ff_nm = 0.0;
+};
+
+inline void visit(FieldVisitor& v, MissionDiagnostics& d) {
+  v.field({"phase"}, d.phase);
+  v.field({"status"}, d.status);
+  v.field({"sub_phase"}, d.sub_phase);
+  v.field({"safe_stop"}, d.safe_stop);
+  v.field({"held_object"}, d.held_object);
+  v.field({"planning_published"}, d.planning_published);
+  v.field({"planning_late"}, d.planning_late);
+  v.field({"planner_failures"}, d.planner_failures);
+  v.field({"pose_failures"}, d.pose_failures);
+  v.field({"pose_iterations"}, d.pose_iterations);
+  v.field({"planning_slices"}, d.planning_slices);
+  visitVec3(v, "manipulation_force_world_n", d.manipulation_force_world_n);
+  v.field({"ref_height_m"}, d.ref_height_m);
+  v.field({"ref_roll_rad"}, d.ref_roll_rad);
+  v.field({"ref_pitch_rad"}, d.ref_pitch_rad);
+  v.field({"arm_q_target_rad"}, d.arm_q_target_rad);
+  v.field({"arm_tau_ff_nm"}, d.arm_tau_ff_nm);
+}
+
 struct Diagnostics {
   MpcDiagnostics mpc;
   ArmDiagnostics arm;
   LocomotionDiagnostics loco;
   std::uint32_t events = 0;          ///< bit mask of events raised this tick
+  MissionDiagnostics mission;
 };
 
 /// Every field once, for the log codec (append new fields at the end).
@@ -24,6 +66,7 @@ inline void visit(FieldVisitor& v, Diagnostics& d) {
   visitStruct(v, "arm", d.arm);
   visitStruct(v, "loco", d.loco);
   v.field({"events"}, d.events);
+  visitStruct(v, "mission", d.mission);
 }
 
 }  // namespace locoman

@@ -3,7 +3,8 @@
 /// The `--out DIR` contract shared by every simulation subcommand:
 /// DIR/summary.json (ok, ticks, sim_time_s, state_hash, metrics) and
 /// DIR/timeseries.csv (one row per `row_every_ticks`: time, base position,
-/// Euler angles, leg joint positions, phase). An observer of the cycle loop;
+/// Euler angles, leg joint positions, phase, body references, arm, gripper,
+/// object, manipulation force, door; the unit in every header). An observer of the cycle loop;
 /// it writes files only in write(), never inside a cycle.
 
 #include <map>
@@ -31,6 +32,8 @@ class RunReport : public CycleObserver {
   void setStateHash(std::string hash) { state_hash_ = std::move(hash); }
   void setMetric(const std::string& name, double value) { metrics_[name] = value; }
   void setNote(const std::string& name, const std::string& text) { notes_[name] = text; }
+  /// A top-level summary.json member with its JSON text as given (e.g. the mission's phases list).
+  void setJson(const std::string& name, const std::string& json) { json_[name] = json; }
   bool ok() const { return ok_; }
   const std::map<std::string, double>& metrics() const { return metrics_; }
 
@@ -45,6 +48,12 @@ class RunReport : public CycleObserver {
     Vec3 p, rpy;
     LegJointArray q;
     int phase;
+    double ref_z, ref_roll, ref_pitch;  ///< body references (MissionDiagnostics; 0 for other controllers)
+    double arm_q, arm_q_target, arm_tau, arm_tau_ff;
+    int gripper;
+    Vec3 object;                        ///< the held (else the first) object's centre, world
+    Vec3 fm;                            ///< manipulation force on the robot given to the MPC
+    double door;
   };
   std::string scenario_;
   std::uint64_t row_every_ticks_;
@@ -55,6 +64,7 @@ class RunReport : public CycleObserver {
   std::string state_hash_;
   std::map<std::string, double> metrics_;
   std::map<std::string, std::string> notes_;
+  std::map<std::string, std::string> json_;
 };
 
 }  // namespace locoman

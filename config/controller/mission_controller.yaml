@@ -1,0 +1,16 @@
+# The mission controller (include/locoman/runtime/mission_controller.hpp):
+# the planning pipeline's schedule, the arm's gains while manipulating, the
+# safe stop.
+planning:
+  period_ticks: 33          # a planning cycle (planner -> pose) every 33 ticks: about 30 Hz (paper)
+  latency_ticks: 33         # its result is applied this many ticks after its start (fixed: replay-exact)
+arm:
+  kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
+  kd_nms_per_rad: 2.5
+  damped_hold_kd_nms_per_rad: 3.0   # safe stop: damping only, no stiffness
+safe_stop:
+  sit_height_m: 0.22        # trunk height when standing is no longer possible
+pose:
+  com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
+door:
+  motion_time_s: 1.5        # handle turn / door push profile duration

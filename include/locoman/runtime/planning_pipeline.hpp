@@ -1,0 +1,119 @@
+#pragma once
+/// @file
+/// The planning stack of the paper (object manipulation planner, eq:obj_dyn
+/// -> pose optimisation, eq:nlp_cost-fm) spread over the ticks of one
+/// planning period, on the controller's one thread.
+///
+/// Schedule (docs/architecture.md, "The planning pipeline"):
+///  - start(job, tick) at a planning tick t0 arms a cycle with a copy of the
+///    job (object task and pose inputs as observed at t0);
+///  - every tick, step() resumes the cycle's coroutine once. The body runs
+///    the object planner (one QP, tens of us) in its first slice, then the
+///    pose optimisation, which yields at every Ipopt hook point (iteration
+///    ends, Hessian, trial points: PoseOptimizer::setIterationHook), so one
+///    slice is at most one Ipopt step;
+///  - at t0 + latency_ticks the finished cycle's result is published
+///    (published(), with its base tick t0). The split is by work done, the
+///    publication at a fixed tick: the same inputs give the same ticks and the
+///    same bytes, in simulation, on hardware and in replay. A cycle that has
+///    not finished by then runs on to its end (a solve is never cut off in
+///    the middle: Ipopt's state lives on the coroutine's stack), its result is
+///    dropped as late, counted in diagnostics, and the last published plan
+///    stays; the next cycle starts at the first planning tick after it.
+///
+/// Time base: knot k of a plan is the pose at t0 + (k + 1) dt (dt the MPC
+/// step), the instant of the MPC's reference[k] for a solve at t0.
+///
+/// Allocation: the coroutine stack is allocated once; the planner allocates
+/// nothing; Ipopt allocates inside its solve (docs/performance.md).
+
+#include <cstdint>
+#include <memory>
+
+#include "locoman/core/coroutine.hpp"
+#include "locoman/planner/object_planner.hpp"
+#include "locoman/pose/pose_optimizer.hpp"
+#include "locoman/pose/pose_types.hpp"
+
+namespace locoman {
+
+/// What one planning cycle plans (filled by the mission controller at t0).
+struct PlanningJob {
+  /// true: the object task is planned (eq:obj_dyn) and gives the gripper
+  /// targets and forces; false: the gripper targets are `static_target_m`
+  /// with zero force (reaching).
+  bool has_task = false;
+  ObjectTask task;
+  Vec3 static_target_m = Vec3::Zero();
+  /// false: the pose optimisation sees no force (the baseline controller knows
+  /// nothing of the object); the plan's forces are still reported.
+  bool force_to_pose = true;
+  PoseInput pose;                 ///< knots' gripper targets and forces are overwritten by the cycle
+};
+
+/// A published plan: the robot reference and manipulation force per knot.
+struct ManipulationPlan {
+  bool valid = false;
+  std::uint64_t base_tick = 0;    ///< t0 of the cycle that produced it
+  int num_knots = 0;
+  double dt_s = 0.05;
+  PosePlan pose;                  ///< trunk pose, arm angle, arm torque per knot
+  ObjectPlan object;              ///< object states and forces (when the job had a task)
+  /// Force ON the robot at the gripper per knot (MpcInput convention).
+  std::array<Vec3, kPoseMaxKnots> force_on_robot_world_n{};
+  std::array<Vec3, kPoseMaxKnots> gripper_target_m{};
+};
+
+struct PlanningPipelineDiagnostics {
+  std::uint64_t cycles_started = 0;
+  std::uint64_t cycles_published = 0;
+  std::uint64_t cycles_late = 0;        ///< not finished at the publication tick (dropped)
+  std::uint64_t planner_failures = 0;
+  std::uint64_t pose_failures = 0;
+  int consecutive_failures = 0;         ///< planner or pose failures since the last good cycle
+  int last_slices = 0;                  ///< resumes the latest cycle took
+  int max_slices = 0;
+  int last_pose_iterations = 0;
+};
+
+class PlanningPipeline {
+ public:
+  /// `source` (the planner or the fixed-force variant) and `pose` must outlive
+  /// the pipeline. `latency_ticks` >= 2.
+  PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks);
+  ~PlanningPipeline();
+  PlanningPipeline(const PlanningPipeline&) = delete;
+  PlanningPipeline& operator=(const PlanningPipeline&) = delete;
+
+  /// Arms a cycle at `tick`; false (nothing armed) while the previous one runs.
+  bool start(const PlanningJob& job, std::uint64_t tick);
+  /// One slice of the running cycle; publishes at its publication tick.
+  void step(std::uint64_t tick);
+  /// True while a cycle is armed and not yet published or dropped.
+  bool busy() const { return armed_; }
+  const ManipulationPlan& published() const { return published_; }
+  const PlanningPipelineDiagnostics& diagnostics() const { return diag_; }
+  /// Forgets the published plan (a new phase must not use the last one's).
+  void invalidate() { published_.valid = false; }
+
+ private:
+  static void body(Coroutine& co, void* self);
+  void runCycle();
+
+  ObjectPlanSource& source_;
+  PoseOptimizer& pose_;
+  int latency_ticks_;
+  Coroutine co_;
+  PlanningJob job_;
+  ManipulationPlan pending_;
+  ManipulationPlan published_;
+  bool armed_ = false;
+  bool finished_ = false;   ///< the body returned; waiting for the publication tick
+  bool late_ = false;       ///< the publication tick passed before the body returned
+  bool cycle_ok_ = false;
+  std::uint64_t start_tick_ = 0;
+  int slices_ = 0;
+  PlanningPipelineDiagnostics diag_;
+};
+
+}  // namespace locoman

@@ -1,0 +1,404 @@
+// locoman run MISSION.yaml: a scripted mission in simulation (ODE plant,
+// arm over the virtual CAN bus), with the mission controller.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "locoman/config/config_node.hpp"
+#include "locoman/core/error.hpp"
+#include "locoman/mission/mission.hpp"
+#include "locoman/planner/object_planner.hpp"
+#include "locoman/pose/pose_config.hpp"
+#include "locoman/replay/run_log_writer.hpp"
+#include "locoman/runtime/mission_controller.hpp"
+#include "locoman/runtime/monotonic_clock.hpp"
+#include "locoman/runtime/run_report.hpp"
+#include "run_log_support.hpp"
+#include "sim/scenario.hpp"
+#include "sim/view_recorder.hpp"
+
+namespace locoman::cli {
+namespace {
+
+// Exit codes (README): 0 success, 1 the mission failed, 2 bad input.
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+// Keys of --set that go to the configuration files this command loads itself.
+const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller"};
+
+std::string fmt(double v, const char* f = "%.6g") {
+  if (!std::isfinite(v)) return "null";
+  char b[48];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+/// Per-phase and whole-run metrics from the record stream (outside the controller).
+class MissionMetrics : public CycleObserver {
+ public:
+  struct PhaseStats {
+    double max_height_error_m = 0.0;
+    double max_pitch_error_rad = 0.0;
+    double max_abs_pitch_rad = 0.0;
+    double object_max_z_m = -1e9;
+  };
+  MissionMetrics(const MissionController& mc, int phases, double ground_z_m)
+      : mc_(mc), phases_(static_cast<std::size_t>(phases)), ground_z_m_(ground_z_m) {}
+
+  void onCycle(const CycleInput& in, const CycleOutput& out) override {
+    const MissionDiagnostics& m = out.diag.mission;
+    if (m.phase < 0 || m.phase >= static_cast<int>(phases_.size())) return;
+    if (static_cast<MissionStatus>(m.status) != MissionStatus::kRunning) return;
+    PhaseStats& p = phases_[static_cast<std::size_t>(m.phase)];
+    const bool referenced = out.diag.loco.gait >= 0 && mc_.core().state().goal_phase;
+    if (referenced) {
+      const double ref_z = ground_z_m_ + m.ref_height_m;
+      const double eh = std::abs(in.base.position_m.z() - ref_z);
+      const double ep = std::abs(in.base.rpy_rad.y() - m.ref_pitch_rad);
+      p.max_height_error_m = std::max(p.max_height_error_m, eh);
+      p.max_pitch_error_rad = std::max(p.max_pitch_error_rad, ep);
+      p.max_abs_pitch_rad = std::max(p.max_abs_pitch_rad, std::abs(in.base.rpy_rad.y()));
+      max_height_error_m_ = std::max(max_height_error_m_, eh);
+      max_pitch_error_rad_ = std::max(max_pitch_error_rad_, ep);
+      min_ref_height_m_ = std::min(min_ref_height_m_, m.ref_height_m);
+      max_abs_ref_pitch_rad_ = std::max(max_abs_ref_pitch_rad_, std::abs(m.ref_pitch_rad));
+    }
+    for (int i = 0; i < kMaxObservedObjects; ++i) {
+      const ObjectObservation& o = in.objects[static_cast<std::size_t>(i)];
+      if (!o.valid) continue;
+      auto& st = objects_[static_cast<std::size_t>(i)];
+      if (!st.seen) {
+        st.seen = true;
+        st.start = o.position_m;
+      }
+      st.max_rise_m = std::max(st.max_rise_m, o.position_m.z() - st.start.z());
+      if (o.attached) {
+        if (!st.was_attached) st.attach_xy = o.position_m;
+        const Vec3 d = o.position_m - st.attach_xy;
+        st.carry_m = std::max(st.carry_m, std::hypot(d.x(), d.y()));
+      }
+      st.was_attached = o.attached;
+      if (o.attached) p.object_max_z_m = std::max(p.object_max_z_m, o.position_m.z());
+    }
+    if (in.door.valid) {
+      door_max_rad_ = std::max(door_max_rad_, in.door.angle_rad);
+      door_contacts_ = in.door.frame_contact_count;
+    }
+  }
+
+  struct ObjectStats {
+    bool seen = false, was_attached = false;
+    Vec3 start = Vec3::Zero(), attach_xy = Vec3::Zero();
+    double max_rise_m = 0.0, carry_m = 0.0;
+  };
+  const std::vector<PhaseStats>& phases() const { return phases_; }
+  const ObjectStats& object(int i) const { return objects_[static_cast<std::size_t>(i)]; }
+  double maxHeightError() const { return max_height_error_m_; }
+  double maxPitchError() const { return max_pitch_error_rad_; }
+  double minRefHeight() const { return min_ref_height_m_; }
+  double maxAbsRefPitch() const { return max_abs_ref_pitch_rad_; }
+  double doorMaxAngle() const { return door_max_rad_; }
+  std::uint64_t doorContacts() const { return door_contacts_; }
+
+ private:
+  const MissionController& mc_;
+  std::vector<PhaseStats> phases_;
+  double ground_z_m_;
+  std::array<ObjectStats, kMaxObservedObjects> objects_{};
+  double max_height_error_m_ = 0.0, max_pitch_error_rad_ = 0.0;
+  double min_ref_height_m_ = 1e9, max_abs_ref_pitch_rad_ = 0.0;
+  double door_max_rad_ = -1e9;
+  std::uint64_t door_contacts_ = 0;
+};
+
+/// One line per mission transition; on a terminal a progress line redrawn in place.
+class TransitionPrinter : public CycleObserver {
+ public:
+  TransitionPrinter(const MissionController& mc, const Mission& mission, double tick_s, bool progress)
+      : mc_(mc), mission_(mission), tick_s_(tick_s), progress_(progress), wall0_ns_(monotonicClockNs()) {}
+  void onCycle(const CycleInput& in, const CycleOutput&) override {
+    for (const MissionEvent& e : mc_.lastRequest().events) {
+      if (progress_) std::cout << "\r\033[K";
+      std::cout << "t=" << fmt(static_cast<double>(e.tick) * tick_s_, "%8.3f") << " s  "
+                << missionEventKindName(e.kind);
+      if (e.phase >= 0 && e.phase < static_cast<int>(mission_.phases.size()))
+        std::cout << "  phase " << e.phase << " " << mission_.phases[static_cast<std::size_t>(e.phase)].name;
+      if (e.sub_phase != SubPhase::kNone) std::cout << " / " << subPhaseName(e.sub_phase);
+      if (e.reason != MissionReason::kNone) std::cout << "  (" << missionReasonName(e.reason) << ")";
+      if (e.safe_stop != SafeStopKind::kNone) std::cout << "  safe stop: " << safeStopKindName(e.safe_stop);
+      std::cout << "\n";
+    }
+    if (progress_ && in.tick % 250 == 0) {
+      const double sim_s = static_cast<double>(in.tick) * tick_s_;
+      const double wall_s = static_cast<double>(monotonicClockNs() - wall0_ns_) * 1e-9;
+      const int ph = mc_.lastRequest().phase;
+      std::cout << "\r\033[K  sim " << fmt(sim_s, "%.2f") << " s  phase "
+                << (ph >= 0 && ph < static_cast<int>(mission_.phases.size()) ? mission_.phases[static_cast<std::size_t>(ph)].name
+                                                                           : std::string("-"))
+                << "  x" << fmt(wall_s > 0 ? sim_s / wall_s : 0.0, "%.2f") << " real time" << std::flush;
+    }
+  }
+  void done() {
+    if (progress_) std::cout << "\r\033[K" << std::flush;
+  }
+
+ private:
+  const MissionController& mc_;
+  const Mission& mission_;
+  double tick_s_;
+  bool progress_;
+  std::int64_t wall0_ns_;
+};
+
+double percentile(std::vector<std::int64_t> v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::min<double>(v.size() - 1, q * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]);
+}
+
+std::string phasesJson(const Mission& mission, const MissionState& st, const MissionMetrics& mm, double tick_s,
+                       std::uint64_t last_tick) {
+  std::ostringstream s;
+  s << "[";
+  for (std::size_t i = 0; i < mission.phases.size(); ++i) {
+    const ::locoman::Phase& p = mission.phases[i];
+    const PhaseRecord* rec = nullptr;
+    for (const PhaseRecord& r : st.outcomes)
+      if (r.phase == static_cast<int>(i)) rec = &r;
+    const bool active = !rec && st.phase == static_cast<int>(i) && st.status == MissionStatus::kRunning;
+    std::string outcome = rec ? phaseOutcomeName(rec->outcome) : (active ? "running" : "not_run");
+    std::string reason = rec ? missionReasonName(rec->reason) : "";
+    const MissionMetrics::PhaseStats& ps = mm.phases()[i];
+    s << (i ? ",\n    " : "\n    ") << "{\"name\": \"" << p.name << "\", \"type\": \"" << phaseKindName(p.kind)
+      << "\", \"start_tick\": " << (rec ? std::to_string(rec->start_tick) : (active ? std::to_string(st.phase_entry_tick) : "null"))
+      << ", \"end_tick\": " << (rec ? std::to_string(rec->end_tick) : (active ? std::to_string(last_tick) : "null"))
+      << ", \"outcome\": \"" << outcome << "\", \"reason\": \"" << reason << "\""
+      << ", \"metrics\": {\"max_height_error_m\": " << fmt(ps.max_height_error_m)
+      << ", \"max_pitch_error_rad\": " << fmt(ps.max_pitch_error_rad)
+      << ", \"max_abs_pitch_rad\": " << fmt(ps.max_abs_pitch_rad)
+      << ", \"object_max_height_m\": " << fmt(ps.object_max_z_m > -1e8 ? ps.object_max_z_m : NAN) << "}}";
+  }
+  s << "\n  ]";
+  (void)tick_s;
+  return s.str();
+}
+
+}  // namespace
+
+int runCommand(int argc, char** argv) {
+  Args args("run",
+            "Run a mission file (docs/missions.md) in simulation: the mission state machine sequences the\n"
+            "phases and drives the locomotion core, the object planner and the pose optimisation; the arm\n"
+            "runs over CAN. Writes DIR/summary.json (mission, success, phases), DIR/timeseries.csv,\n"
+            "DIR/can.log, DIR/view.json. Exit code 0 success, 1 mission failed, 2 bad input.",
+            {
+                {"controller", "NAME",
+                 "locomanip | baseline | fixed_force (default: locomanip when the mission has an object or a door)", ""},
+                {"arm-bus", "BUS", "sim (the simulated motor on the virtual bus)", "sim"},
+                {"realtime", "", "pace the loop at 1 kHz on the monotonic clock", ""},
+                {"set", "PATH=VALUE",
+                 "override a mission value (phases.2.lift_time_s=0.5, world.boxes.0.mass_kg=8) or a config value "
+                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*); repeatable", ""},
+                {"planner", "FILE", "object planner configuration", "config/controller/planner.yaml"},
+                {"pose", "FILE", "pose optimisation configuration", "config/controller/pose.yaml"},
+                {"mission-controller", "FILE", "mission controller configuration",
+                 "config/controller/mission_controller.yaml"},
+                {"max-seconds", "S", "simulated-time limit (0: the sum of the phase timeouts)", "0"},
+                {"out", "DIR", "output directory", "out/run"},
+            });
+  args.expectPositional("MISSION.yaml", "the mission file");
+  try {
+    if (!args.parse(argc, argv)) return 0;
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::string mission_path = args.positional();
+  Mission mission;
+  MissionVariant variant = MissionVariant::kLocoManip;
+  sim::ScenarioDescription d;
+  PlannerConfig planner_cfg;
+  PoseConfig pose_cfg;
+  MissionControllerConfig mc_cfg;
+  double max_seconds = 0.0;
+  try {
+    const std::vector<ConfigOverride> all = parseConfigOverrides(args.getAll("set"));
+    const std::vector<ConfigOverride> rest = overridesNotUnder(all, kOwnConfigKeys);
+    planner_cfg = loadPlannerConfig(args.get("planner"), overridesUnder(all, "planner"));
+    pose_cfg = loadPoseConfig(args.get("pose"), overridesUnder(all, "pose"));
+    mc_cfg = loadMissionControllerConfig(args.get("mission-controller"), overridesUnder(all, "mission_controller"));
+    const MissionConfigFiles files = loadMissionConfigFiles(mission_path, rest);
+    std::vector<ConfigOverride> loco_o, mpc_o, robot_o;
+    loco_o = overridesUnder(rest, "locomotion");
+    mpc_o = overridesUnder(rest, "mpc");
+    robot_o = overridesUnder(rest, "robot");
+    for (const char* key : {"stand", "arm_driver"})
+      if (!overridesUnder(rest, key).empty())
+        throw Error(std::string("--set ") + key + ".*: this file is not overridable from `run` (edit a copy and name it in the mission's configs:)");
+    const LocomotionConfig loco = loadLocomotionConfig(files.locomotion, loco_o);
+    mission = loadMission(mission_path, rest, loco.tick_s);
+    if (static_cast<int>(mission.world.boxes.size()) > kMaxObservedObjects)
+      throw Error(mission_path + ": at most " + std::to_string(kMaxObservedObjects) + " boxes can be observed");
+    const bool manipulates = !mission.world.boxes.empty() || mission.world.door.enabled;
+    variant = args.get("controller").empty() ? (manipulates ? MissionVariant::kLocoManip : MissionVariant::kBaseline)
+                                             : missionVariantFromName(args.get("controller"));
+    if (args.get("arm-bus") != "sim")
+      throw Error("--arm-bus '" + args.get("arm-bus") +
+                  "': only 'sim' is available in this build (the SocketCAN arm for missions is not built yet)");
+    d.files.robot = mission.configs.robot;
+    d.files.robot_overrides = robot_o;
+    d.files.arm_driver = mission.configs.arm_driver;
+    d.files.motor_dir = mission.configs.motor_dir;
+    d.world = mission.world;
+    d.locomotion = loco;
+    d.mpc = loadMpcConfig(files.mpc, mpc_o);
+    d.stand_file = mission.configs.stand;
+    d.controller = sim::ScenarioController::kCustom;
+    d.start = sim::ScenarioStart::kNominalStance;
+    d.start_x_m = mission.world.robot_start.position_m.x();
+    d.start_y_m = mission.world.robot_start.position_m.y();
+    d.start_yaw_rad = mission.world.robot_start.yaw_rad;
+    max_seconds = args.getDouble("max-seconds");
+    if (!std::isfinite(max_seconds) || max_seconds < 0.0 || max_seconds > 3600.0)
+      throw Error("--max-seconds must be in [0, 3600]");
+    if (max_seconds == 0.0) {
+      max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s + 2.0;
+      for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
+      max_seconds = std::min(max_seconds, 3600.0);
+    }
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+
+  const std::string out_dir = args.get("out");
+  makeDirectories(out_dir);
+  d.can_log_path = out_dir + "/can.log";
+  d.seconds = max_seconds;
+  installStopSignals();
+  d.stop_flag = stopFlag();
+  d.make_controller = [&](const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
+                          const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
+    return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+  };
+  sim::Scenario s(d);
+  MissionController& mc = static_cast<MissionController&>(*s.coreController());
+  const double tick_s = s.locomotionConfig().tick_s;
+
+  RunReport report(mission.name, 10, tick_s);
+  report.reserve(s.ticks());
+  MissionMetrics metrics(mc, mc.phaseCount(), 0.0);
+  TransitionPrinter printer(mc, mission, tick_s, isatty(1) != 0);
+  sim::ViewRecorder view(s.world(), {mission.name, sim::kViewSampleEveryTicks, tick_s, mc.phaseNames()});
+  view.setPlan(&mc.lastMpcInput(), &mc.lastPlan(), s.mpcConfig().horizon, s.mpcConfig().dt_s);
+  view.reserve(s.ticks());
+  s.loop().addObserver(&report);
+  s.loop().addObserver(&metrics);
+  s.loop().addObserver(&printer);
+  s.loop().addObserver(&view);
+
+  std::cout << "mission " << mission.name << " (" << mission_path << "), controller " << missionVariantName(variant)
+            << ", " << mission.phases.size() << " phases\n";
+  const bool realtime = args.flag("realtime");
+  std::vector<std::int64_t> tick_ns;
+  tick_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
+  std::uint64_t overruns = 0;
+  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
+  std::int64_t next_ns = monotonicClockNs();
+  // After the mission ends (success or safe stop) the run goes on this long, then stops.
+  const auto tail_ticks = static_cast<std::uint64_t>(std::llround(1.0 / tick_s));
+  std::uint64_t ticks = 0, end_tick = 0;
+  bool ended = false;
+  while (ticks < s.ticks()) {
+    const std::int64_t t0 = monotonicClockNs();
+    if (!s.runTicks(1)) break;
+    const std::int64_t t1 = monotonicClockNs();
+    tick_ns.push_back(t1 - t0);
+    ++ticks;
+    if (s.loop().stopped()) break;
+    const MissionStatus st = mc.missionState().status;
+    if (!ended && st != MissionStatus::kRunning && st != MissionStatus::kNotStarted) {
+      ended = true;
+      end_tick = ticks;
+    }
+    if (ended && ticks >= end_tick + tail_ticks) break;
+    if (realtime) {
+      next_ns += period_ns;
+      if (t1 > next_ns) {
+        ++overruns;
+        next_ns = t1;
+      } else {
+        sleepUntilMonotonicNs(next_ns);
+      }
+    }
+  }
+  printer.done();
+  const bool aborted = s.loop().stopped();
+  const MissionState& ms = mc.missionState();
+  const bool success = ms.status == MissionStatus::kSucceeded && !aborted;
+
+  report.setOk(success);
+  report.setTicks(ticks);
+  report.setStateHash(s.plant().stateHash());
+  report.setNote("mission", mission.name);
+  report.setNote("mission_file", mission_path);
+  report.setNote("controller", missionVariantName(variant));
+  report.setNote("status", aborted ? "aborted" : missionStatusName(ms.status));
+  report.setNote("base_state", "simulator ground truth");
+  report.setNote("objects", "simulator ground truth");
+  if (ms.stop_reason != MissionReason::kNone) report.setNote("failure_reason", missionReasonName(ms.stop_reason));
+  report.setJson("mission", "\"" + mission.name + "\"");
+  report.setJson("success", success ? "true" : "false");
+  report.setJson("aborted", aborted ? "true" : "false");
+  report.setJson("phases", phasesJson(mission, ms, metrics, tick_s, ticks));
+  report.setMetric("max_com_height_error_m", metrics.maxHeightError());
+  report.setMetric("max_pitch_error_rad", metrics.maxPitchError());
+  report.setMetric("min_com_height_ref_m", metrics.minRefHeight() < 1e8 ? metrics.minRefHeight() : NAN);
+  report.setMetric("max_abs_pitch_ref_rad", metrics.maxAbsRefPitch());
+  if (!mission.world.boxes.empty()) {
+    report.setMetric("object_max_rise_m", metrics.object(0).max_rise_m);
+    report.setMetric("object_carry_distance_m", metrics.object(0).carry_m);
+  }
+  if (mission.world.door.enabled) {
+    report.setMetric("door_max_angle_rad", metrics.doorMaxAngle());
+    report.setMetric("door_frame_contact_ticks", static_cast<double>(metrics.doorContacts()));
+  }
+  report.setMetric("time_to_complete_s", success ? static_cast<double>(end_tick) * tick_s : NAN);
+  const CycleOutput& last = s.loop().lastOutput();
+  report.setMetric("planning_cycles_published", last.diag.mission.planning_published);
+  report.setMetric("planning_cycles_late", last.diag.mission.planning_late);
+  report.setMetric("planner_failures", last.diag.mission.planner_failures);
+  report.setMetric("pose_failures", last.diag.mission.pose_failures);
+  report.setMetric("planning_max_slices", mc.pipeline().diagnostics().max_slices);
+  report.setMetric("mpc_failures", last.diag.mpc.failures);
+  report.setMetric("arm_fault_flags", last.diag.arm.fault_flags);
+  report.setMetric("arm_replies_missed", last.diag.arm.replies_missed);
+  report.setMetric("tick_compute_p50_us", percentile(tick_ns, 0.5) * 1e-3);
+  report.setMetric("tick_compute_p99_us", percentile(tick_ns, 0.99) * 1e-3);
+  report.setMetric("tick_compute_max_us", tick_ns.empty() ? 0.0 : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);
+  report.setNote("tick_compute", "controller + simulated plant per tick, monotonic clock, outside the controller");
+  if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
+  report.write(out_dir);
+  view.write(out_dir + "/view.json");
+
+  std::cout << "mission " << mission.name << ": " << (success ? "succeeded" : (aborted ? "ABORTED" : "FAILED"))
+            << " after " << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";
+  if (!mission.world.boxes.empty())
+    std::cout << ", object lifted " << fmt(metrics.object(0).max_rise_m, "%.3f") << " m, carried "
+              << fmt(metrics.object(0).carry_m, "%.2f") << " m";
+  std::cout << ", max CoM height error " << fmt(metrics.maxHeightError(), "%.4f") << " m, max pitch error "
+            << fmt(metrics.maxPitchError(), "%.4f") << " rad -> " << out_dir << "\n";
+  return success ? 0 : kExitFailed;
+}
+
+}  // namespace locoman::cli
