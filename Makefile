@@ -60,7 +60,8 @@ build: configure
 	cmake --build $(BUILD) -j$(JOBS)
 
 run: build
-	$(BUILD)/locoman stand --seconds 5 --out $(RUN_OUT)
+	$(BUILD)/locoman run config/missions/default.yaml --out $(RUN_OUT)
+	@cat $(RUN_OUT)/summary.json
 	@$(BUILD)/locoman view $(RUN_OUT) >/dev/null
 	@echo "viewer page: file://$(abspath $(RUN_OUT))/view.html"
 

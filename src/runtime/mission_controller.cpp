@@ -308,6 +308,17 @@ void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
     }
   }
   goal.arm.tau_ff_nm = tau_ff;
+  if (request_.arm == ArmMode::kLift && request_.lift_by_arm_angle) {
+    // A lift to an arm angle: the joint follows the minimum-jerk profile of
+    // the object planner's lift (object_task.hpp) itself; the pose
+    // optimisation places the trunk for the gripper path that results.
+    const double T = std::max(static_cast<double>(request_.lift_ticks) * tick_s, tick_s);
+    const double t = static_cast<double>(in.tick - motion_start_tick_) * tick_s;
+    double q = 0.0, qd = 0.0;
+    minimumJerkProfile(motion_start_arm_q_rad_, request_.lift_arm_angle_rad, T, t, q, qd);
+    goal.arm.q_rad = q;
+    goal.arm.qd_radps = qd;
+  }
 }
 
 void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
@@ -324,6 +335,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     motion_start_tick_ = in.tick;
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
     motion_start_door_rad_ = obs.door_angle_rad;
+    motion_start_arm_q_rad_ = obs.arm_q_rad;
     pipeline_->invalidate();
   }
 

@@ -118,6 +118,7 @@ class MissionController final : public CoreController {
   std::uint64_t motion_start_tick_ = 0;   ///< tick the current manipulation motion began
   Vec3 motion_start_gripper_m_ = Vec3::Zero();
   double motion_start_door_rad_ = 0.0;
+  double motion_start_arm_q_rad_ = 0.0;
   MissionDiagnostics diag_;
   void (*sink_)(void*, const MissionEvent&) = nullptr;
   void* sink_ctx_ = nullptr;
