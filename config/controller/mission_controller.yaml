@@ -4,6 +4,7 @@
 planning:
   period_ticks: 33          # a planning cycle (planner -> pose) every 33 ticks: about 30 Hz (paper)
   latency_ticks: 33         # its result is applied this many ticks after its start (fixed: replay-exact)
+  hooks_per_slice: 2        # Ipopt hook points (iteration end, Hessian, trial point) per tick: the work of one slice
 arm:
   kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
   kd_nms_per_rad: 2.5

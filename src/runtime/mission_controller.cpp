@@ -16,6 +16,7 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   const ConfigNode p = root.child("planning");
   c.planning_period_ticks = p.getInt("period_ticks", 1, 1000);
   c.planning_latency_ticks = p.getInt("latency_ticks", 2, 1000);
+  c.planning_hooks_per_slice = p.getInt("hooks_per_slice", 1, 100);
   const ConfigNode a = root.child("arm");
   c.arm_kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
   c.arm_kd_nms_per_rad = a.getDouble("kd_nms_per_rad", 0.0, 5.0);
@@ -79,7 +80,8 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
   else
     source_ = std::make_unique<ObjectPlanner>(planner, mpc.horizon, mpc.dt_s, model.gravity(), door);
   pose_ = std::make_unique<PoseOptimizer>(model, pose);
-  pipeline_ = std::make_unique<PlanningPipeline>(*source_, *pose_, config.planning_latency_ticks);
+  pipeline_ = std::make_unique<PlanningPipeline>(*source_, *pose_, config.planning_latency_ticks,
+                                                 config.planning_hooks_per_slice);
   if (mpc.horizon > kPoseMaxKnots) throw Error("mission controller: MPC horizon exceeds the pose knots");
 }
 

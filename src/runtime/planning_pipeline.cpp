@@ -10,11 +10,19 @@ constexpr std::size_t kPlanningStackBytes = 4u << 20;
 
 }  // namespace
 
-PlanningPipeline::PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks)
-    : source_(source), pose_(pose), latency_ticks_(latency_ticks), co_(kPlanningStackBytes) {
+PlanningPipeline::PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks,
+                                   int hooks_per_slice)
+    : source_(source), pose_(pose), latency_ticks_(latency_ticks), hooks_per_slice_(hooks_per_slice),
+      co_(kPlanningStackBytes) {
   if (latency_ticks < 2) throw Error("planning pipeline: latency_ticks must be >= 2");
-  // Every Ipopt hook point is a slice boundary: the cycle yields back to the tick loop.
-  pose_.setIterationHook([](void* c, const PoseIterationInfo&) { static_cast<Coroutine*>(c)->yield(); }, &co_);
+  if (hooks_per_slice < 1) throw Error("planning pipeline: hooks_per_slice must be >= 1");
+  // Every hooks_per_slice-th Ipopt hook point is a slice boundary: the cycle yields back to the tick loop.
+  pose_.setIterationHook(
+      [](void* self, const PoseIterationInfo&) {
+        auto* p = static_cast<PlanningPipeline*>(self);
+        if (++p->hooks_ % p->hooks_per_slice_ == 0) p->co_.yield();
+      },
+      this);
 }
 
 PlanningPipeline::~PlanningPipeline() { pose_.setIterationHook(nullptr, nullptr); }
@@ -28,6 +36,7 @@ bool PlanningPipeline::start(const PlanningJob& job, std::uint64_t tick) {
   late_ = false;
   cycle_ok_ = false;
   slices_ = 0;
+  hooks_ = 0;
   ++diag_.cycles_started;
   co_.start(&PlanningPipeline::body, this);
   return true;

@@ -59,6 +59,7 @@ MissionVariant missionVariantFromName(const std::string& name);
 struct MissionControllerConfig {
   int planning_period_ticks = 33;        ///< a planning cycle every this many ticks (about 30 Hz)
   int planning_latency_ticks = 33;       ///< its result is used this many ticks after its start
+  int planning_hooks_per_slice = 2;      ///< Ipopt hook points per tick (a slice's work)
   double arm_kp_nm_per_rad = 80.0;       ///< arm tracking gains while manipulating
   double arm_kd_nms_per_rad = 2.5;
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only

@@ -9,9 +9,9 @@
 ///    job (object task and pose inputs as observed at t0);
 ///  - every tick, step() resumes the cycle's coroutine once. The body runs
 ///    the object planner (one QP, tens of us) in its first slice, then the
-///    pose optimisation, which yields at every Ipopt hook point (iteration
-///    ends, Hessian, trial points: PoseOptimizer::setIterationHook), so one
-///    slice is at most one Ipopt step;
+///    pose optimisation, which yields after every `hooks_per_slice` Ipopt hook
+///    points (iteration ends, Hessian, trial points:
+///    PoseOptimizer::setIterationHook), so a slice is a bounded amount of work;
 ///  - at t0 + latency_ticks the finished cycle's result is published
 ///    (published(), with its base tick t0). The split is by work done, the
 ///    publication at a fixed tick: the same inputs give the same ticks and the
@@ -79,8 +79,9 @@ struct PlanningPipelineDiagnostics {
 class PlanningPipeline {
  public:
   /// `source` (the planner or the fixed-force variant) and `pose` must outlive
-  /// the pipeline. `latency_ticks` >= 2.
-  PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks);
+  /// the pipeline. `latency_ticks` >= 2; `hooks_per_slice` >= 1: Ipopt hook
+  /// points (pose_optimizer.hpp) run between two yields.
+  PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks, int hooks_per_slice = 1);
   ~PlanningPipeline();
   PlanningPipeline(const PlanningPipeline&) = delete;
   PlanningPipeline& operator=(const PlanningPipeline&) = delete;
@@ -103,6 +104,8 @@ class PlanningPipeline {
   ObjectPlanSource& source_;
   PoseOptimizer& pose_;
   int latency_ticks_;
+  int hooks_per_slice_;
+  int hooks_ = 0;
   Coroutine co_;
   PlanningJob job_;
   ManipulationPlan pending_;

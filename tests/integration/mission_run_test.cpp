@@ -1,0 +1,132 @@
+// Whole missions through the locoman program (`locoman run`): the default
+// mission lifts and carries its box, a lift is deterministic, bad input
+// exits 2 before anything runs, and the door mission's state today.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+RunResult runLocoman(const std::string& args) {
+  const std::string cmd = std::string(LOCOMAN_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// A metric of summary.json ("name": value); NaN when absent or null.
+double metric(const std::string& summary, const std::string& name) {
+  const std::regex re("\"" + name + "\": (-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(summary, m, re)) return std::nan("");
+  return std::stod(m[1]);
+}
+
+std::string field(const std::string& summary, const std::string& name) {
+  const std::regex re("\"" + name + "\": \"([^\"]*)\"");
+  std::smatch m;
+  return std::regex_search(summary, m, re) ? std::string(m[1]) : std::string();
+}
+
+TEST(MissionRun, DefaultMissionLiftsCarriesAndPlacesTheBox) {
+  const std::string out = "out/test/mission_default";
+  const RunResult r = runLocoman("run config/missions/default.yaml --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string s = readFile(out + "/summary.json");
+  EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
+  EXPECT_EQ(field(s, "controller"), "locomanip");
+  // Lifted by the commanded 0.25 m (within the phase's 3 cm tolerance) and carried about 2 m.
+  EXPECT_GE(metric(s, "object_max_rise_m"), 0.22);
+  EXPECT_GE(metric(s, "object_carry_distance_m"), 1.8);
+  EXPECT_EQ(metric(s, "arm_fault_flags"), 0.0);
+  // Every phase succeeded, in order, and each transition was printed.
+  for (const char* phase : {"stand", "approach", "grasp", "lift", "carry", "place", "release"}) {
+    EXPECT_NE(r.output.find(std::string("phase_succeeded  phase")), std::string::npos);
+    EXPECT_NE(s.find(std::string("\"name\": \"") + phase + "\""), std::string::npos) << phase;
+  }
+  EXPECT_EQ(s.find("\"outcome\": \"failed\""), std::string::npos) << s;
+  EXPECT_NE(r.output.find("mission_succeeded"), std::string::npos);
+  // The outputs of the --out contract.
+  for (const char* f : {"/timeseries.csv", "/can.log", "/view.json"})
+    EXPECT_FALSE(readFile(out + f).empty()) << f;
+  const std::string ts = readFile(out + "/timeseries.csv");
+  EXPECT_EQ(ts.rfind("t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad", 0), 0u);
+  EXPECT_NE(ts.find("object_z_m"), std::string::npos);
+  EXPECT_NE(ts.find("fm_z_n"), std::string::npos);
+}
+
+TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
+  const RunResult a = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_a");
+  const RunResult b = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_b");
+  const RunResult c = runLocoman(
+      "run config/missions/experiments/e1_lift_3kg.yaml --controller baseline --out out/test/mission_e1_base");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const std::string sa = readFile("out/test/mission_e1_a/summary.json");
+  const std::string sb = readFile("out/test/mission_e1_b/summary.json");
+  const std::string sc = readFile("out/test/mission_e1_base/summary.json");
+  EXPECT_EQ(field(sa, "state_hash"), field(sb, "state_hash"));
+  EXPECT_EQ(readFile("out/test/mission_e1_a/timeseries.csv"), readFile("out/test/mission_e1_b/timeseries.csv"));
+  EXPECT_NE(field(sa, "state_hash"), field(sc, "state_hash"));  // the controllers really differ
+  EXPECT_GE(metric(sa, "object_max_rise_m"), 0.15);
+  EXPECT_GE(metric(sc, "object_max_rise_m"), 0.15);
+  // The planning pipeline published its cycles and none ran late.
+  EXPECT_GT(metric(sa, "planning_cycles_published"), 50.0);
+  EXPECT_EQ(metric(sa, "planning_cycles_late"), 0.0);
+}
+
+TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
+  const RunResult r = runLocoman("run tests/data/missions/bad_unknown_phase.yaml --out out/test/mission_bad");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("tests/data/missions/bad_unknown_phase.yaml:"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("mission_started"), std::string::npos);
+  const RunResult o = runLocoman("run config/missions/default.yaml --set phases.3.lift_time_s=-1 --out out/test/mission_bad");
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("lift_time_s"), std::string::npos) << o.output;
+  const RunResult c = runLocoman("run config/missions/default.yaml --controller nope --out out/test/mission_bad");
+  EXPECT_EQ(c.exit_code, 2) << c.output;
+  EXPECT_NE(c.output.find("locomanip, baseline or fixed_force"), std::string::npos) << c.output;
+}
+
+// Expected to fail until the door phases plan the gripper's path on the
+// handle and the door (the object planner's door task exists; the gripper
+// path for it is not built): the mission validates, approaches, and the
+// open_door phase times out into a safe stop. When the door mission starts to
+// succeed this test fails, and must become a success test.
+TEST(MissionRun, DoorMissionIsExpectedToFailAtTheOpenDoorPhase) {
+  const RunResult r = runLocoman("run config/missions/open_door.yaml --out out/test/mission_door");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const std::string s = readFile("out/test/mission_door/summary.json");
+  EXPECT_NE(s.find("\"name\": \"approach\", \"type\": \"approach\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"type\": \"open_door\""), std::string::npos);
+  EXPECT_EQ(field(s, "failure_reason"), "timeout") << s;
+}
+
+}  // namespace
