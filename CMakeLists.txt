@@ -95,6 +95,14 @@ else()
   target_link_libraries(locoman_hil INTERFACE locoman_sim)
 endif()
 
+# LD_PRELOAD shim letting Debian's linux.uml 6.1 boot on hosts with a larger
+# XSAVE area (AMX); loaded only by hil/run-vcan-tests.sh, never sanitized
+# (ASan must come first in a process, and UML is not ours).
+add_library(uml_xstate_shim MODULE ${CMAKE_SOURCE_DIR}/hil/uml/xstate_shim.cpp)
+target_compile_options(uml_xstate_shim PRIVATE -fno-sanitize=all)
+target_link_options(uml_xstate_shim PRIVATE -fno-sanitize=all)
+target_link_libraries(uml_xstate_shim PRIVATE ${CMAKE_DL_LIBS})
+
 # --- The command-line program.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})

@@ -10,6 +10,13 @@
 # can-raw, can-dev and vcan inside, and runs the same session there
 # (hil/vcan-inner.sh). Every step is bounded by `timeout`; the script exits
 # non-zero when a step fails or the session did not complete.
+#
+# linux.uml is started with LD_PRELOAD=<build>/libuml_xstate_shim.so
+# (hil/uml/xstate_shim.cpp): without it UML 6.1 panics before init on hosts
+# whose XSAVE area is larger than it expects (Intel AMX). LOCOMAN_UML_XSTATE_SHIM=0
+# boots without it. If UML still cannot boot for that reason (the guest never
+# started the session and the console shows the panic), the script prints
+# SKIPPED and exits 0, unless LOCOMAN_VCAN_REQUIRED=1 (then it exits 1).
 set -u
 
 die() { echo "run-vcan-tests: $*" >&2; exit 1; }
@@ -70,12 +77,14 @@ EOF
   # user address space ("Shadow memory range interleaves..."). Run the
   # unsanitized build's binaries instead when there is one, and say so.
   is_asan() { readelf -d "$1" 2>/dev/null | grep -q 'libasan'; }
+  RUN_BUILD="$BUILD"
   if is_asan "$BUILD/socketcan_test"; then
     ALT="$REPO/build"
     if [ -x "$ALT/socketcan_test" ] && ! is_asan "$ALT/socketcan_test"; then
       echo "run-vcan-tests: NOTE $BUILD is an ASan build, which cannot run under user-mode-linux;"
       echo "run-vcan-tests: NOTE running the vcan session with the unsanitized binaries of $ALT"
       sed -i "s|^BUILD=.*|BUILD='$ALT'|" "$ENV_FILE"
+      RUN_BUILD="$ALT"
     else
       echo "run-vcan-tests: SKIPPED: $BUILD is an ASan build, which cannot run under user-mode-linux"
       echo "run-vcan-tests: SKIPPED: build the unsanitized tree (make) and run make test-vcan for the vcan tests"
@@ -87,14 +96,23 @@ EOF
     eval "val=\${$v:-}"
     [ -n "$val" ] && echo "$v='$val'" >> "$ENV_FILE"
   done
+  # UML 6.1 hands the host kernel a 2696-byte XSAVE buffer (AVX-512 size); a host
+  # with AMX wants exactly its full size (11008) and UML panics at init with
+  # "ptrace set fp regs failed, errno = 14". The shim bounces those calls.
+  PRELOAD=()
+  if [ "${LOCOMAN_UML_XSTATE_SHIM:-1}" != 0 ]; then
+    SHIM="$RUN_BUILD/libuml_xstate_shim.so"
+    [ -f "$SHIM" ] || die "$SHIM not built (cmake --build $RUN_BUILD --target uml_xstate_shim)"
+    PRELOAD=(env "LD_PRELOAD=$SHIM")
+  fi
   mkdir -p "$WORK/uml"
-  echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR)"
+  echo "run-vcan-tests: host kernel has no vcan; booting $UML (modules found in $MODDIR${PRELOAD[*]:+; ${PRELOAD[*]:1}})"
   # The guest's 1 kHz loops suffer most from host load (other builds); as root,
   # give it a slightly higher priority (LOCOMAN_UML_NICE, default -5; 0 = off).
   NICE=()
   UML_NICE="${LOCOMAN_UML_NICE:--5}"
   if [ "$UML_NICE" != 0 ] && [ "$(id -u)" = 0 ]; then NICE=(nice -n "$UML_NICE"); fi
-  timeout -k 10 "$UML_TIMEOUT_S" "${NICE[@]}" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
+  timeout -k 10 "$UML_TIMEOUT_S" "${NICE[@]}" "${PRELOAD[@]}" "$UML" mem=256M rootfstype=hostfs rw uml_dir="$WORK/uml" \
     init="$REPO/hil/vcan-inner.sh" LOCOMAN_VCAN_ENV="$ENV_FILE" con=null con0=fd:0,fd:1 \
     < /dev/null > "$WORK/console.out" 2>&1
   uml_rc=$?
@@ -104,8 +122,29 @@ fi
 RESULTS="$WORK/results"
 show() { [ -f "$WORK/$1.out" ] && { echo "---- $1"; tail -n "${2:-40}" "$WORK/$1.out"; }; }
 fail=0
+if [ ! -f "$WORK/started" ] && [ "$MODE" = uml ] && grep -q 'ptrace set fp regs failed' "$WORK/console.out" &&
+   grep -q 'Kernel panic' "$WORK/console.out"; then
+  # The guest kernel died before running our init: the host, not the code under test.
+  grep -E 'ptrace set fp regs|Kernel panic' "$WORK/console.out" | head -n 4 | sed 's/^/run-vcan-tests: guest console: /'
+  errno=$(sed -n 's/.*ptrace set fp regs failed, errno = \([0-9]*\).*/\1/p' "$WORK/console.out" | head -n 1)
+  msg="user-mode Linux cannot boot on this host (kernel panic: ptrace set fp regs failed, errno ${errno:-?}); the real-vcan tests did not run"
+  echo "run-vcan-tests: ********************************************************************"
+  if [ "${LOCOMAN_VCAN_REQUIRED:-0}" = 1 ]; then
+    echo "run-vcan-tests: FAILED: $msg (LOCOMAN_VCAN_REQUIRED=1)"
+    echo "run-vcan-tests: ********************************************************************"
+    exit 1
+  fi
+  echo "run-vcan-tests: SKIPPED: $msg"
+  echo "run-vcan-tests: (LOCOMAN_VCAN_REQUIRED=1 makes this a failure; console log: $WORK/console.out)"
+  echo "run-vcan-tests: ********************************************************************"
+  exit 0
+fi
 if [ ! -f "$RESULTS" ]; then
-  echo "run-vcan-tests: no results: the $MODE session did not start"
+  if [ -f "$WORK/started" ]; then
+    echo "run-vcan-tests: no results: the $MODE session started but recorded no step"
+  else
+    echo "run-vcan-tests: no results: the $MODE session did not start"
+  fi
   [ "$MODE" = uml ] && tail -n 30 "$WORK/console.out"
   exit 1
 fi

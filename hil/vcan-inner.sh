@@ -3,6 +3,7 @@
 # user-mode-linux guest (MODE=uml: this script sets up the guest, loads the CAN
 # modules and powers off at the end) or directly on a host kernel that has vcan
 # (MODE=host). Results go to $WORK on the host file system:
+#   $WORK/started      written first: the session (UML: our init) started
 #   $WORK/results      one line per step: "<step> <exit code>"
 #   $WORK/<step>.out   the step's output
 # Settings come from the file named by LOCOMAN_VCAN_ENV (kernel command line
@@ -15,6 +16,8 @@ if [ -n "${LOCOMAN_VCAN_ENV:-}" ]; then . "$LOCOMAN_VCAN_ENV"; fi
 : "${IF_UP:=vcan0}" "${IF_DOWN:=vcan1}" "${IF_TOGGLE:=vcan2}"
 
 RESULTS="$WORK/results"
+# Tells the harness that the session (our init, in UML) did start.
+echo "inner started $(uname -r)" > "$WORK/started"
 
 result() { echo "$1 $2" >> "$RESULTS"; }
 
