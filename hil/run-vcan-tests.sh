@@ -126,8 +126,8 @@ if [ ! -f "$WORK/started" ] && [ "$MODE" = uml ] && grep -q 'ptrace set fp regs 
    grep -q 'Kernel panic' "$WORK/console.out"; then
   # The guest kernel died before running our init: the host, not the code under test.
   grep -E 'ptrace set fp regs|Kernel panic' "$WORK/console.out" | head -n 4 | sed 's/^/run-vcan-tests: guest console: /'
-  errno=$(sed -n 's/.*ptrace set fp regs failed, errno = \([0-9]*\).*/\1/p' "$WORK/console.out" | head -n 1)
-  msg="user-mode Linux cannot boot on this host (kernel panic: ptrace set fp regs failed, errno ${errno:-?}); the real-vcan tests did not run"
+  panic_errno=$(sed -n 's/.*ptrace set fp regs failed, errno = \([0-9]*\).*/\1/p' "$WORK/console.out" | head -n 1)
+  msg="user-mode Linux cannot boot on this host (kernel panic: ptrace set fp regs failed, errno ${panic_errno:-?}); the real-vcan tests did not run"
   echo "run-vcan-tests: ********************************************************************"
   if [ "${LOCOMAN_VCAN_REQUIRED:-0}" = 1 ]; then
     echo "run-vcan-tests: FAILED: $msg (LOCOMAN_VCAN_REQUIRED=1)"
