@@ -29,7 +29,8 @@ void number(std::string& o, double v, int decimals) {
   }
   char buf[48];
   int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  if (decimals > 0) {
+  if (n < 0 || n >= static_cast<int>(sizeof buf)) n = std::snprintf(buf, sizeof buf, "%.6e", v);  // too long for fixed
+  else if (decimals > 0) {
     while (n > 0 && buf[n - 1] == '0') --n;
     if (n > 0 && buf[n - 1] == '.') --n;
   }

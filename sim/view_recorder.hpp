@@ -85,6 +85,15 @@ class ViewRecorder : public CycleObserver {
 
  private:
   struct Sample {
+    // Eigen's fixed vectors are not zeroed by {}: every array is filled here.
+    Sample() {
+      legs.fill(Vec3::Zero());
+      foot_force.fill(Vec3::Zero());
+      plan_force.fill(Vec3::Zero());
+      plan_com.fill(Vec3::Zero());
+      box_p.fill(Vec3::Zero());
+      box_q.fill(Quat::Identity());
+    }
     std::uint64_t tick = 0;
     int phase = 0;
     std::uint32_t events = 0;
