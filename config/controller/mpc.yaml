@@ -19,5 +19,7 @@ mpc:
   max_iterations: 50
   tolerance: 1.0e-9
   # Loco-manipulation MPC: f_m as QP variables fixed by f_m = f_m_des
-  # (decision, the paper's eq:fm_constr) or eliminated (known_input); same plan.
-  manipulation_force: decision
+  # (decision, the paper's eq:fm_constr) or eliminated (known_input). Both give
+  # the same plan within 1e-9 (tests/unit/mpc_test.cpp); known_input costs
+  # 2.3-2.8x less (docs/performance.md), which the 1 ms tick needs.
+  manipulation_force: known_input

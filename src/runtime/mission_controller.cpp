@@ -80,12 +80,30 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
   else
     source_ = std::make_unique<ObjectPlanner>(planner, mpc.horizon, mpc.dt_s, model.gravity(), door);
   pose_ = std::make_unique<PoseOptimizer>(model, pose);
+  warmUpPose();
   pipeline_ = std::make_unique<PlanningPipeline>(*source_, *pose_, config.planning_latency_ticks,
                                                  config.planning_hooks_per_slice);
   if (mpc.horizon > kPoseMaxKnots) throw Error("mission controller: MPC horizon exceeds the pose knots");
 }
 
 MissionController::~MissionController() = default;
+
+void MissionController::warmUpPose() {
+  // Ipopt's first solve sets up its structures (allocations, MUMPS analysis):
+  // done here, at construction, instead of inside a 1 kHz tick. The state is
+  // reset afterwards, so the first real solve starts as if cold.
+  PoseInput in;
+  in.num_knots = mpcConfig().horizon;
+  BasePose stand;
+  stand.position_m = Vec3(0.0, 0.0, config().start.default_height_m);
+  const Vec3 gripper = model_.gripperPositionWorld(stand, config().start.com_arm_q_rad);
+  for (int k = 0; k < in.num_knots; ++k) {
+    in.knots[static_cast<std::size_t>(k)].gripper_target_m = gripper;
+    in.knots[static_cast<std::size_t>(k)].com_height_ref_m = config().start.default_height_m;
+  }
+  pose_->solve(in);
+  pose_->setState(PoseOptimizer::State{});
+}
 
 std::vector<std::string> MissionController::phaseNames() const {
   std::vector<std::string> names;

@@ -98,6 +98,7 @@ class MissionController final : public CoreController {
   void finishOutput(const CycleInput& in, CycleOutput& out) override;
 
  private:
+  void warmUpPose();
   MissionObservation observe(const CycleInput& in) const;
   bool manipulating(const PhaseRequest& r) const;
   void armPlanningCycle(const CycleInput& in, const MissionObservation& obs);
