@@ -227,7 +227,8 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
         t.lift_time_s = std::max(static_cast<double>(m.duration_ticks) * tick_s, tick_s);
         t.elapsed_s = in.tick >= m.start_tick ? static_cast<double>(in.tick - m.start_tick) * tick_s : 0.0;
       }
-      t.height_m = grasp.z();
+      // x_0 of eq:obj_dyn at the gripper (the held object is fixed to it), like the reference.
+      t.height_m = mission_state_.held_object >= 0 ? obs.gripper_position_m.z() : grasp.z();
       t.velocity_mps = obj_vel.z();
       break;
     }
@@ -353,6 +354,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     last_phase_ = r.phase;
     last_sub_phase_ = r.sub_phase;
     motion_start_tick_ = in.tick;
+    // Where the gripper is when the motion starts: a held object moves rigidly with it.
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
     motion_start_door_rad_ = obs.door_angle_rad;
     motion_start_arm_q_rad_ = obs.arm_q_rad;

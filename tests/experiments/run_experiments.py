@@ -221,7 +221,7 @@ def plot_experiment(exp, rs, fig_dir):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     files = []
-    panels = [("base_z_m", "CoM height (m)", "ref_z_m"), ("pitch_rad", "pitch (rad)", "ref_pitch_rad"),
+    panels = [("z_m", "trunk height (m)", "ref_height_m"), ("pitch_rad", "pitch (rad)", "ref_pitch_rad"),
               ("object_z_m", "object height (m)", None), ("fm_z_n", "manipulation force z (N)", None)]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
     drew = False

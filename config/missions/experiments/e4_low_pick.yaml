@@ -1,5 +1,5 @@
 # E4: pick a low object (a 0.12 m box) with the pose presets
-# (--set pose.preset=baseline|squat|pitch|mixed).
+# (--set pose.pose.preset=baseline|squat|pitch|mixed).
 name: e4_low_pick
 description: pick a low box and lift it
 

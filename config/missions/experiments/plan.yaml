@@ -36,9 +36,9 @@ experiments:
     mission: config/missions/experiments/e3_dynamic_lift_10kg.yaml
     controllers: [locomanip, fixed_force]
     sweep:
-      - {label: 2s, set: [phases.1.lift_time_s=2.0]}
-      - {label: 0.5s, set: [phases.1.lift_time_s=0.5]}
-      - {label: 0.25s, set: [phases.1.lift_time_s=0.25]}
+      - {label: 2s, set: [phases.2.lift_time_s=2.0]}
+      - {label: 0.5s, set: [phases.2.lift_time_s=0.5]}
+      - {label: 0.25s, set: [phases.2.lift_time_s=0.25]}
     quick_points: [0.25s]
     pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
   - id: E4
@@ -48,10 +48,10 @@ experiments:
     mission: config/missions/experiments/e4_low_pick.yaml
     controllers: [locomanip]
     sweep:
-      - {label: baseline, set: [pose.preset=baseline]}
-      - {label: squat, set: [pose.preset=squat]}
-      - {label: pitch, set: [pose.preset=pitch]}
-      - {label: mixed, set: [pose.preset=mixed]}
+      - {label: baseline, set: [pose.pose.preset=baseline]}
+      - {label: squat, set: [pose.pose.preset=squat]}
+      - {label: pitch, set: [pose.pose.preset=pitch]}
+      - {label: mixed, set: [pose.pose.preset=mixed]}
     pass: {}
   - id: E5
     title: open a heavy, resistant hinged door
