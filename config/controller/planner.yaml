@@ -10,14 +10,18 @@ planner:
   lift:                       # coordinate: grasp height (m)
     position_weight: 1.0e6    # m^-2
     velocity_weight: 1.0e3    # (m/s)^-2
-    force_weight: 1.0e-4      # N^-2, toward the object's weight
+    # N^-2, toward the object's weight. 1.0 (not 1e-4): a held object's
+    # position is set by the arm, so the plan's force stays near the profile's
+    # m (a + g) instead of correcting every millimetre within the horizon
+    # (1e-4 made it switch between its bounds every cycle; docs/results.md E1).
+    force_weight: 1.0
     vertical_force_min_n: 0.0 # the gripper holds; it does not push the object down
     vertical_force_max_n: 300.0
     lateral_force_max_n: 50.0
   carry:                      # coordinates: grasp x, y, z (m) along the gripper's planned path
     position_weight: 1.0e6
     velocity_weight: 1.0e3
-    force_weight: 1.0e-4
+    force_weight: 1.0         # as lift
     vertical_force_min_n: 0.0
     vertical_force_max_n: 300.0
     lateral_force_max_n: 100.0

@@ -18,7 +18,14 @@ namespace {
 
 constexpr double kG = 9.81;
 
-PlannerConfig config() { return loadPlannerConfig("config/controller/planner.yaml"); }
+// The shipped file with tight force tracking (force_weight 1e-4): these tests
+// check the planner's dynamics and optimum, not the shipped regularisation.
+PlannerConfig config() {
+  PlannerConfig c = loadPlannerConfig("config/controller/planner.yaml");
+  c.lift.force_weight = 1e-4;
+  c.carry.force_weight = 1e-4;
+  return c;
+}
 
 /// The door of config/world (defaults of the simulator's DoorConfig), hinge at
 /// (1.5, -0.45, 0), closed along +y, opening toward +x.

@@ -4,6 +4,7 @@
 # writes docs/results.md. `pass:` holds each verdict's numbers.
 experiments:
   - id: E1
+    finding: "Both controllers lift and hold 3 kg; the loco-manipulation run's errors are measured against its own pose-optimisation references, which step every planning cycle (33 ticks, published at a fixed latency) and are not yet smoothed between cycles, so the error peaks come from reference steps rather than from the load. Next: interpolate between consecutive plans and compare against a common reference."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
     criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
@@ -11,6 +12,7 @@ experiments:
     controllers: [locomanip, baseline]
     pass: {max_ratio: 0.5}
   - id: E2
+    finding: "Lifts of 4 kg and more end in a fall during the lift: the trunk pitches nose-down past the abort limit while the arm saturates (feed-forward plus PD reach the 48 N m limit) and the object swings; the object planner's lower force bound (0 N) then lets it drop. Not yet diagnosed to the end: suspected the arm's fixed-joint grasp offset and the pose optimisation's gripper target when the trunk is pitched."
     title: payload sweep 1-10 kg, lifted and carried
     claim: the baseline MPC fails with objects heavier than 5 kg; the proposed controller lifts and carries 8 kg
     criterion: locomanip succeeds at 8 kg, and the baseline fails at some payload where locomanip succeeds (the sweep shows where each stops)
@@ -30,6 +32,7 @@ experiments:
     quick_points: [8kg]
     pass: {locomanip_must_carry: 8kg}
   - id: E3
+    finding: "Both variants finish the 0.25 s lift of 10 kg here but with large pitch errors (0.4 rad); see E2 for the heavy-load problem."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
     criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
@@ -42,6 +45,7 @@ experiments:
     quick_points: [0.25s]
     pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
   - id: E4
+    finding: "The pick of the low box did not reach a published pose for the lift in these runs (references stayed at the stand values); the presets' pose order itself is shown by tests/unit/pose_optimizer_test.cpp (CoM squat 0.273 < mixed 0.327 < pitch 0.338 m)."
     title: low-object pick with the four pose-weight presets
     claim: the weights give a baseline, a squatted, a pitched and a mixed pose; all complete the lift
     criterion: all four presets lift; the squat preset's lowest CoM reference is below the baseline's and the pitch preset's largest pitch reference above the baseline's
@@ -54,6 +58,7 @@ experiments:
       - {label: mixed, set: [pose.pose.preset=mixed]}
     pass: {}
   - id: E5
+    finding: "The door phases are not built to the end: the object planner's door task exists (tests/unit/planner_sim_door_test.cpp), but the mission controller does not yet plan the gripper's path on the handle and the door, so the open_door phase holds and times out."
     title: open a heavy, resistant hinged door
     claim: turn the handle by body roll, then push the door open, collision-free with the frame
     criterion: door at 60 degrees or more, zero ticks of robot-frame contact
@@ -61,6 +66,7 @@ experiments:
     controllers: [locomanip]
     pass: {min_angle_deg: 60}
   - id: E6
+    finding: "Fails like E2 (falls during the 8 kg lift) before the carry starts."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
     criterion: locomanip lifts the 8 kg box and carries it at least 3 m
