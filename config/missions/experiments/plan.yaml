@@ -4,7 +4,7 @@
 # writes docs/results.md. `pass:` holds each verdict's numbers.
 experiments:
   - id: E1
-    finding: "Both controllers lift and hold 3 kg; the loco-manipulation run's errors are measured against its own pose-optimisation references, which step every planning cycle (33 ticks, published at a fixed latency) and are not yet smoothed between cycles, so the error peaks come from reference steps rather than from the load. Next: interpolate between consecutive plans and compare against a common reference."
+    finding: "Half of the claim holds: the pitch error is 0.42 of the baseline's, the CoM height error only 0.64. The loco-manipulation run's errors are measured against its own pose-optimisation references, which change every planning cycle (33 ticks, published at a fixed latency) without interpolation between consecutive plans; the height error peaks at those steps. Next: blend consecutive plans."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
     criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
@@ -32,7 +32,7 @@ experiments:
     quick_points: [8kg]
     pass: {locomanip_must_carry: 8kg}
   - id: E3
-    finding: "Both variants finish the 0.25 s lift of 10 kg here but with large pitch errors (0.4 rad); see E2 for the heavy-load problem."
+    finding: "Both variants finish the 0.25 s lift of 10 kg but with pitch errors of 0.45-0.56 rad, the planner variant not better than the fixed force: the heavy-load problem of E2 dominates."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
     criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
@@ -45,7 +45,7 @@ experiments:
     quick_points: [0.25s]
     pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
   - id: E4
-    finding: "The pick of the low box did not reach a published pose for the lift in these runs (references stayed at the stand values); the presets' pose order itself is shown by tests/unit/pose_optimizer_test.cpp (CoM squat 0.273 < mixed 0.327 < pitch 0.338 m)."
+    finding: "The reach to the low box's grasp point (0.06 m above the ground) times out in the grasp phase for every preset: the arm and trunk do not bring the gripper within the 3 cm reach tolerance (not yet diagnosed: the hip-height band of the pose optimisation may keep the trunk too high). The presets' pose order itself is shown by tests/unit/pose_optimizer_test.cpp (CoM squat 0.273 < mixed 0.327 < pitch 0.338 m)."
     title: low-object pick with the four pose-weight presets
     claim: the weights give a baseline, a squatted, a pitched and a mixed pose; all complete the lift
     criterion: all four presets lift; the squat preset's lowest CoM reference is below the baseline's and the pitch preset's largest pitch reference above the baseline's
