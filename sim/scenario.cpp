@@ -3,15 +3,19 @@
 #include <cmath>
 #include <cstdio>
 
+#include "locoman/arm/arm_driver.hpp"
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/error.hpp"
 
 namespace locoman::sim {
 
 SimPlant::SimPlant(const ScenarioFiles& files) : model_(loadRobotConfig(files.robot)) {
   world_ = std::make_unique<World>(model_.config(), loadWorldConfig(files.world));
   const ActuatorConfig& actuator = model_.config().arm.actuator;
-  arm_ = std::make_unique<CanArmPlant>(loadMotorModel(motorModelPath(files.motor_dir, actuator.model)), actuator,
-                                       kStepSeconds);
+  const std::string motor_path = motorModelPath(files.motor_dir, actuator.model);
+  const MotorModel motor = loadMotorModel(motor_path);
+  checkReplyLengthMatches(loadArmDriverConfig(files.arm_driver).reply_format, files.arm_driver, motor, motor_path);
+  arm_ = std::make_unique<CanArmPlant>(motor, actuator, kStepSeconds);
   backend_ = std::make_unique<SimBackend>(*world_, *arm_);
 }
 
@@ -58,6 +62,18 @@ void SimPlant::logCanTraffic(const std::string& path) {
   can_logger_ = std::make_unique<CandumpBusLogger>(
       *can_log_, static_cast<std::uint64_t>(std::llround(kStepSeconds * 1e6)) / CanArmPlant::kBusTicksPerTick);
   arm_->bus().setObserver(can_logger_.get());
+}
+
+void SimPlant::closeCanLog() {
+  if (!can_log_) return;
+  arm_->bus().setObserver(nullptr);
+  try {
+    can_log_->flush();
+  } catch (const Error& e) {
+    throw RunFailure(e.what());
+  }
+  can_logger_.reset();
+  can_log_.reset();
 }
 
 void MotionMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {

@@ -62,6 +62,9 @@ class SimPlant {
   /// `canplayer vcan0=simcan0 -I can.log`. Call before the run.
   void logCanTraffic(const std::string& path);
   static constexpr const char* kCanLogInterface = "simcan0";
+  /// Flushes and closes the CAN log (before the output folder is committed);
+  /// throws RunFailure if it could not be written. No-op without a log.
+  void closeCanLog();
 
  private:
   RobotModel model_;

@@ -10,7 +10,9 @@
 namespace locoman::sim {
 
 RunReport runStandScenario(const StandScenarioOptions& o) {
-  if (!(o.seconds > 0.0)) throw Error("stand: --seconds must be positive");
+  if (!(o.seconds >= kTickSeconds && o.seconds <= kMaxRunSeconds))
+    throw Error("stand: the duration must be in [" + std::to_string(kTickSeconds) + ", " +
+                std::to_string(kMaxRunSeconds) + "] s");
   SimPlant plant(o.files);
   if (!o.can_log_path.empty()) plant.logCanTraffic(o.can_log_path);
   const StandConfig stand_cfg = loadStandConfig(o.stand_config);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/tick.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/cycle_records.hpp"
 #include "sim/world_config.hpp"
@@ -28,7 +29,7 @@
 namespace locoman::sim {
 
 /// The fixed simulator step (the controller's 1 kHz base tick).
-constexpr double kStepSeconds = 0.001;
+constexpr double kStepSeconds = kTickSeconds;
 
 /// A rigid body's state in the world frame.
 struct BodyState {

@@ -78,4 +78,13 @@ MotorModel loadMotorModelByName(const std::string& dir, const std::string& name)
   return loadMotorModel(path);
 }
 
+void checkReplyLengthMatches(mit::ReplyFormat driver_reply, const std::string& driver_source, const MotorModel& motor,
+                             const std::string& motor_source) {
+  const int d = static_cast<int>(driver_reply), m = static_cast<int>(motor.firmware.reply_format);
+  if (d != m)
+    throw Error(driver_source + ": key 'reply_length': " + std::to_string(d) + " bytes, but the motor model " +
+                motor_source + " has firmware.reply_length " + std::to_string(m) +
+                " (the driver would reject every reply)");
+}
+
 }  // namespace locoman

@@ -91,7 +91,13 @@ std::string formatCandumpLine(std::uint64_t ts, const std::string& iface, const 
 }
 
 CandumpRecord parseCandumpLine(const std::string& raw, const std::string& where) {
-  auto fail = [&](const std::string& what) -> void { throw Error(where + ": " + what + " in '" + raw + "'"); };
+  auto fail = [&](const std::string& what) -> void {
+    const bool cut = raw.size() > kCandumpQuoteMax;
+    throw Error(where + ": " + what + " in '" + raw.substr(0, kCandumpQuoteMax) + (cut ? "...' (" + std::to_string(raw.size()) + " characters)" : "'"));
+  };
+  if (raw.size() > kCandumpReadMaxLine)
+    fail("line of " + std::to_string(raw.size()) + " characters is longer than the limit of " +
+         std::to_string(kCandumpReadMaxLine));
   std::string line = raw;
   while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
   CandumpRecord rec;
@@ -246,10 +252,42 @@ CandumpReader::CandumpReader(std::istream& is, std::string source_name) : is_(&i
 
 CandumpReader::~CandumpReader() = default;
 
+namespace {
+
+// std::getline with a cap: reads at most `max` characters of a line into
+// `line`; returns false at the end of input. A longer line sets `too_long`
+// and its rest is skipped without being stored.
+bool getBoundedLine(std::istream& is, std::string& line, std::size_t max, bool& too_long) {
+  line.clear();
+  too_long = false;
+  std::streambuf* sb = is.rdbuf();
+  bool any = false;
+  for (;;) {
+    const int c = sb->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      if (!any) is.setstate(std::ios::eofbit);
+      return any;
+    }
+    any = true;
+    if (c == '\n') return true;
+    if (line.size() < max)
+      line.push_back(static_cast<char>(c));
+    else
+      too_long = true;
+  }
+}
+
+}  // namespace
+
 bool CandumpReader::next(CandumpRecord& rec) {
   std::string line;
-  while (std::getline(*is_, line)) {
+  bool too_long = false;
+  while (getBoundedLine(*is_, line, kCandumpReadMaxLine, too_long)) {
     ++line_;
+    if (too_long)
+      throw Error(name_ + ":" + std::to_string(line_) + ": line longer than the limit of " +
+                  std::to_string(kCandumpReadMaxLine) + " characters (starts '" + line.substr(0, kCandumpQuoteMax) +
+                  "...')");
     if (line.empty() || line[0] != '(') {
       ++skipped_;
       continue;

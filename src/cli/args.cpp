@@ -1,12 +1,34 @@
 #include "args.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
 
 #include "locoman/core/error.hpp"
+#include "locoman/core/input_file.hpp"
+#include "locoman/core/tick.hpp"
+#include "locoman/runtime/output_dir.hpp"
 
 namespace locoman::cli {
+namespace {
+
+std::string numText(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// strtod over the whole string; false for empty or trailing text.
+bool parseNumber(const std::string& v, double& out) {
+  if (v.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(v.c_str(), &end);
+  return *end == '\0';
+}
+
+}  // namespace
 
 Args::Args(std::string command, std::string summary, std::vector<OptionSpec> specs)
     : command_(std::move(command)), summary_(std::move(summary)), specs_(std::move(specs)) {}
@@ -17,6 +39,14 @@ const OptionSpec* Args::find(const std::string& name) const {
   return nullptr;
 }
 
+OptionKind Args::kindOf(const OptionSpec& s) const {
+  if (s.kind != OptionKind::kAuto) return s.kind;
+  if (s.metavar.empty()) return OptionKind::kFlag;
+  if (s.metavar == "FILE") return OptionKind::kInputFile;
+  if (s.metavar == "S") return OptionKind::kDuration;
+  return OptionKind::kText;
+}
+
 bool Args::parse(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
@@ -24,7 +54,8 @@ bool Args::parse(int argc, char** argv) {
       std::cout << help();
       return false;
     }
-    if (a.rfind("--", 0) != 0) throw Error("unexpected argument '" + a + "'");
+    if (a.rfind("--", 0) != 0)
+      throw Error("unexpected argument '" + a + "' (options are --name VALUE; see --help)");
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
     bool inline_value = eq != std::string::npos;
@@ -34,17 +65,57 @@ bool Args::parse(int argc, char** argv) {
     }
     const OptionSpec* spec = find(name);
     if (!spec) throw Error("unknown option '--" + name + "' (see --help)");
-    if (spec->metavar.empty()) {
+    if (values_.count(name)) throw Error("option --" + name + " given more than once");
+    if (kindOf(*spec) == OptionKind::kFlag) {
+      if (inline_value) throw Error("option --" + name + " is a flag and takes no value");
       values_[name] = "1";
       continue;
     }
     if (!inline_value) {
-      if (i + 1 >= argc) throw Error("option --" + name + " needs a value");
-      value = argv[++i];
+      if (i + 1 >= argc) throw Error("option --" + name + " needs a value (" + spec->metavar + ")");
+      const std::string next = argv[i + 1];
+      if (next.rfind("--", 0) == 0 && next.size() > 2)
+        throw Error("option --" + name + " needs a value (" + spec->metavar + "), but the next argument is the option '" +
+                    next + "' (write --" + name + "=VALUE for a value starting with '--')");
+      value = next;
+      ++i;
     }
     values_[name] = value;
   }
+  for (const auto& s : specs_) validate(s);
   return true;
+}
+
+void Args::validate(const OptionSpec& s) const {
+  const bool is_given = given(s.name);
+  const std::string v = get(s.name);
+  if (!is_given && v.empty()) return;  // an optional option left out
+  const std::string label = "--" + s.name + " '" + v + "'" + (is_given ? "" : " (the default)") + ": ";
+  switch (kindOf(s)) {
+    case OptionKind::kNumber:
+      getDouble(s.name);
+      break;
+    case OptionKind::kDuration:
+    case OptionKind::kDurationOrUntilStopped:
+      getDuration(s.name);
+      break;
+    case OptionKind::kInputFile:
+      try {
+        checkInputFile(v, kMaxConfigFileBytes, "file");
+      } catch (const Error& e) {
+        throw Error("--" + s.name + (is_given ? "" : " (default)") + ": " + e.what());
+      }
+      break;
+    case OptionKind::kOutputDir:
+      try {
+        validateOutputDir(v);
+      } catch (const Error& e) {
+        throw Error(label + e.what());
+      }
+      break;
+    default:
+      break;
+  }
 }
 
 bool Args::given(const std::string& name) const { return values_.count(name) > 0; }
@@ -59,17 +130,51 @@ std::string Args::get(const std::string& name) const {
 
 double Args::getDouble(const std::string& name) const {
   const std::string v = get(name);
-  char* end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0') throw Error("--" + name + " expects a number, got '" + v + "'");
+  double d = 0.0;
+  if (!parseNumber(v, d)) throw Error("--" + name + " expects a number, got '" + v + "'");
+  if (!std::isfinite(d)) throw Error("--" + name + " expects a finite number, got '" + v + "'");
+  return d;
+}
+
+double Args::getDouble(const std::string& name, double min, double max, const std::string& limit_source) const {
+  const double d = getDouble(name);
+  if (d < min || d > max)
+    throw Error("--" + name + " " + get(name) + " is outside [" + numText(min) + ", " + numText(max) + "]" +
+                (limit_source.empty() ? "" : " (" + limit_source + ")"));
   return d;
 }
 
 long Args::getInt(const std::string& name) const {
   const std::string v = get(name);
   char* end = nullptr;
+  errno = 0;
   const long d = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw Error("--" + name + " expects an integer, got '" + v + "'");
+  if (v.empty() || *end != '\0' || errno == ERANGE) throw Error("--" + name + " expects an integer, got '" + v + "'");
+  return d;
+}
+
+Duration Args::getDuration(const std::string& name) const {
+  const OptionSpec* spec = find(name);
+  if (!spec) throw Error("internal: option --" + name + " not declared");
+  const bool may_be_unbounded = kindOf(*spec) == OptionKind::kDurationOrUntilStopped;
+  const std::string v = get(name);
+  double s = 0.0;
+  if (!parseNumber(v, s) || std::isnan(s)) throw Error("--" + name + " expects a duration in seconds, got '" + v + "'");
+  Duration d;
+  if (may_be_unbounded && s == 0.0) {
+    d.until_stopped = true;
+    return d;
+  }
+  const std::string range = "[" + numText(kTickSeconds) + ", " + numText(kMaxRunSeconds) + "] s" +
+                            (may_be_unbounded ? ", or 0 to run until stopped" : "");
+  if (!(s <= kMaxRunSeconds))
+    throw Error("--" + name + " " + v + " is longer than the longest run of " + numText(kMaxRunSeconds) +
+                " s (allowed: " + range + ")");
+  if (!(s >= kTickSeconds))
+    throw Error("--" + name + " " + v + " is shorter than one tick of " + numText(kTickSeconds) + " s (allowed: " +
+                range + ")");
+  d.ticks = static_cast<std::uint64_t>(std::llround(s / kTickSeconds));
+  d.seconds = static_cast<double>(d.ticks) * kTickSeconds;
   return d;
 }
 
@@ -88,14 +193,19 @@ std::string Args::help() const {
   std::string left = "  --help";
   left.resize(28, ' ');
   s << left << " show this help\n";
+  s << "\nexit status: 0 success, 1 the run failed, 2 bad input (nothing ran)\n";
   return s.str();
+}
+
+OptionSpec durationOption(std::string name, std::string help, std::string default_value) {
+  return {std::move(name), "S", std::move(help), std::move(default_value), OptionKind::kDuration};
 }
 
 std::vector<OptionSpec> simulationOptions(std::vector<OptionSpec> extra) {
   std::vector<OptionSpec> specs = {
       {"robot", "FILE", "robot configuration", "config/robot/aliengo.yaml"},
       {"world", "FILE", "simulated world (ground, objects, door)", "config/world/default.yaml"},
-      {"out", "DIR", "output folder (summary.json, timeseries.csv, can.log)", "out"},
+      {"out", "DIR", "output folder (summary.json, timeseries.csv, can.log)", "out", OptionKind::kOutputDir},
   };
   for (auto& e : extra) specs.push_back(std::move(e));
   return specs;

@@ -20,6 +20,7 @@
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/output_dir.hpp"
 
 namespace locoman::cli {
 namespace {
@@ -65,7 +66,7 @@ int armCommand(int argc, char** argv) {
             "Works against a real motor (can0) or `locoman sim-motor` (vcan0). Writes DIR/summary.json.",
             {{"can", "IFACE", "CAN interface (can0, vcan0)", ""},
              {"trajectory", "FILE", "joint trajectory", "config/arm/trajectory.yaml"},
-             {"out", "DIR", "output folder", "out/arm"},
+             {"out", "DIR", "output folder", "out/arm", OptionKind::kOutputDir},
              {"model", "NAME", "motor model (config/arm/motors/<name>.yaml): ranges, ids, reply format", "AK10-9"},
              {"motors", "DIR", "motor model folder", "config/arm/motors"},
              {"driver", "FILE", "arm driver configuration", "config/arm/driver.yaml"},
@@ -73,8 +74,8 @@ int armCommand(int argc, char** argv) {
               "longest wait for a reply after each send; above 1000 a slow host stretches cycles instead of missing replies",
               "900"},
              {"can-log", "", "also write DIR/can.log (candump format)", ""},
-             {"fail-missed-above", "N", "exit 4 if more than N replies were missed (-1: off)", "-1"},
-             {"fail-rms-above", "RAD", "exit 4 if the tracking RMS error exceeds RAD (0: off)", "0"}});
+             {"fail-missed-above", "N", "fail (exit 1) if more than N replies were missed (-1: off)", "-1"},
+             {"fail-rms-above", "RAD", "fail (exit 1) if the tracking RMS error exceeds RAD (0: off)", "0"}});
   if (!args.parse(argc, argv)) return 0;
   if (args.get("can").empty()) throw Error("--can IFACE is required");
   const long wait_us = args.getInt("reply-wait-us");
@@ -85,16 +86,14 @@ int armCommand(int argc, char** argv) {
 
   const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   ArmDriverConfig dc = loadArmDriverConfig(args.get("driver"));
-  // The motor model describes the firmware on the bus: its reply length and silent period win.
-  dc.reply_format = model.firmware.reply_format;
+  checkReplyLengthMatches(dc.reply_format, args.get("driver"),  model, motorModelPath(args.get("motors"), args.get("model")));
+  // The motor's silent period after set-zero is a lower bound for the driver's wait.
   dc.zero_silent_ticks = std::max(dc.zero_silent_ticks, model.firmware.zero_silent_ms);
   const ActuatorConfig& act = model.actuator;
   const ArmTrajectory traj = loadArmTrajectory(args.get("trajectory"), act.p_min_rad, act.p_max_rad);
 
   const std::string out_dir = args.get("out");
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec) throw Error("cannot create " + out_dir + ": " + ec.message());
+  OutputDir out(out_dir, {"summary.json", "can.log"});
 
   SocketCanOptions so;
   so.interface = args.get("can");
@@ -104,7 +103,7 @@ int armCommand(int argc, char** argv) {
   hil::SocketCanArmBackendOptions bo;
   bo.reply_id = static_cast<std::uint32_t>(act.master_id);
   bo.reply_wait_ns = wait_us * 1000;
-  if (args.flag("can-log")) bo.can_log_path = out_dir + "/can.log";
+  if (args.flag("can-log")) bo.can_log_path = out.partialPath("can.log");
   hil::SocketCanArmBackend backend(bus, bo);
   backend.setStopFlag(&g_stop);
   hil::ArmBenchController controller(act, dc, traj);
@@ -169,27 +168,27 @@ int armCommand(int argc, char** argv) {
     << "  \"latency_p50_us\": " << percentileUs(bs.latency_ns, 0.50) << ",\n"
     << "  \"latency_p99_us\": " << percentileUs(bs.latency_ns, 0.99) << ",\n"
     << "  \"latency_max_us\": " << percentileUs(bs.latency_ns, 1.0) << ",\n"
-    << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : "\"" + bo.can_log_path + "\"") << "\n"
+    << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : "\"" + out.finalPath("can.log") + "\"") << "\n"
     << "}\n";
-  const std::string path = out_dir + "/summary.json";
-  std::ofstream f(path);
-  if (!(f << j.str())) throw Error("cannot write " + path);
+  const std::string path = out.finalPath("summary.json");
+  out.write("summary.json", j.str());
+  out.commit();
   std::printf("arm: %s (%s), %llu ticks, tracking RMS %.5f rad max %.5f rad, replies %u received %u missed, "
               "latency p50 %.1f us p99 %.1f us, faults %s -> %s\n",
               ok ? "ok" : "FAILED", ok ? "completed" : controller.failure(),
               static_cast<unsigned long long>(ls.ticks), m.rms(), m.max_abs_error_rad, d.replies_ok,
               d.replies_missed, percentileUs(bs.latency_ns, 0.5), percentileUs(bs.latency_ns, 0.99),
               faultNames(d.fault_flags).c_str(), path.c_str());
-  if (!ok) return 3;
+  if (!ok) return kExitRunFailed;
   if (fail_missed >= 0 && d.replies_missed > static_cast<unsigned long>(fail_missed)) {
     std::printf("arm: FAILED: %u replies missed (limit %ld)\n", d.replies_missed, fail_missed);
-    return 4;
+    return kExitRunFailed;
   }
   if (fail_rms > 0.0 && !(m.rms() <= fail_rms)) {
     std::printf("arm: FAILED: tracking RMS %.5f rad above %.5f rad\n", m.rms(), fail_rms);
-    return 4;
+    return kExitRunFailed;
   }
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace locoman::cli

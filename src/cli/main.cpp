@@ -1,9 +1,13 @@
 // locoman: one program, one subcommand per task. `locoman <command> --help`.
+// Exit status of every command (args.hpp ExitCode): 0 success, 1 the run
+// failed, 2 bad input. A locoman::Error is bad input, a RunFailure or any
+// other exception a failed run.
 
 #include <cstring>
 #include <iostream>
 #include <string>
 
+#include "args.hpp"
 #include "commands.hpp"
 #include "locoman/core/error.hpp"
 
@@ -34,24 +38,28 @@ void usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace locoman::cli;
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     usage();
-    return argc < 2 ? 2 : 0;
+    return argc < 2 ? kExitBadInput : kExitOk;
   }
   for (const auto& c : kCommands) {
     if (std::strcmp(argv[1], c.name) == 0) {
       try {
         return c.run(argc - 2, argv + 2);
+      } catch (const locoman::RunFailure& e) {
+        std::cerr << "locoman " << c.name << ": run failed: " << e.what() << "\n";
+        return kExitRunFailed;
       } catch (const locoman::Error& e) {
         std::cerr << "locoman " << c.name << ": error: " << e.what() << "\n";
-        return 1;
+        return kExitBadInput;
       } catch (const std::exception& e) {
         std::cerr << "locoman " << c.name << ": unexpected error: " << e.what() << "\n";
-        return 1;
+        return kExitRunFailed;
       }
     }
   }
   std::cerr << "locoman: unknown command '" << argv[1] << "'\n";
   usage();
-  return 2;
+  return kExitBadInput;
 }

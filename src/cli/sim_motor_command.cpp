@@ -32,11 +32,11 @@ int simMotorCommand(int argc, char** argv) {
              {"robot", "FILE", "robot configuration (arm link geometry)", "config/robot/aliengo.yaml"},
              {"payload-kg", "M", "point mass at the link tip", "0"},
              {"initial-angle-rad", "Q", "start angle of the link (0 forward, pi/2 hanging)", "1.5707963267948966"},
-             {"seconds", "S", "stop after S seconds (0: until a signal)", "0"}});
+             {"seconds", "S", "stop after S seconds (0: until a signal)", "0", OptionKind::kDurationOrUntilStopped}});
   if (!args.parse(argc, argv)) return 0;
   if (args.get("can").empty()) throw Error("--can IFACE is required");
-  const double seconds = args.getDouble("seconds");
-  if (!(seconds >= 0.0)) throw Error("--seconds must be >= 0");
+  const Duration duration = args.getDuration("seconds");
+  const double seconds = duration.until_stopped ? 0.0 : duration.seconds;
   const MotorModel model = loadMotorModelByName(args.get("motors"), args.get("model"));
   const RobotConfig robot = loadRobotConfig(args.get("robot"));
   sim::ArmRigConfig rc = sim::armRigConfigFromRobot(robot, args.getDouble("payload-kg"), model.physics.rotor_inertia_kgm2);
@@ -70,7 +70,7 @@ int simMotorCommand(int argc, char** argv) {
       static_cast<unsigned long long>(st.replies_sent), static_cast<unsigned long long>(st.send_failures),
       static_cast<unsigned long long>(st.watchdog_trips), static_cast<unsigned long long>(st.commands_ignored),
       st.final_q_rad, st.final_motor_position_rad);
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace locoman::cli

@@ -2,6 +2,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "sim/stand_scenario.hpp"
 
 namespace locoman::cli {
@@ -17,14 +18,13 @@ int standCommand(int argc, char** argv) {
   o.files.robot = args.get("robot");
   o.files.world = args.get("world");
   o.stand_config = args.get("stand-config");
-  o.seconds = args.getDouble("seconds");
-  const std::string out_dir = args.get("out");
-  makeDirectories(out_dir);
-  o.can_log_path = out_dir + "/can.log";
+  o.seconds = args.getDuration("seconds").seconds;
+  OutputDir out(args.get("out"), simulationOutputs());
+  o.can_log_path = out.partialPath("can.log");
   const RunReport report = sim::runStandScenario(o);
-  report.write(out_dir);
+  report.write(out);
   std::cout << report.summaryJson();
-  return report.ok() ? 0 : 3;
+  return report.ok() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace locoman::cli

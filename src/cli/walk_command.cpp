@@ -12,6 +12,7 @@
 #include "locoman/model/robot_model.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
@@ -63,8 +64,8 @@ int walkCommand(int argc, char** argv) {
             }));
   if (!args.parse(argc, argv)) return 0;
 
-  const double seconds = args.getDouble("seconds");
-  if (!(seconds > 0.0) || seconds > 3600.0) throw Error("--seconds must be in (0, 3600]");
+  const Duration duration = args.getDuration("seconds");
+  const double seconds = duration.seconds;
   const std::string controller = args.get("controller");
   if (controller != "baseline")
     throw Error("--controller '" + controller + "' is not available here (only 'baseline')");
@@ -74,12 +75,12 @@ int walkCommand(int argc, char** argv) {
   command.yaw_rate_radps = args.getDouble("yaw-rate");
   for (double v : {command.vx_mps, command.vy_mps, command.yaw_rate_radps})
     if (!std::isfinite(v)) throw Error("velocity commands must be finite numbers");
-  const double push_n = args.getDouble("push-n");
-  const double push_at_s = args.getDouble("push-at-s");
-  const double push_duration_s = args.getDouble("push-duration-s");
-  if (!std::isfinite(push_n) || std::abs(push_n) > 2000.0) throw Error("--push-n must be within +-2000 N");
-  if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
-    throw Error("--push-at-s must be >= 0 and --push-duration-s in (0, 10]");
+  const double push_n = args.getDouble("push-n", -2000.0, 2000.0);
+  const double push_at_s = push_n != 0.0 ? args.getDouble("push-at-s", 0.0, seconds, "within --seconds") : 0.0;
+  const double push_duration_s = push_n != 0.0 ? args.getDouble("push-duration-s", kTickSeconds, 10.0) : 0.0;
+  if (push_n != 0.0 && push_at_s + push_duration_s > seconds)
+    throw Error("the push (--push-at-s " + args.get("push-at-s") + " + --push-duration-s " + args.get("push-duration-s") +
+                ") ends after the run (--seconds " + args.get("seconds") + ")");
 
   sim::ScenarioFiles files;
   files.robot = args.get("robot");
@@ -90,6 +91,12 @@ int walkCommand(int argc, char** argv) {
   const RobotModel& model = plant.model();
   sim::World& world = plant.world();
   LocomotionConfig loco = loadLocomotionConfig(args.get("locomotion"));
+  // The controller clamps commands to these limits: reject instead of silently using less.
+  const std::string limits = " in " + args.get("locomotion");
+  args.getDouble("vx", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
+  args.getDouble("vy", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
+  args.getDouble("yaw-rate", -loco.start.max_yaw_rate_radps, loco.start.max_yaw_rate_radps,
+                 "start.max_yaw_rate_radps" + limits);
   if (!args.get("gait").empty()) loco.walking_gait = gaitFromName(args.get("gait"));
   const MpcConfig mpc = loadMpcConfig(args.get("mpc"));
   const ArmDriverConfig driver_config = loadArmDriverConfig(files.arm_driver);
@@ -102,6 +109,7 @@ int walkCommand(int argc, char** argv) {
     for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = walk.standJoints(leg)[j];
   if (start == "crouch") {
     const StandConfig stand = loadStandConfig(args.get("stand-config"));
+    checkCrouchWithinLimits(stand, model);
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const Vec3 q = crouchJoints(stand, leg);
       for (int j = 0; j < kJointsPerLeg; ++j) q0[leg * kJointsPerLeg + j] = q[j];
@@ -112,10 +120,10 @@ int walkCommand(int argc, char** argv) {
   world.setInitialPose(pose, q0, loco.start.com_arm_q_rad);
   plant.backend().setOperatorCommand(command);
   const std::string out_dir = args.get("out");
-  makeDirectories(out_dir);
-  plant.logCanTraffic(out_dir + "/can.log");
+  OutputDir out(out_dir, simulationOutputs());
+  plant.logCanTraffic(out.partialPath("can.log"));
 
-  const std::uint64_t ticks = static_cast<std::uint64_t>(std::llround(seconds / loco.tick_s));
+  const std::uint64_t ticks = duration.ticks;
   LoopOptions options;
   options.max_ticks = ticks;
   CycleLoop loop(plant.backend(), walk, options);
@@ -123,6 +131,7 @@ int walkCommand(int argc, char** argv) {
   report.reserve(ticks);
   // Metrics from one second after the gait starts (after the command ramp).
   const std::uint64_t from_tick = walk.walkStartTick() + static_cast<std::uint64_t>(std::llround(1.0 / loco.tick_s));
+  report.setMetricsWindow(from_tick);
   WalkMetrics metrics(from_tick, loco.start.default_height_m);
   PushObserver push(world, static_cast<std::uint64_t>(std::llround(push_at_s / loco.tick_s)),
                     push_n != 0.0 ? static_cast<int>(std::llround(push_duration_s / loco.tick_s)) : 0, push_n);
@@ -142,7 +151,6 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("command_vx_mps", command.vx_mps);
   report.setMetric("command_vy_mps", command.vy_mps);
   report.setMetric("command_yaw_rate_radps", command.yaw_rate_radps);
-  report.setMetric("metrics_from_s", static_cast<double>(from_tick) * loco.tick_s);
   report.setMetric("mean_forward_speed_mps", metrics.meanForwardSpeed());
   report.setMetric("mean_lateral_speed_mps", metrics.meanLateralSpeed());
   report.setMetric("mean_yaw_rate_radps", metrics.meanYawRate());
@@ -158,14 +166,15 @@ int walkCommand(int argc, char** argv) {
   report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
   report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
   report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
-  report.write(out_dir);
+  plant.closeCanLog();
+  report.write(out);
 
-  std::cout << "walk: " << (ok ? "ok" : (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)")) << ", " << stats.ticks << " ticks, forward "
+  std::cout << "walk: " << (report.ok() ? "ok" : !ok ? (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)") : "FAILED (run shorter than the metrics window)") << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
             << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
             << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "
             << metrics.mpcFailures() << " / " << metrics.mpcSolves() << " -> " << out_dir << "\n";
-  return ok ? 0 : 1;
+  return report.ok() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace locoman::cli

@@ -1,12 +1,121 @@
 #include "locoman/config/config_node.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
 
 #include "locoman/core/error.hpp"
+#include "locoman/core/input_file.hpp"
 
 namespace locoman {
 namespace {
+
+/// Walks the YAML event stream once before the document is built: rejects
+/// duplicate mapping keys (yaml-cpp silently keeps one of them), nesting
+/// deeper than kMaxConfigDepth (before the recursive parser goes there) and
+/// a second document in the same file.
+class StrictYamlCheck final : public YAML::EventHandler {
+ public:
+  explicit StrictYamlCheck(const std::string& file) : file_(file) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { value(mark, "~", false); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { value(mark, "*alias", false); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string& v) override {
+    value(mark, v, true);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(mark, false);
+  }
+  void OnSequenceEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(mark, true);
+  }
+  void OnMapEnd() override { frames_.pop_back(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    bool expect_key = true;        // maps alternate key, value
+    std::string path;              // key path of this node ("" at the top)
+    std::string key;               // the key whose value comes next (maps)
+    std::size_t index = 0;         // next element (sequences)
+    std::map<std::string, int> key_lines;
+  };
+
+  std::string childPath(Frame& f) {
+    if (f.map) return f.path.empty() ? f.key : f.path + "." + f.key;
+    return f.path + "[" + std::to_string(f.index++) + "]";
+  }
+
+  // A scalar, null or alias: a key or a value of the enclosing node.
+  void value(const YAML::Mark& mark, const std::string& text, bool scalar) {
+    if (frames_.empty()) return;
+    Frame& f = frames_.back();
+    if (!f.map) {
+      ++f.index;
+      return;
+    }
+    if (f.expect_key) {
+      f.expect_key = false;
+      f.key = text;
+      if (!scalar) return;
+      const int line = mark.line + 1;
+      const auto [it, inserted] = f.key_lines.emplace(text, line);
+      if (!inserted)
+        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': duplicate key (first at line " +
+                    std::to_string(it->second) + ")");
+    } else {
+      f.expect_key = true;
+    }
+  }
+
+  // A mapping or sequence starts: the value (or, rarely, a complex key) of the enclosing node.
+  void open(const YAML::Mark& mark, bool map) {
+    std::string path;
+    if (!frames_.empty()) {
+      Frame& f = frames_.back();
+      if (f.map && f.expect_key) {
+        f.expect_key = false;
+        f.key = "<complex key>";
+        path = childPath(f);
+      } else {
+        path = childPath(f);
+        if (f.map) f.expect_key = true;
+      }
+    }
+    if (frames_.size() >= ConfigNode::kMaxDepth)
+      throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": key '" + path + "': nested deeper than " +
+                  std::to_string(ConfigNode::kMaxDepth) + " levels");
+    Frame n;
+    n.map = map;
+    n.path = path;
+    frames_.push_back(std::move(n));
+  }
+
+  const std::string& file_;
+  std::vector<Frame> frames_;
+};
+
+YAML::Node parseStrict(const std::string& text, const std::string& source_name) {
+  if (text.size() > kMaxConfigFileBytes)
+    throw Error(source_name + ": " + std::to_string(text.size()) + " bytes of YAML is larger than the limit of " +
+                std::to_string(kMaxConfigFileBytes) + " bytes");
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    StrictYamlCheck check(source_name);
+    if (parser.HandleNextDocument(check) && parser.HandleNextDocument(check))
+      throw Error(source_name + ": more than one YAML document ('---'); a configuration file holds one");
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
 
 int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
@@ -29,29 +138,13 @@ ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<State> state, std::strin
     : node_(std::move(node)), state_(std::move(state)), path_(std::move(path)) {}
 
 ConfigNode ConfigNode::loadFile(const std::string& path) {
-  auto state = std::make_shared<State>();
-  state->file = path;
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw Error(path + ": cannot open configuration file");
-  } catch (const YAML::Exception& e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  if (!root.IsMap()) throw Error(path + ":1: expected a mapping at the top level");
-  return ConfigNode(root, state, "");
+  return loadString(readInputFile(path, kMaxConfigFileBytes, "configuration file"), path);
 }
 
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& source_name) {
   auto state = std::make_shared<State>();
   state->file = source_name;
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw Error(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  YAML::Node root = parseStrict(text, source_name);
   if (!root.IsMap()) throw Error(source_name + ":1: expected a mapping at the top level");
   return ConfigNode(root, state, "");
 }
@@ -130,6 +223,13 @@ double ConfigNode::getDouble(const std::string& key, double min, double max) con
   const double v = parseNumber(*this, require(key), key);
   if (v < min || v > max)
     fail(key, "value " + numText(v) + " out of range [" + numText(min) + ", " + numText(max) + "]");
+  return v;
+}
+
+double ConfigNode::getFixed(const std::string& key, double required, const std::string& why) const {
+  const double v = parseNumber(*this, require(key), key);
+  if (std::abs(v - required) > 1e-9 * std::abs(required))
+    fail(key, "is " + numText(v) + " but must be " + numText(required) + ": " + why);
   return v;
 }
 

@@ -43,7 +43,7 @@ std::int64_t ticksOf(const ConfigNode& n, const std::string& key, double tick_s,
 
 LocomotionConfig parse(const ConfigNode& root) {
   LocomotionConfig c;
-  c.tick_s = root.getDouble("tick_s", 1e-4, 0.01);
+  c.tick_s = root.getFixed("tick_s", kTickSeconds, kTickWhy);
 
   const ConfigNode gaits = root.child("gaits");
   for (int i = 0; i < kNumGaitTypes; ++i)

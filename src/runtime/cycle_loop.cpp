@@ -1,5 +1,6 @@
 #include "locoman/runtime/cycle_loop.hpp"
 
+#include "locoman/core/error.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
 
 namespace locoman {
@@ -22,6 +23,10 @@ bool CycleLoop::stepOnce() {
 }
 
 LoopStats CycleLoop::run() {
+  if (options_.max_ticks == 0 && !options_.unbounded)
+    throw Error("cycle loop: max_ticks is 0 (a duration shorter than one tick?); set LoopOptions::unbounded "
+                "to run until the backend ends");
+  if (options_.period_ns < 1) throw Error("cycle loop: period_ns must be >= 1");
   const bool realtime = options_.pacing == Pacing::kRealTime;
   std::int64_t deadline = realtime ? monotonicClockNs() + options_.period_ns : 0;
   while (options_.max_ticks == 0 || stats_.ticks < options_.max_ticks) {

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/output_dir.hpp"
 
 namespace locoman {
 namespace {
@@ -18,6 +19,8 @@ std::string jsonNumber(double v) {
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
 }
+
+}  // namespace
 
 std::string jsonString(const std::string& s) {
   std::string o = "\"";
@@ -38,7 +41,6 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
-}  // namespace
 
 void makeDirectories(const std::string& dir) {
   std::string path;
@@ -55,6 +57,14 @@ void makeDirectories(const std::string& dir) {
 RunReport::RunReport(std::string scenario, std::uint64_t row_every_ticks, double tick_s)
     : scenario_(std::move(scenario)), row_every_ticks_(row_every_ticks ? row_every_ticks : 1), tick_s_(tick_s) {}
 
+void RunReport::setMetricsWindow(std::uint64_t from_tick) {
+  has_window_ = true;
+  window_from_tick_ = from_tick;
+  metrics_["metrics_from_s"] = static_cast<double>(from_tick) * tick_s_;
+}
+
+bool RunReport::ok() const { return ok_ && !(has_window_ && ticks_ <= window_from_tick_); }
+
 void RunReport::reserve(std::uint64_t ticks) { rows_.reserve(ticks / row_every_ticks_ + 2); }
 
 void RunReport::onCycle(const CycleInput& in, const CycleOutput& out) {
@@ -64,7 +74,12 @@ void RunReport::onCycle(const CycleInput& in, const CycleOutput& out) {
 
 std::string RunReport::summaryJson() const {
   std::ostringstream s;
-  s << "{\n  \"scenario\": " << jsonString(scenario_) << ",\n  \"ok\": " << (ok_ ? "true" : "false")
+  std::map<std::string, std::string> notes = notes_;
+  const bool window_empty = has_window_ && ticks_ <= window_from_tick_;
+  if (window_empty)
+    notes["ok"] = "run too short: it ended before the metrics window starting at " +
+                  jsonNumber(static_cast<double>(window_from_tick_) * tick_s_) + " s";
+  s << "{\n  \"scenario\": " << jsonString(scenario_) << ",\n  \"ok\": " << (ok() ? "true" : "false")
     << ",\n  \"ticks\": " << ticks_ << ",\n  \"sim_time_s\": " << jsonNumber(static_cast<double>(ticks_) * tick_s_)
     << ",\n  \"state_hash\": " << jsonString(state_hash_) << ",\n  \"metrics\": {";
   bool first = true;
@@ -73,10 +88,10 @@ std::string RunReport::summaryJson() const {
     first = false;
   }
   s << (first ? "}" : "\n  }");
-  if (!notes_.empty()) {
+  if (!notes.empty()) {
     s << ",\n  \"notes\": {";
     first = true;
-    for (const auto& [k, v] : notes_) {
+    for (const auto& [k, v] : notes) {
       s << (first ? "\n" : ",\n") << "    " << jsonString(k) << ": " << jsonString(v);
       first = false;
     }
@@ -86,15 +101,8 @@ std::string RunReport::summaryJson() const {
   return s.str();
 }
 
-void RunReport::write(const std::string& dir) const {
-  makeDirectories(dir);
-  {
-    std::ofstream f(dir + "/summary.json");
-    if (!f) throw Error("cannot write " + dir + "/summary.json");
-    f << summaryJson();
-  }
-  std::ofstream f(dir + "/timeseries.csv");
-  if (!f) throw Error("cannot write " + dir + "/timeseries.csv");
+std::string RunReport::timeseriesCsv() const {
+  std::ostringstream f;
   f << "t_s,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad";
   static const char* kLeg[] = {"fr", "fl", "rr", "rl"};
   static const char* kJoint[] = {"hip", "thigh", "calf"};
@@ -115,7 +123,19 @@ void RunReport::write(const std::string& dir) const {
     }
     f << "," << r.phase << "\n";
   }
-  if (!f) throw Error("error while writing " + dir + "/timeseries.csv");
+  return f.str();
+}
+
+void RunReport::write(OutputDir& out) const {
+  out.write("timeseries.csv", timeseriesCsv());
+  out.write("summary.json", summaryJson());
+  out.commit();
+}
+
+void RunReport::write(const std::string& dir) const {
+  makeDirectories(dir);
+  writeFileAtomically(dir + "/timeseries.csv", timeseriesCsv());
+  writeFileAtomically(dir + "/summary.json", summaryJson());
 }
 
 }  // namespace locoman

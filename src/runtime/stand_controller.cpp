@@ -1,18 +1,21 @@
 #include "locoman/runtime/stand_controller.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
 
 namespace locoman {
 
-StandConfig loadStandConfig(const std::string& path) {
-  const ConfigNode root = ConfigNode::loadFile(path);
+namespace {
+
+StandConfig parseStand(const ConfigNode& root) {
   StandConfig c;
-  c.tick_rate_hz = root.getDouble("tick_rate_hz", 100.0, 10000.0);
+  c.tick_rate_hz = root.getFixed("tick_rate_hz", kTickRateHz, kTickWhy);
   const ConfigNode crouch = root.child("crouch");
   c.crouch_joint_rad = crouch.getVec3("joint_rad", -4.0, 4.0);
+  c.crouch_where = crouch.where("joint_rad");
   c.settle_time_s = crouch.getDouble("settle_time_s", 0.0, 60.0);
   const ConfigNode stand = root.child("stand");
   c.height_m = stand.getDouble("height_m", 0.1, 1.0);
@@ -29,9 +32,34 @@ StandConfig loadStandConfig(const std::string& path) {
   return c;
 }
 
+}  // namespace
+
+StandConfig loadStandConfig(const std::string& path) { return parseStand(ConfigNode::loadFile(path)); }
+
+StandConfig loadStandConfigFromString(const std::string& text, const std::string& source_name) {
+  return parseStand(ConfigNode::loadString(text, source_name));
+}
+
+void checkCrouchWithinLimits(const StandConfig& config, const RobotModel& model) {
+  static const char* kJoint[] = {"hip", "thigh", "calf"};
+  static const char* kLeg[] = {"FR", "FL", "RR", "RL"};
+  const Vec3 lo = model.jointMin(), hi = model.jointMax();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 q = crouchJoints(config, leg);
+    for (int j = 0; j < kJointsPerLeg; ++j)
+      if (!(q[j] >= lo[j] && q[j] <= hi[j])) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s angle %.4g rad (leg %s) is outside the robot's joint limits [%.4g, %.4g] rad",
+                      kJoint[j], q[j], kLeg[leg], lo[j], hi[j]);
+        throw Error((config.crouch_where.empty() ? std::string("stand: crouch.joint_rad: ") : config.crouch_where) + buf);
+      }
+  }
+}
+
 StandController::StandController(const RobotModel& model, const StandConfig& config,
                                  const ArmDriverConfig& arm_config)
     : model_(model), config_(config), arm_(model.config().arm.actuator, arm_config) {
+  checkCrouchWithinLimits(config, model);
   const ArmConfig& a = model.config().arm;
   if (config.arm_q_rad < a.joint_min_rad || config.arm_q_rad > a.joint_max_rad)
     throw Error("stand: arm.q_rad is outside the arm's joint limits");

@@ -60,6 +60,7 @@ TEST(CycleLoop, MovesRecordsInTickOrderUntilTheBackendEnds) {
   CountingObserver obs;
   LoopOptions opt;
   opt.first_tick = 100;
+  opt.unbounded = true;
   CycleLoop loop(backend, f.stand, opt);
   loop.addObserver(&obs);
   const LoopStats stats = loop.run();

@@ -46,4 +46,10 @@ MotorModel loadMotorModelByName(const std::string& dir, const std::string& name)
 /// than letters, digits, '-' and '_'.
 std::string motorModelPath(const std::string& dir, const std::string& model_name);
 
+/// The arm driver expects replies of `driver_reply`; the motor's firmware
+/// sends `motor.firmware.reply_format`. Throws Error naming both files and
+/// keys unless they agree (the driver would count every reply as bad length).
+void checkReplyLengthMatches(mit::ReplyFormat driver_reply, const std::string& driver_source, const MotorModel& motor,
+                             const std::string& motor_source);
+
 }  // namespace locoman

@@ -42,6 +42,12 @@ struct CandumpRecord {
 /// "(" 20 digits "." 6 digits ") " 15-char name " " 8 + 1 + 16 chars.
 constexpr std::size_t kCandumpMaxLine = 1 + 20 + 1 + 6 + 2 + 15 + 1 + 8 + 1 + 16;
 
+/// Longest line the reader accepts (a valid line is at most 77 characters;
+/// canplayer's buffer is 100). Longer lines are an error, and messages quote
+/// at most kCandumpQuoteMax characters of a bad line.
+constexpr std::size_t kCandumpReadMaxLine = 1024;
+constexpr std::size_t kCandumpQuoteMax = 100;
+
 /// Timestamp of a tick: epoch_us + tick * tick_period_us.
 constexpr std::uint64_t tickTimestampUs(std::uint64_t tick, std::uint64_t tick_period_us = 1000,
                                         std::uint64_t epoch_us = 0) {

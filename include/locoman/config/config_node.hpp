@@ -3,6 +3,13 @@
 /// Strict YAML access. Every error names the file, the line and the full key
 /// path ("file.yaml:12: key 'trunk.mass_kg': ..."); keys that a loader never
 /// read are reported as unknown by finish(), which catches typos.
+///
+/// Before a document is built, the loader rejects (with file:line and key):
+/// duplicate keys in a mapping (naming the line of the first occurrence),
+/// nesting deeper than kMaxDepth, more than one document, and text larger
+/// than kMaxConfigFileBytes (core/input_file.hpp). loadFile also rejects a
+/// folder, a missing or unreadable file, naming the path. Every loader of
+/// YAML in the project goes through here.
 
 #include <memory>
 #include <set>
@@ -11,12 +18,21 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "locoman/core/tick.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
 
+/// Reason given when a configuration file contradicts the one base tick.
+constexpr const char* kTickWhy =
+    "the controller, the simulator step and the CAN bus all run at the one base tick of 1 ms "
+    "(include/locoman/core/tick.hpp)";
+
 class ConfigNode {
  public:
+  /// Deepest nesting of mappings / lists accepted (the shipped files use 4).
+  static constexpr std::size_t kMaxDepth = 64;
+
   /// Parses a YAML file; a syntax error names file and line.
   static ConfigNode loadFile(const std::string& path);
   /// Parses YAML text; `source_name` stands in for the file name in errors.
@@ -34,6 +50,9 @@ class ConfigNode {
 
   double getDouble(const std::string& key, double min, double max) const;
   double getDouble(const std::string& key, double min, double max, double fallback) const;
+  /// A number that must equal `required` (e.g. a tick period fixed elsewhere);
+  /// the error says "is X but must be Y: <why>".
+  double getFixed(const std::string& key, double required, const std::string& why) const;
   int getInt(const std::string& key, int min, int max) const;
   int getInt(const std::string& key, int min, int max, int fallback) const;
   bool getBool(const std::string& key) const;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "locoman/core/tick.hpp"
 #include "locoman/runtime/controller.hpp"
 
 namespace locoman {
@@ -19,9 +20,14 @@ enum class Pacing {
 
 struct LoopOptions {
   std::uint64_t first_tick = 0;
-  std::uint64_t max_ticks = 0;           ///< 0: run until the backend ends
+  /// Ticks run() runs. 0 is an error unless `unbounded` is set: a duration
+  /// that rounded to no ticks must never mean "forever".
+  std::uint64_t max_ticks = 0;
+  /// Explicitly allows max_ticks == 0: run until the backend ends (hardware
+  /// until stopped, replay until the log ends).
+  bool unbounded = false;
   Pacing pacing = Pacing::kAsFastAsPossible;
-  std::int64_t period_ns = 1'000'000;    ///< 1 kHz
+  std::int64_t period_ns = kTickNs;      ///< the one base tick (core/tick.hpp)
 };
 
 struct LoopStats {
@@ -36,6 +42,7 @@ class CycleLoop {
   /// Adds an observer (not owned); call before run().
   void addObserver(CycleObserver* observer);
   /// Runs until max_ticks or the backend ends; returns the statistics.
+  /// Throws Error if max_ticks is 0 without `unbounded`, or period_ns < 1.
   LoopStats run();
   /// Runs exactly one cycle; returns false if the backend has ended.
   bool stepOnce();

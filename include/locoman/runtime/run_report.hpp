@@ -15,8 +15,12 @@
 
 namespace locoman {
 
+class OutputDir;
+
 /// Creates `dir` and its parents (like mkdir -p); throws Error on failure.
 void makeDirectories(const std::string& dir);
+/// `s` as a JSON string literal (quotes, escapes).
+std::string jsonString(const std::string& s);
 
 class RunReport : public CycleObserver {
  public:
@@ -31,11 +35,22 @@ class RunReport : public CycleObserver {
   void setStateHash(std::string hash) { state_hash_ = std::move(hash); }
   void setMetric(const std::string& name, double value) { metrics_[name] = value; }
   void setNote(const std::string& name, const std::string& text) { notes_[name] = text; }
-  bool ok() const { return ok_; }
+  /// The metrics cover ticks >= `from_tick`: a run that ends before it has
+  /// no metrics to report, so it is not ok (note "ok" says why) whatever
+  /// setOk said. Records metrics_from_s.
+  void setMetricsWindow(std::uint64_t from_tick);
+  /// setOk() and a non-empty metrics window (if one was set).
+  bool ok() const;
   const std::map<std::string, double>& metrics() const { return metrics_; }
 
-  /// Creates `dir` if needed and writes summary.json and timeseries.csv; throws Error on I/O failure.
+  /// Writes summary.json and timeseries.csv into the output folder and
+  /// commits it (output_dir.hpp): close every other output stream first.
+  void write(OutputDir& out) const;
+  /// Creates `dir` if needed and writes summary.json and timeseries.csv,
+  /// each via a partial file and a rename; throws RunFailure on I/O failure.
   void write(const std::string& dir) const;
+  /// timeseries.csv text.
+  std::string timeseriesCsv() const;
   /// summary.json text.
   std::string summaryJson() const;
 
@@ -51,6 +66,8 @@ class RunReport : public CycleObserver {
   double tick_s_;
   std::vector<Row> rows_;
   bool ok_ = false;
+  bool has_window_ = false;
+  std::uint64_t window_from_tick_ = 0;
   std::uint64_t ticks_ = 0;
   std::string state_hash_;
   std::map<std::string, double> metrics_;

@@ -27,9 +27,17 @@ struct StandConfig {
   double arm_q_rad = 0.0;               ///< arm angle held over CAN while standing
   double arm_kp_nm_per_rad = 0.0;
   double arm_kd_nms_per_rad = 0.0;
+  /// "file:line: key 'crouch.joint_rad': " of the loaded file, for messages.
+  std::string crouch_where;
 };
 
 StandConfig loadStandConfig(const std::string& path);
+StandConfig loadStandConfigFromString(const std::string& text, const std::string& source_name);
+
+/// Throws Error naming the file and key (crouch_where) if a crouch joint
+/// angle of any leg is outside the robot's joint limits. StandController
+/// checks it; call it wherever the crouch is used without one (walk --start crouch).
+void checkCrouchWithinLimits(const StandConfig& config, const RobotModel& model);
 
 /// Crouch joint angles of one leg: the configured (right-leg) angles with the
 /// hip mirrored for the left legs.

@@ -32,6 +32,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include "locoman/arm/arm_driver.hpp"
@@ -134,12 +135,14 @@ class WalkMetrics : public CycleObserver {
   void onCycle(const CycleInput& in, const CycleOutput& out) override;
 
   std::uint64_t samples() const { return n_; }
-  double meanForwardSpeed() const { return n_ ? sum_forward_ / static_cast<double>(n_) : 0.0; }
-  double meanLateralSpeed() const { return n_ ? sum_lateral_ / static_cast<double>(n_) : 0.0; }
-  double meanYawRate() const { return n_ ? sum_yaw_rate_ / static_cast<double>(n_) : 0.0; }
-  double maxHeightError() const { return max_height_error_; }
-  double maxAbsRoll() const { return max_roll_; }
-  double maxAbsPitch() const { return max_pitch_; }
+  // Without samples (a run shorter than the window) every metric is NaN, never a made-up 0.
+  double meanForwardSpeed() const { return n_ ? sum_forward_ / static_cast<double>(n_) : kNoSample; }
+  double meanLateralSpeed() const { return n_ ? sum_lateral_ / static_cast<double>(n_) : kNoSample; }
+  double meanYawRate() const { return n_ ? sum_yaw_rate_ / static_cast<double>(n_) : kNoSample; }
+  double maxHeightError() const { return n_ ? max_height_error_ : kNoSample; }
+  double maxAbsRoll() const { return n_ ? max_roll_ : kNoSample; }
+  double maxAbsPitch() const { return n_ ? max_pitch_ : kNoSample; }
+  static constexpr double kNoSample = std::numeric_limits<double>::quiet_NaN();
   double minHeight() const { return min_height_; }
   std::uint32_t mpcFailures() const { return mpc_failures_; }
   std::uint32_t mpcSolves() const { return mpc_solves_; }
