@@ -101,7 +101,7 @@ void Args::validate(const OptionSpec& s) const {
       break;
     case OptionKind::kInputFile:
       try {
-        checkInputFile(v, kMaxConfigFileBytes, "file");
+        checkInputFile(v, kMaxConfigFileBytes, "configuration file");
       } catch (const Error& e) {
         throw Error("--" + s.name + (is_given ? "" : " (default)") + ": " + e.what());
       }

@@ -63,8 +63,10 @@ class StrictYamlCheck final : public YAML::EventHandler {
     if (f.expect_key) {
       f.expect_key = false;
       f.key = text;
-      if (!scalar) return;
       const int line = mark.line + 1;
+      if (!scalar)
+        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': a key must be a plain name, not " +
+                    (text == "~" ? "empty" : "an alias"));
       const auto [it, inserted] = f.key_lines.emplace(text, line);
       if (!inserted)
         throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': duplicate key (first at line " +
@@ -80,9 +82,8 @@ class StrictYamlCheck final : public YAML::EventHandler {
     if (!frames_.empty()) {
       Frame& f = frames_.back();
       if (f.map && f.expect_key) {
-        f.expect_key = false;
-        f.key = "<complex key>";
-        path = childPath(f);
+        throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": key '" + (f.path.empty() ? "" : f.path + ".") +
+                    "?': a key must be a plain name, not a list or mapping");
       } else {
         path = childPath(f);
         if (f.map) f.expect_key = true;
