@@ -12,6 +12,17 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 
 option(LOCOMAN_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+# libFuzzer targets (tests/fuzz/*_fuzz.cpp, clang only): everything is built
+# with coverage instrumentation + ASan + UBSan; `make fuzz` drives it in build-fuzz/.
+option(LOCOMAN_FUZZ "Build the libFuzzer targets (clang) instead of the tests" OFF)
+if(LOCOMAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LOCOMAN_FUZZ needs clang++ (cmake -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(LOCOMAN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -93,8 +104,25 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})
 target_link_libraries(locoman PRIVATE locoman_hil)
 
+# --- Fuzz targets: tests/fuzz/<name>_fuzz.cpp -> fuzz_<name>; `fuzz_all` builds them.
+if(LOCOMAN_FUZZ)
+  file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*_fuzz.cpp)
+  add_custom_target(fuzz_all)
+  foreach(f ${fuzz_srcs})
+    get_filename_component(fname ${f} NAME_WE)
+    string(REGEX REPLACE "_fuzz$" "" fname ${fname})
+    add_executable(fuzz_${fname} ${f})
+    target_include_directories(fuzz_${fname} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz)
+    target_link_libraries(fuzz_${fname} PRIVATE locoman_sim)
+    target_link_options(fuzz_${fname} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzz_all fuzz_${fname})
+  endforeach()
+  return()  # no tests, benchmarks or program in the fuzz build
+endif()
+
 # --- Tests: one executable per test file, so a module's tests build alone.
 enable_testing()
+set(LOCOMAN_SLOW_TESTS walk_test plant_snapshot_test)
 file(GLOB test_srcs CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/tests/unit/*_test.cpp
   ${CMAKE_SOURCE_DIR}/tests/integration/*_test.cpp)
@@ -109,7 +137,12 @@ foreach(t ${test_srcs})
   target_compile_definitions(${tname} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
   add_dependencies(${tname} locoman)
   add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
+  # Whole-walk runs: left out of the sanitizer run (make test SAN=1 -> ctest -LE slow).
+  if(tname IN_LIST LOCOMAN_SLOW_TESTS)
+    set_tests_properties(${tname} PROPERTIES LABELS "${tkind};slow" TIMEOUT 900)
+  else()
+    set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
+  endif()
 endforeach()
 
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.

@@ -3,7 +3,7 @@
 
 PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
             libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
-            can-utils user-mode-linux kmod iproute2 python3
+            can-utils user-mode-linux kmod iproute2 python3 clang libclang-rt-14-dev
 
 JOBS  ?= 2
 SAN   ?= 0
@@ -17,13 +17,23 @@ endif
 
 RUN_OUT ?= out/run
 
+# Fuzzing (libFuzzer, clang): `make fuzz` runs each target FUZZ_SECONDS,
+# `make test` each FUZZ_SMOKE_SECONDS. Under SAN=1 `make test` leaves out the
+# tests labelled slow (whole-walk integration runs) and the vcan and fuzz parts.
+FUZZ_BUILD := build-fuzz
+FUZZ_SECONDS ?= 600
+FUZZ_SMOKE_SECONDS ?= 10
+ifeq ($(SAN),1)
+CTEST_FLAGS := -LE slow
+endif
+
 # ccache speeds up rebuilds where it is installed; the build does not need it.
 CCACHE := $(shell command -v ccache 2>/dev/null)
 ifneq ($(CCACHE),)
 CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
 endif
 
-.PHONY: all deps configure build run test test-unit test-vcan bench clean help
+.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-smoke
 
 all: build
 
@@ -34,6 +44,7 @@ help:
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
 	@echo "make bench      build and run build/locoman-bench"
+	@echo "make fuzz       build the libFuzzer targets (build-fuzz/) and run each for FUZZ_SECONDS ($(FUZZ_SECONDS) s)"
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -62,16 +73,32 @@ run: build
 	$(BUILD)/locoman stand --seconds 5 --out $(RUN_OUT)
 
 test-unit: build
-	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(CTEST_FLAGS)
 
+ifeq ($(SAN),1)
 test: test-unit
-	$(MAKE) --no-print-directory test-vcan SAN=$(SAN)
+else
+test: test-unit
+	$(MAKE) --no-print-directory test-vcan
+	$(MAKE) --no-print-directory fuzz-smoke
+endif
 
 test-vcan: build
 	bash hil/run-vcan-tests.sh $(BUILD)
+
+fuzz-build: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMAN_FUZZ=ON \
+	  $(if $(CCACHE),-DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)) >/dev/null
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
+
+fuzz: fuzz-build
+	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
+
+fuzz-smoke: fuzz-build
+	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
 
 bench: build
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
 
 clean:
-	rm -rf build build-san out
+	rm -rf build build-san $(FUZZ_BUILD) out

@@ -16,7 +16,7 @@ namespace {
 /// Walks the YAML event stream once before the document is built: rejects
 /// duplicate mapping keys (yaml-cpp silently keeps one of them), nesting
 /// deeper than kMaxConfigDepth (before the recursive parser goes there) and
-/// a second document in the same file.
+/// a second document in the same file, and aliases.
 class StrictYamlCheck final : public YAML::EventHandler {
  public:
   explicit StrictYamlCheck(const std::string& file) : file_(file) {}
@@ -24,7 +24,11 @@ class StrictYamlCheck final : public YAML::EventHandler {
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { value(mark, "~", false); }
-  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { value(mark, "*alias", false); }
+  // An alias repeats a node without copying it: a few kB could stand for an
+  // exponentially large document (every loader walks the tree), so none.
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": YAML aliases (*name) are not supported");
+  }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string& v) override {
     value(mark, v, true);
   }
@@ -65,8 +69,7 @@ class StrictYamlCheck final : public YAML::EventHandler {
       f.key = text;
       const int line = mark.line + 1;
       if (!scalar)
-        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': a key must be a plain name, not " +
-                    (text == "~" ? "empty" : "an alias"));
+        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': a key must be a plain name, not empty");
       const auto [it, inserted] = f.key_lines.emplace(text, line);
       if (!inserted)
         throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': duplicate key (first at line " +

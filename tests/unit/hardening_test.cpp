@@ -85,6 +85,8 @@ TEST(StrictYaml, DepthCapAndOddStructures) {
   EXPECT_NE(e.find("': nested deeper than 64 levels"), std::string::npos) << e;
   EXPECT_EQ(errorOf([] { ConfigNode::loadString("a: 1\n---\nb: 2\n", "m.yaml"); }),
             "m.yaml: more than one YAML document ('---'); a configuration file holds one");
+  EXPECT_EQ(errorOf([] { ConfigNode::loadString("a: &x [1, 2]\nb: *x\n", "a.yaml"); }),
+            "a.yaml:2: YAML aliases (*name) are not supported");
   EXPECT_EQ(errorOf([] { ConfigNode::loadString("x:\n  ? [1, 2]\n  : 3\n", "k.yaml"); }),
             "k.yaml:2: key 'x.?': a key must be a plain name, not a list or mapping");
 }

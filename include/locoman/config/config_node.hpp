@@ -6,7 +6,7 @@
 ///
 /// Before a document is built, the loader rejects (with file:line and key):
 /// duplicate keys in a mapping (naming the line of the first occurrence),
-/// nesting deeper than kMaxDepth, more than one document, and text larger
+/// nesting deeper than kMaxDepth, more than one document, aliases, and text larger
 /// than kMaxConfigFileBytes (core/input_file.hpp). loadFile also rejects a
 /// folder, a missing or unreadable file, naming the path. Every loader of
 /// YAML in the project goes through here.
