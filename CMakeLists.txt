@@ -154,8 +154,10 @@ foreach(t ${hil_test_srcs})
   target_link_libraries(${tname} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
 endforeach()
 
-# --- Benchmarks.
-file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/*.cpp)
+# --- Benchmarks (not in the sanitizer build: nothing there measures speed).
+if(NOT LOCOMAN_SANITIZE)
+  file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/*.cpp)
+endif()
 if(bench_srcs)
   add_executable(locoman-bench ${bench_srcs})
   target_link_libraries(locoman-bench PRIVATE locoman_hil benchmark::benchmark benchmark::benchmark_main)

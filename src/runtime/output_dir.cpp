@@ -25,7 +25,7 @@ bool isFilesystemRoot(const std::string& dir) {
 
 void removeIfPresent(const std::string& path) {
   if (std::remove(path.c_str()) != 0 && errno != ENOENT)
-    throw RunFailure("cannot remove the previous run's " + path + ": " + std::strerror(errno));
+    throw Error("cannot remove the previous run's " + path + ": " + std::strerror(errno));
 }
 
 }  // namespace
@@ -57,11 +57,7 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
 
 OutputDir::OutputDir(std::string dir, std::vector<std::string> names) : dir_(std::move(dir)), names_(std::move(names)) {
   validateOutputDir(dir_);
-  try {
-    makeDirectories(dir_);
-  } catch (const Error& e) {
-    throw RunFailure(e.what());
-  }
+  makeDirectories(dir_);  // a folder that cannot be made is bad input (Error), like a bad path
   for (const std::string& n : names_) {
     removeIfPresent(finalPath(n));
     removeIfPresent(partialPath(n));

@@ -31,7 +31,7 @@ class OutputDir {
  public:
   /// Validates and creates `dir` (like mkdir -p) and removes the files
   /// `names` (and their partial files) of a previous run. Throws Error for a
-  /// bad path, RunFailure if the folder cannot be created or cleaned.
+  /// bad path or a folder that cannot be created or cleaned.
   OutputDir(std::string dir, std::vector<std::string> names);
   /// Not committed and not failed: fail("the run stopped before ...").
   ~OutputDir();
