@@ -137,7 +137,7 @@ foreach(t ${test_srcs})
   target_compile_definitions(${tname} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
   add_dependencies(${tname} locoman)
   add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  # Whole-walk runs: left out of the sanitizer run (make test SAN=1 -> ctest -LE slow).
+  # Whole-walk runs, labelled slow: `ctest -LE slow` leaves them out.
   if(tname IN_LIST LOCOMAN_SLOW_TESTS)
     set_tests_properties(${tname} PROPERTIES LABELS "${tkind};slow" TIMEOUT 900)
   else()

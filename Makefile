@@ -18,14 +18,14 @@ endif
 RUN_OUT ?= out/run
 
 # Fuzzing (libFuzzer, clang): `make fuzz` runs each target FUZZ_SECONDS,
-# `make test` each FUZZ_SMOKE_SECONDS. Under SAN=1 `make test` leaves out the
-# tests labelled slow (whole-walk integration runs) and the vcan and fuzz parts.
+# `make test` each FUZZ_SMOKE_SECONDS. `make test SAN=1` runs the unit and
+# integration tests only (no vcan: UML cannot run ASan binaries; no fuzz: the
+# fuzz build has its own sanitizers). CTEST_FLAGS="-LE slow" would leave out
+# the whole-walk tests (label slow); under ASan they take about 12 s, so they run.
 FUZZ_BUILD := build-fuzz
 FUZZ_SECONDS ?= 600
 FUZZ_SMOKE_SECONDS ?= 10
-ifeq ($(SAN),1)
-CTEST_FLAGS := -LE slow
-endif
+CTEST_FLAGS ?=
 
 # ccache speeds up rebuilds where it is installed; the build does not need it.
 CCACHE := $(shell command -v ccache 2>/dev/null)
