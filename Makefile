@@ -4,7 +4,7 @@
 PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
             libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
             can-utils user-mode-linux kmod iproute2 python3 libedit-dev \
-            libjs-three chromium
+            libjs-three chromium clang libclang-rt-14-dev
 
 JOBS  ?= 2
 SAN   ?= 0
@@ -18,13 +18,23 @@ endif
 
 RUN_OUT ?= out/run
 
+# Fuzzing (libFuzzer, clang): `make fuzz` runs each target FUZZ_SECONDS,
+# `make test` each FUZZ_SMOKE_SECONDS. `make test SAN=1` runs the unit and
+# integration tests only (no vcan: UML cannot run ASan binaries; no fuzz: the
+# fuzz build has its own sanitizers). CTEST_FLAGS="-LE slow" would leave out
+# the whole-walk tests (label slow); under ASan they take about 12 s, so they run.
+FUZZ_BUILD := build-fuzz
+FUZZ_SECONDS ?= 600
+FUZZ_SMOKE_SECONDS ?= 10
+CTEST_FLAGS ?=
+
 # ccache speeds up rebuilds where it is installed; the build does not need it.
 CCACHE := $(shell command -v ccache 2>/dev/null)
 ifneq ($(CCACHE),)
 CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
 endif
 
-.PHONY: all deps configure build run test test-unit test-vcan bench clean help
+.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-smoke
 
 all: build
 
@@ -35,6 +45,7 @@ help:
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
 	@echo "make bench      build and run build/locoman-bench"
+	@echo "make fuzz       build the libFuzzer targets (build-fuzz/) and run each for FUZZ_SECONDS ($(FUZZ_SECONDS) s)"
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -66,16 +77,32 @@ run: build
 	@echo "viewer page: file://$(abspath $(RUN_OUT))/view.html"
 
 test-unit: build
-	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(CTEST_FLAGS)
 
+ifeq ($(SAN),1)
 test: test-unit
-	$(MAKE) --no-print-directory test-vcan SAN=$(SAN)
+else
+test: test-unit
+	$(MAKE) --no-print-directory test-vcan
+	$(MAKE) --no-print-directory fuzz-smoke
+endif
 
 test-vcan: build
 	bash hil/run-vcan-tests.sh $(BUILD)
+
+fuzz-build: deps
+	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMAN_FUZZ=ON \
+	  $(if $(CCACHE),-DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)) >/dev/null
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
+
+fuzz: fuzz-build
+	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
+
+fuzz-smoke: fuzz-build
+	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
 
 bench: build
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
 
 clean:
-	rm -rf build build-san out
+	rm -rf build build-san $(FUZZ_BUILD) out

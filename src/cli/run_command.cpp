@@ -14,12 +14,14 @@
 #include "commands.hpp"
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/core/tick.hpp"
 #include "locoman/mission/mission.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "locoman/runtime/mission_controller.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "run_log_support.hpp"
 #include "sim/scenario.hpp"
@@ -28,9 +30,8 @@
 namespace locoman::cli {
 namespace {
 
-// Exit codes (README): 0 success, 1 the mission failed, 2 bad input.
-constexpr int kExitFailed = 1;
-constexpr int kExitBadInput = 2;
+// Exit codes (README, args.hpp ExitCode): 0 success, 1 the mission failed, 2 bad input.
+constexpr int kExitFailed = kExitRunFailed;
 
 // Keys of --set that go to the configuration files this command loads itself.
 const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller"};
@@ -208,13 +209,14 @@ int runCommand(int argc, char** argv) {
                 {"realtime", "", "pace the loop at 1 kHz on the monotonic clock", ""},
                 {"set", "PATH=VALUE",
                  "override a mission value (phases.2.lift_time_s=0.5, world.boxes.0.mass_kg=8) or a config value "
-                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*); repeatable", ""},
+                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*); repeatable", "",
+                 OptionKind::kRepeatedText},
                 {"planner", "FILE", "object planner configuration", "config/controller/planner.yaml"},
                 {"pose", "FILE", "pose optimisation configuration", "config/controller/pose.yaml"},
                 {"mission-controller", "FILE", "mission controller configuration",
                  "config/controller/mission_controller.yaml"},
-                {"max-seconds", "S", "simulated-time limit (0: the sum of the phase timeouts)", "0"},
-                {"out", "DIR", "output directory", "out/run"},
+                {"max-seconds", "S", "simulated-time limit (0: the sum of the phase timeouts)", "0", OptionKind::kDurationOrZero},
+                {"out", "DIR", "output directory", "out/run", OptionKind::kOutputDir},
             });
   args.expectPositional("MISSION.yaml", "the mission file");
   try {
@@ -268,13 +270,13 @@ int runCommand(int argc, char** argv) {
     d.start_x_m = mission.world.robot_start.position_m.x();
     d.start_y_m = mission.world.robot_start.position_m.y();
     d.start_yaw_rad = mission.world.robot_start.yaw_rad;
-    max_seconds = args.getDouble("max-seconds");
-    if (!std::isfinite(max_seconds) || max_seconds < 0.0 || max_seconds > 3600.0)
-      throw Error("--max-seconds must be in [0, 3600]");
-    if (max_seconds == 0.0) {
+    // The validated duration of every command (args.hpp): [one tick, kMaxRunSeconds], or 0 for the default.
+    const Duration max_run = args.getDuration("max-seconds");
+    max_seconds = max_run.seconds;
+    if (max_run.zero) {
       max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s + 2.0;
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
-      max_seconds = std::min(max_seconds, 3600.0);
+      max_seconds = std::min(max_seconds, kMaxRunSeconds);
     }
   } catch (const Error& e) {
     std::cerr << "locoman run: error: " << e.what() << "\n";
@@ -282,8 +284,16 @@ int runCommand(int argc, char** argv) {
   }
 
   const std::string out_dir = args.get("out");
-  makeDirectories(out_dir);
-  d.can_log_path = out_dir + "/can.log";
+  // The one output writer (runtime/output_dir.hpp): stale outputs removed, partial files renamed
+  // at the end, or summary.json marked failed.
+  std::unique_ptr<OutputDir> out;
+  try {
+    out = std::make_unique<OutputDir>(out_dir, simulationOutputs());
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  d.can_log_path = out->partialPath("can.log");
   d.seconds = max_seconds;
   installStopSignals();
   d.stop_flag = stopFlag();
@@ -388,8 +398,9 @@ int runCommand(int argc, char** argv) {
   report.setMetric("tick_compute_max_us", tick_ns.empty() ? 0.0 : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);
   report.setNote("tick_compute", "controller + simulated plant per tick, monotonic clock, outside the controller");
   if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
-  report.write(out_dir);
-  view.write(out_dir + "/view.json");
+  view.write(out->partialPath("view.json"));
+  s.plant().closeCanLog();
+  report.write(*out);
 
   std::cout << "mission " << mission.name << ": " << (success ? "succeeded" : (aborted ? "ABORTED" : "FAILED"))
             << " after " << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";

@@ -9,6 +9,7 @@
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/run_metrics.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/replay/run_log_writer.hpp"
@@ -62,8 +63,8 @@ int walkCommand(int argc, char** argv) {
             }));
   if (!args.parse(argc, argv)) return 0;
 
-  const double seconds = args.getDouble("seconds");
-  if (!(seconds > 0.0) || seconds > 3600.0) throw Error("--seconds must be in (0, 3600]");
+  const Duration duration = args.getDuration("seconds");
+  const double seconds = duration.seconds;
   const std::string controller = args.get("controller");
   if (controller != "baseline")
     throw Error("--controller '" + controller + "' is not available here (only 'baseline')");
@@ -73,12 +74,12 @@ int walkCommand(int argc, char** argv) {
   command.yaw_rate_radps = args.getDouble("yaw-rate");
   for (double v : {command.vx_mps, command.vy_mps, command.yaw_rate_radps})
     if (!std::isfinite(v)) throw Error("velocity commands must be finite numbers");
-  const double push_n = args.getDouble("push-n");
-  const double push_at_s = args.getDouble("push-at-s");
-  const double push_duration_s = args.getDouble("push-duration-s");
-  if (!std::isfinite(push_n) || std::abs(push_n) > 2000.0) throw Error("--push-n must be within +-2000 N");
-  if (push_n != 0.0 && (!(push_at_s >= 0.0) || !(push_duration_s > 0.0) || push_duration_s > 10.0))
-    throw Error("--push-at-s must be >= 0 and --push-duration-s in (0, 10]");
+  const double push_n = args.getDouble("push-n", -2000.0, 2000.0);
+  const double push_at_s = push_n != 0.0 ? args.getDouble("push-at-s", 0.0, seconds, "within --seconds") : 0.0;
+  const double push_duration_s = push_n != 0.0 ? args.getDouble("push-duration-s", kTickSeconds, 10.0) : 0.0;
+  if (push_n != 0.0 && push_at_s + push_duration_s > seconds)
+    throw Error("the push (--push-at-s " + args.get("push-at-s") + " + --push-duration-s " + args.get("push-duration-s") +
+                ") ends after the run (--seconds " + args.get("seconds") + ")");
 
   const std::string start = args.get("start");
   if (start != "stand" && start != "crouch") throw Error("--start must be 'stand' or 'crouch', got '" + start + "'");
@@ -88,6 +89,16 @@ int walkCommand(int argc, char** argv) {
   d.files.arm_driver = args.get("arm-driver");
   d.files.motor_dir = args.get("motor-dir");
   d.locomotion_file = args.get("locomotion");
+  {
+    LocomotionConfig loco = loadLocomotionConfig(d.locomotion_file);
+    // The controller clamps commands to these limits: reject instead of silently using less.
+    const std::string limits = " in " + d.locomotion_file;
+    args.getDouble("vx", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
+    args.getDouble("vy", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
+    args.getDouble("yaw-rate", -loco.start.max_yaw_rate_radps, loco.start.max_yaw_rate_radps,
+                   "start.max_yaw_rate_radps" + limits);
+    d.locomotion = loco;
+  }
   d.mpc_file = args.get("mpc");
   d.stand_file = args.get("stand-config");
   d.controller = sim::ScenarioController::kWalk;
@@ -97,8 +108,8 @@ int walkCommand(int argc, char** argv) {
   d.command = command;
   d.seconds = seconds;
   const std::string out_dir = args.get("out");
-  makeDirectories(out_dir);
-  d.can_log_path = out_dir + "/can.log";
+  OutputDir out(out_dir, simulationOutputs());
+  d.can_log_path = out.partialPath("can.log");
   installStopSignals();
   d.stop_flag = stopFlag();
   sim::Scenario scenario(d);
@@ -126,6 +137,7 @@ int walkCommand(int argc, char** argv) {
   report.reserve(ticks);
   // Metrics from one second after the gait starts (after the command ramp).
   const std::uint64_t from_tick = metrics.fromTick();
+  report.setMetricsWindow(from_tick);
   PushObserver push(world, static_cast<std::uint64_t>(std::llround(push_at_s / loco.tick_s)),
                     push_n != 0.0 ? static_cast<int>(std::llround(push_duration_s / loco.tick_s)) : 0, push_n);
   loop.addObserver(&report);
@@ -137,13 +149,13 @@ int walkCommand(int argc, char** argv) {
   loop.addObserver(&view);
   replay::RunLogOptions log_options;
   log_options.expected_cycles = ticks;
-  replay::RunLogWriter run_log(out_dir + "/run.lmlog", header, log_options,
+  replay::RunLogWriter run_log(out.partialPath("run.lmlog"), header, log_options,
                               dynamic_cast<SnapshotableController*>(&scenario.controller()));
   loop.addObserver(&run_log);
 
   const LoopStats stats = loop.run();
   if (!run_log.close(loop.stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
-    throw Error(run_log.error());
+    throw RunFailure(run_log.error());
   const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
   const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
@@ -155,7 +167,6 @@ int walkCommand(int argc, char** argv) {
   report.setMetric("command_vx_mps", command.vx_mps);
   report.setMetric("command_vy_mps", command.vy_mps);
   report.setMetric("command_yaw_rate_radps", command.yaw_rate_radps);
-  report.setMetric("metrics_from_s", static_cast<double>(from_tick) * loco.tick_s);
   report.setMetric("mean_forward_speed_mps", metrics.meanForwardSpeed());
   report.setMetric("mean_lateral_speed_mps", metrics.meanLateralSpeed());
   report.setMetric("mean_yaw_rate_radps", metrics.meanYawRate());
@@ -171,15 +182,16 @@ int walkCommand(int argc, char** argv) {
   report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
   report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
   report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
-  report.write(out_dir);
-  view.write(out_dir + "/view.json");
+  view.write(out.partialPath("view.json"));
+  scenario.plant().closeCanLog();
+  report.write(out);
 
-  std::cout << "walk: " << (ok ? "ok" : (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)")) << ", " << stats.ticks << " ticks, forward "
+  std::cout << "walk: " << (report.ok() ? "ok" : !ok ? (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)") : "FAILED (run shorter than the metrics window)") << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
             << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
             << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "
             << metrics.mpcFailures() << " / " << metrics.mpcSolves() << " -> " << out_dir << "\n";
-  return ok ? 0 : 1;
+  return report.ok() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace locoman::cli
