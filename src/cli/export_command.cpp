@@ -17,8 +17,8 @@ int exportCommand(int argc, char** argv) {
             "Export a run log: --csv FILE (one row per cycle, a column per input and output field) or\n"
             "--candump FILE (frames received and sent, time-stamped by tick). Replays the controller for the\n"
             "outputs the log holds only as hashes.",
-            {{"csv", "FILE", "write CSV here", ""},
-             {"candump", "FILE", "write a candump log here", ""},
+            {{"csv", "FILE", "write CSV here", "", OptionKind::kText},
+             {"candump", "FILE", "write a candump log here", "", OptionKind::kText},
              {"interface", "NAME", "interface name in the candump log", "can0"}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {

@@ -225,6 +225,17 @@ int runCommand(int argc, char** argv) {
     std::cerr << "locoman run: error: " << e.what() << "\n";
     return kExitBadInput;
   }
+  const std::string out_dir = args.get("out");
+  // The one output writer (runtime/output_dir.hpp): stale outputs removed, partial files renamed
+  // at the end, or summary.json marked failed
+  // (also when the mission or a configuration below is bad input: nothing stale survives).
+  std::unique_ptr<OutputDir> out;
+  try {
+    out = std::make_unique<OutputDir>(out_dir, simulationOutputs());
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
+    return kExitBadInput;
+  }
   const std::string mission_path = args.positional();
   Mission mission;
   MissionVariant variant = MissionVariant::kLocoManip;
@@ -283,16 +294,6 @@ int runCommand(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  const std::string out_dir = args.get("out");
-  // The one output writer (runtime/output_dir.hpp): stale outputs removed, partial files renamed
-  // at the end, or summary.json marked failed.
-  std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(out_dir, simulationOutputs());
-  } catch (const Error& e) {
-    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
-    return kExitBadInput;
-  }
   d.can_log_path = out->partialPath("can.log");
   d.seconds = max_seconds;
   installStopSignals();

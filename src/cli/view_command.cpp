@@ -90,7 +90,7 @@ int viewCommand(int argc, char** argv) {
             "with contact and manipulation forces and the MPC's planned CoM path, plots synced to the time\n"
             "slider, and the run's summary. Reads RUN_DIR/view.json (written by stand and walk) and\n"
             "RUN_DIR/summary.json; every script, style and datum is inlined (opens offline from a file URL).",
-            {{"out", "FILE", "output HTML file (default: RUN_DIR/view.html)", ""},
+            {{"out", "FILE", "output HTML file (default: RUN_DIR/view.html)", "", OptionKind::kText},
              {"js-dir", "DIR", "Debian JavaScript packages (libjs-three)", "/usr/share/javascript"}});
   args.expectPositional("RUN_DIR", "a run's output folder (--out of stand, walk)");
   if (!args.parse(argc, argv)) return 0;

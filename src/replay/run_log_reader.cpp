@@ -54,6 +54,11 @@ RunLogReader::RunLogReader(const std::string& path) : path_(path) {
   scan();
 }
 
+RunLogReader::RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name)
+    : path_(source_name), data_(std::move(bytes)) {
+  scan();
+}
+
 std::string RunLogReader::lastGood() const {
   if (cycles_.empty()) return "no cycle is readable";
   return "read up to cycle " + std::to_string(lastCycle()) + ", the last good one";

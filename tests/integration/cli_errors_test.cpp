@@ -227,3 +227,28 @@ TEST_F(Cli, ExitCodes) {
 }
 
 }  // namespace
+
+// The mission command shares the mechanisms: validated --out and --max-seconds,
+// the output writer (a bad mission after a good run leaves only a failed summary).
+namespace {
+TEST_F(Cli, RunSharesTheValidatedOptionsAndTheOutputWriter) {
+  expectBadInput("run config/missions/default.yaml --out ''",
+                 "locoman run: error: --out '': an empty path is not an output folder");
+  expectBadInput("run config/missions/default.yaml --max-seconds 1e-9 --out " + out,
+                 "locoman run: error: --max-seconds 1e-9 is shorter than one tick of 0.001 s (allowed: [0.001, 3600] "
+                 "s, or 0 for the default (see --help))");
+  // 0.5 s ends in the first phase: the mission has not succeeded (exit 1), the outputs are complete.
+  ASSERT_EQ(run("run config/missions/default.yaml --max-seconds 0.5 --out " + out).status, 1);
+  EXPECT_NE(readFile(out + "/summary.json").find("\"success\": false"), std::string::npos);
+  EXPECT_TRUE(exists(out + "/view.json"));
+  EXPECT_TRUE(exists(out + "/can.log"));
+  EXPECT_TRUE(exists(out + "/timeseries.csv"));
+  expectBadInput("run config/missions/default.yaml --set phases.0.bogus=1 --out " + out,
+                 "locoman run: error: config/missions/default.yaml (--set phases.0.bogus=1): key 'phases[0].bogus': "
+                 "unknown key");
+  EXPECT_NE(readFile(out + "/summary.json").find("\"failed\": true"), std::string::npos);
+  EXPECT_FALSE(exists(out + "/view.json"));
+  EXPECT_FALSE(exists(out + "/can.log"));
+  EXPECT_FALSE(exists(out + "/timeseries.csv"));
+}
+}  // namespace

@@ -161,11 +161,12 @@ std::string binary() { return LOCOMAN_BINARY; }
 
 TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
   const fs::path d = tempDir("walk");
+  // 1.6 s ends before the walk's metrics window: exit 1 (run failed, README), its outputs complete.
   const std::string walk = binary() + " walk --seconds 1.6 --vx 0.3 ";
   std::string out;
-  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 0) << out;
+  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 1) << out;
   fs::copy_file(d / "a" / "run.lmlog", d / "first.lmlog");
-  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 0) << out;
+  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 1) << out;
   EXPECT_EQ(readFile(d / "first.lmlog"), readFile(d / "a" / "run.lmlog"));
 
   ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
@@ -177,7 +178,7 @@ TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
   ASSERT_NE(mpc.find(from), std::string::npos);
   mpc.replace(mpc.find(from), from.size(), "force_weight: 2.0e-5");
   std::ofstream((d / "mpc.yaml").string()) << mpc;
-  ASSERT_EQ(run(walk + "--mpc " + (d / "mpc.yaml").string() + " --out " + (d / "b").string(), out), 0) << out;
+  ASSERT_EQ(run(walk + "--mpc " + (d / "mpc.yaml").string() + " --out " + (d / "b").string(), out), 1) << out;
 
   // Ground truth from the two logs directly: the first cycle whose output hash differs.
   const replay::RunLogReader a((d / "a" / "run.lmlog").string()), b((d / "b" / "run.lmlog").string());
@@ -226,7 +227,7 @@ TEST(ReplayRuns, ARunStoppedBySigintClosesItsLog) {
   std::string out;
   // SIGINT after 3 s of a 10-minute run: the run ends after the current cycle.
   const int rc = run("timeout --preserve-status -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
-  EXPECT_EQ(rc, 3) << out;  // not ok: it did not run its time
+  EXPECT_EQ(rc, 1) << out;  // run failed (exit 1): it did not run its time
   const replay::RunLogReader log((d / "run.lmlog").string());
   EXPECT_FALSE(log.damaged()) << log.damage();
   EXPECT_TRUE(log.closed());

@@ -21,6 +21,9 @@ class RunLogReader {
  public:
   /// Throws Error if the file cannot be read or has no valid header block.
   explicit RunLogReader(const std::string& path);
+  /// The same over bytes already in memory (fuzzing, tests); `source_name`
+  /// stands in for the path in messages.
+  RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name);
 
   const std::string& path() const { return path_; }
   const LogHeader& header() const { return header_; }
