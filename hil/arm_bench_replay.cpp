@@ -10,8 +10,9 @@ ArmBenchSetup armBenchSetupFromHeader(const replay::LogHeader& h) {
   s.motor = loadMotorModelFromString(m.text, m.path);
   const replay::LogConfigFile& d = h.file("arm_driver");
   s.driver = loadArmDriverConfigFromString(d.text, d.path);
-  // The motor model describes the firmware on the bus: its reply length and silent period win.
-  s.driver.reply_format = s.motor.firmware.reply_format;
+  // The driver's reply length must match the motor firmware's (a mismatch is bad input, never overridden).
+  checkReplyLengthMatches(s.driver.reply_format, d.path, s.motor, m.path);
+  // The motor's silent period after set-zero is a lower bound for the driver's wait.
   s.driver.zero_silent_ticks = std::max(s.driver.zero_silent_ticks, s.motor.firmware.zero_silent_ms);
   const replay::LogConfigFile& t = h.file("trajectory");
   s.trajectory = loadArmTrajectoryFromString(t.text, t.path, s.motor.actuator.p_min_rad, s.motor.actuator.p_max_rad);

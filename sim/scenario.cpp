@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
+#include "locoman/arm/arm_driver.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/error.hpp"
 
@@ -14,8 +16,10 @@ SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world)
     : model_(loadRobotConfig(files.robot, files.robot_overrides)) {
   world_ = std::make_unique<World>(model_.config(), world);
   const ActuatorConfig& actuator = model_.config().arm.actuator;
-  arm_ = std::make_unique<CanArmPlant>(loadMotorModel(motorModelPath(files.motor_dir, actuator.model)), actuator,
-                                       kStepSeconds);
+  const std::string motor_path = motorModelPath(files.motor_dir, actuator.model);
+  const MotorModel motor = loadMotorModel(motor_path);
+  checkReplyLengthMatches(loadArmDriverConfig(files.arm_driver).reply_format, files.arm_driver, motor, motor_path);
+  arm_ = std::make_unique<CanArmPlant>(motor, actuator, kStepSeconds);
   backend_ = std::make_unique<SimBackend>(*world_, *arm_);
 }
 
@@ -65,7 +69,10 @@ void SimPlant::logCanTraffic(const std::string& path) {
 }
 
 Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
-  if (!(d.seconds > 0.0) || !std::isfinite(d.seconds)) throw Error("scenario: the run length (seconds) must be positive");
+  // One validated range for every run (core/tick.hpp): at least one tick, never unbounded.
+  if (!(d.seconds >= kTickSeconds && d.seconds <= kMaxRunSeconds))
+    throw Error("scenario: the run length must be in [" + std::to_string(kTickSeconds) + ", " +
+                std::to_string(kMaxRunSeconds) + "] s");
   plant_ = d.world ? std::make_unique<SimPlant>(d.files, *d.world) : std::make_unique<SimPlant>(d.files);
   if (!d.can_log_path.empty()) plant_->logCanTraffic(d.can_log_path);
   const bool stand = d.controller == ScenarioController::kStand;
@@ -75,6 +82,7 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   ScenarioStart start = d.start;
   if (start == ScenarioStart::kDefault) start = stand ? ScenarioStart::kCrouch : ScenarioStart::kNominalStance;
   if (stand || start == ScenarioStart::kCrouch) stand_config_ = loadStandConfig(d.stand_file);
+  if (start == ScenarioStart::kCrouch) checkCrouchWithinLimits(stand_config_, plant_->model());
   arm_driver_ = loadArmDriverConfig(d.files.arm_driver);
   const RobotModel& model = plant_->model();
 
@@ -135,6 +143,18 @@ bool Scenario::runTicks(std::uint64_t n) {
   for (std::uint64_t i = 0; i < n; ++i)
     if (!loop_->stepOnce()) return false;
   return true;
+}
+
+void SimPlant::closeCanLog() {
+  if (!can_log_) return;
+  arm_->bus().setObserver(nullptr);
+  try {
+    can_log_->flush();
+  } catch (const Error& e) {
+    throw RunFailure(e.what());
+  }
+  can_logger_.reset();
+  can_log_.reset();
 }
 
 }  // namespace locoman::sim

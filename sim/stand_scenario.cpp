@@ -21,7 +21,9 @@ replay::LogHeader standLogHeader(const StandScenarioOptions& o) {
 }
 
 RunReport runStandScenario(const StandScenarioOptions& o) {
-  if (!(o.seconds > 0.0)) throw Error("stand: --seconds must be positive");
+  if (!(o.seconds >= kTickSeconds && o.seconds <= kMaxRunSeconds))
+    throw Error("stand: the duration must be in [" + std::to_string(kTickSeconds) + ", " +
+                std::to_string(kMaxRunSeconds) + "] s");
   ScenarioDescription d;
   d.files = o.files;
   d.stand_file = o.stand_config;
@@ -60,7 +62,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   }
   const LoopStats stats = s.run();
   if (log && !log->close(s.loop().stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
-    throw Error(log->error());
+    throw RunFailure(log->error());
   if (!o.view_path.empty()) view.write(o.view_path);
   const RunMetrics& m = s.metrics();
 

@@ -2,6 +2,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
 #include "sim/stand_scenario.hpp"
 
@@ -19,19 +20,18 @@ int standCommand(int argc, char** argv) {
   o.files.robot = args.get("robot");
   o.files.world = args.get("world");
   o.stand_config = args.get("stand-config");
-  o.seconds = args.getDouble("seconds");
-  const std::string out_dir = args.get("out");
-  makeDirectories(out_dir);
-  o.can_log_path = out_dir + "/can.log";
-  o.view_path = out_dir + "/view.json";
-  o.run_log_path = out_dir + "/run.lmlog";
+  o.seconds = args.getDuration("seconds").seconds;
+  OutputDir out(args.get("out"), simulationOutputs());
+  o.can_log_path = out.partialPath("can.log");
+  o.view_path = out.partialPath("view.json");
+  o.run_log_path = out.partialPath("run.lmlog");
   o.command_line = commandLine("stand", argc, argv);
   installStopSignals();
   o.stop_flag = stopFlag();
   const RunReport report = sim::runStandScenario(o);
-  report.write(out_dir);
+  report.write(out);
   std::cout << report.summaryJson();
-  return report.ok() ? 0 : 3;
+  return report.ok() ? kExitOk : kExitRunFailed;
 }
 
 }  // namespace locoman::cli
