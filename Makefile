@@ -3,7 +3,7 @@
 
 PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
             libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
-            can-utils user-mode-linux kmod iproute2 python3 libedit-dev \
+            can-utils user-mode-linux kmod iproute2 python3 python3-matplotlib python3-yaml libedit-dev \
             libjs-three chromium clang libclang-rt-14-dev
 
 JOBS  ?= 2
@@ -34,7 +34,7 @@ ifneq ($(CCACHE),)
 CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
 endif
 
-.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-smoke
+.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-smoke experiments
 
 all: build
 
@@ -45,6 +45,7 @@ help:
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
 	@echo "make bench      build and run build/locoman-bench"
+	@echo "make experiments  run the paper's experiments E1-E6, write docs/results.md"
 	@echo "make fuzz       build the libFuzzer targets (build-fuzz/) and run each for FUZZ_SECONDS ($(FUZZ_SECONDS) s)"
 
 deps:
@@ -103,6 +104,11 @@ fuzz-smoke: fuzz-build
 
 bench: build
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
+
+# The paper's experiments E1-E6 (config/missions/experiments/plan.yaml) in
+# parallel processes; writes docs/results.md and docs/results/*.png.
+experiments: build
+	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS)
 
 clean:
 	rm -rf build build-san $(FUZZ_BUILD) out
