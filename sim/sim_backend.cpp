@@ -12,7 +12,8 @@ double jointTorqueFromCommand(const JointCommand& c, double q, double qd, double
   return std::clamp(tau, -limit, limit);
 }
 
-Vec3 graspPointInBox(const BoxConfig& box) { return Vec3(0.0, 0.0, 0.5 * box.size_m.z()); }
+// The world description's grasp point (default: the top-face centre), the one the mission targets.
+Vec3 graspPointInBox(const BoxConfig& box) { return box.grasp_point_m; }
 
 Vec3 graspPointWorld(const BoxConfig& box, const BodyState& state) {
   return state.position_m + state.orientation * graspPointInBox(box);

@@ -66,7 +66,8 @@ class SimBackend final : public IoBackend {
   LegJointArray tau_{};
 };
 
-/// The grasp point of a box in its own frame: the centre of its top face.
+/// The grasp point of a box in its own frame: BoxConfig::grasp_point_m (the
+/// world loader defaults it to the centre of the top face), as the mission uses.
 Vec3 graspPointInBox(const BoxConfig& box);
 /// The same point in the world for the box's current state.
 Vec3 graspPointWorld(const BoxConfig& box, const BodyState& state);

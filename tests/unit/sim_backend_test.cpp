@@ -199,8 +199,13 @@ struct GripperRig {
 };
 
 TEST(SimBackendObjects, GraspPointIsTheTopFaceCentre) {
+  // The loader's default grasp point is the top-face centre; the simulator uses the configured one.
+  const WorldConfig wc = loadWorldConfig("config/world/box_3kg.yaml");
+  ASSERT_FALSE(wc.boxes.empty());
+  EXPECT_EQ(graspPointInBox(wc.boxes[0]), Vec3(0.0, 0.0, 0.5 * wc.boxes[0].size_m.z()));
   BoxConfig b;
   b.size_m = Vec3(0.2, 0.3, 0.14);
+  b.grasp_point_m = Vec3(0.0, 0.0, 0.07);
   EXPECT_EQ(graspPointInBox(b), Vec3(0.0, 0.0, 0.07));
   BodyState s;
   s.position_m = Vec3(1.0, 2.0, 0.07);
