@@ -533,7 +533,7 @@ TEST(MpcConfig, LoadsTheShippedFile) {
   EXPECT_DOUBLE_EQ(c.state_weights[0], 5.0);
   EXPECT_DOUBLE_EQ(c.mu, 0.6);
   EXPECT_EQ(c.solver, QpSolverKind::kOwnActiveSet);
-  EXPECT_EQ(c.manipulation_force, ManipulationForceForm::kDecision);
+  EXPECT_EQ(c.manipulation_force, ManipulationForceForm::kKnownInput);  // shipped: same plan, cheaper (mpc.yaml)
 }
 
 std::string validYaml() {

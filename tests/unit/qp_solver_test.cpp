@@ -226,7 +226,7 @@ TEST(QpSolver, ActiveSetPathsAgree) {
     EXPECT_FALSE(nofactor.usedStructured());
     EXPECT_LT((xp - xd).cwiseAbs().maxCoeff(), 1e-6) << i;
   }
-  EXPECT_EQ(structured, 5);  // the 4 four-foot problems and one trot with the decision f_m (n = 90)
+  EXPECT_EQ(structured, 4);  // the 4 four-foot problems, with the shipped known-input f_m form (mpc.yaml)
 }
 
 QpProblem smallProblem(int n, int m) {
