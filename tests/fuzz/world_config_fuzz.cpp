@@ -1,5 +1,5 @@
-// The simulated world's loader (config/world/*.yaml).
+// The world description's loader (config/world/*.yaml, a mission's world:).
 #include "fuzz_support.hpp"
-#include "sim/world_config.hpp"
+#include "locoman/config/world_config.hpp"
 
-LOCOMAN_FUZZ_TEXT(text) { locoman::sim::loadWorldConfigFromString(text, "fuzz.yaml"); }
+LOCOMAN_FUZZ_TEXT(text) { locoman::loadWorldConfigFromString(text, "fuzz.yaml"); }
