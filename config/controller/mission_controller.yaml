@@ -13,5 +13,3 @@ safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
-door:
-  motion_time_s: 1.5        # handle turn / door push profile duration

@@ -167,7 +167,7 @@ double percentile(std::vector<std::int64_t> v, double q) {
   return static_cast<double>(v[k]);
 }
 
-std::string phasesJson(const Mission& mission, const MissionState& st, const MissionMetrics& mm, double tick_s,
+std::string phasesJson(const Mission& mission, const MissionState& st, const MissionMetrics& mm,
                        std::uint64_t last_tick) {
   std::ostringstream s;
   s << "[";
@@ -190,7 +190,6 @@ std::string phasesJson(const Mission& mission, const MissionState& st, const Mis
       << ", \"object_max_height_m\": " << fmt(ps.object_max_z_m > -1e8 ? ps.object_max_z_m : NAN) << "}}";
   }
   s << "\n  ]";
-  (void)tick_s;
   return s.str();
 }
 
@@ -371,7 +370,7 @@ int runCommand(int argc, char** argv) {
   report.setJson("mission", "\"" + mission.name + "\"");
   report.setJson("success", success ? "true" : "false");
   report.setJson("aborted", aborted ? "true" : "false");
-  report.setJson("phases", phasesJson(mission, ms, metrics, tick_s, ticks));
+  report.setJson("phases", phasesJson(mission, ms, metrics, ticks));
   report.setMetric("max_com_height_error_m", metrics.maxHeightError());
   report.setMetric("max_pitch_error_rad", metrics.maxPitchError());
   report.setMetric("min_com_height_ref_m", metrics.minRefHeight() < 1e8 ? metrics.minRefHeight() : NAN);

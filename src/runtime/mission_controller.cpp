@@ -25,8 +25,6 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.sit_height_m = s.getDouble("sit_height_m", 0.05, 0.6);
   const ConfigNode po = root.child("pose");
   c.com_height_ref_m = po.getDouble("com_height_ref_m", 0.0, 1.0);
-  const ConfigNode d = root.child("door");
-  c.door_motion_time_s = d.getDouble("motion_time_s", 0.05, 30.0);
   root.finish();
   return c;
 }
@@ -345,8 +343,6 @@ void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
 void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const MissionObservation obs = observe(in);
   request_ = update(mission_, in.tick, obs, mission_state_);
-  if (sink_)
-    for (const MissionEvent& e : request_.events) sink_(sink_ctx_, e);
   const PhaseRequest& r = request_;
 
   if (r.phase != last_phase_ || r.sub_phase != last_sub_phase_) {
@@ -356,7 +352,6 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     motion_start_tick_ = in.tick;
     // Where the gripper is when the motion starts: a held object moves rigidly with it.
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
-    motion_start_door_rad_ = obs.door_angle_rad;
     motion_start_arm_q_rad_ = obs.arm_q_rad;
     pipeline_->invalidate();
   }

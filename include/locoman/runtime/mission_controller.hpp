@@ -65,7 +65,6 @@ struct MissionControllerConfig {
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
-  double door_motion_time_s = 1.5;       ///< handle turn / push profile duration
 };
 MissionControllerConfig loadMissionControllerConfig(const std::string& path);
 /// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
@@ -87,11 +86,6 @@ class MissionController final : public CoreController {
   int phaseCount() const { return static_cast<int>(mission_.phases.size()); }
   /// Names for CycleOutput::phase (phases, then "done", "safe_stop").
   std::vector<std::string> phaseNames() const;
-  /// Events of every tick so far are reported through this hook (outside the 1 kHz path it may allocate).
-  void setEventSink(void (*sink)(void*, const MissionEvent&), void* ctx) {
-    sink_ = sink;
-    sink_ctx_ = ctx;
-  }
 
  protected:
   void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
@@ -119,11 +113,8 @@ class MissionController final : public CoreController {
   SubPhase last_sub_phase_ = SubPhase::kNone;
   std::uint64_t motion_start_tick_ = 0;   ///< tick the current manipulation motion began
   Vec3 motion_start_gripper_m_ = Vec3::Zero();
-  double motion_start_door_rad_ = 0.0;
   double motion_start_arm_q_rad_ = 0.0;
   MissionDiagnostics diag_;
-  void (*sink_)(void*, const MissionEvent&) = nullptr;
-  void* sink_ctx_ = nullptr;
 };
 
 }  // namespace locoman
