@@ -3,8 +3,9 @@
 
 usage: viewer_test.py LOCOMAN_BINARY WORK_DIR [--docs DIR]
 
-1. runs `locoman walk` in the box world and toward the door of the door
-   world, writes their pages with `locoman view`;
+1. runs two short missions, the default one (stand, walk to a box, grasp,
+   lift, carry, place) and the first 6 s of the door mission (walk up to the
+   door), and writes their pages with `locoman view`;
 2. opens each page from a file URL in headless Chromium at slider positions
    set by the URL hash (#t=...), takes a screenshot (--screenshot) and reads
    the page's status line (--dump-dom): ready, renderer, plots drawn, JS
@@ -13,7 +14,7 @@ usage: viewer_test.py LOCOMAN_BINARY WORK_DIR [--docs DIR]
 3. checks in the screenshots that the 3D view region is not blank (many
    colours, much of it unlike the background), that it differs between the
    two slider positions, and that the plot area drew;
-4. plays the walk page (#t=0.5&play=1) and checks that the slider moved on;
+4. plays the mission page (#t=0.5&play=1) and checks that the slider moved on;
    renders the page once more without WebGL (--disable-3d-apis): the
    canvas-2D fallback must draw the 3D view;
 5. checks that the checks can fail: a copy of the page that throws, and one
@@ -47,9 +48,9 @@ def check(condition, message):
     (passes if condition else failures).append(message)
 
 
-def run(cmd, **kw):
+def run(cmd, ok_codes=(0,), **kw):
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=300, **kw)
-    if r.returncode != 0:
+    if r.returncode not in ok_codes:
         sys.stderr.write(r.stdout.decode(errors="replace") + r.stderr.decode(errors="replace"))
         raise SystemExit("command failed (%d): %s" % (r.returncode, " ".join(cmd)))
     return r.stdout.decode(errors="replace")
@@ -185,9 +186,10 @@ def main():
     docs = os.path.abspath(sys.argv[sys.argv.index("--docs") + 1]) if "--docs" in sys.argv else None
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
-    walk, door = os.path.join(work, "walk"), os.path.join(work, "door")
-    run([locoman, "walk", "--vx", "0.4", "--seconds", "3", "--world", "config/world/box_8kg.yaml", "--out", walk])
-    run([locoman, "walk", "--vx", "0.3", "--seconds", "4.5", "--world", "config/world/door.yaml", "--out", door])
+    walk, door = os.path.join(work, "mission"), os.path.join(work, "door")
+    run([locoman, "run", "config/missions/default.yaml", "--out", walk])
+    # The door mission's first 6 s: it is at the door by then (a run cut short exits 1).
+    run([locoman, "run", "config/missions/open_door.yaml", "--max-seconds", "6", "--out", door], ok_codes=(0, 1))
     for d in (walk, door):
         out = run([locoman, "view", d])
         check(os.path.exists(os.path.join(d, "view.html")), "locoman view wrote %s/view.html (%s)" % (d, out.strip()))
@@ -197,20 +199,22 @@ def main():
           "the page head references no external file")
 
     shots = {}
-    for t in (0.5, 2.5):
+    for t, phase in ((2.5, "approach"), (8.5, "carry")):
         st = page_status(page, "t=%s" % t)
-        check_status(st, "walk #t=%s" % t, t)
-        png = os.path.join(work, "walk_t%s.png" % t)
+        check_status(st, "mission #t=%s" % t, t)
+        check(st is not None and st["phase"] == phase, "mission #t=%s: in phase %s (%s)" % (t, phase, st and st["phase"]))
+        check(st is not None and st["phase_bands"] >= 8, "mission #t=%s: %s phase bands in the plots" % (t, st and st["phase_bands"]))
+        png = os.path.join(work, "mission_t%s.png" % t)
         img = screenshot(page, "t=%s" % t, png)
         view = region(img, st["view_rect"])
-        check(colours(view) >= 20, "walk #t=%s: screenshot 3D view has %d colours" % (t, colours(view)))
+        check(colours(view) >= 20, "mission #t=%s: screenshot 3D view has %d colours" % (t, colours(view)))
         check(most_common_share(view) < 0.9,
-              "walk #t=%s: screenshot 3D view is not one flat colour (top colour %.2f)" % (t, most_common_share(view)))
+              "mission #t=%s: screenshot 3D view is not one flat colour (top colour %.2f)" % (t, most_common_share(view)))
         plots = [row for row in img[2][st["view_rect"]["y"] + st["view_rect"]["h"] + 40:]]
-        check(colours(plots) >= 20, "walk #t=%s: screenshot plot area has %d colours" % (t, colours(plots)))
+        check(colours(plots) >= 20, "mission #t=%s: screenshot plot area has %d colours" % (t, colours(plots)))
         shots[t] = (png, view, st)
-    share = differing_share(shots[0.5][1], shots[2.5][1])
-    check(share > 0.005, "3D view differs between t=0.5 and t=2.5 (%.1f %% of pixels)" % (100 * share))
+    share = differing_share(shots[2.5][1], shots[8.5][1])
+    check(share > 0.005, "3D view differs between t=2.5 and t=8.5 (%.1f %% of pixels)" % (100 * share))
 
     door_page = os.path.join(door, "view.html")
     st = page_status(door_page, "t=4.0&view=behind")
@@ -228,9 +232,9 @@ def main():
     # Without WebGL the page falls back to its canvas-2D renderer, never a blank view.
     no_gl = ["--disable-3d-apis"]
     st = page_status(page, "t=2.5", no_gl)
-    check_status(st, "walk without WebGL #t=2.5", 2.5)
+    check_status(st, "mission without WebGL #t=2.5", 2.5)
     check(st is not None and st["renderer"] == "canvas2d", "without WebGL the renderer is canvas2d")
-    img = screenshot(page, "t=2.5", os.path.join(work, "walk_nogl_t2.5.png"), no_gl)
+    img = screenshot(page, "t=2.5", os.path.join(work, "mission_nogl_t2.5.png"), no_gl)
     view = region(img, st["view_rect"])
     check(colours(view) >= 8 and most_common_share(view) < 0.95,
           "without WebGL: screenshot 3D view is not blank (%d colours, top colour %.2f)" % (colours(view), most_common_share(view)))
@@ -249,8 +253,8 @@ def main():
 
     if docs:
         os.makedirs(docs, exist_ok=True)
-        shutil.copy(shots[2.5][0], os.path.join(docs, "walk.png"))
-        shutil.copy(door_png, os.path.join(docs, "door.png"))
+        shutil.copy(shots[8.5][0], os.path.join(docs, "mission_default.png"))
+        shutil.copy(door_png, os.path.join(docs, "mission_open_door.png"))
         print("screenshots written to " + docs)
     print("%d passed, %d failed" % (len(passes), len(failures)))
     return 1 if failures else 0

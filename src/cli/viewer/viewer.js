@@ -720,6 +720,7 @@
     var resources = window.performance && performance.getEntriesByType ? performance.getEntriesByType('resource').length : -1;
     if (ready && readyMs === null && window.performance) readyMs = Math.round(performance.now());
     var st = {ready: !!ready, ready_ms: readyMs, renderer: mode, samples: V ? N : 0, index: cur, t: V ? T[cur] : null,
+              phase: V ? phaseName(ser.phase[cur]) : null, phase_bands: phaseBands.length,
               plots: plots.length, plots_drawn: plotsDrawn, view_colours: colours, view_rect: rect,
               resources: resources, errors: issues.errors.slice(0, 20), blocked: issues.blocked.slice(0, 20)};
     var good = ready && issues.errors.length === 0 && issues.blocked.length === 0;
