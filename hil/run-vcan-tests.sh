@@ -31,7 +31,7 @@ WORK="$BUILD/vcan-run"
 rm -rf "$WORK"
 mkdir -p "$WORK" || die "cannot create $WORK"
 ENV_FILE="$WORK/env.sh"
-UML_TIMEOUT_S="${LOCOMAN_UML_TIMEOUT_S:-240}"
+UML_TIMEOUT_S="${LOCOMAN_UML_TIMEOUT_S:-480}"
 
 host_has_vcan() {
   [ "$(id -u)" = 0 ] || return 1

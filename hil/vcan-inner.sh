@@ -173,4 +173,65 @@ else
   result arm_bench_skipped 0
 fi
 
+# 5. The default mission with its arm motor on the bus (`locoman sim-motor`,
+#    started at the mission's arm angle): the simulated arm joint follows the
+#    motor's reported state; the mission must succeed as it does in simulation.
+#    $1 = step name; the motor's pid goes to $motor_pid.
+start_motor() {
+  before=$(receivers)
+  timeout -k 5 300 "$LOCOMAN" sim-motor --can "$IF_UP" --initial-angle-rad 0 > "$WORK/$1.motor.out" 2>&1 &
+  motor_pid=$!
+  i=0
+  while [ "$(receivers)" -le "$before" ] && [ $i -lt 200 ]; do sleep 0.1; i=$((i + 1)); done
+}
+if [ -x "$LOCOMAN" ] && "$LOCOMAN" run --help 2>/dev/null | grep -q "socketcan:IFACE"; then
+  : "${MISSION_REPLY_WAIT_US:=${ARM_REPLY_WAIT_US:-900}}"
+  start_motor mission_vcan
+  timeout -k 5 200 "$LOCOMAN" run config/missions/default.yaml --arm-bus "socketcan:$IF_UP" \
+    --reply-wait-us "$MISSION_REPLY_WAIT_US" --out "$WORK/mission_vcan" > "$WORK/mission_vcan.out" 2>&1
+  rc=$?
+  kill -INT $motor_pid 2>/dev/null
+  wait $motor_pid 2>/dev/null
+  result mission_vcan $rc
+
+  # 6. Ctrl-C during that mission: an operator abort. The run must exit 1 with
+  #    its summary marked aborted, and the last frame the motor got must be
+  #    exit-motor-mode (after the zero command): the motor is left disabled.
+  start_motor mission_sigint
+  dump="$WORK/mission_sigint.candump.log"
+  timeout -k 2 200 candump -L -r 33554432 "$IF_UP,001:7FF" > "$dump" 2>"$WORK/mission_sigint.candump.err" &
+  dump_pid=$!
+  sleep 1
+  timeout -k 5 200 "$LOCOMAN" run config/missions/default.yaml --arm-bus "socketcan:$IF_UP" \
+    --reply-wait-us "$MISSION_REPLY_WAIT_US" --out "$WORK/mission_sigint" > "$WORK/mission_sigint.out" 2>&1 &
+  run_pid=$!
+  sleep "${MISSION_SIGINT_AFTER_S:-8}"
+  kill -INT $run_pid
+  wait $run_pid
+  run_rc=$?
+  sleep 0.5
+  kill -INT $dump_pid 2>/dev/null
+  wait $dump_pid 2>/dev/null
+  kill -INT $motor_pid 2>/dev/null
+  wait $motor_pid 2>/dev/null
+  {
+    echo "run exit code $run_rc (expected 1)"
+    last=$(awk '/^\(/ { f = $3 } END { print f }' "$dump")
+    echo "last frame to the motor: $last (expected 001#FFFFFFFFFFFFFFFD)"
+    before_last=$(awk '/^\(/ { p = q; q = $3 } END { print p }' "$dump")
+    echo "frame before it: $before_last (expected the zero command 001#7FFF7FF0000007FF)"
+    grep -o '"aborted": [a-z]*' "$WORK/mission_sigint/summary.json"
+  } > "$WORK/mission_sigint.check" 2>&1
+  cat "$WORK/mission_sigint.check" >> "$WORK/mission_sigint.out"
+  rc=0
+  [ "$run_rc" = 1 ] || rc=1
+  [ "$last" = "001#FFFFFFFFFFFFFFFD" ] || rc=1
+  [ "$before_last" = "001#7FFF7FF0000007FF" ] || rc=1
+  grep -q '"aborted": true' "$WORK/mission_sigint/summary.json" 2>/dev/null || rc=1
+  result mission_sigint $rc
+else
+  echo "build/locoman run has no --arm-bus socketcan: mission steps not run" > "$WORK/mission_vcan.out"
+  result mission_vcan_skipped 0
+fi
+
 finish

@@ -12,18 +12,19 @@ namespace locoman::sim {
 
 SimPlant::SimPlant(const ScenarioFiles& files) : SimPlant(files, loadWorldConfig(files.world)) {}
 
-SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world)
-    : model_(loadRobotConfig(files.robot, files.robot_overrides)) {
+SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm)
+    : model_(loadRobotConfig(files.robot, files.robot_overrides)), external_arm_(external_arm) {
   world_ = std::make_unique<World>(model_.config(), world);
   const ActuatorConfig& actuator = model_.config().arm.actuator;
   const std::string motor_path = motorModelPath(files.motor_dir, actuator.model);
   const MotorModel motor = loadMotorModel(motor_path);
   checkReplyLengthMatches(loadArmDriverConfig(files.arm_driver).reply_format, files.arm_driver, motor, motor_path);
   arm_ = std::make_unique<CanArmPlant>(motor, actuator, kStepSeconds);
-  backend_ = std::make_unique<SimBackend>(*world_, *arm_);
+  backend_ = std::make_unique<SimBackend>(*world_, external_arm_ ? *external_arm_ : static_cast<ArmPlant&>(*arm_));
 }
 
 PlantSnapshot SimPlant::snapshot() const {
+  if (external_arm_) throw Error("sim plant: no snapshot with an external arm (its motor's state is outside)");
   PlantSnapshot s;
   s.world = world_->snapshot();
   s.arm = arm_->saveState();
@@ -32,6 +33,7 @@ PlantSnapshot SimPlant::snapshot() const {
 }
 
 void SimPlant::restore(const PlantSnapshot& s) {
+  if (external_arm_) throw Error("sim plant: no restore with an external arm (its motor's state is outside)");
   // Arm first: it validates fully before changing anything; undo it if the world refuses.
   const CanArmPlant::State arm_before = arm_->saveState();
   arm_->restoreState(s.arm);
@@ -48,8 +50,10 @@ std::string SimPlant::stateHash() const {
   const std::vector<std::uint8_t> bytes = encodeSnapshot(world_->snapshot());
   std::uint64_t h = kFnvOffsetBasis;
   fnv1a64(h, bytes.data(), bytes.size());
-  const std::uint64_t arm = arm_->stateHash();
-  fnv1a64(h, &arm, sizeof arm);
+  if (!external_arm_) {
+    const std::uint64_t arm = arm_->stateHash();
+    fnv1a64(h, &arm, sizeof arm);
+  }
   const OperatorCommand& cmd = backend_->operatorCommand();
   for (double v : {cmd.vx_mps, cmd.vy_mps, cmd.yaw_rate_radps, cmd.height_m})
     fnv1a64(h, &v, sizeof v);
@@ -61,6 +65,7 @@ std::string SimPlant::stateHash() const {
 }
 
 void SimPlant::logCanTraffic(const std::string& path) {
+  if (external_arm_) throw Error("sim plant: the external arm logs its own CAN traffic");
   can_log_ = std::make_unique<CandumpWriter>(path, kCanLogInterface);
   // The arm's bus runs kBusTicksPerTick bus ticks per 1 ms simulator tick.
   can_logger_ = std::make_unique<CandumpBusLogger>(
@@ -73,7 +78,9 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   if (!(d.seconds >= kTickSeconds && d.seconds <= kMaxRunSeconds))
     throw Error("scenario: the run length must be in [" + std::to_string(kTickSeconds) + ", " +
                 std::to_string(kMaxRunSeconds) + "] s");
-  plant_ = d.world ? std::make_unique<SimPlant>(d.files, *d.world) : std::make_unique<SimPlant>(d.files);
+  if (d.external_arm && !d.can_log_path.empty())
+    throw Error("scenario: with an external arm plant, its own backend writes the CAN log (can_log_path must be empty)");
+  plant_ = std::make_unique<SimPlant>(d.files, d.world ? *d.world : loadWorldConfig(d.files.world), d.external_arm);
   if (!d.can_log_path.empty()) plant_->logCanTraffic(d.can_log_path);
   const bool stand = d.controller == ScenarioController::kStand;
   loco_ = d.locomotion ? *d.locomotion : loadLocomotionConfig(d.locomotion_file);

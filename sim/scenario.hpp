@@ -55,7 +55,13 @@ class SimPlant {
  public:
   explicit SimPlant(const ScenarioFiles& files);
   /// Same with the world given (a mission's inline world) instead of files.world.
-  SimPlant(const ScenarioFiles& files, const WorldConfig& world);
+  /// With `external_arm` (not owned) the arm joint is that plant (a motor on a
+  /// real bus, hil::SocketCanArmPlant) instead of the simulated motor on the
+  /// virtual bus; then snapshot() / restore() / logCanTraffic() are unavailable
+  /// (the motor's state is outside) and stateHash() covers the world and the
+  /// operator command only.
+  SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm = nullptr);
+  bool externalArm() const { return external_arm_ != nullptr; }
   const RobotModel& model() const { return model_; }
   World& world() { return *world_; }
   CanArmPlant& arm() { return *arm_; }
@@ -87,6 +93,7 @@ class SimPlant {
   RobotModel model_;
   std::unique_ptr<World> world_;
   std::unique_ptr<CanArmPlant> arm_;
+  ArmPlant* external_arm_ = nullptr;
   std::unique_ptr<SimBackend> backend_;
   std::unique_ptr<CandumpWriter> can_log_;
   std::unique_ptr<CandumpBusLogger> can_logger_;
@@ -144,6 +151,10 @@ struct ScenarioDescription {
   std::optional<double> metrics_height_m;
   /// When set, the arm's CAN traffic is written here as a candump log.
   std::string can_log_path;
+  /// When set (not owned), the arm joint is this plant instead of the simulated
+  /// motor (SimPlant's external_arm; `run --arm-bus socketcan:IFACE`). The
+  /// plant logs its own traffic: can_log_path must then be empty.
+  ArmPlant* external_arm = nullptr;
   /// Ends the run early when non-zero (a signal handler's flag; LoopOptions::stop_flag).
   const volatile std::sig_atomic_t* stop_flag = nullptr;
 };

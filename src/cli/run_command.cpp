@@ -12,7 +12,9 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "hil/socketcan_arm_plant.hpp"
 #include "locoman/config/config_node.hpp"
+#include "locoman/config/robot_config.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/core/tick.hpp"
 #include "locoman/mission/mission.hpp"
@@ -204,7 +206,12 @@ int runCommand(int argc, char** argv) {
             {
                 {"controller", "NAME",
                  "locomanip | baseline | fixed_force (default: locomanip when the mission has an object or a door)", ""},
-                {"arm-bus", "BUS", "sim (the simulated motor on the virtual bus)", "sim"},
+                {"arm-bus", "BUS",
+                 "sim (the simulated motor on the virtual bus) | socketcan:IFACE (the motor on that interface, a real "
+                 "one or `locoman sim-motor`; the simulated arm joint follows it; implies --realtime)", "sim"},
+                {"reply-wait-us", "US",
+                 "socketcan: longest wait for the motor's reply after each send; above 1000 a slow host stretches "
+                 "cycles instead of missing replies", "900"},
                 {"realtime", "", "pace the loop at 1 kHz on the monotonic clock", ""},
                 {"set", "PATH=VALUE",
                  "override a mission value (phases.2.lift_time_s=0.5, world.boxes.0.mass_kg=8) or a config value "
@@ -243,6 +250,8 @@ int runCommand(int argc, char** argv) {
   PoseConfig pose_cfg;
   MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
+  std::string arm_iface;  // empty: the simulated motor on the virtual bus
+  long reply_wait_us = 0;
   try {
     const std::vector<ConfigOverride> all = parseConfigOverrides(args.getAll("set"));
     const std::vector<ConfigOverride> rest = overridesNotUnder(all, kOwnConfigKeys);
@@ -264,9 +273,14 @@ int runCommand(int argc, char** argv) {
     const bool manipulates = !mission.world.boxes.empty() || mission.world.door.enabled;
     variant = args.get("controller").empty() ? (manipulates ? MissionVariant::kLocoManip : MissionVariant::kBaseline)
                                              : missionVariantFromName(args.get("controller"));
-    if (args.get("arm-bus") != "sim")
-      throw Error("--arm-bus '" + args.get("arm-bus") +
-                  "': only 'sim' is available in this build (the SocketCAN arm for missions is not built yet)");
+    const std::string bus = args.get("arm-bus");
+    const std::string prefix = "socketcan:";
+    if (bus.compare(0, prefix.size(), prefix) == 0 && bus.size() > prefix.size())
+      arm_iface = bus.substr(prefix.size());
+    else if (bus != "sim")
+      throw Error("--arm-bus '" + bus + "': expected sim or socketcan:IFACE (e.g. socketcan:vcan0)");
+    reply_wait_us = args.getInt("reply-wait-us");
+    if (reply_wait_us < 0 || reply_wait_us > 50000) throw Error("--reply-wait-us must be in [0, 50000]");
     d.files.robot = mission.configs.robot;
     d.files.robot_overrides = robot_o;
     d.files.arm_driver = mission.configs.arm_driver;
@@ -293,10 +307,34 @@ int runCommand(int argc, char** argv) {
     return kExitBadInput;
   }
 
-  d.can_log_path = out->partialPath("can.log");
+  // --arm-bus socketcan:IFACE: the motor on that bus, the simulated joint follows it (hil/socketcan_arm_plant.hpp).
+  std::unique_ptr<SocketCanBus> arm_bus;
+  std::unique_ptr<hil::SocketCanArmPlant> arm_plant;
+  if (!arm_iface.empty()) {
+    try {
+      const ActuatorConfig act = loadRobotConfig(mission.configs.robot, d.files.robot_overrides).arm.actuator;
+      SocketCanOptions so;
+      so.interface = arm_iface;
+      so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
+      arm_bus = std::make_unique<SocketCanBus>(so);
+      hil::SocketCanArmPlantOptions po;
+      po.backend.reply_id = static_cast<std::uint32_t>(act.master_id);
+      po.backend.reply_wait_ns = reply_wait_us * 1000;
+      po.backend.can_log_path = out->partialPath("can.log");
+      po.start_q_rad = d.locomotion->start.com_arm_q_rad;
+      arm_plant = std::make_unique<hil::SocketCanArmPlant>(*arm_bus, act, po);
+    } catch (const Error& e) {
+      std::cerr << "locoman run: error: --arm-bus " << args.get("arm-bus") << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    d.external_arm = arm_plant.get();
+  } else {
+    d.can_log_path = out->partialPath("can.log");
+  }
   d.seconds = max_seconds;
+  // Ctrl-C / SIGTERM is an operator abort, an input of the cycle: the mission
+  // goes to its safe stop, the arm motor is disabled, the outputs say aborted.
   installStopSignals();
-  d.stop_flag = stopFlag();
   d.make_controller = [&](const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
                           const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
     return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
@@ -319,7 +357,8 @@ int runCommand(int argc, char** argv) {
 
   std::cout << "mission " << mission.name << " (" << mission_path << "), controller " << missionVariantName(variant)
             << ", " << mission.phases.size() << " phases\n";
-  const bool realtime = args.flag("realtime");
+  const bool realtime = args.flag("realtime") || arm_plant != nullptr;
+  bool stop_requested = false;
   std::vector<std::int64_t> tick_ns;
   tick_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
   std::uint64_t overruns = 0;
@@ -330,12 +369,17 @@ int runCommand(int argc, char** argv) {
   std::uint64_t ticks = 0, end_tick = 0;
   bool ended = false;
   while (ticks < s.ticks()) {
+    if (!stop_requested && *stopFlag()) {
+      stop_requested = true;
+      OperatorCommand c = s.plant().backend().operatorCommand();
+      c.stop = true;
+      s.plant().backend().setOperatorCommand(c);
+    }
     const std::int64_t t0 = monotonicClockNs();
     if (!s.runTicks(1)) break;
     const std::int64_t t1 = monotonicClockNs();
     tick_ns.push_back(t1 - t0);
     ++ticks;
-    if (s.loop().stopped()) break;
     const MissionStatus st = mc.missionState().status;
     if (!ended && st != MissionStatus::kRunning && st != MissionStatus::kNotStarted) {
       ended = true;
@@ -353,7 +397,7 @@ int runCommand(int argc, char** argv) {
     }
   }
   printer.done();
-  const bool aborted = s.loop().stopped();
+  const bool aborted = stop_requested;
   const MissionState& ms = mc.missionState();
   const bool success = ms.status == MissionStatus::kSucceeded && !aborted;
 
@@ -400,6 +444,23 @@ int runCommand(int argc, char** argv) {
   if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
   view.write(out->partialPath("view.json"));
   s.plant().closeCanLog();
+  if (arm_plant) {
+    const hil::SocketCanArmBackendStats& bs = arm_plant->backend().stats();
+    report.setNote("arm_bus", "socketcan:" + arm_iface);
+    report.setMetric("arm_bus_frames_sent", static_cast<double>(bs.frames_sent));
+    report.setMetric("arm_bus_frames_received", static_cast<double>(bs.frames_received));
+    report.setMetric("arm_bus_send_failures", static_cast<double>(bs.send_failures));
+    report.setMetric("arm_bus_reply_timeouts", static_cast<double>(bs.reply_timeouts));
+    report.setMetric("arm_bus_rx_overflow", static_cast<double>(bs.rx_overflow + arm_plant->rxOverflow()));
+    report.setMetric("arm_motor_replies_decoded", static_cast<double>(arm_plant->repliesDecoded()));
+    try {
+      arm_plant->backend().flushLog();
+    } catch (const Error& e) {
+      std::cerr << "locoman run: can.log: " << e.what() << "\n";
+    }
+  } else {
+    report.setNote("arm_bus", "sim");
+  }
   report.write(*out);
 
   std::cout << "mission " << mission.name << ": " << (success ? "succeeded" : (aborted ? "ABORTED" : "FAILED"))

@@ -6,6 +6,7 @@
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/core/rotation.hpp"
+#include "locoman/core/tick.hpp"
 #include "locoman/pose/pose_nlp.hpp"
 
 namespace locoman {
@@ -21,8 +22,15 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.arm_kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
   c.arm_kd_nms_per_rad = a.getDouble("kd_nms_per_rad", 0.0, 5.0);
   c.damped_hold_kd_nms_per_rad = a.getDouble("damped_hold_kd_nms_per_rad", 0.0, 5.0);
+  c.arm_stow_q_rad = a.getDouble("stow_q_rad", -1.2, 1.9);
+  c.arm_stow_speed_radps = a.getDouble("stow_speed_radps", 0.05, 10.0);
+  const ConfigNode re = root.child("reach");
+  c.reach_integral_gain_per_s = re.getDouble("integral_gain_per_s", 0.0, 20.0);
+  c.reach_correction_max_m = re.getDouble("correction_max_m", 0.0, 0.2);
+  c.reach_clearance_m = re.getDouble("clearance_m", 0.0, 0.05);
   const ConfigNode s = root.child("safe_stop");
   c.sit_height_m = s.getDouble("sit_height_m", 0.05, 0.6);
+  c.abort_arm_disable_ticks = static_cast<int>(std::lround(s.getDouble("abort_arm_disable_s", 0.0, 10.0) / kTickSeconds));
   const ConfigNode po = root.child("pose");
   c.com_height_ref_m = po.getDouble("com_height_ref_m", 0.0, 1.0);
   root.finish();
@@ -200,10 +208,25 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
   }
   const double mass = heldMass();
   switch (r.arm) {
-    case ArmMode::kReach:
+    case ArmMode::kReach: {
+      // The link's tip is a hemisphere of the link radius: resting on a top
+      // face at the link's angle to the horizontal, the gripper point is
+      // r (1 - sin(angle)) above it. Aim there (plus a clearance), so the tip
+      // arrives instead of landing short and dragging on the face.
+      const double r_link = model_.config().arm.link_radius_m;
+      const double angle = std::clamp(obs.arm_q_rad + in.base.rpy_rad.y(), 0.0, 0.5 * M_PI);
+      const Vec3 target = r.grasp_point_m + Vec3(0.0, 0.0, r_link * (1.0 - std::sin(angle)) + config_.reach_clearance_m);
+      // Integral action on what remains (slow horizontal trunk tracking, the
+      // arm PD's steady-state error): the target given to the pose
+      // optimisation moves by the accumulated error, bounded.
+      const double period_s = static_cast<double>(config_.planning_period_ticks) * tick_s;
+      reach_correction_m_ += config_.reach_integral_gain_per_s * period_s * (target - obs.gripper_position_m);
+      const double n = reach_correction_m_.norm();
+      if (n > config_.reach_correction_max_m) reach_correction_m_ *= config_.reach_correction_max_m / n;
       job.has_task = false;
-      job.static_target_m = r.grasp_point_m;
+      job.static_target_m = target + reach_correction_m_;
       break;
+    }
     case ArmMode::kLift:
     case ArmMode::kPlace: {
       job.has_task = true;
@@ -340,6 +363,35 @@ void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
   }
 }
 
+void MissionController::stowArm(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& g) {
+  // The arm is wherever it was when the mission began (a motor that was off
+  // hangs); a reach that starts hanging pushes the object away. Without an
+  // object, the arm moves to its stow angle at a bounded rate and holds it.
+  const PhaseRequest& r = request_;
+  const ArmDriver* arm = armDriver();
+  const bool joint_known = !arm || arm->joint().valid;
+  if (r.arm != ArmMode::kHold || r.paused || mission_state_.held_object >= 0 || !joint_known) {
+    stow_start_tick_ = -1;
+    return;
+  }
+  if (stow_start_tick_ < 0) {
+    stow_start_tick_ = static_cast<std::int64_t>(in.tick);
+    stow_start_q_rad_ = obs.arm_q_rad;
+  }
+  const double tick_s = config().tick_s;
+  const double T = std::max(std::abs(config_.arm_stow_q_rad - stow_start_q_rad_) / config_.arm_stow_speed_radps, tick_s);
+  const double t = static_cast<double>(in.tick - static_cast<std::uint64_t>(stow_start_tick_)) * tick_s;
+  double q = 0.0, qd = 0.0;
+  minimumJerkProfile(stow_start_q_rad_, config_.arm_stow_q_rad, T, t, q, qd);
+  g.arm.hold = false;
+  g.arm.q_rad = q;
+  g.arm.qd_radps = qd;
+  g.arm.tau_ff_nm = 0.0;
+  g.arm.has_gains = true;
+  g.arm.kp_nm_per_rad = config_.arm_kp_nm_per_rad;
+  g.arm.kd_nms_per_rad = config_.arm_kd_nms_per_rad;
+}
+
 void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const MissionObservation obs = observe(in);
   request_ = update(mission_, in.tick, obs, mission_state_);
@@ -353,6 +405,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     // Where the gripper is when the motion starts: a held object moves rigidly with it.
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
     motion_start_arm_q_rad_ = obs.arm_q_rad;
+    reach_correction_m_ = Vec3::Zero();
     pipeline_->invalidate();
   }
 
@@ -391,6 +444,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   }
   g.arm.enable = true;
   g.arm.hold = true;
+  stowArm(in, obs, g);
 
   const bool manip = manipulating(r);
   if (manip) {
@@ -411,6 +465,12 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     g.arm.kd_nms_per_rad = config_.damped_hold_kd_nms_per_rad;
     g.has_body_reference = false;
     g.has_manipulation_force = false;
+  }
+  // Operator abort: after the damped hold has let a loaded arm settle, the
+  // motor is disabled the safe way (the driver: zero command, exit motor mode).
+  if (r.status == MissionStatus::kAborted) {
+    if (aborted_at_tick_ < 0) aborted_at_tick_ = static_cast<std::int64_t>(in.tick);
+    if (static_cast<std::int64_t>(in.tick) >= aborted_at_tick_ + config_.abort_arm_disable_ticks) g.arm.enable = false;
   }
   goal = g;
   gripper = r.gripper == MissionGripper::kClose ? GripperCommand::kClose : GripperCommand::kOpen;

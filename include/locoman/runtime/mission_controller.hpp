@@ -29,7 +29,8 @@
 ///
 /// Safe stop (docs/faults.md): arm damped hold (kp 0), legs stand still at the
 /// stop height, or sit down (height safe_stop.sit_height_m) when standing is
-/// no longer possible.
+/// no longer possible. After an operator abort the arm motor is disabled
+/// (zero command, exit motor mode) safe_stop.abort_arm_disable_s later.
 ///
 /// CycleOutput::phase is the mission phase index; phaseCount() = "done",
 /// phaseCount() + 1 = "safe_stop" (phaseNames()).
@@ -63,7 +64,13 @@ struct MissionControllerConfig {
   double arm_kp_nm_per_rad = 80.0;       ///< arm tracking gains while manipulating
   double arm_kd_nms_per_rad = 2.5;
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only
+  double arm_stow_q_rad = 0.0;           ///< arm angle without an object (hold phases), reached at
+  double arm_stow_speed_radps = 1.0;     ///< about this mean rate (minimum-jerk)
+  double reach_integral_gain_per_s = 1.0;  ///< reach: target += gain * dt * (grasp point - gripper)
+  double reach_correction_max_m = 0.03;    ///< bound of that correction
+  double reach_clearance_m = 0.005;        ///< reach: the tip's aim above its resting height on the face
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
+  int abort_arm_disable_ticks = 500;     ///< operator abort: damped hold this long, then the arm motor is disabled
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
 };
 MissionControllerConfig loadMissionControllerConfig(const std::string& path);
@@ -98,6 +105,7 @@ class MissionController final : public CoreController {
   void armPlanningCycle(const CycleInput& in, const MissionObservation& obs);
   void applyPlan(const CycleInput& in, LocomotionGoal& goal);
   double heldMass() const;
+  void stowArm(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& g);
   Vec3 gripperWorld(const CycleInput& in, double arm_q) const;
 
   const RobotModel& model_;
@@ -114,6 +122,10 @@ class MissionController final : public CoreController {
   std::uint64_t motion_start_tick_ = 0;   ///< tick the current manipulation motion began
   Vec3 motion_start_gripper_m_ = Vec3::Zero();
   double motion_start_arm_q_rad_ = 0.0;
+  std::int64_t aborted_at_tick_ = -1;     ///< first tick of an operator abort (-1: none)
+  std::int64_t stow_start_tick_ = -1;     ///< start of the current stow motion (-1: not stowing)
+  double stow_start_q_rad_ = 0.0;
+  Vec3 reach_correction_m_ = Vec3::Zero();  ///< reach: accumulated gripper error (integral action)
   MissionDiagnostics diag_;
 };
 
