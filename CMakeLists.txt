@@ -183,6 +183,15 @@ add_test(NAME viewer_test
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900)
 
+# The paper's cheapest claims (issue 9): E1, E2 at 8 kg with both controllers, E3 at 0.25 s with both
+# variants, E5; each verdict must be the one config/missions/experiments/plan.yaml records.
+add_test(NAME experiment_claims_test
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/run_experiments.py --binary $<TARGET_FILE:locoman>
+          --quick --only E1,E2,E3,E5 --check --no-plots --jobs 2 --out ${CMAKE_BINARY_DIR}/experiment_claims
+          --doc ${CMAKE_BINARY_DIR}/experiment_claims/results.md
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(experiment_claims_test PROPERTIES LABELS integration TIMEOUT 900)
+
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
 file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)
 foreach(t ${hil_test_srcs})

@@ -9,6 +9,12 @@ from the runs' summary.json and timeseries.csv; nothing is typed by hand.
 
 Usage: tests/experiments/run_experiments.py [--quick] [--jobs N] [--only E1,E3]
          [--binary build/locoman] [--out out/experiments] [--doc docs/results.md]
+         [--check] [--no-plots]
+
+--check (the claim tests of `make test`): every experiment run must reach the
+verdict plan.yaml records for it (`expected: reproduced` or `not_reproduced`);
+a claim that starts to hold or stops holding fails the check until the plan
+(and so docs/results.md) says so. Exit code 1 on any mismatch.
 Debian packages: python3, python3-matplotlib, python3-yaml (make deps).
 """
 
@@ -268,13 +274,32 @@ def plot_experiment(exp, rs, fig_dir):
     return files
 
 
-def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick):
+def check_claims(plan, results):
+    """Compares each run experiment's verdict with plan.yaml's `expected`; returns the mismatches."""
+    bad = []
+    for exp in plan["experiments"]:
+        if not any(r["exp"] == exp["id"] for r in results):
+            continue
+        verdict, why = VERDICTS[exp["id"]](results, exp.get("pass", {}))
+        expected = str(exp.get("expected", "")).replace("_", " ")
+        ok = verdict == expected
+        print(f"{'ok  ' if ok else 'FAIL'} {exp['id']}: {verdict} (plan.yaml expects {expected or 'nothing'}): {why}")
+        if not ok:
+            bad.append(exp["id"])
+    return bad
+
+
+def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True):
     os.makedirs(fig_dir, exist_ok=True)
     lines = ["# Results: the paper's experiments in our simulator", "",
              "Written by `make experiments` (tests/experiments/run_experiments.py) from the runs' "
              "summary.json and timeseries.csv; do not edit by hand.", "",
              f"Run: {len(results)} missions in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
              f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}.", "",
+             "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: E1, "
+             "E2 at its quick point with both controllers, E3 at 0.25 s with both variants, E5): each "
+             "verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
+             "claim that starts or stops holding fails the test until the plan says so.", "",
              "## Pass criteria", ""]
     for exp in plan["experiments"]:
         lines.append(f"- **{exp['id']}** ({exp['title']}): {exp['criterion']}")
@@ -303,7 +328,7 @@ def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick):
             lines.append(f"- {r['id']} failed: {reason}")
         if failed:
             lines.append("")
-        for path in plot_experiment(exp, rs, fig_dir):
+        for path in (plot_experiment(exp, rs, fig_dir) if plots else []):
             rel = os.path.relpath(path, os.path.dirname(doc_path))
             lines += [f"![{exp['id']}]({rel})", ""]
     with open(doc_path, "w") as f:
@@ -319,6 +344,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--only", default="")
     ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points")
+    ap.add_argument("--check", action="store_true", help="fail unless every verdict is plan.yaml's expected one")
+    ap.add_argument("--no-plots", action="store_true", help="write the report without plots")
     args = ap.parse_args()
     plan = load_plan(args.plan)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
@@ -334,9 +361,16 @@ def main():
     order = {j["id"]: i for i, j in enumerate(jobs)}
     results.sort(key=lambda r: order[r["id"]])
     elapsed = time.monotonic() - t0
+    os.makedirs(os.path.dirname(os.path.abspath(args.doc)), exist_ok=True)
     write_report(plan, results, args.doc, os.path.join(os.path.dirname(args.doc), "results"), elapsed,
-                 args.jobs, args.quick)
+                 args.jobs, args.quick, plots=not args.no_plots)
     print(f"wrote {args.doc} ({len(results)} runs, {elapsed:.0f} s)")
+    if args.check:
+        bad = check_claims(plan, results)
+        if bad:
+            print("claim check FAILED for " + ", ".join(bad))
+            return 1
+        print("claim check passed")
     return 0
 
 

@@ -1,9 +1,13 @@
 # The paper's experiments E1-E6 (shared reference section 1) as runs of
 # `locoman run`: mission file, controllers, sweep points (`--set` overrides).
 # Read by tests/experiments/run_experiments.py (make experiments), which
-# writes docs/results.md. `pass:` holds each verdict's numbers.
+# writes docs/results.md. `pass:` holds each verdict's numbers; `expected:`
+# the verdict this build reaches (reproduced | not_reproduced), checked by the
+# claim test of `make test` (run_experiments.py --quick --check) for E1, E2
+# (its quick point, both controllers), E3 (0.25 s, both variants) and E5.
 experiments:
   - id: E1
+    expected: not_reproduced
     finding: "Half of the claim holds: the pitch error is 0.42 of the baseline's, the CoM height error only 0.64. The loco-manipulation run's errors are measured against its own pose-optimisation references, which change every planning cycle (33 ticks, published at a fixed latency) without interpolation between consecutive plans; the height error peaks at those steps. Next: blend consecutive plans."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
@@ -12,6 +16,7 @@ experiments:
     controllers: [locomanip, baseline]
     pass: {max_ratio: 0.5}
   - id: E2
+    expected: not_reproduced
     finding: "Lifts of 4 kg and more end in a fall during the lift: the trunk pitches nose-down past the abort limit while the arm saturates (feed-forward plus PD reach the 48 N m limit) and the object swings; the object planner's lower force bound (0 N) then lets it drop. Not yet diagnosed to the end: suspected the arm's fixed-joint grasp offset and the pose optimisation's gripper target when the trunk is pitched."
     title: payload sweep 1-10 kg, lifted and carried
     claim: the baseline MPC fails with objects heavier than 5 kg; the proposed controller lifts and carries 8 kg
@@ -32,6 +37,7 @@ experiments:
     quick_points: [8kg]
     pass: {locomanip_must_carry: 8kg}
   - id: E3
+    expected: not_reproduced
     finding: "Both variants finish the 0.25 s lift of 10 kg but with pitch errors of 0.45-0.56 rad, the planner variant not better than the fixed force: the heavy-load problem of E2 dominates."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
@@ -45,6 +51,7 @@ experiments:
     quick_points: [0.25s]
     pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
   - id: E4
+    expected: not_reproduced
     finding: "The reach to the low box's grasp point (0.06 m above the ground) times out in the grasp phase for every preset: the arm and trunk do not bring the gripper within the 3 cm reach tolerance (not yet diagnosed: the hip-height band of the pose optimisation may keep the trunk too high). The presets' pose order itself is shown by tests/unit/pose_optimizer_test.cpp (CoM squat 0.273 < mixed 0.327 < pitch 0.338 m)."
     title: low-object pick with the four pose-weight presets
     claim: the weights give a baseline, a squatted, a pitched and a mixed pose; all complete the lift
@@ -58,6 +65,7 @@ experiments:
       - {label: mixed, set: [pose.pose.preset=mixed]}
     pass: {}
   - id: E5
+    expected: not_reproduced
     finding: "The door phases are not built to the end: the object planner's door task exists (tests/unit/planner_sim_door_test.cpp), but the mission controller does not yet plan the gripper's path on the handle and the door, so the open_door phase holds and times out."
     title: open a heavy, resistant hinged door
     claim: turn the handle by body roll, then push the door open, collision-free with the frame
@@ -66,6 +74,7 @@ experiments:
     controllers: [locomanip]
     pass: {min_angle_deg: 60}
   - id: E6
+    expected: not_reproduced
     finding: "Fails like E2 (falls during the 8 kg lift) before the carry starts."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
