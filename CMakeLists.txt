@@ -10,6 +10,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2")
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# Every Eigen matrix starts at zero: `std::array<Vec3, N> a{}` and `Vec3 v;` are
+# otherwise uninitialised, and a value read before it is written would make a
+# run depend on stack garbage (replay must be bit-exact). One rule for every
+# target, so no translation unit disagrees about Eigen's constructors.
+add_compile_definitions(EIGEN_INITIALIZE_MATRICES_BY_ZERO)
 
 option(LOCOMAN_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 # libFuzzer targets (tests/fuzz/*_fuzz.cpp, clang only): everything is built
