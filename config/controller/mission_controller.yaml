@@ -4,12 +4,22 @@
 planning:
   period_ticks: 33          # a planning cycle (planner -> pose) every 33 ticks: about 30 Hz (paper)
   latency_ticks: 33         # its result is applied this many ticks after its start (fixed: replay-exact)
+  blend_ticks: 33           # a new plan takes over from the one in use linearly over this many ticks (no reference steps)
   hooks_per_slice: 2        # Ipopt hook points (iteration end, Hessian, trial point) per tick: the work of one slice
 arm:
   kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
   kd_nms_per_rad: 2.5
   damped_hold_kd_nms_per_rad: 3.0   # safe stop: damping only, no stiffness
+carry:
+  # Walking with a held object (locomanip, fixed_force): the footholds step
+  # around the CoM of robot and object, a shift of m / (M + m) times the
+  # object's lead over the robot's CoM (8 kg: about 0.17 m), at most this.
+  foothold_shift_max_m: 0.2
 safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
+  # Static balance: the CoM of robot + held object (8 kg at the gripper moves it
+  # about 0.19 m forward) kept this far inside the feet's rectangle, a bound on
+  # p_r x, y of every knot (-1: off, the paper's free x-y).
+  support_margin_m: 0.06

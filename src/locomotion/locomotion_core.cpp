@@ -159,7 +159,7 @@ void LocomotionCore::step(const LocomotionInput& in, const LocomotionGoal& goal,
       if (std::abs(e_yaw) <= loco_.start.max_yaw_lag_rad) s.yaw_des = yaw + e_yaw;
     }
     const BaseKinematics base = kinematicsOf(in.base);
-    updateFootholds(in, base, referenceHeight(goalHeight(goal, 0), in.tick));
+    updateFootholds(in, goal, base, referenceHeight(goalHeight(goal, 0), in.tick));
 
     std::array<bool, kNumLegs> contact{};
     for (int leg = 0; leg < kNumLegs; ++leg) contact[leg] = s.gait.inStance(leg);
@@ -318,8 +318,16 @@ double LocomotionCore::referenceHeight(double target_height_m, std::uint64_t tic
   return s_.start_height_m + x * (target_height_m - s_.start_height_m) + s_.height_offset_m;
 }
 
-void LocomotionCore::updateFootholds(const LocomotionInput& in, const BaseKinematics& base, double height_m) {
+Vec3 LocomotionCore::footholdShift(const LocomotionGoal& goal) {
+  const Vec3& d = goal.foothold_shift_body_m;
+  if (!std::isfinite(d.x()) || !std::isfinite(d.y())) return Vec3::Zero();
+  return Vec3(d.x(), d.y(), 0.0);
+}
+
+void LocomotionCore::updateFootholds(const LocomotionInput& in, const LocomotionGoal& goal, const BaseKinematics& base,
+                                     double height_m) {
   State& s = s_;
+  const Vec3 shift = footholdShift(goal);
   const Vec3 v_cmd_world = yawRotate(in.base.rpy_rad.z(), s.cmd.x(), s.cmd.y());
   const double swing_s = static_cast<double>(s.gait.swingTicks()) * loco_.tick_s;
   const double stance_s = static_cast<double>(s.gait.stanceTicks()) * loco_.tick_s;
@@ -335,7 +343,7 @@ void LocomotionCore::updateFootholds(const LocomotionInput& in, const BaseKinema
       s.swing[leg].start(legs_.footPositionWorld(leg, q, base), loco_.swing.height_m, swing_s);
     }
     FootholdInput f;
-    f.shoulder_m = base.position_m + base.R * shoulder_body_[leg];
+    f.shoulder_m = base.position_m + base.R * (shoulder_body_[leg] + shift);
     f.base_position_m = base.position_m;
     f.base_velocity_mps = base.velocity_mps;
     f.command_velocity_mps = v_cmd_world;
@@ -446,7 +454,7 @@ void LocomotionCore::buildMpcInput(const LocomotionInput& in, const LocomotionGo
       } else if (c && swings_seen >= 1 && !(swings_seen == 1 && swinging_now)) {
         // A later step: the neutral point under the reference shoulder on the path (without the body offset).
         const MpcState& r = m.reference[k];
-        const Vec3 sh = shoulder_body_[leg] - com;  // reference positions are CoM positions
+        const Vec3 sh = shoulder_body_[leg] + footholdShift(goal) - com;  // reference positions are CoM positions
         const Vec3 path = r.position_m - body_offset[k];
         foot = Vec3(path.x(), path.y(), foot_z) + yawRotate(r.rpy_rad.z(), sh.x(), sh.y());
       }

@@ -143,4 +143,24 @@ Vec3 RobotModel::armJacobianWorld(const BasePose& pose, double q_arm) const {
   return rotationFromEuler(pose.rpy_rad) * armJacobianInBody(q_arm);
 }
 
+Vec3 RobotModel::armHingeWorld(const BasePose& pose) const {
+  return pose.position_m + rotationFromEuler(pose.rpy_rad) * armMount();
+}
+
+Vec3 RobotModel::armAxisWorld(const BasePose& pose) const {
+  return rotationFromEuler(pose.rpy_rad) * Vec3(0.0, 1.0, 0.0);
+}
+
+double RobotModel::armAngleToward(const BasePose& pose, const Vec3& point_world) const {
+  const Vec3 d = rotationFromEuler(pose.rpy_rad).transpose() * (point_world - armHingeWorld(pose));
+  // gripper = mount + L [cos q, 0, -sin q] (body frame)
+  const double q = std::atan2(-d.z(), d.x());
+  return std::clamp(q, config_.arm.joint_min_rad, config_.arm.joint_max_rad);
+}
+
+double RobotModel::armTorqueForForceAt(const BasePose& pose, const Vec3& point_world,
+                                       const Vec3& force_world_n) const {
+  return armAxisWorld(pose).dot((point_world - armHingeWorld(pose)).cross(force_world_n));
+}
+
 }  // namespace locoman

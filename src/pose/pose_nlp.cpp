@@ -106,11 +106,17 @@ void PoseNlp::setInput(const PoseInput& in) {
     throw Error("PoseNlp: num_obstacles " + std::to_string(in.num_obstacles) + " outside 0.." +
                 std::to_string(kPoseMaxObstacles));
   if (!finite(in.com_offset_legs_body_m)) throw Error("PoseNlp: non-finite CoM offset");
+  if (!(in.held_mass_kg >= 0.0) || !std::isfinite(in.held_mass_kg) || !finite(in.held_com_offset_m))
+    throw Error("PoseNlp: held mass must be finite and >= 0, its CoM offset finite");
   for (int k = 0; k < in.num_knots; ++k) {
     const PoseKnotInput& c = in.knots[k];
     if (!finite(c.gripper_target_m) || !finite(c.force_n) || !std::isfinite(c.com_height_ref_m) ||
         !finite(c.rpy_ref_rad) || !std::isfinite(c.roll_target_rad) || !std::isfinite(c.ground_height_m))
       throw Error("PoseNlp: knot " + std::to_string(k) + " has a non-finite value");
+    if (in.has_support && !(c.support_min_x_m <= c.support_max_x_m && c.support_min_y_m <= c.support_max_y_m &&
+                            std::isfinite(c.support_min_x_m) && std::isfinite(c.support_max_x_m) &&
+                            std::isfinite(c.support_min_y_m) && std::isfinite(c.support_max_y_m)))
+      throw Error("PoseNlp: knot " + std::to_string(k) + " needs a finite support region with min <= max");
   }
   for (int o = 0; o < in.num_obstacles; ++o) {
     const PoseObstacle& ob = in.obstacles[o];
@@ -188,6 +194,15 @@ void PoseNlp::bounds(int k, double* x_l, double* x_u, double* g_l, double* g_u) 
   x_u[kTh + 2] = c.rpy_ref_rad.z() + config_.yaw_deviation_rad;
   x_l[kQ] = q_min_;
   x_u[kQ] = q_max_;
+  if (in_.has_support) {
+    // Static balance: (M p_r + m X_obj) / (M + m) in the support region, X_obj = target + offset (fixed by eq. Xe).
+    const double M = model_.totalMass(), m = in_.held_mass_kg;
+    const Vec3 obj = c.gripper_target_m + in_.held_com_offset_m;
+    x_l[0] = ((M + m) * c.support_min_x_m - m * obj.x()) / M;
+    x_u[0] = ((M + m) * c.support_max_x_m - m * obj.x()) / M;
+    x_l[1] = ((M + m) * c.support_min_y_m - m * obj.y()) / M;
+    x_u[1] = ((M + m) * c.support_max_y_m - m * obj.y()) / M;
+  }
   int r = 0;
   for (int leg = 0; leg < kNumLegs; ++leg, ++r) {
     g_l[r] = c.ground_height_m + config_.hip_height_min_m;

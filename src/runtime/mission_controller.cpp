@@ -17,6 +17,7 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.planning_period_ticks = p.getInt("period_ticks", 1, 1000);
   c.planning_latency_ticks = p.getInt("latency_ticks", 2, 1000);
   c.planning_hooks_per_slice = p.getInt("hooks_per_slice", 1, 100);
+  c.plan_blend_ticks = p.getInt("blend_ticks", 0, 1000);
   const ConfigNode a = root.child("arm");
   c.arm_kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
   c.arm_kd_nms_per_rad = a.getDouble("kd_nms_per_rad", 0.0, 5.0);
@@ -25,6 +26,8 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.sit_height_m = s.getDouble("sit_height_m", 0.05, 0.6);
   const ConfigNode po = root.child("pose");
   c.com_height_ref_m = po.getDouble("com_height_ref_m", 0.0, 1.0);
+  c.support_margin_m = po.getDouble("support_margin_m", -1.0, 0.5);
+  c.foothold_shift_max_m = root.child("carry").getDouble("foothold_shift_max_m", 0.0, 0.3);
   root.finish();
   return c;
 }
@@ -167,6 +170,57 @@ double MissionController::heldMass() const {
   return mission_.world.boxes[static_cast<std::size_t>(i)].mass_kg;
 }
 
+void MissionController::setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const {
+  if (config_.support_margin_m < 0.0) return;  // static-balance bound off
+  const MpcConfig& mpc = mpcConfig();
+  // The feet as they stand, in the yaw-aligned frame about their centroid.
+  BaseKinematics base;
+  base.position_m = in.base.position_m;
+  base.R = rotationFromEuler(in.base.rpy_rad);
+  std::array<Vec3, kNumLegs> feet{};
+  Vec3 centre = Vec3::Zero();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vec3 q(in.q_rad[leg * 3], in.q_rad[leg * 3 + 1], in.q_rad[leg * 3 + 2]);
+    feet[static_cast<std::size_t>(leg)] = legController().footPositionWorld(leg, q, base);
+    centre += feet[static_cast<std::size_t>(leg)] / static_cast<double>(kNumLegs);
+  }
+  const double yaw = in.base.rpy_rad.z();
+  const double c = std::cos(yaw), sn = std::sin(yaw);
+  double hx = 0.0, hy = 0.0;
+  for (const Vec3& f : feet) {
+    const Vec3 d = f - centre;
+    hx = std::max(hx, std::abs(c * d.x() + sn * d.y()));
+    hy = std::max(hy, std::abs(-sn * d.x() + c * d.y()));
+  }
+  hx = std::max(0.0, hx - config_.support_margin_m);
+  hy = std::max(0.0, hy - config_.support_margin_m);
+  // The largest world-aligned box inside that yawed rectangle: |c| a + |s| b <= hx, |s| a + |c| b <= hy.
+  const double ac = std::abs(c), as = std::abs(sn), det = ac * ac - as * as;
+  double a = hx, b = hy;
+  if (as > 1e-9) {
+    a = det > 1e-6 ? (ac * hx - as * hy) / det : 0.0;
+    b = det > 1e-6 ? (ac * hy - as * hx) / det : 0.0;
+    if (a <= 0.0 || b <= 0.0) a = b = std::min(hx, hy) / (ac + as);
+  }
+  pi.has_support = true;
+  const int held = mission_state_.held_object;
+  if (held >= 0 && held < static_cast<int>(mission_.world.boxes.size()) && variant_ != MissionVariant::kBaseline) {
+    // The baseline knows nothing of the object (as its MPC): its balance bound is the robot's alone.
+    pi.held_mass_kg = mission_.world.boxes[static_cast<std::size_t>(held)].mass_kg;
+    pi.held_com_offset_m = in.objects[static_cast<std::size_t>(held)].position_m - obs.gripper_position_m;
+  }
+  // The region moves with the base while walking (footholds follow the trunk).
+  const Vec3 v(in.base.velocity_mps.x(), in.base.velocity_mps.y(), 0.0);
+  for (int k = 0; k < pi.num_knots; ++k) {
+    PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
+    const Vec3 ck = centre + v * ((k + 1) * mpc.dt_s);
+    kn.support_min_x_m = ck.x() - a;
+    kn.support_max_x_m = ck.x() + a;
+    kn.support_min_y_m = ck.y() - b;
+    kn.support_max_y_m = ck.y() + b;
+  }
+}
+
 void MissionController::armPlanningCycle(const CycleInput& in, const MissionObservation& obs) {
   const PhaseRequest& r = request_;
   const MpcConfig& mpc = mpcConfig();
@@ -188,6 +242,7 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
     kn.rpy_ref_rad = Vec3(0.0, 0.0, in.base.rpy_rad.z());
     kn.ground_height_m = ground;
   }
+  setSupportRegion(in, obs, pi);
   const int obj = r.object;
   const bool have_obj = obj >= 0 && obj < static_cast<int>(mission_.world.boxes.size());
   Vec3 grasp = r.grasp_point_m;
@@ -259,12 +314,9 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
   pipeline_->start(job, in.tick);
 }
 
-void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
-  const ManipulationPlan& p = pipeline_->published();
+void MissionController::samplePlan(const ManipulationPlan& p, const CycleInput& in, PlanSample& out) const {
   const MpcConfig& mpc = mpcConfig();
-  const double tick_s = config().tick_s;
-  if (!p.valid || p.num_knots <= 0) return;
-  const double tau_s = static_cast<double>(in.tick - p.base_tick) * tick_s;
+  const double tau_s = static_cast<double>(in.tick - p.base_tick) * config().tick_s;
   const Vec3 p_des = core().state().p_des;
   const double yaw = in.base.rpy_rad.z();
   auto knotAt = [&](double t_s, double& w) {
@@ -274,14 +326,13 @@ void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
     w = x - j;
     return j;
   };
-  goal.has_body_reference = true;
   for (int k = 0; k < mpc.horizon; ++k) {
     double w = 0.0;
     const int j = knotAt(tau_s + (k + 1) * mpc.dt_s, w);
     const int j1 = std::min(j + 1, p.num_knots - 1);
     const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
     const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
-    BodyReference& br = goal.body[static_cast<std::size_t>(k)];
+    BodyReference& br = out.body[static_cast<std::size_t>(k)];
     br.height_m = lerp(a.trunk_position_m.z(), b.trunk_position_m.z(), w) - core().groundZ();
     br.roll_rad = lerp(a.rpy_rad.x(), b.rpy_rad.x(), w);
     br.pitch_rad = lerp(a.rpy_rad.y(), b.rpy_rad.y(), w);
@@ -291,40 +342,129 @@ void MissionController::applyPlan(const CycleInput& in, LocomotionGoal& goal) {
     const double dy = lerp(a.trunk_position_m.y(), b.trunk_position_m.y(), w) - p_des.y();
     br.offset_x_m = std::cos(yaw) * dx + std::sin(yaw) * dy;
     br.offset_y_m = -std::sin(yaw) * dx + std::cos(yaw) * dy;
-    const Vec3 f = w * p.force_on_robot_world_n[static_cast<std::size_t>(j1)] +
-                   (1.0 - w) * p.force_on_robot_world_n[static_cast<std::size_t>(j)];
-    goal.manipulation_force_world_n[static_cast<std::size_t>(k)] = f;
+    out.force_on_robot_n[static_cast<std::size_t>(k)] =
+        w * p.force_on_robot_world_n[static_cast<std::size_t>(j1)] +
+        (1.0 - w) * p.force_on_robot_world_n[static_cast<std::size_t>(j)];
+    out.gripper_m[static_cast<std::size_t>(k)] = (1.0 - w) * a.gripper_m + w * b.gripper_m;
   }
-  // eq:fm_constr: the known manipulation force, unless the baseline (no object in the MPC).
-  const bool held = mission_state_.held_object >= 0;
-  goal.has_manipulation_force = held && variant_ != MissionVariant::kBaseline;
-  goal.manipulation_point = ManipulationPoint::kGripper;
-
-  // Arm: q from the pose at this instant, feed-forward tau = J_arm^T f (on the object).
   double w = 0.0;
   const int j = knotAt(tau_s, w);
   const int j1 = std::min(j + 1, p.num_knots - 1);
   const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
   const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
+  out.arm_q_rad = lerp(a.arm_q_rad, b.arm_q_rad, w);
+  out.arm_qd_radps = j == j1 ? 0.0 : (b.arm_q_rad - a.arm_q_rad) / p.dt_s;
+  out.gripper_now_m = (1.0 - w) * a.gripper_m + w * b.gripper_m;
+  out.gripper_velocity_mps = j == j1 ? Vec3(Vec3::Zero()) : Vec3((b.gripper_m - a.gripper_m) / p.dt_s);
+  out.force_on_robot_now_n = w * p.force_on_robot_world_n[static_cast<std::size_t>(j1)] +
+                             (1.0 - w) * p.force_on_robot_world_n[static_cast<std::size_t>(j)];
+}
+
+void MissionController::blendSample(const PlanSample& from, double w, int horizon, PlanSample& to) {
+  auto mix = [w](double a, double b) { return a + (b - a) * w; };
+  for (std::size_t k = 0; k < static_cast<std::size_t>(horizon); ++k) {
+    BodyReference& b = to.body[k];
+    const BodyReference& a = from.body[k];
+    b.height_m = mix(a.height_m, b.height_m);
+    b.roll_rad = mix(a.roll_rad, b.roll_rad);
+    b.pitch_rad = mix(a.pitch_rad, b.pitch_rad);
+    b.yaw_offset_rad = mix(a.yaw_offset_rad, b.yaw_offset_rad);
+    b.offset_x_m = mix(a.offset_x_m, b.offset_x_m);
+    b.offset_y_m = mix(a.offset_y_m, b.offset_y_m);
+    to.force_on_robot_n[k] = from.force_on_robot_n[k] + (to.force_on_robot_n[k] - from.force_on_robot_n[k]) * w;
+    to.gripper_m[k] = from.gripper_m[k] + (to.gripper_m[k] - from.gripper_m[k]) * w;
+  }
+  to.arm_q_rad = mix(from.arm_q_rad, to.arm_q_rad);
+  to.arm_qd_radps = mix(from.arm_qd_radps, to.arm_qd_radps);
+  to.gripper_now_m = from.gripper_now_m + (to.gripper_now_m - from.gripper_now_m) * w;
+  to.gripper_velocity_mps = from.gripper_velocity_mps + (to.gripper_velocity_mps - from.gripper_velocity_mps) * w;
+  to.force_on_robot_now_n = from.force_on_robot_now_n + (to.force_on_robot_now_n - from.force_on_robot_now_n) * w;
+}
+
+void MissionController::applyPlan(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& goal) {
+  const ManipulationPlan& pub = pipeline_->published();
+  if (pub.valid && pub.num_knots > 0 && (!active_plan_.valid || pub.base_tick != active_plan_.base_tick)) {
+    // A new plan: the one in use until now is blended out over blend_ticks (no step in the references).
+    previous_plan_ = active_plan_;
+    active_plan_ = pub;
+    active_since_tick_ = in.tick;
+  }
+  const ManipulationPlan& p = active_plan_;
+  const MpcConfig& mpc = mpcConfig();
+  const double tick_s = config().tick_s;
+  if (!p.valid || p.num_knots <= 0) return;
+  PlanSample& s = sample_;
+  samplePlan(p, in, s);
+  const auto since = static_cast<double>(in.tick - active_since_tick_);
+  if (previous_plan_.valid && previous_plan_.num_knots > 0 && config_.plan_blend_ticks > 0 &&
+      since < config_.plan_blend_ticks) {
+    samplePlan(previous_plan_, in, previous_sample_);
+    blendSample(previous_sample_, since / config_.plan_blend_ticks, mpc.horizon, s);
+  }
+  BasePose base;
+  base.position_m = in.base.position_m;
+  base.rpy_rad = in.base.rpy_rad;
+
+  goal.has_body_reference = true;
+  for (int k = 0; k < mpc.horizon; ++k) {
+    goal.body[static_cast<std::size_t>(k)] = s.body[static_cast<std::size_t>(k)];
+    goal.manipulation_force_world_n[static_cast<std::size_t>(k)] = s.force_on_robot_n[static_cast<std::size_t>(k)];
+  }
+  // eq:fm_constr: the known manipulation force, unless the baseline (no object in the MPC).
+  const int held_index = mission_state_.held_object;
+  const bool held = held_index >= 0 && held_index < static_cast<int>(mission_.world.boxes.size()) &&
+                    static_cast<std::size_t>(held_index) < in.objects.size();
+  goal.has_manipulation_force = held && variant_ != MissionVariant::kBaseline;
+  // The held object is fixed to the gripper at its grasp point; its weight and
+  // inertia act at its centre of mass, which sits off the gripper point (a box
+  // held at its top face: below it, and ahead of it once the arm has turned it).
+  Vec3 object_com = obs.gripper_position_m;
+  if (held) object_com = in.objects[static_cast<std::size_t>(held_index)].position_m;
+  const Vec3 com_from_gripper = object_com - obs.gripper_position_m;
+  goal.manipulation_point = held ? ManipulationPoint::kGiven : ManipulationPoint::kGripper;
+  if (held && variant_ != MissionVariant::kBaseline) {
+    // Walking with the load: the feet step around the CoM of robot and load
+    // (8 kg at the gripper puts it about 0.17 m ahead of the trunk's).
+    const Mat3 R = rotationFromEuler(in.base.rpy_rad);
+    const double m = heldMass(), M = model_.totalMass();
+    const Vec3 robot_com = legController().centerOfMassInBody(in.q_rad, obs.arm_q_rad);
+    const Vec3 d = (m / (M + m)) * (R.transpose() * (object_com - in.base.position_m) - robot_com);
+    Vec3 shift(d.x(), d.y(), 0.0);
+    const double n = shift.norm();
+    if (n > config_.foothold_shift_max_m && n > 0.0) shift *= config_.foothold_shift_max_m / n;
+    goal.foothold_shift_body_m = shift;
+  }
+  if (held) {
+    for (int k = 0; k < mpc.horizon; ++k)
+      goal.manipulation_point_world_m[static_cast<std::size_t>(k)] = s.gripper_m[static_cast<std::size_t>(k)] + com_from_gripper;
+  }
+
+  // Arm: the joint angle that puts the gripper on the plan's gripper point from
+  // the trunk pose as it is (a trunk lagging its reference does not carry the
+  // object off its path), feed-forward = the torque that applies the planned
+  // force at the held object's centre of mass (J_arm^T f_m for a force at the gripper).
   goal.arm.enable = true;
   goal.arm.hold = false;
-  goal.arm.q_rad = lerp(a.arm_q_rad, b.arm_q_rad, w);
-  goal.arm.qd_radps = (b.arm_q_rad - a.arm_q_rad) / p.dt_s;
-  if (j == j1) goal.arm.qd_radps = 0.0;
+  goal.arm.q_rad = s.arm_q_rad;
+  goal.arm.qd_radps = s.arm_qd_radps;
+  const bool cartesian = request_.arm == ArmMode::kReach || request_.arm == ArmMode::kLift ||
+                         request_.arm == ArmMode::kCarry || request_.arm == ArmMode::kPlace;
+  if (cartesian) {
+    goal.arm.q_rad = model_.armAngleToward(base, s.gripper_now_m);
+    const Vec3 J = model_.armJacobianWorld(base, goal.arm.q_rad);
+    const double jj = J.squaredNorm();
+    goal.arm.qd_radps = jj > 0.0 ? J.dot(s.gripper_velocity_mps) / jj : 0.0;
+  }
   goal.arm.has_gains = true;
   goal.arm.kp_nm_per_rad = config_.arm_kp_nm_per_rad;
   goal.arm.kd_nms_per_rad = config_.arm_kd_nms_per_rad;
   double tau_ff = 0.0;
   if (held) {
-    if (variant_ == MissionVariant::kBaseline) {
-      // The arm's own payload compensation: the static weight through J_arm^T.
-      BasePose bp;
-      bp.position_m = in.base.position_m;
-      bp.rpy_rad = in.base.rpy_rad;
-      tau_ff = model_.armJacobianWorld(bp, goal.arm.q_rad).dot(Vec3(0.0, 0.0, heldMass() * model_.gravity()));
-    } else {
-      tau_ff = lerp(a.arm_torque_nm, b.arm_torque_nm, w);
-    }
+    // The baseline's arm has its own payload compensation (the static weight);
+    // the others apply the planned force on the object (-f on the robot).
+    const Vec3 f_obj = variant_ == MissionVariant::kBaseline ? Vec3(0.0, 0.0, heldMass() * model_.gravity())
+                                                             : Vec3(-s.force_on_robot_now_n);
+    tau_ff = model_.armTorqueForForceAt(base, object_com, f_obj);
   }
   goal.arm.tau_ff_nm = tau_ff;
   if (request_.arm == ArmMode::kLift && request_.lift_by_arm_angle) {
@@ -398,7 +538,13 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     if ((in.tick - motion_start_tick_) % period == 0 && !pipeline_->busy()) armPlanningCycle(in, obs);
   }
   pipeline_->step(in.tick);
-  if (manip) applyPlan(in, g);
+  if (manip) {
+    applyPlan(in, obs, g);
+  } else {
+    // Out of manipulation: no old plan may come back in the next manipulating phase.
+    active_plan_.valid = false;
+    previous_plan_.valid = false;
+  }
 
   if (r.arm == ArmMode::kDampedHold || r.safe_stop != SafeStopKind::kNone) {
     g.arm.enable = true;

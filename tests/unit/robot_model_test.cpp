@@ -123,6 +123,28 @@ TEST(RobotModel, ArmKinematicsAndJacobians) {
             1e-12);
 }
 
+TEST(RobotModel, ArmInverseKinematicsAndTorqueAtAPoint) {
+  const BasePose pose{Vec3(0.4, -0.2, 0.38), Vec3(0.1, -0.2, 0.7)};
+  // A reachable point (a gripper point) gives its own angle back, also off the link length.
+  for (double q = -1.1; q <= 1.8; q += 0.29) {
+    const Vec3 g = model().gripperPositionWorld(pose, q);
+    EXPECT_NEAR(model().armAngleToward(pose, g), q, 1e-9);
+    const Vec3 hinge = model().armHingeWorld(pose);
+    EXPECT_NEAR(model().armAngleToward(pose, hinge + 1.7 * (g - hinge)), q, 1e-9);
+    // At the gripper the torque of a force is J_arm^T f.
+    const Vec3 f(3.0, -2.0, 70.0);
+    EXPECT_NEAR(model().armTorqueForForceAt(pose, g, f), model().armJacobianWorld(pose, q).dot(f), 1e-9);
+  }
+  // Out of the joint range: clamped (straight up is q = -pi/2 < -1.2).
+  const Vec3 up = model().armHingeWorld(pose) + rotationFromEuler(pose.rpy_rad) * Vec3(0.0, 0.0, 0.3);
+  EXPECT_DOUBLE_EQ(model().armAngleToward(pose, up), model().config().arm.joint_min_rad);
+  // A weight hanging below the hinge in the arm's plane needs no torque; ahead of it, a lifting one (q < 0 raises).
+  const BasePose level{Vec3(0.0, 0.0, 0.4), Vec3::Zero()};
+  const Vec3 hinge = model().armHingeWorld(level);
+  EXPECT_NEAR(model().armTorqueForForceAt(level, hinge - Vec3(0, 0, 0.3), Vec3(0, 0, 80.0)), 0.0, 1e-12);
+  EXPECT_NEAR(model().armTorqueForForceAt(level, hinge + Vec3(0.4, 0, -0.1), Vec3(0, 0, 80.0)), -32.0, 1e-9);
+}
+
 TEST(RobotModel, HipPositionsInWorld) {
   const BasePose pose{Vec3(1.0, 2.0, 0.4), Vec3(0.0, 0.2, M_PI / 2)};
   const auto hips = model().hipPositionsWorld(pose);

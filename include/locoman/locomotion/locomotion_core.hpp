@@ -164,7 +164,10 @@ class LocomotionCore {
   /// Goal height of step k (clamped), before the start ramp.
   double goalHeight(const LocomotionGoal& goal, int k) const;
   double referenceHeight(double target_height_m, std::uint64_t tick) const;
-  void updateFootholds(const LocomotionInput& in, const BaseKinematics& base, double height_m);
+  void updateFootholds(const LocomotionInput& in, const LocomotionGoal& goal, const BaseKinematics& base,
+                       double height_m);
+  /// The goal's foothold shift, horizontal (non-finite: none).
+  static Vec3 footholdShift(const LocomotionGoal& goal);
   void buildMpcInput(const LocomotionInput& in, const LocomotionGoal& goal, const BaseKinematics& base,
                      std::uint64_t tick);
   void runLegs(const LocomotionInput& in, const BaseKinematics& base, std::uint64_t tick, LocomotionOutput& out);

@@ -115,6 +115,11 @@ struct LocomotionGoal {
   ManipulationPoint manipulation_point = ManipulationPoint::kGripper;
   std::array<Vec3, kMpcMaxHorizon> manipulation_point_world_m{};  ///< kGiven only
 
+  /// Horizontal shift of the footholds' neutral points (under the shoulders),
+  /// body frame x, y (z ignored), m: walking with a heavy load ahead, the feet
+  /// step around the CoM of robot and load instead of the trunk's. Zero: none.
+  Vec3 foothold_shift_body_m = Vec3::Zero();
+
   /// Every vector zero (Eigen leaves a default-constructed vector uninitialised).
   LocomotionGoal() {
     for (Vec3& f : manipulation_force_world_n) f.setZero();

@@ -62,6 +62,19 @@ class RobotModel {
   Vec3 gripperPositionWorld(const BasePose& pose, double q_arm) const;
   /// d gripper_world / d q_arm.
   Vec3 armJacobianWorld(const BasePose& pose, double q_arm) const;
+  /// The arm's hinge point in the world.
+  Vec3 armHingeWorld(const BasePose& pose) const;
+  /// Unit axis of positive q_arm in the world (the body y axis): a point r on
+  /// the arm moves as d r / d q = axis x (r - hinge).
+  Vec3 armAxisWorld(const BasePose& pose) const;
+  /// Inverse kinematics of the one-joint arm: the angle whose gripper point is
+  /// closest to `point_world` for this base pose (the point's direction from
+  /// the hinge in the arm's plane), clamped to the joint limits.
+  double armAngleToward(const BasePose& pose, const Vec3& point_world) const;
+  /// Joint torque that applies `force_world_n` at `point_world`, a point rigidly
+  /// on the arm (or on a held object): tau = axis . ((point - hinge) x f); for
+  /// the gripper point this is J_arm^T f.
+  double armTorqueForForceAt(const BasePose& pose, const Vec3& point_world, const Vec3& force_world_n) const;
 
  private:
   RobotConfig config_;

@@ -60,11 +60,17 @@ struct MissionControllerConfig {
   int planning_period_ticks = 33;        ///< a planning cycle every this many ticks (about 30 Hz)
   int planning_latency_ticks = 33;       ///< its result is used this many ticks after its start
   int planning_hooks_per_slice = 2;      ///< Ipopt hook points per tick (a slice's work)
+  int plan_blend_ticks = 33;             ///< a new plan takes over from the last one linearly over this many ticks (0: at once)
   double arm_kp_nm_per_rad = 80.0;       ///< arm tracking gains while manipulating
   double arm_kd_nms_per_rad = 2.5;
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
+  /// Static balance of the pose optimisation: the CoM of robot and held object
+  /// stays this far inside the feet's rectangle (< 0: no bound).
+  double support_margin_m = 0.06;
+  /// Walking with a held load: the footholds shift under the CoM of robot and load, at most this far.
+  double foothold_shift_max_m = 0.2;
 };
 MissionControllerConfig loadMissionControllerConfig(const std::string& path);
 /// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).
@@ -96,7 +102,23 @@ class MissionController final : public CoreController {
   MissionObservation observe(const CycleInput& in) const;
   bool manipulating(const PhaseRequest& r) const;
   void armPlanningCycle(const CycleInput& in, const MissionObservation& obs);
-  void applyPlan(const CycleInput& in, LocomotionGoal& goal);
+  /// PoseInput's static-balance region from the feet (and the held object's mass and CoM offset).
+  void setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const;
+  /// One instant of a plan resampled at a tick: MPC-step references and the arm's target now.
+  struct PlanSample {
+    std::array<BodyReference, kMpcMaxHorizon> body{};
+    std::array<Vec3, kMpcMaxHorizon> force_on_robot_n{};  ///< per MPC step, world
+    std::array<Vec3, kMpcMaxHorizon> gripper_m{};         ///< planned gripper point per MPC step, world
+    double arm_q_rad = 0.0;                               ///< the pose optimisation's q_arm now
+    double arm_qd_radps = 0.0;
+    Vec3 gripper_now_m = Vec3::Zero();                    ///< planned gripper point now
+    Vec3 gripper_velocity_mps = Vec3::Zero();
+    Vec3 force_on_robot_now_n = Vec3::Zero();
+  };
+  void samplePlan(const ManipulationPlan& p, const CycleInput& in, PlanSample& out) const;
+  /// to = from + w (to - from), field by field (MPC steps 0 .. horizon - 1).
+  static void blendSample(const PlanSample& from, double w, int horizon, PlanSample& to);
+  void applyPlan(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& goal);
   double heldMass() const;
   Vec3 gripperWorld(const CycleInput& in, double arm_q) const;
 
@@ -114,6 +136,12 @@ class MissionController final : public CoreController {
   std::uint64_t motion_start_tick_ = 0;   ///< tick the current manipulation motion began
   Vec3 motion_start_gripper_m_ = Vec3::Zero();
   double motion_start_arm_q_rad_ = 0.0;
+  // The plan in use and the one it replaced (blended out over plan_blend_ticks).
+  ManipulationPlan active_plan_;
+  ManipulationPlan previous_plan_;
+  std::uint64_t active_since_tick_ = 0;
+  PlanSample sample_;            ///< scratch of applyPlan (no state across ticks)
+  PlanSample previous_sample_;   ///< scratch of applyPlan
   MissionDiagnostics diag_;
 };
 
