@@ -20,6 +20,8 @@ safe_stop:
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
   # Static balance: the CoM of robot + held object (8 kg at the gripper moves it
-  # about 0.19 m forward) kept this far inside the feet's rectangle, a bound on
-  # p_r x, y of every knot (-1: off, the paper's free x-y).
+  # about 0.19 m forward) kept this far inside the feet's rectangle, a range of
+  # p_r x, y of every knot (-1: off, the paper's free x-y) penalised outside by
+  # the weight (1 cm out costs as much as 1 cm of CoM height error at Q_p 1e4).
   support_margin_m: 0.06
+  support_weight_per_m2: 1.0e4

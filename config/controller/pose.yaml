@@ -1,7 +1,13 @@
 # Pose optimisation (paper eq. nlp_cost - fm; docs/pose.md). Loaded strictly
 # by loadPoseConfig (include/locoman/pose/pose_config.hpp).
 pose:
-  preset: mixed                 # baseline | squat | pitch | mixed (the weights below)
+  # baseline | squat | pitch | mixed (the weights below). The paper's lifts and
+  # carries (E1, E2, E6) hold CoM height and pitch: baseline. Under a heavy load
+  # the others trade pitch for arm torque (tau -> 0 with the arm vertical): with
+  # 8 kg the mixed preset pitches nose-up 0.2 rad while the gripper is below the
+  # hinge and flips to nose-down 0.3 rad once it rises above it, which tips the
+  # robot over its front feet (docs/results.md E2). E4 sets each preset.
+  preset: baseline
   # Cost eq. (nlp_cost): Q_p (p_rz - p_rz_ref)^2 + ||Theta - Theta_ref||^2_QTheta + Q_tau tau^2,
   # with Q_p in 1/m^2, Q_Theta on [roll, pitch, yaw] in 1/rad^2, Q_tau in 1/(N m)^2.
   # A 1 cm height error costs Q_p * 1e-4, a 0.1 rad pitch Q_Theta * 1e-2, 1 N m of

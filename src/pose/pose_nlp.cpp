@@ -106,8 +106,9 @@ void PoseNlp::setInput(const PoseInput& in) {
     throw Error("PoseNlp: num_obstacles " + std::to_string(in.num_obstacles) + " outside 0.." +
                 std::to_string(kPoseMaxObstacles));
   if (!finite(in.com_offset_legs_body_m)) throw Error("PoseNlp: non-finite CoM offset");
-  if (!(in.held_mass_kg >= 0.0) || !std::isfinite(in.held_mass_kg) || !finite(in.held_com_offset_m))
-    throw Error("PoseNlp: held mass must be finite and >= 0, its CoM offset finite");
+  if (!(in.held_mass_kg >= 0.0) || !std::isfinite(in.held_mass_kg) || !finite(in.held_com_offset_m) ||
+      !(in.support_weight >= 0.0) || !std::isfinite(in.support_weight))
+    throw Error("PoseNlp: held mass and support weight must be finite and >= 0, the CoM offset finite");
   for (int k = 0; k < in.num_knots; ++k) {
     const PoseKnotInput& c = in.knots[k];
     if (!finite(c.gripper_target_m) || !finite(c.force_n) || !std::isfinite(c.com_height_ref_m) ||
@@ -194,15 +195,6 @@ void PoseNlp::bounds(int k, double* x_l, double* x_u, double* g_l, double* g_u) 
   x_u[kTh + 2] = c.rpy_ref_rad.z() + config_.yaw_deviation_rad;
   x_l[kQ] = q_min_;
   x_u[kQ] = q_max_;
-  if (in_.has_support) {
-    // Static balance: (M p_r + m X_obj) / (M + m) in the support region, X_obj = target + offset (fixed by eq. Xe).
-    const double M = model_.totalMass(), m = in_.held_mass_kg;
-    const Vec3 obj = c.gripper_target_m + in_.held_com_offset_m;
-    x_l[0] = ((M + m) * c.support_min_x_m - m * obj.x()) / M;
-    x_u[0] = ((M + m) * c.support_max_x_m - m * obj.x()) / M;
-    x_l[1] = ((M + m) * c.support_min_y_m - m * obj.y()) / M;
-    x_u[1] = ((M + m) * c.support_max_y_m - m * obj.y()) / M;
-  }
   int r = 0;
   for (int leg = 0; leg < kNumLegs; ++leg, ++r) {
     g_l[r] = c.ground_height_m + config_.hip_height_min_m;
@@ -222,11 +214,36 @@ void PoseNlp::bounds(int k, double* x_l, double* x_u, double* g_l, double* g_u) 
     }
 }
 
+void PoseNlp::supportRange(int k, double* lo, double* hi) const {
+  // Static balance: (M p_r + m X_obj) / (M + m) in the support region, X_obj = target + offset (fixed by eq. Xe).
+  const PoseKnotInput& c = in_.knots[k];
+  const double M = model_.totalMass(), m = in_.held_mass_kg;
+  const Vec3 obj = c.gripper_target_m + in_.held_com_offset_m;
+  lo[0] = ((M + m) * c.support_min_x_m - m * obj.x()) / M;
+  hi[0] = ((M + m) * c.support_max_x_m - m * obj.x()) / M;
+  lo[1] = ((M + m) * c.support_min_y_m - m * obj.y()) / M;
+  hi[1] = ((M + m) * c.support_max_y_m - m * obj.y()) / M;
+}
+
+double PoseNlp::supportExcess(int k, const double* x, int axis) const {
+  double lo[2], hi[2];
+  supportRange(k, lo, hi);
+  if (x[axis] > hi[axis]) return x[axis] - hi[axis];
+  if (x[axis] < lo[axis]) return x[axis] - lo[axis];
+  return 0.0;
+}
+
 double PoseNlp::cost(int k, const double* x) const {
   const PoseKnotInput& c = in_.knots[k];
   const Rotations r = rotations(x);
   const double ez = x[2] - c.com_height_ref_m;
   double f = weights_.com_height * ez * ez;
+  if (in_.has_support) {
+    for (int a = 0; a < 2; ++a) {
+      const double e = supportExcess(k, x, a);
+      f += in_.support_weight * e * e;
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     const double e = x[kTh + i] - c.rpy_ref_rad[i];
     f += weights_.rpy[i] * e * e;
@@ -240,6 +257,8 @@ void PoseNlp::gradient(int k, const double* x, double* g) const {
   const Rotations r = rotations(x);
   for (int i = 0; i < kPoseVarsPerKnot; ++i) g[i] = 0.0;
   g[2] = 2.0 * weights_.com_height * (x[2] - c.com_height_ref_m);
+  if (in_.has_support)
+    for (int a = 0; a < 2; ++a) g[a] = 2.0 * in_.support_weight * supportExcess(k, x, a);
   for (int i = 0; i < 3; ++i) g[kTh + i] = 2.0 * weights_.rpy[i] * (x[kTh + i] - c.rpy_ref_rad[i]);
   // tau = f . R w(q)
   const double cq = std::cos(x[kQ]), sq = std::sin(x[kQ]);
@@ -369,6 +388,9 @@ void PoseNlp::hessianBlock(int k, const double* x, double obj_factor, const doub
   // Cost.
   if (obj_factor != 0.0) {
     H(2, 2) += obj_factor * 2.0 * weights_.com_height;
+    if (in_.has_support)
+      for (int a = 0; a < 2; ++a)
+        if (supportExcess(k, x, a) != 0.0) H(a, a) += obj_factor * 2.0 * in_.support_weight;
     for (int i = 0; i < 3; ++i) H(kTh + i, kTh + i) += obj_factor * 2.0 * weights_.rpy[i];
     const double cq = std::cos(x[kQ]), sq = std::sin(x[kQ]);
     const Vec3 w = cq * torque_b_ + sq * torque_d_, w1 = -sq * torque_b_ + cq * torque_d_;

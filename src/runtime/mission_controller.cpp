@@ -27,6 +27,7 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   const ConfigNode po = root.child("pose");
   c.com_height_ref_m = po.getDouble("com_height_ref_m", 0.0, 1.0);
   c.support_margin_m = po.getDouble("support_margin_m", -1.0, 0.5);
+  c.support_weight = po.getDouble("support_weight_per_m2", 0.0, 1.0e9);
   c.foothold_shift_max_m = root.child("carry").getDouble("foothold_shift_max_m", 0.0, 0.3);
   root.finish();
   return c;
@@ -203,6 +204,7 @@ void MissionController::setSupportRegion(const CycleInput& in, const MissionObse
     if (a <= 0.0 || b <= 0.0) a = b = std::min(hx, hy) / (ac + as);
   }
   pi.has_support = true;
+  pi.support_weight = config_.support_weight;
   const int held = mission_state_.held_object;
   if (held >= 0 && held < static_cast<int>(mission_.world.boxes.size()) && variant_ != MissionVariant::kBaseline) {
     // The baseline knows nothing of the object (as its MPC): its balance bound is the robot's alone.

@@ -141,8 +141,8 @@ void expectAllConstraintsHold(const PoseConfig& cfg, const PoseInput& in, const 
 
 TEST(PoseConfig, LoadsStrictlyWithPresets) {
   const PoseConfig c = config();
-  EXPECT_EQ(c.preset, PosePreset::kMixed);
-  EXPECT_EQ(c.weights.com_height, c.presets[static_cast<int>(PosePreset::kMixed)].com_height);
+  EXPECT_EQ(c.preset, PosePreset::kBaseline);
+  EXPECT_EQ(c.weights.com_height, c.presets[static_cast<int>(PosePreset::kBaseline)].com_height);
   // lower Q_p -> squat, lower Q_Theta (pitch) -> pitch
   EXPECT_LT(c.presets[1].com_height, c.presets[0].com_height);
   EXPECT_LT(c.presets[2].rpy.y(), c.presets[0].rpy.y());
@@ -159,7 +159,7 @@ TEST(PoseConfig, LoadsStrictlyWithPresets) {
     EXPECT_NE(std::string(e.what()).find("bogus_key"), std::string::npos) << e.what();
   }
   std::string bad = text;
-  bad.replace(bad.find("preset: mixed"), 13, "preset: crouch");
+  bad.replace(bad.find("preset: baseline"), 16, "preset: crouch");
   EXPECT_THROW(loadPoseConfigFromString(bad, "pose.yaml"), Error);
 }
 

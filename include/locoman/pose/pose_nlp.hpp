@@ -7,7 +7,8 @@
 /// Variables of a knot, x (kPoseVarsPerKnot = 10):
 ///   [p_r (3, CoM in world) | Theta = roll, pitch, yaw (3, ZYX) | q_arm | f_m (3, world)]
 /// Cost (eq. nlp_cost):
-///   Q_p (p_rz - p_rz_ref)^2 + sum_i Q_Theta,i (Theta_i - Theta_ref,i)^2 + Q_tau tau^2,
+///   Q_p (p_rz - p_rz_ref)^2 + sum_i Q_Theta,i (Theta_i - Theta_ref,i)^2 + Q_tau tau^2
+///   [+ Q_s |p_r,xy outside its static-balance range|^2 if PoseInput::has_support],
 ///   tau = J_arm^T f_m,  J_arm = d gripper_world / d q_arm = R(Theta) L [-sin q, 0, -cos q].
 /// Constraint rows of a knot, in this order:
 ///   4  hip heights   hip_z,i - ground in [hip_min, hip_max]              (eq. pz)
@@ -100,6 +101,10 @@ class PoseNlp {
   static PointEval evalPoint(const PointCoeffs& c, const Rotations& r, const double* x);
   static int pairIndex(int i, int j);
   double torque(const Rotations& r, const double* x) const;
+  /// p_r x, y range of the static-balance region of knot k (PoseInput::has_support).
+  void supportRange(int k, double* lo, double* hi) const;
+  /// p_r[axis] beyond that range (0 inside).
+  double supportExcess(int k, const double* x, int axis) const;
   void rebuildPoints();
 
   const RobotModel& model_;

@@ -37,9 +37,10 @@ struct PoseKnotInput {
   double roll_target_rad = 0.0;           ///< body roll (eq. Xe orientation) if PoseInput::constrain_roll
   double ground_height_m = 0.0;           ///< ground z below the hips (reference of eq. pz)
   /// Static balance (used if PoseInput::has_support): the horizontal centre of
-  /// mass of robot and held object, world x and y, within [min, max]; with the
-  /// held object at gripper_target_m + PoseInput::held_com_offset_m this is a
-  /// linear bound on p_r x, y (a variable bound, docs/pose.md).
+  /// mass of robot and held object, world x and y, kept within [min, max]; with
+  /// the held object at gripper_target_m + PoseInput::held_com_offset_m this is
+  /// a range of p_r x, y, penalised outside by support_weight (a soft bound: a
+  /// load too far out for it leaves the NLP feasible; docs/pose.md).
   double support_min_x_m = 0.0, support_max_x_m = 0.0;
   double support_min_y_m = 0.0, support_max_y_m = 0.0;
 };
@@ -69,6 +70,7 @@ struct PoseInput {
   bool constrain_roll = false;
   /// The static-balance bound of every knot (PoseKnotInput::support_*).
   bool has_support = false;
+  double support_weight = 0.0;                        ///< Q_s, 1/m^2, on p_r x, y outside the range
   double held_mass_kg = 0.0;                          ///< object held at the gripper (0: none)
   Vec3 held_com_offset_m = Vec3::Zero();              ///< its centre of mass from the gripper point, world
   int num_obstacles = 0;                              ///< 0 without a door

@@ -69,6 +69,7 @@ struct MissionControllerConfig {
   /// Static balance of the pose optimisation: the CoM of robot and held object
   /// stays this far inside the feet's rectangle (< 0: no bound).
   double support_margin_m = 0.06;
+  double support_weight = 1.0e4;         ///< its penalty outside, 1/m^2 (pose eq:nlp_cost units)
   /// Walking with a held load: the footholds shift under the CoM of robot and load, at most this far.
   double foothold_shift_max_m = 0.2;
 };
