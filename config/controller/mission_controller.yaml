@@ -10,6 +10,13 @@ arm:
   kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
   kd_nms_per_rad: 2.5
   damped_hold_kd_nms_per_rad: 3.0   # safe stop: damping only, no stiffness
+  # The object planner's vertical force on a held object is bounded by what the
+  # arm can hold: this fraction of the actuator's torque limit (robot file), less
+  # the link's weight, over the horizontal lever hinge -> object CoM (at least
+  # the minimum). 10 kg at 0.42 m needs 41 N m of the 48: the planner then
+  # plans no faster lift than the arm can make, and the MPC gets a force the arm delivers.
+  capacity_fraction: 0.9
+  capacity_min_lever_m: 0.05
 carry:
   # Walking with a held object (locomanip, fixed_force): the footholds step
   # around the CoM of robot and object, a shift of m / (M + m) times the

@@ -190,6 +190,9 @@ const char* ObjectModel::setupLift(const LiftTask& t, const PlannerConfig* cfg) 
     box_lo = Vec3(-cfg->lift_lateral_force_max_n, -cfg->lift_lateral_force_max_n, cfg->lift_vertical_force_min_n);
     box_hi = Vec3(cfg->lift_lateral_force_max_n, cfg->lift_lateral_force_max_n, cfg->lift_vertical_force_max_n);
   }
+  if (!finite(t.vertical_force_limit_n) || t.vertical_force_limit_n < 0.0)
+    return "lift: vertical_force_limit_n must be finite and >= 0";
+  if (t.vertical_force_limit_n > 0.0) box_hi.z() = std::max(box_lo.z(), std::min(box_hi.z(), t.vertical_force_limit_n));
   return nullptr;
 }
 
@@ -222,6 +225,9 @@ const char* ObjectModel::setupCarry(const CarryTask& t, const PlannerConfig* cfg
     box_lo = Vec3(-cfg->carry_lateral_force_max_n, -cfg->carry_lateral_force_max_n, cfg->carry_vertical_force_min_n);
     box_hi = Vec3(cfg->carry_lateral_force_max_n, cfg->carry_lateral_force_max_n, cfg->carry_vertical_force_max_n);
   }
+  if (!finite(t.vertical_force_limit_n) || t.vertical_force_limit_n < 0.0)
+    return "carry: vertical_force_limit_n must be finite and >= 0";
+  if (t.vertical_force_limit_n > 0.0) box_hi.z() = std::max(box_lo.z(), std::min(box_hi.z(), t.vertical_force_limit_n));
   return nullptr;
 }
 

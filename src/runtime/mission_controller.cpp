@@ -22,6 +22,8 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.arm_kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
   c.arm_kd_nms_per_rad = a.getDouble("kd_nms_per_rad", 0.0, 5.0);
   c.damped_hold_kd_nms_per_rad = a.getDouble("damped_hold_kd_nms_per_rad", 0.0, 5.0);
+  c.arm_capacity_fraction = a.getDouble("capacity_fraction", 0.0, 1.0);
+  c.arm_capacity_min_lever_m = a.getDouble("capacity_min_lever_m", 0.01, 1.0);
   const ConfigNode s = root.child("safe_stop");
   c.sit_height_m = s.getDouble("sit_height_m", 0.05, 0.6);
   const ConfigNode po = root.child("pose");
@@ -171,6 +173,25 @@ double MissionController::heldMass() const {
   return mission_.world.boxes[static_cast<std::size_t>(i)].mass_kg;
 }
 
+double MissionController::armLiftCapacity(const CycleInput& in, const MissionObservation& obs) const {
+  const int held = mission_state_.held_object;
+  if (held < 0 || held >= static_cast<int>(mission_.world.boxes.size()) || config_.arm_capacity_fraction <= 0.0)
+    return 0.0;
+  // The vertical force the arm can hold at the load's centre of mass: its
+  // torque limit (less the link's own weight) over the horizontal lever.
+  BasePose base;
+  base.position_m = in.base.position_m;
+  base.rpy_rad = in.base.rpy_rad;
+  const RobotConfig& rc = model_.config();
+  const double tau_max = config_.arm_capacity_fraction * rc.arm.actuator.torque_limit_nm;
+  const Vec3 hinge = model_.armHingeWorld(base);
+  const Vec3 grip = obs.gripper_position_m;
+  const double link_tau = rc.arm.link_mass_kg * model_.gravity() * 0.5 * std::hypot(grip.x() - hinge.x(), grip.y() - hinge.y());
+  const Vec3 com = in.objects[static_cast<std::size_t>(held)].position_m;
+  const double lever = std::max(std::hypot(com.x() - hinge.x(), com.y() - hinge.y()), config_.arm_capacity_min_lever_m);
+  return std::max(0.0, tau_max - link_tau) / lever;
+}
+
 void MissionController::setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const {
   if (config_.support_margin_m < 0.0) return;  // static-balance bound off
   const MpcConfig& mpc = mpcConfig();
@@ -285,6 +306,7 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
       // x_0 of eq:obj_dyn at the gripper (the held object is fixed to it), like the reference.
       t.height_m = mission_state_.held_object >= 0 ? obs.gripper_position_m.z() : grasp.z();
       t.velocity_mps = obj_vel.z();
+      t.vertical_force_limit_n = armLiftCapacity(in, obs);
       break;
     }
     case ArmMode::kCarry: {
@@ -294,11 +316,27 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
       t.mass_kg = mass > 0.0 ? mass : 0.1;
       t.position_world_m = grasp;
       t.velocity_world_mps = obj_vel;
+      t.vertical_force_limit_n = armLiftCapacity(in, obs);
       // The gripper rides with the trunk: its planned path follows the base's velocity.
       const Vec3 v(in.base.velocity_mps.x(), in.base.velocity_mps.y(), 0.0);
+      // Static balance: when the CoM of robot and object is outside the support
+      // region, robot and object shift together (the arm keeps its angle) until
+      // it is inside, ramped over the horizon.
+      const Vec3 robot_com = in.base.position_m + rotationFromEuler(in.base.rpy_rad) *
+                                                      legController().centerOfMassInBody(in.q_rad, arm_q);
+      const double M = model_.totalMass(), m = pi.held_mass_kg;
+      const Vec3 com_now = (M * robot_com + m * (grasp + pi.held_com_offset_m)) / (M + m);
       // Carried at the height it was lifted to (the height at the carry's start).
       for (int k = 0; k < mpc.horizon; ++k) {
-        Vec3 target = grasp + v * ((k + 1) * mpc.dt_s);
+        const double tk = (k + 1) * mpc.dt_s;
+        Vec3 target = grasp + v * tk;
+        if (pi.has_support) {
+          const PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
+          const Vec3 c = com_now + v * tk;
+          const double ramp = static_cast<double>(k + 1) / mpc.horizon;
+          target.x() += ramp * (std::clamp(c.x(), kn.support_min_x_m, kn.support_max_x_m) - c.x());
+          target.y() += ramp * (std::clamp(c.y(), kn.support_min_y_m, kn.support_max_y_m) - c.y());
+        }
         target.z() = motion_start_gripper_m_.z();
         t.gripper_target_world_m[static_cast<std::size_t>(k)] = target;
       }

@@ -48,6 +48,9 @@ struct LiftTask {
   double elapsed_s = 0.0;                  ///< time since the lift began (>= 0)
   double height_m = 0.0;                   ///< x_0: current grasp point height
   double velocity_mps = 0.0;               ///< x_0: current vertical speed
+  /// > 0: what the arm can lift (its torque limit over the load's lever); the
+  /// vertical force bound is at most this (never below the lower bound). 0: config only.
+  double vertical_force_limit_n = 0.0;
 };
 
 /// Carry a held object with the gripper while walking. Generalized
@@ -62,6 +65,7 @@ struct CarryTask {
   /// planned motion); reference velocities are their backward differences
   /// (step 0 against position_world_m).
   std::array<Vec3, kPlannerMaxHorizon> gripper_target_world_m{};
+  double vertical_force_limit_n = 0.0;     ///< as LiftTask::vertical_force_limit_n
 };
 
 /// The door's sub-phases: turn the latched handle, then push the door open.

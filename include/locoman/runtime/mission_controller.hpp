@@ -64,6 +64,10 @@ struct MissionControllerConfig {
   double arm_kp_nm_per_rad = 80.0;       ///< arm tracking gains while manipulating
   double arm_kd_nms_per_rad = 2.5;
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only
+  /// The planner's vertical force on a held object is bounded by what the arm
+  /// can hold: this fraction of its torque limit over the load's lever (0: off) ...
+  double arm_capacity_fraction = 0.9;
+  double arm_capacity_min_lever_m = 0.05;  ///< ... with the lever at least this
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
   /// Static balance of the pose optimisation: the CoM of robot and held object
@@ -103,6 +107,8 @@ class MissionController final : public CoreController {
   MissionObservation observe(const CycleInput& in) const;
   bool manipulating(const PhaseRequest& r) const;
   void armPlanningCycle(const CycleInput& in, const MissionObservation& obs);
+  /// The vertical force the arm can hold on the held object now (0: none held).
+  double armLiftCapacity(const CycleInput& in, const MissionObservation& obs) const;
   /// PoseInput's static-balance region from the feet (and the held object's mass and CoM offset).
   void setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const;
   /// One instant of a plan resampled at a tick: MPC-step references and the arm's target now.
