@@ -1,6 +1,7 @@
 // Whole missions through the locoman program (`locoman run`): the default
-// mission lifts and carries its box, a lift is deterministic, bad input
-// exits 2 before anything runs, and the door mission's state today.
+// mission lifts and carries its box, a lift is deterministic, the cheapest
+// claim checks of the paper's E1, E2 (8 kg) and E3 (0.25 s), bad input exits 2
+// before anything runs, and the door mission's state today.
 
 #include <gtest/gtest.h>
 
@@ -100,6 +101,33 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
   // The planning pipeline published its cycles and none ran late.
   EXPECT_GT(metric(sa, "planning_cycles_published"), 50.0);
   EXPECT_EQ(metric(sa, "planning_cycles_late"), 0.0);
+  // E1 (issue 8/9): the loco-manipulation controller's max CoM height and pitch
+  // errors are at most half the baseline's.
+  EXPECT_LE(metric(sa, "max_com_height_error_m"), 0.5 * metric(sc, "max_com_height_error_m"));
+  EXPECT_LE(metric(sa, "max_pitch_error_rad"), 0.5 * metric(sc, "max_pitch_error_rad"));
+}
+
+// E2 at 8 kg (the paper's payload, half the robot's weight class): lifted and
+// carried 2 m by locomanip. E3 at 0.25 s with 10 kg: the planner variant keeps
+// balance, the fixed quasi-static force shows at least twice its pitch error.
+TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
+  const RunResult e2 = runLocoman(
+      "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");
+  ASSERT_EQ(e2.exit_code, 0) << e2.output;
+  const std::string s2 = readFile("out/test/mission_e2_8kg/summary.json");
+  EXPECT_EQ(field(s2, "controller"), "locomanip");
+  EXPECT_GE(metric(s2, "object_max_rise_m"), 0.17);
+  EXPECT_GE(metric(s2, "object_carry_distance_m"), 1.8);
+  const RunResult p = runLocoman(
+      "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
+      "--out out/test/mission_e3_planner");
+  const RunResult f = runLocoman(
+      "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
+      "--controller fixed_force --out out/test/mission_e3_fixed");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  const std::string sp = readFile("out/test/mission_e3_planner/summary.json");
+  const std::string sf = readFile("out/test/mission_e3_fixed/summary.json");
+  if (f.exit_code == 0) EXPECT_GE(metric(sf, "max_pitch_error_rad"), 2.0 * metric(sp, "max_pitch_error_rad"));
 }
 
 TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {

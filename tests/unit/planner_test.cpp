@@ -309,6 +309,32 @@ TEST(ObjectPlanner, BoundsRespectedOnADynamicLift) {
   EXPECT_TRUE(hit_max);  // a 0.25 s lift of 20 kg asks for more than the bound
 }
 
+// The mission's arm capacity (torque limit over the load's lever) tightens the
+// vertical bound; a capacity below the lower bound leaves the lower bound; a
+// negative one is an error.
+TEST(ObjectPlanner, ArmCapacityBoundsTheVerticalForce) {
+  PlannerConfig cfg = config();
+  cfg.lift_vertical_force_max_n = 250.0;
+  ObjectPlanner planner(cfg, 10, 0.05, kG);
+  ObjectPlan plan;
+  ObjectTask t = liftTask(10.0, 0.1, 0.5, 0.25, 0.0, 0.1, 0.0);
+  t.lift.vertical_force_limit_n = 110.0;
+  ASSERT_TRUE(planner.solve(t, plan)) << plan.error;
+  bool hit = false;
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_LE(plan.force_on_object_world_n[k].z(), 110.0 + 1e-9);
+    hit = hit || plan.force_on_object_world_n[k].z() > 110.0 - 1e-6;
+  }
+  EXPECT_TRUE(hit);  // a 0.25 s lift of 10 kg needs more than 110 N
+  t.lift.vertical_force_limit_n = cfg.lift_vertical_force_min_n - 5.0;
+  if (t.lift.vertical_force_limit_n > 0.0) {
+    ASSERT_TRUE(planner.solve(t, plan)) << plan.error;
+    for (int k = 0; k < 10; ++k) EXPECT_NEAR(plan.force_on_object_world_n[k].z(), cfg.lift_vertical_force_min_n, 1e-6);
+  }
+  t.lift.vertical_force_limit_n = -1.0;
+  EXPECT_FALSE(planner.solve(t, plan));
+}
+
 // A door swinging into its open limit faster than the push-only gripper can
 // brake: infeasible. Before any plan the fallback is the quasi-static plan,
 // afterwards the last good plan shifted by one step.

@@ -163,6 +163,62 @@ TEST(PoseConfig, LoadsStrictlyWithPresets) {
   EXPECT_THROW(loadPoseConfigFromString(bad, "pose.yaml"), Error);
 }
 
+// The static-balance range: a held load ahead pushes p_r back; inside the
+// range the term is zero, outside its derivatives match central differences.
+TEST(PoseNlp, SupportPenaltyShiftsTheRobotBehindAHeldLoad) {
+  const PoseConfig cfg = config();
+  PoseInput in = liftInput(2, 0.0, 0.01, 8.0);
+  in.has_support = true;
+  in.support_weight = 1.0e4;
+  in.held_mass_kg = 8.0;
+  in.held_com_offset_m = Vec3(0.07, 0.0, -0.1);
+  for (int k = 0; k < in.num_knots; ++k) {
+    in.knots[k].support_min_x_m = -0.18;
+    in.knots[k].support_max_x_m = 0.18;
+    in.knots[k].support_min_y_m = -0.08;
+    in.knots[k].support_max_y_m = 0.08;
+  }
+  PoseNlp nlp(model(), cfg);
+  nlp.setInput(in);
+  double x[kPoseVarsPerKnot];
+  testPoint(0, x);
+  const double M = model().totalMass(), m = 8.0;
+  const double obj_x = in.knots[0].gripper_target_m.x() + 0.07;
+  const double hi = ((M + m) * 0.18 - m * obj_x) / M;
+  x[0] = hi - 0.01;  // inside: no support cost
+  x[1] = 0.0;
+  PoseInput off = in;
+  off.has_support = false;
+  PoseNlp plain(model(), cfg);
+  plain.setInput(off);
+  EXPECT_NEAR(nlp.cost(0, x), plain.cost(0, x), 1e-12);
+  x[0] = hi + 0.02;  // 2 cm beyond
+  EXPECT_NEAR(nlp.cost(0, x) - plain.cost(0, x), 1.0e4 * 0.02 * 0.02, 1e-9);
+  double grad[kPoseVarsPerKnot];
+  nlp.gradient(0, x, grad);
+  const double h = 1e-7;
+  double xp[kPoseVarsPerKnot], xm[kPoseVarsPerKnot];
+  std::memcpy(xp, x, sizeof x);
+  std::memcpy(xm, x, sizeof x);
+  xp[0] += h;
+  xm[0] -= h;
+  EXPECT_NEAR(grad[0], (nlp.cost(0, xp) - nlp.cost(0, xm)) / (2 * h), 1e-4);
+  std::vector<double> lambda(nlp.rowsPerKnot(), 0.0);
+  const MatX H = nlp.hessianDense(0, x, 1.0, lambda.data());
+  const MatX Hp = plain.hessianDense(0, x, 1.0, lambda.data());
+  EXPECT_NEAR(H(0, 0) - Hp(0, 0), 2.0e4, 1e-9);
+  // Solved with a stiff penalty: the whole-robot CoM sits at (or just beyond) the range, behind the load.
+  in.support_weight = 1.0e7;
+  PoseOptimizer opt(model(), cfg);
+  const PosePlan plan = opt.solve(in);
+  ASSERT_TRUE(poseStatusGood(plan.status)) << poseStatusName(plan.status);
+  PoseOptimizer free_opt(model(), cfg);
+  const PosePlan free_plan = free_opt.solve(off);
+  EXPECT_LT(plan.knots[0].com_position_m.x(), free_plan.knots[0].com_position_m.x() + 1e-9);
+  EXPECT_LT(plan.knots[0].com_position_m.x(), hi + 0.005);
+  EXPECT_LT(plan.knots[0].com_position_m.x(), free_plan.knots[0].com_position_m.x() - 0.02);
+}
+
 TEST(PoseNlp, AnalyticDerivativesMatchCentralDifferences) {
   const PoseConfig cfg = config();
   PoseNlp nlp(model(), cfg);
@@ -319,7 +375,11 @@ TEST(PoseOptimizer, PresetsGiveSquatPitchAndMixedPoses) {
 }
 
 TEST(PoseOptimizer, WarmReOptimizeMatchesColdSolve) {
-  const PoseConfig cfg = config();
+  // The mixed preset (a unique optimum on this floor-level lift; the baseline
+  // preset's arm has two nearly equal ones at the last knots).
+  PoseConfig cfg = config();
+  cfg.preset = PosePreset::kMixed;
+  cfg.weights = cfg.presets[static_cast<int>(PosePreset::kMixed)];
   for (PoseSolveMode mode : {PoseSolveMode::kStacked, PoseSolveMode::kPerKnot}) {
     PoseOptimizer warm(model(), cfg);
     warm.setMode(mode);
