@@ -14,8 +14,10 @@ arm:
   # arm can hold: this fraction of the actuator's torque limit (robot file), less
   # the link's weight, over the horizontal lever hinge -> object CoM (at least
   # the minimum). 10 kg at 0.42 m needs 41 N m of the 48: the planner then
-  # plans no faster lift than the arm can make, and the MPC gets a force the arm delivers.
-  capacity_fraction: 0.9
+  # plans no faster lift than the arm can make, and the MPC gets a force the arm
+  # delivers. 1.0, not less: at 0.9 the bound (98 N) fell below 10 kg's weight
+  # at the E3 arm angle and the plan let the box sink although the arm holds it.
+  capacity_fraction: 1.0
   capacity_min_lever_m: 0.05
 carry:
   # Walking with a held object (locomanip, fixed_force): the footholds step

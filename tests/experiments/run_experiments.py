@@ -294,8 +294,9 @@ def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick):
                          f"{fmt(metric(r, 'object_max_rise_m'), 3)} | {fmt(metric(r, 'time_to_complete_s'), 2)} | {r['exit']} |")
         verdict, why = VERDICTS[exp["id"]](results, exp.get("pass", {}))
         lines += ["", f"**Verdict: {verdict}.** {why}", ""]
-        if verdict != "reproduced" and exp.get("finding"):
-            lines += [f"Reason found: {exp['finding']}", ""]
+        if exp.get("finding"):
+            label = "Reason found" if verdict != "reproduced" else "Measured"
+            lines += [f"{label}: {exp['finding']}", ""]
         failed = [r for r in rs if not success(r)]
         for r in failed:
             s = r.get("summary") or {}

@@ -66,7 +66,7 @@ struct MissionControllerConfig {
   double damped_hold_kd_nms_per_rad = 3.0;  ///< safe stop: damping only
   /// The planner's vertical force on a held object is bounded by what the arm
   /// can hold: this fraction of its torque limit over the load's lever (0: off) ...
-  double arm_capacity_fraction = 0.9;
+  double arm_capacity_fraction = 1.0;
   double arm_capacity_min_lever_m = 0.05;  ///< ... with the lever at least this
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
