@@ -4,7 +4,7 @@
 # writes docs/results.md. `pass:` holds each verdict's numbers.
 experiments:
   - id: E1
-    finding: "Half of the claim holds: the pitch error is 0.42 of the baseline's, the CoM height error only 0.64. The loco-manipulation run's errors are measured against its own pose-optimisation references, which change every planning cycle (33 ticks, published at a fixed latency) without interpolation between consecutive plans; the height error peaks at those steps. Next: blend consecutive plans."
+    finding: "Both errors are well under half the baseline's (height 0.0016 vs 0.0099 m, pitch 0.017 vs 0.10 rad). What changed from the earlier 0.64 height ratio: consecutive plans are blended over a planning period (no reference step every 33 ticks), the arm follows the plan's gripper point by inverse kinematics from the measured trunk pose, and the held object's force acts at its centre of mass (feed-forward and MPC)."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
     criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
@@ -12,7 +12,7 @@ experiments:
     controllers: [locomanip, baseline]
     pass: {max_ratio: 0.5}
   - id: E2
-    finding: "Lifts of 4 kg and more end in a fall during the lift: the trunk pitches nose-down past the abort limit while the arm saturates (feed-forward plus PD reach the 48 N m limit) and the object swings; the object planner's lower force bound (0 N) then lets it drop. Not yet diagnosed to the end: suspected the arm's fixed-joint grasp offset and the pose optimisation's gripper target when the trunk is pitched."
+    finding: "locomanip lifts and carries 1-8 kg (8 kg: max errors 0.018 m, 0.17 rad); 9 and 10 kg are lifted but fall within 0.8 s of the carry's start (roll, pitch), beyond the paper's 8 kg. Sensitive to the arm-capacity margin: with mission_controller.arm.capacity_fraction 0.9 instead of 1.0 the 9 and 10 kg carries also succeed (and E3 reaches 2.2x), but the planner then lets the 10 kg box sink at E3's hold pose although the arm can hold it, so 1.0 is kept. The baseline carries up to 3 kg, falls in the place phase at 4 kg (roll) and during the carry from 5 kg (pitch): its MPC and pose optimisation know nothing of the object, so it neither leans back nor steps around the load's CoM (the paper: the baseline fails above 5 kg; ours fails from 4 kg). The earlier 8 kg falls had controller causes, now fixed: the arm's joint target came from the planned trunk pose while the trunk lagged (object dragged; the baseline missed the lift height at 2 kg for the same reason, not for a physical one); the pose optimisation, free in x-y, slid the trunk towards the load (now a static-balance range on the CoM of robot and object); the mixed pose preset pitched the trunk nose-down 0.3 rad with 8 kg once the gripper rose above the hinge (default preset now baseline, which holds height and pitch as the paper's lifts do); and walking with 8 kg ahead overloaded the front leg of each trot pair (the footholds now step around the CoM of robot and load). 8 kg at the arm's full reach needs about 35 N m of its 48 N m."
     title: payload sweep 1-10 kg, lifted and carried
     claim: the baseline MPC fails with objects heavier than 5 kg; the proposed controller lifts and carries 8 kg
     criterion: locomanip succeeds at 8 kg, and the baseline fails at some payload where locomanip succeeds (the sweep shows where each stops)
@@ -32,7 +32,7 @@ experiments:
     quick_points: [8kg]
     pass: {locomanip_must_carry: 8kg}
   - id: E3
-    finding: "Both variants finish the 0.25 s lift of 10 kg but with pitch errors of 0.45-0.56 rad, the planner variant not better than the fixed force: the heavy-load problem of E2 dominates."
+    finding: "Not reproduced at the paper's 2x: at 0.25 s both variants keep balance and finish, pitch errors 0.071 (planner) vs 0.135 rad (fixed force), 1.9x; at 0.5 s 0.073 vs 0.139; at 2 s both 0.03. Reason: the arm, not the MPC's force model, dominates. 10 kg at the target arm angle needs 43 of the actuator's 48 N m; the arm saturates for the whole 0.25 s and 0.5 s lifts (they take about 0.5 s whatever is commanded), so those two points are the same torque-limited lift. The planner's force is bounded by the arm's capacity (without that bound it planned 150 N the arm could not give and the robot fell); with it the box overshoots to 0.38 m and sags to 0.19 m before it settles at 0.31 m. With the fixed force the box oscillates between 0.14 and 0.43 m at about 1 Hz (the arm's PD, kp 80 / kd 2.5, is underdamped with 10 kg at 0.42 m; the replanned force damps it in the planner variant). The fixed-force variant degrades at 0.5 s (0.139 vs 0.034 rad at 2 s) but does not fail."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
     criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
@@ -66,7 +66,7 @@ experiments:
     controllers: [locomanip]
     pass: {min_angle_deg: 60}
   - id: E6
-    finding: "Fails like E2 (falls during the 8 kg lift) before the carry starts."
+    finding: "8 kg lifted and carried 3.59 m while trotting (max errors 0.018 m, 0.16 rad). It fell before: the front leg of each trot pair carried about 90 % of robot and load (the CoM of both sits 0.17 m ahead of the trunk's); the footholds now step around it (carry.foothold_shift_max_m)."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
     criterion: locomanip lifts the 8 kg box and carries it at least 3 m
