@@ -142,6 +142,37 @@ TEST(LocomotionCore, GoalFieldsReachTheMpcInput) {
   EXPECT_EQ(core.lastMpcInput().reference[0].rpy_rad.y(), 0.0);
 }
 
+// A foothold shift moves every planned foothold of a later or current swing by
+// the shift (body x forward here); feet on the ground stay where they are.
+TEST(LocomotionCore, FootholdShiftMovesThePlannedFootholds) {
+  Fixture f;
+  LocomotionCore plain(f.model, f.loco, f.mpc), shifted(f.model, f.loco, f.mpc);
+  LocomotionGoal goal = busyGoal();
+  goal.yaw_rate_radps = 0.0;
+  LocomotionGoal goal_shift = goal;
+  goal_shift.foothold_shift_body_m = Vec3(0.15, 0.0, 0.3);  // z is ignored
+  LocomotionOutput out;
+  for (std::uint64_t t = 0; t < 400; ++t) {
+    plain.step(f.standing(plain, t), goal, out);
+    shifted.step(f.standing(shifted, t), goal_shift, out);
+  }
+  const MpcInput& a = plain.lastMpcInput();
+  const MpcInput& b = shifted.lastMpcInput();
+  int moved = 0;
+  for (int k = 0; k < f.mpc.horizon; ++k)
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const Vec3 d = b.foot_position_world_m[k][leg] - a.foot_position_world_m[k][leg];
+      EXPECT_NEAR(d.z(), 0.0, 1e-9);
+      const double dxy = std::hypot(d.x(), d.y());
+      EXPECT_TRUE(dxy < 1e-3 || std::abs(dxy - 0.15) < 2e-3) << "k " << k << " leg " << leg << " moved " << dxy;
+      if (std::abs(dxy - 0.15) < 2e-3) {
+        ++moved;
+        EXPECT_GT(d.x(), 0.149);
+      }
+    }
+  EXPECT_GT(moved, 0);
+}
+
 TEST(LocomotionCore, StandModeIgnoresVelocityAndKeepsAllFeetDown) {
   Fixture f;
   LocomotionCore core(f.model, f.loco, f.mpc);
