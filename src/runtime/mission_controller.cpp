@@ -522,6 +522,8 @@ void MissionController::applyPlan(const CycleInput& in, const MissionObservation
 
 void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const MissionObservation obs = observe(in);
+  const bool was_arm_angle_lift = request_.arm == ArmMode::kLift && request_.lift_by_arm_angle;
+  const double lifted_arm_angle_rad = request_.lift_arm_angle_rad;
   request_ = update(mission_, in.tick, obs, mission_state_);
   const PhaseRequest& r = request_;
 
@@ -532,6 +534,10 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     motion_start_tick_ = in.tick;
     // Where the gripper is when the motion starts: a held object moves rigidly with it.
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
+    // After a lift to an arm angle (done within its tolerance, maybe still
+    // moving) the object is held where that angle puts it, not where it was.
+    if (was_arm_angle_lift && r.arm == ArmMode::kCarry)
+      motion_start_gripper_m_ = gripperWorld(in, lifted_arm_angle_rad);
     motion_start_arm_q_rad_ = obs.arm_q_rad;
     pipeline_->invalidate();
   }

@@ -109,8 +109,8 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
 
 // E2 at 8 kg (the paper's payload, half the robot's weight class): lifted and
 // carried 2 m by locomanip. E3 at 0.25 s with 10 kg: the planner variant keeps
-// balance and the fixed quasi-static force has the larger pitch error (the
-// paper's 2x is not reached here: 0.135 vs 0.071 rad, docs/results.md E3).
+// balance and the fixed quasi-static force shows at least twice its pitch error
+// (measured 0.143 vs 0.063 rad, docs/results.md E3).
 TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   const RunResult e2 = runLocoman(
       "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");
@@ -128,7 +128,7 @@ TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const std::string sp = readFile("out/test/mission_e3_planner/summary.json");
   const std::string sf = readFile("out/test/mission_e3_fixed/summary.json");
-  if (f.exit_code == 0) EXPECT_GE(metric(sf, "max_pitch_error_rad"), 1.5 * metric(sp, "max_pitch_error_rad"));
+  if (f.exit_code == 0) EXPECT_GE(metric(sf, "max_pitch_error_rad"), 2.0 * metric(sp, "max_pitch_error_rad"));
 }
 
 TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
