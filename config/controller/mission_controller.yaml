@@ -4,6 +4,7 @@
 planning:
   period_ticks: 33          # a planning cycle (planner -> pose) every 33 ticks: about 30 Hz (paper)
   latency_ticks: 33         # its result is applied this many ticks after its start (fixed: replay-exact)
+  blend_ticks: 33           # a new plan takes over from the one in use linearly over this many ticks (no reference steps)
   hooks_per_slice: 2        # Ipopt hook points (iteration end, Hessian, trial point) per tick: the work of one slice
 arm:
   kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
@@ -11,12 +12,32 @@ arm:
   damped_hold_kd_nms_per_rad: 3.0   # safe stop: damping only, no stiffness
   stow_q_rad: 0.0           # without an object the arm goes to this angle (0: forward) and holds it
   stow_speed_radps: 1.0     # mean rate of that motion (minimum-jerk): a hanging arm comes up in about 1.6 s
+  # The object planner's vertical force on a held object is bounded by what the
+  # arm can hold: this fraction of the actuator's torque limit (robot file), less
+  # the link's weight, over the horizontal lever hinge -> object CoM (at least
+  # the minimum). 10 kg at 0.42 m needs 41 N m of the 48: the planner then
+  # plans no faster lift than the arm can make, and the MPC gets a force the arm
+  # delivers. 1.0, not less: at 0.9 the bound (98 N) fell below 10 kg's weight
+  # at the E3 arm angle and the plan let the box sink although the arm holds it.
+  capacity_fraction: 1.0
+  capacity_min_lever_m: 0.05
 reach:                      # grasp / reach: the gripper to the grasp point (the centre of a top face)
   clearance_m: 0.005        # aim this far above the height at which the link's tip rests on the face
   integral_gain_per_s: 1.0  # the target moves by the remaining gripper error at this rate (1/s)...
   correction_max_m: 0.03    # ...by at most this far
+carry:
+  # Walking with a held object (locomanip, fixed_force): the footholds step
+  # around the CoM of robot and object, a shift of m / (M + m) times the
+  # object's lead over the robot's CoM (8 kg: about 0.17 m), at most this.
+  foothold_shift_max_m: 0.2
 safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
   abort_arm_disable_s: 0.5  # operator abort (Ctrl-C): damped arm hold this long, then the motor is disabled
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
+  # Static balance: the CoM of robot + held object (8 kg at the gripper moves it
+  # about 0.19 m forward) kept this far inside the feet's rectangle, a range of
+  # p_r x, y of every knot (-1: off, the paper's free x-y) penalised outside by
+  # the weight (1 cm out costs as much as 1 cm of CoM height error at Q_p 1e4).
+  support_margin_m: 0.06
+  support_weight_per_m2: 1.0e4
