@@ -47,7 +47,21 @@ phases:
     open_time_s: 0.3
   open_door:
     timeout_s: 30.0
-    angle_tolerance_rad: 0.05
+    angle_tolerance_rad: 0.05   # push success: door angle >= target_angle_rad - this
+    handle_tolerance_rad: 0.03  # turn success: handle angle >= handle_angle_rad - this
+    reach_tolerance_m: 0.04     # gripper point -> lever grasp point (close) / push reach point (push)
+    close_time_s: 0.3           # the gripper closes on the lever at least this long
+    lever_grasp_along_m: 0.06   # grasp point: from the lever's pivot toward its tip (the middle of a 0.12 m lever)
+    lever_grasp_standoff_m: 0.045   # ... and in front of the lever's axis: 3 cm clear of its 25 mm bar (attach: within 5 cm)
+    turn_time_s: 2.0            # handle turn profile (minimum jerk)
+    crack_angle_rad: 0.08       # door pushed open through the held handle (past the relatch angle) ...
+    crack_time_s: 1.5           # ... over this long, then the gripper lets go
+    release_time_s: 0.5         # the gripper opens at least this long
+    push_distance_from_hinge_m: 0.72  # push point on the door surface, from the hinge axis ...
+    push_height_m: 0.42         # ... and above the hinge base (below the handle lever)
+    push_standoff_m: 0.04       # the gripper first reaches this far in front of the push point
+    push_depth_m: 0.0           # pushing, the gripper target lies this far behind the surface (0: on it; > 0 presses, and the door then runs ahead of its profile)
+    push_time_s: 10.0           # door opening profile (minimum jerk)
   walk:
     timeout_s: 120.0            # must exceed the phase's duration_s
   wait:

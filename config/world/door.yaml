@@ -54,7 +54,7 @@ door:
     spring_nm_per_rad: 1.5            # return spring stiffness from the rest stop
     spring_preload_nm: 0.3            # holds the lever (0.18 N m gravity torque) on its rest stop
     damping_nms_per_rad: 0.02
-    limits_rad: [0.0, 0.9]
-    latch_angle_rad: 0.5              # the door is held shut until the handle is turned past this
+    limits_rad: [0.0, 0.6]            # rest stop, full turn (34 degrees)
+    latch_angle_rad: 0.28             # the door is held shut until the handle is turned past this (16 degrees)
     relatch: true
     relatch_door_angle_rad: 0.02

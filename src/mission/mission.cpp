@@ -153,6 +153,20 @@ void readTunables(const Reader& r, Phase& p) {
       break;
     case PhaseKind::kOpenDoor:
       r.positive("angle_tolerance_rad", 1.0, p.door.angle_tolerance_rad);
+      r.positive("handle_tolerance_rad", 1.0, p.door.handle_tolerance_rad);
+      r.positive("reach_tolerance_m", 0.5, p.door.reach_tolerance_m);
+      r.number("close_time_s", 0.0, kMaxTime_s, p.door.close_time_s);
+      r.number("lever_grasp_along_m", 0.0, 1.0, p.door.lever_grasp_along_m);
+      r.number("lever_grasp_standoff_m", 0.0, 0.5, p.door.lever_grasp_standoff_m);
+      r.positive("turn_time_s", kMaxTime_s, p.door.turn_time_s);
+      r.positive("crack_angle_rad", 1.0, p.door.crack_angle_rad);
+      r.positive("crack_time_s", kMaxTime_s, p.door.crack_time_s);
+      r.number("release_time_s", 0.0, kMaxTime_s, p.door.release_time_s);
+      r.positive("push_distance_from_hinge_m", 5.0, p.door.push_distance_from_hinge_m);
+      r.positive("push_height_m", 5.0, p.door.push_height_m);
+      r.number("push_standoff_m", 0.0, 0.5, p.door.push_standoff_m);
+      r.number("push_depth_m", 0.0, 0.1, p.door.push_depth_m);
+      r.positive("push_time_s", kMaxTime_s, p.door.push_time_s);
       break;
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
@@ -322,6 +336,24 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
                                            num(world.door.handle.max_rad) + "] rad");
         });
       }
+      pr.check([&] {
+        if (!door_ok) return;
+        const OpenDoorParams& d = p.door;
+        if (d.crack_angle_rad >= d.target_angle_rad)
+          n.fail("crack_angle_rad", "must be below target_angle_rad (" + num(d.target_angle_rad) + " rad)");
+        if (d.crack_angle_rad <= world.door.handle.relatch_door_angle_rad)
+          n.fail("crack_angle_rad", "must exceed the door's relatch_door_angle_rad (" +
+                                        num(world.door.handle.relatch_door_angle_rad) +
+                                        " rad): the latch would catch the door again when the handle is let go");
+        if (d.lever_grasp_along_m > world.door.handle.length_m)
+          n.fail("lever_grasp_along_m", "must lie on the lever (length_m " + num(world.door.handle.length_m) + " m)");
+        if (d.push_distance_from_hinge_m > world.door.width_m)
+          n.fail("push_distance_from_hinge_m", "must lie on the door (width_m " + num(world.door.width_m) + " m)");
+        if (d.push_height_m < world.door.bottom_clearance_m ||
+            d.push_height_m > world.door.bottom_clearance_m + world.door.height_m)
+          n.fail("push_height_m", "must lie on the door (bottom " + num(world.door.bottom_clearance_m) + " m, height " +
+                                      num(world.door.height_m) + " m)");
+      });
       break;
     }
     case PhaseKind::kWalk:
@@ -351,6 +383,8 @@ void convertTicks(Phase& p, double tick_s) {
   p.lift.lift_ticks = toTicks(p.lift.lift_time_s, tick_s, true);
   p.place.lower_ticks = toTicks(p.place.lower_time_s, tick_s, true);
   p.release.open_ticks = toTicks(p.release.open_time_s, tick_s, false);
+  p.door.close_ticks = toTicks(p.door.close_time_s, tick_s, false);
+  p.door.release_ticks = toTicks(p.door.release_time_s, tick_s, false);
   p.timed.duration_ticks = toTicks(p.timed.duration_s, tick_s, true);
 }
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "locoman/planner/door_kinematics.hpp"
+
 namespace locoman {
 namespace {
 
@@ -15,6 +17,18 @@ bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int
 
 Vec3 graspPoint(const Mission& m, const MissionObservation& obs, int i) {
   return graspPointWorld(m.world.boxes[i], obs.objects[i].position_m, obs.objects[i].rpy_rad);
+}
+
+/// open_door: the lever point the gripper grasps, at the observed angles.
+Vec3 handleGraspPoint(const Mission& m, const OpenDoorParams& d, const MissionObservation& obs) {
+  return doorLeverPoint(doorModelFromWorld(m.world.door), obs.handle_angle_rad, obs.door_angle_rad,
+                        d.lever_grasp_along_m, d.lever_grasp_standoff_m);
+}
+
+/// open_door: where the gripper waits before pushing, push_standoff_m in front of the push point.
+Vec3 pushReachPoint(const Mission& m, const OpenDoorParams& d, const MissionObservation& obs) {
+  return doorPushPoint(doorModelFromWorld(m.world.door), obs.door_angle_rad, d.push_distance_from_hinge_m,
+                       d.push_height_m, -d.push_standoff_m);
 }
 
 /// The object a phase tracks (the held one, else the phase's own).
@@ -117,7 +131,8 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
       s.gripper = MissionGripper::kOpen;
       break;
     case PhaseKind::kOpenDoor:
-      enterSubPhase(SubPhase::kTurnHandle, tick, MissionReason::kStart, s, r);
+      s.gripper = MissionGripper::kOpen;
+      enterSubPhase(SubPhase::kReach, tick, MissionReason::kStart, s, r);
       break;
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
@@ -174,12 +189,42 @@ bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservati
       }
       return false;
     }
-    case PhaseKind::kOpenDoor:
-      if (s.sub_phase == SubPhase::kTurnHandle) {
-        if (obs.handle_angle_rad >= m.world.door.handle.latch_angle_rad) enterSubPhase(SubPhase::kPush, tick, MissionReason::kSuccess, s, r);
-        return false;
+    case PhaseKind::kOpenDoor: {
+      const OpenDoorParams& d = p.door;
+      auto next = [&](SubPhase sub) { enterSubPhase(sub, tick, MissionReason::kSuccess, s, r); };
+      switch (s.sub_phase) {
+        case SubPhase::kReach:
+          if ((obs.gripper_position_m - handleGraspPoint(m, d, obs)).norm() <= d.reach_tolerance_m) {
+            s.gripper = MissionGripper::kClose;
+            next(SubPhase::kClose);
+          }
+          return false;
+        case SubPhase::kClose:
+          if (s.sub_phase_active_ticks >= d.close_ticks && obs.handle_attached && obs.gripper_closed)
+            next(SubPhase::kTurnHandle);
+          return false;
+        case SubPhase::kTurnHandle:
+          if (obs.handle_angle_rad >= d.handle_angle_rad - d.handle_tolerance_rad) next(SubPhase::kCrackDoor);
+          return false;
+        case SubPhase::kCrackDoor:
+          if (obs.door_angle_rad >= d.crack_angle_rad) {
+            s.gripper = MissionGripper::kOpen;
+            next(SubPhase::kReleaseHandle);
+          }
+          return false;
+        case SubPhase::kReleaseHandle:
+          if (s.sub_phase_active_ticks >= d.release_ticks && !obs.handle_attached && !obs.gripper_closed)
+            next(SubPhase::kReachPush);
+          return false;
+        case SubPhase::kReachPush:
+          if ((obs.gripper_position_m - pushReachPoint(m, d, obs)).norm() <= d.reach_tolerance_m) next(SubPhase::kPush);
+          return false;
+        case SubPhase::kPush:
+          return obs.door_angle_rad >= d.target_angle_rad - d.angle_tolerance_rad;
+        default:
+          return false;
       }
-      return obs.door_angle_rad >= p.door.target_angle_rad - p.door.angle_tolerance_rad;
+    }
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
       return s.phase_active_ticks >= p.timed.duration_ticks;
@@ -286,11 +331,41 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
     case PhaseKind::kRelease:
       break;
     case PhaseKind::kOpenDoor:
-      r.arm = s.sub_phase == SubPhase::kTurnHandle ? ArmMode::kHandle : ArmMode::kPushDoor;
       r.object_planner_active = true;
       r.pose_optimization_active = true;
       r.handle_target_rad = p.door.handle_angle_rad;
-      r.door_target_rad = s.sub_phase == SubPhase::kPush ? p.door.target_angle_rad : 0.0;
+      r.door_target_rad = 0.0;
+      switch (s.sub_phase) {
+        case SubPhase::kReach:
+        case SubPhase::kClose:
+          r.arm = ArmMode::kReach;
+          r.grasp_point_m = handleGraspPoint(m, p.door, obs);
+          r.object_planner_active = false;
+          break;
+        case SubPhase::kTurnHandle:
+          r.arm = ArmMode::kHandle;
+          break;
+        case SubPhase::kCrackDoor:
+          r.arm = ArmMode::kHandle;
+          r.door_target_rad = p.door.crack_angle_rad;
+          break;
+        case SubPhase::kReleaseHandle:
+          r.arm = ArmMode::kHold;
+          r.object_planner_active = false;
+          r.pose_optimization_active = false;
+          break;
+        case SubPhase::kReachPush:
+          r.arm = ArmMode::kReach;
+          r.grasp_point_m = pushReachPoint(m, p.door, obs);
+          r.object_planner_active = false;
+          break;
+        case SubPhase::kPush:
+        default:
+          r.arm = ArmMode::kPushDoor;
+          r.locomotion = MotionRequest::kFollowPlan;
+          r.door_target_rad = p.door.target_angle_rad;
+          break;
+      }
       break;
     case PhaseKind::kWalk:
       r.locomotion = MotionRequest::kVelocity;
@@ -308,6 +383,9 @@ const char* subPhaseName(SubPhase s) {
     case SubPhase::kClose: return "close";
     case SubPhase::kTurnHandle: return "turn_handle";
     case SubPhase::kPush: return "push";
+    case SubPhase::kCrackDoor: return "crack_door";
+    case SubPhase::kReleaseHandle: return "release_handle";
+    case SubPhase::kReachPush: return "reach_push";
   }
   return "?";
 }
@@ -375,6 +453,7 @@ const char* motionRequestName(MotionRequest m) {
     case MotionRequest::kVelocity: return "velocity";
     case MotionRequest::kWalkToPose: return "walk_to_pose";
     case MotionRequest::kSitDown: return "sit_down";
+    case MotionRequest::kFollowPlan: return "follow_plan";
   }
   return "?";
 }
@@ -469,7 +548,10 @@ PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservati
 
   // 9. The phase's own abort: the held object fell out of the gripper.
   const bool needs_hold = p.kind == PhaseKind::kLift || p.kind == PhaseKind::kCarry || p.kind == PhaseKind::kPlace;
-  if (needs_hold && validObject(m, s.held_object) && !obs.objects[s.held_object].attached) {
+  const bool holds_handle = p.kind == PhaseKind::kOpenDoor &&
+                            (s.sub_phase == SubPhase::kTurnHandle || s.sub_phase == SubPhase::kCrackDoor);
+  if ((needs_hold && validObject(m, s.held_object) && !obs.objects[s.held_object].attached) ||
+      (holds_handle && !obs.handle_attached)) {
     enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kObjectDropped, false, s, r);
     fillRequest(m, obs, s, r);
     return r;

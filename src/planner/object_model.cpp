@@ -1,5 +1,7 @@
 #include "object_model.hpp"
 
+#include "locoman/planner/door_kinematics.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -93,22 +95,12 @@ void ObjectModel::discretize(DofModel& d) const {
   d.bd = e.block<2, 1>(0, 2);
 }
 
-Vec3 ObjectModel::doorWidthDir(double theta) const {
-  const Vec3 u = door.closed_direction, n = door.hinge_axis.cross(door.closed_direction);
-  return std::cos(theta) * u + std::sin(theta) * n;
-}
+Vec3 ObjectModel::doorWidthDir(double theta) const { return doorWidthDirection(door, theta); }
 
-Vec3 ObjectModel::doorNormal(double theta) const {
-  const Vec3 u = door.closed_direction, n = door.hinge_axis.cross(door.closed_direction);
-  return std::cos(theta) * n - std::sin(theta) * u;
-}
+Vec3 ObjectModel::doorNormal(double theta) const { return doorNormalDirection(door, theta); }
 
 Vec3 ObjectModel::handleTip(double phi, double theta) const {
-  const Vec3 a = door.hinge_axis, u = doorWidthDir(theta), n = doorNormal(theta);
-  const Vec3& h = door.handle_position_on_door_m;
-  const Vec3 pivot = door.hinge_position_m + u * h.x() + a * (door.bottom_clearance_m + h.y()) -
-                     n * (0.5 * door.thickness_m + h.z());
-  return pivot - door.handle_length_m * (std::cos(phi) * u + std::sin(phi) * a);
+  return doorLeverPoint(door, phi, theta, door.handle_length_m, 0.0);
 }
 
 double ObjectModel::handleGravityTorque(double phi, double theta) const {
@@ -119,8 +111,7 @@ double ObjectModel::handleGravityTorque(double phi, double theta) const {
 
 Vec3 ObjectModel::pushPoint(double theta) const {
   const DoorTask& t = task.door;
-  return door.hinge_position_m + door.hinge_axis * t.push_height_m + doorWidthDir(theta) * t.push_distance_from_hinge_m -
-         doorNormal(theta) * (0.5 * door.thickness_m);
+  return doorPushPoint(door, theta, t.push_distance_from_hinge_m, t.push_height_m, t.push_depth_m);
 }
 
 Vec3 ObjectModel::graspPosition(const std::array<double, kObjectMaxDofs>& q) const {
@@ -131,6 +122,8 @@ Vec3 ObjectModel::graspPosition(const std::array<double, kObjectMaxDofs>& q) con
     }
     case ObjectTaskKind::kCarry: return Vec3(q[0], q[1], q[2]);
     case ObjectTaskKind::kDoor:
+      if (task.door.grasp_on_lever)
+        return doorLeverPoint(door, q[0], q[1], task.door.lever_grasp_along_m, task.door.lever_grasp_standoff_m);
       return task.door.phase == DoorPhase::kTurnHandle ? handleTip(q[0], q[1]) : pushPoint(q[1]);
   }
   return Vec3::Zero();
@@ -233,9 +226,16 @@ const char* ObjectModel::setupDoor(const DoorTask& t, const PlannerConfig* cfg) 
   if (!finite(t.motion_time_s) || !(t.motion_time_s > 0.0)) return "door: motion_time_s must be finite and > 0";
   if (!finite(t.elapsed_s) || t.elapsed_s < 0.0) return "door: elapsed_s must be finite and >= 0";
   const bool push = t.phase == DoorPhase::kPushDoor;
-  if (push && (!finite(t.push_distance_from_hinge_m) || !(t.push_distance_from_hinge_m > 0.0) ||
-               t.push_distance_from_hinge_m > door.width_m || !finite(t.push_height_m)))
+  if (t.grasp_on_lever && (!finite(t.lever_grasp_along_m) || t.lever_grasp_along_m < 0.0 ||
+                           t.lever_grasp_along_m > door.handle_length_m || !finite(t.lever_grasp_standoff_m) ||
+                           t.lever_grasp_standoff_m < 0.0))
+    return "door: lever_grasp_along_m must lie in [0, handle_length_m] and lever_grasp_standoff_m be >= 0";
+  if (push && !t.grasp_on_lever &&
+      (!finite(t.push_distance_from_hinge_m) || !(t.push_distance_from_hinge_m > 0.0) ||
+       t.push_distance_from_hinge_m > door.width_m || !finite(t.push_height_m)))
     return "door: push_distance_from_hinge_m must lie in (0, width]";
+  if (push && !t.grasp_on_lever && (!finite(t.push_depth_m) || t.push_depth_m < 0.0))
+    return "door: push_depth_m must be finite and >= 0";
   ndof = 2;
   // coordinate 0: handle, 1: door
   DofModel& h = dof[0];
@@ -274,7 +274,10 @@ const char* ObjectModel::setupDoor(const DoorTask& t, const PlannerConfig* cfg) 
     const double ang = k == 0 ? q0[active] : q_ref[k - 1][active];
     if (push) {
       const Vec3 n = doorNormal(ang);
-      const double lever = t.push_distance_from_hinge_m;
+      // Through a held lever the push acts at the grasp point's distance from the hinge.
+      const double lever = t.grasp_on_lever
+                               ? doorLeverPointDistanceFromHinge(door, t.handle_angle_rad, t.lever_grasp_along_m)
+                               : t.push_distance_from_hinge_m;
       jac[k][1] = lever * n;  // (lever u x f) . a = lever n . f
       direction[k] = n;
       equality[k] = {doorWidthDir(ang), a};  // f perpendicular to the door surface

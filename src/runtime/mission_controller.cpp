@@ -73,6 +73,7 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
       mission_state_(initialMissionState(mission)) {
   DoorModelParams door;
   if (mission.world.door.enabled) door = doorModelFromWorld(mission.world.door);
+  door_model_ = door;
   if (variant == MissionVariant::kFixedForce)
     source_ = std::make_unique<FixedForcePlanner>(mpc.horizon, mpc.dt_s, model.gravity(), door);
   else
@@ -134,6 +135,7 @@ MissionObservation MissionController::observe(const CycleInput& in) const {
   if (in.door.valid) {
     o.door_angle_rad = in.door.angle_rad;
     o.handle_angle_rad = in.door.handle_angle_rad;
+    o.handle_attached = in.door.handle_attached;
   }
   const ArmDriver* arm = armDriver();
   o.arm_q_rad = arm && arm->joint().valid ? arm->joint().q_rad : config().start.com_arm_q_rad;
@@ -249,13 +251,15 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
     }
     case ArmMode::kHandle:
     case ArmMode::kPushDoor:
+      fillDoorPlanningJob(door_model_, mission_.phases[static_cast<std::size_t>(r.phase)].door, r, door_start_,
+                          in.tick, tick_s, obs, in.door.rate_radps, job);
+      break;
     default:
-      // Door phases plan with the door task (eq:obj_dyn) only once the door's
-      // gripper path is modelled; until then the gripper holds its point.
       job.has_task = false;
       job.static_target_m = obs.gripper_position_m;
       break;
   }
+  if (r.phase_kind == PhaseKind::kOpenDoor) addDoorFrameObstacles(mission_.world.door, pi);
   pipeline_->start(job, in.tick);
 }
 
@@ -353,6 +357,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     // Where the gripper is when the motion starts: a held object moves rigidly with it.
     motion_start_gripper_m_ = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
     motion_start_arm_q_rad_ = obs.arm_q_rad;
+    door_start_ = doorMotionStart(in.tick, obs);
     pipeline_->invalidate();
   }
 
@@ -383,6 +388,11 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
       g.mode = LocomotionMode::kStand;
       g.height_m = config_.sit_height_m;
       break;
+    case MotionRequest::kFollowPlan:
+      // Stands until a plan is published; applyDoorGoal then walks along it.
+      g.mode = LocomotionMode::kStand;
+      g.height_m = r.stand_height_m;
+      break;
   }
   if (r.locomotion == MotionRequest::kWalkToPose && r.phase >= 0) {
     const ::locoman::Phase& ph = mission_.phases[static_cast<std::size_t>(r.phase)];
@@ -399,6 +409,9 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   }
   pipeline_->step(in.tick);
   if (manip) applyPlan(in, g);
+  if (manip && doorTaskMode(r.arm))
+    applyDoorGoal(pipeline_->published(), r, variant_ != MissionVariant::kBaseline, core().state(), config(),
+                  mpcConfig().horizon, mpcConfig().dt_s, in.tick, config().tick_s, config().walking_gait, g);
 
   if (r.arm == ArmMode::kDampedHold || r.safe_stop != SafeStopKind::kNone) {
     g.arm.enable = true;

@@ -63,6 +63,11 @@ void PlanningPipeline::runCycle() {
       const int j = k < p.object.horizon ? k : p.object.horizon - 1;
       p.gripper_target_m[k] = p.object.object_position_world_m[j];
       p.force_on_robot_world_n[k] = p.object.manipulation_force_world_n[j];
+      if (job_.orientation_from_door_plan && job_.task.kind == ObjectTaskKind::kDoor) {
+        PoseKnotInput& kn = job_.pose.knots[k];
+        kn.roll_target_rad = job_.door_roll_base_rad - p.object.q[j][0];
+        kn.rpy_ref_rad.z() = job_.door_yaw_base_rad + p.object.q[j][1];
+      }
     }
   } else {
     p.object = ObjectPlan{};

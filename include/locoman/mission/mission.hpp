@@ -120,10 +120,29 @@ struct ReleaseParams {
   std::uint64_t open_ticks = 0;
 };
 
+/// open_door: reach the handle, close on it, turn it by rolling the trunk,
+/// crack the door open through the held handle, let go, reach the push point,
+/// push the door to the target angle (docs/missions.md, "open_door").
 struct OpenDoorParams {
   double target_angle_rad = 0.0;    ///< door angle to push to (<= the world's open_limit_rad)
   double handle_angle_rad = 0.0;    ///< turn target (above the latch angle, <= the handle's stop)
   double angle_tolerance_rad = 0.0; ///< push success: door angle >= target - this
+  double handle_tolerance_rad = 0.0;  ///< turn success: handle angle >= handle_angle_rad - this
+  double reach_tolerance_m = 0.0;   ///< gripper point -> handle grasp point / push point to go on
+  double close_time_s = 0.0;        ///< the gripper closes on the lever at least this long
+  std::uint64_t close_ticks = 0;
+  double lever_grasp_along_m = 0.0;     ///< grasp point: from the lever's pivot toward its tip
+  double lever_grasp_standoff_m = 0.0;  ///< grasp point: from the lever's axis toward the robot
+  double turn_time_s = 0.0;         ///< handle profile duration (minimum jerk)
+  double crack_angle_rad = 0.0;     ///< door angle pushed through the held handle before letting go (> relatch angle)
+  double crack_time_s = 0.0;
+  double release_time_s = 0.0;      ///< the gripper opens at least this long
+  std::uint64_t release_ticks = 0;
+  double push_distance_from_hinge_m = 0.0;  ///< push point on the door surface (from the hinge axis)
+  double push_height_m = 0.0;       ///< push point height above the hinge base point
+  double push_standoff_m = 0.0;     ///< the gripper reaches this far in front of the push point before pushing
+  double push_depth_m = 0.0;        ///< pushing, the gripper target lies this far behind the surface
+  double push_time_s = 0.0;         ///< door profile duration (minimum jerk)
 };
 
 struct TimedParams {                ///< walk and wait

@@ -34,6 +34,16 @@
 /// each later update adds tick - previous tick unless paused), so without a
 /// pause a phase entered at tick t0 times out at t0 + timeout_ticks.
 ///
+/// open_door sub-phases (guards in order; docs/missions.md): reach (gripper
+/// within reach_tolerance_m of the lever grasp point -> close), close (held
+/// close_time_s and the handle attached -> turn_handle), turn_handle (handle
+/// >= handle_angle_rad - handle_tolerance_rad -> crack_door), crack_door
+/// (door >= crack_angle_rad -> open, release_handle), release_handle (open
+/// release_time_s and the handle let go -> reach_push), reach_push (gripper
+/// within reach_tolerance_m of the push point, push_standoff_m in front of the
+/// door -> push), push (door >= target - angle_tolerance_rad: success). The
+/// handle let go during turn_handle or crack_door aborts (object dropped).
+///
 /// Safe stop: the arm goes to a damped hold (no stiffness), the legs stand
 /// still at the height where the stop began (MotionRequest::kStand), the
 /// gripper keeps its last command (a held object is not dropped); when
@@ -54,8 +64,11 @@ enum class SubPhase : std::uint8_t {
   kNone,
   kReach,       ///< grasp: gripper to the grasp point, open
   kClose,       ///< grasp: closing, waiting for the object to attach
-  kTurnHandle,  ///< open_door: turn the handle past the latch angle
+  kTurnHandle,  ///< open_door: turn the held handle past the latch angle (by rolling the trunk)
   kPush,        ///< open_door: push the door to the target angle
+  kCrackDoor,   ///< open_door: push the door to crack_angle_rad through the held handle
+  kReleaseHandle,  ///< open_door: open the gripper, let the handle spring back
+  kReachPush,   ///< open_door: gripper to the push point (push_standoff_m in front of the door)
 };
 const char* subPhaseName(SubPhase s);
 
@@ -140,6 +153,7 @@ struct MissionObservation {
   std::array<MissionObject, kMaxBoxes> objects{};
   double door_angle_rad = 0.0;             ///< > 0: open, away from the robot side
   double handle_angle_rad = 0.0;
+  bool handle_attached = false;            ///< the gripper holds the door handle (in simulation: the fixed joint exists)
   double arm_q_rad = 0.0;                  ///< arm joint (q > 0 lowers the link)
   Vec3 gripper_position_m = Vec3::Zero();  ///< gripper point, world
   bool gripper_closed = false;             ///< the gripper reports closed
@@ -155,6 +169,7 @@ enum class MotionRequest : std::uint8_t {
   kVelocity,    ///< walk (trot) at velocity
   kWalkToPose,  ///< walk (trot) to walk_goal at most walk_speed_mps, stop there
   kSitDown,     ///< lower the trunk to the ground (safe stop when standing is impossible)
+  kFollowPlan,  ///< walk (trot) along the pose optimisation's trunk path (pushing a door open)
 };
 const char* motionRequestName(MotionRequest m);
 

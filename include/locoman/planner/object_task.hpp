@@ -72,6 +72,14 @@ enum class DoorPhase : int { kTurnHandle = 0, kPushDoor = 1 };
 /// door is latched (its states are held) and the gripper pushes the lever tip
 /// along its circle; in kPushDoor the handle is held (the latch is open) and
 /// the gripper pushes the door surface along its normal.
+///
+/// With `grasp_on_lever` the gripper holds the lever (a fixed grasp): the
+/// planned grasp point (ObjectPlan::object_position_world_m) is the lever
+/// point at lever_grasp_along_m / lever_grasp_standoff_m (door_kinematics.hpp)
+/// at the planned angles, and in kPushDoor the push acts through it: its lever
+/// arm is that point's distance from the hinge (push_distance_from_hinge_m is
+/// then ignored). Without it the planned point is the lever tip (turn) or the
+/// push point on the surface, push_depth_m behind it (push).
 struct DoorTask {
   DoorPhase phase = DoorPhase::kTurnHandle;
   double handle_angle_rad = 0.0;           ///< x_0
@@ -87,6 +95,12 @@ struct DoorTask {
   /// point along the hinge axis.
   double push_distance_from_hinge_m = 0.7;
   double push_height_m = 0.6;
+  /// kPushDoor without the lever: the planned gripper point lies this far
+  /// behind the surface along n(theta) (a position-controlled push presses by it), m, >= 0.
+  double push_depth_m = 0.0;
+  bool grasp_on_lever = false;
+  double lever_grasp_along_m = 0.06;      ///< from the pivot toward the tip, in [0, handle_length_m]
+  double lever_grasp_standoff_m = 0.0;    ///< from the lever's axis toward the robot, >= 0
 };
 
 /// One task for the planner: `kind` selects which member is read.

@@ -11,7 +11,8 @@
 ///  3. on planning ticks (every planning.period_ticks) while the phase
 ///     manipulates (reach, lift, carry, place, handle, push), a planning cycle
 ///     is armed (PlanningPipeline): object planner task from the request
-///     (lift / carry / door), pose optimisation inputs from the observation;
+///     (lift / carry / door; the door's in runtime/door_motion.hpp), pose
+///     optimisation inputs from the observation;
 ///     every tick the pipeline runs one slice and publishes at a fixed latency;
 ///  4. the LocomotionGoal: locomotion mode and targets from the request; body
 ///     references (height, roll, pitch, horizontal offset) and the arm target
@@ -46,6 +47,7 @@
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/runtime/core_controller.hpp"
+#include "locoman/runtime/door_motion.hpp"
 #include "locoman/runtime/planning_pipeline.hpp"
 
 namespace locoman {
@@ -114,6 +116,8 @@ class MissionController final : public CoreController {
   std::uint64_t motion_start_tick_ = 0;   ///< tick the current manipulation motion began
   Vec3 motion_start_gripper_m_ = Vec3::Zero();
   double motion_start_arm_q_rad_ = 0.0;
+  DoorModelParams door_model_;            ///< the world's door (planner model), for the door sub-phases
+  DoorMotionStart door_start_;            ///< door state when the current door motion began
   MissionDiagnostics diag_;
 };
 

@@ -49,6 +49,15 @@ struct PlanningJob {
   /// nothing of the object); the plan's forces are still reported.
   bool force_to_pose = true;
   PoseInput pose;                 ///< knots' gripper targets and forces are overwritten by the cycle
+  /// A door handle held by a fixed grasp (eq:Xe with orientation; needs a
+  /// door task and pose.constrain_roll): knot k's roll target becomes
+  /// door_roll_base_rad - q_k[0] (the lever turns the gripper, and with it the
+  /// trunk, about the door normal, the robot's forward axis) and its yaw
+  /// reference door_yaw_base_rad + q_k[1] (the door turns it about the hinge),
+  /// from the plan's handle and door angles of that knot.
+  bool orientation_from_door_plan = false;
+  double door_roll_base_rad = 0.0;
+  double door_yaw_base_rad = 0.0;
 };
 
 /// A published plan: the robot reference and manipulation force per knot.

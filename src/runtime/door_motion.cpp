@@ -1,0 +1,133 @@
+#include "locoman/runtime/door_motion.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "locoman/core/rotation.hpp"
+#include "locoman/pose/pose_nlp.hpp"
+
+namespace locoman {
+namespace {
+
+double lerp(double a, double b, double w) { return a + (b - a) * w; }
+
+}  // namespace
+
+DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& obs) {
+  DoorMotionStart s;
+  s.tick = tick;
+  s.handle_rad = obs.handle_angle_rad;
+  s.door_rad = obs.door_angle_rad;
+  s.rpy_rad = obs.base_rpy_rad;
+  return s;
+}
+
+bool doorTaskMode(ArmMode mode) { return mode == ArmMode::kHandle || mode == ArmMode::kPushDoor; }
+
+void addDoorFrameObstacles(const DoorConfig& door, PoseInput& pose) {
+  if (!door.enabled || pose.num_obstacles + 2 > kPoseMaxObstacles) return;
+  const DoorFrameConfig& f = door.frame;
+  pose.num_obstacles += doorFramePostObstacles(door.hinge_position_m, door.closed_direction, door.width_m, f.gap_m,
+                                               f.post_width_m, f.depth_m, &pose.obstacles[pose.num_obstacles]);
+}
+
+void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& params, const PhaseRequest& r,
+                         const DoorMotionStart& start, std::uint64_t tick, double tick_s,
+                         const MissionObservation& obs, double door_rate_radps, PlanningJob& job) {
+  job.has_task = true;
+  job.task.kind = ObjectTaskKind::kDoor;
+  DoorTask& t = job.task.door;
+  t = DoorTask{};
+  t.handle_angle_rad = obs.handle_angle_rad;
+  t.handle_rate_radps = 0.0;  // not observed; the lever is light and turned slowly
+  t.door_angle_rad = obs.door_angle_rad;
+  t.door_rate_radps = door_rate_radps;
+  t.elapsed_s = tick >= start.tick ? static_cast<double>(tick - start.tick) * tick_s : 0.0;
+  t.lever_grasp_along_m = params.lever_grasp_along_m;
+  t.lever_grasp_standoff_m = params.lever_grasp_standoff_m;
+  PoseInput& pi = job.pose;
+  const bool holds_lever = r.arm == ArmMode::kHandle;
+  if (holds_lever && r.sub_phase == SubPhase::kTurnHandle) {
+    t.phase = DoorPhase::kTurnHandle;
+    t.start_angle_rad = start.handle_rad;
+    t.target_angle_rad = r.handle_target_rad;
+    t.motion_time_s = params.turn_time_s;
+  } else if (holds_lever) {  // crack_door: push through the held lever
+    t.phase = DoorPhase::kPushDoor;
+    t.start_angle_rad = start.door_rad;
+    // The profile ends past the guard's angle so the guard fires before the profile stops.
+    t.target_angle_rad = r.door_target_rad + params.angle_tolerance_rad;
+    t.motion_time_s = params.crack_time_s;
+  } else {
+    t.phase = DoorPhase::kPushDoor;
+    t.start_angle_rad = start.door_rad;
+    t.target_angle_rad = r.door_target_rad;
+    t.motion_time_s = params.push_time_s;
+    t.push_distance_from_hinge_m = params.push_distance_from_hinge_m;
+    t.push_height_m = params.push_height_m;
+    t.push_depth_m = params.push_depth_m;
+  }
+  t.grasp_on_lever = holds_lever;
+  t.target_angle_rad = std::min(t.target_angle_rad, door.open_limit_rad);
+  for (int k = 0; k < pi.num_knots; ++k) {
+    PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
+    kn.rpy_ref_rad = Vec3(0.0, 0.0, start.rpy_rad.z());
+  }
+  // eq:Xe with orientation while the lever is held: the rigid grasp turns the trunk with the lever and the door.
+  pi.constrain_roll = holds_lever;
+  job.orientation_from_door_plan = holds_lever;
+  job.door_roll_base_rad = start.rpy_rad.x() + start.handle_rad;
+  job.door_yaw_base_rad = start.rpy_rad.z() - start.door_rad;
+}
+
+PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
+  const int last = p.num_knots - 1;
+  const double x = std::clamp(t_s / p.dt_s - 1.0, 0.0, static_cast<double>(last));
+  const int j = std::min(static_cast<int>(x), last);
+  const int j1 = std::min(j + 1, last);
+  const double w = x - j;
+  const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
+  const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
+  PoseReference r = a;
+  r.trunk_position_m = a.trunk_position_m + w * (b.trunk_position_m - a.trunk_position_m);
+  r.com_position_m = a.com_position_m + w * (b.com_position_m - a.com_position_m);
+  r.rpy_rad = a.rpy_rad + w * (b.rpy_rad - a.rpy_rad);
+  r.arm_q_rad = lerp(a.arm_q_rad, b.arm_q_rad, w);
+  r.arm_torque_nm = lerp(a.arm_torque_nm, b.arm_torque_nm, w);
+  r.force_n = a.force_n + w * (b.force_n - a.force_n);
+  r.gripper_m = a.gripper_m + w * (b.gripper_m - a.gripper_m);
+  return r;
+}
+
+void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_force, const LocomotionCore::State& core,
+                   const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick, double tick_s,
+                   GaitType walking_gait, LocomotionGoal& goal) {
+  if (!p.valid || p.num_knots <= 0 || !doorTaskMode(r.arm)) return;
+  const double tau_s = static_cast<double>(tick - p.base_tick) * tick_s;
+  for (int k = 0; k < horizon; ++k) {
+    const PoseReference ref = samplePlanPose(p, tau_s + (k + 1) * mpc_dt_s);
+    goal.body[static_cast<std::size_t>(k)].yaw_offset_rad = wrapAngle(ref.rpy_rad.z() - core.yaw_des);
+  }
+  // eq:fm_constr: the door's reaction on the gripper is a known force of the MPC.
+  goal.has_manipulation_force = with_force;
+  goal.manipulation_point = ManipulationPoint::kGripper;
+  const PoseReference now = samplePlanPose(p, tau_s);
+  goal.arm.tau_ff_nm = with_force ? now.arm_torque_nm : 0.0;
+
+  if (r.locomotion == MotionRequest::kFollowPlan) {
+    // Walk along the planned trunk path: its velocity plus the lead of the plan over the integrated reference.
+    const PoseReference next = samplePlanPose(p, tau_s + mpc_dt_s);
+    Vec3 v = (next.trunk_position_m - now.trunk_position_m) / mpc_dt_s +
+             loco.goal.position_gain_per_s * (now.trunk_position_m - core.p_des);
+    v.z() = 0.0;
+    const double yaw = core.yaw_des;
+    goal.mode = LocomotionMode::kVelocity;
+    goal.gait = walking_gait;
+    goal.vx_mps = std::cos(yaw) * v.x() + std::sin(yaw) * v.y();
+    goal.vy_mps = -std::sin(yaw) * v.x() + std::cos(yaw) * v.y();
+    goal.yaw_rate_radps = 0.0;
+    goal.height_m = r.stand_height_m;
+  }
+}
+
+}  // namespace locoman
