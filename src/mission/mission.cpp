@@ -336,21 +336,29 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
                                            num(world.door.handle.max_rad) + "] rad");
         });
       }
+      // One check each, so every problem is reported.
+      const OpenDoorParams& d = p.door;
       pr.check([&] {
-        if (!door_ok) return;
-        const OpenDoorParams& d = p.door;
-        if (d.crack_angle_rad >= d.target_angle_rad)
+        if (door_ok && d.crack_angle_rad >= d.target_angle_rad)
           n.fail("crack_angle_rad", "must be below target_angle_rad (" + num(d.target_angle_rad) + " rad)");
-        if (d.crack_angle_rad <= world.door.handle.relatch_door_angle_rad)
+      });
+      pr.check([&] {
+        if (door_ok && d.crack_angle_rad <= world.door.handle.relatch_door_angle_rad)
           n.fail("crack_angle_rad", "must exceed the door's relatch_door_angle_rad (" +
                                         num(world.door.handle.relatch_door_angle_rad) +
                                         " rad): the latch would catch the door again when the handle is let go");
-        if (d.lever_grasp_along_m > world.door.handle.length_m)
+      });
+      pr.check([&] {
+        if (door_ok && d.lever_grasp_along_m > world.door.handle.length_m)
           n.fail("lever_grasp_along_m", "must lie on the lever (length_m " + num(world.door.handle.length_m) + " m)");
-        if (d.push_distance_from_hinge_m > world.door.width_m)
+      });
+      pr.check([&] {
+        if (door_ok && d.push_distance_from_hinge_m > world.door.width_m)
           n.fail("push_distance_from_hinge_m", "must lie on the door (width_m " + num(world.door.width_m) + " m)");
-        if (d.push_height_m < world.door.bottom_clearance_m ||
-            d.push_height_m > world.door.bottom_clearance_m + world.door.height_m)
+      });
+      pr.check([&] {
+        if (door_ok && (d.push_height_m < world.door.bottom_clearance_m ||
+                        d.push_height_m > world.door.bottom_clearance_m + world.door.height_m))
           n.fail("push_height_m", "must lie on the door (bottom " + num(world.door.bottom_clearance_m) + " m, height " +
                                       num(world.door.height_m) + " m)");
       });

@@ -99,14 +99,14 @@ PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
   return r;
 }
 
-void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_force, const LocomotionCore::State& core,
-                   const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick, double tick_s,
-                   GaitType walking_gait, LocomotionGoal& goal) {
+void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_force, const Vec3& p_des,
+                   double yaw_des, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
+                   double tick_s, GaitType walking_gait, LocomotionGoal& goal) {
   if (!p.valid || p.num_knots <= 0 || !doorTaskMode(r.arm)) return;
   const double tau_s = static_cast<double>(tick - p.base_tick) * tick_s;
   for (int k = 0; k < horizon; ++k) {
     const PoseReference ref = samplePlanPose(p, tau_s + (k + 1) * mpc_dt_s);
-    goal.body[static_cast<std::size_t>(k)].yaw_offset_rad = wrapAngle(ref.rpy_rad.z() - core.yaw_des);
+    goal.body[static_cast<std::size_t>(k)].yaw_offset_rad = wrapAngle(ref.rpy_rad.z() - yaw_des);
   }
   // eq:fm_constr: the door's reaction on the gripper is a known force of the MPC.
   goal.has_manipulation_force = with_force;
@@ -116,11 +116,13 @@ void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_f
 
   if (r.locomotion == MotionRequest::kFollowPlan) {
     // Walk along the planned trunk path: its velocity plus the lead of the plan over the integrated reference.
-    const PoseReference next = samplePlanPose(p, tau_s + mpc_dt_s);
-    Vec3 v = (next.trunk_position_m - now.trunk_position_m) / mpc_dt_s +
-             loco.goal.position_gain_per_s * (now.trunk_position_m - core.p_des);
+    // Before the first knot the plan is held at it: the path's velocity is taken from knot 0 on.
+    const double t_v = std::max(tau_s, p.dt_s);
+    const Vec3 v_path = (samplePlanPose(p, t_v + mpc_dt_s).trunk_position_m - samplePlanPose(p, t_v).trunk_position_m) /
+                        mpc_dt_s;
+    Vec3 v = v_path + loco.goal.position_gain_per_s * (now.trunk_position_m - p_des);
     v.z() = 0.0;
-    const double yaw = core.yaw_des;
+    const double yaw = yaw_des;
     goal.mode = LocomotionMode::kVelocity;
     goal.gait = walking_gait;
     goal.vx_mps = std::cos(yaw) * v.x() + std::sin(yaw) * v.y();

@@ -410,7 +410,8 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   pipeline_->step(in.tick);
   if (manip) applyPlan(in, g);
   if (manip && doorTaskMode(r.arm))
-    applyDoorGoal(pipeline_->published(), r, variant_ != MissionVariant::kBaseline, core().state(), config(),
+    applyDoorGoal(pipeline_->published(), r, variant_ != MissionVariant::kBaseline, core().state().p_des,
+                  core().state().yaw_des, config(),
                   mpcConfig().horizon, mpcConfig().dt_s, in.tick, config().tick_s, config().walking_gait, g);
 
   if (r.arm == ArmMode::kDampedHold || r.safe_stop != SafeStopKind::kNone) {

@@ -1,9 +1,10 @@
 // Whole missions through the locoman program (`locoman run`): the default
 // mission lifts and carries its box, a lift is deterministic, bad input
-// exits 2 before anything runs, and the door mission's state today.
+// exits 2 before anything runs, and the door mission opens its door (E5).
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -115,18 +116,49 @@ TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
   EXPECT_NE(c.output.find("locomanip, baseline or fixed_force"), std::string::npos) << c.output;
 }
 
-// Expected to fail until the door phases plan the gripper's path on the
-// handle and the door (the object planner's door task exists; the gripper
-// path for it is not built): the mission validates, approaches, and the
-// open_door phase times out into a safe stop. When the door mission starts to
-// succeed this test fails, and must become a success test.
-TEST(MissionRun, DoorMissionIsExpectedToFailAtTheOpenDoorPhase) {
+// Paper E5: the door mission opens the heavy, resistant door. Every open_door
+// sub-phase is reached in order (grasp the lever, turn it by rolling the
+// trunk, crack the door through the held handle, let go, reach the push point,
+// push), the door is measured in the simulator past 60 degrees, and no robot
+// part touched the door frame on the way.
+TEST(MissionRun, DoorMissionTurnsTheHandleAndPushesTheDoorPastSixtyDegrees) {
   const RunResult r = runLocoman("run config/missions/open_door.yaml --out out/test/mission_door");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = readFile("out/test/mission_door/summary.json");
-  EXPECT_NE(s.find("\"name\": \"approach\", \"type\": \"approach\""), std::string::npos) << s;
-  EXPECT_NE(s.find("\"type\": \"open_door\""), std::string::npos);
-  EXPECT_EQ(field(s, "failure_reason"), "timeout") << s;
+  EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
+  EXPECT_EQ(field(s, "controller"), "locomanip");
+  EXPECT_GE(metric(s, "door_max_angle_rad"), 1.047) << s;
+  EXPECT_EQ(metric(s, "door_frame_contact_ticks"), 0.0) << s;
+  EXPECT_EQ(metric(s, "planning_cycles_late"), 0.0);
+  EXPECT_EQ(s.find("\"outcome\": \"failed\""), std::string::npos) << s;
+  // The sub-phases, in order, each printed as it started.
+  std::size_t at = 0;
+  for (const char* sub : {"reach", "close", "turn_handle", "crack_door", "release_handle", "reach_push", "push"}) {
+    const std::size_t next = r.output.find(std::string("open_door / ") + sub + "  (", at);
+    ASSERT_NE(next, std::string::npos) << sub << "\n" << r.output;
+    at = next;
+  }
+  EXPECT_NE(r.output.find("mission_succeeded"), std::string::npos);
+  // The trunk rolled to turn the handle (the roll reference of the turn reached past 0.2 rad).
+  const std::string ts = readFile("out/test/mission_door/timeseries.csv");
+  std::istringstream lines(ts);
+  std::string line;
+  std::getline(lines, line);
+  int roll_col = -1, col = 0;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1, ++col) {
+    b = line.find(',', a);
+    if (b == std::string::npos) b = line.size();
+    if (line.substr(a, b - a) == "roll_rad") roll_col = col;
+  }
+  ASSERT_GE(roll_col, 0);
+  double min_roll = 0.0;
+  while (std::getline(lines, line)) {
+    std::istringstream cells(line);
+    std::string cell;
+    for (int c = 0; std::getline(cells, cell, ','); ++c)
+      if (c == roll_col) min_roll = std::min(min_roll, std::stod(cell));
+  }
+  EXPECT_LT(min_roll, -0.2);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "locoman/config/robot_config.hpp"
 #include "locoman/mission/mission.hpp"
+#include "locoman/planner/door_kinematics.hpp"
 
 namespace locoman {
 namespace {
@@ -123,28 +124,55 @@ TEST(Mission, DoorMissionValidates) {
   ASSERT_EQ(m.phases.size(), 4u);
   const Phase& door = m.phases[2];
   EXPECT_EQ(door.kind, PhaseKind::kOpenDoor);
-  EXPECT_NEAR(door.door.target_angle_rad, M_PI / 3.0, 1e-4);
-  EXPECT_DOUBLE_EQ(door.door.handle_angle_rad, m.world.door.handle.max_rad);  // default: fully turned
+  // Past 60 degrees by more than the tolerance, the handle past its latch.
+  EXPECT_GE(door.door.target_angle_rad - door.door.angle_tolerance_rad, M_PI / 3.0);
+  EXPECT_GT(door.door.handle_angle_rad - door.door.handle_tolerance_rad, m.world.door.handle.latch_angle_rad);
+  EXPECT_LE(door.door.handle_angle_rad, m.world.door.handle.max_rad);
+  EXPECT_GT(door.door.crack_angle_rad, m.world.door.handle.relatch_door_angle_rad);
+  EXPECT_EQ(door.door.close_ticks, 300u);
+  EXPECT_EQ(door.door.release_ticks, 500u);
   EXPECT_EQ(m.phases[1].walk_to.goal, GoalKind::kPose);
   EXPECT_TRUE(m.phases[1].walk_to.pose_has_yaw);
 }
 
 TEST(Mission, DoorMissionApproachPoseReachesTheHandle) {
   const Mission m = loadMission("config/missions/open_door.yaml", {}, kTick);
-  const DoorConfig& d = m.world.door;
-  // Handle pivot as the simulator places it (sim/world.cpp): n = axis x closed_direction
-  // points away from the robot, the handle stands off toward the robot.
-  const Vec3 n = d.hinge_axis.cross(d.closed_direction);
-  const Vec3 pivot = d.hinge_position_m + d.closed_direction * d.handle.position_on_door_m.x() +
-                     d.hinge_axis * (d.bottom_clearance_m + d.handle.position_on_door_m.y()) -
-                     n * (0.5 * d.thickness_m + d.handle.position_on_door_m.z());
+  const OpenDoorParams& p = m.phases[2].door;
+  // The lever grasp point as the simulator places the lever (door_kinematics.hpp).
+  const Vec3 grasp = doorLeverPoint(doorModelFromWorld(m.world.door), 0.0, 0.0, p.lever_grasp_along_m,
+                                    p.lever_grasp_standoff_m);
   const PlanarPose goal = m.phases[1].walk_to.pose;
   const double stand_z = m.phases[0].stand.height_m;
   const ArmConfig arm = loadRobotConfig(m.configs.robot).arm;
-  const double q = std::asin((stand_z + arm.mount_m.z() - pivot.z()) / arm.link_length_m);
-  EXPECT_NEAR(goal.x_m + arm.mount_m.x() + arm.link_length_m * std::cos(q), pivot.x(), 0.02);
-  EXPECT_NEAR(goal.y_m, pivot.y(), 1e-9);
+  const double q = std::asin((stand_z + arm.mount_m.z() - grasp.z()) / arm.link_length_m);
+  // From the approach pose the level trunk reaches it with the arm alone, give
+  // or take the few centimetres of trunk offset the pose optimisation adds
+  // (inside locomotion.yaml's goal.max_body_offset_m, 0.1 m).
+  EXPECT_NEAR(goal.x_m + arm.mount_m.x() + arm.link_length_m * std::cos(q), grasp.x(), 0.05);
+  EXPECT_NEAR(goal.y_m, grasp.y(), 0.05);
   EXPECT_GT(q, arm.joint_min_rad);
+}
+
+TEST(Mission, DoorMissionBadSubPhaseParametersAreRejected) {
+  const auto crack = problemsOf("config/missions/open_door.yaml", {"phases.2.target_angle_rad=0.05"});
+  ASSERT_EQ(crack.size(), 1u);
+  EXPECT_NE(crack[0].find("key 'phases[2].crack_angle_rad': must be below target_angle_rad (0.05 rad)"),
+            std::string::npos)
+      << crack[0];
+  const auto relatch = problemsOf("config/missions/open_door.yaml", {"phases.2.crack_angle_rad=0.01"});
+  ASSERT_EQ(relatch.size(), 1u);
+  EXPECT_NE(relatch[0].find("must exceed the door's relatch_door_angle_rad"), std::string::npos) << relatch[0];
+  const auto lever = problemsOf("config/missions/open_door.yaml", {"phases.2.lever_grasp_along_m=0.2"});
+  ASSERT_EQ(lever.size(), 1u);
+  EXPECT_NE(lever[0].find("lever_grasp_along_m': must lie on the lever"), std::string::npos) << lever[0];
+  const auto push = problemsOf("config/missions/open_door.yaml",
+                               {"phases.2.push_distance_from_hinge_m=1.2", "phases.2.push_height_m=3.0"});
+  ASSERT_EQ(push.size(), 2u);
+  EXPECT_NE(push[0].find("push_distance_from_hinge_m': must lie on the door"), std::string::npos) << push[0];
+  EXPECT_NE(push[1].find("push_height_m': must lie on the door"), std::string::npos) << push[1];
+  const auto time = problemsOf("config/missions/open_door.yaml", {"phases.2.turn_time_s=0"});
+  ASSERT_EQ(time.size(), 1u);
+  EXPECT_NE(time[0].find("turn_time_s': must be > 0"), std::string::npos) << time[0];
 }
 
 TEST(Mission, FaultsSectionIsStored) {

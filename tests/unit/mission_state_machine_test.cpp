@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "locoman/mission/mission_state_machine.hpp"
+#include "locoman/planner/door_kinematics.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace locoman {
@@ -84,8 +85,20 @@ void satisfy(const Mission& m, const PhaseRequest& r, MissionObservation& o) {
       o.gripper_closed = false;
       break;
     case PhaseKind::kOpenDoor:
-      o.handle_angle_rad = r.handle_target_rad;
-      if (r.sub_phase == SubPhase::kPush) o.door_angle_rad = r.door_target_rad;
+      switch (r.sub_phase) {
+        case SubPhase::kReach:
+        case SubPhase::kClose:
+        case SubPhase::kReachPush:
+          o.gripper_position_m = r.grasp_point_m;
+          break;
+        case SubPhase::kTurnHandle: o.handle_angle_rad = r.handle_target_rad; break;
+        case SubPhase::kCrackDoor:
+        case SubPhase::kPush: o.door_angle_rad = r.door_target_rad; break;
+        default: break;
+      }
+      o.handle_attached = r.gripper == MissionGripper::kClose;
+      o.gripper_closed = r.gripper == MissionGripper::kClose;
+      if (!o.handle_attached) o.handle_angle_rad = 0.0;  // let go: the lever springs back
       break;
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
@@ -155,8 +168,10 @@ TEST(MissionStateMachine, EveryPhaseSucceedsInOrder) {
   // Expected durations (ticks from entry to success) with a perfect plant:
   // stand settles settle_ticks (300) after the first in-band tick; grasp
   // reaches in 1 tick then closes close_ticks (300); release opens
-  // open_ticks (300); walk / wait last their duration; others take 1 tick.
-  const std::uint64_t want[] = {301, 1, 301, 1, 1, 1, 300, 1, 2, 1000, 500};
+  // open_ticks (300); open_door closes close_time_s (300) and lets go
+  // release_time_s (500), its five other sub-phases take a tick each; walk /
+  // wait last their duration; others take 1 tick.
+  const std::uint64_t want[] = {301, 1, 301, 1, 1, 1, 300, 1, 805, 1000, 500};
   for (std::size_t i = 0; i < m.phases.size(); ++i) {
     const PhaseRecord& rec = t.s.outcomes[i];
     EXPECT_EQ(rec.phase, static_cast<int>(i));
@@ -182,7 +197,7 @@ TEST(MissionStateMachine, EveryPhaseSucceedsInOrder) {
   int subs_door = 0;
   for (const auto& e : t.events)
     if (e.kind == MissionEventKind::kSubPhaseStarted && e.phase == 8) ++subs_door;
-  EXPECT_EQ(subs_door, 2);  // turn_handle, push
+  EXPECT_EQ(subs_door, 7);  // reach, close, turn_handle, crack_door, release_handle, reach_push, push
   // After success: stand still, nothing active.
   EXPECT_EQ(t.last.locomotion, MotionRequest::kStand);
   EXPECT_EQ(t.last.safe_stop, SafeStopKind::kNone);
@@ -224,7 +239,9 @@ TEST(MissionStateMachine, RequestsCarryEachPhasesTargets) {
   t.runToPhase(6);
   EXPECT_EQ(t.last.gripper, MissionGripper::kOpen);
   t.runToPhase(8);
-  EXPECT_EQ(t.last.arm, ArmMode::kHandle);
+  EXPECT_EQ(t.last.sub_phase, SubPhase::kReach);
+  EXPECT_EQ(t.last.arm, ArmMode::kReach);
+  EXPECT_EQ(t.last.gripper, MissionGripper::kOpen);
   EXPECT_DOUBLE_EQ(t.last.handle_target_rad, m.world.door.handle.max_rad);
   t.runToPhase(9);
   EXPECT_EQ(t.last.locomotion, MotionRequest::kVelocity);
@@ -233,6 +250,78 @@ TEST(MissionStateMachine, RequestsCarryEachPhasesTargets) {
   EXPECT_EQ(t.last.object, -1);
   t.runToPhase(10);
   EXPECT_EQ(t.last.locomotion, MotionRequest::kStand);
+}
+
+// open_door, sub-phase by sub-phase with a perfect plant: what each asks of
+// the layers below, and where the gripper is sent (door_kinematics.hpp).
+TEST(MissionStateMachine, OpenDoorSubPhasesRequestTheirMotions) {
+  const Mission m = timelineMission();
+  const OpenDoorParams& d = m.phases[8].door;
+  const DoorModelParams door = doorModelFromWorld(m.world.door);
+  Timeline t(m);
+  t.runToPhase(8);
+  std::vector<SubPhase> seen;
+  std::vector<PhaseRequest> first;  // the first request of each sub-phase
+  while (t.tick < 100000 && t.s.phase == 8 && t.s.status == MissionStatus::kRunning) {
+    if (seen.empty() || seen.back() != t.last.sub_phase) {
+      seen.push_back(t.last.sub_phase);
+      first.push_back(t.last);
+    }
+    satisfy(m, t.last, t.o);
+    t.step();
+  }
+  ASSERT_EQ(t.s.phase, 9);
+  const std::vector<SubPhase> want = {SubPhase::kReach,         SubPhase::kClose,     SubPhase::kTurnHandle,
+                                      SubPhase::kCrackDoor,     SubPhase::kReleaseHandle, SubPhase::kReachPush,
+                                      SubPhase::kPush};
+  ASSERT_EQ(seen, want);
+  // reach: the lever point at the grasp offsets, gripper open, standing.
+  const Vec3 grasp = doorLeverPoint(door, 0.0, 0.0, d.lever_grasp_along_m, d.lever_grasp_standoff_m);
+  EXPECT_LT((first[0].grasp_point_m - grasp).norm(), 1e-12);
+  EXPECT_EQ(first[0].gripper, MissionGripper::kOpen);
+  EXPECT_EQ(first[0].locomotion, MotionRequest::kStand);
+  // close: the gripper closes, still reaching.
+  EXPECT_EQ(first[1].gripper, MissionGripper::kClose);
+  EXPECT_EQ(first[1].arm, ArmMode::kReach);
+  // turn_handle and crack_door: the door task on the held handle.
+  EXPECT_EQ(first[2].arm, ArmMode::kHandle);
+  EXPECT_TRUE(first[2].object_planner_active);
+  EXPECT_DOUBLE_EQ(first[2].door_target_rad, 0.0);
+  EXPECT_EQ(first[3].arm, ArmMode::kHandle);
+  EXPECT_DOUBLE_EQ(first[3].door_target_rad, d.crack_angle_rad);
+  EXPECT_EQ(first[3].gripper, MissionGripper::kClose);
+  // release_handle: the gripper opens, the arm holds, no planning.
+  EXPECT_EQ(first[4].gripper, MissionGripper::kOpen);
+  EXPECT_EQ(first[4].arm, ArmMode::kHold);
+  EXPECT_FALSE(first[4].object_planner_active);
+  // reach_push: push_standoff_m in front of the push point at the cracked door's angle.
+  const Vec3 reach =
+      doorPushPoint(door, d.crack_angle_rad, d.push_distance_from_hinge_m, d.push_height_m, -d.push_standoff_m);
+  EXPECT_LT((first[5].grasp_point_m - reach).norm(), 1e-12);
+  EXPECT_EQ(first[5].arm, ArmMode::kReach);
+  // push: the door task to the target, walking along the plan.
+  EXPECT_EQ(first[6].arm, ArmMode::kPushDoor);
+  EXPECT_EQ(first[6].locomotion, MotionRequest::kFollowPlan);
+  EXPECT_DOUBLE_EQ(first[6].door_target_rad, m.phases[8].door.target_angle_rad);
+}
+
+TEST(MissionStateMachine, OpenDoorHandleLetGoWhileTurningStops) {
+  const Mission m = timelineMission();
+  Timeline t(m);
+  t.runToPhase(8);
+  while (t.tick < 100000 && t.s.sub_phase != SubPhase::kTurnHandle) {
+    satisfy(m, t.last, t.o);
+    t.step();
+  }
+  ASSERT_EQ(t.s.sub_phase, SubPhase::kTurnHandle);
+  t.o.handle_attached = false;  // the lever slipped out of the gripper
+  t.step();
+  EXPECT_EQ(t.s.status, MissionStatus::kFailed);
+  const MissionEvent* failed = t.find(MissionEventKind::kPhaseFailed);
+  ASSERT_NE(failed, nullptr);
+  EXPECT_EQ(failed->reason, MissionReason::kObjectDropped);
+  EXPECT_EQ(failed->sub_phase, SubPhase::kTurnHandle);
+  EXPECT_EQ(t.last.safe_stop, SafeStopKind::kStandStill);
 }
 
 // Timeout and abort paths, one per phase index of the timeline mission.

@@ -41,7 +41,6 @@
 
 #include "locoman/config/world_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
-#include "locoman/locomotion/locomotion_core.hpp"
 #include "locoman/locomotion/locomotion_goal.hpp"
 #include "locoman/mission/mission.hpp"
 #include "locoman/mission/mission_state_machine.hpp"
@@ -81,9 +80,10 @@ PoseReference samplePlanPose(const ManipulationPlan& plan, double t_s);
 
 /// The door's changes to a goal the mission controller filled from `plan`
 /// (see the file comment). `with_force`: the variant puts f_m into the MPC
-/// and the arm feed-forward (false: the baseline).
-void applyDoorGoal(const ManipulationPlan& plan, const PhaseRequest& request, bool with_force,
-                   const LocomotionCore::State& core, const LocomotionConfig& loco, int horizon, double mpc_dt_s,
-                   std::uint64_t tick, double tick_s, GaitType walking_gait, LocomotionGoal& goal);
+/// and the arm feed-forward (false: the baseline). `p_des_m`, `yaw_des_rad`:
+/// the locomotion core's integrated reference (LocomotionCore::State).
+void applyDoorGoal(const ManipulationPlan& plan, const PhaseRequest& request, bool with_force, const Vec3& p_des_m,
+                   double yaw_des_rad, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
+                   double tick_s, GaitType walking_gait, LocomotionGoal& goal);
 
 }  // namespace locoman
