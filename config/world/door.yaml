@@ -1,5 +1,7 @@
 # A heavy, resistant hinged door 1 m in front of the robot (robot at the origin,
-# facing +x); it opens away from the robot (+x). Contact and solver as default.yaml.
+# facing +x); it opens away from the robot (+x). Pushing it open takes 20-40 N
+# perpendicular to the leaf at 0.72 m from the hinge (paper E5: a heavy,
+# resistant door; docs/missions.md, open_door). Contact and solver as default.yaml.
 contact:
   ground_friction: 0.8          # Coulomb mu of the ground (pair mu = min of both surfaces)
   robot_friction: 1.0           # feet, trunk, arm
@@ -34,12 +36,12 @@ door:
   width_m: 0.9
   height_m: 2.0
   thickness_m: 0.04
-  mass_kg: 15.0
+  mass_kg: 25.0                       # a heavy (fire-rated class) door leaf
   bottom_clearance_m: 0.01
   open_limit_rad: 1.6
-  damping_nms_per_rad: 8.0            # viscous hinge resistance
-  spring_nm_per_rad: 3.0              # door closer
-  coulomb_friction_nm: 2.0            # dry hinge friction
+  damping_nms_per_rad: 15.0           # viscous hinge resistance (closer's hydraulic damping)
+  spring_nm_per_rad: 12.0             # door closer: 12.6 N m at 60 degrees
+  coulomb_friction_nm: 10.0           # dry hinge friction: about 14 N at the handle before the door moves
   friction: 0.6                       # surface mu of panel and frame
   start_latched: true
   frame:

@@ -109,7 +109,8 @@ void PoseNlp::setInput(const PoseInput& in) {
   for (int k = 0; k < in.num_knots; ++k) {
     const PoseKnotInput& c = in.knots[k];
     if (!finite(c.gripper_target_m) || !finite(c.force_n) || !std::isfinite(c.com_height_ref_m) ||
-        !finite(c.rpy_ref_rad) || !std::isfinite(c.roll_target_rad) || !std::isfinite(c.ground_height_m))
+        !finite(c.rpy_ref_rad) || !std::isfinite(c.roll_target_rad) || !std::isfinite(c.pitch_target_rad) ||
+        !std::isfinite(c.arm_target_rad) || !std::isfinite(c.ground_height_m))
       throw Error("PoseNlp: knot " + std::to_string(k) + " has a non-finite value");
   }
   for (int o = 0; o < in.num_obstacles; ++o) {
@@ -118,8 +119,9 @@ void PoseNlp::setInput(const PoseInput& in) {
       throw Error("PoseNlp: obstacle " + std::to_string(o) + " needs a finite centre and radius >= 0");
   }
   in_ = in;
-  rows_ = 10 + (in.constrain_roll ? 1 : 0) + num_check_ * in.num_obstacles;
-  jac_nnz_ = 4 * 4 + 14 + 3 + (in.constrain_roll ? 1 : 0) + num_check_ * in.num_obstacles * 6;
+  const int orientation_rows = (in.constrain_roll ? 1 : 0) + (in.constrain_pitch_and_arm ? 2 : 0);
+  rows_ = 10 + orientation_rows + num_check_ * in.num_obstacles;
+  jac_nnz_ = 4 * 4 + 14 + 3 + orientation_rows + num_check_ * in.num_obstacles * 6;
   rebuildPoints();
 }
 
@@ -199,6 +201,12 @@ void PoseNlp::bounds(int k, double* x_l, double* x_u, double* g_l, double* g_u) 
     g_l[r] = g_u[r] = c.roll_target_rad;
     ++r;
   }
+  if (in_.constrain_pitch_and_arm) {
+    g_l[r] = g_u[r] = c.pitch_target_rad;
+    ++r;
+    g_l[r] = g_u[r] = c.arm_target_rad;
+    ++r;
+  }
   for (int p = 0; p < num_check_; ++p)
     for (int o = 0; o < in_.num_obstacles; ++o, ++r) {
       const double d = in_.obstacles[o].radius_m + config_.collision.clearance_m;
@@ -247,6 +255,10 @@ void PoseNlp::constraints(int k, const double* x, double* g) const {
   for (int i = 0; i < 3; ++i) g[row++] = grip[i];
   for (int i = 0; i < 3; ++i) g[row++] = x[kF + i];
   if (in_.constrain_roll) g[row++] = x[kTh];
+  if (in_.constrain_pitch_and_arm) {
+    g[row++] = x[kTh + 1];
+    g[row++] = x[kQ];
+  }
   for (int p = 0; p < num_check_; ++p) {
     const Vec3 P = evalPoint(check_[p], r, x).P;
     for (int o = 0; o < in_.num_obstacles; ++o) {
@@ -274,6 +286,10 @@ void PoseNlp::jacobianPattern(int* rows, int* cols) const {
   }
   for (int i = 0; i < 3; ++i, ++row) put(row, kF + i);
   if (in_.constrain_roll) put(row++, kTh);
+  if (in_.constrain_pitch_and_arm) {
+    put(row++, kTh + 1);
+    put(row++, kQ);
+  }
   for (int p = 0; p < num_check_; ++p)
     for (int o = 0; o < in_.num_obstacles; ++o, ++row)
       for (int c : {0, 1, kTh, kTh + 1, kTh + 2, kQ}) put(row, c);
@@ -310,6 +326,10 @@ void PoseNlp::jacobianValues(int k, const double* x, double* values) const {
   }
   for (int i = 0; i < 3; ++i) values[n++] = 1.0;
   if (in_.constrain_roll) values[n++] = 1.0;
+  if (in_.constrain_pitch_and_arm) {
+    values[n++] = 1.0;
+    values[n++] = 1.0;
+  }
   for (int p = 0; p < num_check_; ++p) {
     const PointEval e = evalPoint(check_[p], r, x);
     for (int o = 0; o < in_.num_obstacles; ++o) {
@@ -390,6 +410,7 @@ void PoseNlp::hessianBlock(int k, const double* x, double obj_factor, const doub
   }
   row += 3;  // force rows are linear
   if (in_.constrain_roll) ++row;
+  if (in_.constrain_pitch_and_arm) row += 2;  // linear
   for (int p = 0; p < num_check_; ++p) {
     const PointEval e = evalPoint(check_[p], r, x);
     // J (3 x 7 over p, Theta, q) of the horizontal part of P.
@@ -427,7 +448,8 @@ void PoseNlp::initialGuess(int k, double* x) const {
   const PoseKnotInput& c = in_.knots[k];
   x[kTh] = in_.constrain_roll ? c.roll_target_rad : c.rpy_ref_rad.x();
   x[kTh] = std::min(config_.roll_max_rad, std::max(config_.roll_min_rad, x[kTh]));
-  x[kTh + 1] = std::min(config_.pitch_max_rad, std::max(config_.pitch_min_rad, c.rpy_ref_rad.y()));
+  x[kTh + 1] = in_.constrain_pitch_and_arm ? c.pitch_target_rad : c.rpy_ref_rad.y();
+  x[kTh + 1] = std::min(config_.pitch_max_rad, std::max(config_.pitch_min_rad, x[kTh + 1]));
   x[kTh + 2] = c.rpy_ref_rad.z();
   for (int i = 0; i < 3; ++i) x[kF + i] = c.force_n[i];
   x[0] = x[1] = 0.0;
@@ -446,7 +468,7 @@ void PoseNlp::initialGuess(int k, double* x) const {
       best_q = q;
     }
   }
-  x[kQ] = best_q;
+  x[kQ] = in_.constrain_pitch_and_arm ? std::min(q_max_, std::max(q_min_, c.arm_target_rad)) : best_q;
   const Vec3 offset = evalPoint(gripper_, r, x).P;  // R v(q) with p = 0
   for (int i = 0; i < 3; ++i) x[i] = c.gripper_target_m[i] - offset[i];
 }

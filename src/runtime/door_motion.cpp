@@ -19,6 +19,7 @@ DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& ob
   s.handle_rad = obs.handle_angle_rad;
   s.door_rad = obs.door_angle_rad;
   s.rpy_rad = obs.base_rpy_rad;
+  s.arm_q_rad = obs.arm_q_rad;
   return s;
 }
 
@@ -72,9 +73,14 @@ void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& para
   for (int k = 0; k < pi.num_knots; ++k) {
     PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
     kn.rpy_ref_rad = Vec3(0.0, 0.0, start.rpy_rad.z());
+    // The held link keeps its pitch (trunk pitch + q_arm at the start); with the
+    // trunk rolled that attitude is exact for a level trunk pitch, the arm takes it all.
+    kn.pitch_target_rad = 0.0;
+    kn.arm_target_rad = start.arm_q_rad + start.rpy_rad.y();
   }
   // eq:Xe with orientation while the lever is held: the rigid grasp turns the trunk with the lever and the door.
   pi.constrain_roll = holds_lever;
+  pi.constrain_pitch_and_arm = holds_lever;
   job.orientation_from_door_plan = holds_lever;
   job.door_roll_base_rad = start.rpy_rad.x() + start.handle_rad;
   job.door_yaw_base_rad = start.rpy_rad.z() - start.door_rad;

@@ -182,8 +182,9 @@ PlanningJob doorJob(SubPhase sub, ArmMode arm, const MissionObservation& obs, co
 
 TEST(DoorMotion, JobsOfTheSubPhases) {
   MissionObservation obs;
-  obs.base_rpy_rad = Vec3(0.01, 0.0, 0.02);
+  obs.base_rpy_rad = Vec3(0.01, 0.005, 0.02);
   obs.handle_angle_rad = 0.1;
+  obs.arm_q_rad = -0.4;
   DoorMotionStart start = doorMotionStart(1000, obs);
   EXPECT_EQ(start.tick, 1000u);
   EXPECT_DOUBLE_EQ(start.handle_rad, 0.1);
@@ -197,6 +198,9 @@ TEST(DoorMotion, JobsOfTheSubPhases) {
   EXPECT_DOUBLE_EQ(turn.task.door.target_angle_rad, 0.33);
   EXPECT_DOUBLE_EQ(turn.task.door.elapsed_s, 0.5);
   EXPECT_TRUE(turn.pose.constrain_roll);
+  EXPECT_TRUE(turn.pose.constrain_pitch_and_arm);
+  EXPECT_DOUBLE_EQ(turn.pose.knots[3].arm_target_rad, -0.4 + 0.005);  // the link's pitch
+  EXPECT_DOUBLE_EQ(turn.pose.knots[3].pitch_target_rad, 0.0);
   EXPECT_TRUE(turn.orientation_from_door_plan);
   EXPECT_DOUBLE_EQ(turn.door_roll_base_rad, 0.01 + 0.1);  // roll_s + phi_s
   EXPECT_DOUBLE_EQ(turn.door_yaw_base_rad, 0.02);
@@ -219,6 +223,7 @@ TEST(DoorMotion, JobsOfTheSubPhases) {
   EXPECT_DOUBLE_EQ(push.task.door.push_height_m, 0.42);
   EXPECT_DOUBLE_EQ(push.task.door.target_angle_rad, 1.1);
   EXPECT_FALSE(push.pose.constrain_roll);
+  EXPECT_FALSE(push.pose.constrain_pitch_and_arm);
   EXPECT_FALSE(push.orientation_from_door_plan);
   EXPECT_DOUBLE_EQ(push.pose.knots[0].rpy_ref_rad.z(), 0.02);
 }
@@ -229,6 +234,7 @@ TEST(DoorMotion, PipelineRollsTheTrunkWithThePlannedHandle) {
   PoseOptimizer pose(model(), loadPoseConfig("config/controller/pose.yaml"));
   PlanningPipeline pipeline(planner, pose, 100, 2);
   MissionObservation obs;
+  obs.arm_q_rad = -0.43;  // the arm of a 0.38 m stand that reaches the lever (0.55 m)
   const DoorMotionStart start = doorMotionStart(0, obs);
   PlanningJob job = doorJob(SubPhase::kTurnHandle, ArmMode::kHandle, obs, start, 1000);
   job.pose.com_offset_legs_body_m = Vec3::Zero();
@@ -242,6 +248,8 @@ TEST(DoorMotion, PipelineRollsTheTrunkWithThePlannedHandle) {
     const PoseReference& ref = p.pose.knots[k];
     // eq:Xe with orientation: roll = roll_s + phi_s - phi_k, and the gripper on the held lever point.
     EXPECT_NEAR(ref.rpy_rad.x(), -p.object.q[k][0], 1e-6) << k;
+    EXPECT_NEAR(ref.rpy_rad.y(), 0.0, 1e-6) << k;     // the rest of the grasp's attitude held
+    EXPECT_NEAR(ref.arm_q_rad, -0.43, 1e-6) << k;
     EXPECT_LT((ref.gripper_m - doorLeverPoint(d, p.object.q[k][0], 0.0, 0.06, 0.045)).norm(), 1e-6) << k;
   }
   EXPECT_LT(p.pose.knots[p.num_knots - 1].rpy_rad.x(), -0.05);  // the trunk rolls to turn the handle

@@ -59,6 +59,8 @@ PoseInput doorInput(int N) {
     c.force_n = Vec3(0.0, 0.0, -8.0);  // pressing the lever down
     c.com_height_ref_m = 0.34;
     c.roll_target_rad = -0.02 * k;
+    c.pitch_target_rad = 0.01;
+    c.arm_target_rad = -0.40;
   }
   return in;
 }
@@ -89,6 +91,7 @@ void testPoint(int k, double* x) {
 PoseInput fullInput() {
   PoseInput in = doorInput(2);
   in.constrain_roll = true;
+  in.constrain_pitch_and_arm = true;
   in.num_obstacles = 2;
   in.obstacles[0] = {1.0, -0.5, 0.072};
   in.obstacles[1] = {0.6, 0.4, 0.05};
@@ -124,6 +127,10 @@ void expectAllConstraintsHold(const PoseConfig& cfg, const PoseInput& in, const 
     EXPECT_LE(r.arm_q_rad, a.joint_max_rad - cfg.arm_joint_margin_rad + tol);
     if (in.constrain_roll) {
       EXPECT_NEAR(r.rpy_rad.x(), c.roll_target_rad, tol);
+    }
+    if (in.constrain_pitch_and_arm) {
+      EXPECT_NEAR(r.rpy_rad.y(), c.pitch_target_rad, tol);
+      EXPECT_NEAR(r.arm_q_rad, c.arm_target_rad, tol);
     }
     for (int o = 0; o < in.num_obstacles; ++o)
       for (const Vec3& p : checkPoints(cfg, r))
@@ -168,7 +175,7 @@ TEST(PoseNlp, AnalyticDerivativesMatchCentralDifferences) {
   PoseNlp nlp(model(), cfg);
   nlp.setInput(fullInput());
   const int m = nlp.rowsPerKnot();
-  ASSERT_EQ(m, 10 + 1 + 10 * 2);
+  ASSERT_EQ(m, 10 + 1 + 2 + 10 * 2);  // + roll, pitch and arm targets
   for (int k = 0; k < 2; ++k) {
     double x[kPoseVarsPerKnot];
     testPoint(k, x);
@@ -278,7 +285,18 @@ TEST(PoseOptimizer, EveryConstraintHoldsAtTheSolution) {
     EXPECT_EQ(plan.solves, mode == PoseSolveMode::kStacked ? 1 : 10);
     expectAllConstraintsHold(cfg, in, plan, 1e-6);
   }
-  // With the roll target and the door frame.
+  // With the roll target and the door frame, and with the whole rigid-grasp attitude.
+  {
+    PoseOptimizer held(model(), cfg);
+    PoseInput in = doorInput(10);
+    in.constrain_roll = true;
+    in.constrain_pitch_and_arm = true;
+    in.num_obstacles =
+        doorFramePostObstacles(Vec3(1.0, 0.45, 0.0), Vec3(0.0, -1.0, 0.0), 0.9, 0.01, 0.08, 0.12, in.obstacles.data());
+    const PosePlan& plan = held.solve(in);
+    EXPECT_TRUE(poseStatusGood(plan.status)) << poseStatusName(plan.status);
+    expectAllConstraintsHold(cfg, in, plan, 1e-6);
+  }
   PoseOptimizer opt(model(), cfg);
   PoseInput in = doorInput(10);
   in.constrain_roll = true;

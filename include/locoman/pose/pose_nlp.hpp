@@ -14,6 +14,7 @@
 ///   3  gripper       gripper_world(x) = X_obj                            (eq. Xe)
 ///   3  force         f_m = f_m^plan                                      (eq. fm)
 ///   1  roll target   roll = roll_target, only if PoseInput::constrain_roll (eq. Xe, orientation)
+///   2  pitch, arm    pitch = pitch_target, q_arm = arm_target, only if PoseInput::constrain_pitch_and_arm
 ///   P*O collision    (P_x - o_x)^2 + (P_y - o_y)^2 >= (r_o + clearance)^2 for every
 ///                    check point P (trunk points, then arm points) and obstacle o
 /// Variable bounds: roll, pitch (eq. theta), yaw within +-deviation of its
@@ -32,8 +33,8 @@ namespace locoman {
 
 constexpr int kPoseVarsPerKnot = 10;
 constexpr int kPoseMaxCheckPoints = kPoseMaxBodyCheckPoints + kPoseMaxArmCheckPoints;
-constexpr int kPoseMaxRowsPerKnot = 4 + 3 + 3 + 1 + kPoseMaxCheckPoints * kPoseMaxObstacles;
-constexpr int kPoseMaxJacobianPerKnot = 4 * 4 + 14 + 3 + 1 + kPoseMaxCheckPoints * kPoseMaxObstacles * 6;
+constexpr int kPoseMaxRowsPerKnot = 4 + 3 + 3 + 1 + 2 + kPoseMaxCheckPoints * kPoseMaxObstacles;
+constexpr int kPoseMaxJacobianPerKnot = 4 * 4 + 14 + 3 + 1 + 2 + kPoseMaxCheckPoints * kPoseMaxObstacles * 6;
 /// Dense lower triangle of the 10 x 10 knot Hessian.
 constexpr int kPoseHessianPerKnot = kPoseVarsPerKnot * (kPoseVarsPerKnot + 1) / 2;
 constexpr double kPoseInfinity = 2e19;  ///< Ipopt's "no bound"

@@ -35,6 +35,8 @@ struct PoseKnotInput {
   /// Theta_ref of the cost; the paper's ||Theta|| is Theta_ref = 0. Yaw = heading.
   Vec3 rpy_ref_rad = Vec3::Zero();
   double roll_target_rad = 0.0;           ///< body roll (eq. Xe orientation) if PoseInput::constrain_roll
+  double pitch_target_rad = 0.0;          ///< body pitch if PoseInput::constrain_pitch_and_arm
+  double arm_target_rad = 0.0;            ///< arm joint if PoseInput::constrain_pitch_and_arm
   double ground_height_m = 0.0;           ///< ground z below the hips (reference of eq. pz)
 };
 
@@ -61,6 +63,9 @@ struct PoseInput {
   Vec3 com_offset_legs_body_m = Vec3::Zero();
   /// Orientation part of eq. (Xe): roll = knots[k].roll_target_rad (door handle turned by rolling).
   bool constrain_roll = false;
+  /// The rest of a rigid grasp's orientation (eq. Xe): pitch = knots[k].pitch_target_rad and
+  /// q_arm = knots[k].arm_target_rad (a held door lever fixes the gripper link's attitude).
+  bool constrain_pitch_and_arm = false;
   int num_obstacles = 0;                              ///< 0 without a door
   std::array<PoseObstacle, kPoseMaxObstacles> obstacles{};
 };

@@ -14,7 +14,10 @@
 ///    turn_time_s; the gripper holds the lever, so the planned grasp point is
 ///    the lever point it closed on (DoorTask::grasp_on_lever) and the
 ///    orientation part of eq:Xe holds: roll_k = roll_s + phi_s - phi_k (the
-///    lever turns the gripper, and the trunk with it, about the door normal);
+///    lever turns the gripper, and the trunk with it, about the door normal),
+///    and the link keeps its pitch: trunk pitch 0, q_arm = q_s + pitch_s
+///    (PoseInput::constrain_pitch_and_arm; with the trunk rolled, a link
+///    attitude R_x(roll) R_y(q) is reached exactly only at zero trunk pitch);
 ///  - crack_door (kHandle): door task kPushDoor through the held lever (the
 ///    handle kept where it is) from the door angle at the start to
 ///    crack_angle_rad + angle_tolerance_rad over crack_time_s; roll as above,
@@ -56,6 +59,7 @@ struct DoorMotionStart {
   double handle_rad = 0.0;
   double door_rad = 0.0;
   Vec3 rpy_rad = Vec3::Zero();  ///< trunk ZYX Euler angles
+  double arm_q_rad = 0.0;
 };
 
 DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& obs);
