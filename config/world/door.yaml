@@ -36,7 +36,7 @@ door:
   width_m: 0.9
   height_m: 2.0
   thickness_m: 0.04
-  mass_kg: 25.0                       # a heavy (fire-rated class) door leaf
+  mass_kg: 25.0                       # a heavy door leaf
   bottom_clearance_m: 0.01
   open_limit_rad: 1.6
   damping_nms_per_rad: 15.0           # viscous hinge resistance (closer's hydraulic damping)

@@ -190,7 +190,7 @@ def verdict_e4(results, crit):
 
 
 def verdict_e5(results, crit):
-    rs = by(results, "E5")
+    rs = by(results, "E5", "locomanip")
     if not rs:
         return "not run", ""
     r = rs[0]

@@ -58,12 +58,12 @@ experiments:
       - {label: mixed, set: [pose.pose.preset=mixed]}
     pass: {}
   - id: E5
-    finding: "The door phases are not built to the end: the object planner's door task exists (tests/unit/planner_sim_door_test.cpp), but the mission controller does not yet plan the gripper's path on the handle and the door, so the open_door phase holds and times out."
+    finding: "Reproduced with locomanip: the gripper closes on the lever, the trunk rolls to -0.30 rad to turn the handle past its latch (the pose optimisation's roll follows the planned handle angle), the door is cracked through the held handle, let go and pushed along its arc with the planned force perpendicular to it (mean 19 N, peak 61 N on this 25 kg door with a 12 N m/rad closer and 10 N m hinge friction) to 1.080 rad (61.9 deg) at most, zero frame-contact ticks, done after 16.8 s. The baseline MPC (same references, no f_m in its MPC) turns and cracks the door too, but while pushing the door's reaction turns its trunk (yaw down to -0.19 rad), the gripper falls short of the push point's arc and the door stalls at 1.021 rad (58.5 deg) until the phase times out. fixed_force reaches 1.075 rad."
     title: open a heavy, resistant hinged door
     claim: turn the handle by body roll, then push the door open, collision-free with the frame
     criterion: door at 60 degrees or more, zero ticks of robot-frame contact
     mission: config/missions/open_door.yaml
-    controllers: [locomanip]
+    controllers: [locomanip, baseline]
     pass: {min_angle_deg: 60}
   - id: E6
     finding: "Fails like E2 (falls during the 8 kg lift) before the carry starts."
