@@ -87,6 +87,7 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
       mission_state_(initialMissionState(mission)) {
   DoorModelParams door;
   if (mission.world.door.enabled) door = doorModelFromWorld(mission.world.door);
+  door_model_ = door;
   if (variant == MissionVariant::kFixedForce)
     source_ = std::make_unique<FixedForcePlanner>(mpc.horizon, mpc.dt_s, model.gravity(), door);
   else
@@ -148,6 +149,7 @@ MissionObservation MissionController::observe(const CycleInput& in) const {
   if (in.door.valid) {
     o.door_angle_rad = in.door.angle_rad;
     o.handle_angle_rad = in.door.handle_angle_rad;
+    o.handle_attached = in.door.handle_attached;
   }
   const ArmDriver* arm = armDriver();
   o.arm_q_rad = arm && arm->joint().valid ? arm->joint().q_rad : config().start.com_arm_q_rad;
@@ -291,9 +293,12 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
       // face at the link's angle to the horizontal, the gripper point is
       // r (1 - sin(angle)) above it. Aim there (plus a clearance), so the tip
       // arrives instead of landing short and dragging on the face.
+      // The door's reach points (lever grasp, push reach) already stand off the surfaces they face.
       const double r_link = model_.config().arm.link_radius_m;
       const double angle = std::clamp(obs.arm_q_rad + in.base.rpy_rad.y(), 0.0, 0.5 * M_PI);
-      const Vec3 target = r.grasp_point_m + Vec3(0.0, 0.0, r_link * (1.0 - std::sin(angle)) + config_.reach_clearance_m);
+      const Vec3 target =
+          have_obj ? Vec3(r.grasp_point_m + Vec3(0.0, 0.0, r_link * (1.0 - std::sin(angle)) + config_.reach_clearance_m))
+                   : r.grasp_point_m;
       // Integral action on what remains (slow horizontal trunk tracking, the
       // arm PD's steady-state error): the target given to the pose
       // optimisation moves by the accumulated error, bounded.
@@ -367,13 +372,15 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
     }
     case ArmMode::kHandle:
     case ArmMode::kPushDoor:
+      fillDoorPlanningJob(door_model_, mission_.phases[static_cast<std::size_t>(r.phase)].door, r, door_start_,
+                          in.tick, tick_s, obs, in.door.rate_radps, job);
+      break;
     default:
-      // Door phases plan with the door task (eq:obj_dyn) only once the door's
-      // gripper path is modelled; until then the gripper holds its point.
       job.has_task = false;
       job.static_target_m = obs.gripper_position_m;
       break;
   }
+  if (r.phase_kind == PhaseKind::kOpenDoor) addDoorFrameObstacles(mission_.world.door, pi);
   pipeline_->start(job, in.tick);
 }
 
@@ -591,6 +598,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     if (was_arm_angle_lift && r.arm == ArmMode::kCarry)
       motion_start_gripper_m_ = gripperWorld(in, lifted_arm_angle_rad);
     motion_start_arm_q_rad_ = obs.arm_q_rad;
+    door_start_ = doorMotionStart(in.tick, obs);
     reach_correction_m_ = Vec3::Zero();
     pipeline_->invalidate();
   }
@@ -622,6 +630,11 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
       g.mode = LocomotionMode::kStand;
       g.height_m = config_.sit_height_m;
       break;
+    case MotionRequest::kFollowPlan:
+      // Stands until a plan is published; applyDoorGoal then walks along it.
+      g.mode = LocomotionMode::kStand;
+      g.height_m = r.stand_height_m;
+      break;
   }
   if (r.locomotion == MotionRequest::kWalkToPose && r.phase >= 0) {
     const ::locoman::Phase& ph = mission_.phases[static_cast<std::size_t>(r.phase)];
@@ -645,6 +658,10 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     active_plan_.valid = false;
     previous_plan_.valid = false;
   }
+  if (manip && doorTaskMode(r.arm))
+    applyDoorGoal(pipeline_->published(), r, variant_ != MissionVariant::kBaseline, core().state().p_des,
+                  core().state().yaw_des, config(),
+                  mpcConfig().horizon, mpcConfig().dt_s, in.tick, config().tick_s, config().walking_gait, g);
 
   if (r.arm == ArmMode::kDampedHold || r.safe_stop != SafeStopKind::kNone) {
     g.arm.enable = true;
