@@ -361,6 +361,8 @@ int runCommand(int argc, char** argv) {
   bool stop_requested = false;
   std::vector<std::int64_t> tick_ns;
   tick_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
+  std::vector<std::int64_t> tick_cpu_ns;  // the same ticks in thread CPU time (no preemption by other processes)
+  tick_cpu_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
   std::int64_t next_ns = monotonicClockNs();
@@ -376,9 +378,11 @@ int runCommand(int argc, char** argv) {
       s.plant().backend().setOperatorCommand(c);
     }
     const std::int64_t t0 = monotonicClockNs();
+    const std::int64_t c0 = threadCpuTimeNs();
     if (!s.runTicks(1)) break;
     const std::int64_t t1 = monotonicClockNs();
     tick_ns.push_back(t1 - t0);
+    tick_cpu_ns.push_back(threadCpuTimeNs() - c0);
     ++ticks;
     const MissionStatus st = mc.missionState().status;
     if (!ended && st != MissionStatus::kRunning && st != MissionStatus::kNotStarted) {
@@ -440,7 +444,12 @@ int runCommand(int argc, char** argv) {
   report.setMetric("tick_compute_p50_us", percentile(tick_ns, 0.5) * 1e-3);
   report.setMetric("tick_compute_p99_us", percentile(tick_ns, 0.99) * 1e-3);
   report.setMetric("tick_compute_max_us", tick_ns.empty() ? 0.0 : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);
-  report.setNote("tick_compute", "controller + simulated plant per tick, monotonic clock, outside the controller");
+  report.setMetric("tick_cpu_p50_us", percentile(tick_cpu_ns, 0.5) * 1e-3);
+  report.setMetric("tick_cpu_p99_us", percentile(tick_cpu_ns, 0.99) * 1e-3);
+  report.setMetric("tick_cpu_max_us", tick_cpu_ns.empty() ? 0.0 : *std::max_element(tick_cpu_ns.begin(), tick_cpu_ns.end()) * 1e-3);
+  report.setNote("tick_compute", "controller + simulated plant + observers per tick, outside the controller: "
+                                 "tick_compute_* on the monotonic clock (includes preemption by other processes), "
+                                 "tick_cpu_* in the thread's CPU time");
   if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
   view.write(out->partialPath("view.json"));
   s.plant().closeCanLog();

@@ -10,6 +10,12 @@ std::int64_t monotonicClockNs() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+std::int64_t threadCpuTimeNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 void sleepUntilMonotonicNs(std::int64_t t_ns) {
   timespec ts{};
   ts.tv_sec = t_ns / 1'000'000'000;

@@ -11,6 +11,9 @@ namespace locoman {
 
 /// CLOCK_MONOTONIC in nanoseconds.
 std::int64_t monotonicClockNs();
+/// CLOCK_THREAD_CPUTIME_ID in nanoseconds: the CPU time of the calling thread
+/// (compute without the time the scheduler gave to other processes).
+std::int64_t threadCpuTimeNs();
 /// Sleeps until the monotonic clock reaches `t_ns` (absolute; retried on signals).
 void sleepUntilMonotonicNs(std::int64_t t_ns);
 
