@@ -16,7 +16,7 @@ double jointTorqueFromCommand(const JointCommand& c, double q, double qd, double
 Vec3 graspPointInBox(const BoxConfig& box) { return box.grasp_point_m; }
 
 Vec3 graspPointWorld(const BoxConfig& box, const BodyState& state) {
-  return state.position_m + state.orientation * graspPointInBox(box);
+  return graspPointWorld(box, state.position_m, state.orientation.toRotationMatrix());
 }
 
 SimBackend::SimBackend(World& world, ArmPlant& arm) : world_(world), arm_(arm) {}

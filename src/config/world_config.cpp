@@ -178,4 +178,8 @@ WorldConfig loadWorldConfigFromString(const std::string& text, const std::string
   return parse(ConfigNode::loadString(text, source_name));
 }
 
+Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Mat3& rotation) {
+  return centre_m + rotation * box.grasp_point_m;
+}
+
 }  // namespace locoman

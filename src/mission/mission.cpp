@@ -8,7 +8,6 @@
 #include <sstream>
 
 #include "locoman/can/can_fault_config.hpp"
-#include "locoman/core/rotation.hpp"
 
 namespace locoman {
 namespace {
@@ -668,10 +667,6 @@ MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::ve
   });
   pr.throwIfAny();
   return files;
-}
-
-Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Vec3& rpy_rad) {
-  return centre_m + rotationFromEuler(rpy_rad) * box.grasp_point_m;
 }
 
 }  // namespace locoman

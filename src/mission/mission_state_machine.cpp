@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "locoman/core/rotation.hpp"
 #include "locoman/planner/door_kinematics.hpp"
 
 namespace locoman {
@@ -16,7 +17,7 @@ double wrapAngle(double a) {
 bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int>(m.world.boxes.size()); }
 
 Vec3 graspPoint(const Mission& m, const MissionObservation& obs, int i) {
-  return graspPointWorld(m.world.boxes[i], obs.objects[i].position_m, obs.objects[i].rpy_rad);
+  return graspPointWorld(m.world.boxes[i], obs.objects[i].position_m, rotationFromEuler(obs.objects[i].rpy_rad));
 }
 
 /// open_door: the lever point the gripper grasps, at the observed angles.

@@ -283,7 +283,7 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
   if (have_obj) {
     const auto oi = static_cast<std::size_t>(obj);
     const BoxConfig& box = mission_.world.boxes[oi];
-    grasp = graspPointWorld(box, obs.objects[oi].position_m, obs.objects[oi].rpy_rad);
+    grasp = graspPointWorld(box, obs.objects[oi].position_m, rotationFromEuler(obs.objects[oi].rpy_rad));
     if (oi < in.objects.size()) obj_vel = in.objects[oi].velocity_mps;
   }
   const double mass = heldMass();

@@ -54,6 +54,11 @@ struct BoxConfig {
   Vec3 grasp_point_m = Vec3(0.0, 0.0, 0.05);
 };
 
+/// World position of a box's grasp point: centre + R grasp_point_m, with R the
+/// box's orientation (box to world). The one formula the simulator's gripper
+/// and the mission use.
+Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Mat3& rotation);
+
 /// The door frame: two posts and a lintel around the door opening.
 struct DoorFrameConfig {
   double post_width_m = 0.08;            ///< along the door width

@@ -242,7 +242,4 @@ Mission loadMissionFromString(const std::string& text, const std::string& source
 /// loadMission. Throws MissionError.
 MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides);
 
-/// World position of a box's grasp point (centre + R(rpy) grasp_point_m).
-Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Vec3& rpy_rad);
-
 }  // namespace locoman
