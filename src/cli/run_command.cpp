@@ -12,6 +12,7 @@
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "locoman/arm/motor_model.hpp"
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/core/tick.hpp"
@@ -200,7 +201,7 @@ int runCommand(int argc, char** argv) {
             "Run a mission file (docs/missions.md) in simulation: the mission state machine sequences the\n"
             "phases and drives the locomotion core, the object planner and the pose optimisation; the arm\n"
             "runs over CAN. Writes DIR/summary.json (mission, success, phases), DIR/timeseries.csv,\n"
-            "DIR/can.log, DIR/view.json. Exit code 0 success, 1 mission failed, 2 bad input.",
+            "DIR/can.log, DIR/view.json and DIR/run.lmlog (the run log: `locoman replay DIR/run.lmlog`).\nExit code 0 success, 1 mission failed, 2 bad input.",
             {
                 {"controller", "NAME",
                  "locomanip | baseline | fixed_force (default: locomanip when the mission has an object or a door)", ""},
@@ -243,6 +244,9 @@ int runCommand(int argc, char** argv) {
   PoseConfig pose_cfg;
   MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
+  // The run log's header: every text the controller is built from, after the
+  // --set overrides, so `replay` rebuilds it without the disk (kind "mission").
+  replay::LogHeader header;
   try {
     const std::vector<ConfigOverride> all = parseConfigOverrides(args.getAll("set"));
     const std::vector<ConfigOverride> rest = overridesNotUnder(all, kOwnConfigKeys);
@@ -267,6 +271,18 @@ int runCommand(int argc, char** argv) {
     if (args.get("arm-bus") != "sim")
       throw Error("--arm-bus '" + args.get("arm-bus") +
                   "': only 'sim' is available in this build (the SocketCAN arm for missions is not built yet)");
+    header.build_id = replay::buildId();
+    header.command_line = commandLine("run", argc, argv);
+    header.controller = "mission";
+    header.setParam("controller", missionVariantName(variant));
+    for (const MissionSourceText& t : mission.sources) header.addText(t.role, t.path, t.text);
+    header.addFile("robot", mission.configs.robot, robot_o);
+    header.addFile("locomotion", files.locomotion, loco_o);
+    header.addFile("mpc", files.mpc, mpc_o);
+    header.addFile("arm_driver", mission.configs.arm_driver);
+    header.addFile("planner", args.get("planner"), overridesUnder(all, "planner"));
+    header.addFile("pose", args.get("pose"), overridesUnder(all, "pose"));
+    header.addFile("mission_controller", args.get("mission-controller"), overridesUnder(all, "mission_controller"));
     d.files.robot = mission.configs.robot;
     d.files.robot_overrides = robot_o;
     d.files.arm_driver = mission.configs.arm_driver;
@@ -316,6 +332,12 @@ int runCommand(int argc, char** argv) {
   s.loop().addObserver(&metrics);
   s.loop().addObserver(&printer);
   s.loop().addObserver(&view);
+  // The simulated motor's model: the plant's, not the controller's (information for the reader).
+  header.addFile("motor", motorModelPath(mission.configs.motor_dir, s.model().config().arm.actuator.model));
+  replay::RunLogOptions log_options;
+  log_options.expected_cycles = s.ticks();
+  replay::RunLogWriter run_log(out->partialPath("run.lmlog"), header, log_options, &mc);
+  s.loop().addObserver(&run_log);
 
   std::cout << "mission " << mission.name << " (" << mission_path << "), controller " << missionVariantName(variant)
             << ", " << mission.phases.size() << " phases\n";
@@ -354,6 +376,8 @@ int runCommand(int argc, char** argv) {
   }
   printer.done();
   const bool aborted = s.loop().stopped();
+  if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
+    throw RunFailure(run_log.error());
   const MissionState& ms = mc.missionState();
   const bool success = ms.status == MissionStatus::kSucceeded && !aborted;
 

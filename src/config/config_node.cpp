@@ -521,4 +521,17 @@ ConfigNode ConfigNode::loadString(const std::string& text, const std::string& so
   return withOverrides(n.node_, n.state_, overrides);
 }
 
+std::string ConfigNode::textWithOverrides(const std::string& text, const std::string& source_name,
+                                          const std::vector<ConfigOverride>& overrides) {
+  if (overrides.empty()) return text;
+  const ConfigNode n = loadString(text, source_name, overrides);
+  std::string head = "# " + source_name + " with";
+  for (const auto& o : overrides) head += " " + o.text();
+  for (char& c : head)
+    if (c == '\n') c = ' ';
+  YAML::Emitter e;
+  e << n.node_;
+  return head + "\n" + e.c_str() + "\n";
+}
+
 }  // namespace locoman

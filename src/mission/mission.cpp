@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "locoman/can/can_fault_config.hpp"
+#include "locoman/core/input_file.hpp"
 #include "locoman/core/rotation.hpp"
 
 namespace locoman {
@@ -165,10 +166,11 @@ struct Defaults {
   Phase phase[kNumPhaseKinds];
 };
 
-Defaults loadDefaults(const std::string& path) {
+Defaults loadDefaults(const std::string& path, const MissionFileReader& read, std::string& text) {
   Problems pr;
   Defaults d;
-  ConfigNode root = ConfigNode::loadFile(path);  // a missing file or bad syntax throws at once
+  text = read(path);
+  ConfigNode root = ConfigNode::loadString(text, path);  // a missing file or bad syntax throws at once
   pr.check([&] {
     d.safety.max_consecutive_solver_failures =
         root.child("safety").getInt("max_consecutive_solver_failures", 1, 1000000);
@@ -397,7 +399,8 @@ void checkOrder(const std::vector<Phase>& phases, const std::vector<ConfigNode>&
 }
 
 Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& world_overrides,
-                     const std::vector<ConfigOverride>& applied, double tick_s, Problems& pr) {
+                     const std::vector<ConfigOverride>& applied, double tick_s, const MissionFileReader& read,
+                     Problems& pr) {
   Mission m;
   m.source = root.file();
   m.tick_s = tick_s;
@@ -424,7 +427,9 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
   bool defaults_ok = false;
   pr.check([&] {
     m.phase_defaults_source = root.getString("phase_defaults");
-    defaults = loadDefaults(m.phase_defaults_source);
+    std::string text;
+    defaults = loadDefaults(m.phase_defaults_source, read, text);
+    m.sources.push_back({"phase_defaults", m.phase_defaults_source, text});
     defaults_ok = true;
   });
   m.safety = defaults.safety;
@@ -444,11 +449,16 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
     if (is_path) {
       pr.check([&] {
         m.world_source = root.getString("world");
-        if (!std::ifstream(m.world_source).good())
+        std::string text;
+        try {
+          text = read(m.world_source);
+        } catch (const Error&) {
           root.fail("world", "cannot open world file '" + m.world_source + "'");
-        const ConfigNode w = ConfigNode::loadFile(m.world_source, world_overrides);
+        }
+        const ConfigNode w = ConfigNode::loadString(text, m.world_source, world_overrides);
         m.world = parseWorldConfig(w);
         w.finish();
+        m.sources.push_back({"world", m.world_source, ConfigNode::textWithOverrides(text, m.world_source, world_overrides)});
         world_ok = true;
       });
     } else {
@@ -545,15 +555,21 @@ std::vector<std::string> splitLines(const std::string& text) {
   return lines;
 }
 
-/// `open(overrides)` parses the mission text with overrides applied.
-Mission loadWith(const std::function<ConfigNode(const std::vector<ConfigOverride>&)>& open,
-                 const std::vector<ConfigOverride>& overrides, double tick_s) {
+std::string readFromDisk(const std::string& path) {
+  return readInputFile(path, kMaxConfigFileBytes, "configuration file");
+}
+
+/// Loads the mission `text` (named `source_name`) with the overrides applied.
+Mission loadWith(const std::string& text, const std::string& source_name, const std::vector<ConfigOverride>& overrides,
+                 double tick_s, const MissionFileReader& read) {
+  const auto open = [&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadString(text, source_name, ov); };
   // Overrides for referenced config files stay with the mission; a world
   // given as a path takes the world.* overrides itself.
   const std::vector<ConfigOverride> own = overridesNotUnder(overrides, missionConfigFileKeys());
   const std::vector<ConfigOverride> not_world = overridesNotUnder(own, {"world"});
   std::optional<ConfigNode> root;
   std::vector<ConfigOverride> world_ov;
+  std::string effective_text;
   try {
     bool world_is_path = false;
     {
@@ -568,11 +584,13 @@ Mission loadWith(const std::function<ConfigNode(const std::vector<ConfigOverride
     }
     if (world_is_path) world_ov = overridesUnder(own, "world");
     root.emplace(open(world_is_path ? not_world : own));
+    effective_text = ConfigNode::textWithOverrides(text, source_name, world_is_path ? not_world : own);
   } catch (const Error& e) {  // syntax error or impossible override paths: nothing else is meaningful
     throw MissionError(splitLines(e.what()));
   }
   Problems pr;
-  Mission m = parseMission(*root, world_ov, own, tick_s, pr);
+  Mission m = parseMission(*root, world_ov, own, tick_s, read, pr);
+  m.sources.insert(m.sources.begin(), MissionSourceText{"mission", source_name, effective_text});
   for (const auto& key : missionConfigFileKeys()) {
     auto ov = overridesUnder(overrides, key);
     if (!ov.empty()) m.config_overrides.emplace_back(key, ov);
@@ -600,15 +618,24 @@ MissionError::MissionError(std::vector<std::string> problems)
       problems_(std::move(problems)) {}
 
 Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadWith([&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadFile(path, ov); }, overrides,
-                  tick_s);
+  std::string text;
+  try {
+    text = readFromDisk(path);
+  } catch (const Error& e) {
+    throw MissionError(splitLines(e.what()));
+  }
+  return loadWith(text, path, overrides, tick_s, readFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadWith(
-      [&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadString(text, source_name, ov); },
-      overrides, tick_s);
+  return loadWith(text, source_name, overrides, tick_s, readFromDisk);
+}
+
+Mission loadMissionFromString(const std::string& text, const std::string& source_name,
+                              const std::vector<ConfigOverride>& overrides, double tick_s,
+                              const MissionFileReader& read) {
+  return loadWith(text, source_name, overrides, tick_s, read);
 }
 
 MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides) {

@@ -4,8 +4,12 @@
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/mission/mission.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
+#include "locoman/planner/object_planner.hpp"
+#include "locoman/pose/pose_config.hpp"
+#include "locoman/runtime/mission_controller.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 
@@ -83,11 +87,52 @@ BuiltController buildWalk(const LogHeader& h) {
   return b;
 }
 
+/// What a mission controller refers to, kept alive with it.
+struct MissionParts {
+  std::shared_ptr<RobotModel> model;
+  Mission mission;
+};
+
+BuiltController buildMission(const LogHeader& h) {
+  auto parts = std::make_shared<MissionParts>();
+  parts->model = robotFrom(h);
+  const LogConfigFile& l = h.file("locomotion");
+  const LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.path);
+  const LogConfigFile& m = h.file("mpc");
+  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.path);
+  const ArmDriverConfig driver = driverFrom(h);
+  const LogConfigFile& pl = h.file("planner");
+  const PlannerConfig planner = loadPlannerConfigFromString(pl.text, pl.path);
+  const LogConfigFile& po = h.file("pose");
+  const PoseConfig pose = loadPoseConfigFromString(po.text, po.path);
+  const LogConfigFile& mc = h.file("mission_controller");
+  const MissionControllerConfig mc_cfg = loadMissionControllerConfigFromString(mc.text, mc.path);
+  // The files the mission names come from the header, never from the disk.
+  const MissionFileReader from_header = [&h](const std::string& path) -> std::string {
+    for (const LogConfigFile& f : h.files)
+      if ((f.role == "world" || f.role == "phase_defaults") && f.path == path) return f.text;
+    throw Error("the log header holds no world or phase_defaults text for '" + path + "'");
+  };
+  const LogConfigFile& mf = h.file("mission");
+  parts->mission = loadMissionFromString(mf.text, mf.path, {}, loco.tick_s, from_header);
+  const MissionVariant variant = missionVariantFromName(h.param("controller"));
+  auto c = std::make_unique<MissionController>(*parts->model, parts->mission, loco, mpc, &driver, planner, pose,
+                                               mc_cfg, variant);
+  BuiltController b;
+  b.phase_names = c->phaseNames();
+  b.snapshotable = c.get();
+  b.controller = std::move(c);
+  b.owned = parts;
+  return b;
+}
+
 }  // namespace
 
 void addRuntimeControllers(ControllerRegistry& r) {
   r.add(ControllerKind{"stand", buildStand, {"crouch", "standing_up", "holding"}});
   r.add(ControllerKind{"walk", buildWalk, {"stand_up", "balance", "walking", "hold_no_estimate"}});
+  // Phase names per log: the mission's phases, then done, safe_stop (BuiltController::phase_names).
+  r.add(ControllerKind{"mission", buildMission, {}});
 }
 
 }  // namespace locoman::replay

@@ -19,6 +19,7 @@ ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& 
 void ReplaySession::rebuild(std::uint64_t first_cycle) {
   loop_.reset();
   built_ = kind_.build(log_.header());
+  if (!built_.phase_names.empty()) kind_.phase_names = built_.phase_names;
   LoopOptions o;
   o.first_tick = first_cycle;
   loop_ = std::make_unique<CycleLoop>(backend_, *built_.controller, o);
@@ -42,12 +43,14 @@ std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   // The records of `cycle` come from stepping it, so start after a snapshot before it.
   std::uint64_t snap = 0;
   std::string how = "from the first cycle";
-  if (state() && cycle > log_.firstCycle() && log_.nearestSnapshot(cycle - 1, snap)) {
+  if (state() && state()->restorable() && cycle > log_.firstCycle() && log_.nearestSnapshot(cycle - 1, snap)) {
     rebuild(snap + 1);
     log_.loadSnapshot(snap, *built_.snapshotable);
     how = "from the snapshot after cycle " + std::to_string(snap);
   } else {
     rebuild(log_.firstCycle());
+    if (state() && !state()->restorable())
+      how += " (this controller's state cannot be restored from a snapshot: docs/replay.md)";
   }
   while (nextCycle() <= cycle)
     if (!step()) break;

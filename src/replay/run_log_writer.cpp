@@ -48,6 +48,18 @@ const std::string& LogHeader::addFile(const std::string& role, const std::string
   return files.back().text;
 }
 
+const std::string& LogHeader::addFile(const std::string& role, const std::string& path,
+                                      const std::vector<ConfigOverride>& overrides) {
+  addFile(role, path);
+  files.back().text = ConfigNode::textWithOverrides(files.back().text, path, overrides);
+  return files.back().text;
+}
+
+const std::string& LogHeader::addText(const std::string& role, const std::string& path, const std::string& text) {
+  files.push_back(LogConfigFile{role, path, text});
+  return files.back().text;
+}
+
 const LogConfigFile& LogHeader::file(const std::string& role) const {
   for (const auto& f : files)
     if (f.role == role) return f;
@@ -128,7 +140,8 @@ bool decodeHeaderPayload(const std::uint8_t* data, std::size_t size, LogHeader& 
 
 RunLogWriter::RunLogWriter(const std::string& path, const LogHeader& header, const RunLogOptions& options,
                            SnapshotableController* controller)
-    : path_(path), options_(options), controller_(controller) {
+    // A state that is only a view (restorable() false) is not logged: loading it would not reproduce the run.
+    : path_(path), options_(options), controller_(controller && controller->restorable() ? controller : nullptr) {
   if (options_.cycles_per_block == 0) throw Error("run log: cycles_per_block must be positive");
   if (options_.full_output_every == 0) throw Error("run log: full_output_every must be positive");
   const std::vector<std::uint8_t> head = encodeHeaderPayload(header);

@@ -74,6 +74,13 @@ class ConfigNode {
   static ConfigNode loadFile(const std::string& path, const std::vector<ConfigOverride>& overrides);
   static ConfigNode loadString(const std::string& text, const std::string& source_name,
                                const std::vector<ConfigOverride>& overrides);
+  /// The text a run log stores for a file loaded with `overrides` (so that a
+  /// replay loads it without them): `text` itself when there are none, else
+  /// a comment line naming the overrides and the YAML of the tree after them
+  /// (scalars as written, so it loads to the same values; comments dropped).
+  /// Throws like loadString.
+  static std::string textWithOverrides(const std::string& text, const std::string& source_name,
+                                       const std::vector<ConfigOverride>& overrides);
 
   bool has(const std::string& key) const;
   /// A required mapping or sequence child.

@@ -20,6 +20,7 @@
 /// nearest tick, at least 1 where a duration must be positive).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -178,6 +179,20 @@ struct MissionSafety {
   int max_consecutive_solver_failures = 0;  ///< a streak of this many -> safe stop
 };
 
+/// One file a mission was loaded from, with the overrides that went into it
+/// applied (ConfigNode::textWithOverrides): what a run log's header stores so
+/// that a replay rebuilds the same mission without reading the disk.
+struct MissionSourceText {
+  std::string role;  ///< "mission", "world" (when `world:` names a file), "phase_defaults"
+  std::string path;  ///< the name the mission used for it
+  std::string text;
+};
+
+/// Gives the text of a file a mission names (world file, phase defaults).
+/// The default reads the disk (readInputFile); a replay serves the texts of
+/// its log header. Throws Error when there is no such file.
+using MissionFileReader = std::function<std::string(const std::string& path)>;
+
 struct Mission {
   std::string source;               ///< mission file
   std::string name;
@@ -197,6 +212,8 @@ struct Mission {
   std::vector<Phase> phases;
   /// Overrides applied to the mission tree (and to the world file when `world:` is a path).
   std::vector<ConfigOverride> applied_overrides;
+  /// The mission file, the world file (if any) and the phase defaults, after the overrides.
+  std::vector<MissionSourceText> sources;
 };
 
 /// All problems of a mission file, one per line of what().
@@ -218,6 +235,10 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
 /// Relative paths inside (world, phase defaults) are taken as given.
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s);
+/// Same with the world and phase defaults files read through `read` (a replay: from the log header).
+Mission loadMissionFromString(const std::string& text, const std::string& source_name,
+                              const std::vector<ConfigOverride>& overrides, double tick_s,
+                              const MissionFileReader& read);
 /// Only the `configs:` section (with the overrides applied), for a caller
 /// that needs the controller files (and so the tick period) before
 /// loadMission. Throws MissionError.

@@ -6,7 +6,10 @@
 ///
 /// Kinds in the runtime layer (addRuntimeControllers):
 ///  - "stand": files robot, stand, arm_driver;
-///  - "walk": files robot, locomotion, mpc, arm_driver; parameter gait (optional).
+///  - "walk": files robot, locomotion, mpc, arm_driver; parameter gait (optional);
+///  - "mission": files mission, robot, locomotion, mpc, arm_driver, planner,
+///    pose, mission_controller, phase_defaults, world (when the mission names
+///    a world file); parameter controller (the variant). `run` writes them.
 /// Kinds beside the core register themselves (hil: "arm-bench").
 
 #include <functional>
@@ -24,6 +27,9 @@ struct BuiltController {
   std::shared_ptr<void> owned;                    ///< kept alive as long as the controller
   std::unique_ptr<Controller> controller;
   SnapshotableController* snapshotable = nullptr; ///< the same object, when it supports snapshots
+  /// CycleOutput::phase names of this controller when they depend on its
+  /// configs (a mission's phases); empty: the kind's.
+  std::vector<std::string> phase_names;
 };
 
 struct ControllerKind {
@@ -47,7 +53,7 @@ class ControllerRegistry {
   std::vector<ControllerKind> kinds_;
 };
 
-/// Registers "stand" and "walk".
+/// Registers "stand", "walk" and "mission".
 void addRuntimeControllers(ControllerRegistry& registry);
 
 }  // namespace locoman::replay

@@ -70,7 +70,7 @@ class ReplaySession {
   void rebuild(std::uint64_t first_cycle);
 
   const RunLogReader& log_;
-  const ControllerKind kind_;  // a copy: the registry may be a temporary
+  ControllerKind kind_;  // a copy (the registry may be a temporary), with the built controller's phase names
   LogBackend backend_;
   BuiltController built_;
   std::unique_ptr<CycleLoop> loop_;

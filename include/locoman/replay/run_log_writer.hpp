@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "locoman/config/config_node.hpp"
 #include "locoman/replay/log_format.hpp"
 #include "locoman/runtime/controller.hpp"
 
@@ -44,6 +45,12 @@ struct LogHeader {
 
   /// Reads `path` and records its text under `role`; returns the text. Throws Error if unreadable.
   const std::string& addFile(const std::string& role, const std::string& path);
+  /// Same with `--set` overrides: records the text the loader saw after them
+  /// (ConfigNode::textWithOverrides), so the replay loads it as it is.
+  const std::string& addFile(const std::string& role, const std::string& path,
+                             const std::vector<ConfigOverride>& overrides);
+  /// Records a text the caller already holds (e.g. a mission's sources).
+  const std::string& addText(const std::string& role, const std::string& path, const std::string& text);
   /// The text under `role`; throws Error naming the role if the header has none.
   const LogConfigFile& file(const std::string& role) const;
   bool hasFile(const std::string& role) const;
@@ -67,7 +74,7 @@ struct RunLogOptions {
 class RunLogWriter final : public CycleObserver {
  public:
   /// Creates (truncates) `path` and writes the header. `controller` (may be
-  /// null) provides the snapshots. Throws Error if the file cannot be created.
+  /// null) provides the snapshots (none when it is not restorable()). Throws Error if the file cannot be created.
   RunLogWriter(const std::string& path, const LogHeader& header, const RunLogOptions& options = {},
                SnapshotableController* controller = nullptr);
   ~RunLogWriter() override;

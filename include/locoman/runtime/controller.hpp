@@ -23,9 +23,15 @@ class Controller {
 /// into one the state saved from the other after tick t makes both produce
 /// identical outputs from tick t + 1 on. Configuration and values derived
 /// from it at construction are not state. Not called inside step().
+///
+/// restorable() false: visitState() shows the controller's state (print,
+/// watch, break when) but does not hold all of it (a solver's internals, a
+/// coroutine mid-solve), so a loaded state would not reproduce the run: the
+/// run log then has no snapshots and `goto` replays from the first cycle.
 class SnapshotableController : public Controller {
  public:
   virtual void visitState(FieldVisitor& v) = 0;
+  virtual bool restorable() const { return true; }
 };
 
 /// The world side of the boundary: simulator, hardware or a replayed log.

@@ -35,7 +35,7 @@ namespace locoman {
 /// The arm driver command for a core arm setpoint (one to one).
 ArmCommand toArmCommand(const ArmSetpoint& setpoint);
 
-class CoreController : public Controller {
+class CoreController : public SnapshotableController {
  public:
   /// Output phases (CycleOutput::phase) = LocomotionCore::Phase.
   enum Phase : int {
@@ -64,6 +64,12 @@ class CoreController : public Controller {
   State saveState() const;
   /// Restores a state saved from a controller built with the same model and configs.
   void restoreState(const State& state);
+  /// Shows (print / watch in the replay debugger) the core's phase, gait,
+  /// MPC status and forces, the goal's mode and the arm driver; not the whole
+  /// state (swing trajectories, the MPC's fallback plan), so restorable() is
+  /// false: snapshots of a core controller are copies (saveState), not logged.
+  void visitState(FieldVisitor& v) override;
+  bool restorable() const override { return false; }
 
   const LocomotionCore& core() const { return core_; }
   const LocomotionGoal& goal() const { return goal_; }

@@ -86,6 +86,11 @@ class MissionController final : public CoreController {
   int phaseCount() const { return static_cast<int>(mission_.phases.size()); }
   /// Names for CycleOutput::phase (phases, then "done", "safe_stop").
   std::vector<std::string> phaseNames() const;
+  /// The replay debugger's view (src/runtime/controller_state_view.cpp):
+  /// mission state, request, planning pipeline, the published plan (planner
+  /// forces and object states, pose solution), then the core's (`core.`).
+  /// Not restorable (Ipopt, the planning coroutine): goto replays from the start.
+  void visitState(FieldVisitor& v) override;
 
  protected:
   void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
