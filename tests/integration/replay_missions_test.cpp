@@ -1,0 +1,281 @@
+// Record and replay of missions (`locoman run`): for config/missions/default.yaml
+// and every shipped mission, two runs give byte-identical logs and
+// `replay --verify` is identical over every cycle; the controller is rebuilt
+// from the log header alone (the config files are moved away before the
+// replay); goto N then step equals a replay from the start; a `--set` gain
+// change and `diff`; a scripted debugger session on a mission log.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "locoman/replay/debugger.hpp"
+#include "locoman/replay/replay_session.hpp"
+
+namespace locoman {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "locoman_replay_missions" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// Runs a shell command; returns its exit status and its output.
+int run(const std::string& cmd, std::string& out) {
+  out.clear();
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return -1;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int st = pclose(p);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string binary() { return LOCOMAN_BINARY; }
+
+replay::ControllerRegistry registry() {
+  replay::ControllerRegistry r;
+  replay::addRuntimeControllers(r);
+  return r;
+}
+
+/// `locoman run MISSION ARGS --out DIR`; the exit code is the mission's
+/// outcome (0 or 1), which does not matter here: its log must be complete.
+void runMission(const std::string& mission, const std::string& args, const fs::path& dir) {
+  std::string out;
+  const int rc = run(binary() + " run " + mission + " " + args + " --out " + dir.string(), out);
+  ASSERT_TRUE(rc == 0 || rc == 1) << out;
+  ASSERT_TRUE(fs::exists(dir / "run.lmlog")) << out;
+}
+
+/// The number of cycles the run's summary reports.
+std::uint64_t summaryTicks(const fs::path& dir) {
+  const std::string s = readFile(dir / "summary.json");
+  const std::size_t at = s.find("\"ticks\": ");
+  if (at == std::string::npos) return 0;
+  return std::stoull(s.substr(at + 9));
+}
+
+/// Two runs (the same command line, which the header holds), byte-identical
+/// logs; `replay --verify` over every cycle.
+void expectDeterministicAndVerified(const std::string& mission, const std::string& args, const std::string& name) {
+  const fs::path d = tempDir(name);
+  runMission(mission, args, d / "a");
+  const std::string first = readFile(d / "a" / "run.lmlog");
+  runMission(mission, args, d / "a");
+  ASSERT_GT(first.size(), 10000u);
+  EXPECT_TRUE(first == readFile(d / "a" / "run.lmlog")) << mission << ": the two runs' logs differ";
+  std::string out;
+  ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
+  EXPECT_EQ(out, std::to_string(summaryTicks(d / "a")) + " cycles replayed, identical\n") << mission;
+}
+
+std::vector<std::string> shippedMissions() {
+  std::vector<std::string> v;
+  for (const char* dir : {"config/missions", "config/missions/experiments"})
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string p = e.path().string();
+      const std::string f = e.path().filename().string();
+      // phase_defaults.yaml and experiments/plan.yaml are not missions.
+      if (e.path().extension() == ".yaml" && f != "phase_defaults.yaml" && f != "plan.yaml") v.push_back(p);
+    }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+bool sameFields(const std::vector<replay::FlatField>& a, const std::vector<replay::FlatField>& b) {
+  return replay::differences(a, b).empty();
+}
+
+/// goto N then 30 steps equal a replay from the first cycle, state included.
+void expectGotoMatchesReplayFromStart(const replay::RunLogReader& log, std::uint64_t n) {
+  const replay::ControllerRegistry reg = registry();
+  replay::ReplaySession from_start(log, reg);
+  while (from_start.nextCycle() <= n) ASSERT_TRUE(from_start.step());
+  replay::ReplaySession jumped(log, reg);
+  jumped.gotoCycle(n + 500);  // somewhere else first, then back
+  const std::string how = jumped.gotoCycle(n);
+  ASSERT_EQ(jumped.cycle(), n) << how;
+  ASSERT_NE(jumped.state(), nullptr);
+  EXPECT_TRUE(sameFields(from_start.flatten(), jumped.flatten())) << how;
+  for (int i = 0; i < 30; ++i) {
+    ASSERT_TRUE(from_start.step());
+    ASSERT_TRUE(jumped.step());
+    EXPECT_TRUE(jumped.outputMatches()) << "cycle " << jumped.cycle() << " " << how;
+  }
+  EXPECT_TRUE(sameFields(from_start.flatten(), jumped.flatten())) << how;
+}
+
+/// The default mission's log, written once for the tests below.
+class DefaultMission : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(tempDir("default"));
+    runMission("config/missions/default.yaml", "", *dir_ / "a");
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path log() { return *dir_ / "a" / "run.lmlog"; }
+  static fs::path* dir_;
+};
+fs::path* DefaultMission::dir_ = nullptr;
+
+TEST_F(DefaultMission, LogsAreByteIdenticalAndReplayIdentically) {
+  const std::string a = readFile(log());
+  runMission("config/missions/default.yaml", "", *dir_ / "a");  // the same command line again
+  EXPECT_TRUE(a == readFile(log()));
+  const replay::RunLogReader r(log().string());
+  EXPECT_FALSE(r.damaged()) << r.damage();
+  EXPECT_TRUE(r.closed());
+  EXPECT_EQ(r.header().controller, "mission");
+  EXPECT_EQ(r.header().param("controller"), "locomanip");
+  for (const char* role : {"mission", "phase_defaults", "robot", "locomotion", "mpc", "arm_driver", "planner", "pose",
+                           "mission_controller", "motor"})
+    EXPECT_TRUE(r.header().hasFile(role)) << role;
+  // No --set: the texts are the files themselves.
+  EXPECT_EQ(r.header().file("mission").text, readFile("config/missions/default.yaml"));
+  EXPECT_EQ(r.header().file("mpc").text, readFile("config/controller/mpc.yaml"));
+  const replay::VerifyReport v = replay::verifyLog(r, registry());
+  EXPECT_TRUE(v.identical) << "diverges at cycle " << v.divergent_cycle;
+  EXPECT_EQ(v.cycles, r.cycleCount());
+  EXPECT_EQ(r.cycleCount(), summaryTicks(*dir_ / "a"));
+  EXPECT_GT(r.cycleCount(), 10000u);
+}
+
+TEST_F(DefaultMission, ReplayNeedsNoConfigFileOnDisk) {
+  // From a folder without config/: every text must come from the header.
+  const fs::path elsewhere = tempDir("elsewhere");
+  std::string out;
+  ASSERT_EQ(run("cd " + elsewhere.string() + " && " + binary() + " replay " + fs::absolute(log()).string() + " --verify",
+                out),
+            0)
+      << out;
+  EXPECT_NE(out.find(" cycles replayed, identical\n"), std::string::npos) << out;
+}
+
+TEST_F(DefaultMission, GotoThenStepEqualsReplayFromTheStart) {
+  const replay::RunLogReader r(log().string());
+  replay::ReplaySession s(r, registry());
+  // Inside the lift (planner and pose optimisation running) and in the carry.
+  const int lift = s.kind().phaseNumber("lift");
+  ASSERT_GE(lift, 0);
+  std::uint64_t lift_cycle = 0;
+  for (std::uint64_t c = r.firstCycle(); r.hasCycle(c); ++c) {
+    CycleOutput o;
+    if (r.fullOutput(c, o) && o.phase == lift) {
+      lift_cycle = c;
+      break;
+    }
+  }
+  ASSERT_GT(lift_cycle, 0u);
+  expectGotoMatchesReplayFromStart(r, lift_cycle + 217);
+}
+
+TEST_F(DefaultMission, ScriptedDebuggerSession) {
+  const replay::RunLogReader r(log().string());
+  const replay::ControllerRegistry reg = registry();
+  replay::ReplaySession s(r, reg);
+  std::ostringstream out;
+  replay::Debugger dbg(s, out);
+  for (const char* c : {"break phase lift", "continue", "print phase", "print state.mission.phase", "step 150",
+                        "print state.planner.knot[0].force_on_object_n[2]", "print state.pose.knot[0].arm_q_rad",
+                        "print mpc.status", "watch state.pipeline.cycles_published", "continue", "goto 3000",
+                        "print state.mission.phase", "info"})
+    dbg.execute(c);
+  const std::string o = out.str();
+  const int lift = s.kind().phaseNumber("lift");
+  ASSERT_GE(lift, 0);
+  // The lift's first cycle, from the log itself.
+  std::uint64_t first = 0;
+  for (std::uint64_t c = r.firstCycle(); r.hasCycle(c); ++c) {
+    CycleOutput x;
+    if (r.fullOutput(c, x) && x.phase == lift) {
+      first = c;
+      break;
+    }
+  }
+  ASSERT_GT(first, 0u);
+  const std::string l = std::to_string(lift);
+  EXPECT_NE(o.find("stopped at breakpoint 1: phase lift\ncycle " + std::to_string(first) + " phase lift\n"),
+            std::string::npos)
+      << o;
+  EXPECT_NE(o.find("out.phase = " + l + " (lift)\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("state.mission.phase = " + l + "\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("cycle " + std::to_string(first + 150) + " phase lift\n"), std::string::npos) << o;
+  // The planner's vertical force on the box holds it up: at least most of its weight.
+  const std::string key = "state.planner.knot[0].force_on_object_n[2] = ";
+  const std::size_t at = o.find(key);
+  ASSERT_NE(at, std::string::npos) << o;
+  EXPECT_GT(std::stod(o.substr(at + key.size())), 20.0) << o;
+  EXPECT_NE(o.find("state.pose.knot[0].arm_q_rad = "), std::string::npos) << o;
+  EXPECT_NE(o.find("out.diag.mpc.last_status = 0 (optimal)\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("watching state.pipeline.cycles_published = "), std::string::npos) << o;
+  EXPECT_NE(o.find("watch state.pipeline.cycles_published: "), std::string::npos) << o;
+  EXPECT_NE(o.find("reached cycle 3000 "), std::string::npos) << o;
+  EXPECT_NE(o.find("cycle 3000 phase "), std::string::npos) << o;
+  EXPECT_NE(o.find("controller mission, cycles 0.."), std::string::npos) << o;
+  EXPECT_NE(o.find("config mission: config/missions/default.yaml\n"), std::string::npos) << o;
+}
+
+TEST(ReplayMissions, EveryShippedMissionIsDeterministicAndReplaysIdentically) {
+  const std::vector<std::string> missions = shippedMissions();
+  ASSERT_GE(missions.size(), 6u);
+  for (const std::string& m : missions) {
+    if (m == "config/missions/default.yaml") continue;  // DefaultMission
+    // 6 s of simulated time each keeps the suite short (every phase type still runs).
+    std::string name = fs::path(m).stem().string();
+    SCOPED_TRACE(m);
+    expectDeterministicAndVerified(m, "--max-seconds 6", name);
+  }
+}
+
+TEST(ReplayMissions, ASetGainChangeAndDiffFindTheFirstChangedOutput) {
+  const fs::path d = tempDir("diff");
+  runMission("config/missions/default.yaml", "--max-seconds 2", d / "a");
+  runMission("config/missions/default.yaml", "--max-seconds 2 --set mpc.mpc.force_weight=2.0e-5", d / "b");
+  const replay::RunLogReader a((d / "a" / "run.lmlog").string()), b((d / "b" / "run.lmlog").string());
+  // The header holds the overridden text, and the replay of B uses it.
+  EXPECT_NE(b.header().file("mpc").text.find("force_weight: 2.0e-5"), std::string::npos) << b.header().file("mpc").text;
+  EXPECT_EQ(a.header().file("mpc").text.find("force_weight: 2.0e-5"), std::string::npos);
+  EXPECT_TRUE(replay::verifyLog(b, registry()).identical);
+  // Ground truth from the two logs directly.
+  std::uint64_t first = 0;
+  while (a.hasCycle(first) && a.outputHash(first) == b.outputHash(first)) ++first;
+  ASSERT_TRUE(a.hasCycle(first));
+  EXPECT_GT(first, 0u);  // the MPC does not run during the stand-up
+  std::string out;
+  ASSERT_EQ(run(binary() + " diff " + (d / "a" / "run.lmlog").string() + " " + (d / "b" / "run.lmlog").string(), out),
+            1)
+      << out;
+  EXPECT_NE(out.find("header: config 'mpc' differs"), std::string::npos) << out;
+  EXPECT_EQ(out.find("header: config 'mission' differs"), std::string::npos) << out;
+  EXPECT_NE(out.find("cycle " + std::to_string(first) + ": the outputs differ"), std::string::npos) << out;
+  EXPECT_NE(out.find("  out.joints[0].tau_ff_nm: A "), std::string::npos) << out;
+}
+
+TEST(ReplayMissions, AMissionOverrideIsInTheHeaderText) {
+  const fs::path d = tempDir("set_mission");
+  runMission("config/missions/default.yaml", "--max-seconds 1 --set phases.3.lift_time_s=1.25", d / "a");
+  const replay::RunLogReader r((d / "a" / "run.lmlog").string());
+  const std::string& text = r.header().file("mission").text;
+  EXPECT_EQ(text.rfind("# config/missions/default.yaml with --set phases.3.lift_time_s=1.25\n", 0), 0u) << text;
+  EXPECT_NE(text.find("lift_time_s: 1.25"), std::string::npos) << text;
+  EXPECT_TRUE(replay::verifyLog(r, registry()).identical);
+}
+
+}  // namespace
+}  // namespace locoman
