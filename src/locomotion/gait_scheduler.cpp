@@ -142,4 +142,28 @@ void GaitScheduler::hashInto(std::uint64_t& h) const {
   h = x.h;
 }
 
+void GaitScheduler::visitState(FieldVisitor& v) {
+  std::int32_t gait = static_cast<std::int32_t>(gait_), pending = static_cast<std::int32_t>(pending_);
+  v.field({"gait"}, gait);
+  v.field({"pending"}, pending);
+  // A decoded gait outside the known ones keeps the current one (a damaged snapshot fails elsewhere).
+  if (gait >= 0 && gait < kNumGaitTypes) gait_ = static_cast<GaitType>(gait);
+  if (pending >= 0 && pending < kNumGaitTypes) pending_ = static_cast<GaitType>(pending);
+  v.field({"start_tick"}, start_tick_);
+  v.field({"tick"}, tick_);
+  v.field({"updated"}, updated_);
+  for (int i = 0; i < kNumLegs; ++i) {
+    LegPhase& l = legs_[static_cast<std::size_t>(i)];
+    v.beginGroup({"leg", i});
+    v.field({"stance"}, l.stance);
+    v.field({"phase"}, l.phase);
+    auto left = static_cast<std::uint64_t>(l.ticks_left);
+    v.field({"ticks_left"}, left);
+    l.ticks_left = static_cast<std::int64_t>(left);
+    v.field({"lifted"}, lifted_[static_cast<std::size_t>(i)]);
+    v.field({"touched"}, touched_[static_cast<std::size_t>(i)]);
+    v.endGroup();
+  }
+}
+
 }  // namespace locoman

@@ -247,7 +247,10 @@ void RunLogWriter::onCycle(const CycleInput& in, const CycleOutput& out) {
     cycles_in_block_ = 0;
   }
   appendRecord(RecordType::kInput, kInputRecordVersion, encodeInput(in, scratch_.data(), scratch_.size()));
-  const bool snapshot_due = controller_ && options_.snapshot_every && ++since_snapshot_ >= options_.snapshot_every;
+  // Every snapshot_every cycles, or at the first cycle after that where the controller's state is whole.
+  if (controller_ && options_.snapshot_every) ++since_snapshot_;
+  const bool snapshot_due = controller_ && options_.snapshot_every && since_snapshot_ >= options_.snapshot_every &&
+                            controller_->snapshotReady();
   const bool full = cycles_ == 0 || out.phase != last_phase_ || ++since_full_ >= options_.full_output_every ||
                     snapshot_due;
   const std::size_t n = encodeOutput(out, scratch_.data(), scratch_.size());

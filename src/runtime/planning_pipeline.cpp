@@ -1,6 +1,7 @@
 #include "locoman/runtime/planning_pipeline.hpp"
 
 #include "locoman/core/error.hpp"
+#include "state_visit.hpp"
 
 namespace locoman {
 namespace {
@@ -123,6 +124,12 @@ void PlanningPipeline::step(std::uint64_t tick) {
   }
   diag_.consecutive_failures = cycle_ok_ && pending_.valid ? 0 : diag_.consecutive_failures + 1;
   armed_ = false;
+}
+
+void PlanningPipeline::visitState(FieldVisitor& v) {
+  visitStruct(v, "published", published_);
+  visitStruct(v, "pending", pending_);
+  visitStruct(v, "diagnostics", diag_);
 }
 
 }  // namespace locoman

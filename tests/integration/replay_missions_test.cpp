@@ -98,8 +98,12 @@ std::vector<std::string> shippedMissions() {
   return v;
 }
 
+/// No field differs; prints the first few that do.
 bool sameFields(const std::vector<replay::FlatField>& a, const std::vector<replay::FlatField>& b) {
-  return replay::differences(a, b).empty();
+  const std::vector<replay::FieldDifference> d = replay::differences(a, b);
+  for (std::size_t i = 0; i < d.size() && i < 8; ++i)
+    ADD_FAILURE() << d[i].path << ": " << d[i].a << " vs " << d[i].b;
+  return d.empty();
 }
 
 /// goto N then 30 steps equal a replay from the first cycle, state included.
@@ -112,6 +116,7 @@ void expectGotoMatchesReplayFromStart(const replay::RunLogReader& log, std::uint
   const std::string how = jumped.gotoCycle(n);
   ASSERT_EQ(jumped.cycle(), n) << how;
   ASSERT_NE(jumped.state(), nullptr);
+  EXPECT_NE(how.find("from the snapshot after cycle "), std::string::npos) << how;
   EXPECT_TRUE(sameFields(from_start.flatten(), jumped.flatten())) << how;
   for (int i = 0; i < 30; ++i) {
     ASSERT_TRUE(from_start.step());
@@ -183,6 +188,34 @@ TEST_F(DefaultMission, GotoThenStepEqualsReplayFromTheStart) {
   }
   ASSERT_GT(lift_cycle, 0u);
   expectGotoMatchesReplayFromStart(r, lift_cycle + 217);
+  expectGotoMatchesReplayFromStart(r, lift_cycle + 4321);
+}
+
+TEST_F(DefaultMission, EverySnapshotRestoresTheControllerBitForBit) {
+  // Snapshots are taken between planning cycles only (MissionController::snapshotReady),
+  // also inside the manipulation phases; from each, a rebuilt controller must
+  // reproduce every logged output up to the next one.
+  const replay::RunLogReader r(log().string());
+  const std::vector<std::uint64_t>& snaps = r.snapshotCycles();
+  ASSERT_GE(snaps.size(), 15u);
+  replay::ReplaySession s(r, registry());
+  const int lift = s.kind().phaseNumber("lift"), carry = s.kind().phaseNumber("carry");
+  int in_manipulation = 0;
+  std::uint64_t checked = 0;
+  for (std::size_t i = 0; i < snaps.size(); ++i) {
+    const std::string how = s.gotoCycle(snaps[i] + 1);
+    ASSERT_EQ(how, "from the snapshot after cycle " + std::to_string(snaps[i]));
+    EXPECT_TRUE(s.outputMatches()) << "cycle " << s.cycle();
+    if (s.output().phase == lift || s.output().phase == carry) ++in_manipulation;
+    const std::uint64_t end = i + 1 < snaps.size() ? snaps[i + 1] : r.lastCycle();
+    while (s.nextCycle() <= end && s.step()) {
+      ++checked;
+      ASSERT_TRUE(s.outputMatches()) << "from the snapshot after cycle " << snaps[i] << ": cycle " << s.cycle()
+                                     << " differs";
+    }
+  }
+  EXPECT_GE(in_manipulation, 3);
+  EXPECT_GT(checked + snaps.size(), r.cycleCount() - snaps.front() - 2);
 }
 
 TEST_F(DefaultMission, ScriptedDebuggerSession) {
@@ -192,8 +225,9 @@ TEST_F(DefaultMission, ScriptedDebuggerSession) {
   std::ostringstream out;
   replay::Debugger dbg(s, out);
   for (const char* c : {"break phase lift", "continue", "print phase", "print state.mission.phase", "step 150",
-                        "print state.planner.knot[0].force_on_object_n[2]", "print state.pose.knot[0].arm_q_rad",
-                        "print mpc.status", "watch state.pipeline.cycles_published", "continue", "goto 3000",
+                        "print pipeline.published.planner.knot[0].force_on_object_n[2]",
+                        "print state.pipeline.published.pose.knot[0].arm_q_rad", "print mpc.status",
+                        "watch state.pipeline.diagnostics.cycles_published", "continue", "goto 3000",
                         "print state.mission.phase", "info"})
     dbg.execute(c);
   const std::string o = out.str();
@@ -217,18 +251,19 @@ TEST_F(DefaultMission, ScriptedDebuggerSession) {
   EXPECT_NE(o.find("state.mission.phase = " + l + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle " + std::to_string(first + 150) + " phase lift\n"), std::string::npos) << o;
   // The planner's vertical force on the box holds it up: at least most of its weight.
-  const std::string key = "state.planner.knot[0].force_on_object_n[2] = ";
+  const std::string key = "state.pipeline.published.planner.knot[0].force_on_object_n[2] = ";
   const std::size_t at = o.find(key);
   ASSERT_NE(at, std::string::npos) << o;
   EXPECT_GT(std::stod(o.substr(at + key.size())), 20.0) << o;
-  EXPECT_NE(o.find("state.pose.knot[0].arm_q_rad = "), std::string::npos) << o;
+  EXPECT_NE(o.find("state.pipeline.published.pose.knot[0].arm_q_rad = "), std::string::npos) << o;
   EXPECT_NE(o.find("out.diag.mpc.last_status = 0 (optimal)\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("watching state.pipeline.cycles_published = "), std::string::npos) << o;
-  EXPECT_NE(o.find("watch state.pipeline.cycles_published: "), std::string::npos) << o;
-  EXPECT_NE(o.find("reached cycle 3000 "), std::string::npos) << o;
+  EXPECT_NE(o.find("watching state.pipeline.diagnostics.cycles_published = "), std::string::npos) << o;
+  EXPECT_NE(o.find("watch state.pipeline.diagnostics.cycles_published: "), std::string::npos) << o;
+  EXPECT_NE(o.find("reached cycle 3000 from the snapshot after cycle "), std::string::npos) << o;
   EXPECT_NE(o.find("cycle 3000 phase "), std::string::npos) << o;
   EXPECT_NE(o.find("controller mission, cycles 0.."), std::string::npos) << o;
   EXPECT_NE(o.find("config mission: config/missions/default.yaml\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("state: snapshotable\n"), std::string::npos) << o;
 }
 
 TEST(ReplayMissions, EveryShippedMissionIsDeterministicAndReplaysIdentically) {

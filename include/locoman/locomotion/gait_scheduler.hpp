@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
 #include "locoman/core/types.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 
@@ -62,6 +63,9 @@ class GaitScheduler {
   /// Folds the scheduler's mutable state (gait, pending gait, start and last
   /// tick, per-leg phases and edges) into an FNV-1a 64 hash (core/hash.hpp).
   void hashInto(std::uint64_t& h) const;
+  /// Visits the same mutable state field by field (core/field_visitor.hpp:
+  /// saves, loads or prints it; the run log's snapshots).
+  void visitState(FieldVisitor& v);
 
   /// Phase state of `leg` for a given pattern and start tick (pure function).
   static LegPhase legPhase(const GaitPattern& g, std::uint64_t start_tick, std::uint64_t tick, int leg);

@@ -25,13 +25,16 @@ class Controller {
 /// from it at construction are not state. Not called inside step().
 ///
 /// restorable() false: visitState() shows the controller's state (print,
-/// watch, break when) but does not hold all of it (a solver's internals, a
-/// coroutine mid-solve), so a loaded state would not reproduce the run: the
-/// run log then has no snapshots and `goto` replays from the first cycle.
+/// watch, break when) but does not hold all of it, so a loaded state would
+/// not reproduce the run: the run log then has no snapshots and `goto`
+/// replays from the first cycle. snapshotReady() false: at this tick the
+/// state is not whole (e.g. a solve in progress on a coroutine); the run log
+/// takes its periodic snapshot at the next tick where it is.
 class SnapshotableController : public Controller {
  public:
   virtual void visitState(FieldVisitor& v) = 0;
   virtual bool restorable() const { return true; }
+  virtual bool snapshotReady() const { return true; }
 };
 
 /// The world side of the boundary: simulator, hardware or a replayed log.

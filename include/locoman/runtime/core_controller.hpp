@@ -64,12 +64,10 @@ class CoreController : public SnapshotableController {
   State saveState() const;
   /// Restores a state saved from a controller built with the same model and configs.
   void restoreState(const State& state);
-  /// Shows (print / watch in the replay debugger) the core's phase, gait,
-  /// MPC status and forces, the goal's mode and the arm driver; not the whole
-  /// state (swing trajectories, the MPC's fallback plan), so restorable() is
-  /// false: snapshots of a core controller are copies (saveState), not logged.
+  /// The whole State field by field (src/runtime/controller_state.cpp):
+  /// locomotion core (gait, swings, MPC plan, input and fallback), goal,
+  /// gripper command, arm driver. Saves, loads (run log snapshots) and prints.
   void visitState(FieldVisitor& v) override;
-  bool restorable() const override { return false; }
 
   const LocomotionCore& core() const { return core_; }
   const LocomotionGoal& goal() const { return goal_; }

@@ -86,11 +86,15 @@ class MissionController final : public CoreController {
   int phaseCount() const { return static_cast<int>(mission_.phases.size()); }
   /// Names for CycleOutput::phase (phases, then "done", "safe_stop").
   std::vector<std::string> phaseNames() const;
-  /// The replay debugger's view (src/runtime/controller_state_view.cpp):
-  /// mission state, request, planning pipeline, the published plan (planner
-  /// forces and object states, pose solution), then the core's (`core.`).
-  /// Not restorable (Ipopt, the planning coroutine): goto replays from the start.
+  /// The whole state field by field (src/runtime/controller_state.cpp):
+  /// mission state machine, request, the planning pipeline's published plan
+  /// (planner forces and object states, pose solution), the object planner,
+  /// the pose optimiser's Ipopt warm start, then the core's (`core.`).
+  /// Whole only between planning cycles: see snapshotReady().
   void visitState(FieldVisitor& v) override;
+  /// True while no planning cycle runs (its state is inside Ipopt, on the
+  /// pipeline's coroutine stack): the run log takes snapshots only then.
+  bool snapshotReady() const override;
 
  protected:
   void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;

@@ -31,6 +31,7 @@
 #include <memory>
 
 #include "locoman/core/coroutine.hpp"
+#include "locoman/core/field_visitor.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_optimizer.hpp"
 #include "locoman/pose/pose_types.hpp"
@@ -96,6 +97,11 @@ class PlanningPipeline {
   const PlanningPipelineDiagnostics& diagnostics() const { return diag_; }
   /// Forgets the published plan (a new phase must not use the last one's).
   void invalidate() { published_.valid = false; }
+  /// Visits the state between cycles field by field: the published and the
+  /// pending plan and the diagnostics (start() rewrites everything else).
+  /// A snapshot is whole only while !busy(): a running cycle's state is on
+  /// the coroutine's stack (inside Ipopt), which cannot be saved.
+  void visitState(FieldVisitor& v);
 
  private:
   static void body(Coroutine& co, void* self);
