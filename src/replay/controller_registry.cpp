@@ -82,7 +82,9 @@ BuiltController buildWalk(const LogHeader& h) {
   const LogConfigFile& m = h.file("mpc");
   const MpcConfig mpc = loadMpcConfigFromString(m.text, m.path);
   const ArmDriverConfig driver = driverFrom(h);
-  b.controller = std::make_unique<WalkController>(*model, loco, mpc, &driver);
+  auto c = std::make_unique<WalkController>(*model, loco, mpc, &driver);
+  b.snapshotable = c.get();
+  b.controller = std::move(c);
   b.owned = model;
   return b;
 }

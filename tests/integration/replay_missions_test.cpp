@@ -71,6 +71,8 @@ std::uint64_t summaryTicks(const fs::path& dir) {
   return std::stoull(s.substr(at + 9));
 }
 
+void expectEverySnapshotRestores(const replay::RunLogReader& r);
+
 /// Two runs (the same command line, which the header holds), byte-identical
 /// logs; `replay --verify` over every cycle.
 void expectDeterministicAndVerified(const std::string& mission, const std::string& args, const std::string& name) {
@@ -83,6 +85,7 @@ void expectDeterministicAndVerified(const std::string& mission, const std::strin
   std::string out;
   ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
   EXPECT_EQ(out, std::to_string(summaryTicks(d / "a")) + " cycles replayed, identical\n") << mission;
+  expectEverySnapshotRestores(replay::RunLogReader((d / "a" / "run.lmlog").string()));
 }
 
 std::vector<std::string> shippedMissions() {
@@ -124,6 +127,30 @@ void expectGotoMatchesReplayFromStart(const replay::RunLogReader& log, std::uint
     EXPECT_TRUE(jumped.outputMatches()) << "cycle " << jumped.cycle() << " " << how;
   }
   EXPECT_TRUE(sameFields(from_start.flatten(), jumped.flatten())) << how;
+}
+
+/// From each snapshot (taken between planning cycles only:
+/// MissionController::snapshotReady) a rebuilt controller reproduces every
+/// logged output up to the next snapshot, so goto through any of them is exact.
+void expectEverySnapshotRestores(const replay::RunLogReader& r) {
+  const std::vector<std::uint64_t>& snaps = r.snapshotCycles();
+  ASSERT_FALSE(snaps.empty());
+  replay::ReplaySession s(r, registry());
+  std::uint64_t checked = 0;
+  for (std::size_t i = 0; i < snaps.size(); ++i) {
+    if (!r.hasCycle(snaps[i] + 1)) break;
+    const std::string how = s.gotoCycle(snaps[i] + 1);
+    ASSERT_EQ(how, "from the snapshot after cycle " + std::to_string(snaps[i]));
+    ASSERT_TRUE(s.outputMatches()) << "cycle " << s.cycle();
+    ++checked;
+    const std::uint64_t end = i + 1 < snaps.size() ? snaps[i + 1] : r.lastCycle();
+    while (s.nextCycle() <= end && s.step()) {
+      ++checked;
+      ASSERT_TRUE(s.outputMatches()) << "from the snapshot after cycle " << snaps[i] << ": cycle " << s.cycle()
+                                     << " differs";
+    }
+  }
+  EXPECT_EQ(checked, r.lastCycle() - snaps.front());
 }
 
 /// The default mission's log, written once for the tests below.
@@ -192,30 +219,18 @@ TEST_F(DefaultMission, GotoThenStepEqualsReplayFromTheStart) {
 }
 
 TEST_F(DefaultMission, EverySnapshotRestoresTheControllerBitForBit) {
-  // Snapshots are taken between planning cycles only (MissionController::snapshotReady),
-  // also inside the manipulation phases; from each, a rebuilt controller must
-  // reproduce every logged output up to the next one.
   const replay::RunLogReader r(log().string());
-  const std::vector<std::uint64_t>& snaps = r.snapshotCycles();
-  ASSERT_GE(snaps.size(), 15u);
+  ASSERT_GE(r.snapshotCycles().size(), 15u);
   replay::ReplaySession s(r, registry());
   const int lift = s.kind().phaseNumber("lift"), carry = s.kind().phaseNumber("carry");
+  // Snapshots are taken between planning cycles only, also inside the manipulation phases.
   int in_manipulation = 0;
-  std::uint64_t checked = 0;
-  for (std::size_t i = 0; i < snaps.size(); ++i) {
-    const std::string how = s.gotoCycle(snaps[i] + 1);
-    ASSERT_EQ(how, "from the snapshot after cycle " + std::to_string(snaps[i]));
-    EXPECT_TRUE(s.outputMatches()) << "cycle " << s.cycle();
-    if (s.output().phase == lift || s.output().phase == carry) ++in_manipulation;
-    const std::uint64_t end = i + 1 < snaps.size() ? snaps[i + 1] : r.lastCycle();
-    while (s.nextCycle() <= end && s.step()) {
-      ++checked;
-      ASSERT_TRUE(s.outputMatches()) << "from the snapshot after cycle " << snaps[i] << ": cycle " << s.cycle()
-                                     << " differs";
-    }
+  for (std::uint64_t c : r.snapshotCycles()) {
+    CycleOutput o;
+    if (r.fullOutput(c, o) && (o.phase == lift || o.phase == carry)) ++in_manipulation;
   }
   EXPECT_GE(in_manipulation, 3);
-  EXPECT_GT(checked + snaps.size(), r.cycleCount() - snaps.front() - 2);
+  expectEverySnapshotRestores(r);
 }
 
 TEST_F(DefaultMission, ScriptedDebuggerSession) {

@@ -171,6 +171,12 @@ TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
 
   ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
   EXPECT_EQ(out, "1600 cycles replayed, identical\n");
+  {
+    // The walking controller's state is in its snapshots (CoreController::visitState).
+    const replay::RunLogReader log((d / "a" / "run.lmlog").string());
+    EXPECT_EQ(log.snapshotCycles().size(), 1u);
+    expectGotoMatchesReplayFromStart(log, 1234);
+  }
 
   // The same run with one MPC gain changed (the force weight alpha).
   std::string mpc = readFile("config/controller/mpc.yaml");
