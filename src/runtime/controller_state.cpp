@@ -18,6 +18,24 @@
 #include "state_visit.hpp"
 
 namespace locoman {
+namespace {
+
+// A member added to one of these without a line in its visit function would
+// be missing from every snapshot, and goto would silently diverge: their
+// sizes (x86-64, libstdc++) make such a change fail here. Visit the new
+// member (here or in state_visit.hpp), then update the size (the message
+// names the type).
+static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2216, "MissionState: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(PhaseRequest) == 400, "PhaseRequest: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1712, "LocomotionGoal: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18480, "PoseOptimizer::State: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 19216, "CoreController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 22096, "MissionController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 14600, "PlanningPipeline: a member was added or changed");
+
+}  // namespace
 
 void CoreController::visitState(FieldVisitor& v) {
   // The core's state is one value: visit a copy, then load it back (unchanged unless a decoder wrote it).
