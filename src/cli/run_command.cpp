@@ -351,7 +351,13 @@ int runCommand(int argc, char** argv) {
   const auto tail_ticks = static_cast<std::uint64_t>(std::llround(1.0 / tick_s));
   std::uint64_t ticks = 0, end_tick = 0;
   bool ended = false;
+  bool signalled = false;
   while (ticks < s.ticks()) {
+    // SIGINT / SIGTERM end the run after the current cycle (this loop steps the CycleLoop itself).
+    if (*stopFlag()) {
+      signalled = true;
+      break;
+    }
     const std::int64_t t0 = monotonicClockNs();
     if (!s.runTicks(1)) break;
     const std::int64_t t1 = monotonicClockNs();
@@ -375,7 +381,7 @@ int runCommand(int argc, char** argv) {
     }
   }
   printer.done();
-  const bool aborted = s.loop().stopped();
+  const bool aborted = s.loop().stopped() || signalled;
   if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
     throw RunFailure(run_log.error());
   const MissionState& ms = mc.missionState();

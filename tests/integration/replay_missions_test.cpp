@@ -327,5 +327,34 @@ TEST(ReplayMissions, AMissionOverrideIsInTheHeaderText) {
   EXPECT_TRUE(replay::verifyLog(r, registry()).identical);
 }
 
+TEST(ReplayMissions, OtherControllerVariantsReplayThroughTheirSnapshots) {
+  // fixed_force has no object planner state (FixedForcePlanner keeps none).
+  const fs::path d = tempDir("fixed_force");
+  runMission("config/missions/experiments/e1_lift_3kg.yaml", "--controller fixed_force --max-seconds 5", d / "a");
+  const replay::RunLogReader r((d / "a" / "run.lmlog").string());
+  EXPECT_EQ(r.header().param("controller"), "fixed_force");
+  const replay::VerifyReport v = replay::verifyLog(r, registry());
+  EXPECT_TRUE(v.identical) << "diverges at cycle " << v.divergent_cycle;
+  expectEverySnapshotRestores(r);
+}
+
+TEST(ReplayMissions, ARunStoppedBySigintClosesItsLog) {
+  const fs::path d = tempDir("sigint");
+  std::string out;
+  // In real time the default mission takes 20 s; SIGINT after 2 s ends it after the current cycle.
+  const int rc = run("timeout --preserve-status -s INT 2 " + binary() +
+                         " run config/missions/default.yaml --realtime --out " + d.string(),
+                     out);
+  EXPECT_EQ(rc, 1) << out;  // the mission did not finish
+  EXPECT_NE(out.find("ABORTED"), std::string::npos) << out;
+  const replay::RunLogReader log((d / "run.lmlog").string());
+  EXPECT_FALSE(log.damaged()) << log.damage();
+  EXPECT_TRUE(log.closed());
+  EXPECT_EQ(log.endReason(), replay::EndReason::kStopped);
+  EXPECT_GT(log.cycleCount(), 100u);
+  EXPECT_LT(log.cycleCount(), 20000u);
+  EXPECT_TRUE(replay::verifyLog(log, registry()).identical);
+}
+
 }  // namespace
 }  // namespace locoman
