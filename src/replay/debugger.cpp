@@ -6,6 +6,7 @@
 
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/mission/mission_state_machine.hpp"
 #include "locoman/qp/qp_solver.hpp"
 
 namespace locoman::replay {
@@ -62,6 +63,11 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+/// A mission phase index (the mission controller's state and diagnostics): named like out.phase.
+bool missionPhasePath(const std::string& p) {
+  return endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase");
+}
+
 }  // namespace
 
 Debugger::Debugger(ReplaySession& session, std::ostream& out) : s_(session), out_(out) {}
@@ -90,13 +96,19 @@ bool Debugger::parseValue(const std::string& path, const std::string& text, doub
     value = 0.0;
     return true;
   }
-  if (path == "out.phase") {
+  if (path == "out.phase" || missionPhasePath(path)) {
     const int n = s_.kind().phaseNumber(text);
     if (n >= 0) {
       value = n;
       return true;
     }
   }
+  if (endsWith(path, "sub_phase"))
+    for (int i = 0; i <= static_cast<int>(SubPhase::kPush); ++i)
+      if (text == subPhaseName(static_cast<SubPhase>(i))) {
+        value = i;
+        return true;
+      }
   if (endsWith(path, "arm.state"))
     for (int i = 0; i <= static_cast<int>(ArmState::kFault); ++i)
       if (text == to_string(static_cast<ArmState>(i))) {
@@ -119,7 +131,15 @@ void Debugger::where() const {
 /// A name for enumerated values: phases, arm driver states, solver statuses.
 std::string Debugger::symbol(const std::string& path, const FieldValue& v) const {
   const auto n = static_cast<int>(v.asDouble());
-  if (path == "out.phase") return s_.kind().phaseName(n);
+  if (path == "out.phase" || missionPhasePath(path)) return n >= 0 ? s_.kind().phaseName(n) : std::string("none");
+  if (endsWith(path, "sub_phase") && n >= 0 && n <= static_cast<int>(SubPhase::kPush))
+    return subPhaseName(static_cast<SubPhase>(n));
+  if ((endsWith(path, "mission.status") || endsWith(path, "request.status")) && n >= 0 &&
+      n <= static_cast<int>(MissionStatus::kAborted))
+    return missionStatusName(static_cast<MissionStatus>(n));
+  if ((path.find(".mpc.") != std::string::npos || path.find(".planner.") != std::string::npos) &&
+      endsWith(path, ".status") && n >= 0 && n <= static_cast<int>(QpStatus::kInvalidProblem))
+    return qpStatusName(static_cast<QpStatus>(n));
   if (endsWith(path, "arm.state") && n >= 0 && n <= static_cast<int>(ArmState::kFault))
     return to_string(static_cast<ArmState>(n));
   if (endsWith(path, "mpc.last_status") && n >= 0 && n <= static_cast<int>(QpStatus::kInvalidProblem))

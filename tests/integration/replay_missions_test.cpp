@@ -263,7 +263,7 @@ TEST_F(DefaultMission, ScriptedDebuggerSession) {
             std::string::npos)
       << o;
   EXPECT_NE(o.find("out.phase = " + l + " (lift)\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("state.mission.phase = " + l + "\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("state.mission.phase = " + l + " (lift)\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle " + std::to_string(first + 150) + " phase lift\n"), std::string::npos) << o;
   // The planner's vertical force on the box holds it up: at least most of its weight.
   const std::string key = "state.pipeline.published.planner.knot[0].force_on_object_n[2] = ";
@@ -279,6 +279,16 @@ TEST_F(DefaultMission, ScriptedDebuggerSession) {
   EXPECT_NE(o.find("controller mission, cycles 0.."), std::string::npos) << o;
   EXPECT_NE(o.find("config mission: config/missions/default.yaml\n"), std::string::npos) << o;
   EXPECT_NE(o.find("state: snapshotable\n"), std::string::npos) << o;
+
+  // A condition on the controller's state, with a sub-phase name.
+  replay::ReplaySession s2(r, reg);
+  std::ostringstream out2;
+  replay::Debugger dbg2(s2, out2);
+  for (const char* c : {"break when state.mission.sub_phase == close", "continue", "print state.mission.sub_phase"})
+    dbg2.execute(c);
+  const std::string o2 = out2.str();
+  EXPECT_NE(o2.find("stopped at breakpoint 1: state.mission.sub_phase == close\ncycle "), std::string::npos) << o2;
+  EXPECT_NE(o2.find(" phase grasp\nstate.mission.sub_phase = 2 (close)\n"), std::string::npos) << o2;
 }
 
 TEST(ReplayMissions, EveryShippedMissionIsDeterministicAndReplaysIdentically) {
