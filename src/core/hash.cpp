@@ -6,7 +6,7 @@ void fnv1a64(std::uint64_t& h, const void* data, std::size_t n) {
   const auto* p = static_cast<const std::uint8_t*>(data);
   for (std::size_t i = 0; i < n; ++i) {
     h ^= p[i];
-    h *= 1099511628211ULL;
+    h *= kFnvPrime;
   }
 }
 

@@ -287,8 +287,25 @@ bool decodeOutput(const std::uint8_t* data, std::size_t size, CycleOutput& out) 
 }
 
 std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size) {
+  // Four independent FNV-1a chains (byte i into lane i mod 4): the CPU overlaps
+  // their multiplies, about 3.5x one chain (docs/performance.md).
+  std::uint64_t a = kFnvOffsetBasis, b = kFnvOffsetBasis, c = kFnvOffsetBasis, d = kFnvOffsetBasis;
+  std::size_t i = 0;
+  for (; i + 4 <= size; i += 4) {
+    a = (a ^ data[i]) * kFnvPrime;
+    b = (b ^ data[i + 1]) * kFnvPrime;
+    c = (c ^ data[i + 2]) * kFnvPrime;
+    d = (d ^ data[i + 3]) * kFnvPrime;
+  }
+  if (i < size) a = (a ^ data[i++]) * kFnvPrime;
+  if (i < size) b = (b ^ data[i++]) * kFnvPrime;
+  if (i < size) c = (c ^ data[i]) * kFnvPrime;
+  const std::uint64_t lane[4] = {a, b, c, d};
+  // The lanes, then the length, folded in order into one FNV-1a 64.
   std::uint64_t h = kFnvOffsetBasis;
-  fnv1a64(h, data, size);
+  for (const std::uint64_t l : lane) fnv1a64(h, &l, sizeof l);
+  const std::uint64_t n = size;
+  fnv1a64(h, &n, sizeof n);
   return h;
 }
 

@@ -105,6 +105,10 @@ void RunLogReader::scan() {
       damaged("truncated " + std::string(blockName(type)) + " block");
       break;
     }
+    // The version first: a log of another format version has another checksum, and must be named as such.
+    if (!have_header && static_cast<BlockType>(type) == BlockType::kHeader && version != kHeaderBlockVersion)
+      throw Error(path_ + ": run log of format version " + std::to_string(version) + ", this build reads version " +
+                  std::to_string(kFormatVersion) + " (replay it with the build that wrote it: its header names it)");
     const std::size_t body = kBlockHeaderBytes + payload;
     if (hashBytes(p, body) != load<std::uint64_t>(p + body)) {
       damaged("checksum mismatch in a " + std::string(blockName(type)) + " block");

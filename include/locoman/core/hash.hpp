@@ -12,6 +12,7 @@
 namespace locoman {
 
 inline constexpr std::uint64_t kFnvOffsetBasis = 14695981039346656037ULL;
+inline constexpr std::uint64_t kFnvPrime = 1099511628211ULL;
 
 /// Folds `n` bytes into an FNV-1a 64 hash `h` (start from kFnvOffsetBasis).
 void fnv1a64(std::uint64_t& h, const void* data, std::size_t n);

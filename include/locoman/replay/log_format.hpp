@@ -4,7 +4,7 @@
 /// sequence of blocks, all little-endian:
 ///
 ///     u32 magic 'LMBK' | u16 block type | u16 block version | u32 payload bytes
-///     | u64 first cycle | u32 record count | payload | u64 FNV-1a 64 of all before it
+///     | u64 first cycle | u32 record count | payload | u64 hashBytes() of all before it
 ///
 /// followed, in a log that was closed, by a 16-byte footer (u64 offset of the
 /// index block, u64 kFooterMagic). Block and record type numbers are never
@@ -15,7 +15,8 @@
 
 namespace locoman::replay {
 
-constexpr std::uint32_t kFormatVersion = 1;
+/// 2: block checksums and output hashes are hashBytes() in four FNV-1a lanes (1: one FNV-1a 64 chain).
+constexpr std::uint32_t kFormatVersion = 2;
 constexpr std::uint32_t kBlockMagic = 0x4B424D4CU;                 ///< "LMBK" in file order
 constexpr std::uint64_t kFooterMagic = 0x5844494747474F4CULL;      ///< "LOGGGIDX" in file order
 constexpr std::size_t kBlockHeaderBytes = 24;
@@ -30,23 +31,23 @@ enum class BlockType : std::uint16_t {
   kIndex = 4,     ///< every block before it: type, first cycle, count, file offset
   kEnd = 5,       ///< cycles written, why the run ended, message, index offset
 };
-constexpr std::uint16_t kHeaderBlockVersion = 1;
-constexpr std::uint16_t kCyclesBlockVersion = 1;
-constexpr std::uint16_t kSnapshotBlockVersion = 1;
-constexpr std::uint16_t kIndexBlockVersion = 1;
-constexpr std::uint16_t kEndBlockVersion = 1;
+constexpr std::uint16_t kHeaderBlockVersion = 2;  // 2: the four-lane checksum
+constexpr std::uint16_t kCyclesBlockVersion = 2;  // 2: the four-lane checksum
+constexpr std::uint16_t kSnapshotBlockVersion = 2;  // 2: the four-lane checksum
+constexpr std::uint16_t kIndexBlockVersion = 2;  // 2: the four-lane checksum
+constexpr std::uint16_t kEndBlockVersion = 2;  // 2: the four-lane checksum
 
 /// Record types inside a cycles block: u8 type | u8 version | u16 bytes | bytes.
 /// Each cycle is one kInput record followed by one kOutputHash or kOutput record.
 enum class RecordType : std::uint8_t {
   kInput = 1,       ///< CycleInput, field by field (visit(FieldVisitor&, CycleInput&))
-  kOutputHash = 2,  ///< u64 FNV-1a 64 of the encoded CycleOutput
+  kOutputHash = 2,  ///< u64 hashBytes() of the encoded CycleOutput
   kOutput = 3,      ///< CycleOutput, field by field
 };
 /// Bump when a record's visit() function changes (a field appended, a type changed).
 constexpr std::uint8_t kInputRecordVersion = 2;   // 2: pause, objects, door
 constexpr std::uint8_t kOutputRecordVersion = 2;  // 2: gripper, arm_command, diag.mission
-constexpr std::uint8_t kOutputHashRecordVersion = 1;
+constexpr std::uint8_t kOutputHashRecordVersion = 2;  // 2: the four-lane hash
 
 /// Why a run ended (end block).
 enum class EndReason : std::uint32_t {
