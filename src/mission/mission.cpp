@@ -642,7 +642,11 @@ MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::ve
   Problems pr;
   MissionConfigFiles files;
   pr.check([&] {
-    const ConfigNode root = ConfigNode::loadFile(path, overridesNotUnder(overrides, missionConfigFileKeys()));
+    // Only `configs.*` overrides can change this section (a world.* one may be meant for a world file).
+    std::vector<ConfigOverride> own;
+    for (const ConfigOverride& o : overrides)
+      if (o.path.rfind("configs.", 0) == 0) own.push_back(o);
+    const ConfigNode root = ConfigNode::loadFile(path, own);
     const ConfigNode c = root.child("configs");
     files.robot = c.getString("robot");
     files.locomotion = c.getString("locomotion");

@@ -337,6 +337,17 @@ TEST(ReplayMissions, AMissionOverrideIsInTheHeaderText) {
   EXPECT_TRUE(replay::verifyLog(r, registry()).identical);
 }
 
+TEST(ReplayMissions, AWorldFileOverrideIsInTheWorldText) {
+  // open_door names its world file: world.* overrides go into that file's text.
+  const fs::path d = tempDir("set_world");
+  runMission("config/missions/open_door.yaml", "--max-seconds 1 --set world.door.width_m=0.85", d / "a");
+  const replay::RunLogReader r((d / "a" / "run.lmlog").string());
+  EXPECT_EQ(r.header().file("mission").text, readFile("config/missions/open_door.yaml"));
+  const std::string& world = r.header().file("world").text;
+  EXPECT_EQ(world.rfind("# config/world/door.yaml with --set door.width_m=0.85\n", 0), 0u) << world;
+  EXPECT_TRUE(replay::verifyLog(r, registry()).identical);
+}
+
 TEST(ReplayMissions, OtherControllerVariantsReplayThroughTheirSnapshots) {
   // fixed_force has no object planner state (FixedForcePlanner keeps none).
   const fs::path d = tempDir("fixed_force");
