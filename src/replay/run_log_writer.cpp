@@ -158,7 +158,6 @@ RunLogWriter::RunLogWriter(const std::string& path, const LogHeader& header, con
                                 std::max({per_cycle * options_.cycles_per_block, state_bytes, head.size(),
                                           std::size_t{64}});
   block_.assign(block_cap, 0);
-  scratch_.assign(std::max(maxEncodedInputBytes(), maxEncodedOutputBytes()), 0);
   out_.assign(options_.flush_bytes + block_cap + 64 * 1024, 0);
   const std::uint64_t blocks = options_.expected_cycles / options_.cycles_per_block + 2 +
                                (options_.snapshot_every ? 2 * (options_.expected_cycles / options_.snapshot_every + 1) : 0);
@@ -235,7 +234,6 @@ void RunLogWriter::appendRecord(RecordType type, std::uint8_t version, std::size
   p[1] = version;
   const auto n = static_cast<std::uint16_t>(bytes);
   std::memcpy(p + 2, &n, 2);
-  std::memcpy(p + 4, scratch_.data(), bytes);
   block_len_ += 4 + bytes;
   ++block_records_;
 }
@@ -246,21 +244,26 @@ void RunLogWriter::onCycle(const CycleInput& in, const CycleOutput& out) {
     beginBlock(BlockType::kCycles, kCyclesBlockVersion, in.tick);
     cycles_in_block_ = 0;
   }
-  appendRecord(RecordType::kInput, kInputRecordVersion, encodeInput(in, scratch_.data(), scratch_.size()));
+  // Records are encoded in place, after their 4-byte record header: the block
+  // keeps room for a cycle's largest records (block_ is sized per_cycle x cycles_per_block).
+  appendRecord(RecordType::kInput, kInputRecordVersion,
+               encodeInput(in, recordBody(), maxEncodedInputBytes()));
   // Every snapshot_every cycles, or at the first cycle after that where the controller's state is whole.
   if (controller_ && options_.snapshot_every) ++since_snapshot_;
   const bool snapshot_due = controller_ && options_.snapshot_every && since_snapshot_ >= options_.snapshot_every &&
                             controller_->snapshotReady();
   const bool full = cycles_ == 0 || out.phase != last_phase_ || ++since_full_ >= options_.full_output_every ||
                     snapshot_due;
-  const std::size_t n = encodeOutput(out, scratch_.data(), scratch_.size());
+  std::uint8_t* body = recordBody();
+  const std::size_t n = encodeOutput(out, body, maxEncodedOutputBytes());
   if (full) {
     appendRecord(RecordType::kOutput, kOutputRecordVersion, n);
     since_full_ = 0;
   } else {
-    const std::uint64_t h = hashBytes(scratch_.data(), n);
-    std::memcpy(scratch_.data(), &h, 8);
-    appendRecord(RecordType::kOutputHash, kOutputHashRecordVersion, 8);
+    // The hash replaces the encoding it was taken of (0 bytes: the codec-bug path in appendRecord).
+    const std::uint64_t h = hashBytes(body, n);
+    std::memcpy(body, &h, 8);
+    appendRecord(RecordType::kOutputHash, kOutputHashRecordVersion, n == 0 ? 0 : 8);
   }
   last_phase_ = out.phase;
   ++cycles_;

@@ -101,6 +101,9 @@ class RunLogWriter final : public CycleObserver {
   };
   void beginBlock(BlockType type, std::uint16_t version, std::uint64_t first_cycle);
   void sealBlock();
+  /// Where the next record's bytes go (after its 4-byte header in the open block).
+  std::uint8_t* recordBody() { return block_.data() + block_len_ + 4; }
+  /// Writes the header of the record whose `bytes` are already at recordBody().
   void appendRecord(RecordType type, std::uint8_t version, std::size_t bytes);
   void writeSnapshot(std::uint64_t cycle);
   void flush();
@@ -117,7 +120,6 @@ class RunLogWriter final : public CycleObserver {
   std::uint32_t block_records_ = 0;
   BlockType block_type_ = BlockType::kCycles;
   bool block_open_ = false;
-  std::vector<std::uint8_t> scratch_; ///< one encoded record
   std::vector<std::uint8_t> out_;     ///< sealed blocks not yet written, preallocated
   std::size_t out_len_ = 0;
   std::uint64_t file_bytes_ = 0;      ///< offset of out_[0] in the file + out_len_ once flushed
