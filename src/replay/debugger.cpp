@@ -243,10 +243,7 @@ void Debugger::info() const {
   out_ << "build: " << log.header().build_id << "\n";
   for (const auto& f : log.header().files) out_ << "config " << f.role << ": " << f.path << "\n";
   for (const auto& p : log.header().params) out_ << "parameter " << p.first << " = " << p.second << "\n";
-  out_ << "state: "
-       << (!s_.state()                ? "not exposed by this controller (goto replays from the start)"
-           : s_.state()->restorable() ? "snapshotable"
-                                      : "printable, not restorable (no snapshots: goto replays from the start)")
+  out_ << "state: " << (s_.state() ? "snapshotable" : "not exposed by this controller (goto replays from the start)")
        << "\n";
   where();
   for (const Breakpoint& b : breaks_) out_ << "breakpoint " << b.id << ": " << b.text << "\n";

@@ -43,14 +43,12 @@ std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   // The records of `cycle` come from stepping it, so start after a snapshot before it.
   std::uint64_t snap = 0;
   std::string how = "from the first cycle";
-  if (state() && state()->restorable() && cycle > log_.firstCycle() && log_.nearestSnapshot(cycle - 1, snap)) {
+  if (state() && cycle > log_.firstCycle() && log_.nearestSnapshot(cycle - 1, snap)) {
     rebuild(snap + 1);
     log_.loadSnapshot(snap, *built_.snapshotable);
     how = "from the snapshot after cycle " + std::to_string(snap);
   } else {
     rebuild(log_.firstCycle());
-    if (state() && !state()->restorable())
-      how += " (this controller's state cannot be restored from a snapshot: docs/replay.md)";
   }
   while (nextCycle() <= cycle)
     if (!step()) break;

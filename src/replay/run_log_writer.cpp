@@ -140,8 +140,7 @@ bool decodeHeaderPayload(const std::uint8_t* data, std::size_t size, LogHeader& 
 
 RunLogWriter::RunLogWriter(const std::string& path, const LogHeader& header, const RunLogOptions& options,
                            SnapshotableController* controller)
-    // A state that is only a view (restorable() false) is not logged: loading it would not reproduce the run.
-    : path_(path), options_(options), controller_(controller && controller->restorable() ? controller : nullptr) {
+    : path_(path), options_(options), controller_(controller) {
   if (options_.cycles_per_block == 0) throw Error("run log: cycles_per_block must be positive");
   if (options_.full_output_every == 0) throw Error("run log: full_output_every must be positive");
   const std::vector<std::uint8_t> head = encodeHeaderPayload(header);

@@ -230,6 +230,11 @@ TEST_F(DefaultMission, EverySnapshotRestoresTheControllerBitForBit) {
     if (r.fullOutput(c, o) && (o.phase == lift || o.phase == carry)) ++in_manipulation;
   }
   EXPECT_GE(in_manipulation, 3);
+  // Due every 1000 cycles (after cycle 999, 1999, ...), taken at the first idle tick from then on:
+  // some fall later than due (a planning cycle was running).
+  bool delayed = false;
+  for (std::uint64_t c : r.snapshotCycles()) delayed = delayed || c % 1000 != 999;
+  EXPECT_TRUE(delayed);
   expectEverySnapshotRestores(r);
 }
 

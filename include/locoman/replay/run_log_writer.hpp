@@ -74,7 +74,7 @@ struct RunLogOptions {
 class RunLogWriter final : public CycleObserver {
  public:
   /// Creates (truncates) `path` and writes the header. `controller` (may be
-  /// null) provides the snapshots (none when it is not restorable()). Throws Error if the file cannot be created.
+  /// null) provides the snapshots. Throws Error if the file cannot be created.
   RunLogWriter(const std::string& path, const LogHeader& header, const RunLogOptions& options = {},
                SnapshotableController* controller = nullptr);
   ~RunLogWriter() override;

@@ -24,16 +24,12 @@ class Controller {
 /// identical outputs from tick t + 1 on. Configuration and values derived
 /// from it at construction are not state. Not called inside step().
 ///
-/// restorable() false: visitState() shows the controller's state (print,
-/// watch, break when) but does not hold all of it, so a loaded state would
-/// not reproduce the run: the run log then has no snapshots and `goto`
-/// replays from the first cycle. snapshotReady() false: at this tick the
-/// state is not whole (e.g. a solve in progress on a coroutine); the run log
-/// takes its periodic snapshot at the next tick where it is.
+/// snapshotReady() false: at this tick the state is not whole (e.g. a solve
+/// in progress on a coroutine); the run log takes its periodic snapshot at
+/// the next tick where it is.
 class SnapshotableController : public Controller {
  public:
   virtual void visitState(FieldVisitor& v) = 0;
-  virtual bool restorable() const { return true; }
   virtual bool snapshotReady() const { return true; }
 };
 
