@@ -19,6 +19,7 @@ ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& 
 void ReplaySession::rebuild(std::uint64_t first_cycle) {
   loop_.reset();
   built_ = kind_.build(log_.header());
+  if (!built_.phase_names.empty()) kind_.phase_names = built_.phase_names;
   LoopOptions o;
   o.first_tick = first_cycle;
   loop_ = std::make_unique<CycleLoop>(backend_, *built_.controller, o);

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "locoman/config/config_node.hpp"
 #include "locoman/replay/log_format.hpp"
 #include "locoman/runtime/controller.hpp"
 
@@ -44,6 +45,12 @@ struct LogHeader {
 
   /// Reads `path` and records its text under `role`; returns the text. Throws Error if unreadable.
   const std::string& addFile(const std::string& role, const std::string& path);
+  /// Same with `--set` overrides: records the text the loader saw after them
+  /// (ConfigNode::textWithOverrides), so the replay loads it as it is.
+  const std::string& addFile(const std::string& role, const std::string& path,
+                             const std::vector<ConfigOverride>& overrides);
+  /// Records a text the caller already holds (e.g. a mission's sources).
+  const std::string& addText(const std::string& role, const std::string& path, const std::string& text);
   /// The text under `role`; throws Error naming the role if the header has none.
   const LogConfigFile& file(const std::string& role) const;
   bool hasFile(const std::string& role) const;
@@ -94,6 +101,9 @@ class RunLogWriter final : public CycleObserver {
   };
   void beginBlock(BlockType type, std::uint16_t version, std::uint64_t first_cycle);
   void sealBlock();
+  /// Where the next record's bytes go (after its 4-byte header in the open block).
+  std::uint8_t* recordBody() { return block_.data() + block_len_ + 4; }
+  /// Writes the header of the record whose `bytes` are already at recordBody().
   void appendRecord(RecordType type, std::uint8_t version, std::size_t bytes);
   void writeSnapshot(std::uint64_t cycle);
   void flush();
@@ -110,7 +120,6 @@ class RunLogWriter final : public CycleObserver {
   std::uint32_t block_records_ = 0;
   BlockType block_type_ = BlockType::kCycles;
   bool block_open_ = false;
-  std::vector<std::uint8_t> scratch_; ///< one encoded record
   std::vector<std::uint8_t> out_;     ///< sealed blocks not yet written, preallocated
   std::size_t out_len_ = 0;
   std::uint64_t file_bytes_ = 0;      ///< offset of out_[0] in the file + out_len_ once flushed

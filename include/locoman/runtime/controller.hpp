@@ -23,9 +23,14 @@ class Controller {
 /// into one the state saved from the other after tick t makes both produce
 /// identical outputs from tick t + 1 on. Configuration and values derived
 /// from it at construction are not state. Not called inside step().
+///
+/// snapshotReady() false: at this tick the state is not whole (e.g. a solve
+/// in progress on a coroutine); the run log takes its periodic snapshot at
+/// the next tick where it is.
 class SnapshotableController : public Controller {
  public:
   virtual void visitState(FieldVisitor& v) = 0;
+  virtual bool snapshotReady() const { return true; }
 };
 
 /// The world side of the boundary: simulator, hardware or a replayed log.

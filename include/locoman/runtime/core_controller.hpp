@@ -35,7 +35,7 @@ namespace locoman {
 /// The arm driver command for a core arm setpoint (one to one).
 ArmCommand toArmCommand(const ArmSetpoint& setpoint);
 
-class CoreController : public Controller {
+class CoreController : public SnapshotableController {
  public:
   /// Output phases (CycleOutput::phase) = LocomotionCore::Phase.
   enum Phase : int {
@@ -64,6 +64,10 @@ class CoreController : public Controller {
   State saveState() const;
   /// Restores a state saved from a controller built with the same model and configs.
   void restoreState(const State& state);
+  /// The whole State field by field (src/runtime/controller_state.cpp):
+  /// locomotion core (gait, swings, MPC plan, input and fallback), goal,
+  /// gripper command, arm driver. Saves, loads (run log snapshots) and prints.
+  void visitState(FieldVisitor& v) override;
 
   const LocomotionCore& core() const { return core_; }
   const LocomotionGoal& goal() const { return goal_; }
