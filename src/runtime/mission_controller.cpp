@@ -29,6 +29,7 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.reach_integral_gain_per_s = re.getDouble("integral_gain_per_s", 0.0, 20.0);
   c.reach_correction_max_m = re.getDouble("correction_max_m", 0.0, 0.2);
   c.reach_clearance_m = re.getDouble("clearance_m", 0.0, 0.05);
+  c.reach_com_shift_max_m = re.getDouble("com_shift_max_m", -1.0, 0.3);
   c.arm_capacity_fraction = a.getDouble("capacity_fraction", 0.0, 1.0);
   c.arm_capacity_min_lever_m = a.getDouble("capacity_min_lever_m", 0.01, 1.0);
   const ConfigNode s = root.child("safe_stop");
@@ -303,6 +304,21 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
       if (n > config_.reach_correction_max_m) reach_correction_m_ *= config_.reach_correction_max_m / n;
       job.has_task = false;
       job.static_target_m = target + reach_correction_m_;
+      if (config_.reach_com_shift_max_m >= 0.0 && pi.has_support) {
+        // The feet stay planted: the CoM stays over them, within the shift of
+        // where it stands (else the NLP slides the trunk at no cost and the
+        // weights' trade of height against pitch never shows).
+        const Vec3 com_now = in.base.position_m + rotationFromEuler(in.base.rpy_rad) *
+                                                      legController().centerOfMassInBody(in.q_rad, arm_q);
+        const double d = config_.reach_com_shift_max_m;
+        for (int k = 0; k < pi.num_knots; ++k) {
+          PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
+          kn.support_min_x_m = std::max(kn.support_min_x_m, std::min(kn.support_max_x_m, com_now.x() - d));
+          kn.support_max_x_m = std::min(kn.support_max_x_m, std::max(kn.support_min_x_m, com_now.x() + d));
+          kn.support_min_y_m = std::max(kn.support_min_y_m, std::min(kn.support_max_y_m, com_now.y() - d));
+          kn.support_max_y_m = std::min(kn.support_max_y_m, std::max(kn.support_min_y_m, com_now.y() + d));
+        }
+      }
       break;
     }
     case ArmMode::kLift:
