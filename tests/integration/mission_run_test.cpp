@@ -110,7 +110,7 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
 // E2 at 8 kg (the paper's payload, half the robot's weight class): lifted and
 // carried 2 m by locomanip. E3 at 0.25 s with 10 kg: the planner variant keeps
 // balance and the fixed quasi-static force shows at least twice its pitch error
-// (measured 0.143 vs 0.063 rad, docs/results.md E3).
+// (measured 0.137 vs 0.061 rad, docs/results.md E3).
 TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   const RunResult e2 = runLocoman(
       "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");

@@ -8,7 +8,7 @@
 experiments:
   - id: E1
     expected: reproduced
-    finding: "Both errors are well under half the baseline's (height 0.0012 vs 0.0099 m, pitch 0.017 vs 0.10 rad). What changed from the earlier 0.64 height ratio: consecutive plans are blended over a planning period (no reference step every 33 ticks), the arm follows the plan's gripper point by inverse kinematics from the measured trunk pose, the held object's force acts at its centre of mass (feed-forward and MPC), and the hold after the lift keeps the object where the set arm angle puts it (not where the lift's tolerance was first met)."
+    finding: "Both errors are well under half the baseline's (height 0.0013 vs 0.0094 m, pitch 0.014 vs 0.10 rad). What changed from the earlier 0.64 height ratio: consecutive plans are blended over a planning period (no reference step every 33 ticks), the arm follows the plan's gripper point by inverse kinematics from the measured trunk pose, the held object's force acts at its centre of mass (feed-forward and MPC), and the hold after the lift keeps the object where the set arm angle puts it (not where the lift's tolerance was first met)."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
     criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
@@ -38,7 +38,7 @@ experiments:
     pass: {locomanip_must_carry: 8kg}
   - id: E3
     expected: reproduced
-    finding: "At 0.25 s both variants finish; pitch errors 0.063 (planner) vs 0.143 rad (fixed force), 2.3x; at 0.5 s 0.066 vs 0.198 (3.0x, the fixed force degrades); at 2 s 0.024 vs 0.031. The fixed-force variant does not fail within the mission (in the second after it, with the arm back on its plain hold, it falls). The arm is at its limit here: 10 kg at the set arm angle needs 43 of the actuator's 48 N m, the arm saturates through the 0.25 s and 0.5 s lifts (both take about 0.5 s), and the planner's force is bounded by the arm's capacity (without the bound it planned 150 N the arm could not give and the robot fell). With the planner the box overshoots to 0.38 m, sags to 0.22 m and settles at 0.33 m; with the fixed force it oscillates between 0.15 and 0.44 m at about 1 Hz for the whole hold (the arm's PD, kp 80 / kd 2.5, is underdamped with 10 kg at 0.42 m; the replanned force damps it)."
+    finding: "At 0.25 s both variants finish; pitch errors 0.061 (planner) vs 0.137 rad (fixed force), 2.2x; at 0.5 s 0.065 vs 0.168 (2.6x, the fixed force degrades); at 2 s 0.028 vs 0.031. The fixed-force variant does not fail within the mission (in the second after it, with the arm back on its plain hold, it falls). The arm is at its limit here: 10 kg at the set arm angle needs 43 of the actuator's 48 N m, the arm saturates through the 0.25 s and 0.5 s lifts (both take about 0.5 s), and the planner's force is bounded by the arm's capacity (without the bound it planned 150 N the arm could not give and the robot fell). With the planner the box overshoots to 0.38 m, sags to 0.22 m and settles at 0.33 m; with the fixed force it oscillates between 0.15 and 0.44 m at about 1 Hz for the whole hold (the arm's PD, kp 80 / kd 2.5, is underdamped with 10 kg at 0.42 m; the replanned force damps it)."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
     criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
@@ -75,7 +75,7 @@ experiments:
     pass: {min_angle_deg: 60}
   - id: E6
     expected: reproduced
-    finding: "8 kg lifted and carried 3.59 m while trotting (max errors 0.018 m, 0.16 rad). It fell before: the front leg of each trot pair carried about 90 % of robot and load (the CoM of both sits 0.17 m ahead of the trunk's); the footholds now step around it (carry.foothold_shift_max_m)."
+    finding: "8 kg lifted and carried 3.58 m while trotting (max errors 0.018 m, 0.16 rad). It fell before: the front leg of each trot pair carried about 90 % of robot and load (the CoM of both sits 0.17 m ahead of the trunk's); the footholds now step around it (carry.foothold_shift_max_m)."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
     criterion: locomanip lifts the 8 kg box and carries it at least 3 m
