@@ -26,7 +26,7 @@ reach:                      # grasp / reach: the gripper to the grasp point (the
   integral_gain_per_s: 1.0  # the target moves by the remaining gripper error at this rate (1/s)...
   correction_max_m: 0.03    # ...by at most this far
   # The feet stay planted while reaching: the pose optimisation's horizontal CoM
-  # is kept within this of where it stands (the support bound narrowed, same
+  # is kept within this of the feet's centre (the support bound narrowed, same
   # penalty), so a low grasp point is reached by height and pitch as the
   # weights decide (E4), not by sliding the trunk over the feet at no cost
   # (0.13 m asked, 0.01 m tracked by the MPC in stand). -1: off.

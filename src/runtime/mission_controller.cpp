@@ -305,18 +305,18 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
       job.has_task = false;
       job.static_target_m = target + reach_correction_m_;
       if (config_.reach_com_shift_max_m >= 0.0 && pi.has_support) {
-        // The feet stay planted: the CoM stays over them, within the shift of
-        // where it stands (else the NLP slides the trunk at no cost and the
-        // weights' trade of height against pitch never shows).
-        const Vec3 com_now = in.base.position_m + rotationFromEuler(in.base.rpy_rad) *
-                                                      legController().centerOfMassInBody(in.q_rad, arm_q);
+        // The feet stay planted: the CoM stays over their centre (the support
+        // box's), within the shift (else the NLP slides the trunk at no cost
+        // and the weights' trade of height against pitch never shows).
         const double d = config_.reach_com_shift_max_m;
         for (int k = 0; k < pi.num_knots; ++k) {
           PoseKnotInput& kn = pi.knots[static_cast<std::size_t>(k)];
-          kn.support_min_x_m = std::max(kn.support_min_x_m, std::min(kn.support_max_x_m, com_now.x() - d));
-          kn.support_max_x_m = std::min(kn.support_max_x_m, std::max(kn.support_min_x_m, com_now.x() + d));
-          kn.support_min_y_m = std::max(kn.support_min_y_m, std::min(kn.support_max_y_m, com_now.y() - d));
-          kn.support_max_y_m = std::min(kn.support_max_y_m, std::max(kn.support_min_y_m, com_now.y() + d));
+          const double cx = 0.5 * (kn.support_min_x_m + kn.support_max_x_m);
+          const double cy = 0.5 * (kn.support_min_y_m + kn.support_max_y_m);
+          kn.support_min_x_m = std::max(kn.support_min_x_m, cx - d);
+          kn.support_max_x_m = std::min(kn.support_max_x_m, cx + d);
+          kn.support_min_y_m = std::max(kn.support_min_y_m, cy - d);
+          kn.support_max_y_m = std::min(kn.support_max_y_m, cy + d);
         }
       }
       break;

@@ -109,10 +109,10 @@ TEST(LowPickPresets, EveryPresetLiftsTheLowBoxAndThePosesDifferAsThePaperSays) {
                 pose[i].min_height_ref_m, pose[i].max_pitch_ref_rad);
   }
   const ReachPose &base = pose[0], &squat = pose[1], &pitch = pose[2], &mixed = pose[3];
-  // Lower Q_p: the trunk goes down to reach (measured 6 cm below the baseline) and does not pitch more.
+  // Lower Q_p: the trunk goes down to reach (measured 8 cm below the baseline) and does not pitch more.
   EXPECT_LT(squat.min_height_ref_m, base.min_height_ref_m - 0.03);
   EXPECT_LE(squat.max_pitch_ref_rad, base.max_pitch_ref_rad);
-  // Lower Q_Theta (pitch): nose down instead (measured 0.20 rad against 0.12), at the baseline's height.
+  // Lower Q_Theta (pitch): nose down instead (measured 0.23 rad against 0.12), at the baseline's height.
   EXPECT_GT(pitch.max_pitch_ref_rad, base.max_pitch_ref_rad + 0.04);
   EXPECT_GT(pitch.min_height_ref_m, squat.min_height_ref_m + 0.03);
   // Balanced: some of both, between the squat and the pitch.

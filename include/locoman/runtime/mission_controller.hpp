@@ -70,7 +70,7 @@ struct MissionControllerConfig {
   double reach_integral_gain_per_s = 1.0;  ///< reach: target += gain * dt * (grasp point - gripper)
   double reach_correction_max_m = 0.03;    ///< bound of that correction
   double reach_clearance_m = 0.005;        ///< reach: the tip's aim above its resting height on the face
-  double reach_com_shift_max_m = 0.02;     ///< reach: the pose's horizontal CoM within this of the measured one (-1: off)
+  double reach_com_shift_max_m = 0.02;     ///< reach: the pose's horizontal CoM within this of the feet's centre (-1: off)
   /// The planner's vertical force on a held object is bounded by what the arm
   /// can hold: this fraction of its torque limit over the load's lever (0: off) ...
   double arm_capacity_fraction = 1.0;
