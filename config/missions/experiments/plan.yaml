@@ -8,7 +8,7 @@
 experiments:
   - id: E1
     expected: reproduced
-    finding: "Both errors are well under half the baseline's (height 0.0012 vs 0.0099 m, pitch 0.017 vs 0.10 rad). What changed from the earlier 0.64 height ratio: consecutive plans are blended over a planning period (no reference step every 33 ticks), the arm follows the plan's gripper point by inverse kinematics from the measured trunk pose, the held object's force acts at its centre of mass (feed-forward and MPC), and the hold after the lift keeps the object where the set arm angle puts it (not where the lift's tolerance was first met)."
+    finding: "Both errors are well under half the baseline's (height 0.0013 vs 0.0094 m, pitch 0.014 vs 0.10 rad). What changed from the earlier 0.64 height ratio: consecutive plans are blended over a planning period (no reference step every 33 ticks), the arm follows the plan's gripper point by inverse kinematics from the measured trunk pose, the held object's force acts at its centre of mass (feed-forward and MPC), and the hold after the lift keeps the object where the set arm angle puts it (not where the lift's tolerance was first met)."
     title: lift 3 kg from the ground to a set arm angle in 2 s
     claim: the loco-manipulation MPC holds CoM height and pitch while the baseline MPC does not
     criterion: locomanip's max CoM height error and max pitch error are each at most half the baseline's, and locomanip succeeds
@@ -38,7 +38,7 @@ experiments:
     pass: {locomanip_must_carry: 8kg}
   - id: E3
     expected: reproduced
-    finding: "At 0.25 s both variants finish; pitch errors 0.063 (planner) vs 0.143 rad (fixed force), 2.3x; at 0.5 s 0.066 vs 0.198 (3.0x, the fixed force degrades); at 2 s 0.024 vs 0.031. The fixed-force variant does not fail within the mission (in the second after it, with the arm back on its plain hold, it falls). The arm is at its limit here: 10 kg at the set arm angle needs 43 of the actuator's 48 N m, the arm saturates through the 0.25 s and 0.5 s lifts (both take about 0.5 s), and the planner's force is bounded by the arm's capacity (without the bound it planned 150 N the arm could not give and the robot fell). With the planner the box overshoots to 0.38 m, sags to 0.22 m and settles at 0.33 m; with the fixed force it oscillates between 0.15 and 0.44 m at about 1 Hz for the whole hold (the arm's PD, kp 80 / kd 2.5, is underdamped with 10 kg at 0.42 m; the replanned force damps it)."
+    finding: "At 0.25 s both variants finish; pitch errors 0.061 (planner) vs 0.137 rad (fixed force), 2.2x; at 0.5 s 0.065 vs 0.168 (2.6x, the fixed force degrades); at 2 s 0.028 vs 0.031. The fixed-force variant does not fail within the mission (in the second after it, with the arm back on its plain hold, it falls). The arm is at its limit here: 10 kg at the set arm angle needs 43 of the actuator's 48 N m, the arm saturates through the 0.25 s and 0.5 s lifts (both take about 0.5 s), and the planner's force is bounded by the arm's capacity (without the bound it planned 150 N the arm could not give and the robot fell). With the planner the box overshoots to 0.38 m, sags to 0.22 m and settles at 0.33 m; with the fixed force it oscillates between 0.15 and 0.44 m at about 1 Hz for the whole hold (the arm's PD, kp 80 / kd 2.5, is underdamped with 10 kg at 0.42 m; the replanned force damps it)."
     title: dynamic lift of 10 kg in 2 s, 0.5 s and 0.25 s
     claim: with a fixed quasi-static manipulation force the robot degrades at 0.5 s and fails at 0.25 s; with the object planner it keeps balance
     criterion: with the planner the 0.25 s lift succeeds; the fixed-force variant fails there or shows at least twice the planner's max pitch error
@@ -51,8 +51,8 @@ experiments:
     quick_points: [0.25s]
     pass: {fast_point: 0.25s, min_pitch_ratio: 2.0}
   - id: E4
-    expected: not_reproduced
-    finding: "The reach to the low box's grasp point (0.06 m above the ground) times out in the grasp phase for every preset: the arm and trunk do not bring the gripper within the 3 cm reach tolerance (not yet diagnosed: the hip-height band of the pose optimisation may keep the trunk too high). The presets' pose order itself is shown by tests/unit/pose_optimizer_test.cpp (CoM squat 0.273 < mixed 0.327 < pitch 0.338 m)."
+    expected: reproduced
+    finding: "All four presets reach the low box (top face 0.12 m above the ground, out of the arm's reach at the 0.38 m stand height) and lift it 0.19-0.20 m. During the reach the trunk reference (timeseries ref_height_m / ref_pitch_rad) differs as the paper describes: baseline 0.380 m and 0.12 rad nose down (Q_p 1e5 makes pitch the cheaper trade), squat 0.297 m and 0.00 rad, pitch 0.380 m and 0.23 rad, mixed 0.372 m and 0.18 rad (lowest trunk height, largest pitch reference) (tests/integration/low_pick_presets_test.cpp). The cause of the earlier timeouts: with no force in the reach the NLP's free x-y let every preset slide the trunk 0.13 m forward at no cost (identical poses), which the MPC in stand tracked by 0.01 m; the reach now keeps the pose's horizontal CoM within 2 cm of the planted feet's centre (mission_controller.yaml reach.com_shift_max_m). In the lift the torque term (3 kg held) reshapes the poses: squat rises from 0.26 m to the hip band's top, 0.44 m (max CoM height error 0.18 m), pitch goes 0.24 rad nose up (max pitch error 0.32 rad); both still finish."
     title: low-object pick with the four pose-weight presets
     claim: the weights give a baseline, a squatted, a pitched and a mixed pose; all complete the lift
     criterion: all four presets lift; the squat preset's lowest CoM reference is below the baseline's and the pitch preset's largest pitch reference above the baseline's
@@ -75,7 +75,7 @@ experiments:
     pass: {min_angle_deg: 60}
   - id: E6
     expected: reproduced
-    finding: "8 kg lifted and carried 3.59 m while trotting (max errors 0.018 m, 0.16 rad). It fell before: the front leg of each trot pair carried about 90 % of robot and load (the CoM of both sits 0.17 m ahead of the trunk's); the footholds now step around it (carry.foothold_shift_max_m)."
+    finding: "8 kg lifted and carried 3.58 m while trotting (max errors 0.018 m, 0.16 rad). It fell before: the front leg of each trot pair carried about 90 % of robot and load (the CoM of both sits 0.17 m ahead of the trunk's); the footholds now step around it (carry.foothold_shift_max_m)."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
     criterion: locomanip lifts the 8 kg box and carries it at least 3 m
