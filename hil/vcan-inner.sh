@@ -193,6 +193,10 @@ if [ -x "$LOCOMAN" ] && "$LOCOMAN" run --help 2>/dev/null | grep -q "socketcan:I
   kill -INT $motor_pid 2>/dev/null
   wait $motor_pid 2>/dev/null
   result mission_vcan $rc
+  # The mission on real vcan is not repeatable live, but its log is: the
+  # frames that arrived each cycle are logged inputs.
+  timeout -k 5 200 "$LOCOMAN" replay "$WORK/mission_vcan/run.lmlog" --verify > "$WORK/replay_mission_vcan.out" 2>&1
+  result replay_mission_vcan $?
 
   # 6. Ctrl-C during that mission: an operator abort. The run must exit 1 with
   #    its summary marked aborted, and the last frame the motor got must be
