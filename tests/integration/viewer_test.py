@@ -254,7 +254,6 @@ def main():
     if docs:
         os.makedirs(docs, exist_ok=True)
         shutil.copy(shots[8.5][0], os.path.join(docs, "mission_default.png"))
-        shutil.copy(door_png, os.path.join(docs, "mission_open_door.png"))
         print("screenshots written to " + docs)
     print("%d passed, %d failed" % (len(passes), len(failures)))
     return 1 if failures else 0
