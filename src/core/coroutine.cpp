@@ -10,9 +10,16 @@
 
 #include "locoman/core/error.hpp"
 
+// GCC says __SANITIZE_ADDRESS__, clang (the fuzz build) __has_feature(address_sanitizer).
 #if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/common_interface_defs.h>
 #define LOCOMAN_ASAN_FIBERS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define LOCOMAN_ASAN_FIBERS 1
+#endif
+#endif
+#if defined(LOCOMAN_ASAN_FIBERS)
+#include <sanitizer/common_interface_defs.h>
 #endif
 
 namespace locoman {

@@ -411,7 +411,9 @@ TEST(SocketCan, CandumpLogOfOurTrafficReadsBack) {
   for (std::size_t k = 0; k < frames.size(); ++k) {
     EXPECT_EQ(recs[k].frame, frames[k]) << k;
     EXPECT_EQ(recs[k].interface, iface());
-    if (k > 0) EXPECT_GE(recs[k].timestamp_us, recs[k - 1].timestamp_us);
+    if (k > 0) {
+      EXPECT_GE(recs[k].timestamp_us, recs[k - 1].timestamp_us);
+    }
   }
   std::remove(path.c_str());
 }
