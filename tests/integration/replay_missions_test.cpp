@@ -84,7 +84,10 @@ void expectDeterministicAndVerified(const std::string& mission, const std::strin
   EXPECT_TRUE(first == readFile(d / "a" / "run.lmlog")) << mission << ": the two runs' logs differ";
   std::string out;
   ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
-  EXPECT_EQ(out, std::to_string(summaryTicks(d / "a")) + " cycles replayed, identical\n") << mission;
+  // A line of its own (under ASan the output also holds the sanitizer's one-time swapcontext warning).
+  EXPECT_NE(("\n" + out).find("\n" + std::to_string(summaryTicks(d / "a")) + " cycles replayed, identical\n"),
+            std::string::npos)
+      << mission << ": " << out;
   expectEverySnapshotRestores(replay::RunLogReader((d / "a" / "run.lmlog").string()));
 }
 

@@ -226,6 +226,11 @@ def main():
 
     # Playback: #play=1 starts playing at 1x; after the virtual-time budget the slider has moved on.
     st = page_status(page, "t=0.5&play=1")
+    if st is not None and st["errors"] == [] and st["t"] < 1.0:
+        # On a loaded machine (the sanitizer build beside it) Chromium can spend the whole
+        # virtual-time budget loading the page before its first animation frame: once more, longer.
+        print("note  playback stayed at t=%s within 3 s of virtual time; again with 10 s" % st["t"])
+        st = page_status(page, "t=0.5&play=1", ["--virtual-time-budget=10000"])
     check(st is not None and st["errors"] == [] and st["t"] >= 1.0,
           "playback from t=0.5 advanced to t=%s" % (st and st["t"]))
 
