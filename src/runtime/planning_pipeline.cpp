@@ -26,7 +26,13 @@ PlanningPipeline::PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose
       this);
 }
 
-PlanningPipeline::~PlanningPipeline() { pose_.setIterationHook(nullptr, nullptr); }
+PlanningPipeline::~PlanningPipeline() {
+  // A cycle still suspended inside Ipopt holds Ipopt's objects on the
+  // coroutine's stack, which freeing the stack would leak: run it to its end
+  // (bounded by the solver's iteration limit) so it unwinds. Not a 1 kHz path.
+  while (co_.active()) co_.resume();
+  pose_.setIterationHook(nullptr, nullptr);
+}
 
 bool PlanningPipeline::start(const PlanningJob& job, std::uint64_t tick) {
   if (armed_) return false;
