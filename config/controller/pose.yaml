@@ -56,6 +56,10 @@ pose:
     arm_fractions: [0.5, 1.0]   # along the arm link from the hinge (1 = gripper point)
   solver:
     mode: stacked               # stacked (one NLP over all knots) | per_knot (docs/performance.md)
+    # Ipopt's KKT solver: block_ldlt (locoman's, exploits the per-knot blocks;
+    # pose/kkt_block_ldlt.hpp) | mumps (Ipopt's default; 3-5x slower here,
+    # docs/performance.md "KKT solver"). Both give the same poses within tolerance.
+    linear_solver: block_ldlt
     max_iterations: 25          # Ipopt max_iter, never max_cpu_time: at most 27 slices (docs/pose.md)
     tolerance: 1.0e-8
     constraint_tolerance: 1.0e-8

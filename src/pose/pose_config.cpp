@@ -62,6 +62,8 @@ PoseConfig parse(const ConfigNode& file) {
   const ConfigNode s = root.child("solver");
   const std::string mode = s.getEnum("mode", {"stacked", "per_knot"});
   c.solver.mode = mode == "stacked" ? PoseSolveMode::kStacked : PoseSolveMode::kPerKnot;
+  const std::string linear = s.getEnum("linear_solver", {"block_ldlt", "mumps"});
+  c.solver.linear_solver = linear == "mumps" ? PoseLinearSolver::kMumps : PoseLinearSolver::kBlockLdlt;
   c.solver.max_iterations = s.getInt("max_iterations", 1, 1000);
   c.solver.tolerance = s.getDouble("tolerance", 1e-14, 1e-2);
   c.solver.constraint_tolerance = s.getDouble("constraint_tolerance", 1e-14, 1e-2);

@@ -11,6 +11,7 @@
 #include <IpTNLP.hpp>
 
 #include "locoman/core/error.hpp"
+#include "locoman/pose/kkt_block_ldlt.hpp"
 
 namespace locoman {
 
@@ -224,7 +225,14 @@ void setCommonOptions(Ipopt::OptionsList& o, const PoseSolverConfig& s) {
   o.SetNumericValue("tol", s.tolerance);
   o.SetNumericValue("constr_viol_tol", s.constraint_tolerance);
   o.SetNumericValue("acceptable_tol", s.acceptable_tolerance);
-  o.SetStringValue("linear_solver", "mumps");
+  if (s.linear_solver == PoseLinearSolver::kBlockLdlt) {
+    // Ipopt 3.11's one hook for another linear solver is its MA27 slot (kkt_block_ldlt.hpp).
+    kkt::registerKktSolverWithIpopt();
+    o.SetStringValue("linear_solver", "ma27");
+    o.SetStringValue("linear_system_scaling", "none");
+  } else {
+    o.SetStringValue("linear_solver", "mumps");
+  }
   o.SetStringValue("hessian_approximation", "exact");
 }
 

@@ -6,6 +6,7 @@
 /// and the Ipopt settings (iteration bound, never CPU time).
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -47,8 +48,15 @@ struct PoseCollisionConfig {
   double clearance_m = 0.0;
 };
 
+/// The linear solver of Ipopt's KKT systems (docs/performance.md, "KKT solver").
+enum class PoseLinearSolver : std::uint8_t {
+  kBlockLdlt,  ///< locoman's block / leaf / Bunch-Kaufman LDL^T (pose/kkt_block_ldlt.hpp)
+  kMumps,      ///< MUMPS, Ipopt's default on Debian
+};
+
 struct PoseSolverConfig {
   PoseSolveMode mode = PoseSolveMode::kStacked;
+  PoseLinearSolver linear_solver = PoseLinearSolver::kBlockLdlt;
   int max_iterations = 50;         ///< Ipopt max_iter per solve
   double tolerance = 1e-8;         ///< Ipopt tol
   double constraint_tolerance = 1e-8;  ///< Ipopt constr_viol_tol

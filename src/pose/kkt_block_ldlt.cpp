@@ -1,0 +1,543 @@
+#include "locoman/pose/kkt_block_ldlt.hpp"
+
+#include <HSLLoader.h>
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <utility>
+
+#include "locoman/core/error.hpp"
+
+namespace locoman::kkt {
+namespace {
+
+// Bunch-Kaufman's pivot threshold: minimises the bound on element growth.
+const double kAlpha = (1.0 + std::sqrt(17.0)) / 8.0;
+// A pivot column whose largest entry has cancelled to this fraction of its
+// size before elimination is numerically zero (64 ulps).
+constexpr double kZeroPivotRelative = 64.0 * 2.220446049250313e-16;
+
+// IW layout written by factor() and read by solve().
+constexpr int kIwN = 0, kIwLeaves = 1, kIwBlocks = 2, kIwNz = 3, kIwHeader = 4;
+
+/// The matrix graph: per node its summed diagonal and its distinct neighbours with summed values.
+struct Graph {
+  std::vector<double> diag;
+  std::vector<int> start;       // CSR over off-diagonal neighbours, n + 1
+  std::vector<int> nbr;
+  std::vector<double> val;
+  int out_of_range = 0;
+};
+
+void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, Graph& g) {
+  g.diag.assign(n, 0.0);
+  g.start.assign(n + 1, 0);
+  g.out_of_range = 0;
+  for (int t = 0; t < nz; ++t) {
+    const int i = irn[t] - 1, j = icn[t] - 1;
+    if (i < 0 || i >= n || j < 0 || j >= n) {
+      ++g.out_of_range;
+      continue;
+    }
+    if (i == j) continue;
+    ++g.start[i + 1];
+    ++g.start[j + 1];
+  }
+  for (int i = 0; i < n; ++i) g.start[i + 1] += g.start[i];
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  g.nbr.assign(g.start[n], 0);
+  g.val.assign(g.start[n], 0.0);
+  for (int t = 0; t < nz; ++t) {
+    const int i = irn[t] - 1, j = icn[t] - 1;
+    if (i < 0 || i >= n || j < 0 || j >= n) continue;
+    const double v = a != nullptr ? a[t] : 0.0;
+    if (i == j) {
+      g.diag[i] += v;
+      continue;
+    }
+    g.nbr[fill[i]] = j;
+    g.val[fill[i]++] = v;
+    g.nbr[fill[j]] = i;
+    g.val[fill[j]++] = v;
+  }
+  // Sort each row by neighbour and merge duplicates (summed), compacting in place.
+  std::vector<std::pair<int, double>> row;
+  int out = 0;
+  for (int i = 0; i < n; ++i) {
+    row.clear();
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p) row.emplace_back(g.nbr[p], g.val[p]);
+    std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    g.start[i] = out;
+    for (std::size_t q = 0; q < row.size(); ++q) {
+      if (q > 0 && row[q].first == row[q - 1].first) {
+        g.val[out - 1] += row[q].second;
+        continue;
+      }
+      g.nbr[out] = row[q].first;
+      g.val[out++] = row[q].second;
+    }
+  }
+  g.start[n] = out;
+  g.nbr.resize(out);
+  g.val.resize(out);
+}
+
+int findRoot(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+/// Dense blocks of the nodes still alive: block of each node, nodes per block in ascending order.
+struct Blocks {
+  int count = 0;
+  std::vector<int> first;   // per block: start in `order`
+  std::vector<int> size;
+  std::vector<int> order;   // alive nodes, block by block, ascending within a block
+  std::vector<int> pos;     // per node: position within its block (-1: not alive)
+};
+
+void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b) {
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  for (int i = 0; i < n; ++i) {
+    if (!alive[i]) continue;
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
+      const int j = g.nbr[p];
+      if (!alive[j]) continue;
+      const int ri = findRoot(parent, i), rj = findRoot(parent, j);
+      if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
+    }
+  }
+  std::vector<int> block_of_root(n, -1), block(n, -1);
+  b.count = 0;
+  b.size.clear();
+  for (int i = 0; i < n; ++i) {
+    if (!alive[i]) continue;
+    const int r = findRoot(parent, i);
+    if (block_of_root[r] < 0) {
+      block_of_root[r] = b.count++;
+      b.size.push_back(0);
+    }
+    block[i] = block_of_root[r];
+    ++b.size[block[i]];
+  }
+  b.first.assign(b.count, 0);
+  for (int c = 1; c < b.count; ++c) b.first[c] = b.first[c - 1] + b.size[c - 1];
+  std::vector<int> fill = b.first;
+  b.order.assign(b.count > 0 ? b.first[b.count - 1] + b.size[b.count - 1] : 0, 0);
+  b.pos.assign(n, -1);
+  for (int i = 0; i < n; ++i) {
+    if (!alive[i]) continue;
+    const int c = block[i];
+    b.pos[i] = fill[c] - b.first[c];
+    b.order[fill[c]++] = i;
+  }
+}
+
+/// Bunch-Kaufman LDL^T of the m x m column-major matrix M (lower triangle
+/// used), in place: L below the diagonal, D on the diagonal (and M(k+1, k) of
+/// a 2x2 pivot). ipiv[k] >= 0: 1x1 pivot, rows k and ipiv[k] swapped;
+/// ipiv[k] = ipiv[k+1] = -(p + 1): 2x2 pivot at k, k+1, rows k+1 and p swapped.
+/// `colmax0[k]`: column k's largest entry before elimination (zero-pivot test).
+void denseBunchKaufman(int m, double* M, int* ipiv, const double* colmax0, int& negative, int& zero) {
+  auto at = [M, m](int i, int j) -> double& { return M[static_cast<std::size_t>(j) * m + i]; };
+  int k = 0;
+  while (k < m) {
+    int kstep = 1;
+    const double absakk = std::fabs(at(k, k));
+    int imax = k;
+    double colmax = 0.0;
+    for (int i = k + 1; i < m; ++i)
+      if (std::fabs(at(i, k)) > colmax) {
+        colmax = std::fabs(at(i, k));
+        imax = i;
+      }
+    if (std::max(absakk, colmax) <= kZeroPivotRelative * colmax0[k]) {
+      // The column cancelled to roundoff: a zero eigenvalue; nothing to eliminate.
+      ++zero;
+      for (int i = k; i < m; ++i) at(i, k) = 0.0;
+      ipiv[k] = k;
+      k += 1;
+      continue;
+    }
+    int kp = k;
+    if (absakk < kAlpha * colmax) {
+      double rowmax = 0.0;
+      for (int j = k; j < imax; ++j) rowmax = std::max(rowmax, std::fabs(at(imax, j)));
+      for (int j = imax + 1; j < m; ++j) rowmax = std::max(rowmax, std::fabs(at(j, imax)));
+      if (absakk * rowmax >= kAlpha * colmax * colmax) kp = k;
+      else if (std::fabs(at(imax, imax)) >= kAlpha * rowmax) kp = imax;
+      else {
+        kp = imax;
+        kstep = 2;
+      }
+    }
+    const int kk = k + kstep - 1;
+    if (kp != kk) {
+      // Symmetric interchange of rows and columns kk and kp in the trailing matrix (lower triangle).
+      for (int i = kp + 1; i < m; ++i) std::swap(at(i, kk), at(i, kp));
+      for (int j = kk + 1; j < kp; ++j) std::swap(at(j, kk), at(kp, j));
+      std::swap(at(kk, kk), at(kp, kp));
+      if (kstep == 2) std::swap(at(k + 1, k), at(kp, k));
+    }
+    if (kstep == 1) {
+      const double d = at(k, k);
+      if (d < 0.0) ++negative;
+      const double r = 1.0 / d;
+      for (int j = k + 1; j < m; ++j) {
+        const double t = at(j, k) * r;
+        if (t == 0.0) continue;
+        double* colj = &at(0, j);
+        const double* colk = &at(0, k);
+        for (int i = j; i < m; ++i) colj[i] -= colk[i] * t;
+      }
+      for (int i = k + 1; i < m; ++i) at(i, k) *= r;
+      ipiv[k] = kp;
+    } else {
+      const double a = at(k, k), b = at(k + 1, k), c = at(k + 1, k + 1);
+      const double det = a * c - b * b;  // < 0 by the pivot choice: one negative, one positive eigenvalue
+      negative += det < 0.0 ? 1 : (a + c < 0.0 ? 2 : 0);
+      double d21 = b;
+      const double d11 = c / d21, d22 = a / d21;
+      const double t = 1.0 / (d11 * d22 - 1.0);
+      d21 = t / d21;
+      for (int j = k + 2; j < m; ++j) {
+        const double wk = d21 * (d11 * at(j, k) - at(j, k + 1));
+        const double wkp1 = d21 * (d22 * at(j, k + 1) - at(j, k));
+        double* colj = &at(0, j);
+        const double* c0 = &at(0, k);
+        const double* c1 = &at(0, k + 1);
+        for (int i = j; i < m; ++i) colj[i] -= c0[i] * wk + c1[i] * wkp1;
+        at(j, k) = wk;
+        at(j, k + 1) = wkp1;
+      }
+      ipiv[k] = ipiv[k + 1] = -(kp + 1);
+    }
+    k += kstep;
+  }
+}
+
+void denseSolve(int m, const double* M, const int* ipiv, double* b) {
+  auto at = [M, m](int i, int j) { return M[static_cast<std::size_t>(j) * m + i]; };
+  int k = 0;
+  while (k < m) {
+    if (ipiv[k] >= 0) {
+      if (ipiv[k] != k) std::swap(b[k], b[ipiv[k]]);
+      for (int i = k + 1; i < m; ++i) b[i] -= at(i, k) * b[k];
+      const double d = at(k, k);
+      b[k] = d != 0.0 ? b[k] / d : 0.0;  // a zero pivot (singular): the minimum-effort pseudo-solution
+      k += 1;
+    } else {
+      const int p = -ipiv[k] - 1;
+      if (p != k + 1) std::swap(b[k + 1], b[p]);
+      for (int i = k + 2; i < m; ++i) b[i] -= at(i, k) * b[k] + at(i, k + 1) * b[k + 1];
+      const double akm1k = at(k + 1, k);
+      const double akm1 = at(k, k) / akm1k, ak = at(k + 1, k + 1) / akm1k;
+      const double denom = akm1 * ak - 1.0;
+      const double bkm1 = b[k] / akm1k, bk = b[k + 1] / akm1k;
+      b[k] = (ak * bkm1 - bk) / denom;
+      b[k + 1] = (akm1 * bk - bkm1) / denom;
+      k += 2;
+    }
+  }
+  k = m - 1;
+  while (k >= 0) {
+    if (ipiv[k] >= 0) {
+      for (int i = k + 1; i < m; ++i) b[k] -= at(i, k) * b[i];
+      if (ipiv[k] != k) std::swap(b[k], b[ipiv[k]]);
+      k -= 1;
+    } else {
+      for (int i = k + 1; i < m; ++i) {
+        b[k] -= at(i, k) * b[i];
+        b[k - 1] -= at(i, k - 1) * b[i];
+      }
+      const int p = -ipiv[k] - 1;
+      if (p != k) std::swap(b[k], b[p]);
+      k -= 2;
+    }
+  }
+}
+
+}  // namespace
+
+void analyseSizes(int n, int nz, const int* irn, const int* icn, std::int64_t& reals, std::int64_t& integers,
+                  int& blocks) {
+  Graph g;
+  buildGraph(n, nz, irn, icn, nullptr, g);
+  // Without values no leaf is known to pass the pivot test: the bound has every node in the dense stage.
+  const std::vector<char> alive(n, 1);
+  Blocks b;
+  findBlocks(n, g, alive, b);
+  std::int64_t dense = 0;
+  for (int c = 0; c < b.count; ++c) dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
+  reals = nz + 2 * static_cast<std::int64_t>(n) + dense;
+  integers = kIwHeader + 2 * static_cast<std::int64_t>(n) + 3 * static_cast<std::int64_t>(b.count) + 2 * n;
+  blocks = b.count;
+}
+
+FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std::int64_t la, int* iw,
+                  std::int64_t liw, double pivot_tolerance) {
+  FactorInfo info;
+  if (n < 1) {
+    info.status = -1;
+    return info;
+  }
+  if (nz < 0) {
+    info.status = -2;
+    return info;
+  }
+  const double u = std::clamp(pivot_tolerance, 0.0, 0.5);
+  Graph g;
+  buildGraph(n, nz, irn, icn, a, g);
+
+  // Stage 2: leaf elimination, cascading, in a deterministic order.
+  std::vector<char> alive(n, 1);
+  std::vector<int> degree(n);
+  for (int i = 0; i < n; ++i) degree[i] = g.start[i + 1] - g.start[i];
+  std::vector<int> queue;
+  for (int i = 0; i < n; ++i)
+    if (degree[i] == 1) queue.push_back(i);
+  std::vector<int> leaf_node, leaf_nbr;
+  std::vector<double> leaf_d, leaf_l;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q];
+    if (!alive[i] || degree[i] != 1) continue;
+    int j = -1;
+    double aij = 0.0;
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p)
+      if (alive[g.nbr[p]]) {
+        j = g.nbr[p];
+        aij = g.val[p];
+        break;
+      }
+    const double d = g.diag[i];
+    if (j < 0 || d == 0.0 || std::fabs(d) < u * std::fabs(aij)) continue;  // fails the pivot test: dense stage
+    const double l = aij / d;
+    g.diag[j] -= aij * l;
+    alive[i] = 0;
+    leaf_node.push_back(i);
+    leaf_nbr.push_back(j);
+    leaf_d.push_back(d);
+    leaf_l.push_back(l);
+    if (d < 0.0) ++info.negative_eigenvalues;
+    if (--degree[j] == 1) queue.push_back(j);
+  }
+  const int L = static_cast<int>(leaf_node.size());
+
+  // Stage 1 on what is left: independent blocks.
+  Blocks b;
+  findBlocks(n, g, alive, b);
+  std::int64_t dense = 0;
+  std::vector<std::int64_t> offset(b.count);
+  for (int c = 0; c < b.count; ++c) {
+    offset[c] = dense;
+    dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
+    info.max_block = std::max(info.max_block, b.size[c]);
+  }
+  const int n_dense = n - L;
+  info.required_reals = nz + 2 * static_cast<std::int64_t>(L) + dense;
+  info.required_integers = kIwHeader + 2 * static_cast<std::int64_t>(L) + 3 * static_cast<std::int64_t>(b.count) +
+                           2 * static_cast<std::int64_t>(n_dense);
+  info.blocks = b.count;
+  info.leaf_pivots = L;
+  if (info.required_integers > liw) {
+    info.status = -3;
+    return info;
+  }
+  if (info.required_reals > la || dense > INT_MAX) {
+    info.status = -4;
+    return info;
+  }
+
+  double* F = a + nz;  // factors after the values
+  iw[kIwN] = n;
+  iw[kIwLeaves] = L;
+  iw[kIwBlocks] = b.count;
+  iw[kIwNz] = nz;
+  int* leaves = iw + kIwHeader;
+  int* blocks = leaves + 2 * L;
+  int* perm = blocks + 3 * b.count;
+  int* ipiv = perm + n_dense;
+  for (int t = 0; t < L; ++t) {
+    leaves[2 * t] = leaf_node[t];
+    leaves[2 * t + 1] = leaf_nbr[t];
+    F[2 * t] = leaf_d[t];
+    F[2 * t + 1] = leaf_l[t];
+  }
+  double* D = F + 2 * L;
+  std::fill(D, D + dense, 0.0);
+  std::vector<int> block_of(n, -1);
+  for (int c = 0; c < b.count; ++c) {
+    blocks[3 * c] = b.first[c];
+    blocks[3 * c + 1] = b.size[c];
+    blocks[3 * c + 2] = static_cast<int>(offset[c]);
+    for (int q = 0; q < b.size[c]; ++q) {
+      perm[b.first[c] + q] = b.order[b.first[c] + q];
+      block_of[b.order[b.first[c] + q]] = c;
+    }
+  }
+  // Assemble the dense blocks' lower triangles from the graph (diagonals carry the leaf updates).
+  for (int i = 0; i < n; ++i) {
+    const int c = block_of[i];
+    if (c < 0) continue;
+    const int m = b.size[c];
+    double* M = D + offset[c];
+    const int pi = b.pos[i];
+    M[static_cast<std::size_t>(pi) * m + pi] = g.diag[i];
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
+      const int j = g.nbr[p];
+      if (j < i || block_of[j] != c) continue;  // each pair once; leaves are done
+      const int pj = b.pos[j];
+      M[static_cast<std::size_t>(std::min(pi, pj)) * m + std::max(pi, pj)] = g.val[p];
+    }
+  }
+  std::vector<double> colmax0;
+  int zero = 0;
+  for (int c = 0; c < b.count; ++c) {
+    const int m = b.size[c];
+    double* M = D + offset[c];
+    colmax0.assign(m, 0.0);
+    for (int j = 0; j < m; ++j)
+      for (int i = j; i < m; ++i) {
+        const double v = std::fabs(M[static_cast<std::size_t>(j) * m + i]);
+        colmax0[j] = std::max(colmax0[j], v);
+        colmax0[i] = std::max(colmax0[i], v);
+      }
+    denseBunchKaufman(m, M, ipiv + b.first[c], colmax0.data(), info.negative_eigenvalues, zero);
+  }
+  info.rank = n - zero;
+  info.status = zero > 0 ? 3 : 0;
+  return info;
+}
+
+void solve(int n, const double* a, const int* iw, double* rhs) {
+  const int L = iw[kIwLeaves], C = iw[kIwBlocks], nz = iw[kIwNz];
+  const int n_dense = n - L;
+  const double* F = a + nz;
+  const int* leaves = iw + kIwHeader;
+  const int* blocks = leaves + 2 * L;
+  const int* perm = blocks + 3 * C;
+  const int* ipiv = perm + n_dense;
+  const double* D = F + 2 * L;
+  // Forward through the leaf eliminations: b_j -= l b_i.
+  for (int t = 0; t < L; ++t) rhs[leaves[2 * t + 1]] -= F[2 * t + 1] * rhs[leaves[2 * t]];
+  std::vector<double> x;
+  for (int c = 0; c < C; ++c) {
+    const int first = blocks[3 * c], m = blocks[3 * c + 1], off = blocks[3 * c + 2];
+    x.resize(m);
+    for (int q = 0; q < m; ++q) x[q] = rhs[perm[first + q]];
+    denseSolve(m, D + off, ipiv + first, x.data());
+    for (int q = 0; q < m; ++q) rhs[perm[first + q]] = x[q];
+  }
+  // Leaf pivots, then back through the eliminations in reverse: x_i = b_i / d - l x_j.
+  for (int t = L - 1; t >= 0; --t) {
+    const int i = leaves[2 * t], j = leaves[2 * t + 1];
+    rhs[i] = rhs[i] / F[2 * t] - F[2 * t + 1] * rhs[j];
+  }
+}
+
+// --- MA27's calling convention (HSLLoader.h) for Ipopt's Ma27TSolverInterface.
+
+namespace {
+
+void lmMa27Id(int* icntl, double* cntl) {
+  for (int i = 0; i < 30; ++i) icntl[i] = 0;
+  for (int i = 0; i < 5; ++i) cntl[i] = 0.0;
+  cntl[0] = 0.1;  // relative pivot tolerance u (Ipopt overwrites it with ma27_pivtol)
+}
+
+void clearInfo(int* info) {
+  for (int i = 0; i < 20; ++i) info[i] = 0;
+}
+
+int toInt(std::int64_t v) { return v > INT_MAX ? INT_MAX : static_cast<int>(v); }
+
+void lmMa27Ad(int* N, int* NZ, const int* IRN, const int* ICN, int*, int*, int*, int*, int* NSTEPS,
+                         int*, int*, double*, int* INFO, double* OPS) {
+  clearInfo(INFO);
+  *OPS = 0.0;
+  if (*N < 1) {
+    INFO[0] = -1;
+    INFO[1] = *N;
+    return;
+  }
+  if (*NZ < 0) {
+    INFO[0] = -2;
+    INFO[1] = *NZ;
+    return;
+  }
+  for (int t = 0; t < *NZ; ++t)
+    if (IRN[t] < 1 || IRN[t] > *N || ICN[t] < 1 || ICN[t] > *N) ++INFO[1];
+  if (INFO[1] > 0) {
+    INFO[0] = 1;  // entries out of range (MA27's warning; Ipopt stops on it)
+    return;
+  }
+  std::int64_t reals = 0, integers = 0;
+  int blocks = 0;
+  analyseSizes(*N, *NZ, IRN, ICN, reals, integers, blocks);
+  if (reals > INT_MAX) {
+    INFO[0] = -4;
+    INFO[1] = INT_MAX;
+    return;
+  }
+  INFO[4] = toInt(reals);
+  INFO[5] = toInt(integers);
+  *NSTEPS = std::max(1, blocks);
+}
+
+void lmMa27Bd(int* N, int* NZ, const int* IRN, const int* ICN, double* A, int* LA, int* IW, int* LIW, int*,
+                         int*, int* MAXFRT, int*, int*, double* CNTL, int* INFO) {
+  clearInfo(INFO);
+  const FactorInfo f = factor(*N, *NZ, IRN, ICN, A, *LA, IW, *LIW, CNTL[0]);
+  INFO[0] = f.status;
+  if (f.status == 3) INFO[1] = f.rank;
+  else if (f.status == -3) INFO[1] = toInt(f.required_integers);
+  else if (f.status == -4) INFO[1] = toInt(f.required_reals);
+  INFO[14] = f.negative_eigenvalues;
+  *MAXFRT = std::max(1, f.max_block);
+}
+
+void lmMa27Cd(int* N, double* A, int*, int* IW, int*, double*, int*, double* RHS, int*, int*, int*,
+                         double*) {
+  solve(*N, A, IW, RHS);
+}
+
+}  // namespace
+
+void registerKktSolverWithIpopt() { LSL_setMA27(&lmMa27Ad, &lmMa27Bd, &lmMa27Cd, &lmMa27Id); }
+
+// --- owner
+
+KktSolver::KktSolver(int n, std::vector<int> rows, std::vector<int> cols) : n_(n) {
+  if (rows.size() != cols.size()) throw Error("KktSolver: rows and cols differ in length");
+  irn_.resize(rows.size());
+  icn_.resize(cols.size());
+  for (std::size_t t = 0; t < rows.size(); ++t) {
+    irn_[t] = rows[t] + 1;
+    icn_[t] = cols[t] + 1;
+  }
+  std::int64_t reals = 0, integers = 0;
+  int blocks = 0;
+  analyseSizes(n_, static_cast<int>(irn_.size()), irn_.data(), icn_.data(), reals, integers, blocks);
+  a_.assign(static_cast<std::size_t>(reals), 0.0);
+  iw_.assign(static_cast<std::size_t>(integers), 0);
+}
+
+FactorInfo KktSolver::factor(const std::vector<double>& values, double pivot_tolerance) {
+  if (values.size() != irn_.size()) throw Error("KktSolver: one value per triplet expected");
+  std::copy(values.begin(), values.end(), a_.begin());
+  return kkt::factor(n_, static_cast<int>(irn_.size()), irn_.data(), icn_.data(), a_.data(),
+                     static_cast<std::int64_t>(a_.size()), iw_.data(), static_cast<std::int64_t>(iw_.size()),
+                     pivot_tolerance);
+}
+
+void KktSolver::solve(std::vector<double>& rhs) const {
+  if (static_cast<int>(rhs.size()) != n_) throw Error("KktSolver: right-hand side of the wrong size");
+  kkt::solve(n_, a_.data(), iw_.data(), rhs.data());
+}
+
+}  // namespace locoman::kkt
