@@ -286,21 +286,39 @@ bool decodeOutput(const std::uint8_t* data, std::size_t size, CycleOutput& out) 
   return !d.failed() && d.atEnd();
 }
 
+namespace {
+
+std::uint64_t loadLittleEndian64(const std::uint8_t* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, 8);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  w = __builtin_bswap64(w);
+#endif
+  return w;
+}
+
+/// One lane step over an 8-byte word: the rotation carries the word's high
+/// bits down, where the next multiply spreads them over the whole lane.
+std::uint64_t laneStep(std::uint64_t lane, std::uint64_t word) {
+  const std::uint64_t x = lane ^ word;
+  return ((x << 31) | (x >> 33)) * kFnvPrime;
+}
+
+}  // namespace
+
 std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size) {
-  // Four independent FNV-1a chains (byte i into lane i mod 4): the CPU overlaps
-  // their multiplies, about 3.5x one chain (docs/performance.md).
-  std::uint64_t a = kFnvOffsetBasis, b = kFnvOffsetBasis, c = kFnvOffsetBasis, d = kFnvOffsetBasis;
+  // Format 3: four lanes over 8-byte words (word w into lane w mod 4), one
+  // multiply per 8 bytes in four chains the CPU overlaps (docs/replay.md).
+  std::uint64_t lane[4] = {kFnvOffsetBasis, kFnvOffsetBasis, kFnvOffsetBasis, kFnvOffsetBasis};
   std::size_t i = 0;
-  for (; i + 4 <= size; i += 4) {
-    a = (a ^ data[i]) * kFnvPrime;
-    b = (b ^ data[i + 1]) * kFnvPrime;
-    c = (c ^ data[i + 2]) * kFnvPrime;
-    d = (d ^ data[i + 3]) * kFnvPrime;
+  for (; i + 32 <= size; i += 32) {
+    lane[0] = laneStep(lane[0], loadLittleEndian64(data + i));
+    lane[1] = laneStep(lane[1], loadLittleEndian64(data + i + 8));
+    lane[2] = laneStep(lane[2], loadLittleEndian64(data + i + 16));
+    lane[3] = laneStep(lane[3], loadLittleEndian64(data + i + 24));
   }
-  if (i < size) a = (a ^ data[i++]) * kFnvPrime;
-  if (i < size) b = (b ^ data[i++]) * kFnvPrime;
-  if (i < size) c = (c ^ data[i]) * kFnvPrime;
-  const std::uint64_t lane[4] = {a, b, c, d};
+  for (int l = 0; i + 8 <= size; i += 8, ++l) lane[l] = laneStep(lane[l], loadLittleEndian64(data + i));
+  for (; i < size; ++i) lane[0] = (lane[0] ^ data[i]) * kFnvPrime;  // the last 0-7 bytes, FNV-1a
   // The lanes, then the length, folded in order into one FNV-1a 64.
   std::uint64_t h = kFnvOffsetBasis;
   for (const std::uint64_t l : lane) fnv1a64(h, &l, sizeof l);

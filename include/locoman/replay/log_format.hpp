@@ -15,8 +15,8 @@
 
 namespace locoman::replay {
 
-/// 2: block checksums and output hashes are hashBytes() in four FNV-1a lanes (1: one FNV-1a 64 chain).
-constexpr std::uint32_t kFormatVersion = 2;
+/// 3: hashBytes() over 8-byte words in four lanes; 2: four byte-wise FNV-1a lanes; 1: one FNV-1a 64 chain.
+constexpr std::uint32_t kFormatVersion = 3;
 constexpr std::uint32_t kBlockMagic = 0x4B424D4CU;                 ///< "LMBK" in file order
 constexpr std::uint64_t kFooterMagic = 0x5844494747474F4CULL;      ///< "LOGGGIDX" in file order
 constexpr std::size_t kBlockHeaderBytes = 24;
@@ -31,11 +31,12 @@ enum class BlockType : std::uint16_t {
   kIndex = 4,     ///< every block before it: type, first cycle, count, file offset
   kEnd = 5,       ///< cycles written, why the run ended, message, index offset
 };
-constexpr std::uint16_t kHeaderBlockVersion = 2;  // 2: the four-lane checksum
-constexpr std::uint16_t kCyclesBlockVersion = 2;  // 2: the four-lane checksum
-constexpr std::uint16_t kSnapshotBlockVersion = 2;  // 2: the four-lane checksum
-constexpr std::uint16_t kIndexBlockVersion = 2;  // 2: the four-lane checksum
-constexpr std::uint16_t kEndBlockVersion = 2;  // 2: the four-lane checksum
+// Every block's checksum is hashBytes(): 2 the four byte-wise lanes, 3 the word-wise lanes.
+constexpr std::uint16_t kHeaderBlockVersion = 3;
+constexpr std::uint16_t kCyclesBlockVersion = 3;
+constexpr std::uint16_t kSnapshotBlockVersion = 3;
+constexpr std::uint16_t kIndexBlockVersion = 3;
+constexpr std::uint16_t kEndBlockVersion = 3;
 
 /// Record types inside a cycles block: u8 type | u8 version | u16 bytes | bytes.
 /// Each cycle is one kInput record followed by one kOutputHash or kOutput record.
@@ -47,7 +48,7 @@ enum class RecordType : std::uint8_t {
 /// Bump when a record's visit() function changes (a field appended, a type changed).
 constexpr std::uint8_t kInputRecordVersion = 2;   // 2: pause, objects, door
 constexpr std::uint8_t kOutputRecordVersion = 2;  // 2: gripper, arm_command, diag.mission
-constexpr std::uint8_t kOutputHashRecordVersion = 2;  // 2: the four-lane hash
+constexpr std::uint8_t kOutputHashRecordVersion = 3;  // 3: the word-wise hash (2: byte-wise lanes)
 
 /// Why a run ended (end block).
 enum class EndReason : std::uint32_t {
