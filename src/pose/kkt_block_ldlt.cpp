@@ -2,6 +2,8 @@
 
 #include <HSLLoader.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -27,6 +29,7 @@ struct Graph {
   std::vector<int> start;       // CSR over off-diagonal neighbours, n + 1
   std::vector<int> nbr;
   std::vector<double> val;
+  std::vector<int> fill, marker;  // scratch
   int out_of_range = 0;
 };
 
@@ -45,7 +48,8 @@ void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, 
     ++g.start[j + 1];
   }
   for (int i = 0; i < n; ++i) g.start[i + 1] += g.start[i];
-  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  std::vector<int>& fill = g.fill;
+  fill.assign(g.start.begin(), g.start.end() - 1);
   g.nbr.assign(g.start[n], 0);
   g.val.assign(g.start[n], 0.0);
   for (int t = 0; t < nz; ++t) {
@@ -61,21 +65,22 @@ void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, 
     g.nbr[fill[j]] = i;
     g.val[fill[j]++] = v;
   }
-  // Sort each row by neighbour and merge duplicates (summed), compacting in place.
-  std::vector<std::pair<int, double>> row;
+  // Merge duplicate neighbours (summed) per row, compacting in place; the
+  // order within a row is first appearance (fixed by the triplet order).
+  g.marker.assign(n, -1);
   int out = 0;
   for (int i = 0; i < n; ++i) {
-    row.clear();
-    for (int p = g.start[i]; p < g.start[i + 1]; ++p) row.emplace_back(g.nbr[p], g.val[p]);
-    std::sort(row.begin(), row.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    const int begin = g.start[i], end = g.start[i + 1];
     g.start[i] = out;
-    for (std::size_t q = 0; q < row.size(); ++q) {
-      if (q > 0 && row[q].first == row[q - 1].first) {
-        g.val[out - 1] += row[q].second;
+    for (int p = begin; p < end; ++p) {
+      const int j = g.nbr[p];
+      if (g.marker[j] >= g.start[i]) {
+        g.val[g.marker[j]] += g.val[p];
         continue;
       }
-      g.nbr[out] = row[q].first;
-      g.val[out++] = row[q].second;
+      g.marker[j] = out;
+      g.nbr[out] = j;
+      g.val[out++] = g.val[p];
     }
   }
   g.start[n] = out;
@@ -98,10 +103,12 @@ struct Blocks {
   std::vector<int> size;
   std::vector<int> order;   // alive nodes, block by block, ascending within a block
   std::vector<int> pos;     // per node: position within its block (-1: not alive)
+  std::vector<int> parent, block_of_root, block, fill;  // scratch
 };
 
 void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b) {
-  std::vector<int> parent(n);
+  std::vector<int>& parent = b.parent;
+  parent.resize(n);
   for (int i = 0; i < n; ++i) parent[i] = i;
   for (int i = 0; i < n; ++i) {
     if (!alive[i]) continue;
@@ -112,7 +119,10 @@ void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b
       if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
     }
   }
-  std::vector<int> block_of_root(n, -1), block(n, -1);
+  std::vector<int>& block_of_root = b.block_of_root;
+  std::vector<int>& block = b.block;
+  block_of_root.assign(n, -1);
+  block.assign(n, -1);
   b.count = 0;
   b.size.clear();
   for (int i = 0; i < n; ++i) {
@@ -127,7 +137,8 @@ void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b
   }
   b.first.assign(b.count, 0);
   for (int c = 1; c < b.count; ++c) b.first[c] = b.first[c - 1] + b.size[c - 1];
-  std::vector<int> fill = b.first;
+  std::vector<int>& fill = b.fill;
+  fill = b.first;
   b.order.assign(b.count > 0 ? b.first[b.count - 1] + b.size[b.count - 1] : 0, 0);
   b.pos.assign(n, -1);
   for (int i = 0; i < n; ++i) {
@@ -138,39 +149,51 @@ void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b
   }
 }
 
+/// Everything factor() builds on the way, reused between calls.
+struct Workspace {
+  Graph graph;
+  Blocks blocks;
+  std::vector<char> alive;
+  std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of;
+  std::vector<double> leaf_d, leaf_l, colmax0;
+  std::vector<std::int64_t> offset;
+};
+
 /// Bunch-Kaufman LDL^T of the m x m column-major matrix M (lower triangle
 /// used), in place: L below the diagonal, D on the diagonal (and M(k+1, k) of
 /// a 2x2 pivot). ipiv[k] >= 0: 1x1 pivot, rows k and ipiv[k] swapped;
 /// ipiv[k] = ipiv[k+1] = -(p + 1): 2x2 pivot at k, k+1, rows k+1 and p swapped.
 /// `colmax0[k]`: column k's largest entry before elimination (zero-pivot test).
 void denseBunchKaufman(int m, double* M, int* ipiv, const double* colmax0, int& negative, int& zero) {
-  auto at = [M, m](int i, int j) -> double& { return M[static_cast<std::size_t>(j) * m + i]; };
+  Eigen::Map<Eigen::MatrixXd> A(M, m, m);
+  Eigen::Matrix<double, Eigen::Dynamic, 2> w(m, 2);  // the 2x2 pivot's new L columns
   int k = 0;
   while (k < m) {
     int kstep = 1;
-    const double absakk = std::fabs(at(k, k));
+    const int rem = m - k - 1;  // rows below k
+    const double absakk = std::fabs(A(k, k));
     int imax = k;
     double colmax = 0.0;
-    for (int i = k + 1; i < m; ++i)
-      if (std::fabs(at(i, k)) > colmax) {
-        colmax = std::fabs(at(i, k));
-        imax = i;
-      }
+    if (rem > 0) {
+      Eigen::Index i = 0;
+      colmax = A.col(k).segment(k + 1, rem).cwiseAbs().maxCoeff(&i);
+      imax = k + 1 + static_cast<int>(i);
+    }
     if (std::max(absakk, colmax) <= kZeroPivotRelative * colmax0[k]) {
       // The column cancelled to roundoff: a zero eigenvalue; nothing to eliminate.
       ++zero;
-      for (int i = k; i < m; ++i) at(i, k) = 0.0;
+      A.col(k).tail(m - k).setZero();
       ipiv[k] = k;
       k += 1;
       continue;
     }
     int kp = k;
     if (absakk < kAlpha * colmax) {
-      double rowmax = 0.0;
-      for (int j = k; j < imax; ++j) rowmax = std::max(rowmax, std::fabs(at(imax, j)));
-      for (int j = imax + 1; j < m; ++j) rowmax = std::max(rowmax, std::fabs(at(j, imax)));
+      // Largest off-diagonal entry of row / column imax in the trailing matrix.
+      double rowmax = A.row(imax).segment(k, imax - k).cwiseAbs().maxCoeff();
+      if (imax + 1 < m) rowmax = std::max(rowmax, A.col(imax).tail(m - imax - 1).cwiseAbs().maxCoeff());
       if (absakk * rowmax >= kAlpha * colmax * colmax) kp = k;
-      else if (std::fabs(at(imax, imax)) >= kAlpha * rowmax) kp = imax;
+      else if (std::fabs(A(imax, imax)) >= kAlpha * rowmax) kp = imax;
       else {
         kp = imax;
         kstep = 2;
@@ -179,41 +202,37 @@ void denseBunchKaufman(int m, double* M, int* ipiv, const double* colmax0, int& 
     const int kk = k + kstep - 1;
     if (kp != kk) {
       // Symmetric interchange of rows and columns kk and kp in the trailing matrix (lower triangle).
-      for (int i = kp + 1; i < m; ++i) std::swap(at(i, kk), at(i, kp));
-      for (int j = kk + 1; j < kp; ++j) std::swap(at(j, kk), at(kp, j));
-      std::swap(at(kk, kk), at(kp, kp));
-      if (kstep == 2) std::swap(at(k + 1, k), at(kp, k));
+      if (kp + 1 < m) A.col(kk).tail(m - kp - 1).swap(A.col(kp).tail(m - kp - 1));
+      for (int j = kk + 1; j < kp; ++j) std::swap(A(j, kk), A(kp, j));
+      std::swap(A(kk, kk), A(kp, kp));
+      if (kstep == 2) std::swap(A(k + 1, k), A(kp, k));
     }
     if (kstep == 1) {
-      const double d = at(k, k);
+      const double d = A(k, k);
       if (d < 0.0) ++negative;
-      const double r = 1.0 / d;
-      for (int j = k + 1; j < m; ++j) {
-        const double t = at(j, k) * r;
-        if (t == 0.0) continue;
-        double* colj = &at(0, j);
-        const double* colk = &at(0, k);
-        for (int i = j; i < m; ++i) colj[i] -= colk[i] * t;
+      if (rem > 0) {
+        auto x = A.col(k).segment(k + 1, rem);
+        A.block(k + 1, k + 1, rem, rem).selfadjointView<Eigen::Lower>().rankUpdate(x, -1.0 / d);
+        x *= 1.0 / d;
       }
-      for (int i = k + 1; i < m; ++i) at(i, k) *= r;
       ipiv[k] = kp;
     } else {
-      const double a = at(k, k), b = at(k + 1, k), c = at(k + 1, k + 1);
+      const double a = A(k, k), b = A(k + 1, k), c = A(k + 1, k + 1);
       const double det = a * c - b * b;  // < 0 by the pivot choice: one negative, one positive eigenvalue
       negative += det < 0.0 ? 1 : (a + c < 0.0 ? 2 : 0);
-      double d21 = b;
-      const double d11 = c / d21, d22 = a / d21;
-      const double t = 1.0 / (d11 * d22 - 1.0);
-      d21 = t / d21;
-      for (int j = k + 2; j < m; ++j) {
-        const double wk = d21 * (d11 * at(j, k) - at(j, k + 1));
-        const double wkp1 = d21 * (d22 * at(j, k + 1) - at(j, k));
-        double* colj = &at(0, j);
-        const double* c0 = &at(0, k);
-        const double* c1 = &at(0, k + 1);
-        for (int i = j; i < m; ++i) colj[i] -= c0[i] * wk + c1[i] * wkp1;
-        at(j, k) = wk;
-        at(j, k + 1) = wkp1;
+      const int r2 = m - k - 2;
+      if (r2 > 0) {
+        // [w_k w_k+1] = [a_k a_k+1] D^-1, in LAPACK's scaled form (divides by the off-diagonal b).
+        const double d11 = c / b, d22 = a / b;
+        const double d21 = (1.0 / (d11 * d22 - 1.0)) / b;
+        auto c0 = A.col(k).segment(k + 2, r2);
+        auto c1 = A.col(k + 1).segment(k + 2, r2);
+        w.col(0).head(r2) = d21 * (d11 * c0 - c1);
+        w.col(1).head(r2) = d21 * (d22 * c1 - c0);
+        A.block(k + 2, k + 2, r2, r2).triangularView<Eigen::Lower>() -=
+            A.block(k + 2, k, r2, 2) * w.topRows(r2).transpose();
+        c0 = w.col(0).head(r2);
+        c1 = w.col(1).head(r2);
       }
       ipiv[k] = ipiv[k + 1] = -(kp + 1);
     }
@@ -221,22 +240,25 @@ void denseBunchKaufman(int m, double* M, int* ipiv, const double* colmax0, int& 
   }
 }
 
-void denseSolve(int m, const double* M, const int* ipiv, double* b) {
-  auto at = [M, m](int i, int j) { return M[static_cast<std::size_t>(j) * m + i]; };
+void denseSolve(int m, const double* M, const int* ipiv, double* bp) {
+  const Eigen::Map<const Eigen::MatrixXd> A(M, m, m);
+  Eigen::Map<Eigen::VectorXd> b(bp, m);
   int k = 0;
   while (k < m) {
     if (ipiv[k] >= 0) {
       if (ipiv[k] != k) std::swap(b[k], b[ipiv[k]]);
-      for (int i = k + 1; i < m; ++i) b[i] -= at(i, k) * b[k];
-      const double d = at(k, k);
+      const int rem = m - k - 1;
+      if (rem > 0) b.segment(k + 1, rem) -= A.col(k).segment(k + 1, rem) * b[k];
+      const double d = A(k, k);
       b[k] = d != 0.0 ? b[k] / d : 0.0;  // a zero pivot (singular): the minimum-effort pseudo-solution
       k += 1;
     } else {
       const int p = -ipiv[k] - 1;
       if (p != k + 1) std::swap(b[k + 1], b[p]);
-      for (int i = k + 2; i < m; ++i) b[i] -= at(i, k) * b[k] + at(i, k + 1) * b[k + 1];
-      const double akm1k = at(k + 1, k);
-      const double akm1 = at(k, k) / akm1k, ak = at(k + 1, k + 1) / akm1k;
+      const int r2 = m - k - 2;
+      if (r2 > 0) b.segment(k + 2, r2) -= A.col(k).segment(k + 2, r2) * b[k] + A.col(k + 1).segment(k + 2, r2) * b[k + 1];
+      const double akm1k = A(k + 1, k);
+      const double akm1 = A(k, k) / akm1k, ak = A(k + 1, k + 1) / akm1k;
       const double denom = akm1 * ak - 1.0;
       const double bkm1 = b[k] / akm1k, bk = b[k + 1] / akm1k;
       b[k] = (ak * bkm1 - bk) / denom;
@@ -246,14 +268,15 @@ void denseSolve(int m, const double* M, const int* ipiv, double* b) {
   }
   k = m - 1;
   while (k >= 0) {
+    const int rem = m - k - 1;
     if (ipiv[k] >= 0) {
-      for (int i = k + 1; i < m; ++i) b[k] -= at(i, k) * b[i];
+      if (rem > 0) b[k] -= A.col(k).segment(k + 1, rem).dot(b.segment(k + 1, rem));
       if (ipiv[k] != k) std::swap(b[k], b[ipiv[k]]);
       k -= 1;
     } else {
-      for (int i = k + 1; i < m; ++i) {
-        b[k] -= at(i, k) * b[i];
-        b[k - 1] -= at(i, k - 1) * b[i];
+      if (rem > 0) {
+        b[k] -= A.col(k).segment(k + 1, rem).dot(b.segment(k + 1, rem));
+        b[k - 1] -= A.col(k - 1).segment(k + 1, rem).dot(b.segment(k + 1, rem));
       }
       const int p = -ipiv[k] - 1;
       if (p != k) std::swap(b[k], b[p]);
@@ -291,18 +314,30 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
     return info;
   }
   const double u = std::clamp(pivot_tolerance, 0.0, 0.5);
-  Graph g;
+
+  // Scratch kept between calls (capacity only: every call rewrites what it reads).
+  thread_local Workspace ws;
+  Graph& g = ws.graph;
   buildGraph(n, nz, irn, icn, a, g);
 
   // Stage 2: leaf elimination, cascading, in a deterministic order.
-  std::vector<char> alive(n, 1);
-  std::vector<int> degree(n);
+  std::vector<char>& alive = ws.alive;
+  alive.assign(n, 1);
+  std::vector<int>& degree = ws.degree;
+  degree.resize(n);
   for (int i = 0; i < n; ++i) degree[i] = g.start[i + 1] - g.start[i];
-  std::vector<int> queue;
+  std::vector<int>& queue = ws.queue;
+  queue.clear();
   for (int i = 0; i < n; ++i)
     if (degree[i] == 1) queue.push_back(i);
-  std::vector<int> leaf_node, leaf_nbr;
-  std::vector<double> leaf_d, leaf_l;
+  std::vector<int>& leaf_node = ws.leaf_node;
+  std::vector<int>& leaf_nbr = ws.leaf_nbr;
+  std::vector<double>& leaf_d = ws.leaf_d;
+  std::vector<double>& leaf_l = ws.leaf_l;
+  leaf_node.clear();
+  leaf_nbr.clear();
+  leaf_d.clear();
+  leaf_l.clear();
   for (std::size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     if (!alive[i] || degree[i] != 1) continue;
@@ -329,10 +364,11 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   const int L = static_cast<int>(leaf_node.size());
 
   // Stage 1 on what is left: independent blocks.
-  Blocks b;
+  Blocks& b = ws.blocks;
   findBlocks(n, g, alive, b);
   std::int64_t dense = 0;
-  std::vector<std::int64_t> offset(b.count);
+  std::vector<std::int64_t>& offset = ws.offset;
+  offset.resize(b.count);
   for (int c = 0; c < b.count; ++c) {
     offset[c] = dense;
     dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
@@ -370,7 +406,8 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   }
   double* D = F + 2 * L;
   std::fill(D, D + dense, 0.0);
-  std::vector<int> block_of(n, -1);
+  std::vector<int>& block_of = ws.block_of;
+  block_of.assign(n, -1);
   for (int c = 0; c < b.count; ++c) {
     blocks[3 * c] = b.first[c];
     blocks[3 * c + 1] = b.size[c];
@@ -395,7 +432,7 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
       M[static_cast<std::size_t>(std::min(pi, pj)) * m + std::max(pi, pj)] = g.val[p];
     }
   }
-  std::vector<double> colmax0;
+  std::vector<double>& colmax0 = ws.colmax0;
   int zero = 0;
   for (int c = 0; c < b.count; ++c) {
     const int m = b.size[c];

@@ -62,6 +62,9 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
     IoBackend& backend = s.plant().backend();
     CycleInput in;
     CycleOutput out;
+    // LOCOMAN_BENCH_TRACE=<us>: print every tick above that compute (what ran in it).
+    const char* trace = std::getenv("LOCOMAN_BENCH_TRACE");
+    const double trace_us = trace != nullptr ? std::atof(trace) : 0.0;
     double period_sum = 0.0;
     int period_ticks = 0;
     for (std::uint64_t t = 0; t < s.ticks(); ++t) {
@@ -71,7 +74,7 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
       const double us = static_cast<double>(monotonicClockNs() - t0) * 1e-3;
       backend.write(out);
       ticks_us.push_back(us);
-      if (us > 20000.0 && std::getenv("LOCOMAN_BENCH_TRACE"))
+      if (trace_us > 0.0 && us > trace_us)
         std::fprintf(stderr, "tick %llu: %.0f us, phase %d sub %d busy %d published %u slices %d solves %u\n",
                      static_cast<unsigned long long>(t), us, out.diag.mission.phase, out.diag.mission.sub_phase,
                      mc.pipeline().busy() ? 1 : 0, out.diag.mission.planning_published,

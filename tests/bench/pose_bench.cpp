@@ -11,6 +11,10 @@
 // every line-search trial point (PoseHookPoint). slices = resumes per cycle; slice_cpu_* = thread
 // CPU time of one resume (median, p99, max), slice_wall_* = its wall time
 // (measured here in the benchmark, not in the core).
+//
+// .../mumps: the same with MUMPS as Ipopt's linear solver instead of locoman's
+// block LDL^T (pose/kkt_block_ldlt.hpp); .../posts: two frame posts beside
+// the arm (20 collision rows per knot, as many as the door mission has).
 
 #include <benchmark/benchmark.h>
 
@@ -31,8 +35,13 @@ const RobotModel& benchModel() {
   return model;
 }
 
-PoseInput liftCycle(int cycle) {
+PoseInput liftCycle(int cycle, bool posts = false) {
   PoseInput in;
+  if (posts) {  // two frame posts beside the arm: 20 collision rows per knot (the door mission's size)
+    in.num_obstacles = 2;
+    in.obstacles[0] = {0.45, 0.16, 0.04};
+    in.obstacles[1] = {0.45, -0.16, 0.04};
+  }
   in.num_knots = 10;
   in.com_offset_legs_body_m = Vec3(0.002, 0.0, -0.04);
   for (int k = 0; k < 10; ++k) {
@@ -46,11 +55,13 @@ PoseInput liftCycle(int cycle) {
 
 constexpr int kCycles = 8;
 
-void poseSolve(benchmark::State& state, PoseSolveMode mode, bool warm) {
-  PoseOptimizer opt(benchModel(), loadPoseConfig("config/controller/pose.yaml"));
+void poseSolve(benchmark::State& state, PoseSolveMode mode, bool warm, PoseLinearSolver linear, bool posts) {
+  PoseConfig cfg = loadPoseConfig("config/controller/pose.yaml");
+  cfg.solver.linear_solver = linear;
+  PoseOptimizer opt(benchModel(), cfg);
   opt.setMode(mode);
   std::vector<PoseInput> cycles;
-  for (int c = 0; c < kCycles; ++c) cycles.push_back(liftCycle(c));
+  for (int c = 0; c < kCycles; ++c) cycles.push_back(liftCycle(c, posts));
   opt.solve(cycles[0]);
   int i = 1;
   long iterations = 0, solves = 0, bad = 0;
@@ -149,14 +160,22 @@ void poseSlice(benchmark::State& state, PoseSolveMode mode, bool everywhere) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(poseSolve, stacked_warm, PoseSolveMode::kStacked, true)
+constexpr PoseLinearSolver kOurs = PoseLinearSolver::kBlockLdlt;
+constexpr PoseLinearSolver kMumps = PoseLinearSolver::kMumps;
+BENCHMARK_CAPTURE(poseSolve, stacked_warm, PoseSolveMode::kStacked, true, kOurs, false)
     ->Name("BM_PoseSolve/stacked/warm")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(poseSolve, stacked_cold, PoseSolveMode::kStacked, false)
+BENCHMARK_CAPTURE(poseSolve, stacked_cold, PoseSolveMode::kStacked, false, kOurs, false)
     ->Name("BM_PoseSolve/stacked/cold")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(poseSolve, per_knot_warm, PoseSolveMode::kPerKnot, true)
+BENCHMARK_CAPTURE(poseSolve, per_knot_warm, PoseSolveMode::kPerKnot, true, kOurs, false)
     ->Name("BM_PoseSolve/per_knot/warm")->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(poseSolve, per_knot_cold, PoseSolveMode::kPerKnot, false)
+BENCHMARK_CAPTURE(poseSolve, per_knot_cold, PoseSolveMode::kPerKnot, false, kOurs, false)
     ->Name("BM_PoseSolve/per_knot/cold")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(poseSolve, stacked_warm_mumps, PoseSolveMode::kStacked, true, kMumps, false)
+    ->Name("BM_PoseSolve/stacked/warm/mumps")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(poseSolve, posts_warm, PoseSolveMode::kStacked, true, kOurs, true)
+    ->Name("BM_PoseSolve/stacked/warm/posts")->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(poseSolve, posts_warm_mumps, PoseSolveMode::kStacked, true, kMumps, true)
+    ->Name("BM_PoseSolve/stacked/warm/posts/mumps")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(poseSlice, stacked, PoseSolveMode::kStacked, false)
     ->Name("BM_PoseSlice/stacked/iterations")->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(poseSlice, stacked_all, PoseSolveMode::kStacked, true)
