@@ -105,7 +105,8 @@ int replayCommand(int argc, char** argv) {
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;
-  const replay::RunLogReader log(path);
+  // --verify reads every block anyway: check them all first. The debugger seeks: open by the index.
+  const replay::RunLogReader log(path, args.flag("verify") ? replay::LogOpen::kVerifyAll : replay::LogOpen::kByIndex);
   if (log.damaged()) std::cerr << "locoman replay: " << log.damage() << "\n";
   if (log.header().build_id != replay::buildId())
     std::cerr << "locoman replay: note: the log was written by '" << log.header().build_id << "', this is '"

@@ -239,6 +239,9 @@ void Debugger::info() const {
        << log.snapshotCycles().size() << " snapshots, "
        << (log.closed() ? std::string("closed: ") + endReasonName(log.endReason()) : std::string("not closed")) << "\n";
   if (log.damaged()) out_ << "damage: " << log.damage() << "\n";
+  if (log.openedByIndex())
+    out_ << "opened by its index: blocks are checked when read (" << log.blockReads()
+         << " read so far; `replay LOG --verify` checks them all)\n";
   out_ << "command: " << log.header().command_line << "\n";
   out_ << "build: " << log.header().build_id << "\n";
   for (const auto& f : log.header().files) out_ << "config " << f.role << ": " << f.path << "\n";

@@ -1,8 +1,12 @@
 #include "locoman/replay/run_log_reader.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
-#include <fstream>
 
 #include "locoman/core/error.hpp"
 #include "locoman/replay/codec.hpp"
@@ -13,7 +17,7 @@ namespace locoman::replay {
 namespace {
 
 template <typename T>
-T load(const std::uint8_t* p) {
+T loadAs(const std::uint8_t* p) {
   T v;
   std::memcpy(&v, p, sizeof v);
   return v;
@@ -43,77 +47,121 @@ std::uint16_t knownVersion(std::uint16_t t) {
 
 }  // namespace
 
-RunLogReader::RunLogReader(const std::string& path) : path_(path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot open " + path);
-  f.seekg(0, std::ios::end);
-  const std::streamoff n = f.tellg();
-  f.seekg(0);
-  data_.resize(static_cast<std::size_t>(n > 0 ? n : 0));
-  if (!data_.empty() && !f.read(reinterpret_cast<char*>(data_.data()), n)) throw Error("cannot read " + path);
+RunLogReader::RunLogReader(const std::string& path, LogOpen open) : path_(path) {
+  openFile();
+  if (open == LogOpen::kByIndex && openByIndex()) return;
   scan();
 }
 
-RunLogReader::RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name)
-    : path_(source_name), data_(std::move(bytes)) {
+RunLogReader::RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name, LogOpen open)
+    : path_(source_name), mem_(std::move(bytes)), in_memory_(true) {
+  size_ = mem_.size();
+  if (open == LogOpen::kByIndex && openByIndex()) return;
   scan();
+}
+
+RunLogReader::~RunLogReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void RunLogReader::openFile() {
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw Error("cannot open " + path_ + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw Error("cannot read " + path_ + ": " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw Error("cannot read " + path_ + ": it is a directory");
+  size_ = st.st_size > 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+}
+
+bool RunLogReader::readAt(std::uint64_t off, std::size_t n, std::uint8_t* dst) const {
+  if (off > size_ || n > size_ - off) return false;
+  if (in_memory_) {
+    std::memcpy(dst, mem_.data() + off, n);
+    return true;
+  }
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t r = ::pread(fd_, dst + done, n - done, static_cast<off_t>(off + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    done += static_cast<std::size_t>(r);
+  }
+  return true;
 }
 
 std::string RunLogReader::lastGood() const {
-  if (cycles_.empty()) return "no cycle is readable";
+  if (cycle_count_ == 0) return "no cycle is readable";
   return "read up to cycle " + std::to_string(lastCycle()) + ", the last good one";
 }
 
+std::string RunLogReader::readBlock(std::uint64_t off, std::vector<std::uint8_t>& buf) const {
+  if (off > size_ || size_ - off < kBlockHeaderBytes + kBlockTrailerBytes) return "truncated block";
+  buf.resize(kBlockHeaderBytes);
+  if (!readAt(off, kBlockHeaderBytes, buf.data())) return "truncated block";
+  const std::uint8_t* p = buf.data();
+  if (loadAs<std::uint32_t>(p) != kBlockMagic) return "no block marker";
+  const std::uint16_t type = loadAs<std::uint16_t>(p + 4);
+  const std::uint32_t payload = loadAs<std::uint32_t>(p + 8);
+  if (payload > size_ - off - kBlockHeaderBytes - kBlockTrailerBytes)
+    return "truncated " + std::string(blockName(type)) + " block";
+  const std::size_t body = kBlockHeaderBytes + payload;
+  buf.resize(body + kBlockTrailerBytes);
+  if (!readAt(off + kBlockHeaderBytes, payload + kBlockTrailerBytes, buf.data() + kBlockHeaderBytes))
+    return "truncated " + std::string(blockName(type)) + " block";
+  if (hashBytes(buf.data(), body) != loadAs<std::uint64_t>(buf.data() + body))
+    return "checksum mismatch in a " + std::string(blockName(type)) + " block";
+  return "";
+}
+
 void RunLogReader::scan() {
-  std::size_t off = 0;
+  std::uint64_t off = 0;
   bool have_header = false;
   std::vector<BlockRef> blocks;
   std::uint64_t index_offset = 0;
   bool have_index = false;
-  const std::size_t size = data_.size();
+  std::vector<std::uint8_t> buf;
+  std::vector<Cycle> cycles;
   auto damaged = [&](const std::string& why) {
     damage_ = path_ + ": damaged at byte " + std::to_string(off) + " (" + why + "); " + lastGood();
   };
-  while (off < size) {
+  while (off < size_) {
     // A closed log ends with the footer right after the end block.
-    if (closed_ && size - off == kFooterBytes && load<std::uint64_t>(&data_[off + 8]) == kFooterMagic) {
-      const std::uint64_t io = load<std::uint64_t>(&data_[off]);
-      if (have_index && io == index_offset) indexed_ = true;
-      else damaged("the footer's index offset does not match the index block");
-      off = size;
-      break;
+    if (closed_ && size_ - off == kFooterBytes) {
+      std::uint8_t footer[kFooterBytes];
+      if (readAt(off, kFooterBytes, footer) && loadAs<std::uint64_t>(footer + 8) == kFooterMagic) {
+        const std::uint64_t io = loadAs<std::uint64_t>(footer);
+        if (have_index && io == index_offset) indexed_ = true;
+        else damaged("the footer's index offset does not match the index block");
+        off = size_;
+        break;
+      }
     }
     if (closed_) {
       damaged("data after the end block");
       break;
     }
-    if (size - off < kBlockHeaderBytes + kBlockTrailerBytes) {
-      damaged("truncated block");
-      break;
-    }
-    const std::uint8_t* p = &data_[off];
-    if (load<std::uint32_t>(p) != kBlockMagic) {
-      damaged("no block marker");
-      break;
-    }
-    const std::uint16_t type = load<std::uint16_t>(p + 4);
-    const std::uint16_t version = load<std::uint16_t>(p + 6);
-    const std::uint32_t payload = load<std::uint32_t>(p + 8);
-    const std::uint64_t first = load<std::uint64_t>(p + 12);
-    const std::uint32_t count = load<std::uint32_t>(p + 20);
-    if (payload > size - off - kBlockHeaderBytes - kBlockTrailerBytes) {
-      damaged("truncated " + std::string(blockName(type)) + " block");
-      break;
-    }
     // The version first: a log of another format version has another checksum, and must be named as such.
-    if (!have_header && static_cast<BlockType>(type) == BlockType::kHeader && version != kHeaderBlockVersion)
-      throw Error(path_ + ": run log of format version " + std::to_string(version) + ", this build reads version " +
-                  std::to_string(kFormatVersion) + " (replay it with the build that wrote it: its header names it)");
-    const std::size_t body = kBlockHeaderBytes + payload;
-    if (hashBytes(p, body) != load<std::uint64_t>(p + body)) {
-      damaged("checksum mismatch in a " + std::string(blockName(type)) + " block");
+    if (!have_header && size_ - off >= kBlockHeaderBytes) {
+      std::uint8_t head[kBlockHeaderBytes];
+      readAt(off, kBlockHeaderBytes, head);
+      const std::uint16_t version = loadAs<std::uint16_t>(head + 6);
+      if (loadAs<std::uint32_t>(head) == kBlockMagic && static_cast<BlockType>(loadAs<std::uint16_t>(head + 4)) ==
+          BlockType::kHeader && version != kHeaderBlockVersion)
+        throw Error(path_ + ": run log of format version " + std::to_string(version) + ", this build reads version " +
+                    std::to_string(kFormatVersion) + " (replay it with the build that wrote it: its header names it)");
+    }
+    const std::string bad = readBlock(off, buf);
+    if (!bad.empty()) {
+      if (!have_header) throw Error(path_ + ": not a locoman run log (" + bad + " at byte 0)");
+      damaged(bad);
       break;
     }
+    const std::uint8_t* p = buf.data();
+    const std::uint16_t type = loadAs<std::uint16_t>(p + 4);
+    const std::uint16_t version = loadAs<std::uint16_t>(p + 6);
+    const std::uint32_t payload = loadAs<std::uint32_t>(p + 8);
+    const std::uint64_t first = loadAs<std::uint64_t>(p + 12);
+    const std::uint32_t count = loadAs<std::uint32_t>(p + 20);
     if (knownVersion(type) == 0) {
       damaged("unknown block type " + std::to_string(type));
       break;
@@ -123,13 +171,11 @@ void RunLogReader::scan() {
               " (this build reads version " + std::to_string(knownVersion(type)) + ")");
       break;
     }
-    const std::size_t pl = off + kBlockHeaderBytes;
+    const std::uint8_t* pl = p + kBlockHeaderBytes;
     std::string why;
     if (!have_header) {
-      if (static_cast<BlockType>(type) != BlockType::kHeader ||
-          !decodeHeaderPayload(&data_[pl], payload, header_)) {
+      if (static_cast<BlockType>(type) != BlockType::kHeader || !decodeHeaderPayload(pl, payload, header_))
         throw Error(path_ + ": not a locoman run log (no valid header block)");
-      }
       if (header_.format_version != kFormatVersion)
         throw Error(path_ + ": log format version " + std::to_string(header_.format_version) +
                     ", this build reads version " + std::to_string(kFormatVersion));
@@ -138,19 +184,25 @@ void RunLogReader::scan() {
       switch (static_cast<BlockType>(type)) {
         case BlockType::kHeader: why = "a second header block"; break;
         case BlockType::kCycles: {
-          const std::size_t before = cycles_.size();
-          if (!parseCycles(pl, payload, first, count, why)) cycles_.resize(before);
+          if (cycle_count_ > 0 && first != lastCycle() + 1)
+            why = "cycles block starts at cycle " + std::to_string(first) + ", expected " +
+                  std::to_string(lastCycle() + 1);
+          else if (parseCycles(buf, first, count, cycles, why)) {
+            if (cycle_count_ == 0) first_cycle_ = first;
+            cycle_blocks_.push_back(BlockRef{type, first, count, off});
+            cycle_count_ += cycles.size();
+          }
           break;
         }
         case BlockType::kSnapshot:
           if (!hasCycle(first)) why = "a snapshot of a cycle not in the log";
           else {
-            snapshots_.push_back(SnapshotRef{first, pl, payload});
+            snapshots_.push_back(SnapshotRef{first, off});
             snapshot_cycles_.push_back(first);
           }
           break;
         case BlockType::kIndex: {
-          ByteDecoder d(&data_[pl], payload);
+          ByteDecoder d(pl, payload);
           const std::uint32_t n = d.u32();
           std::vector<BlockRef> listed;
           for (std::uint32_t i = 0; i < n && !d.failed(); ++i) {
@@ -175,13 +227,13 @@ void RunLogReader::scan() {
           break;
         }
         case BlockType::kEnd: {
-          ByteDecoder d(&data_[pl], payload);
+          ByteDecoder d(pl, payload);
           const std::uint64_t n = d.u64();
           const std::uint32_t reason = d.u32();
           end_message_ = d.str();
           d.u64();
           if (d.failed() || !d.atEnd()) why = "a malformed end block";
-          else if (n != cycles_.size()) why = "the end block counts " + std::to_string(n) + " cycles, the log holds " + std::to_string(cycles_.size());
+          else if (n != cycle_count_) why = "the end block counts " + std::to_string(n) + " cycles, the log holds " + std::to_string(cycle_count_);
           else {
             closed_ = true;
             end_reason_ = static_cast<EndReason>(reason);
@@ -196,7 +248,7 @@ void RunLogReader::scan() {
     }
     if (static_cast<BlockType>(type) != BlockType::kIndex && static_cast<BlockType>(type) != BlockType::kEnd)
       blocks.push_back(BlockRef{type, first, count, off});
-    off += body + kBlockTrailerBytes;
+    off += buf.size();
   }
   if (!have_header) throw Error(path_ + ": not a locoman run log (empty or no header block)");
   if (damage_.empty() && !closed_)
@@ -210,24 +262,97 @@ void RunLogReader::scan() {
   }
 }
 
-bool RunLogReader::parseCycles(std::size_t payload_off, std::size_t payload_len, std::uint64_t first,
-                               std::uint32_t count, std::string& why) {
-  if (cycles_.empty()) first_cycle_ = first;
-  else if (first != lastCycle() + 1) {
-    why = "cycles block starts at cycle " + std::to_string(first) + ", expected " + std::to_string(lastCycle() + 1);
+bool RunLogReader::openByIndex() {
+  // Footer -> index block -> end block -> footer: all must agree, else the caller scans.
+  if (size_ < kFooterBytes + 3 * (kBlockHeaderBytes + kBlockTrailerBytes)) return false;
+  std::uint8_t footer[kFooterBytes];
+  if (!readAt(size_ - kFooterBytes, kFooterBytes, footer) || loadAs<std::uint64_t>(footer + 8) != kFooterMagic)
     return false;
+  const std::uint64_t index_offset = loadAs<std::uint64_t>(footer);
+  std::vector<std::uint8_t> head, index, end;
+  if (!readBlock(0, head).empty() || !readBlock(index_offset, index).empty()) return false;
+  if (static_cast<BlockType>(loadAs<std::uint16_t>(head.data() + 4)) != BlockType::kHeader ||
+      loadAs<std::uint16_t>(head.data() + 6) != kHeaderBlockVersion ||
+      static_cast<BlockType>(loadAs<std::uint16_t>(index.data() + 4)) != BlockType::kIndex ||
+      loadAs<std::uint16_t>(index.data() + 6) != kIndexBlockVersion)
+    return false;
+  const std::uint64_t end_offset = index_offset + index.size();
+  if (!readBlock(end_offset, end).empty() || end_offset + end.size() + kFooterBytes != size_ ||
+      static_cast<BlockType>(loadAs<std::uint16_t>(end.data() + 4)) != BlockType::kEnd ||
+      loadAs<std::uint16_t>(end.data() + 6) != kEndBlockVersion)
+    return false;
+  LogHeader header;
+  if (!decodeHeaderPayload(head.data() + kBlockHeaderBytes, head.size() - kBlockHeaderBytes - kBlockTrailerBytes,
+                           header) ||
+      header.format_version != kFormatVersion)
+    return false;
+  ByteDecoder e(end.data() + kBlockHeaderBytes, end.size() - kBlockHeaderBytes - kBlockTrailerBytes);
+  const std::uint64_t cycles = e.u64();
+  const std::uint32_t reason = e.u32();
+  std::string message = e.str();
+  const std::uint64_t end_index = e.u64();
+  if (e.failed() || !e.atEnd() || end_index != index_offset) return false;
+  ByteDecoder d(index.data() + kBlockHeaderBytes, index.size() - kBlockHeaderBytes - kBlockTrailerBytes);
+  const std::uint32_t n = d.u32();
+  std::vector<BlockRef> data_blocks;
+  std::vector<SnapshotRef> snapshots;
+  std::uint64_t first_cycle = 0, count = 0, previous_offset = 0;
+  for (std::uint32_t i = 0; i < n && !d.failed(); ++i) {
+    BlockRef b;
+    b.type = d.u16();
+    b.first_cycle = d.u64();
+    b.count = d.u32();
+    b.offset = d.u64();
+    // The blocks are listed in file order, before the index; cycles blocks are contiguous in cycles.
+    if (i == 0 ? (b.offset != 0 || static_cast<BlockType>(b.type) != BlockType::kHeader)
+               : (b.offset <= previous_offset || b.offset >= index_offset))
+      return false;
+    previous_offset = b.offset;
+    if (static_cast<BlockType>(b.type) == BlockType::kCycles) {
+      if (b.count == 0 || b.count % 2 != 0) return false;
+      if (count == 0) first_cycle = b.first_cycle;
+      else if (b.first_cycle != first_cycle + count) return false;
+      data_blocks.push_back(b);
+      count += b.count / 2;
+    } else if (static_cast<BlockType>(b.type) == BlockType::kSnapshot) {
+      if (count == 0 || b.first_cycle < first_cycle || b.first_cycle >= first_cycle + count) return false;
+      snapshots.push_back(SnapshotRef{b.first_cycle, b.offset});
+    } else if (i != 0) {
+      return false;
+    }
   }
-  std::size_t off = payload_off;
-  const std::size_t end = payload_off + payload_len;
+  if (d.failed() || !d.atEnd() || count != cycles) return false;
+  header_ = std::move(header);
+  first_cycle_ = first_cycle;
+  cycle_count_ = count;
+  cycle_blocks_ = std::move(data_blocks);
+  snapshots_ = std::move(snapshots);
+  snapshot_cycles_.clear();
+  for (const SnapshotRef& s : snapshots_) snapshot_cycles_.push_back(s.cycle);
+  closed_ = true;
+  indexed_ = true;
+  by_index_ = true;
+  end_reason_ = static_cast<EndReason>(reason);
+  end_message_ = std::move(message);
+  return true;
+}
+
+bool RunLogReader::parseCycles(const std::vector<std::uint8_t>& buf, std::uint64_t first, std::uint32_t count,
+                               std::vector<Cycle>& cycles, std::string& why) const {
+  (void)first;
+  cycles.clear();
+  const std::uint32_t payload_len = loadAs<std::uint32_t>(buf.data() + 8);
+  std::size_t off = kBlockHeaderBytes;
+  const std::size_t end = kBlockHeaderBytes + payload_len;
   std::uint32_t records = 0;
   while (off < end) {
     if (end - off < 4) {
       why = "a truncated record";
       return false;
     }
-    const auto type = static_cast<RecordType>(data_[off]);
-    const std::uint8_t version = data_[off + 1];
-    const std::uint16_t len = load<std::uint16_t>(&data_[off + 2]);
+    const auto type = static_cast<RecordType>(buf[off]);
+    const std::uint8_t version = buf[off + 1];
+    const std::uint16_t len = loadAs<std::uint16_t>(&buf[off + 2]);
     const std::size_t body = off + 4;
     if (len > end - body) {
       why = "a truncated record";
@@ -239,21 +364,24 @@ bool RunLogReader::parseCycles(std::size_t payload_off, std::size_t payload_len,
         why = "input record version " + std::to_string(version);
         return false;
       }
-      Cycle c{static_cast<std::uint32_t>(body), len, 0, 0, 0};
-      cycles_.push_back(c);
+      if (!cycles.empty() && cycles.back().out_off == 0) {
+        why = "a cycle without its output record";
+        return false;
+      }
+      cycles.push_back(Cycle{static_cast<std::uint32_t>(body), len, 0, 0, 0});
     } else if (type == RecordType::kOutputHash || type == RecordType::kOutput) {
-      if (cycles_.empty() || cycles_.back().out_off != 0) {
+      if (cycles.empty() || cycles.back().out_off != 0) {
         why = "an output record without its input";
         return false;
       }
-      Cycle& c = cycles_.back();
+      Cycle& c = cycles.back();
       if (type == RecordType::kOutputHash) {
         if (version != kOutputHashRecordVersion || len != 8) {
           why = "a malformed output hash record";
           return false;
         }
         c.out_off = static_cast<std::uint32_t>(body);
-        c.out_hash = load<std::uint64_t>(&data_[body]);
+        c.out_hash = loadAs<std::uint64_t>(&buf[body]);
       } else {
         if (version != kOutputRecordVersion) {
           why = "output record version " + std::to_string(version);
@@ -261,7 +389,7 @@ bool RunLogReader::parseCycles(std::size_t payload_off, std::size_t payload_len,
         }
         c.out_off = static_cast<std::uint32_t>(body);
         c.out_len = len;
-        c.out_hash = hashBytes(&data_[body], len);
+        c.out_hash = hashBytes(&buf[body], len);
       }
     } else {
       why = "unknown record type " + std::to_string(static_cast<int>(type));
@@ -273,33 +401,77 @@ bool RunLogReader::parseCycles(std::size_t payload_off, std::size_t payload_len,
     why = "record count " + std::to_string(records) + " != " + std::to_string(count);
     return false;
   }
-  if (!cycles_.empty() && cycles_.back().out_off == 0) {
-    why = "a cycle without its output record";
+  if (cycles.empty() || cycles.back().out_off == 0) {
+    why = cycles.empty() ? "a cycles block without cycles" : "a cycle without its output record";
     return false;
   }
   return true;
 }
 
-const RunLogReader::Cycle& RunLogReader::at(std::uint64_t cycle) const {
+const RunLogReader::LoadedBlock& RunLogReader::load(std::size_t block) const {
+  ++uses_;
+  LoadedBlock* victim = &cache_[0];
+  for (LoadedBlock& c : cache_) {
+    if (c.block == block) {
+      c.last_use = uses_;
+      return c;
+    }
+    if (c.last_use < victim->last_use) victim = &c;
+  }
+  const BlockRef& ref = cycle_blocks_[block];
+  const std::uint64_t last = ref.first_cycle + ref.count / 2 - 1;
+  auto fail = [&](const std::string& why) {
+    victim->block = SIZE_MAX;
+    throw Error(path_ + ": damaged at byte " + std::to_string(ref.offset) + " (" + why + ", the block of cycles " +
+                std::to_string(ref.first_cycle) + ".." + std::to_string(last) +
+                "); `locoman replay LOG --verify` names the last good cycle");
+  };
+  ++block_reads_;
+  std::string why = readBlock(ref.offset, victim->bytes);
+  if (why.empty() && (loadAs<std::uint16_t>(victim->bytes.data() + 4) != ref.type ||
+                      loadAs<std::uint64_t>(victim->bytes.data() + 12) != ref.first_cycle ||
+                      loadAs<std::uint32_t>(victim->bytes.data() + 20) != ref.count))
+    why = "the block is not the one the index lists";
+  if (why.empty() && loadAs<std::uint16_t>(victim->bytes.data() + 6) != kCyclesBlockVersion)
+    why = "cycles block version " + std::to_string(loadAs<std::uint16_t>(victim->bytes.data() + 6));
+  if (why.empty()) parseCycles(victim->bytes, ref.first_cycle, ref.count, victim->cycles, why);
+  if (why.empty() && victim->cycles.size() != ref.count / 2) why = "the block holds another number of cycles";
+  if (!why.empty()) fail(why);
+  victim->block = block;
+  victim->last_use = uses_;
+  return *victim;
+}
+
+const RunLogReader::Cycle& RunLogReader::at(std::uint64_t cycle, const LoadedBlock*& block) const {
   if (!hasCycle(cycle))
     throw Error(path_ + ": cycle " + std::to_string(cycle) + " is not in the log" +
-                (cycles_.empty() ? std::string(" (no cycles)")
-                                 : " (cycles " + std::to_string(first_cycle_) + ".." + std::to_string(lastCycle()) + ")"));
-  return cycles_[cycle - first_cycle_];
+                (cycle_count_ == 0 ? std::string(" (no cycles)")
+                                   : " (cycles " + std::to_string(first_cycle_) + ".." + std::to_string(lastCycle()) + ")"));
+  // The last cycles block that starts at or before `cycle`.
+  auto it = std::upper_bound(cycle_blocks_.begin(), cycle_blocks_.end(), cycle,
+                             [](std::uint64_t c, const BlockRef& b) { return c < b.first_cycle; });
+  const std::size_t index = static_cast<std::size_t>(it - cycle_blocks_.begin()) - 1;
+  block = &load(index);
+  return block->cycles[cycle - cycle_blocks_[index].first_cycle];
 }
 
 void RunLogReader::input(std::uint64_t cycle, CycleInput& in) const {
-  const Cycle& c = at(cycle);
-  if (!decodeInput(&data_[c.in_off], c.in_len, in))
+  const LoadedBlock* b = nullptr;
+  const Cycle& c = at(cycle, b);
+  if (!decodeInput(&b->bytes[c.in_off], c.in_len, in))
     throw Error(path_ + ": cycle " + std::to_string(cycle) + ": malformed input record");
 }
 
-std::uint64_t RunLogReader::outputHash(std::uint64_t cycle) const { return at(cycle).out_hash; }
+std::uint64_t RunLogReader::outputHash(std::uint64_t cycle) const {
+  const LoadedBlock* b = nullptr;
+  return at(cycle, b).out_hash;
+}
 
 bool RunLogReader::fullOutput(std::uint64_t cycle, CycleOutput& out) const {
-  const Cycle& c = at(cycle);
+  const LoadedBlock* b = nullptr;
+  const Cycle& c = at(cycle, b);
   if (c.out_len == 0) return false;
-  if (!decodeOutput(&data_[c.out_off], c.out_len, out))
+  if (!decodeOutput(&b->bytes[c.out_off], c.out_len, out))
     throw Error(path_ + ": cycle " + std::to_string(cycle) + ": malformed output record");
   return true;
 }
@@ -314,11 +486,21 @@ bool RunLogReader::nearestSnapshot(std::uint64_t cycle, std::uint64_t& snapshot_
 void RunLogReader::loadSnapshot(std::uint64_t snapshot_cycle, SnapshotableController& controller) const {
   for (const SnapshotRef& s : snapshots_) {
     if (s.cycle != snapshot_cycle) continue;
-    ByteDecoder d(&data_[s.off], s.len);
+    std::vector<std::uint8_t> buf;
+    std::string why = readBlock(s.offset, buf);
+    if (why.empty() && (static_cast<BlockType>(loadAs<std::uint16_t>(buf.data() + 4)) != BlockType::kSnapshot ||
+                        loadAs<std::uint16_t>(buf.data() + 6) != kSnapshotBlockVersion ||
+                        loadAs<std::uint64_t>(buf.data() + 12) != snapshot_cycle))
+      why = "not the snapshot block the index lists";
+    if (!why.empty())
+      throw Error(path_ + ": damaged at byte " + std::to_string(s.offset) + " (" + why + ", the snapshot of cycle " +
+                  std::to_string(snapshot_cycle) + ")");
+    const std::size_t len = buf.size() - kBlockHeaderBytes - kBlockTrailerBytes;
+    ByteDecoder d(buf.data() + kBlockHeaderBytes, len);
     controller.visitState(d);
     if (d.failed() || !d.atEnd())
       throw Error(path_ + ": the snapshot of cycle " + std::to_string(snapshot_cycle) +
-                  " does not fit this controller (" + std::to_string(s.len) + " bytes)");
+                  " does not fit this controller (" + std::to_string(len) + " bytes)");
     return;
   }
   throw Error(path_ + ": no snapshot of cycle " + std::to_string(snapshot_cycle));

@@ -1,6 +1,6 @@
 // The run-log reader (src/replay) over arbitrary bytes: the block scan, the
 // header, the index and footer checks, then decoding every readable cycle's
-// input and output. A damaged log is no finding (damage() says where it
+// input and output, then the same bytes opened by their index. A damaged log is no finding (damage() says where it
 // broke); a crash, an exception other than locoman::Error or a cycle the
 // reader lists but cannot decode is.
 #include <vector>
@@ -22,4 +22,11 @@ LOCOMAN_FUZZ_TEXT(text) {
   }
   std::uint64_t snap = 0;
   log.nearestSnapshot(log.lastCycle(), snap);
+  // Opened by its index (the debugger's way): blocks are checked when read, a bad one throws Error.
+  const locoman::replay::RunLogReader indexed(std::vector<std::uint8_t>(text.begin(), text.end()), "fuzz.lmlog",
+                                               locoman::replay::LogOpen::kByIndex);
+  if (!indexed.empty()) {
+    indexed.input(indexed.lastCycle(), in);
+    indexed.fullOutput(indexed.firstCycle(), out);
+  }
 }

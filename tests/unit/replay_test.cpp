@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "locoman/core/error.hpp"
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/debugger.hpp"
 #include "locoman/replay/replay_session.hpp"
@@ -322,6 +323,80 @@ TEST(ReplayLog, FlippedByteInTheMiddleNamesTheLastGoodCycle) {
   EXPECT_GT(r.cycleCount(), 1200u);
   EXPECT_LT(r.cycleCount(), 1700u);
   EXPECT_TRUE(verifyLog(r, testRegistry()).identical);
+}
+
+TEST(ReplayLog, OpenByIndexReadsOnlyTheBlocksItIsAskedFor) {
+  const std::string path = tempPath("by_index.lmlog");
+  writeLog(path, 3000);
+  const RunLogReader scan(path);
+  const RunLogReader r(path, LogOpen::kByIndex);
+  ASSERT_TRUE(r.openedByIndex());
+  EXPECT_FALSE(scan.openedByIndex());
+  EXPECT_FALSE(r.damaged()) << r.damage();
+  EXPECT_TRUE(r.closed());
+  EXPECT_TRUE(r.indexed());
+  EXPECT_EQ(r.endReason(), EndReason::kCompleted);
+  EXPECT_EQ(r.cycleCount(), scan.cycleCount());
+  EXPECT_EQ(r.firstCycle(), scan.firstCycle());
+  EXPECT_EQ(r.snapshotCycles(), scan.snapshotCycles());
+  EXPECT_EQ(r.header().file("cfg").text, "a: 1\n");
+  EXPECT_EQ(r.blockReads(), 0u) << "opening reads the header, the index, the end block and the footer only";
+  // A cycle near the end: one block read, not the 29 before it.
+  CycleInput in;
+  r.input(2950, in);
+  EXPECT_EQ(r.blockReads(), 1u);
+  EXPECT_TRUE(sameFields(flattenInput(in), flattenInput(inputAt(2950))));
+  r.input(2951, in);
+  EXPECT_EQ(r.blockReads(), 1u) << "the same block comes from the cache";
+  // Every cycle as the scanning reader has it.
+  for (std::uint64_t t = 0; t < 3000; ++t) {
+    CycleInput a, b;
+    r.input(t, a);
+    scan.input(t, b);
+    ASSERT_TRUE(sameFields(flattenInput(a), flattenInput(b))) << t;
+    ASSERT_EQ(r.outputHash(t), scan.outputHash(t)) << t;
+  }
+  EXPECT_TRUE(verifyLog(r, testRegistry()).identical);
+}
+
+TEST(ReplayLog, OpenByIndexFindsADamagedBlockWhenItIsRead) {
+  const std::string path = tempPath("by_index_flip_src.lmlog");
+  writeLog(path, 3000);
+  std::vector<std::uint8_t> b = readBytes(path);
+  b[b.size() / 2] ^= 0x10;
+  const std::string p = tempPath("by_index_flip.lmlog");
+  writeBytes(p, b);
+  const RunLogReader scan(p);
+  ASSERT_TRUE(scan.damaged());
+  const RunLogReader r(p, LogOpen::kByIndex);
+  ASSERT_TRUE(r.openedByIndex()) << "the footer, index and end block are intact";
+  CycleInput in;
+  r.input(0, in);  // before the damage: readable
+  r.input(2999, in);  // after it too
+  const std::uint64_t bad = scan.lastCycle() + 1;  // the first cycle of the damaged block
+  try {
+    r.input(bad, in);
+    FAIL() << "cycle " << bad << " lies in the damaged block";
+  } catch (const locoman::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("damaged at byte"), std::string::npos) << m;
+    EXPECT_NE(m.find("checksum mismatch"), std::string::npos) << m;
+    EXPECT_NE(m.find("cycles " + std::to_string(bad) + ".."), std::string::npos) << m;
+  }
+}
+
+TEST(ReplayLog, OpenByIndexScansALogWithoutItsFooter) {
+  const std::string path = tempPath("by_index_cut_src.lmlog");
+  writeLog(path, 3000);
+  std::vector<std::uint8_t> b = readBytes(path);
+  b.resize(b.size() * 2 / 3);
+  const std::string p = tempPath("by_index_cut.lmlog");
+  writeBytes(p, b);
+  const RunLogReader r(p, LogOpen::kByIndex);
+  EXPECT_FALSE(r.openedByIndex());
+  ASSERT_TRUE(r.damaged());
+  EXPECT_NE(r.damage().find("read up to cycle " + std::to_string(r.lastCycle())), std::string::npos) << r.damage();
+  EXPECT_EQ(r.cycleCount(), RunLogReader(p).cycleCount());
 }
 
 TEST(ReplayLog, GotoThroughASnapshotEqualsReplayFromTheStart) {

@@ -1,12 +1,22 @@
 #pragma once
 /// @file
-/// Reads a run log (replay/log_format.hpp). Opening validates every block's
-/// checksum in file order and keeps what is good: on the first bad block
-/// (truncated by a killed run or a full disk, a flipped bit) it stops there,
-/// and damage() names the byte offset, the reason and the last good cycle;
-/// every cycle before that block stays readable. A closed log's index block
-/// is checked against the blocks found. Records are decoded on demand.
+/// Reads a run log (replay/log_format.hpp) from its file, block by block
+/// (pread into a small cache of decoded blocks: memory does not grow with the
+/// log), or from bytes in memory. Two ways to open:
+///  - LogOpen::kVerifyAll (replay --verify, diff, export, tests): every
+///    block's checksum is checked in file order and what is good is kept: on
+///    the first bad block (truncated by a killed run or a full disk, a flipped
+///    bit) it stops there, and damage() names the byte offset, the reason and
+///    the last good cycle; every cycle before that block stays readable. A
+///    closed log's index block is checked against the blocks found.
+///  - LogOpen::kByIndex (the interactive debugger): a closed log is opened
+///    from its footer, index and end block alone (a few reads, whatever the
+///    log's length); each block's checksum is checked when the block is first
+///    read, and a bad one throws Error naming its byte offset and cycles. A
+///    log without a usable footer and index is scanned as with kVerifyAll.
+/// Records are decoded on demand.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,23 +27,32 @@
 
 namespace locoman::replay {
 
+enum class LogOpen : std::uint8_t {
+  kVerifyAll,  ///< check every block at open (damage() says where a damaged log breaks)
+  kByIndex,    ///< a closed log from its index, blocks checked as they are read
+};
+
 class RunLogReader {
  public:
   /// Throws Error if the file cannot be read or has no valid header block.
-  explicit RunLogReader(const std::string& path);
+  explicit RunLogReader(const std::string& path, LogOpen open = LogOpen::kVerifyAll);
   /// The same over bytes already in memory (fuzzing, tests); `source_name`
   /// stands in for the path in messages.
-  RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name);
+  RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name,
+               LogOpen open = LogOpen::kVerifyAll);
+  ~RunLogReader();
+  RunLogReader(const RunLogReader&) = delete;
+  RunLogReader& operator=(const RunLogReader&) = delete;
 
   const std::string& path() const { return path_; }
   const LogHeader& header() const { return header_; }
 
-  std::uint64_t cycleCount() const { return cycles_.size(); }
-  bool empty() const { return cycles_.empty(); }
+  std::uint64_t cycleCount() const { return cycle_count_; }
+  bool empty() const { return cycle_count_ == 0; }
   std::uint64_t firstCycle() const { return first_cycle_; }
   /// The last readable cycle (firstCycle() - 1 ... when empty: check empty()).
-  std::uint64_t lastCycle() const { return first_cycle_ + cycles_.size() - 1; }
-  bool hasCycle(std::uint64_t cycle) const { return cycle >= first_cycle_ && cycle - first_cycle_ < cycles_.size(); }
+  std::uint64_t lastCycle() const { return first_cycle_ + cycle_count_ - 1; }
+  bool hasCycle(std::uint64_t cycle) const { return cycle >= first_cycle_ && cycle - first_cycle_ < cycle_count_; }
 
   /// Decodes the logged input of `cycle`; throws Error if it is not in the log.
   void input(std::uint64_t cycle, CycleInput& in) const;
@@ -58,36 +77,59 @@ class RunLogReader {
   const std::string& endMessage() const { return end_message_; }
   /// True if the footer's index was present and matched the blocks.
   bool indexed() const { return indexed_; }
-  std::uint64_t fileBytes() const { return data_.size(); }
+  /// True if the log was opened from its index (LogOpen::kByIndex on a closed log).
+  bool openedByIndex() const { return by_index_; }
+  std::uint64_t fileBytes() const { return size_; }
+  /// Blocks read and decoded since opening (the cache's misses; tests, benchmarks).
+  std::uint64_t blockReads() const { return block_reads_; }
 
  private:
   struct Cycle {
-    std::uint32_t in_off, in_len;
+    std::uint32_t in_off, in_len;    ///< within the block's bytes
     std::uint32_t out_off, out_len;  ///< out_len 0: hash only
     std::uint64_t out_hash;
   };
-  struct SnapshotRef {
-    std::uint64_t cycle;
-    std::size_t off, len;
-  };
+  /// A data block: where it is and what it holds.
   struct BlockRef {
     std::uint16_t type;
     std::uint64_t first_cycle;
-    std::uint32_t count;
-    std::uint64_t offset;
+    std::uint32_t count;   ///< records (a cycles block: 2 per cycle)
+    std::uint64_t offset;  ///< of the block in the file
   };
+  struct LoadedBlock {
+    std::size_t block = SIZE_MAX;  ///< index into cycle_blocks_
+    std::vector<std::uint8_t> bytes;
+    std::vector<Cycle> cycles;
+    std::uint64_t last_use = 0;
+  };
+  struct SnapshotRef {
+    std::uint64_t cycle;
+    std::uint64_t offset;  ///< of the block
+  };
+
+  void openFile();
   void scan();
-  bool parseCycles(std::size_t payload_off, std::size_t payload_len, std::uint64_t first, std::uint32_t count,
-                   std::string& why);
-  void checkIndex(const std::vector<BlockRef>& blocks, std::uint64_t index_offset);
+  bool openByIndex();
+  /// Reads n bytes at off (false if the log is shorter).
+  bool readAt(std::uint64_t off, std::size_t n, std::uint8_t* dst) const;
+  /// Reads the block at `off` into `buf` (header, payload, checksum); "" or what is wrong with it.
+  std::string readBlock(std::uint64_t off, std::vector<std::uint8_t>& buf) const;
+  /// Checks a cycles block's records (starting at `first`); fills `cycles` with offsets into `buf`.
+  bool parseCycles(const std::vector<std::uint8_t>& buf, std::uint64_t first, std::uint32_t count,
+                   std::vector<Cycle>& cycles, std::string& why) const;
+  const LoadedBlock& load(std::size_t block) const;
+  const Cycle& at(std::uint64_t cycle, const LoadedBlock*& block) const;
   std::string lastGood() const;
-  const Cycle& at(std::uint64_t cycle) const;
 
   std::string path_;
-  std::vector<std::uint8_t> data_;
+  int fd_ = -1;
+  std::vector<std::uint8_t> mem_;  ///< the bytes (in-memory source)
+  bool in_memory_ = false;
+  std::uint64_t size_ = 0;
   LogHeader header_;
   std::uint64_t first_cycle_ = 0;
-  std::vector<Cycle> cycles_;
+  std::uint64_t cycle_count_ = 0;
+  std::vector<BlockRef> cycle_blocks_;  ///< in cycle order
   std::vector<SnapshotRef> snapshots_;
   std::vector<std::uint64_t> snapshot_cycles_;
   std::string damage_;
@@ -95,6 +137,10 @@ class RunLogReader {
   EndReason end_reason_ = EndReason::kError;
   std::string end_message_;
   bool indexed_ = false;
+  bool by_index_ = false;
+  mutable std::array<LoadedBlock, 4> cache_;
+  mutable std::uint64_t uses_ = 0;
+  mutable std::uint64_t block_reads_ = 0;
 };
 
 }  // namespace locoman::replay
