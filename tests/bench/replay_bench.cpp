@@ -144,7 +144,7 @@ void BM_ReplayVerifyArmBench(benchmark::State& state) { verifyBench(state, armLo
 BENCHMARK(BM_ReplayVerifyStand)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ReplayVerifyArmBench)->Unit(benchmark::kMillisecond);
 
-// Opening a log: read the file, check every block's checksum, index the cycles.
+// Opening a log: read every block of the file, check its checksum, index the blocks.
 void BM_RunLogOpen(benchmark::State& state) {
   const std::string& path = standLog();
   for (auto _ : state) {
@@ -153,6 +153,19 @@ void BM_RunLogOpen(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RunLogOpen)->Unit(benchmark::kMillisecond);
+
+// Opening the same log by its index (the debugger's way), then reading one
+// cycle near its end: header, footer, index and end block, then one block.
+void BM_RunLogOpenByIndexAndSeek(benchmark::State& state) {
+  const std::string& path = standLog();
+  CycleInput in;
+  for (auto _ : state) {
+    const replay::RunLogReader log(path, replay::LogOpen::kByIndex);
+    log.input(log.lastCycle() - 1, in);
+    benchmark::DoNotOptimize(in.tick);
+  }
+}
+BENCHMARK(BM_RunLogOpenByIndexAndSeek)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace locoman
