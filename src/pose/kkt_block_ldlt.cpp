@@ -21,7 +21,7 @@ const double kAlpha = (1.0 + std::sqrt(17.0)) / 8.0;
 constexpr double kZeroPivotRelative = 64.0 * 2.220446049250313e-16;
 
 // IW layout written by factor() and read by solve().
-constexpr int kIwN = 0, kIwLeaves = 1, kIwBlocks = 2, kIwNz = 3, kIwHeader = 4;
+constexpr int kIwN = 0, kIwLeaves = 1, kIwBlocks = 2, kIwNz = 3, kIwIndep = 4, kIwIndepLen = 5, kIwHeader = 6;
 
 /// The matrix graph: per node its summed diagonal and its distinct neighbours with summed values.
 struct Graph {
@@ -153,8 +153,9 @@ void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b
 struct Workspace {
   Graph graph;
   Blocks blocks;
-  std::vector<char> alive;
-  std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of;
+  std::vector<char> alive, blocked, in_set;
+  std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of, candidates, set_node, set_start, set_nbr, dense_pos;
+  std::vector<double> set_d, set_val;
   std::vector<double> leaf_d, leaf_l, colmax0;
   std::vector<std::int64_t> offset;
 };
@@ -297,8 +298,10 @@ void analyseSizes(int n, int nz, const int* irn, const int* icn, std::int64_t& r
   findBlocks(n, g, alive, b);
   std::int64_t dense = 0;
   for (int c = 0; c < b.count; ++c) dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
-  reals = nz + 2 * static_cast<std::int64_t>(n) + dense;
-  integers = kIwHeader + 2 * static_cast<std::int64_t>(n) + 3 * static_cast<std::int64_t>(b.count) + 2 * n;
+  // Leaves (2 per node), the independent set (its pivots and couplings: at most n + the entries), the blocks.
+  reals = nz + 2 * static_cast<std::int64_t>(n) + (static_cast<std::int64_t>(n) + nz) + dense;
+  integers = kIwHeader + 2 * static_cast<std::int64_t>(n) + (2 * static_cast<std::int64_t>(n) + nz) +
+             3 * static_cast<std::int64_t>(b.count) + 2 * static_cast<std::int64_t>(n);
   blocks = b.count;
 }
 
@@ -363,23 +366,94 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   }
   const int L = static_cast<int>(leaf_node.size());
 
-  // Stage 1 on what is left: independent blocks.
+  // Stage 1 on what is left: independent blocks (components, with the set below still in them).
   Blocks& b = ws.blocks;
   findBlocks(n, g, alive, b);
+
+  // Stage 3: an independent set of 1x1 pivots (no two adjacent, so no fill
+  // between them), chosen by increasing degree: the inequality rows whose
+  // slacks went as leaves come before the trunk variables they couple. A node
+  // joins if its pivot passes |a_ii| >= u max_j |a_ij|; its elimination
+  // updates the dense block of its neighbours by a rank-1 term.
+  std::vector<int>& cand = ws.candidates;
+  cand.clear();
+  for (int i = 0; i < n; ++i)
+    if (alive[i]) cand.push_back(i);
+  std::stable_sort(cand.begin(), cand.end(), [&](int x, int y) { return degree[x] < degree[y]; });
+  std::vector<char>& blocked = ws.blocked;
+  std::vector<char>& in_set = ws.in_set;
+  blocked.assign(n, 0);
+  in_set.assign(n, 0);
+  std::vector<int>& set_node = ws.set_node;
+  std::vector<int>& set_start = ws.set_start;
+  std::vector<int>& set_nbr = ws.set_nbr;
+  std::vector<double>& set_d = ws.set_d;
+  std::vector<double>& set_val = ws.set_val;  // a_ij of the set's couplings (l_ij = a_ij / d_i)
+  set_node.clear();
+  set_start.assign(1, 0);
+  set_nbr.clear();
+  set_d.clear();
+  set_val.clear();
+  for (const int i : cand) {
+    if (blocked[i]) continue;
+    const double d = g.diag[i];
+    if (d == 0.0) continue;
+    double amax = 0.0;
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p)
+      if (alive[g.nbr[p]]) amax = std::max(amax, std::fabs(g.val[p]));
+    if (std::fabs(d) < u * amax) continue;
+    blocked[i] = 1;
+    in_set[i] = 1;
+    set_node.push_back(i);
+    set_d.push_back(d);
+    if (d < 0.0) ++info.negative_eigenvalues;
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
+      const int j = g.nbr[p];
+      if (!alive[j]) continue;
+      blocked[j] = 1;
+      set_nbr.push_back(j);
+      set_val.push_back(g.val[p]);
+    }
+    set_start.push_back(static_cast<int>(set_nbr.size()));
+  }
+  const int S = static_cast<int>(set_node.size());
+  const int E = static_cast<int>(set_nbr.size());
+
+  // The dense stage: per block the nodes neither leaves nor in the set.
+  std::vector<int>& dense_pos = ws.dense_pos;
+  dense_pos.assign(n, -1);
+  std::vector<int> dense_first, dense_size, dense_order;  // per block, compacted
+  dense_first.reserve(b.count);
+  dense_size.reserve(b.count);
+  dense_order.reserve(n);
+  for (int c = 0; c < b.count; ++c) {
+    const int f = static_cast<int>(dense_order.size());
+    for (int q = 0; q < b.size[c]; ++q) {
+      const int i = b.order[b.first[c] + q];
+      if (in_set[i]) continue;
+      dense_pos[i] = static_cast<int>(dense_order.size()) - f;
+      dense_order.push_back(i);
+    }
+    if (static_cast<int>(dense_order.size()) == f) continue;  // nothing dense left in this block
+    dense_first.push_back(f);
+    dense_size.push_back(static_cast<int>(dense_order.size()) - f);
+  }
+  const int C = static_cast<int>(dense_first.size());
   std::int64_t dense = 0;
   std::vector<std::int64_t>& offset = ws.offset;
-  offset.resize(b.count);
-  for (int c = 0; c < b.count; ++c) {
+  offset.resize(C);
+  for (int c = 0; c < C; ++c) {
     offset[c] = dense;
-    dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
-    info.max_block = std::max(info.max_block, b.size[c]);
+    dense += static_cast<std::int64_t>(dense_size[c]) * dense_size[c];
+    info.max_block = std::max(info.max_block, dense_size[c]);
   }
-  const int n_dense = n - L;
-  info.required_reals = nz + 2 * static_cast<std::int64_t>(L) + dense;
-  info.required_integers = kIwHeader + 2 * static_cast<std::int64_t>(L) + 3 * static_cast<std::int64_t>(b.count) +
-                           2 * static_cast<std::int64_t>(n_dense);
-  info.blocks = b.count;
+  const int n_dense = static_cast<int>(dense_order.size());
+  info.required_reals = nz + 2 * static_cast<std::int64_t>(L) + S + E + dense;
+  info.required_integers = kIwHeader + 2 * static_cast<std::int64_t>(L) + 2 * static_cast<std::int64_t>(S) + E +
+                           3 * static_cast<std::int64_t>(C) + 2 * static_cast<std::int64_t>(n_dense);
+  info.blocks = C;
   info.leaf_pivots = L;
+  info.set_pivots = S;
   if (info.required_integers > liw) {
     info.status = -3;
     return info;
@@ -392,11 +466,14 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   double* F = a + nz;  // factors after the values
   iw[kIwN] = n;
   iw[kIwLeaves] = L;
-  iw[kIwBlocks] = b.count;
+  iw[kIwBlocks] = C;
   iw[kIwNz] = nz;
+  iw[kIwIndep] = S;
+  iw[kIwIndepLen] = E;
   int* leaves = iw + kIwHeader;
-  int* blocks = leaves + 2 * L;
-  int* perm = blocks + 3 * b.count;
+  int* set = leaves + 2 * L;  // per set node: node, count, neighbours
+  int* blocks = set + 2 * S + E;
+  int* perm = blocks + 3 * C;
   int* ipiv = perm + n_dense;
   for (int t = 0; t < L; ++t) {
     leaves[2 * t] = leaf_node[t];
@@ -404,38 +481,71 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
     F[2 * t] = leaf_d[t];
     F[2 * t + 1] = leaf_l[t];
   }
-  double* D = F + 2 * L;
+  double* Fs = F + 2 * L;  // per set node: d, then l_j per neighbour
+  {
+    int* w = set;
+    double* v = Fs;
+    for (int t = 0; t < S; ++t) {
+      const int cnt = set_start[t + 1] - set_start[t];
+      *w++ = set_node[t];
+      *w++ = cnt;
+      *v++ = set_d[t];
+      for (int q = set_start[t]; q < set_start[t + 1]; ++q) {
+        *w++ = set_nbr[q];
+        *v++ = set_val[q] / set_d[t];
+      }
+    }
+  }
+  double* D = Fs + S + E;
   std::fill(D, D + dense, 0.0);
   std::vector<int>& block_of = ws.block_of;
   block_of.assign(n, -1);
-  for (int c = 0; c < b.count; ++c) {
-    blocks[3 * c] = b.first[c];
-    blocks[3 * c + 1] = b.size[c];
+  for (int c = 0; c < C; ++c) {
+    blocks[3 * c] = dense_first[c];
+    blocks[3 * c + 1] = dense_size[c];
     blocks[3 * c + 2] = static_cast<int>(offset[c]);
-    for (int q = 0; q < b.size[c]; ++q) {
-      perm[b.first[c] + q] = b.order[b.first[c] + q];
-      block_of[b.order[b.first[c] + q]] = c;
+    for (int q = 0; q < dense_size[c]; ++q) {
+      perm[dense_first[c] + q] = dense_order[dense_first[c] + q];
+      block_of[dense_order[dense_first[c] + q]] = c;
     }
   }
   // Assemble the dense blocks' lower triangles from the graph (diagonals carry the leaf updates).
   for (int i = 0; i < n; ++i) {
     const int c = block_of[i];
     if (c < 0) continue;
-    const int m = b.size[c];
+    const int m = dense_size[c];
     double* M = D + offset[c];
-    const int pi = b.pos[i];
+    const int pi = dense_pos[i];
     M[static_cast<std::size_t>(pi) * m + pi] = g.diag[i];
     for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
       const int j = g.nbr[p];
-      if (j < i || block_of[j] != c) continue;  // each pair once; leaves are done
-      const int pj = b.pos[j];
+      if (j < i || block_of[j] != c) continue;  // each pair once; leaves and the set are apart
+      const int pj = dense_pos[j];
       M[static_cast<std::size_t>(std::min(pi, pj)) * m + std::max(pi, pj)] = g.val[p];
+    }
+  }
+  // The set's eliminations: A_jk -= a_ij a_ik / d_i over each set node's neighbours (all in one block).
+  for (int t = 0; t < S; ++t) {
+    const int q0 = set_start[t], q1 = set_start[t + 1];
+    if (q0 == q1) continue;
+    const int c = block_of[set_nbr[q0]];
+    const int m = dense_size[c];
+    double* M = D + offset[c];
+    const double inv = 1.0 / set_d[t];
+    for (int x = q0; x < q1; ++x) {
+      const int px = dense_pos[set_nbr[x]];
+      const double lx = set_val[x] * inv;
+      for (int y = q0; y < q1; ++y) {
+        const int py = dense_pos[set_nbr[y]];
+        if (py > px) continue;  // lower triangle: row px >= column py
+        M[static_cast<std::size_t>(py) * m + px] -= lx * set_val[y];
+      }
     }
   }
   std::vector<double>& colmax0 = ws.colmax0;
   int zero = 0;
-  for (int c = 0; c < b.count; ++c) {
-    const int m = b.size[c];
+  for (int c = 0; c < C; ++c) {
+    const int m = dense_size[c];
     double* M = D + offset[c];
     colmax0.assign(m, 0.0);
     for (int j = 0; j < m; ++j)
@@ -444,7 +554,7 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
         colmax0[j] = std::max(colmax0[j], v);
         colmax0[i] = std::max(colmax0[i], v);
       }
-    denseBunchKaufman(m, M, ipiv + b.first[c], colmax0.data(), info.negative_eigenvalues, zero);
+    denseBunchKaufman(m, M, ipiv + dense_first[c], colmax0.data(), info.negative_eigenvalues, zero);
   }
   info.rank = n - zero;
   info.status = zero > 0 ? 3 : 0;
@@ -452,17 +562,32 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
 }
 
 void solve(int n, const double* a, const int* iw, double* rhs) {
-  const int L = iw[kIwLeaves], C = iw[kIwBlocks], nz = iw[kIwNz];
-  const int n_dense = n - L;
+  (void)n;
+  const int L = iw[kIwLeaves], C = iw[kIwBlocks], nz = iw[kIwNz], S = iw[kIwIndep], E = iw[kIwIndepLen];
   const double* F = a + nz;
   const int* leaves = iw + kIwHeader;
-  const int* blocks = leaves + 2 * L;
+  const int* set = leaves + 2 * L;
+  const int* blocks = set + 2 * S + E;
   const int* perm = blocks + 3 * C;
-  const int* ipiv = perm + n_dense;
-  const double* D = F + 2 * L;
-  // Forward through the leaf eliminations: b_j -= l b_i.
+  const double* Fs = F + 2 * L;
+  const double* D = Fs + S + E;
+  // Forward, in elimination order: leaves (b_j -= l b_i), then the set (b_j -= l_j b_i per neighbour).
   for (int t = 0; t < L; ++t) rhs[leaves[2 * t + 1]] -= F[2 * t + 1] * rhs[leaves[2 * t]];
-  std::vector<double> x;
+  {
+    const int* w = set;
+    const double* v = Fs;
+    for (int t = 0; t < S; ++t) {
+      const int i = *w++, cnt = *w++;
+      ++v;  // d
+      const double bi = rhs[i];
+      for (int q = 0; q < cnt; ++q) rhs[*w++] -= *v++ * bi;
+    }
+  }
+  thread_local std::vector<double> x;
+  int n_dense = 0;
+  for (int c = 0; c < C; ++c) n_dense = std::max(n_dense, blocks[3 * c + 1]);
+  const int* ipiv = perm;
+  for (int c = 0; c < C; ++c) ipiv += blocks[3 * c + 1];
   for (int c = 0; c < C; ++c) {
     const int first = blocks[3 * c], m = blocks[3 * c + 1], off = blocks[3 * c + 2];
     x.resize(m);
@@ -470,7 +595,17 @@ void solve(int n, const double* a, const int* iw, double* rhs) {
     denseSolve(m, D + off, ipiv + first, x.data());
     for (int q = 0; q < m; ++q) rhs[perm[first + q]] = x[q];
   }
-  // Leaf pivots, then back through the eliminations in reverse: x_i = b_i / d - l x_j.
+  // Backward: the set (x_i = b_i / d - sum_j l_j x_j), then the leaves in reverse (x_i = b_i / d - l x_j).
+  {
+    const int* w = set;
+    const double* v = Fs;
+    for (int t = 0; t < S; ++t) {
+      const int i = *w++, cnt = *w++;
+      double xi = rhs[i] / *v++;
+      for (int q = 0; q < cnt; ++q) xi -= *v++ * rhs[*w++];
+      rhs[i] = xi;
+    }
+  }
   for (int t = L - 1; t >= 0; --t) {
     const int i = leaves[2 * t], j = leaves[2 * t + 1];
     rhs[i] = rhs[i] / F[2 * t] - F[2 * t + 1] * rhs[j];

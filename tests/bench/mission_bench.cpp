@@ -3,7 +3,8 @@
 // BM_PlanningCycle. The controller's step is timed from outside with the
 // monotonic clock, tick by tick, over a whole mission run.
 //
-//  - tick_*: controller step of one tick (1 kHz low level + the slice of the
+//  - tick_*: controller step of one tick, on the monotonic clock (tick_cpu_*:
+//    in the thread's CPU time, without preemption by other processes) (1 kHz low level + the slice of the
 //    planning pipeline that tick runs + an MPC solve on solve ticks);
 //  - cycle_*: the controller's compute summed over each planning period
 //    (33 ticks) while the mission manipulates: planner + pose optimisation +
@@ -38,7 +39,7 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
   const PlannerConfig planner = loadPlannerConfig("config/controller/planner.yaml");
   const PoseConfig pose = loadPoseConfig("config/controller/pose.yaml");
   const MissionControllerConfig mcc = loadMissionControllerConfig("config/controller/mission_controller.yaml");
-  std::vector<double> ticks_us, cycles_us;
+  std::vector<double> ticks_us, cycles_us, ticks_cpu_us;
   for (auto _ : state) {
     sim::ScenarioDescription d;
     d.files.robot = mission.configs.robot;
@@ -69,9 +70,10 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
     int period_ticks = 0;
     for (std::uint64_t t = 0; t < s.ticks(); ++t) {
       if (!backend.read(t, in)) break;
-      const std::int64_t t0 = monotonicClockNs();
+      const std::int64_t t0 = monotonicClockNs(), c0 = threadCpuTimeNs();
       mc.step(in, out);
       const double us = static_cast<double>(monotonicClockNs() - t0) * 1e-3;
+      ticks_cpu_us.push_back(static_cast<double>(threadCpuTimeNs() - c0) * 1e-3);
       backend.write(out);
       ticks_us.push_back(us);
       if (trace_us > 0.0 && us > trace_us)
@@ -98,6 +100,10 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
   state.counters["cycle_p50_us"] = percentile(cycles_us, 0.5);
   state.counters["cycle_p99_us"] = percentile(cycles_us, 0.99);
   state.counters["cycle_max_us"] = cycles_us.empty() ? 0.0 : *std::max_element(cycles_us.begin(), cycles_us.end());
+  // The same ticks in the thread's CPU time: without the time the scheduler gave to other processes.
+  state.counters["tick_cpu_p99_us"] = percentile(ticks_cpu_us, 0.99);
+  state.counters["tick_cpu_max_us"] =
+      ticks_cpu_us.empty() ? 0.0 : *std::max_element(ticks_cpu_us.begin(), ticks_cpu_us.end());
   state.counters["ticks"] = static_cast<double>(ticks_us.size());
 }
 

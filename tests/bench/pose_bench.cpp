@@ -15,6 +15,9 @@
 // .../mumps: the same with MUMPS as Ipopt's linear solver instead of locoman's
 // block LDL^T (pose/kkt_block_ldlt.hpp); .../posts: two frame posts beside
 // the arm (20 collision rows per knot, as many as the door mission has).
+//
+// BM_KktFactorSolve/door_sized: one factorisation and one solve of the
+// block LDL^T on a door-sized augmented system (650 rows).
 
 #include <benchmark/benchmark.h>
 
@@ -25,6 +28,7 @@
 
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/coroutine.hpp"
+#include "locoman/pose/kkt_block_ldlt.hpp"
 #include "locoman/pose/pose_optimizer.hpp"
 
 namespace locoman {
@@ -159,6 +163,52 @@ void poseSlice(benchmark::State& state, PoseSolveMode mode, bool everywhere) {
 }
 
 }  // namespace
+
+/// Ipopt's augmented system of a 10-knot pose NLP with the door's rows per
+/// knot (10 variables, 7 equality rows, 24 inequality rows with their
+/// slacks: 65 rows per knot), random values of the right signs.
+void kktFactor(benchmark::State& state) {
+  const int nx = 10, nc = 7, nd = 24, knots = 10, per = nx + nd + nc + nd;
+  std::vector<int> r, c;
+  std::vector<double> v;
+  std::uint64_t seed = 1;
+  auto rnd = [&seed] {  // deterministic, no <random> state in the timed loop
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0 - 0.5;
+  };
+  auto add = [&](int i, int j, double x) {
+    r.push_back(std::max(i, j));
+    c.push_back(std::min(i, j));
+    v.push_back(x);
+  };
+  for (int k = 0; k < knots; ++k) {
+    const int x0 = k * per, s0 = x0 + nx, c0 = s0 + nd, d0 = c0 + nc;
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j <= i; ++j) add(x0 + i, x0 + j, i == j ? 2.0 + rnd() : 0.3 * rnd());
+    for (int q = 0; q < nc; ++q)
+      for (int j = 0; j < nx; ++j)
+        if ((q + j) % 3 != 0) add(c0 + q, x0 + j, rnd());
+    for (int q = 0; q < nd; ++q) {
+      add(s0 + q, s0 + q, 1.0 + rnd());
+      add(d0 + q, s0 + q, -1.0);
+      for (int j = 0; j < nx; ++j)
+        if ((q * 7 + j) % 4 == 0) add(d0 + q, x0 + j, rnd());
+    }
+  }
+  kkt::KktSolver solver(knots * per, r, c);
+  std::vector<double> rhs(static_cast<std::size_t>(knots * per), 1.0);
+  kkt::FactorInfo f;
+  for (auto _ : state) {
+    f = solver.factor(v);
+    solver.solve(rhs);
+    benchmark::DoNotOptimize(rhs.data());
+  }
+  state.counters["n"] = knots * per;
+  state.counters["dense_max"] = f.max_block;
+  state.counters["leaf_pivots"] = f.leaf_pivots;
+  state.counters["set_pivots"] = f.set_pivots;
+}
+BENCHMARK(kktFactor)->Name("BM_KktFactorSolve/door_sized")->Unit(benchmark::kMicrosecond);
 
 constexpr PoseLinearSolver kOurs = PoseLinearSolver::kBlockLdlt;
 constexpr PoseLinearSolver kMumps = PoseLinearSolver::kMumps;

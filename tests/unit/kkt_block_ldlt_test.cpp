@@ -1,6 +1,7 @@
 // The pose NLP's KKT solver (pose/kkt_block_ldlt.hpp): solutions and inertia
 // against Eigen's dense eigen-decomposition on random block-diagonal
-// indefinite systems with slack-like leaves, forced 2x2 pivots, singular
+// indefinite systems with slack-like leaves, Ipopt's KKT structure (slacks,
+// inequality rows, equality rows), forced 2x2 pivots, singular
 // systems, MA27's entry conventions (mirrored and duplicate entries summed),
 // workspace codes, and, through Ipopt, the same poses as MUMPS.
 
@@ -88,7 +89,8 @@ TEST(KktBlockLdlt, RandomIndefiniteBlocksSolveWithTheRightInertia) {
     ASSERT_EQ(f.status, 0) << "trial " << trial;
     EXPECT_EQ(f.rank, s.n);
     EXPECT_EQ(f.negative_eigenvalues, negativeEigenvalues(s.dense)) << "trial " << trial;
-    EXPECT_EQ(f.blocks, 1 + trial % 5);
+    // One dense block per block (a 1 x 1 one is a single pivot of the independent set instead).
+    EXPECT_EQ(f.blocks, size > 1 ? 1 + trial % 5 : 0);
     EXPECT_EQ(f.leaf_pivots, (1 + trial % 5) * leaves) << "every slack is eliminated as a leaf";
     EXPECT_LT(relativeResidual(s, solver, rng), 1e-10) << "trial " << trial;
   }
@@ -190,6 +192,42 @@ TEST(KktBlockLdlt, TinySlackPivotFailsThePivotTestAndStaysDense) {
   EXPECT_EQ(f.negative_eigenvalues, negativeEigenvalues(s.dense));
   std::mt19937 rng(5);
   EXPECT_LT(relativeResidual(s, solver, rng), 1e-9);
+}
+
+TEST(KktBlockLdlt, KktStructureEliminatesSlacksAndInequalityRowsBeforeTheDenseRest) {
+  // Ipopt's augmented system for one knot: [W + Sx, 0, Jc^T, Jd^T; 0, Ss, 0, -I; Jc, 0, -dc, 0; Jd, -I, 0, -dd],
+  // W indefinite (nonconvex rotations). The slacks go as leaves, the inequality rows as the
+  // independent set, and only the variables and the equality rows stay dense.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> sigma(1e-6, 1e3);
+  const int nx = 10, nc = 7, nd = 24, knots = 3;
+  const int per = nx + nd + nc + nd;
+  Sym s(knots * per);
+  for (int k = 0; k < knots; ++k) {
+    const int x0 = k * per, s0 = x0 + nx, c0 = s0 + nd, d0 = c0 + nc;
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j <= i; ++j) s.add(x0 + i, x0 + j, i == j ? g(rng) + 2.0 : 0.3 * g(rng));
+    for (int r = 0; r < nc; ++r)
+      for (int j = 0; j < nx; ++j)
+        if ((r + j) % 3 != 0) s.add(c0 + r, x0 + j, g(rng));
+    for (int r = 0; r < nd; ++r) {
+      s.add(s0 + r, s0 + r, sigma(rng));  // Sigma_s = z / s
+      s.add(d0 + r, s0 + r, -1.0);
+      for (int j = 0; j < nx; ++j)
+        if ((r * 7 + j) % 4 == 0) s.add(d0 + r, x0 + j, g(rng));
+    }
+  }
+  KktSolver solver(s.n, s.r, s.c);
+  const FactorInfo f = solver.factor(s.v);
+  ASSERT_EQ(f.status, 0);
+  EXPECT_EQ(f.negative_eigenvalues, negativeEigenvalues(s.dense));
+  EXPECT_EQ(f.leaf_pivots, knots * nd);
+  EXPECT_EQ(f.set_pivots, knots * nd);
+  EXPECT_EQ(f.blocks, knots);
+  EXPECT_EQ(f.max_block, nx + nc);
+  std::mt19937 rng2(12);
+  EXPECT_LT(relativeResidual(s, solver, rng2), 1e-9);
 }
 
 // --- through Ipopt

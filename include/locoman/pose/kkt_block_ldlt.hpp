@@ -5,7 +5,7 @@
 ///
 /// Why: the stacked pose NLP is block-diagonal per knot, so its KKT matrix
 /// splits into one small independent system per knot (10 variables, the
-/// constraint rows and the inequality slacks of that knot: 24 to 65 rows).
+/// constraint rows and the inequality slacks of that knot: 24 to 67 rows).
 /// MUMPS factors them correctly, but its fixed cost per call (option
 /// parsing, memory bookkeeping for save/restore) is most of the pose
 /// optimiser's time (docs/performance.md, "KKT solver"). This solver does
@@ -16,8 +16,14 @@
 ///     is eliminated with a 1x1 pivot when it passes the relative pivot test
 ///     |a_ii| >= u |a_ij| (u: Ipopt's pivot tolerance), with no fill beyond its
 ///     neighbour's diagonal; eliminations cascade to new leaves;
-///  3. the rest of each block: dense LDL^T with Bunch-Kaufman partial pivoting
-///     (1x1 and 2x2 pivots, growth factor bounded, alpha = (1 + sqrt 17) / 8).
+///  3. an independent set of 1x1 pivots (no two adjacent), chosen by
+///     increasing degree, each passing the same pivot test: the inequality
+///     rows once their slacks are gone (diagonal -delta_d - s/z), which
+///     couple to a few trunk variables only; each elimination is a rank-1
+///     update of its neighbours' dense block, with no fill elsewhere;
+///  4. the rest of each block (the knot's variables and equality rows):
+///     dense LDL^T with Bunch-Kaufman partial pivoting (1x1 and 2x2 pivots,
+///     growth factor bounded, alpha = (1 + sqrt 17) / 8).
 /// Inertia (negative eigenvalues, Sylvester) comes from the pivots; a pivot
 /// column that cancels to roundoff of its original size counts as a zero
 /// eigenvalue and the matrix is reported singular (Ipopt then regularises).
@@ -50,6 +56,7 @@ struct FactorInfo {
   int negative_eigenvalues = 0;
   int blocks = 0;          ///< independent blocks of the dense stage
   int leaf_pivots = 0;     ///< nodes eliminated as leaves
+  int set_pivots = 0;      ///< nodes eliminated as the independent set
   int max_block = 0;       ///< largest dense block (MA27's MAXFRT)
   std::int64_t required_reals = 0;    ///< A entries needed (status -4)
   std::int64_t required_integers = 0; ///< IW entries needed (status -3)
