@@ -23,18 +23,40 @@ constexpr double kZeroPivotRelative = 64.0 * 2.220446049250313e-16;
 // IW layout written by factor() and read by solve().
 constexpr int kIwN = 0, kIwLeaves = 1, kIwBlocks = 2, kIwNz = 3, kIwIndep = 4, kIwIndepLen = 5, kIwHeader = 6;
 
-/// The matrix graph: per node its summed diagonal and its distinct neighbours with summed values.
+/// The matrix graph: per node its summed diagonal and its distinct
+/// neighbours with summed values. The pattern part (neighbours, where each
+/// triplet lands, the connected components) is a function of IRN / ICN only
+/// and is rebuilt only when they change (compared entry by entry: Ipopt
+/// passes the same pattern to every factorisation of a solve).
 struct Graph {
-  std::vector<double> diag;
-  std::vector<int> start;       // CSR over off-diagonal neighbours, n + 1
+  // pattern
+  int n = -1, nz = -1;
+  std::vector<int> irn, icn;      // the pattern this was built from
+  std::vector<int> start;         // CSR over off-diagonal neighbours, n + 1
   std::vector<int> nbr;
-  std::vector<double> val;
-  std::vector<int> fill, marker;  // scratch
+  std::vector<int> slot_i, slot_j;  // per triplet: its entry in row i and in row j; -1 diagonal, -2 out of range
+  std::vector<int> comp_first, comp_nodes;  // components: nodes ascending, components by smallest node
   int out_of_range = 0;
+  // values
+  std::vector<double> diag;
+  std::vector<double> val;
+  // scratch
+  std::vector<int> fill, marker, raw_i, raw_j, merged, parent, comp_of_root;
 };
 
-void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, Graph& g) {
-  g.diag.assign(n, 0.0);
+int findRoot(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+void buildPattern(int n, int nz, const int* irn, const int* icn, Graph& g) {
+  g.n = n;
+  g.nz = nz;
+  g.irn.assign(irn, irn + nz);
+  g.icn.assign(icn, icn + nz);
   g.start.assign(n + 1, 0);
   g.out_of_range = 0;
   for (int t = 0; t < nz; ++t) {
@@ -51,23 +73,24 @@ void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, 
   std::vector<int>& fill = g.fill;
   fill.assign(g.start.begin(), g.start.end() - 1);
   g.nbr.assign(g.start[n], 0);
-  g.val.assign(g.start[n], 0.0);
+  g.raw_i.assign(nz, -2);
+  g.raw_j.assign(nz, -2);
   for (int t = 0; t < nz; ++t) {
     const int i = irn[t] - 1, j = icn[t] - 1;
     if (i < 0 || i >= n || j < 0 || j >= n) continue;
-    const double v = a != nullptr ? a[t] : 0.0;
     if (i == j) {
-      g.diag[i] += v;
+      g.raw_i[t] = g.raw_j[t] = -1;
       continue;
     }
-    g.nbr[fill[i]] = j;
-    g.val[fill[i]++] = v;
-    g.nbr[fill[j]] = i;
-    g.val[fill[j]++] = v;
+    g.raw_i[t] = fill[i];
+    g.nbr[fill[i]++] = j;
+    g.raw_j[t] = fill[j];
+    g.nbr[fill[j]++] = i;
   }
-  // Merge duplicate neighbours (summed) per row, compacting in place; the
-  // order within a row is first appearance (fixed by the triplet order).
+  // Merge duplicate neighbours per row, compacting in place; the order within
+  // a row is first appearance (fixed by the triplet order).
   g.marker.assign(n, -1);
+  g.merged.assign(g.start[n], -1);
   int out = 0;
   for (int i = 0; i < n; ++i) {
     const int begin = g.start[i], end = g.start[i + 1];
@@ -75,25 +98,64 @@ void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, 
     for (int p = begin; p < end; ++p) {
       const int j = g.nbr[p];
       if (g.marker[j] >= g.start[i]) {
-        g.val[g.marker[j]] += g.val[p];
+        g.merged[p] = g.marker[j];
         continue;
       }
       g.marker[j] = out;
-      g.nbr[out] = j;
-      g.val[out++] = g.val[p];
+      g.merged[p] = out;
+      g.nbr[out++] = j;
     }
   }
   g.start[n] = out;
   g.nbr.resize(out);
-  g.val.resize(out);
+  g.slot_i.resize(nz);
+  g.slot_j.resize(nz);
+  for (int t = 0; t < nz; ++t) {
+    g.slot_i[t] = g.raw_i[t] >= 0 ? g.merged[g.raw_i[t]] : g.raw_i[t];
+    g.slot_j[t] = g.raw_j[t] >= 0 ? g.merged[g.raw_j[t]] : g.raw_j[t];
+  }
+  // Connected components (union-find; the smaller root wins, so a component's root is its smallest node).
+  std::vector<int>& parent = g.parent;
+  parent.resize(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  for (int i = 0; i < n; ++i)
+    for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
+      const int ri = findRoot(parent, i), rj = findRoot(parent, g.nbr[p]);
+      if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
+    }
+  std::vector<int>& comp_of_root = g.comp_of_root;
+  comp_of_root.assign(n, -1);
+  std::vector<int> count;
+  for (int i = 0; i < n; ++i) {
+    const int r = findRoot(parent, i);
+    if (comp_of_root[r] < 0) {
+      comp_of_root[r] = static_cast<int>(count.size());
+      count.push_back(0);
+    }
+    ++count[comp_of_root[r]];
+  }
+  g.comp_first.assign(count.size() + 1, 0);
+  for (std::size_t c = 0; c < count.size(); ++c) g.comp_first[c + 1] = g.comp_first[c] + count[c];
+  fill.assign(g.comp_first.begin(), g.comp_first.end() - 1);
+  g.comp_nodes.assign(n, 0);
+  for (int i = 0; i < n; ++i) g.comp_nodes[fill[comp_of_root[findRoot(parent, i)]]++] = i;
 }
 
-int findRoot(std::vector<int>& parent, int i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
+void buildGraph(int n, int nz, const int* irn, const int* icn, const double* a, Graph& g) {
+  const bool same = g.n == n && g.nz == nz && std::equal(irn, irn + nz, g.irn.begin()) &&
+                    std::equal(icn, icn + nz, g.icn.begin());
+  if (!same) buildPattern(n, nz, irn, icn, g);
+  g.diag.assign(n, 0.0);
+  g.val.assign(g.nbr.size(), 0.0);
+  if (a == nullptr) return;
+  for (int t = 0; t < nz; ++t) {
+    const int si = g.slot_i[t];
+    if (si == -1) g.diag[irn[t] - 1] += a[t];
+    else if (si >= 0) {
+      g.val[si] += a[t];
+      g.val[g.slot_j[t]] += a[t];
+    }
   }
-  return i;
 }
 
 /// Dense blocks of the nodes still alive: block of each node, nodes per block in ascending order.
@@ -102,50 +164,25 @@ struct Blocks {
   std::vector<int> first;   // per block: start in `order`
   std::vector<int> size;
   std::vector<int> order;   // alive nodes, block by block, ascending within a block
-  std::vector<int> pos;     // per node: position within its block (-1: not alive)
-  std::vector<int> parent, block_of_root, block, fill;  // scratch
 };
 
-void findBlocks(int n, const Graph& g, const std::vector<char>& alive, Blocks& b) {
-  std::vector<int>& parent = b.parent;
-  parent.resize(n);
-  for (int i = 0; i < n; ++i) parent[i] = i;
-  for (int i = 0; i < n; ++i) {
-    if (!alive[i]) continue;
-    for (int p = g.start[i]; p < g.start[i + 1]; ++p) {
-      const int j = g.nbr[p];
-      if (!alive[j]) continue;
-      const int ri = findRoot(parent, i), rj = findRoot(parent, j);
-      if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
-    }
-  }
-  std::vector<int>& block_of_root = b.block_of_root;
-  std::vector<int>& block = b.block;
-  block_of_root.assign(n, -1);
-  block.assign(n, -1);
+/// The components of the alive nodes. Leaf elimination removes nodes of
+/// degree one, which never disconnects the rest: they are the pattern's
+/// components less the eliminated nodes.
+void findBlocks(const Graph& g, const std::vector<char>& alive, Blocks& b) {
   b.count = 0;
+  b.first.clear();
   b.size.clear();
-  for (int i = 0; i < n; ++i) {
-    if (!alive[i]) continue;
-    const int r = findRoot(parent, i);
-    if (block_of_root[r] < 0) {
-      block_of_root[r] = b.count++;
-      b.size.push_back(0);
-    }
-    block[i] = block_of_root[r];
-    ++b.size[block[i]];
-  }
-  b.first.assign(b.count, 0);
-  for (int c = 1; c < b.count; ++c) b.first[c] = b.first[c - 1] + b.size[c - 1];
-  std::vector<int>& fill = b.fill;
-  fill = b.first;
-  b.order.assign(b.count > 0 ? b.first[b.count - 1] + b.size[b.count - 1] : 0, 0);
-  b.pos.assign(n, -1);
-  for (int i = 0; i < n; ++i) {
-    if (!alive[i]) continue;
-    const int c = block[i];
-    b.pos[i] = fill[c] - b.first[c];
-    b.order[fill[c]++] = i;
+  b.order.clear();
+  const int comps = static_cast<int>(g.comp_first.size()) - 1;
+  for (int c = 0; c < comps; ++c) {
+    const int f = static_cast<int>(b.order.size());
+    for (int q = g.comp_first[c]; q < g.comp_first[c + 1]; ++q)
+      if (alive[g.comp_nodes[q]]) b.order.push_back(g.comp_nodes[q]);
+    if (static_cast<int>(b.order.size()) == f) continue;
+    b.first.push_back(f);
+    b.size.push_back(static_cast<int>(b.order.size()) - f);
+    ++b.count;
   }
 }
 
@@ -154,7 +191,8 @@ struct Workspace {
   Graph graph;
   Blocks blocks;
   std::vector<char> alive, blocked, in_set;
-  std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of, candidates, set_node, set_start, set_nbr, dense_pos;
+  std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of, candidates, by_degree, set_node, set_start, set_nbr,
+      dense_pos;
   std::vector<double> set_d, set_val;
   std::vector<double> leaf_d, leaf_l, colmax0;
   std::vector<std::int64_t> offset;
@@ -295,7 +333,7 @@ void analyseSizes(int n, int nz, const int* irn, const int* icn, std::int64_t& r
   // Without values no leaf is known to pass the pivot test: the bound has every node in the dense stage.
   const std::vector<char> alive(n, 1);
   Blocks b;
-  findBlocks(n, g, alive, b);
+  findBlocks(g, alive, b);
   std::int64_t dense = 0;
   for (int c = 0; c < b.count; ++c) dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
   // Leaves (2 per node), the independent set (its pivots and couplings: at most n + the entries), the blocks.
@@ -368,18 +406,26 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
 
   // Stage 1 on what is left: independent blocks (components, with the set below still in them).
   Blocks& b = ws.blocks;
-  findBlocks(n, g, alive, b);
+  findBlocks(g, alive, b);
 
   // Stage 3: an independent set of 1x1 pivots (no two adjacent, so no fill
   // between them), chosen by increasing degree: the inequality rows whose
   // slacks went as leaves come before the trunk variables they couple. A node
   // joins if its pivot passes |a_ii| >= u max_j |a_ij|; its elimination
   // updates the dense block of its neighbours by a rank-1 term.
+  // Alive nodes by increasing degree, ascending within a degree (a counting sort).
   std::vector<int>& cand = ws.candidates;
-  cand.clear();
+  std::vector<int>& by_degree = ws.by_degree;
+  int max_degree = 0;
   for (int i = 0; i < n; ++i)
-    if (alive[i]) cand.push_back(i);
-  std::stable_sort(cand.begin(), cand.end(), [&](int x, int y) { return degree[x] < degree[y]; });
+    if (alive[i]) max_degree = std::max(max_degree, degree[i]);
+  by_degree.assign(max_degree + 2, 0);
+  for (int i = 0; i < n; ++i)
+    if (alive[i]) ++by_degree[degree[i] + 1];
+  for (int d = 0; d <= max_degree; ++d) by_degree[d + 1] += by_degree[d];
+  cand.resize(by_degree[max_degree + 1]);
+  for (int i = 0; i < n; ++i)
+    if (alive[i]) cand[by_degree[degree[i]]++] = i;
   std::vector<char>& blocked = ws.blocked;
   std::vector<char>& in_set = ws.in_set;
   blocked.assign(n, 0);
