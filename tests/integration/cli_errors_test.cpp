@@ -4,46 +4,27 @@
 
 #include <gtest/gtest.h>
 
+#include "support/program_runner.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = locoman::test::CommandResult;
+using locoman::test::readFile;
 
-Result run(const std::string& args) {
-  Result r;
-  const std::string cmd = std::string(LOCOMAN_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  return r;
-}
+Result run(const std::string& args) { return locoman::test::runLocoman(args); }
 
 // The one error line a bad-input command prints.
 void expectBadInput(const std::string& args, const std::string& message) {
   const Result r = run(args);
-  EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
   EXPECT_EQ(r.output, message + "\n") << args;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 bool exists(const std::string& path) {
@@ -135,7 +116,7 @@ TEST_F(Cli, ConfigContradictingTheBaseTick) {
 
 // 7. Outputs never lie: a failed run leaves nothing stale; a too short walk is not ok.
 TEST_F(Cli, FailedRunLeavesNoStaleOutputs) {
-  ASSERT_EQ(run("stand --seconds 3 --out " + out).status, 0);
+  ASSERT_EQ(run("stand --seconds 3 --out " + out).exit_code, 0);
   ASSERT_NE(readFile(out + "/summary.json").find("\"ok\": true"), std::string::npos);
   ASSERT_TRUE(exists(out + "/can.log"));
   const std::string f = writeVariant(dir, "stand.yaml", "config/controller/stand.yaml", "  height_m: 0.38", "  height_m: 5");
@@ -151,7 +132,7 @@ TEST_F(Cli, FailedRunLeavesNoStaleOutputs) {
 
 TEST_F(Cli, WalkShorterThanTheMetricsWindowIsNotOk) {
   const Result r = run("walk --seconds 2 --out " + out);
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_EQ(r.output.substr(0, 54), "walk: FAILED (run shorter than the metrics window), 20") << r.output;
   const std::string s = readFile(out + "/summary.json");
   EXPECT_NE(s.find("\"ok\": false"), std::string::npos) << s;
@@ -192,7 +173,7 @@ TEST_F(Cli, MessagesBlameTheRightThing) {
   const std::string deep = dir + "/deep.yaml";
   std::ofstream(deep) << "tick_rate_hz: 1000\ncrouch: " << std::string(80, '[') << std::string(80, ']') << "\n";
   const Result r = run("stand --seconds 1 --stand-config " + deep + " --out " + out);
-  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output.substr(0, 22 + deep.size() + 17), "locoman stand: error: " + deep + ":2: key 'crouch[0") << r.output;
   EXPECT_NE(r.output.find("': nested deeper than 64 levels\n"), std::string::npos) << r.output;
 }
@@ -213,12 +194,12 @@ TEST_F(Cli, OversizedConfigurationFile) {
 
 // 11. One exit-code convention.
 TEST_F(Cli, ExitCodes) {
-  EXPECT_EQ(run("stand --help").status, 0);
-  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("stand --help").exit_code, 0);
+  EXPECT_EQ(run("--help").exit_code, 0);
   const Result none = run("");
-  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.exit_code, 2);
   EXPECT_EQ(none.output.substr(0, 35), "usage: locoman <command> [options] ");
-  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("frobnicate").exit_code, 2);
   expectBadInput("arm --out " + out, "locoman arm: error: --can IFACE is required");
   expectBadInput("walk --bogus 1", "locoman walk: error: unknown option '--bogus' (see --help)");
   expectBadInput("walk 3", "locoman walk: error: unexpected argument '3' (options are --name VALUE; see --help)");
@@ -238,7 +219,7 @@ TEST_F(Cli, RunSharesTheValidatedOptionsAndTheOutputWriter) {
                  "locoman run: error: --max-seconds 1e-9 is shorter than one tick of 0.001 s (allowed: [0.001, 3600] "
                  "s, or 0 for the default (see --help))");
   // 0.5 s ends in the first phase: the mission has not succeeded (exit 1), the outputs are complete.
-  ASSERT_EQ(run("run config/missions/default.yaml --max-seconds 0.5 --out " + out).status, 1);
+  ASSERT_EQ(run("run config/missions/default.yaml --max-seconds 0.5 --out " + out).exit_code, 1);
   EXPECT_NE(readFile(out + "/summary.json").find("\"success\": false"), std::string::npos);
   EXPECT_TRUE(exists(out + "/view.json"));
   EXPECT_TRUE(exists(out + "/can.log"));

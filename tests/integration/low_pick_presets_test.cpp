@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/program_runner.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,42 +17,15 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult runLocoman(const std::string& args) {
-  const std::string cmd = std::string(LOCOMAN_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-double metric(const std::string& summary, const std::string& name) {
-  const std::regex re("\"" + name + "\": (-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(summary, m, re)) return std::nan("");
-  return std::stod(m[1]);
-}
+using locoman::test::CommandResult;
+using locoman::test::readFile;
+using locoman::test::jsonNumber;
+using locoman::test::jsonString;
+using locoman::test::runLocoman;
 
 std::vector<std::string> splitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -96,13 +71,13 @@ TEST(LowPickPresets, EveryPresetLiftsTheLowBoxAndThePosesDifferAsThePaperSays) {
   ReachPose pose[4];
   for (int i = 0; i < 4; ++i) {
     const std::string out = std::string("out/test/e4_") + presets[i];
-    const RunResult r = runLocoman("run config/missions/experiments/e4_low_pick.yaml --set pose.pose.preset=" +
+    const CommandResult r = runLocoman("run config/missions/experiments/e4_low_pick.yaml --set pose.pose.preset=" +
                                    std::string(presets[i]) + " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << presets[i] << "\n" << r.output;
     const std::string s = readFile(out + "/summary.json");
     EXPECT_NE(s.find("\"success\": true"), std::string::npos) << presets[i];
     // The lift phase: 0.2 m within its 3 cm tolerance.
-    EXPECT_GE(metric(s, "object_max_rise_m"), 0.17) << presets[i];
+    EXPECT_GE(jsonNumber(s, "object_max_rise_m"), 0.17) << presets[i];
     pose[i] = reachPose(out + "/timeseries.csv");
     ASSERT_GT(pose[i].rows, 10) << presets[i];
     std::printf("[ info     ] %-8s reach: lowest trunk height ref %.3f m, largest pitch ref %.3f rad\n", presets[i],

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/program_runner.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,60 +15,26 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult runLocoman(const std::string& args) {
-  const std::string cmd = std::string(LOCOMAN_BINARY) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-/// A metric of summary.json ("name": value); NaN when absent or null.
-double metric(const std::string& summary, const std::string& name) {
-  const std::regex re("\"" + name + "\": (-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(summary, m, re)) return std::nan("");
-  return std::stod(m[1]);
-}
-
-std::string field(const std::string& summary, const std::string& name) {
-  const std::regex re("\"" + name + "\": \"([^\"]*)\"");
-  std::smatch m;
-  return std::regex_search(summary, m, re) ? std::string(m[1]) : std::string();
-}
+using locoman::test::CommandResult;
+using locoman::test::readFile;
+using locoman::test::jsonNumber;
+using locoman::test::jsonString;
+using locoman::test::runLocoman;
 
 TEST(MissionRun, DefaultMissionLiftsCarriesAndPlacesTheBox) {
   const std::string out = "out/test/mission_default";
-  const RunResult r = runLocoman("run config/missions/default.yaml --out " + out);
+  const CommandResult r = runLocoman("run config/missions/default.yaml --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = readFile(out + "/summary.json");
   EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
-  EXPECT_EQ(field(s, "controller"), "locomanip");
+  EXPECT_EQ(jsonString(s, "controller"), "locomanip");
   // Lifted by the commanded 0.25 m (within the phase's 3 cm tolerance) and carried about 2 m.
-  EXPECT_GE(metric(s, "object_max_rise_m"), 0.22);
-  EXPECT_GE(metric(s, "object_carry_distance_m"), 1.8);
-  EXPECT_EQ(metric(s, "arm_fault_flags"), 0.0);
+  EXPECT_GE(jsonNumber(s, "object_max_rise_m"), 0.22);
+  EXPECT_GE(jsonNumber(s, "object_carry_distance_m"), 1.8);
+  EXPECT_EQ(jsonNumber(s, "arm_fault_flags"), 0.0);
   // Every phase succeeded, in order, and each transition was printed.
   for (const char* phase : {"stand", "approach", "grasp", "lift", "carry", "place", "release"}) {
     EXPECT_NE(r.output.find(std::string("phase_succeeded  phase")), std::string::npos);
@@ -84,9 +52,9 @@ TEST(MissionRun, DefaultMissionLiftsCarriesAndPlacesTheBox) {
 }
 
 TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
-  const RunResult a = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_a");
-  const RunResult b = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_b");
-  const RunResult c = runLocoman(
+  const CommandResult a = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_a");
+  const CommandResult b = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_b");
+  const CommandResult c = runLocoman(
       "run config/missions/experiments/e1_lift_3kg.yaml --controller baseline --out out/test/mission_e1_base");
   ASSERT_EQ(a.exit_code, 0) << a.output;
   ASSERT_EQ(b.exit_code, 0) << b.output;
@@ -94,18 +62,18 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
   const std::string sa = readFile("out/test/mission_e1_a/summary.json");
   const std::string sb = readFile("out/test/mission_e1_b/summary.json");
   const std::string sc = readFile("out/test/mission_e1_base/summary.json");
-  EXPECT_EQ(field(sa, "state_hash"), field(sb, "state_hash"));
+  EXPECT_EQ(jsonString(sa, "state_hash"), jsonString(sb, "state_hash"));
   EXPECT_EQ(readFile("out/test/mission_e1_a/timeseries.csv"), readFile("out/test/mission_e1_b/timeseries.csv"));
-  EXPECT_NE(field(sa, "state_hash"), field(sc, "state_hash"));  // the controllers really differ
-  EXPECT_GE(metric(sa, "object_max_rise_m"), 0.15);
-  EXPECT_GE(metric(sc, "object_max_rise_m"), 0.15);
+  EXPECT_NE(jsonString(sa, "state_hash"), jsonString(sc, "state_hash"));  // the controllers really differ
+  EXPECT_GE(jsonNumber(sa, "object_max_rise_m"), 0.15);
+  EXPECT_GE(jsonNumber(sc, "object_max_rise_m"), 0.15);
   // The planning pipeline published its cycles and none ran late.
-  EXPECT_GT(metric(sa, "planning_cycles_published"), 50.0);
-  EXPECT_EQ(metric(sa, "planning_cycles_late"), 0.0);
+  EXPECT_GT(jsonNumber(sa, "planning_cycles_published"), 50.0);
+  EXPECT_EQ(jsonNumber(sa, "planning_cycles_late"), 0.0);
   // E1 (issue 8/9): the loco-manipulation controller's max CoM height and pitch
   // errors are at most half the baseline's.
-  EXPECT_LE(metric(sa, "max_com_height_error_m"), 0.5 * metric(sc, "max_com_height_error_m"));
-  EXPECT_LE(metric(sa, "max_pitch_error_rad"), 0.5 * metric(sc, "max_pitch_error_rad"));
+  EXPECT_LE(jsonNumber(sa, "max_com_height_error_m"), 0.5 * jsonNumber(sc, "max_com_height_error_m"));
+  EXPECT_LE(jsonNumber(sa, "max_pitch_error_rad"), 0.5 * jsonNumber(sc, "max_pitch_error_rad"));
 }
 
 // E2 at 8 kg (the paper's payload, half the robot's weight class): lifted and
@@ -113,36 +81,36 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
 // balance and the fixed quasi-static force shows at least twice its pitch error
 // (measured 0.137 vs 0.061 rad, docs/results.md E3).
 TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
-  const RunResult e2 = runLocoman(
+  const CommandResult e2 = runLocoman(
       "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");
   ASSERT_EQ(e2.exit_code, 0) << e2.output;
   const std::string s2 = readFile("out/test/mission_e2_8kg/summary.json");
-  EXPECT_EQ(field(s2, "controller"), "locomanip");
-  EXPECT_GE(metric(s2, "object_max_rise_m"), 0.17);
-  EXPECT_GE(metric(s2, "object_carry_distance_m"), 1.8);
-  const RunResult p = runLocoman(
+  EXPECT_EQ(jsonString(s2, "controller"), "locomanip");
+  EXPECT_GE(jsonNumber(s2, "object_max_rise_m"), 0.17);
+  EXPECT_GE(jsonNumber(s2, "object_carry_distance_m"), 1.8);
+  const CommandResult p = runLocoman(
       "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
       "--out out/test/mission_e3_planner");
-  const RunResult f = runLocoman(
+  const CommandResult f = runLocoman(
       "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
       "--controller fixed_force --out out/test/mission_e3_fixed");
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const std::string sp = readFile("out/test/mission_e3_planner/summary.json");
   const std::string sf = readFile("out/test/mission_e3_fixed/summary.json");
   if (f.exit_code == 0) {
-    EXPECT_GE(metric(sf, "max_pitch_error_rad"), 2.0 * metric(sp, "max_pitch_error_rad"));
+    EXPECT_GE(jsonNumber(sf, "max_pitch_error_rad"), 2.0 * jsonNumber(sp, "max_pitch_error_rad"));
   }
 }
 
 TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
-  const RunResult r = runLocoman("run tests/data/missions/bad_unknown_phase.yaml --out out/test/mission_bad");
+  const CommandResult r = runLocoman("run tests/data/missions/bad_unknown_phase.yaml --out out/test/mission_bad");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("tests/data/missions/bad_unknown_phase.yaml:"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("mission_started"), std::string::npos);
-  const RunResult o = runLocoman("run config/missions/default.yaml --set phases.3.lift_time_s=-1 --out out/test/mission_bad");
+  const CommandResult o = runLocoman("run config/missions/default.yaml --set phases.3.lift_time_s=-1 --out out/test/mission_bad");
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("lift_time_s"), std::string::npos) << o.output;
-  const RunResult c = runLocoman("run config/missions/default.yaml --controller nope --out out/test/mission_bad");
+  const CommandResult c = runLocoman("run config/missions/default.yaml --controller nope --out out/test/mission_bad");
   EXPECT_EQ(c.exit_code, 2) << c.output;
   EXPECT_NE(c.output.find("locomanip, baseline or fixed_force"), std::string::npos) << c.output;
 }
@@ -153,14 +121,14 @@ TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
 // push), the door is measured in the simulator past 60 degrees, and no robot
 // part touched the door frame on the way.
 TEST(MissionRun, DoorMissionTurnsTheHandleAndPushesTheDoorPastSixtyDegrees) {
-  const RunResult r = runLocoman("run config/missions/open_door.yaml --out out/test/mission_door");
+  const CommandResult r = runLocoman("run config/missions/open_door.yaml --out out/test/mission_door");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = readFile("out/test/mission_door/summary.json");
   EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
-  EXPECT_EQ(field(s, "controller"), "locomanip");
-  EXPECT_GE(metric(s, "door_max_angle_rad"), 1.047) << s;
-  EXPECT_EQ(metric(s, "door_frame_contact_ticks"), 0.0) << s;
-  EXPECT_EQ(metric(s, "planning_cycles_late"), 0.0);
+  EXPECT_EQ(jsonString(s, "controller"), "locomanip");
+  EXPECT_GE(jsonNumber(s, "door_max_angle_rad"), 1.047) << s;
+  EXPECT_EQ(jsonNumber(s, "door_frame_contact_ticks"), 0.0) << s;
+  EXPECT_EQ(jsonNumber(s, "planning_cycles_late"), 0.0);
   EXPECT_EQ(s.find("\"outcome\": \"failed\""), std::string::npos) << s;
   // The sub-phases, in order, each printed as it started.
   std::size_t at = 0;

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/program_runner.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,24 +29,11 @@ fs::path tempDir(const std::string& name) {
   return d;
 }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+
+using locoman::test::readFile;
 
 /// Runs a shell command; returns its exit status and its output.
-int run(const std::string& cmd, std::string& out) {
-  out.clear();
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+int run(const std::string& cmd, std::string& out) { return locoman::test::runCommand(cmd, out); }
 
 std::string binary() { return LOCOMAN_BINARY; }
 

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/program_runner.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,24 +34,11 @@ fs::path tempDir(const std::string& name) {
   return d;
 }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
-/// Runs a shell command; returns its exit status and stdout.
-int run(const std::string& cmd, std::string& out) {
-  out.clear();
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int st = pclose(p);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+using locoman::test::readFile;
+
+/// Runs a shell command; returns its exit status and its output.
+int run(const std::string& cmd, std::string& out) { return locoman::test::runCommand(cmd, out); }
 
 replay::ControllerRegistry registry() {
   replay::ControllerRegistry r;
