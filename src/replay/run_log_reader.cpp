@@ -187,7 +187,7 @@ void RunLogReader::scan() {
           if (cycle_count_ > 0 && first != lastCycle() + 1)
             why = "cycles block starts at cycle " + std::to_string(first) + ", expected " +
                   std::to_string(lastCycle() + 1);
-          else if (parseCycles(buf, first, count, cycles, why)) {
+          else if (parseCycles(buf, count, cycles, why)) {
             if (cycle_count_ == 0) first_cycle_ = first;
             cycle_blocks_.push_back(BlockRef{type, first, count, off});
             cycle_count_ += cycles.size();
@@ -337,9 +337,8 @@ bool RunLogReader::openByIndex() {
   return true;
 }
 
-bool RunLogReader::parseCycles(const std::vector<std::uint8_t>& buf, std::uint64_t first, std::uint32_t count,
-                               std::vector<Cycle>& cycles, std::string& why) const {
-  (void)first;
+bool RunLogReader::parseCycles(const std::vector<std::uint8_t>& buf, std::uint32_t count, std::vector<Cycle>& cycles,
+                               std::string& why) const {
   cycles.clear();
   const std::uint32_t payload_len = loadAs<std::uint32_t>(buf.data() + 8);
   std::size_t off = kBlockHeaderBytes;
@@ -434,7 +433,7 @@ const RunLogReader::LoadedBlock& RunLogReader::load(std::size_t block) const {
     why = "the block is not the one the index lists";
   if (why.empty() && loadAs<std::uint16_t>(victim->bytes.data() + 6) != kCyclesBlockVersion)
     why = "cycles block version " + std::to_string(loadAs<std::uint16_t>(victim->bytes.data() + 6));
-  if (why.empty()) parseCycles(victim->bytes, ref.first_cycle, ref.count, victim->cycles, why);
+  if (why.empty()) parseCycles(victim->bytes, ref.count, victim->cycles, why);
   if (why.empty() && victim->cycles.size() != ref.count / 2) why = "the block holds another number of cycles";
   if (!why.empty()) fail(why);
   victim->block = block;

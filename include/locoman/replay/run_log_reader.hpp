@@ -114,9 +114,9 @@ class RunLogReader {
   bool readAt(std::uint64_t off, std::size_t n, std::uint8_t* dst) const;
   /// Reads the block at `off` into `buf` (header, payload, checksum); "" or what is wrong with it.
   std::string readBlock(std::uint64_t off, std::vector<std::uint8_t>& buf) const;
-  /// Checks a cycles block's records (starting at `first`); fills `cycles` with offsets into `buf`.
-  bool parseCycles(const std::vector<std::uint8_t>& buf, std::uint64_t first, std::uint32_t count,
-                   std::vector<Cycle>& cycles, std::string& why) const;
+  /// Checks a cycles block's `count` records; fills `cycles` with offsets into `buf`.
+  bool parseCycles(const std::vector<std::uint8_t>& buf, std::uint32_t count, std::vector<Cycle>& cycles,
+                   std::string& why) const;
   const LoadedBlock& load(std::size_t block) const;
   const Cycle& at(std::uint64_t cycle, const LoadedBlock*& block) const;
   std::string lastGood() const;
