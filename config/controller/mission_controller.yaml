@@ -5,7 +5,18 @@ planning:
   period_ticks: 33          # a planning cycle (planner -> pose) every 33 ticks: about 30 Hz (paper)
   latency_ticks: 33         # its result is applied this many ticks after its start (fixed: replay-exact)
   blend_ticks: 33           # a new plan takes over from the one in use linearly over this many ticks (no reference steps)
-  hooks_per_slice: 2        # Ipopt hook points (iteration end, Hessian, trial point) per tick: the work of one slice
+  hooks_per_slice: 1        # Ipopt hook points (of the kinds below) per tick: the work of one slice
+  # Which hook points end a slice. Not the iteration end: it comes right
+  # before the next Hessian, so a slice runs from a Hessian evaluation through
+  # the KKT factorisation to the trial point, or from the trial point through
+  # the line search to the next Hessian: the heaviest stretch Ipopt has with
+  # no callback inside is split in two (worst tick 0.7-0.95 -> 0.4-0.6 ms,
+  # docs/performance.md "Missions").
+  yield_at:
+    iteration_end: false
+    hessian: true
+    trial_point: true
+    between_solves: true    # per-knot mode: one knot's NLP solved, the next not started
 arm:
   kp_nm_per_rad: 80.0       # joint tracking of the pose optimisation's q_arm
   kd_nms_per_rad: 2.5

@@ -18,6 +18,15 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.planning_period_ticks = p.getInt("period_ticks", 1, 1000);
   c.planning_latency_ticks = p.getInt("latency_ticks", 2, 1000);
   c.planning_hooks_per_slice = p.getInt("hooks_per_slice", 1, 100);
+  const ConfigNode y = p.child("yield_at");
+  c.planning_yield_points = 0;
+  const std::pair<const char*, PoseHookPoint> kinds[] = {{"iteration_end", PoseHookPoint::kIterationEnd},
+                                                         {"hessian", PoseHookPoint::kHessian},
+                                                         {"trial_point", PoseHookPoint::kTrialPoint},
+                                                         {"between_solves", PoseHookPoint::kBetweenSolves}};
+  for (const auto& k : kinds)
+    if (y.getBool(k.first)) c.planning_yield_points |= poseHookBit(k.second);
+  if (c.planning_yield_points == 0) y.fail("hessian", "at least one hook point must end a slice");
   c.plan_blend_ticks = p.getInt("blend_ticks", 0, 1000);
   const ConfigNode a = root.child("arm");
   c.arm_kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);
@@ -96,7 +105,7 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
   pose_ = std::make_unique<PoseOptimizer>(model, pose);
   warmUpPose();
   pipeline_ = std::make_unique<PlanningPipeline>(*source_, *pose_, config.planning_latency_ticks,
-                                                 config.planning_hooks_per_slice);
+                                                 config.planning_hooks_per_slice, config.planning_yield_points);
   if (mpc.horizon > kPoseMaxKnots) throw Error("mission controller: MPC horizon exceeds the pose knots");
 }
 

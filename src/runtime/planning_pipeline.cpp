@@ -12,15 +12,18 @@ constexpr std::size_t kPlanningStackBytes = 4u << 20;
 }  // namespace
 
 PlanningPipeline::PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks,
-                                   int hooks_per_slice)
+                                   int hooks_per_slice, std::uint8_t yield_points)
     : source_(source), pose_(pose), latency_ticks_(latency_ticks), hooks_per_slice_(hooks_per_slice),
-      co_(kPlanningStackBytes) {
+      yield_points_(yield_points), co_(kPlanningStackBytes) {
   if (latency_ticks < 2) throw Error("planning pipeline: latency_ticks must be >= 2");
   if (hooks_per_slice < 1) throw Error("planning pipeline: hooks_per_slice must be >= 1");
-  // Every hooks_per_slice-th Ipopt hook point is a slice boundary: the cycle yields back to the tick loop.
+  if ((yield_points & kAllPoseHookPoints) == 0) throw Error("planning pipeline: no yield point");
+  // Every hooks_per_slice-th Ipopt hook point of the chosen kinds is a slice
+  // boundary: the cycle yields back to the tick loop.
   pose_.setIterationHook(
-      [](void* self, const PoseIterationInfo&) {
+      [](void* self, const PoseIterationInfo& info) {
         auto* p = static_cast<PlanningPipeline*>(self);
+        if ((p->yield_points_ & poseHookBit(info.point)) == 0) return;
         if (++p->hooks_ % p->hooks_per_slice_ == 0) p->co_.yield();
       },
       this);

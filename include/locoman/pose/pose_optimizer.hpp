@@ -46,6 +46,7 @@
 /// not on timing. Ipopt allocates on the heap inside a solve (planning work,
 /// not the 1 kHz low level).
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -63,6 +64,10 @@ enum class PoseHookPoint : std::uint8_t {
   kTrialPoint,      ///< first evaluation at a new point (after the step computation: a line-search trial)
   kBetweenSolves,   ///< per-knot mode: one knot solved, the next not started
 };
+
+/// A set of hook points as bits (PlanningPipeline's yield points).
+constexpr std::uint8_t poseHookBit(PoseHookPoint p) { return static_cast<std::uint8_t>(1u << static_cast<int>(p)); }
+constexpr std::uint8_t kAllPoseHookPoints = 0x0F;
 
 struct PoseIterationInfo {
   PoseHookPoint point = PoseHookPoint::kIterationEnd;

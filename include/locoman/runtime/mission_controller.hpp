@@ -62,7 +62,9 @@ MissionVariant missionVariantFromName(const std::string& name);
 struct MissionControllerConfig {
   int planning_period_ticks = 33;        ///< a planning cycle every this many ticks (about 30 Hz)
   int planning_latency_ticks = 33;       ///< its result is used this many ticks after its start
-  int planning_hooks_per_slice = 2;      ///< Ipopt hook points per tick (a slice's work)
+  int planning_hooks_per_slice = 1;      ///< Ipopt hook points per tick (a slice's work)
+  /// Hook points that end a slice (poseHookBit); the others do not count.
+  std::uint8_t planning_yield_points = kAllPoseHookPoints;
   int plan_blend_ticks = 33;             ///< a new plan takes over from the last one linearly over this many ticks (0: at once)
   double arm_kp_nm_per_rad = 80.0;       ///< arm tracking gains while manipulating
   double arm_kd_nms_per_rad = 2.5;

@@ -10,8 +10,9 @@
 ///  - every tick, step() resumes the cycle's coroutine once. The body runs
 ///    the object planner (one QP, tens of us) in its first slice, then the
 ///    pose optimisation, which yields after every `hooks_per_slice` Ipopt hook
-///    points (iteration ends, Hessian, trial points:
-///    PoseOptimizer::setIterationHook), so a slice is a bounded amount of work;
+///    points of the kinds in `yield_points` (iteration ends, Hessian, trial
+///    points, between knot solves: PoseOptimizer::setIterationHook), so a
+///    slice is a bounded amount of work;
 ///  - at t0 + latency_ticks the finished cycle's result is published
 ///    (published(), with its base tick t0). The split is by work done, the
 ///    publication at a fixed tick: the same inputs give the same ticks and the
@@ -90,8 +91,10 @@ class PlanningPipeline {
  public:
   /// `source` (the planner or the fixed-force variant) and `pose` must outlive
   /// the pipeline. `latency_ticks` >= 2; `hooks_per_slice` >= 1: Ipopt hook
-  /// points (pose_optimizer.hpp) run between two yields.
-  PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks, int hooks_per_slice = 1);
+  /// points (pose_optimizer.hpp) of the kinds in `yield_points` (poseHookBit;
+  /// at least one) run between two yields; the other kinds do not count.
+  PlanningPipeline(ObjectPlanSource& source, PoseOptimizer& pose, int latency_ticks, int hooks_per_slice = 1,
+                   std::uint8_t yield_points = kAllPoseHookPoints);
   ~PlanningPipeline();
   PlanningPipeline(const PlanningPipeline&) = delete;
   PlanningPipeline& operator=(const PlanningPipeline&) = delete;
@@ -120,6 +123,7 @@ class PlanningPipeline {
   PoseOptimizer& pose_;
   int latency_ticks_;
   int hooks_per_slice_;
+  std::uint8_t yield_points_;
   int hooks_ = 0;
   Coroutine co_;
   PlanningJob job_;
