@@ -202,18 +202,8 @@ void RunLogReader::scan() {
           }
           break;
         case BlockType::kIndex: {
-          ByteDecoder d(pl, payload);
-          const std::uint32_t n = d.u32();
           std::vector<BlockRef> listed;
-          for (std::uint32_t i = 0; i < n && !d.failed(); ++i) {
-            BlockRef b;
-            b.type = d.u16();
-            b.first_cycle = d.u64();
-            b.count = d.u32();
-            b.offset = d.u64();
-            listed.push_back(b);
-          }
-          if (d.failed() || !d.atEnd()) why = "a malformed index block";
+          if (!decodeIndex(pl, payload, listed)) why = "a malformed index block";
           else if (listed.size() != blocks.size()) why = "the index lists " + std::to_string(listed.size()) + " blocks, the log has " + std::to_string(blocks.size());
           else
             for (std::size_t i = 0; i < listed.size() && why.empty(); ++i)
@@ -227,16 +217,14 @@ void RunLogReader::scan() {
           break;
         }
         case BlockType::kEnd: {
-          ByteDecoder d(pl, payload);
-          const std::uint64_t n = d.u64();
-          const std::uint32_t reason = d.u32();
-          end_message_ = d.str();
-          d.u64();
-          if (d.failed() || !d.atEnd()) why = "a malformed end block";
-          else if (n != cycle_count_) why = "the end block counts " + std::to_string(n) + " cycles, the log holds " + std::to_string(cycle_count_);
+          EndRecord e;
+          const bool decoded = decodeEnd(pl, payload, e);
+          end_message_ = e.message;
+          if (!decoded) why = "a malformed end block";
+          else if (e.cycles != cycle_count_) why = "the end block counts " + std::to_string(e.cycles) + " cycles, the log holds " + std::to_string(cycle_count_);
           else {
             closed_ = true;
-            end_reason_ = static_cast<EndReason>(reason);
+            end_reason_ = static_cast<EndReason>(e.reason);
           }
           break;
         }
@@ -286,23 +274,18 @@ bool RunLogReader::openByIndex() {
                            header) ||
       header.format_version != kFormatVersion)
     return false;
-  ByteDecoder e(end.data() + kBlockHeaderBytes, end.size() - kBlockHeaderBytes - kBlockTrailerBytes);
-  const std::uint64_t cycles = e.u64();
-  const std::uint32_t reason = e.u32();
-  std::string message = e.str();
-  const std::uint64_t end_index = e.u64();
-  if (e.failed() || !e.atEnd() || end_index != index_offset) return false;
-  ByteDecoder d(index.data() + kBlockHeaderBytes, index.size() - kBlockHeaderBytes - kBlockTrailerBytes);
-  const std::uint32_t n = d.u32();
+  EndRecord e;
+  if (!decodeEnd(end.data() + kBlockHeaderBytes, end.size() - kBlockHeaderBytes - kBlockTrailerBytes, e) ||
+      e.index_offset != index_offset)
+    return false;
+  std::vector<BlockRef> listed;
+  if (!decodeIndex(index.data() + kBlockHeaderBytes, index.size() - kBlockHeaderBytes - kBlockTrailerBytes, listed))
+    return false;
   std::vector<BlockRef> data_blocks;
   std::vector<SnapshotRef> snapshots;
   std::uint64_t first_cycle = 0, count = 0, previous_offset = 0;
-  for (std::uint32_t i = 0; i < n && !d.failed(); ++i) {
-    BlockRef b;
-    b.type = d.u16();
-    b.first_cycle = d.u64();
-    b.count = d.u32();
-    b.offset = d.u64();
+  for (std::size_t i = 0; i < listed.size(); ++i) {
+    const BlockRef& b = listed[i];
     // The blocks are listed in file order, before the index; cycles blocks are contiguous in cycles.
     if (i == 0 ? (b.offset != 0 || static_cast<BlockType>(b.type) != BlockType::kHeader)
                : (b.offset <= previous_offset || b.offset >= index_offset))
@@ -321,7 +304,7 @@ bool RunLogReader::openByIndex() {
       return false;
     }
   }
-  if (d.failed() || !d.atEnd() || count != cycles) return false;
+  if (count != e.cycles) return false;
   header_ = std::move(header);
   first_cycle_ = first_cycle;
   cycle_count_ = count;
@@ -332,9 +315,33 @@ bool RunLogReader::openByIndex() {
   closed_ = true;
   indexed_ = true;
   by_index_ = true;
-  end_reason_ = static_cast<EndReason>(reason);
-  end_message_ = std::move(message);
+  end_reason_ = static_cast<EndReason>(e.reason);
+  end_message_ = std::move(e.message);
   return true;
+}
+
+bool RunLogReader::decodeIndex(const std::uint8_t* payload, std::size_t size, std::vector<BlockRef>& blocks) {
+  ByteDecoder d(payload, size);
+  const std::uint32_t n = d.u32();
+  blocks.clear();
+  for (std::uint32_t i = 0; i < n && !d.failed(); ++i) {
+    BlockRef b;
+    b.type = d.u16();
+    b.first_cycle = d.u64();
+    b.count = d.u32();
+    b.offset = d.u64();
+    blocks.push_back(b);
+  }
+  return !d.failed() && d.atEnd();
+}
+
+bool RunLogReader::decodeEnd(const std::uint8_t* payload, std::size_t size, EndRecord& e) {
+  ByteDecoder d(payload, size);
+  e.cycles = d.u64();
+  e.reason = d.u32();
+  e.message = d.str();
+  e.index_offset = d.u64();
+  return !d.failed() && d.atEnd();
 }
 
 bool RunLogReader::parseCycles(const std::vector<std::uint8_t>& buf, std::uint32_t count, std::vector<Cycle>& cycles,

@@ -107,6 +107,17 @@ class RunLogReader {
     std::uint64_t offset;  ///< of the block
   };
 
+  /// The end block's payload.
+  struct EndRecord {
+    std::uint64_t cycles = 0;
+    std::uint32_t reason = 0;
+    std::string message;
+    std::uint64_t index_offset = 0;
+  };
+  /// Decode an index / end block's payload (the one layout both ways of opening read); false if malformed.
+  static bool decodeIndex(const std::uint8_t* payload, std::size_t size, std::vector<BlockRef>& blocks);
+  static bool decodeEnd(const std::uint8_t* payload, std::size_t size, EndRecord& end);
+
   void openFile();
   void scan();
   bool openByIndex();
