@@ -192,7 +192,7 @@ struct Workspace {
   Blocks blocks;
   std::vector<char> alive, blocked, in_set;
   std::vector<int> degree, queue, leaf_node, leaf_nbr, block_of, candidates, by_degree, set_node, set_start, set_nbr,
-      dense_pos;
+      dense_pos, dense_first, dense_size, dense_order;
   std::vector<double> set_d, set_val;
   std::vector<double> leaf_d, leaf_l, colmax0;
   std::vector<std::int64_t> offset;
@@ -468,10 +468,12 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   // The dense stage: per block the nodes neither leaves nor in the set.
   std::vector<int>& dense_pos = ws.dense_pos;
   dense_pos.assign(n, -1);
-  std::vector<int> dense_first, dense_size, dense_order;  // per block, compacted
-  dense_first.reserve(b.count);
-  dense_size.reserve(b.count);
-  dense_order.reserve(n);
+  std::vector<int>& dense_first = ws.dense_first;  // per block, compacted
+  std::vector<int>& dense_size = ws.dense_size;
+  std::vector<int>& dense_order = ws.dense_order;
+  dense_first.clear();
+  dense_size.clear();
+  dense_order.clear();
   for (int c = 0; c < b.count; ++c) {
     const int f = static_cast<int>(dense_order.size());
     for (int q = 0; q < b.size[c]; ++q) {
@@ -608,13 +610,13 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
 }
 
 void solve(int n, const double* a, const int* iw, double* rhs) {
-  (void)n;
   const int L = iw[kIwLeaves], C = iw[kIwBlocks], nz = iw[kIwNz], S = iw[kIwIndep], E = iw[kIwIndepLen];
   const double* F = a + nz;
   const int* leaves = iw + kIwHeader;
   const int* set = leaves + 2 * L;
   const int* blocks = set + 2 * S + E;
   const int* perm = blocks + 3 * C;
+  const int* ipiv = perm + (n - L - S);  // one pivot entry per dense node
   const double* Fs = F + 2 * L;
   const double* D = Fs + S + E;
   // Forward, in elimination order: leaves (b_j -= l b_i), then the set (b_j -= l_j b_i per neighbour).
@@ -630,10 +632,6 @@ void solve(int n, const double* a, const int* iw, double* rhs) {
     }
   }
   thread_local std::vector<double> x;
-  int n_dense = 0;
-  for (int c = 0; c < C; ++c) n_dense = std::max(n_dense, blocks[3 * c + 1]);
-  const int* ipiv = perm;
-  for (int c = 0; c < C; ++c) ipiv += blocks[3 * c + 1];
   for (int c = 0; c < C; ++c) {
     const int first = blocks[3 * c], m = blocks[3 * c + 1], off = blocks[3 * c + 2];
     x.resize(m);
