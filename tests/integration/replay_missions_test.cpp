@@ -22,18 +22,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "locoman_replay_missions" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return test::freshTempDir("locoman_replay_missions", name); }
 
-
-using locoman::test::readFile;
-
-/// Runs a shell command; returns its exit status and its output.
-int run(const std::string& cmd, std::string& out) { return locoman::test::runCommand(cmd, out); }
+using test::readFile;
+using test::runCommand;
 
 std::string binary() { return LOCOMAN_BINARY; }
 
@@ -47,7 +39,7 @@ replay::ControllerRegistry registry() {
 /// outcome (0 or 1), which does not matter here: its log must be complete.
 void runMission(const std::string& mission, const std::string& args, const fs::path& dir) {
   std::string out;
-  const int rc = run(binary() + " run " + mission + " " + args + " --out " + dir.string(), out);
+  const int rc = runCommand(binary() + " run " + mission + " " + args + " --out " + dir.string(), out);
   ASSERT_TRUE(rc == 0 || rc == 1) << out;
   ASSERT_TRUE(fs::exists(dir / "run.lmlog")) << out;
 }
@@ -72,7 +64,7 @@ void expectDeterministicAndVerified(const std::string& mission, const std::strin
   ASSERT_GT(first.size(), 10000u);
   EXPECT_TRUE(first == readFile(d / "a" / "run.lmlog")) << mission << ": the two runs' logs differ";
   std::string out;
-  ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
+  ASSERT_EQ(runCommand(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
   // A line of its own (under ASan the output also holds the sanitizer's one-time swapcontext warning).
   EXPECT_NE(("\n" + out).find("\n" + std::to_string(summaryTicks(d / "a")) + " cycles replayed, identical\n"),
             std::string::npos)
@@ -184,7 +176,7 @@ TEST_F(DefaultMission, ReplayNeedsNoConfigFileOnDisk) {
   // From a folder without config/: every text must come from the header.
   const fs::path elsewhere = tempDir("elsewhere");
   std::string out;
-  ASSERT_EQ(run("cd " + elsewhere.string() + " && " + binary() + " replay " + fs::absolute(log()).string() + " --verify",
+  ASSERT_EQ(runCommand("cd " + elsewhere.string() + " && " + binary() + " replay " + fs::absolute(log()).string() + " --verify",
                 out),
             0)
       << out;
@@ -315,7 +307,7 @@ TEST(ReplayMissions, ASetGainChangeAndDiffFindTheFirstChangedOutput) {
   ASSERT_TRUE(a.hasCycle(first));
   EXPECT_GT(first, 0u);  // the MPC does not run during the stand-up
   std::string out;
-  ASSERT_EQ(run(binary() + " diff " + (d / "a" / "run.lmlog").string() + " " + (d / "b" / "run.lmlog").string(), out),
+  ASSERT_EQ(runCommand(binary() + " diff " + (d / "a" / "run.lmlog").string() + " " + (d / "b" / "run.lmlog").string(), out),
             1)
       << out;
   EXPECT_NE(out.find("header: config 'mpc' differs"), std::string::npos) << out;
@@ -360,7 +352,7 @@ TEST(ReplayMissions, ARunStoppedBySigintClosesItsLog) {
   const fs::path d = tempDir("sigint");
   std::string out;
   // In real time the default mission takes 20 s; SIGINT after 2 s ends it after the current cycle.
-  const int rc = run("timeout --preserve-status -s INT 2 " + binary() +
+  const int rc = runCommand("timeout --preserve-status -s INT 2 " + binary() +
                          " run config/missions/default.yaml --realtime --out " + d.string(),
                      out);
   EXPECT_EQ(rc, 1) << out;  // the mission did not finish

@@ -27,18 +27,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "locoman_replay_runs" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return test::freshTempDir("locoman_replay_runs", name); }
 
-
-using locoman::test::readFile;
-
-/// Runs a shell command; returns its exit status and its output.
-int run(const std::string& cmd, std::string& out) { return locoman::test::runCommand(cmd, out); }
+using test::readFile;
+using test::runCommand;
 
 replay::ControllerRegistry registry() {
   replay::ControllerRegistry r;
@@ -153,12 +145,12 @@ TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
   // 1.6 s ends before the walk's metrics window: exit 1 (run failed, README), its outputs complete.
   const std::string walk = binary() + " walk --seconds 1.6 --vx 0.3 ";
   std::string out;
-  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 1) << out;
+  ASSERT_EQ(runCommand(walk + "--out " + (d / "a").string(), out), 1) << out;
   fs::copy_file(d / "a" / "run.lmlog", d / "first.lmlog");
-  ASSERT_EQ(run(walk + "--out " + (d / "a").string(), out), 1) << out;
+  ASSERT_EQ(runCommand(walk + "--out " + (d / "a").string(), out), 1) << out;
   EXPECT_EQ(readFile(d / "first.lmlog"), readFile(d / "a" / "run.lmlog"));
 
-  ASSERT_EQ(run(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
+  ASSERT_EQ(runCommand(binary() + " replay " + (d / "a" / "run.lmlog").string() + " --verify", out), 0) << out;
   EXPECT_EQ(out, "1600 cycles replayed, identical\n");
   {
     // The walking controller's state is in its snapshots (CoreController::visitState).
@@ -173,7 +165,7 @@ TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
   ASSERT_NE(mpc.find(from), std::string::npos);
   mpc.replace(mpc.find(from), from.size(), "force_weight: 2.0e-5");
   std::ofstream((d / "mpc.yaml").string()) << mpc;
-  ASSERT_EQ(run(walk + "--mpc " + (d / "mpc.yaml").string() + " --out " + (d / "b").string(), out), 1) << out;
+  ASSERT_EQ(runCommand(walk + "--mpc " + (d / "mpc.yaml").string() + " --out " + (d / "b").string(), out), 1) << out;
 
   // Ground truth from the two logs directly: the first cycle whose output hash differs.
   const replay::RunLogReader a((d / "a" / "run.lmlog").string()), b((d / "b" / "run.lmlog").string());
@@ -181,7 +173,7 @@ TEST(ReplayRuns, WalkCliLogsVerifyAndDiffFindsTheFirstChangedOutput) {
   while (a.hasCycle(first) && a.outputHash(first) == b.outputHash(first)) ++first;
   // The MPC first runs when balancing starts (after stand_up_s = 1 s): before, the gain cannot matter.
   EXPECT_EQ(first, 1000u);
-  ASSERT_EQ(run(binary() + " diff " + (d / "a" / "run.lmlog").string() + " " + (d / "b" / "run.lmlog").string(), out),
+  ASSERT_EQ(runCommand(binary() + " diff " + (d / "a" / "run.lmlog").string() + " " + (d / "b" / "run.lmlog").string(), out),
             1)
       << out;
   EXPECT_NE(out.find("header: config 'mpc' differs"), std::string::npos) << out;
@@ -202,7 +194,7 @@ TEST(ReplayRuns, DamagedStandLogReplaysUpToItsLastGoodCycle) {
     const replay::RunLogReader log((d / "cut.lmlog").string());
     ASSERT_TRUE(log.damaged());
     std::string out;
-    ASSERT_EQ(run(binary() + " replay " + (d / "cut.lmlog").string() + " --verify", out), 0) << out;
+    ASSERT_EQ(runCommand(binary() + " replay " + (d / "cut.lmlog").string() + " --verify", out), 0) << out;
     EXPECT_NE(out.find("read up to cycle " + std::to_string(log.lastCycle()) + ", the last good one"),
               std::string::npos)
         << out;
@@ -221,7 +213,7 @@ TEST(ReplayRuns, ARunStoppedBySigintClosesItsLog) {
   const fs::path d = tempDir("sigint");
   std::string out;
   // SIGINT after 3 s of a 10-minute run: the run ends after the current cycle.
-  const int rc = run("timeout --preserve-status -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
+  const int rc = runCommand("timeout --preserve-status -s INT 3 " + binary() + " stand --seconds 600 --out " + d.string(), out);
   EXPECT_EQ(rc, 1) << out;  // run failed (exit 1): it did not run its time
   const replay::RunLogReader log((d / "run.lmlog").string());
   EXPECT_FALSE(log.damaged()) << log.damage();
@@ -236,7 +228,7 @@ TEST(ReplayRuns, ExportWritesEveryCycle) {
   const fs::path d = tempDir("export");
   sim::runStandScenario(standOptions(d / "run.lmlog"));
   std::string out;
-  ASSERT_EQ(run(binary() + " export " + (d / "run.lmlog").string() + " --csv " + (d / "run.csv").string(), out), 0)
+  ASSERT_EQ(runCommand(binary() + " export " + (d / "run.lmlog").string() + " --csv " + (d / "run.csv").string(), out), 0)
       << out;
   std::ifstream csv((d / "run.csv").string());
   std::string header, line;
@@ -246,7 +238,7 @@ TEST(ReplayRuns, ExportWritesEveryCycle) {
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 2500);
-  ASSERT_EQ(run(binary() + " export " + (d / "run.lmlog").string() + " --candump " + (d / "can.log").string(), out), 0)
+  ASSERT_EQ(runCommand(binary() + " export " + (d / "run.lmlog").string() + " --candump " + (d / "can.log").string(), out), 0)
       << out;
   // Every tick the arm driver sends one frame and (after the first) gets one reply.
   const std::string can = readFile(d / "can.log");

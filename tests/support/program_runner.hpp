@@ -2,12 +2,14 @@
 /// @file
 /// Running the program under test from a test: a shell command's exit code
 /// and output, this build's `locoman` (LOCOMAN_BINARY, set per test target by
-/// CMakeLists.txt), whole files, and values of the run summary's JSON.
+/// CMakeLists.txt), fresh temporary directories, whole files, and values of
+/// the run summary's JSON.
 
 #include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -45,6 +47,14 @@ inline int runCommand(const std::string& cmd, std::string& output) {
 /// Runs this build's locoman with `args` (shell words).
 inline CommandResult runLocoman(const std::string& args) { return runCommand(std::string(LOCOMAN_BINARY) + " " + args); }
 #endif
+
+/// An empty directory <temp>/<suite>/<name> (removed and made again).
+inline std::filesystem::path freshTempDir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / suite / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 
 /// The file's bytes; empty if it cannot be read.
 inline std::string readFile(const std::string& path) {
