@@ -1,133 +1,256 @@
 #include "locoman/config/config_node.hpp"
 
 #include <cmath>
-#include <map>
 #include <sstream>
+#include <unordered_map>
 #include <vector>
 
 #include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/yaml.h>
 
 #include "locoman/core/error.hpp"
 #include "locoman/core/input_file.hpp"
 
 namespace locoman {
+
+struct ConfigNode::Value {
+  enum class Kind { kNull, kScalar, kSequence, kMap };
+  Kind kind = Kind::kNull;
+  int line = 0;  ///< 1-based; 0 for a node an override created
+  YAML::EmitterStyle::value style = YAML::EmitterStyle::Default;  ///< lists and mappings (flow or block)
+  std::string text;                ///< a scalar's text, as yaml-cpp read it
+  std::string tag;                 ///< an explicit tag (`!name`), kept only to write the tree back
+  std::vector<std::string> keys;   ///< a mapping's keys, in file order
+  std::vector<int> key_lines;      ///< the line of each key
+  std::vector<std::pair<std::size_t, std::string>> key_tags;  ///< (key index, tag) of keys with an explicit tag
+  std::vector<Value> items;        ///< list elements, or the value of each key
+  /// This node, as a list element or a key's value, was read by a loader.
+  mutable bool read = false;
+};
+
+struct ConfigNode::State {
+  std::string file;
+  Value root;
+  /// Key path ("phases[2].lift_time_s") -> "--set phases.2.lift_time_s=..." for overridden nodes.
+  std::vector<std::pair<std::string, std::string>> overridden;
+};
+
 namespace {
 
-/// Walks the YAML event stream once before the document is built: rejects
-/// duplicate mapping keys (yaml-cpp silently keeps one of them), nesting
-/// deeper than kMaxConfigDepth (before the recursive parser goes there) and
-/// a second document in the same file, and aliases.
-class StrictYamlCheck final : public YAML::EventHandler {
+using Value = ConfigNode::Value;
+using Kind = ConfigNode::Value::Kind;
+
+/// Builds the tree from yaml-cpp's event stream, the one pass over the text.
+/// On the way it rejects duplicate mapping keys (naming the first line),
+/// keys that are not scalars, nesting deeper than kMaxDepth (before the
+/// recursive parser goes there) and aliases. A file's first such problem
+/// throws at once; with `deferred` (an override's value, whose syntax error
+/// should be named first), the builder stops building and `deferredProblem()`
+/// holds it once the parser has read the whole text.
+class TreeBuilder final : public YAML::EventHandler {
  public:
-  explicit StrictYamlCheck(const std::string& file) : file_(file) {}
+  TreeBuilder(const std::string& file, Value& root, bool deferred = false)
+      : file_(file), root_(root), deferred_(deferred) {}
+
+  const std::string& deferredProblem() const { return problem_; }
 
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { value(mark, "~", false); }
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override {
+    if (problem_.empty()) scalar(mark, nullptr, "");
+  }
   // An alias repeats a node without copying it: a few kB could stand for an
   // exponentially large document (every loader walks the tree), so none.
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
-    throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": YAML aliases (*name) are not supported");
+    if (problem_.empty()) refuse(at(mark) + ": YAML aliases (*name) are not supported");
   }
-  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string& v) override {
-    value(mark, v, true);
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t, const std::string& v) override {
+    if (problem_.empty()) scalar(mark, &v, tag);
   }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    open(mark, false);
+  void OnSequenceStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t,
+                       YAML::EmitterStyle::value style) override {
+    if (problem_.empty()) open(mark, Kind::kSequence, style, tag);
   }
-  void OnSequenceEnd() override { frames_.pop_back(); }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    open(mark, true);
+  void OnSequenceEnd() override {
+    if (problem_.empty()) frames_.pop_back();
   }
-  void OnMapEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t,
+                  YAML::EmitterStyle::value style) override {
+    if (problem_.empty()) open(mark, Kind::kMap, style, tag);
+  }
+  void OnMapEnd() override {
+    if (problem_.empty()) frames_.pop_back();
+  }
 
  private:
   struct Frame {
-    bool map = false;
-    bool expect_key = true;        // maps alternate key, value
-    std::string path;              // key path of this node ("" at the top)
-    std::string key;               // the key whose value comes next (maps)
-    std::size_t index = 0;         // next element (sequences)
-    std::map<std::string, int> key_lines;
+    Value* node = nullptr;
+    bool expect_key = true;  // maps alternate key, value
+    std::unordered_map<std::string, int> key_lines;  // a long mapping's keys -> line
   };
 
-  std::string childPath(Frame& f) {
-    if (f.map) return f.path.empty() ? f.key : f.path + "." + f.key;
-    return f.path + "[" + std::to_string(f.index++) + "]";
+  // The line of an earlier key of the innermost mapping equal to its last
+  // key, or 0. Short mappings are scanned; long ones use a hash index, so a
+  // mapping of many keys costs linear time.
+  static int earlierKeyLine(Frame& f) {
+    const std::vector<std::string>& keys = f.node->keys;
+    const std::size_t earlier = keys.size() - 1;
+    constexpr std::size_t kScanUpTo = 16;
+    if (earlier < kScanUpTo) {
+      for (std::size_t i = 0; i < earlier; ++i)
+        if (keys[i] == keys.back()) return f.node->key_lines[i];
+      return 0;
+    }
+    if (f.key_lines.empty())
+      for (std::size_t i = 0; i < earlier; ++i) f.key_lines.emplace(keys[i], f.node->key_lines[i]);
+    const auto [it, inserted] = f.key_lines.emplace(keys.back(), f.node->key_lines.back());
+    return inserted ? 0 : it->second;
   }
 
-  // A scalar, null or alias: a key or a value of the enclosing node.
-  void value(const YAML::Mark& mark, const std::string& text, bool scalar) {
-    if (frames_.empty()) return;
-    Frame& f = frames_.back();
-    if (!f.map) {
-      ++f.index;
+  // Key path of the node the innermost frame takes next ("a.b[2].c"), for messages.
+  std::string nextPath() const {
+    std::string path;
+    for (const Frame& f : frames_) {
+      if (f.node->kind == Kind::kMap) {
+        if (f.node->keys.empty()) break;
+        path += (path.empty() ? "" : ".") + f.node->keys.back();
+      } else {
+        path += "[" + std::to_string(f.node->items.size() - (&f == &frames_.back() ? 0 : 1)) + "]";
+      }
+    }
+    return path;
+  }
+
+  std::string at(const YAML::Mark& mark) const { return file_ + ":" + std::to_string(mark.line + 1); }
+
+  // "?" (plain) and "!" (quoted) are no tags; yaml-cpp writes no others back either.
+  static bool isTag(const std::string& tag) { return !tag.empty() && tag != "?" && tag != "!"; }
+  static void keepTag(Value& v, const std::string& tag) {
+    if (isTag(tag)) v.tag = tag;
+  }
+
+  // A problem: thrown, or (deferred) kept, after which every event is ignored.
+  void refuse(std::string message) {
+    if (!deferred_) throw Error(message);
+    problem_ = std::move(message);
+  }
+
+  // Where the next node goes: the document's root, a list element or a key's value.
+  Value& place(const YAML::Mark& mark) {
+    Value* v = &root_;
+    if (!frames_.empty()) {
+      Value& parent = *frames_.back().node;
+      if (parent.kind == Kind::kMap) frames_.back().expect_key = true;
+      parent.items.emplace_back();
+      v = &parent.items.back();
+    }
+    v->line = mark.line + 1;
+    return *v;
+  }
+
+  // A scalar (text) or null (nullptr): a key or a value of the enclosing node.
+  void scalar(const YAML::Mark& mark, const std::string* text, const std::string& tag) {
+    if (!frames_.empty() && frames_.back().node->kind == Kind::kMap && frames_.back().expect_key) {
+      Frame& f = frames_.back();
+      const int line = mark.line + 1;
+      f.node->keys.push_back(text ? *text : "~");  // before any message: it names the key's path
+      if (!text) return refuse(at(mark) + ": key '" + nextPath() + "': a key must be a plain name, not empty");
+      f.node->key_lines.push_back(line);
+      if (isTag(tag)) f.node->key_tags.emplace_back(f.node->keys.size() - 1, tag);
+      if (const int first = earlierKeyLine(f))
+        return refuse(at(mark) + ": key '" + nextPath() + "': duplicate key (first at line " +
+                    std::to_string(first) + ")");
+      f.expect_key = false;
       return;
     }
-    if (f.expect_key) {
-      f.expect_key = false;
-      f.key = text;
-      const int line = mark.line + 1;
-      if (!scalar)
-        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': a key must be a plain name, not empty");
-      const auto [it, inserted] = f.key_lines.emplace(text, line);
-      if (!inserted)
-        throw Error(file_ + ":" + std::to_string(line) + ": key '" + childPath(f) + "': duplicate key (first at line " +
-                    std::to_string(it->second) + ")");
-    } else {
-      f.expect_key = true;
+    Value& v = place(mark);
+    keepTag(v, tag);
+    if (text) {
+      v.kind = Kind::kScalar;
+      v.text = *text;
     }
   }
 
   // A mapping or sequence starts: the value (or, rarely, a complex key) of the enclosing node.
-  void open(const YAML::Mark& mark, bool map) {
-    std::string path;
-    if (!frames_.empty()) {
-      Frame& f = frames_.back();
-      if (f.map && f.expect_key) {
-        throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": key '" + (f.path.empty() ? "" : f.path + ".") +
-                    "?': a key must be a plain name, not a list or mapping");
-      } else {
-        path = childPath(f);
-        if (f.map) f.expect_key = true;
-      }
+  void open(const YAML::Mark& mark, Kind kind, YAML::EmitterStyle::value style, const std::string& tag) {
+    if (!frames_.empty() && frames_.back().node->kind == Kind::kMap && frames_.back().expect_key) {
+      const std::string parent = nextPathOfParent();
+      return refuse(at(mark) + ": key '" + (parent.empty() ? "" : parent + ".") +
+                  "?': a key must be a plain name, not a list or mapping");
     }
+    const std::string path_if_too_deep = frames_.size() >= ConfigNode::kMaxDepth ? nextPath() : "";
     if (frames_.size() >= ConfigNode::kMaxDepth)
-      throw Error(file_ + ":" + std::to_string(mark.line + 1) + ": key '" + path + "': nested deeper than " +
+      return refuse(at(mark) + ": key '" + path_if_too_deep + "': nested deeper than " +
                   std::to_string(ConfigNode::kMaxDepth) + " levels");
-    Frame n;
-    n.map = map;
-    n.path = path;
-    frames_.push_back(std::move(n));
+    Value& v = place(mark);
+    keepTag(v, tag);
+    v.kind = kind;
+    v.style = style;
+    Frame f;
+    f.node = &v;
+    frames_.push_back(std::move(f));
+  }
+
+  // Key path of the innermost open node itself.
+  std::string nextPathOfParent() const {
+    std::string path;
+    for (std::size_t k = 0; k + 1 < frames_.size(); ++k) {
+      const Value& n = *frames_[k].node;
+      if (n.kind == Kind::kMap)
+        path += (path.empty() ? "" : ".") + n.keys.back();
+      else
+        path += "[" + std::to_string(n.items.size() - 1) + "]";
+    }
+    return path;
   }
 
   const std::string& file_;
+  Value& root_;
+  const bool deferred_;
+  std::string problem_;  // the deferred problem
   std::vector<Frame> frames_;
 };
 
-YAML::Node parseStrict(const std::string& text, const std::string& source_name) {
+// Parses one YAML document into `root` (a Null root for text without one).
+// `where_name` names the text in messages; `deferred`: see TreeBuilder.
+void parseTree(const std::string& text, const std::string& where_name, Value& root, bool deferred = false) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  TreeBuilder builder(where_name, root, deferred);
+  if (parser.HandleNextDocument(builder)) {
+    if (!builder.deferredProblem().empty()) throw Error(builder.deferredProblem());
+    Value scratch;  // a second document is read (and checked) only to be refused
+    TreeBuilder second(where_name, scratch);
+    if (parser.HandleNextDocument(second))
+      throw Error(where_name + ": more than one YAML document ('---'); a configuration file holds one");
+  }
+}
+
+void parseStrict(const std::string& text, const std::string& source_name, Value& root) {
   if (text.size() > kMaxConfigFileBytes)
     throw Error(source_name + ": " + std::to_string(text.size()) + " bytes of YAML is larger than the limit of " +
                 std::to_string(kMaxConfigFileBytes) + " bytes");
   try {
-    std::istringstream in(text);
-    YAML::Parser parser(in);
-    StrictYamlCheck check(source_name);
-    if (parser.HandleNextDocument(check) && parser.HandleNextDocument(check))
-      throw Error(source_name + ": more than one YAML document ('---'); a configuration file holds one");
-    return YAML::Load(text);
+    parseTree(text, source_name, root);
   } catch (const YAML::Exception& e) {
     throw Error(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
 }
 
-int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
-
-std::string scalarText(const YAML::Node& n) {
-  if (n.IsScalar()) return n.Scalar();
-  if (n.IsSequence()) return "a list";
-  if (n.IsMap()) return "a mapping";
+std::string scalarText(const Value& n) {
+  switch (n.kind) {
+    case Kind::kScalar: return n.text;
+    case Kind::kSequence: return "a list";
+    case Kind::kMap: return "a mapping";
+    case Kind::kNull: break;
+  }
   return "nothing";
+}
+
+// A scalar's value through yaml-cpp's own decoder (the YAML number forms, .inf, ...).
+template <typename T>
+bool decodeScalar(const Value& n, T& out) {
+  return n.kind == Kind::kScalar && YAML::convert<T>::decode(YAML::Node(n.text), out);
 }
 
 std::string numText(double v) {
@@ -138,8 +261,8 @@ std::string numText(double v) {
 
 }  // namespace
 
-ConfigNode::ConfigNode(YAML::Node node, std::shared_ptr<State> state, std::string path)
-    : node_(std::move(node)), state_(std::move(state)), path_(std::move(path)) {}
+ConfigNode::ConfigNode(const Value* node, std::shared_ptr<State> state, std::string path)
+    : node_(node), state_(std::move(state)), path_(std::move(path)) {}
 
 ConfigNode ConfigNode::loadFile(const std::string& path) {
   return loadString(readInputFile(path, kMaxConfigFileBytes, "configuration file"), path);
@@ -148,19 +271,22 @@ ConfigNode ConfigNode::loadFile(const std::string& path) {
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& source_name) {
   auto state = std::make_shared<State>();
   state->file = source_name;
-  YAML::Node root = parseStrict(text, source_name);
-  if (!root.IsMap()) throw Error(source_name + ":1: expected a mapping at the top level");
-  return ConfigNode(root, state, "");
+  parseStrict(text, source_name, state->root);
+  if (state->root.kind != Kind::kMap) throw Error(source_name + ":1: expected a mapping at the top level");
+  const Value* root = &state->root;
+  return ConfigNode(root, std::move(state), "");
 }
 
-int ConfigNode::line() const { return lineOf(node_); }
+const std::string& ConfigNode::file() const { return state_->file; }
+
+int ConfigNode::line() const { return node_->line; }
 
 std::string ConfigNode::keyPath(const std::string& key) const {
   if (key.empty()) return path_;
   return path_.empty() ? key : path_ + "." + key;
 }
 
-std::string ConfigNode::locate(const YAML::Node& n, const std::string& full_path) const {
+std::string ConfigNode::locate(int line, const std::string& full_path) const {
   // The longest overridden path that is full_path or one of its parents.
   const std::string* origin = nullptr;
   std::size_t best = 0;
@@ -174,72 +300,68 @@ std::string ConfigNode::locate(const YAML::Node& n, const std::string& full_path
     }
   }
   if (origin) return state_->file + " (" + *origin + ")";
-  return state_->file + ":" + std::to_string(lineOf(n));
+  return state_->file + ":" + std::to_string(line);
+}
+
+const Value* ConfigNode::find(const std::string& key) const {
+  if (node_->kind != Kind::kMap) return nullptr;
+  for (std::size_t i = 0; i < node_->keys.size(); ++i)
+    if (node_->keys[i] == key) return &node_->items[i];
+  return nullptr;
 }
 
 std::string ConfigNode::where(const std::string& key) const {
-  // reset() rebinds; Node::operator= would write into the tree.
-  YAML::Node n;
-  n.reset(node_);
-  if (!key.empty() && node_.IsMap() && node_[key]) n.reset(node_[key]);
-  return locate(n, keyPath(key)) + ": key '" + keyPath(key) + "': ";
+  const Value* n = key.empty() ? nullptr : find(key);
+  return locate(n ? n->line : node_->line, keyPath(key)) + ": key '" + keyPath(key) + "': ";
 }
 
 void ConfigNode::fail(const std::string& key, const std::string& message) const {
   throw Error(where(key) + message);
 }
 
-void ConfigNode::markRead(const std::string& full_path) const { state_->read_paths.insert(full_path); }
+bool ConfigNode::has(const std::string& key) const { return find(key) != nullptr; }
 
-bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+bool ConfigNode::isMap() const { return node_->kind == Kind::kMap; }
+bool ConfigNode::isSequence() const { return node_->kind == Kind::kSequence; }
 
-bool ConfigNode::isMap() const { return node_.IsMap(); }
-bool ConfigNode::isSequence() const { return node_.IsSequence(); }
-
-YAML::Node ConfigNode::require(const std::string& key) const {
-  if (!node_.IsMap()) fail("", "expected a mapping");
-  YAML::Node n = node_[key];
+const Value& ConfigNode::require(const std::string& key) const {
+  if (node_->kind != Kind::kMap) fail("", "expected a mapping");
+  const Value* n = find(key);
   if (!n) fail(key, "missing required key");
-  markRead(keyPath(key));
-  return n;
+  n->read = true;
+  return *n;
 }
 
 ConfigNode ConfigNode::child(const std::string& key) const {
-  YAML::Node n = require(key);
-  if (!n.IsMap() && !n.IsSequence()) fail(key, "expected a mapping or a list, got '" + scalarText(n) + "'");
-  return ConfigNode(n, state_, keyPath(key));
+  const Value& n = require(key);
+  if (n.kind != Kind::kMap && n.kind != Kind::kSequence)
+    fail(key, "expected a mapping or a list, got '" + scalarText(n) + "'");
+  return ConfigNode(&n, state_, keyPath(key));
 }
 
 std::vector<ConfigNode> ConfigNode::elements() const {
-  if (!node_.IsSequence()) fail("", "expected a list");
+  if (node_->kind != Kind::kSequence) fail("", "expected a list");
   std::vector<ConfigNode> out;
-  for (std::size_t i = 0; i < node_.size(); ++i) {
-    const std::string p = path_ + "[" + std::to_string(i) + "]";
-    markRead(p);
-    out.push_back(ConfigNode(node_[i], state_, p));
+  out.reserve(node_->items.size());
+  for (std::size_t i = 0; i < node_->items.size(); ++i) {
+    node_->items[i].read = true;
+    out.push_back(ConfigNode(&node_->items[i], state_, path_ + "[" + std::to_string(i) + "]"));
   }
   return out;
 }
 
 std::vector<std::string> ConfigNode::keys() const {
-  if (!node_.IsMap()) fail("", "expected a mapping");
-  std::vector<std::string> out;
-  for (auto it = node_.begin(); it != node_.end(); ++it) {
-    out.push_back(it->first.as<std::string>());
-    markRead(keyPath(out.back()));
-  }
-  return out;
+  if (node_->kind != Kind::kMap) fail("", "expected a mapping");
+  for (const Value& v : node_->items) v.read = true;
+  return node_->keys;
 }
 
-static double parseNumber(const ConfigNode& self, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) self.fail(key, "expected a number, got " + scalarText(n));
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v)) self.fail(key, "expected a finite number, got '" + n.Scalar() + "'");
-    return v;
-  } catch (const YAML::Exception&) {
-    self.fail(key, "expected a number, got '" + n.Scalar() + "'");
-  }
+static double parseNumber(const ConfigNode& self, const Value& n, const std::string& key) {
+  if (n.kind != Kind::kScalar) self.fail(key, "expected a number, got " + scalarText(n));
+  double v = 0.0;
+  if (!decodeScalar(n, v)) self.fail(key, "expected a number, got '" + n.text + "'");
+  if (!std::isfinite(v)) self.fail(key, "expected a finite number, got '" + n.text + "'");
+  return v;
 }
 
 double ConfigNode::getDouble(const std::string& key, double min, double max) const {
@@ -261,14 +383,10 @@ double ConfigNode::getDouble(const std::string& key, double min, double max, dou
 }
 
 int ConfigNode::getInt(const std::string& key, int min, int max) const {
-  YAML::Node n = require(key);
-  if (!n.IsScalar()) fail(key, "expected an integer, got " + scalarText(n));
+  const Value& n = require(key);
+  if (n.kind != Kind::kScalar) fail(key, "expected an integer, got " + scalarText(n));
   int v = 0;
-  try {
-    v = n.as<int>();
-  } catch (const YAML::Exception&) {
-    fail(key, "expected an integer, got '" + n.Scalar() + "'");
-  }
+  if (!decodeScalar(n, v)) fail(key, "expected an integer, got '" + n.text + "'");
   if (v < min || v > max)
     fail(key, "value " + std::to_string(v) + " out of range [" + std::to_string(min) + ", " +
                   std::to_string(max) + "]");
@@ -280,12 +398,11 @@ int ConfigNode::getInt(const std::string& key, int min, int max, int fallback) c
 }
 
 bool ConfigNode::getBool(const std::string& key) const {
-  YAML::Node n = require(key);
-  if (!n.IsScalar()) fail(key, "expected true or false, got " + scalarText(n));
-  const std::string& s = n.Scalar();
-  if (s == "true") return true;
-  if (s == "false") return false;
-  fail(key, "expected true or false, got '" + s + "'");
+  const Value& n = require(key);
+  if (n.kind != Kind::kScalar) fail(key, "expected true or false, got " + scalarText(n));
+  if (n.text == "true") return true;
+  if (n.text == "false") return false;
+  fail(key, "expected true or false, got '" + n.text + "'");
 }
 
 bool ConfigNode::getBool(const std::string& key, bool fallback) const {
@@ -293,9 +410,9 @@ bool ConfigNode::getBool(const std::string& key, bool fallback) const {
 }
 
 std::string ConfigNode::getString(const std::string& key) const {
-  YAML::Node n = require(key);
-  if (!n.IsScalar()) fail(key, "expected a string, got " + scalarText(n));
-  return n.Scalar();
+  const Value& n = require(key);
+  if (n.kind != Kind::kScalar) fail(key, "expected a string, got " + scalarText(n));
+  return n.text;
 }
 
 std::string ConfigNode::getString(const std::string& key, const std::string& fallback) const {
@@ -313,14 +430,14 @@ std::string ConfigNode::getEnum(const std::string& key, const std::vector<std::s
 
 std::vector<double> ConfigNode::getDoubleList(const std::string& key, int size, double min,
                                               double max) const {
-  YAML::Node n = require(key);
-  if (!n.IsSequence()) fail(key, "expected a list of numbers, got " + scalarText(n));
-  if (size >= 0 && static_cast<int>(n.size()) != size)
-    fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.size()));
-  if (size < 0 && n.size() == 0) fail(key, "expected at least one number");
+  const Value& n = require(key);
+  if (n.kind != Kind::kSequence) fail(key, "expected a list of numbers, got " + scalarText(n));
+  if (size >= 0 && static_cast<int>(n.items.size()) != size)
+    fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(n.items.size()));
+  if (size < 0 && n.items.empty()) fail(key, "expected at least one number");
   std::vector<double> out;
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    const double v = parseNumber(*this, n[i], key);
+  for (std::size_t i = 0; i < n.items.size(); ++i) {
+    const double v = parseNumber(*this, n.items[i], key);
     if (v < min || v > max)
       fail(key, "element " + std::to_string(i) + " = " + numText(v) + " out of range [" + numText(min) +
                     ", " + numText(max) + "]");
@@ -335,35 +452,32 @@ Vec3 ConfigNode::getVec3(const std::string& key, double min, double max) const {
 }
 
 double ConfigNode::asDouble(double min, double max) const {
-  const double v = parseNumber(*this, node_, "");
+  const double v = parseNumber(*this, *node_, "");
   if (v < min || v > max)
     fail("", "value " + numText(v) + " out of range [" + numText(min) + ", " + numText(max) + "]");
   return v;
 }
 
-void ConfigNode::collectUnread(const YAML::Node& node, const std::string& path,
+void ConfigNode::collectUnread(const Value& node, const std::string& path,
                                std::vector<std::pair<std::string, std::string>>& out) const {
-  if (node.IsMap()) {
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
-      const std::string p = path.empty() ? key : path + "." + key;
-      if (!state_->read_paths.count(p)) {
-        out.emplace_back(p, locate(it->first, p) + ": key '" + p + "': unknown key");
+  if (node.kind == Kind::kMap) {
+    for (std::size_t i = 0; i < node.keys.size(); ++i) {
+      const std::string p = path.empty() ? node.keys[i] : path + "." + node.keys[i];
+      if (!node.items[i].read) {
+        out.emplace_back(p, locate(node.key_lines[i], p) + ": key '" + p + "': unknown key");
         continue;
       }
-      collectUnread(it->second, p, out);
+      collectUnread(node.items[i], p, out);
     }
-  } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const std::string p = path + "[" + std::to_string(i) + "]";
-      if (state_->read_paths.count(p)) collectUnread(node[i], p, out);
-    }
+  } else if (node.kind == Kind::kSequence) {
+    for (std::size_t i = 0; i < node.items.size(); ++i)
+      if (node.items[i].read) collectUnread(node.items[i], path + "[" + std::to_string(i) + "]", out);
   }
 }
 
 std::vector<std::pair<std::string, std::string>> ConfigNode::unknownKeys() const {
   std::vector<std::pair<std::string, std::string>> out;
-  collectUnread(node_, path_, out);
+  collectUnread(*node_, path_, out);
   return out;
 }
 
@@ -439,22 +553,67 @@ std::vector<ConfigOverride> overridesNotUnder(const std::vector<ConfigOverride>&
   return out;
 }
 
-ConfigNode ConfigNode::withOverrides(YAML::Node root, std::shared_ptr<State> state,
-                                     const std::vector<ConfigOverride>& overrides) {
+namespace {
+
+// Sets `node` (a mapping, or null: it becomes one) at `key` to `value`, adding the key if it is new;
+// returns the value now there.
+Value& setKey(Value& node, const std::string& key, Value value) {
+  node.kind = Kind::kMap;
+  for (std::size_t i = 0; i < node.keys.size(); ++i)
+    if (node.keys[i] == key) return node.items[i] = std::move(value);
+  node.keys.push_back(key);
+  node.key_lines.push_back(0);
+  node.items.push_back(std::move(value));
+  return node.items.back();
+}
+
+// Writes a tree with yaml-cpp's emitter, node by node as yaml-cpp writes its own nodes.
+void emit(YAML::Emitter& e, const Value& v) {
+  if (!v.tag.empty()) e << YAML::VerbatimTag(v.tag);
+  switch (v.kind) {
+    case Kind::kNull: e << YAML::Null; return;
+    case Kind::kScalar: e << v.text; return;
+    case Kind::kSequence:
+    case Kind::kMap: break;
+  }
+  if (v.style == YAML::EmitterStyle::Flow) e << YAML::Flow;
+  if (v.style == YAML::EmitterStyle::Block) e << YAML::Block;
+  if (v.kind == Kind::kSequence) {
+    e << YAML::BeginSeq;
+    for (const Value& item : v.items) emit(e, item);
+    e << YAML::EndSeq;
+    return;
+  }
+  e << YAML::BeginMap;
+  for (std::size_t i = 0; i < v.keys.size(); ++i) {
+    e << YAML::Key;
+    for (const auto& [index, tag] : v.key_tags)
+      if (index == i) e << YAML::VerbatimTag(tag);
+    e << v.keys[i] << YAML::Value;
+    emit(e, v.items[i]);
+  }
+  e << YAML::EndMap;
+}
+
+}  // namespace
+
+ConfigNode ConfigNode::withOverrides(std::shared_ptr<State> state, const std::vector<ConfigOverride>& overrides) {
   std::vector<std::string> problems;
   for (const auto& o : overrides) {
     const std::vector<std::string> parts = splitPath(o.path);
-    YAML::Node value;
+    const std::string origin = state->file + " (" + o.text() + ")";
+    Value value;
     try {
-      value = YAML::Load(o.value);
+      parseTree(o.value, origin, value, /*deferred=*/true);
     } catch (const YAML::Exception& e) {
-      problems.push_back(state->file + " (" + o.text() + "): value is not valid YAML: " + e.msg);
+      problems.push_back(origin + ": value is not valid YAML: " + e.msg);
+      continue;
+    } catch (const Error& e) {
+      problems.push_back(e.what());
       continue;
     }
-    // Walk to the parent of the last component; `cur.reset` rebinds without
-    // assigning into the tree (Node::operator= would overwrite the node).
-    YAML::Node cur;
-    cur.reset(root);
+    // Walk to the parent of the last component.
+    Value* cur = &state->root;
     std::string walked;     // dotted, as the user wrote it
     std::string key_path;   // ConfigNode form: a.b[2].c
     bool ok = true;
@@ -462,40 +621,43 @@ ConfigNode ConfigNode::withOverrides(YAML::Node root, std::shared_ptr<State> sta
       const std::string& part = parts[i];
       const bool last = i + 1 == parts.size();
       const std::string parent = walked.empty() ? "the top level" : "'" + walked + "'";
-      if (cur.IsSequence()) {
+      if (cur->kind == Kind::kSequence) {
         if (!isIndex(part)) {
-          problems.push_back(state->file + " (" + o.text() + "): " + parent + " is a list; '" + part +
-                             "' is not an index");
+          problems.push_back(origin + ": " + parent + " is a list; '" + part + "' is not an index");
           ok = false;
           break;
         }
         const std::size_t idx = std::stoul(part);
-        if (idx >= cur.size()) {
-          problems.push_back(state->file + " (" + o.text() + "): path '" +
-                             (walked.empty() ? part : walked + "." + part) + "' does not exist (" + parent +
-                             " has " + std::to_string(cur.size()) + " elements)");
+        if (idx >= cur->items.size()) {
+          problems.push_back(origin + ": path '" + (walked.empty() ? part : walked + "." + part) +
+                             "' does not exist (" + parent + " has " + std::to_string(cur->items.size()) +
+                             " elements)");
           ok = false;
           break;
         }
         key_path += "[" + part + "]";
-        if (last) {
-          cur[idx] = value;
-        } else {
-          YAML::Node next = cur[idx];
-          cur.reset(next);
-        }
-      } else if (cur.IsMap() || cur.IsNull()) {
+        if (last)
+          cur->items[idx] = std::move(value);
+        else
+          cur = &cur->items[idx];
+      } else if (cur->kind == Kind::kMap || cur->kind == Kind::kNull) {
         key_path += (key_path.empty() ? "" : ".") + part;
         if (last) {
-          cur[part] = value;
+          setKey(*cur, part, std::move(value));
         } else {
-          if (!cur[part]) cur[part] = YAML::Node(YAML::NodeType::Map);
-          YAML::Node next = cur[part];
-          cur.reset(next);
+          Value* next = nullptr;
+          for (std::size_t k = 0; k < cur->keys.size() && cur->kind == Kind::kMap; ++k)
+            if (cur->keys[k] == part) next = &cur->items[k];
+          if (!next) {
+            Value map;
+            map.kind = Kind::kMap;
+            next = &setKey(*cur, part, std::move(map));
+          }
+          cur = next;
         }
       } else {
-        problems.push_back(state->file + " (" + o.text() + "): path '" + walked + "." + part +
-                           "' does not exist ('" + walked + "' is a value, not a mapping or list)");
+        problems.push_back(origin + ": path '" + walked + "." + part + "' does not exist ('" + walked +
+                           "' is a value, not a mapping or list)");
         ok = false;
       }
       walked += (walked.empty() ? "" : ".") + part;
@@ -507,18 +669,17 @@ ConfigNode ConfigNode::withOverrides(YAML::Node root, std::shared_ptr<State> sta
     for (const auto& p : problems) msg += (msg.empty() ? "" : "\n") + p;
     throw Error(msg);
   }
-  return ConfigNode(root, state, "");
+  const Value* root = &state->root;
+  return ConfigNode(root, std::move(state), "");
 }
 
 ConfigNode ConfigNode::loadFile(const std::string& path, const std::vector<ConfigOverride>& overrides) {
-  ConfigNode n = loadFile(path);
-  return withOverrides(n.node_, n.state_, overrides);
+  return withOverrides(loadFile(path).state_, overrides);
 }
 
 ConfigNode ConfigNode::loadString(const std::string& text, const std::string& source_name,
                                   const std::vector<ConfigOverride>& overrides) {
-  ConfigNode n = loadString(text, source_name);
-  return withOverrides(n.node_, n.state_, overrides);
+  return withOverrides(loadString(text, source_name).state_, overrides);
 }
 
 std::string ConfigNode::textWithOverrides(const std::string& text, const std::string& source_name,
@@ -530,7 +691,7 @@ std::string ConfigNode::textWithOverrides(const std::string& text, const std::st
   for (char& c : head)
     if (c == '\n') c = ' ';
   YAML::Emitter e;
-  e << n.node_;
+  emit(e, *n.node_);
   return head + "\n" + e.c_str() + "\n";
 }
 

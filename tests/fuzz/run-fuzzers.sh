@@ -1,40 +1,74 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target of a fuzz build for a set time each.
+# Runs every libFuzzer target of a fuzz build.
 #   tests/fuzz/run-fuzzers.sh BUILD_DIR SECONDS [REPORT]
+# Each target runs until it has executed FUZZ_RUNS inputs (environment;
+# 0 or unset: no count limit) or for SECONDS, whichever comes first;
+# FUZZ_JOBS targets (default 1) run at the same time, one process each.
 # Seeds: tests/fuzz/corpus/<name>/ (read only); the growing corpus lives in
 # BUILD_DIR/corpus/<name>/, crash/leak/timeout inputs in BUILD_DIR/findings/.
-# Prints one line per target (executions, exec/s, corpus size) and appends
-# them to REPORT if given; exits 1 if any target found something.
+# Prints one line per target (executions, exec/s, corpus size, time) in
+# target order and appends them to REPORT if given; exits 1 if any target
+# found something.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:?build dir}
 seconds=${2:?seconds per target}
 report=${3:-}
+runs=${FUZZ_RUNS:-0}
+jobs=${FUZZ_JOBS:-1}
+case "$runs$jobs" in *[!0-9]*) echo "run-fuzzers: FUZZ_RUNS and FUZZ_JOBS must be whole numbers" >&2; exit 2 ;; esac
+[ "$jobs" -ge 1 ] || jobs=1
 shopt -s nullglob
 targets=("$build"/fuzz_*)
 if [ ${#targets[@]} -eq 0 ]; then echo "run-fuzzers: no fuzz_* targets in $build" >&2; exit 1; fi
 mkdir -p "$build/findings"
-status=0
-for t in "${targets[@]}"; do
-  name=${t##*/fuzz_}
-  seeds=tests/fuzz/corpus/$name
-  work=$build/corpus/$name
+
+# One target; its report line goes to findings/<name>.line, its exit status
+# (0 no finding, 1 finding) is the function's.
+run_one() {
+  local t=$1 name=${1##*/fuzz_}
+  local seeds=tests/fuzz/corpus/$name work=$build/corpus/$name log=$build/findings/$name.log
   mkdir -p "$work"
-  log=$build/findings/$name.log
+  local start=$SECONDS
   # -timeout: one input taking more than 10 s is a hang; -rss_limit_mb: a memory blow-up is a finding.
-  "$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "$t" -runs="$( [ "$runs" -gt 0 ] && echo "$runs" || echo -1 )" -max_total_time="$seconds" \
+       -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
        -artifact_prefix="$build/findings/$name-" "$work" "$seeds" >"$log" 2>&1
-  rc=$?
+  local rc=$? took=$((SECONDS - start))
+  local execs rate corpus
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   corpus=$(ls "$work" | wc -l)
   if [ $rc -ne 0 ]; then
-    status=1
-    line="fuzz_$name: FINDING (exit $rc) after ${execs:-?} executions, see $log"
+    echo "fuzz_$name: FINDING (exit $rc) after ${execs:-?} executions, see $log" >"$build/findings/$name.line"
     grep -m3 -E "ERROR|finding|Sanitizer|uncaught|terminate" "$log" >&2
-  else
-    line="fuzz_$name: ${execs:-?} executions in ${seconds} s (${rate:-?} exec/s), corpus $corpus, no finding"
+    return 1
   fi
+  echo "fuzz_$name: ${execs:-?} executions in ${took} s (${rate:-?} exec/s), corpus $corpus, no finding" \
+    >"$build/findings/$name.line"
+  return 0
+}
+
+status=0
+running=0
+for t in "${targets[@]}"; do
+  rm -f "$build/findings/${t##*/fuzz_}.line"
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  run_one "$t" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || status=1
+  running=$((running - 1))
+done
+
+for t in "${targets[@]}"; do
+  name=${t##*/fuzz_}
+  line=$(cat "$build/findings/$name.line" 2>/dev/null || echo "fuzz_$name: did not report (see $build/findings/$name.log)")
+  case "$line" in *"no finding") ;; *) status=1 ;; esac
   echo "$line"
   [ -n "$report" ] && echo "$line" >>"$report"
 done

@@ -19,14 +19,16 @@
 /// than kMaxConfigFileBytes (core/input_file.hpp). loadFile also rejects a
 /// folder, a missing or unreadable file, naming the path. Every loader of
 /// YAML in the project goes through here.
+///
+/// The text is parsed once: yaml-cpp's event parser feeds a builder that
+/// makes these checks and builds the tree the accessors read (keys in file
+/// order, each node's line, a read flag per key and list element for
+/// finish()). Numbers are converted by yaml-cpp's own scalar decoders.
 
 #include <memory>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "locoman/core/tick.hpp"
 #include "locoman/core/types.hpp"
@@ -122,29 +124,30 @@ class ConfigNode {
   /// "file:line: key 'a.b': " prefix for a key of this node, for loaders' own checks.
   std::string where(const std::string& key) const;
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
-  const std::string& file() const { return state_->file; }
+  const std::string& file() const;
   const std::string& path() const { return path_; }
   int line() const;
 
+  /// One node of the parsed tree (defined in config_node.cpp).
+  struct Value;
+
  private:
-  struct State {
-    std::string file;
-    std::set<std::string> read_paths;
-    /// Key path ("phases[2].lift_time_s") -> "--set phases.2.lift_time_s=..." for overridden nodes.
-    std::vector<std::pair<std::string, std::string>> overridden;
-  };
-  static ConfigNode withOverrides(YAML::Node root, std::shared_ptr<State> state,
-                                  const std::vector<ConfigOverride>& overrides);
-  /// "file:line" for a node, or "file (--set ...)" when `full_path` (or a parent) was overridden.
-  std::string locate(const YAML::Node& n, const std::string& full_path) const;
-  ConfigNode(YAML::Node node, std::shared_ptr<State> state, std::string path);
-  YAML::Node require(const std::string& key) const;
+  /// The file name, the tree, and which paths overrides replaced (shared by
+  /// every ConfigNode of one load).
+  struct State;
+  static ConfigNode withOverrides(std::shared_ptr<State> state, const std::vector<ConfigOverride>& overrides);
+  /// "file:line" for a node at `line`, or "file (--set ...)" when `full_path` (or a parent) was overridden.
+  std::string locate(int line, const std::string& full_path) const;
+  ConfigNode(const Value* node, std::shared_ptr<State> state, std::string path);
+  /// The value of a required key of this mapping, marked as read.
+  const Value& require(const std::string& key) const;
+  /// The value of `key` in this mapping, or nullptr.
+  const Value* find(const std::string& key) const;
   std::string keyPath(const std::string& key) const;
-  void markRead(const std::string& full_path) const;
-  void collectUnread(const YAML::Node& node, const std::string& path,
+  void collectUnread(const Value& node, const std::string& path,
                      std::vector<std::pair<std::string, std::string>>& out) const;
 
-  YAML::Node node_;
+  const Value* node_;
   std::shared_ptr<State> state_;
   std::string path_;
 };
