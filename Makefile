@@ -18,13 +18,21 @@ endif
 
 RUN_OUT ?= out/run
 
-# Fuzzing (libFuzzer, clang): `make fuzz` runs each target FUZZ_SECONDS,
-# `make test` each FUZZ_SMOKE_SECONDS. `make test SAN=1` runs the unit and
+# Fuzzing (libFuzzer, clang; docs/fuzzing.md). `make fuzz` runs each target
+# of the UBSan-only build until FUZZ_RUNS executions (at most FUZZ_SECONDS),
+# FUZZ_JOBS at a time, then each target of the ASan + UBSan build for
+# FUZZ_ASAN_SECONDS on the corpus that grew (every input of it runs under
+# ASan). `make test` runs the ASan build's targets FUZZ_SMOKE_SECONDS each.
+# `make test SAN=1` runs the unit and
 # integration tests only (no vcan: UML cannot run ASan binaries; no fuzz: the
 # fuzz build has its own sanitizers). CTEST_FLAGS="-LE slow" would leave out
 # the whole-walk tests (label slow); under ASan they take about 12 s, so they run.
 FUZZ_BUILD := build-fuzz
-FUZZ_SECONDS ?= 600
+FUZZ_VOLUME_BUILD := build-fuzz-ubsan
+FUZZ_RUNS ?= 10000000
+FUZZ_SECONDS ?= 7200
+FUZZ_ASAN_SECONDS ?= 300
+FUZZ_JOBS ?= $(JOBS)
 FUZZ_SMOKE_SECONDS ?= 10
 CTEST_FLAGS ?=
 
@@ -34,7 +42,7 @@ ifneq ($(CCACHE),)
 CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
 endif
 
-.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-smoke experiments
+.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
 
 all: build
 
@@ -46,7 +54,8 @@ help:
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
 	@echo "make bench      build and run build/locoman-bench"
 	@echo "make experiments  run the paper's experiments E1-E6, write docs/results.md"
-	@echo "make fuzz       build the libFuzzer targets (build-fuzz/) and run each for FUZZ_SECONDS ($(FUZZ_SECONDS) s)"
+	@echo "make fuzz       build the libFuzzer targets, run each to FUZZ_RUNS ($(FUZZ_RUNS)) executions (UBSan build),"
+	@echo "                then FUZZ_ASAN_SECONDS ($(FUZZ_ASAN_SECONDS) s) under ASan + UBSan; report in $(FUZZ_BUILD)/fuzz-report.txt"
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -96,8 +105,20 @@ fuzz-build: deps
 	  $(if $(CCACHE),-DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)) >/dev/null
 	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
 
-fuzz: fuzz-build
-	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
+fuzz-build-volume: deps
+	cmake -S . -B $(FUZZ_VOLUME_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMAN_FUZZ=ON \
+	  -DLOCOMAN_FUZZ_ASAN=OFF $(if $(CCACHE),-DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)) >/dev/null
+	cmake --build $(FUZZ_VOLUME_BUILD) -j$(JOBS) --target fuzz_all
+
+# The report gets the volume pass's lines, then the ASan pass's.
+fuzz: fuzz-build fuzz-build-volume
+	@echo "== $$(date -u +%FT%TZ) volume pass (UBSan): each target until $(FUZZ_RUNS) executions, at most $(FUZZ_SECONDS) s" \
+	  | tee -a $(FUZZ_BUILD)/fuzz-report.txt
+	FUZZ_RUNS=$(FUZZ_RUNS) FUZZ_JOBS=$(FUZZ_JOBS) FUZZ_CORPUS=$(FUZZ_BUILD)/corpus \
+	  bash tests/fuzz/run-fuzzers.sh $(FUZZ_VOLUME_BUILD) $(FUZZ_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
+	@echo "== $$(date -u +%FT%TZ) ASan pass (ASan + UBSan): each target $(FUZZ_ASAN_SECONDS) s on the grown corpus" \
+	  | tee -a $(FUZZ_BUILD)/fuzz-report.txt
+	FUZZ_JOBS=$(FUZZ_JOBS) bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_ASAN_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
 
 fuzz-smoke: fuzz-build
 	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
@@ -111,4 +132,4 @@ experiments: build
 	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS)
 
 clean:
-	rm -rf build build-san $(FUZZ_BUILD) out
+	rm -rf build build-san $(FUZZ_BUILD) $(FUZZ_VOLUME_BUILD) out

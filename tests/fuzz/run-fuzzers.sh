@@ -5,7 +5,10 @@
 # 0 or unset: no count limit) or for SECONDS, whichever comes first;
 # FUZZ_JOBS targets (default 1) run at the same time, one process each.
 # Seeds: tests/fuzz/corpus/<name>/ (read only); the growing corpus lives in
-# BUILD_DIR/corpus/<name>/, crash/leak/timeout inputs in BUILD_DIR/findings/.
+# FUZZ_CORPUS/<name>/ (default BUILD_DIR/corpus; two builds of the targets
+# can share one), crash/leak/timeout inputs and logs in BUILD_DIR/findings/.
+# A target first runs every input of its corpus, so a corpus grown by one
+# build is checked by the other's sanitizers.
 # Prints one line per target (executions, exec/s, corpus size, time) in
 # target order and appends them to REPORT if given; exits 1 if any target
 # found something.
@@ -15,6 +18,7 @@ build=${1:?build dir}
 seconds=${2:?seconds per target}
 report=${3:-}
 runs=${FUZZ_RUNS:-0}
+corpus_root=${FUZZ_CORPUS:-$build/corpus}
 jobs=${FUZZ_JOBS:-1}
 case "$runs$jobs" in *[!0-9]*) echo "run-fuzzers: FUZZ_RUNS and FUZZ_JOBS must be whole numbers" >&2; exit 2 ;; esac
 [ "$jobs" -ge 1 ] || jobs=1
@@ -27,7 +31,7 @@ mkdir -p "$build/findings"
 # (0 no finding, 1 finding) is the function's.
 run_one() {
   local t=$1 name=${1##*/fuzz_}
-  local seeds=tests/fuzz/corpus/$name work=$build/corpus/$name log=$build/findings/$name.log
+  local seeds=tests/fuzz/corpus/$name work=$corpus_root/$name log=$build/findings/$name.log
   mkdir -p "$work"
   local start=$SECONDS
   # -timeout: one input taking more than 10 s is a hang; -rss_limit_mb: a memory blow-up is a finding.
