@@ -63,6 +63,17 @@ TEST(ConfigOverride, ImpossiblePathsAreAllReported) {
             "t.yaml (--set v=[1, 2): value is not valid YAML: end of sequence flow not found");
 }
 
+// An override's value is checked like a file (duplicates, aliases), its
+// syntax error first; the message names the override.
+TEST(ConfigOverride, ValueIsCheckedLikeAFile) {
+  EXPECT_EQ(errorOf([] {
+              ConfigNode::loadString("q: 1\n", "t.yaml", parseConfigOverrides({"q={a: 1, a: 2}", "r=[&x 1, *x]", "s=[&x 1, *x"}));
+            }),
+            "t.yaml (--set q={a: 1, a: 2}):1: key 'a': duplicate key (first at line 1)\n"
+            "t.yaml (--set r=[&x 1, *x]):1: YAML aliases (*name) are not supported\n"
+            "t.yaml (--set s=[&x 1, *x): value is not valid YAML: end of sequence flow not found");
+}
+
 TEST(ConfigOverride, PrefixSplit) {
   const auto all = parseConfigOverrides({"robot.trunk_mass_kg=1", "phases.0.height_m=0.3", "robot=x"});
   const auto robot = overridesUnder(all, "robot");

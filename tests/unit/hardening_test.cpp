@@ -66,6 +66,23 @@ TEST(StrictYaml, DuplicateKeyNamesBothLines) {
   EXPECT_NO_THROW(ConfigNode::loadString("a: {x: 1}\nb: {x: 1}\n", "t.yaml"));
 }
 
+// A long mapping's keys go into a hash index (short ones are scanned): the
+// index holds the keys from before it was made, and 60,000 keys cost linear time.
+TEST(StrictYaml, DuplicateKeyInALongMapping) {
+  std::string twenty;
+  for (int i = 0; i < 20; ++i) twenty += "k" + std::to_string(i) + ": " + std::to_string(i) + "\n";
+  EXPECT_EQ(errorOf([&] { ConfigNode::loadString(twenty + "k3: 9\n", "t.yaml"); }),
+            "t.yaml:21: key 'k3': duplicate key (first at line 4)");
+  EXPECT_EQ(errorOf([&] { ConfigNode::loadString(twenty + "k25: 1\nk25: 2\n", "t.yaml"); }),
+            "t.yaml:22: key 'k25': duplicate key (first at line 21)");
+  std::string many = "m:\n";
+  for (int i = 0; i < 60000; ++i) many += "  k" + std::to_string(i) + ": 1\n";
+  const ConfigNode ok = ConfigNode::loadString(many, "many.yaml");
+  EXPECT_EQ(ok.child("m").keys().size(), 60000u);
+  EXPECT_EQ(errorOf([&] { ConfigNode::loadString(many + "  k7: 2\n", "many.yaml"); }),
+            "many.yaml:60002: key 'm.k7': duplicate key (first at line 9)");
+}
+
 TEST(StrictYaml, EveryTypedLoaderRejectsADuplicatedSection) {
   const std::string stand = readFile("config/controller/stand.yaml");
   EXPECT_EQ(errorOf([&] { loadStandConfigFromString(stand + "arm:\n  q_rad: 0.0\n", "stand.yaml"); }),
