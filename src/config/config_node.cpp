@@ -107,19 +107,24 @@ class TreeBuilder final : public YAML::EventHandler {
     return inserted ? 0 : it->second;
   }
 
-  // Key path of the node the innermost frame takes next ("a.b[2].c"), for messages.
-  std::string nextPath() const {
+  // Key path ("a.b[2].c", for messages) through the outermost `levels` open
+  // nodes, each to its current child (the innermost of all: the child it
+  // takes next). All levels: the next node's path; all but one: the
+  // innermost open node's own.
+  std::string pathThrough(std::size_t levels) const {
     std::string path;
-    for (const Frame& f : frames_) {
-      if (f.node->kind == Kind::kMap) {
-        if (f.node->keys.empty()) break;
-        path += (path.empty() ? "" : ".") + f.node->keys.back();
+    for (std::size_t k = 0; k < levels; ++k) {
+      const Value& n = *frames_[k].node;
+      if (n.kind == Kind::kMap) {
+        if (n.keys.empty()) break;
+        path += (path.empty() ? "" : ".") + n.keys.back();
       } else {
-        path += "[" + std::to_string(f.node->items.size() - (&f == &frames_.back() ? 0 : 1)) + "]";
+        path += "[" + std::to_string(n.items.size() - (k + 1 == frames_.size() ? 0 : 1)) + "]";
       }
     }
     return path;
   }
+  std::string nextPath() const { return pathThrough(frames_.size()); }
 
   std::string at(const YAML::Mark& mark) const { return file_ + ":" + std::to_string(mark.line + 1); }
 
@@ -174,13 +179,12 @@ class TreeBuilder final : public YAML::EventHandler {
   // A mapping or sequence starts: the value (or, rarely, a complex key) of the enclosing node.
   void open(const YAML::Mark& mark, Kind kind, YAML::EmitterStyle::value style, const std::string& tag) {
     if (!frames_.empty() && frames_.back().node->kind == Kind::kMap && frames_.back().expect_key) {
-      const std::string parent = nextPathOfParent();
+      const std::string parent = pathThrough(frames_.size() - 1);
       return refuse(at(mark) + ": key '" + (parent.empty() ? "" : parent + ".") +
                   "?': a key must be a plain name, not a list or mapping");
     }
-    const std::string path_if_too_deep = frames_.size() >= ConfigNode::kMaxDepth ? nextPath() : "";
     if (frames_.size() >= ConfigNode::kMaxDepth)
-      return refuse(at(mark) + ": key '" + path_if_too_deep + "': nested deeper than " +
+      return refuse(at(mark) + ": key '" + nextPath() + "': nested deeper than " +
                   std::to_string(ConfigNode::kMaxDepth) + " levels");
     Value& v = place(mark);
     keepTag(v, tag);
@@ -189,19 +193,6 @@ class TreeBuilder final : public YAML::EventHandler {
     Frame f;
     f.node = &v;
     frames_.push_back(std::move(f));
-  }
-
-  // Key path of the innermost open node itself.
-  std::string nextPathOfParent() const {
-    std::string path;
-    for (std::size_t k = 0; k + 1 < frames_.size(); ++k) {
-      const Value& n = *frames_[k].node;
-      if (n.kind == Kind::kMap)
-        path += (path.empty() ? "" : ".") + n.keys.back();
-      else
-        path += "[" + std::to_string(n.items.size() - 1) + "]";
-    }
-    return path;
   }
 
   const std::string& file_;
@@ -245,6 +236,17 @@ std::string scalarText(const Value& n) {
     case Kind::kNull: break;
   }
   return "nothing";
+}
+
+// The value of `key` in a mapping, or nullptr (also when `map` is no mapping).
+const Value* valueOf(const Value& map, const std::string& key) {
+  if (map.kind != Kind::kMap) return nullptr;
+  for (std::size_t i = 0; i < map.keys.size(); ++i)
+    if (map.keys[i] == key) return &map.items[i];
+  return nullptr;
+}
+Value* valueOf(Value& map, const std::string& key) {
+  return const_cast<Value*>(valueOf(static_cast<const Value&>(map), key));
 }
 
 // A scalar's value through yaml-cpp's own decoder (the YAML number forms, .inf, ...).
@@ -303,12 +305,7 @@ std::string ConfigNode::locate(int line, const std::string& full_path) const {
   return state_->file + ":" + std::to_string(line);
 }
 
-const Value* ConfigNode::find(const std::string& key) const {
-  if (node_->kind != Kind::kMap) return nullptr;
-  for (std::size_t i = 0; i < node_->keys.size(); ++i)
-    if (node_->keys[i] == key) return &node_->items[i];
-  return nullptr;
-}
+const Value* ConfigNode::find(const std::string& key) const { return valueOf(*node_, key); }
 
 std::string ConfigNode::where(const std::string& key) const {
   const Value* n = key.empty() ? nullptr : find(key);
@@ -558,9 +555,8 @@ namespace {
 // Sets `node` (a mapping, or null: it becomes one) at `key` to `value`, adding the key if it is new;
 // returns the value now there.
 Value& setKey(Value& node, const std::string& key, Value value) {
+  if (Value* there = valueOf(node, key)) return *there = std::move(value);
   node.kind = Kind::kMap;
-  for (std::size_t i = 0; i < node.keys.size(); ++i)
-    if (node.keys[i] == key) return node.items[i] = std::move(value);
   node.keys.push_back(key);
   node.key_lines.push_back(0);
   node.items.push_back(std::move(value));
@@ -645,9 +641,7 @@ ConfigNode ConfigNode::withOverrides(std::shared_ptr<State> state, const std::ve
         if (last) {
           setKey(*cur, part, std::move(value));
         } else {
-          Value* next = nullptr;
-          for (std::size_t k = 0; k < cur->keys.size() && cur->kind == Kind::kMap; ++k)
-            if (cur->keys[k] == part) next = &cur->items[k];
+          Value* next = valueOf(*cur, part);
           if (!next) {
             Value map;
             map.kind = Kind::kMap;
