@@ -27,8 +27,8 @@ targets=("$build"/fuzz_*)
 if [ ${#targets[@]} -eq 0 ]; then echo "run-fuzzers: no fuzz_* targets in $build" >&2; exit 1; fi
 mkdir -p "$build/findings"
 
-# One target; its report line goes to findings/<name>.line, its exit status
-# (0 no finding, 1 finding) is the function's.
+# One target; its report line goes to findings/<name>.line (the report below
+# decides the exit status from those lines).
 run_one() {
   local t=$1 name=${1##*/fuzz_}
   local seeds=tests/fuzz/corpus/$name work=$corpus_root/$name log=$build/findings/$name.log
@@ -46,28 +46,25 @@ run_one() {
   if [ $rc -ne 0 ]; then
     echo "fuzz_$name: FINDING (exit $rc) after ${execs:-?} executions, see $log" >"$build/findings/$name.line"
     grep -m3 -E "ERROR|finding|Sanitizer|uncaught|terminate" "$log" >&2
-    return 1
+    return
   fi
   echo "fuzz_$name: ${execs:-?} executions in ${took} s (${rate:-?} exec/s), corpus $corpus, no finding" \
     >"$build/findings/$name.line"
-  return 0
 }
 
-status=0
 running=0
 for t in "${targets[@]}"; do
   rm -f "$build/findings/${t##*/fuzz_}.line"
   if [ "$running" -ge "$jobs" ]; then
-    wait -n || status=1
+    wait -n
     running=$((running - 1))
   fi
   run_one "$t" &
   running=$((running + 1))
 done
-while [ "$running" -gt 0 ]; do
-  wait -n || status=1
-  running=$((running - 1))
-done
+wait
+
+status=0
 
 for t in "${targets[@]}"; do
   name=${t##*/fuzz_}
