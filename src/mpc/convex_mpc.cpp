@@ -52,7 +52,7 @@ MpcConfig loadMpcConfigFromString(const std::string& text, const std::string& so
   return parseRoot(ConfigNode::loadString(text, source_name));
 }
 
-ConvexMpc::ConvexMpc(const RobotModel& model, const MpcConfig& config) : model_(model), config_(config) {
+ConvexMpc::ConvexMpc(const RobotModel& model, const MpcConfig& config) : config_(config) {
   if (config.horizon < 1 || config.horizon > kMpcMaxHorizon) throw Error("ConvexMpc: horizon out of range");
   if (!(config.dt_s > 0.0) || !(config.force_weight > 0.0) || !(config.mu > 0.0) ||
       !(config.fz_max_n > config.fz_min_n) || config.max_iterations < 1 || !(config.tolerance > 0.0))

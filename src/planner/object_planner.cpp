@@ -127,7 +127,7 @@ PlannerConfig loadPlannerConfigFromString(const std::string& text, const std::st
 
 ObjectPlanner::ObjectPlanner(const PlannerConfig& config, int horizon, double dt_s, double gravity_mps2,
                              const DoorModelParams& door)
-    : config_(config), horizon_(horizon), dt_s_(dt_s), gravity_(gravity_mps2), door_(door) {
+    : config_(config), horizon_(horizon), dt_s_(dt_s) {
   if (horizon < 1 || horizon > kPlannerMaxHorizon) throw Error("ObjectPlanner: horizon out of [1, 16]");
   if (!std::isfinite(dt_s) || !(dt_s > 0.0)) throw Error("ObjectPlanner: dt_s must be > 0");
   if (!std::isfinite(gravity_mps2) || !(gravity_mps2 > 0.0)) throw Error("ObjectPlanner: gravity must be > 0");

@@ -182,7 +182,6 @@ class ConvexMpc {
   QpResult resolveWith(QpSolver& solver, Eigen::Ref<VecX> x) const;
 
  private:
-  const RobotModel& model_;
   MpcConfig config_;
   std::unique_ptr<CondensedQp> qp_;
   std::unique_ptr<QpSolver> solver_;

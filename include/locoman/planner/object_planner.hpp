@@ -164,8 +164,6 @@ class ObjectPlanner final : public ObjectPlanSource {
   PlannerConfig config_;
   int horizon_ = 0;
   double dt_s_ = 0.0;
-  double gravity_ = 0.0;
-  DoorModelParams door_;
   std::unique_ptr<ObjectModel> model_;
   std::unique_ptr<QpSolver> solver_;
   QpProblem problem_;
