@@ -121,7 +121,7 @@ fuzz: fuzz-build fuzz-build-volume
 	FUZZ_JOBS=$(FUZZ_JOBS) bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_ASAN_SECONDS) $(FUZZ_BUILD)/fuzz-report.txt
 
 fuzz-smoke: fuzz-build
-	bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
+	FUZZ_JOBS=$(FUZZ_JOBS) bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
 
 bench: build
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
