@@ -65,8 +65,6 @@ class Problems {
       if (!skip) list_.push_back(u.second);
     }
   }
-  bool empty() const { return list_.empty(); }
-  const std::vector<std::string>& list() const { return list_; }
   void throwIfAny() const {
     if (!list_.empty()) throw MissionError(list_);
   }

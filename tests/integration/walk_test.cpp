@@ -21,8 +21,6 @@
 namespace locoman {
 namespace {
 
-constexpr double kTick = 0.001;
-
 /// A walk run built by the scenario builder (plant, WalkController, arm over CAN).
 struct WalkSim {
   std::unique_ptr<sim::Scenario> scenario;
