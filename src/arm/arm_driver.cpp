@@ -32,17 +32,13 @@ ArmDriverConfig parseDriver(const ConfigNode& root) {
 
 }  // namespace
 
-const char* to_string(ArmState s) {
-  switch (s) {
-    case ArmState::kDisabled: return "disabled";
-    case ArmState::kEnabling: return "enabling";
-    case ArmState::kEnabled: return "enabled";
-    case ArmState::kDisabling: return "disabling";
-    case ArmState::kZeroing: return "zeroing";
-    case ArmState::kFault: return "fault";
-  }
-  return "unknown";
-}
+namespace {
+const char* const kArmStateNames[] = {"disabled", "enabling", "enabled", "disabling", "zeroing", "fault"};
+}  // namespace
+
+EnumNames enumNames(ArmState) { return enumNamesOf<ArmState::kFault>(kArmStateNames); }
+
+const char* to_string(ArmState s) { return enumNames(s).nameOr(static_cast<int>(s), "unknown"); }
 
 ArmDriverConfig loadArmDriverConfig(const std::string& path) { return parseDriver(ConfigNode::loadFile(path)); }
 
@@ -305,7 +301,7 @@ std::uint32_t ArmDriver::step(std::uint64_t tick, const ArmFrameList& rx, const 
 
 void ArmDriver::visitState(FieldVisitor& v) {
   std::int32_t state = static_cast<std::int32_t>(state_);
-  v.field({"state"}, state);
+  visitEnumAs<ArmState>(v, {"state"}, state);
   state_ = static_cast<ArmState>(state);
   v.field({"faults"}, faults_);
   field(v, {"phase_ticks"}, phase_ticks_);

@@ -60,6 +60,29 @@ int verify(const replay::RunLogReader& log) {
   return 1;
 }
 
+/// User text in a message: at most 80 characters.
+std::string clip(const std::string& text) { return text.size() <= 80 ? text : text.substr(0, 80) + "..."; }
+
+/// A script's exit status once its commands ran: 1 if the replay diverged from the log.
+int scriptStatus(const replay::Debugger& dbg) {
+  if (!dbg.diverged()) return kExitOk;
+  std::cerr << "locoman replay: the replayed output differs from the log at cycle " << dbg.divergentCycle() << "\n";
+  return kExitRunFailed;
+}
+
+/// Runs one command of a script (--exec, stdin that is not a terminal).
+/// False: stop the script (quit, or the command failed: `failed` is set and
+/// the reason is on stderr, since later commands may depend on this one).
+bool scriptCommand(replay::Debugger& dbg, const std::string& command, std::size_t number, bool& failed) {
+  if (!dbg.execute(command)) return false;
+  if (!dbg.lastFailed()) return true;
+  std::cout.flush();
+  std::cerr << "locoman replay: command " << number << " '" << clip(command) << "' failed: " << clip(dbg.lastError())
+            << "; the rest of the script is not run\n";
+  failed = true;
+  return false;
+}
+
 int interactive(replay::Debugger& dbg) {
   const bool tty = isatty(STDIN_FILENO);
 #ifdef LOCOMAN_HAVE_LIBEDIT
@@ -76,12 +99,19 @@ int interactive(replay::Debugger& dbg) {
   }
 #endif
   std::string line;
-  while (true) {
-    if (tty) std::cout << "(replay) " << std::flush;
-    if (!std::getline(std::cin, line)) break;
-    if (!dbg.execute(line)) break;
+  if (tty) {
+    while (true) {
+      std::cout << "(replay) " << std::flush;
+      if (!std::getline(std::cin, line)) break;
+      if (!dbg.execute(line)) break;
+    }
+    return kExitOk;  // at a terminal the user sees each error as it happens
   }
-  return 0;
+  // Piped: a script, whose caller learns from the exit status that it failed.
+  bool failed = false;
+  for (std::size_t n = 1; std::getline(std::cin, line); ++n)
+    if (!scriptCommand(dbg, line, n, failed)) break;
+  return failed ? kExitRunFailed : scriptStatus(dbg);
 }
 
 }  // namespace
@@ -95,10 +125,20 @@ int replayCommand(int argc, char** argv) {
             "watch PATH, info, help, quit).",
             {{"verify", "", "replay every cycle and compare the outputs", ""},
              {"break", "SPECS", "breakpoints before the session, ';'-separated (e.g. 'phase walking;cycle 500')", ""},
-             {"exec", "CMDS", "run these ';'-separated commands and exit (e.g. 'continue;print base.pitch')", ""}});
+             {"exec", "CMDS",
+              "run these ';'-separated commands and exit: 0, or 1 if one fails (the rest is not run) or the\n"
+              "replay differs from the log (e.g. 'continue;print base.pitch'); stdin that is not a terminal\n"
+              "is such a script too",
+              ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
-      std::cout << args.help();
+      std::cout << args.help()
+                << "locoman replay --fields prints the record tables of docs/replay.md (every field of the\n"
+                   "input and output records, from their visit functions).\n";
+      return 0;
+    }
+    if (argc == 1 && std::string(argv[0]) == "--fields") {
+      std::cout << replay::recordTablesMarkdown();
       return 0;
     }
     throw Error("usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS] (see --help)");
@@ -115,11 +155,21 @@ int replayCommand(int argc, char** argv) {
 
   replay::ReplaySession session(log, controllerRegistry());
   replay::Debugger dbg(session, std::cout);
-  for (const std::string& b : splitCommands(args.get("break"))) dbg.execute("break " + b);
+  // A breakpoint that cannot be set is bad input: nothing runs.
+  for (const std::string& b : splitCommands(args.get("break"))) {
+    if (b.find_first_not_of(" \t") == std::string::npos) continue;
+    try {
+      dbg.addBreakpoint(b);
+    } catch (const Error& e) {
+      throw Error("--break '" + clip(b) + "': " + e.what());
+    }
+  }
   if (args.given("exec")) {
+    bool failed = false;
+    std::size_t n = 0;
     for (const std::string& c : splitCommands(args.get("exec")))
-      if (!dbg.execute(c)) break;
-    return 0;
+      if (!scriptCommand(dbg, c, ++n, failed)) break;
+    return failed ? kExitRunFailed : scriptStatus(dbg);
   }
   return interactive(dbg);
 }

@@ -88,11 +88,11 @@ int viewCommand(int argc, char** argv) {
   Args args("view",
             "Write one self-contained HTML page for a run folder: 3D playback of the robot, boxes and door\n"
             "with contact and manipulation forces and the MPC's planned CoM path, plots synced to the time\n"
-            "slider, and the run's summary. Reads RUN_DIR/view.json (written by stand and walk) and\n"
+            "slider, and the run's summary. Reads RUN_DIR/view.json (written by stand, walk and run) and\n"
             "RUN_DIR/summary.json; every script, style and datum is inlined (opens offline from a file URL).",
             {{"out", "FILE", "output HTML file (default: RUN_DIR/view.html)", "", OptionKind::kText},
              {"js-dir", "DIR", "Debian JavaScript packages (libjs-three)", "/usr/share/javascript"}});
-  args.expectPositional("RUN_DIR", "a run's output folder (--out of stand, walk)");
+  args.expectPositional("RUN_DIR", "a run's output folder (--out of stand, walk or run)");
   if (!args.parse(argc, argv)) return 0;
   std::string run_dir = args.positional();
   while (run_dir.size() > 1 && run_dir.back() == '/') run_dir.pop_back();

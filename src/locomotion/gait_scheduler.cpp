@@ -144,8 +144,8 @@ void GaitScheduler::hashInto(std::uint64_t& h) const {
 
 void GaitScheduler::visitState(FieldVisitor& v) {
   std::int32_t gait = static_cast<std::int32_t>(gait_), pending = static_cast<std::int32_t>(pending_);
-  v.field({"gait"}, gait);
-  v.field({"pending"}, pending);
+  visitEnumAs<GaitType>(v, {"gait"}, gait);
+  visitEnumAs<GaitType>(v, {"pending"}, pending);
   // A decoded gait outside the known ones keeps the current one (a damaged snapshot fails elsewhere).
   if (gait >= 0 && gait < kNumGaitTypes) gait_ = static_cast<GaitType>(gait);
   if (pending >= 0 && pending < kNumGaitTypes) pending_ = static_cast<GaitType>(pending);

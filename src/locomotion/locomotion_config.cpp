@@ -107,10 +107,9 @@ LocomotionConfig parse(const ConfigNode& root) {
 
 }  // namespace
 
-const char* gaitName(GaitType type) {
-  const int i = static_cast<int>(type);
-  return (i >= 0 && i < kNumGaitTypes) ? kGaitNames[i] : "unknown";
-}
+EnumNames enumNames(GaitType) { return enumNamesOf<GaitType::kPace>(kGaitNames); }
+
+const char* gaitName(GaitType type) { return enumNames(type).nameOr(static_cast<int>(type), "unknown"); }
 
 GaitType gaitFromName(const std::string& name) {
   for (int i = 0; i < kNumGaitTypes; ++i)

@@ -34,14 +34,16 @@ BaseKinematics kinematicsOf(const BaseStateEstimate& b) {
 
 }  // namespace
 
-const char* locomotionModeName(LocomotionMode mode) {
-  switch (mode) {
-    case LocomotionMode::kStand: return "stand";
-    case LocomotionMode::kVelocity: return "velocity";
-    case LocomotionMode::kWalkToPose: return "walk_to_pose";
-  }
-  return "unknown";
-}
+namespace {
+const char* const kLocomotionModeNames[] = {"stand", "velocity", "walk_to_pose"};
+const char* const kManipulationPointNames[] = {"gripper", "given"};
+}  // namespace
+
+EnumNames enumNames(ManipulationPoint) { return enumNamesOf<ManipulationPoint::kGiven>(kManipulationPointNames); }
+
+EnumNames enumNames(LocomotionMode) { return enumNamesOf<LocomotionMode::kWalkToPose>(kLocomotionModeNames); }
+
+const char* locomotionModeName(LocomotionMode mode) { return enumNames(mode).nameOr(static_cast<int>(mode), "unknown"); }
 
 LocomotionCore::LocomotionCore(const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc)
     : model_(model), loco_(loco), mpc_config_(mpc), mpc_(model, mpc_config_), legs_(model, loco.leg), s_(loco.gaits) {

@@ -641,7 +641,9 @@ Mission loadWith(const std::string& text, const std::string& source_name, const 
 
 }  // namespace
 
-const char* phaseKindName(PhaseKind kind) { return kKindNames[static_cast<int>(kind)]; }
+EnumNames enumNames(PhaseKind) { return enumNamesOf<PhaseKind::kWait>(kKindNames); }
+
+const char* phaseKindName(PhaseKind kind) { return enumNames(kind).nameOr(static_cast<int>(kind), "unknown"); }
 
 const std::vector<std::string>& missionConfigFileKeys() {
   static const std::vector<std::string> keys = {"robot", "locomotion", "mpc", "stand", "arm_driver"};

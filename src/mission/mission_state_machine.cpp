@@ -377,110 +377,54 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
 
 }  // namespace
 
-const char* subPhaseName(SubPhase s) {
-  switch (s) {
-    case SubPhase::kNone: return "none";
-    case SubPhase::kReach: return "reach";
-    case SubPhase::kClose: return "close";
-    case SubPhase::kTurnHandle: return "turn_handle";
-    case SubPhase::kPush: return "push";
-    case SubPhase::kCrackDoor: return "crack_door";
-    case SubPhase::kReleaseHandle: return "release_handle";
-    case SubPhase::kReachPush: return "reach_push";
-  }
-  return "?";
-}
+// The names of the mission enums, one table each (core/enum_names.hpp).
+namespace {
+const char* const kSubPhaseNames[] = {"none", "reach",      "close",          "turn_handle",
+                                      "push", "crack_door", "release_handle", "reach_push"};
+const char* const kMissionStatusNames[] = {"not_started", "running", "succeeded", "failed", "aborted"};
+const char* const kSafeStopKindNames[] = {"none", "stand_still", "sit_down"};
+const char* const kMissionReasonNames[] = {"none",
+                                           "start",
+                                           "success",
+                                           "timeout",
+                                           "fall_height",
+                                           "fall_roll",
+                                           "fall_pitch",
+                                           "base_estimate_invalid",
+                                           "arm_fault",
+                                           "solver_failures",
+                                           "object_dropped",
+                                           "operator_pause",
+                                           "operator_resume",
+                                           "operator_abort"};
+const char* const kMissionEventKindNames[] = {
+    "mission_started", "phase_started", "sub_phase_started", "phase_succeeded",     "phase_failed",     "phase_aborted",
+    "paused",          "resumed",       "safe_stop",         "safe_stop_escalated", "mission_succeeded"};
+const char* const kMotionRequestNames[] = {"stand", "velocity", "walk_to_pose", "sit_down", "follow_plan"};
+const char* const kArmModeNames[] = {"hold", "damped_hold", "reach", "lift", "carry", "place", "handle", "push_door"};
+const char* const kPhaseOutcomeNames[] = {"succeeded", "failed", "aborted"};
+const char* const kMissionGripperNames[] = {"open", "close"};
+}  // namespace
 
-const char* missionStatusName(MissionStatus s) {
-  switch (s) {
-    case MissionStatus::kNotStarted: return "not_started";
-    case MissionStatus::kRunning: return "running";
-    case MissionStatus::kSucceeded: return "succeeded";
-    case MissionStatus::kFailed: return "failed";
-    case MissionStatus::kAborted: return "aborted";
-  }
-  return "?";
+EnumNames enumNames(SubPhase) { return enumNamesOf<SubPhase::kReachPush>(kSubPhaseNames); }
+const char* subPhaseName(SubPhase s) { return enumNames(s).nameOr(static_cast<int>(s), "?"); }
+EnumNames enumNames(MissionStatus) { return enumNamesOf<MissionStatus::kAborted>(kMissionStatusNames); }
+const char* missionStatusName(MissionStatus s) { return enumNames(s).nameOr(static_cast<int>(s), "?"); }
+EnumNames enumNames(SafeStopKind) { return enumNamesOf<SafeStopKind::kSitDown>(kSafeStopKindNames); }
+const char* safeStopKindName(SafeStopKind k) { return enumNames(k).nameOr(static_cast<int>(k), "?"); }
+EnumNames enumNames(MissionReason) { return enumNamesOf<MissionReason::kOperatorAbort>(kMissionReasonNames); }
+const char* missionReasonName(MissionReason r) { return enumNames(r).nameOr(static_cast<int>(r), "?"); }
+EnumNames enumNames(MissionEventKind) {
+  return enumNamesOf<MissionEventKind::kMissionSucceeded>(kMissionEventKindNames);
 }
-
-const char* safeStopKindName(SafeStopKind k) {
-  switch (k) {
-    case SafeStopKind::kNone: return "none";
-    case SafeStopKind::kStandStill: return "stand_still";
-    case SafeStopKind::kSitDown: return "sit_down";
-  }
-  return "?";
-}
-
-const char* missionReasonName(MissionReason r) {
-  switch (r) {
-    case MissionReason::kNone: return "none";
-    case MissionReason::kStart: return "start";
-    case MissionReason::kSuccess: return "success";
-    case MissionReason::kTimeout: return "timeout";
-    case MissionReason::kFallHeight: return "fall_height";
-    case MissionReason::kFallRoll: return "fall_roll";
-    case MissionReason::kFallPitch: return "fall_pitch";
-    case MissionReason::kBaseEstimateInvalid: return "base_estimate_invalid";
-    case MissionReason::kArmFault: return "arm_fault";
-    case MissionReason::kSolverFailures: return "solver_failures";
-    case MissionReason::kObjectDropped: return "object_dropped";
-    case MissionReason::kOperatorPause: return "operator_pause";
-    case MissionReason::kOperatorResume: return "operator_resume";
-    case MissionReason::kOperatorAbort: return "operator_abort";
-  }
-  return "?";
-}
-
-const char* missionEventKindName(MissionEventKind k) {
-  switch (k) {
-    case MissionEventKind::kMissionStarted: return "mission_started";
-    case MissionEventKind::kPhaseStarted: return "phase_started";
-    case MissionEventKind::kSubPhaseStarted: return "sub_phase_started";
-    case MissionEventKind::kPhaseSucceeded: return "phase_succeeded";
-    case MissionEventKind::kPhaseFailed: return "phase_failed";
-    case MissionEventKind::kPhaseAborted: return "phase_aborted";
-    case MissionEventKind::kPaused: return "paused";
-    case MissionEventKind::kResumed: return "resumed";
-    case MissionEventKind::kSafeStop: return "safe_stop";
-    case MissionEventKind::kSafeStopEscalated: return "safe_stop_escalated";
-    case MissionEventKind::kMissionSucceeded: return "mission_succeeded";
-  }
-  return "?";
-}
-
-const char* motionRequestName(MotionRequest m) {
-  switch (m) {
-    case MotionRequest::kStand: return "stand";
-    case MotionRequest::kVelocity: return "velocity";
-    case MotionRequest::kWalkToPose: return "walk_to_pose";
-    case MotionRequest::kSitDown: return "sit_down";
-    case MotionRequest::kFollowPlan: return "follow_plan";
-  }
-  return "?";
-}
-
-const char* armModeName(ArmMode m) {
-  switch (m) {
-    case ArmMode::kHold: return "hold";
-    case ArmMode::kDampedHold: return "damped_hold";
-    case ArmMode::kReach: return "reach";
-    case ArmMode::kLift: return "lift";
-    case ArmMode::kCarry: return "carry";
-    case ArmMode::kPlace: return "place";
-    case ArmMode::kHandle: return "handle";
-    case ArmMode::kPushDoor: return "push_door";
-  }
-  return "?";
-}
-
-const char* phaseOutcomeName(PhaseOutcome o) {
-  switch (o) {
-    case PhaseOutcome::kSucceeded: return "succeeded";
-    case PhaseOutcome::kFailed: return "failed";
-    case PhaseOutcome::kAborted: return "aborted";
-  }
-  return "?";
-}
+const char* missionEventKindName(MissionEventKind k) { return enumNames(k).nameOr(static_cast<int>(k), "?"); }
+EnumNames enumNames(MotionRequest) { return enumNamesOf<MotionRequest::kFollowPlan>(kMotionRequestNames); }
+const char* motionRequestName(MotionRequest m) { return enumNames(m).nameOr(static_cast<int>(m), "?"); }
+EnumNames enumNames(ArmMode) { return enumNamesOf<ArmMode::kPushDoor>(kArmModeNames); }
+const char* armModeName(ArmMode m) { return enumNames(m).nameOr(static_cast<int>(m), "?"); }
+EnumNames enumNames(MissionGripper) { return enumNamesOf<MissionGripper::kClose>(kMissionGripperNames); }
+EnumNames enumNames(PhaseOutcome) { return enumNamesOf<PhaseOutcome::kAborted>(kPhaseOutcomeNames); }
+const char* phaseOutcomeName(PhaseOutcome o) { return enumNames(o).nameOr(static_cast<int>(o), "?"); }
 
 MissionState initialMissionState(const Mission& mission) {
   MissionState s;

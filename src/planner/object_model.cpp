@@ -66,14 +66,13 @@ void minimumJerkProfile(double start, double target, double duration_s, double t
   rate = (t_s >= duration_s || t_s <= 0.0) ? 0.0 : (target - start) * ds / duration_s;
 }
 
-const char* objectTaskKindName(ObjectTaskKind kind) {
-  switch (kind) {
-    case ObjectTaskKind::kLift: return "lift";
-    case ObjectTaskKind::kCarry: return "carry";
-    case ObjectTaskKind::kDoor: return "door";
-  }
-  return "unknown";
-}
+namespace {
+const char* const kObjectTaskKindNames[] = {"lift", "carry", "door"};
+}  // namespace
+
+EnumNames enumNames(ObjectTaskKind) { return enumNamesOf<ObjectTaskKind::kDoor>(kObjectTaskKindNames); }
+
+const char* objectTaskKindName(ObjectTaskKind kind) { return enumNames(kind).nameOr(static_cast<int>(kind), "unknown"); }
 
 ObjectModel::ObjectModel(int horizon_in, double dt_in, double gravity_in, const DoorModelParams& door_in)
     : horizon(horizon_in), dt_s(dt_in), gravity(gravity_in), door(door_in) {}

@@ -18,16 +18,13 @@ namespace locoman {
 using Ipopt::Index;
 using Ipopt::Number;
 
-const char* poseStatusName(PoseStatus s) {
-  switch (s) {
-    case PoseStatus::kNotSolved: return "not_solved";
-    case PoseStatus::kOptimal: return "optimal";
-    case PoseStatus::kAcceptable: return "acceptable";
-    case PoseStatus::kIterationLimit: return "iteration_limit";
-    case PoseStatus::kFailed: return "failed";
-  }
-  return "unknown";
-}
+namespace {
+const char* const kPoseStatusNames[] = {"not_solved", "optimal", "acceptable", "iteration_limit", "failed"};
+}  // namespace
+
+EnumNames enumNames(PoseStatus) { return enumNamesOf<PoseStatus::kFailed>(kPoseStatusNames); }
+
+const char* poseStatusName(PoseStatus s) { return enumNames(s).nameOr(static_cast<int>(s), "unknown"); }
 
 namespace {
 

@@ -8,16 +8,13 @@
 
 namespace locoman {
 
-const char* qpStatusName(QpStatus status) {
-  switch (status) {
-    case QpStatus::kOptimal: return "optimal";
-    case QpStatus::kIterationLimit: return "iteration_limit";
-    case QpStatus::kInfeasible: return "infeasible";
-    case QpStatus::kNumericalError: return "numerical_error";
-    case QpStatus::kInvalidProblem: return "invalid_problem";
-  }
-  return "unknown";
-}
+namespace {
+const char* const kQpStatusNames[] = {"optimal", "iteration_limit", "infeasible", "numerical_error", "invalid_problem"};
+}  // namespace
+
+EnumNames enumNames(QpStatus) { return enumNamesOf<QpStatus::kInvalidProblem>(kQpStatusNames); }
+
+const char* qpStatusName(QpStatus status) { return enumNames(status).nameOr(static_cast<int>(status), "unknown"); }
 
 const char* qpSolverKindName(QpSolverKind kind) {
   switch (kind) {

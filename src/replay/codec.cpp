@@ -1,5 +1,6 @@
 #include "locoman/replay/codec.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstring>
 #include <map>
@@ -138,7 +139,9 @@ FieldValue doubleValue(double x) {
 void appendName(std::string& path, FieldName n) {
   if (!path.empty()) path += '.';
   path += n.name;
-  if (n.index >= 0) {
+  if (n.index == kAnyListIndex) {
+    path += "[*]";
+  } else if (n.index >= 0) {
     path += '[';
     path += std::to_string(n.index);
     path += ']';
@@ -164,6 +167,11 @@ void FieldFlattener::field(FieldName n, std::int32_t& x) { add(n, intValue(x)); 
 void FieldFlattener::field(FieldName n, std::uint32_t& x) { add(n, uintValue(x)); }
 void FieldFlattener::field(FieldName n, std::uint64_t& x) { add(n, uintValue(x)); }
 void FieldFlattener::field(FieldName n, double& x) { add(n, doubleValue(x)); }
+void FieldFlattener::enumField(FieldName n, std::int32_t& x, const EnumNames& names) {
+  FieldValue v = intValue(x);
+  v.names = names;
+  add(n, v);
+}
 void FieldFlattener::beginGroup(FieldName n) {
   marks_.push_back(path_.size());
   appendName(path_, n);
@@ -207,6 +215,11 @@ void FieldFinder::field(FieldName n, std::int32_t& x) { check(n, intValue(x)); }
 void FieldFinder::field(FieldName n, std::uint32_t& x) { check(n, uintValue(x)); }
 void FieldFinder::field(FieldName n, std::uint64_t& x) { check(n, uintValue(x)); }
 void FieldFinder::field(FieldName n, double& x) { check(n, doubleValue(x)); }
+void FieldFinder::enumField(FieldName n, std::int32_t& x, const EnumNames& names) {
+  FieldValue v = intValue(x);
+  v.names = names;
+  check(n, v);
+}
 void FieldFinder::beginGroup(FieldName n) {
   marks_.push_back(path_.size());
   appendName(path_, n);
@@ -227,6 +240,179 @@ std::size_t FieldFinder::listSize(FieldName n, std::size_t size, std::size_t) {
     path_.resize(mark);
   }
   return size;
+}
+
+// --- schema
+
+void SchemaVisitor::add(FieldName n, const char* type, EnumNames names, std::size_t capacity) {
+  const std::size_t mark = path_.size();
+  appendName(path_, n);
+  out_.push_back(SchemaField{path_, type, names, capacity});
+  path_.resize(mark);
+}
+void SchemaVisitor::enumField(FieldName n, std::int32_t&, const EnumNames& names) { add(n, "enum", names); }
+void SchemaVisitor::beginGroup(FieldName n) {
+  marks_.push_back(path_.size());
+  appendName(path_, n);
+}
+void SchemaVisitor::endGroup() {
+  path_.resize(marks_.back());
+  marks_.pop_back();
+}
+std::size_t SchemaVisitor::listSize(FieldName n, std::size_t size, std::size_t capacity) {
+  const std::size_t mark = path_.size();
+  appendName(path_, n);
+  path_ += ".size";
+  out_.push_back(SchemaField{path_, "list", {}, capacity});
+  path_.resize(mark);
+  return size;
+}
+
+std::vector<SchemaField> inputSchema() {
+  std::vector<SchemaField> v;
+  SchemaVisitor s(v, "in");
+  CycleInput in;
+  visit(s, in);
+  return v;
+}
+
+std::vector<SchemaField> outputSchema() {
+  std::vector<SchemaField> v;
+  SchemaVisitor s(v, "out");
+  CycleOutput out;
+  visit(s, out);
+  return v;
+}
+
+std::vector<SchemaField> stateSchema(SnapshotableController& controller) {
+  std::vector<SchemaField> v;
+  SchemaVisitor s(v, "state");
+  controller.visitState(s);
+  return v;
+}
+
+namespace {
+
+/// Whether `path` is an instance of the schema path `pattern`: each "[*]" of
+/// the pattern matches "[i]" with i below the capacity of that list.
+bool instanceOf(const std::vector<SchemaField>& schema, const std::string& pattern, const std::string& path) {
+  std::size_t i = 0, j = 0;
+  while (i < pattern.size() && j < path.size()) {
+    if (pattern.compare(i, 3, "[*]") == 0) {
+      if (path[j] != '[') return false;
+      std::size_t k = j + 1;
+      std::uint64_t index = 0;
+      const auto r = std::from_chars(path.data() + k, path.data() + path.size(), index);
+      if (r.ec != std::errc() || r.ptr == path.data() + k || *r.ptr != ']') return false;
+      // The list's capacity: its "name.size" entry.
+      const std::string size_path = pattern.substr(0, i) + ".size";
+      bool below = false;
+      for (const SchemaField& f : schema)
+        if (f.path == size_path) below = index < f.capacity;
+      if (!below) return false;
+      i += 3;
+      j = static_cast<std::size_t>(r.ptr - path.data()) + 1;
+      continue;
+    }
+    if (pattern[i] != path[j]) return false;
+    ++i;
+    ++j;
+  }
+  return i == pattern.size() && j == path.size();
+}
+
+}  // namespace
+
+const SchemaField* findInSchema(const std::vector<SchemaField>& schema, const std::string& path) {
+  for (const SchemaField& f : schema) {
+    if (f.path == path) return &f;
+    if (f.path.find("[*]") != std::string::npos && instanceOf(schema, f.path, path)) return &f;
+  }
+  return nullptr;
+}
+
+namespace {
+
+/// One table row: fields that differ only in their array indices share a row.
+struct Row {
+  std::string pattern;              // the path with each "[i]" as "[#]"
+  std::vector<std::int64_t> count;  // per "[#]": the largest index + 1
+  const SchemaField* field = nullptr;
+};
+
+std::string typeText(const SchemaField& f) {
+  if (std::string(f.type) == "list") return "u16: the list's size (at most " + std::to_string(f.capacity) + ")";
+  if (std::string(f.type) != "enum") return f.type;
+  std::string t = "i32 enum:";
+  for (std::int32_t v = 0; v < f.names.count; ++v) t += std::string(v ? "," : "") + " " + std::to_string(v) + " " + f.names.name(v);
+  return t;
+}
+
+std::string table(const std::vector<SchemaField>& schema) {
+  std::vector<Row> rows;
+  std::map<std::string, std::size_t> row_of;
+  for (const SchemaField& f : schema) {
+    Row r;
+    r.field = &f;
+    std::vector<std::int64_t> index;
+    for (std::size_t i = 0; i < f.path.size(); ++i) {
+      if (f.path[i] == '[' && f.path.compare(i, 3, "[*]") != 0) {
+        const std::size_t close = f.path.find(']', i);
+        index.push_back(std::stoll(f.path.substr(i + 1, close - i - 1)));
+        r.pattern += "[#]";
+        i = close;
+      } else {
+        r.pattern += f.path[i];
+      }
+    }
+    const auto it = row_of.find(r.pattern);
+    if (it == row_of.end()) {
+      for (const std::int64_t x : index) r.count.push_back(x + 1);
+      row_of[r.pattern] = rows.size();
+      rows.push_back(r);
+    } else {
+      Row& row = rows[it->second];
+      for (std::size_t k = 0; k < index.size(); ++k) row.count[k] = std::max(row.count[k], index[k] + 1);
+    }
+  }
+  std::string md = "| field | type |\n|---|---|\n";
+  for (const Row& r : rows) {
+    std::string path;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < r.pattern.size(); ++i) {
+      if (r.pattern.compare(i, 3, "[#]") == 0) {
+        path += "[" + std::to_string(r.count[k++]) + "]";
+        i += 2;
+      } else {
+        path += r.pattern[i];
+      }
+    }
+    md += "| `" + path + "` | " + typeText(*r.field) + " |\n";
+  }
+  return md;
+}
+
+template <typename Record>
+std::size_t encodedBytes(Record& r) {
+  std::vector<std::uint8_t> scratch(1 << 16);
+  ByteEncoder e(scratch.data(), scratch.size());
+  visit(e, r);
+  return e.size();
+}
+
+}  // namespace
+
+std::string recordTablesMarkdown() {
+  CycleInput in;
+  CycleOutput out;
+  const std::size_t in_bytes = encodedBytes(in), out_bytes = encodedBytes(out);
+  const std::size_t frame_bytes = (maxEncodedInputBytes() - in_bytes) / kMaxCanFramesPerCycle;
+  std::string md;
+  md += "**CycleInput** (" + std::to_string(in_bytes) + " bytes + " + std::to_string(frame_bytes) +
+        " per received frame)\n\n" + table(inputSchema()) + "\n";
+  md += "**CycleOutput** (" + std::to_string(out_bytes) + " bytes + " + std::to_string(frame_bytes) +
+        " per sent frame)\n\n" + table(outputSchema());
+  return md;
 }
 
 // --- whole records

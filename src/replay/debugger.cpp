@@ -1,13 +1,12 @@
 #include "locoman/replay/debugger.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cstdlib>
 #include <ostream>
 #include <sstream>
 
-#include "locoman/arm/arm_driver.hpp"
 #include "locoman/core/error.hpp"
-#include "locoman/mission/mission_state_machine.hpp"
-#include "locoman/qp/qp_solver.hpp"
 
 namespace locoman::replay {
 
@@ -40,13 +39,21 @@ std::vector<std::string> words(const std::string& line) {
   return w;
 }
 
-bool parseU64(const std::string& t, std::uint64_t& v) {
-  if (t.empty()) return false;
-  char* end = nullptr;
-  const unsigned long long x = std::strtoull(t.c_str(), &end, 10);
-  if (*end != '\0' || t[0] == '-') return false;
-  v = x;
-  return true;
+/// User text echoed in a message: at most 80 characters (a line may be megabytes).
+std::string clip(const std::string& text) {
+  constexpr std::size_t kMax = 80;
+  return text.size() <= kMax ? text : text.substr(0, kMax) + "...";
+}
+
+/// A whole number in decimal digits, range-checked (never wraps); throws
+/// Error "USAGE: 'TEXT' is not a whole number" / "... is too large".
+std::uint64_t parseU64(const std::string& t, const std::string& usage) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+  if (r.ec == std::errc::result_out_of_range) throw Error(usage + ": '" + clip(t) + "' is too large");
+  if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+    throw Error(usage + ": '" + clip(t) + "' is not a whole number");
+  return v;
 }
 
 bool compare(double a, const std::string& op, double b) {
@@ -63,9 +70,12 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-/// A mission phase index (the mission controller's state and diagnostics): named like out.phase.
+/// A mission phase index (the mission controller's state and diagnostics, its
+/// events and outcomes): named like out.phase, by the controller's phase names.
 bool missionPhasePath(const std::string& p) {
-  return endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase");
+  if (endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase"))
+    return true;
+  return endsWith(p, "].phase") && (p.find(".outcomes[") != std::string::npos || p.find(".events[") != std::string::npos);
 }
 
 }  // namespace
@@ -81,7 +91,31 @@ std::string Debugger::resolve(const std::string& path) const {
     const std::string full = prefix + p;
     if (s_.lookup(full, v)) return full;
   }
+  // Not there this cycle: a path the records can have (a list's element while the list is short).
+  for (const char* prefix : kPrefixes) {
+    const std::string full = prefix + p;
+    if (schemaField(full)) return full;
+  }
   return {};
+}
+
+const SchemaField* Debugger::schemaField(const std::string& full) const {
+  if (schema_.empty()) {
+    schema_ = inputSchema();
+    const std::vector<SchemaField> o = outputSchema();
+    schema_.insert(schema_.end(), o.begin(), o.end());
+    if (s_.state()) {
+      const std::vector<SchemaField> st = stateSchema(*s_.state());
+      schema_.insert(schema_.end(), st.begin(), st.end());
+    }
+  }
+  return findInSchema(schema_, full);
+}
+
+std::string Debugger::cycleRange() const {
+  const RunLogReader& log = s_.log();
+  if (log.empty()) return "the log holds no readable cycle";
+  return "the log holds cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle());
 }
 
 bool Debugger::parseValue(const std::string& path, const std::string& text, double& value) const {
@@ -103,18 +137,16 @@ bool Debugger::parseValue(const std::string& path, const std::string& text, doub
       return true;
     }
   }
-  if (endsWith(path, "sub_phase"))
-    for (int i = 0; i <= static_cast<int>(SubPhase::kPush); ++i)
-      if (text == subPhaseName(static_cast<SubPhase>(i))) {
-        value = i;
-        return true;
-      }
-  if (endsWith(path, "arm.state"))
-    for (int i = 0; i <= static_cast<int>(ArmState::kFault); ++i)
-      if (text == to_string(static_cast<ArmState>(i))) {
-        value = i;
-        return true;
-      }
+  // An enum's value by name, from the enum's one table (core/enum_names.hpp).
+  EnumNames names;
+  FieldValue now;
+  if (s_.started() && s_.lookup(path, now)) names = now.names;
+  else if (const SchemaField* f = schemaField(path)) names = f->names;
+  const std::int32_t n = names.value(text.c_str());
+  if (n >= 0) {
+    value = n;
+    return true;
+  }
   return false;
 }
 
@@ -128,29 +160,19 @@ void Debugger::where() const {
   out_ << "\n";
 }
 
-/// A name for enumerated values: phases, arm driver states, solver statuses.
+/// A name for enumerated values: phases (the controller's names), every enum
+/// by its table (FieldValue::names); a number outside the table says so.
 std::string Debugger::symbol(const std::string& path, const FieldValue& v) const {
   const auto n = static_cast<int>(v.asDouble());
   if (path == "out.phase" || missionPhasePath(path)) return n >= 0 ? s_.kind().phaseName(n) : std::string("none");
-  if (endsWith(path, "sub_phase") && n >= 0 && n <= static_cast<int>(SubPhase::kPush))
-    return subPhaseName(static_cast<SubPhase>(n));
-  if ((endsWith(path, "mission.status") || endsWith(path, "request.status")) && n >= 0 &&
-      n <= static_cast<int>(MissionStatus::kAborted))
-    return missionStatusName(static_cast<MissionStatus>(n));
-  if ((path.find(".mpc.") != std::string::npos || path.find(".planner.") != std::string::npos) &&
-      endsWith(path, ".status") && n >= 0 && n <= static_cast<int>(QpStatus::kInvalidProblem))
-    return qpStatusName(static_cast<QpStatus>(n));
-  if (endsWith(path, "arm.state") && n >= 0 && n <= static_cast<int>(ArmState::kFault))
-    return to_string(static_cast<ArmState>(n));
-  if (endsWith(path, "mpc.last_status") && n >= 0 && n <= static_cast<int>(QpStatus::kInvalidProblem))
-    return qpStatusName(static_cast<QpStatus>(n));
+  if (const char* name = v.name()) return name;
+  if (!v.names.empty()) return "not a value of the enum";
   return {};
 }
 
 void Debugger::print(const std::string& path) const {
   if (!s_.started()) {
-    out_ << "no cycle has run yet (step or goto first)\n";
-    return;
+    throw Error("no cycle has run yet (step or goto first)");
   }
   const std::string full = resolve(path);
   FieldValue v;
@@ -165,12 +187,14 @@ void Debugger::print(const std::string& path) const {
     const std::string want = prefix + path;
     for (const FlatField& f : s_.flatten())
       if (f.path.rfind(want + ".", 0) == 0 || f.path.rfind(want + "[", 0) == 0) {
-        out_ << f.path << " = " << f.value.text() << "\n";
+        const std::string name = symbol(f.path, f.value);
+        out_ << f.path << " = " << f.value.text() << (name.empty() ? "" : " (" + name + ")") << "\n";
         ++n;
       }
     if (n) return;
   }
-  out_ << "no field '" << path << "' (try print in, print out, print state)\n";
+  if (!full.empty()) throw Error(full + " has no value at cycle " + std::to_string(s_.cycle()) + " (its list is shorter at this cycle)");
+  throw Error("no field '" + clip(path) + "' (try print in, print out, print state)");
 }
 
 const Debugger::Breakpoint* Debugger::hit(int previous_phase) const {
@@ -179,9 +203,11 @@ const Debugger::Breakpoint* Debugger::hit(int previous_phase) const {
       case Breakpoint::Kind::kCycle:
         if (s_.cycle() == b.cycle) return &b;
         break;
-      case Breakpoint::Kind::kPhase:
-        if (s_.output().phase == b.phase && previous_phase != b.phase) return &b;
+      case Breakpoint::Kind::kPhase: {
+        const int now = s_.output().phase;
+        if (now != previous_phase && std::find(b.phases.begin(), b.phases.end(), now) != b.phases.end()) return &b;
         break;
+      }
       case Breakpoint::Kind::kWhen: {
         FieldValue v;
         if (s_.lookup(b.path, v) && compare(v.asDouble(), b.op, b.value)) return &b;
@@ -213,18 +239,23 @@ void Debugger::run(std::uint64_t max_steps, bool stop_at_breaks) {
   while (n < max_steps) {
     const int previous_phase = s_.started() ? s_.output().phase : -1;
     if (!s_.step()) {
-      out_ << "end of the log after cycle " << s_.log().lastCycle() << "\n";
+      if (s_.log().empty()) out_ << "end of the log: it holds no readable cycle\n";
+      else out_ << "end of the log after cycle " << s_.log().lastCycle() << "\n";
       return;
     }
     ++n;
     if (!s_.outputMatches()) {
       out_ << "cycle " << s_.cycle() << ": the replayed output differs from the log\n";
+      if (!diverged_) divergent_cycle_ = s_.cycle();
+      diverged_ = true;
       if (stop_at_breaks) break;
     }
     const bool changed = updateWatches(true);
     if (!stop_at_breaks) continue;
     if (const Breakpoint* b = hit(previous_phase)) {
-      out_ << "stopped at breakpoint " << b->id << ": " << b->text << "\n";
+      out_ << "stopped at breakpoint " << b->id << ": " << b->text;
+      if (b->kind == Breakpoint::Kind::kPhase) out_ << " (index " << s_.output().phase << ")";
+      out_ << "\n";
       break;
     }
     if (changed) break;
@@ -234,8 +265,11 @@ void Debugger::run(std::uint64_t max_steps, bool stop_at_breaks) {
 
 void Debugger::info() const {
   const RunLogReader& log = s_.log();
-  out_ << "log " << log.path() << ": controller " << log.header().controller << ", cycles " << log.firstCycle()
-       << ".." << (log.empty() ? log.firstCycle() : log.lastCycle()) << " (" << log.cycleCount() << "), "
+  out_ << "log " << log.path() << ": controller " << log.header().controller << ", "
+       << (log.empty() ? std::string("no readable cycle")
+                       : "cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle()) + " (" +
+                             std::to_string(log.cycleCount()) + ")")
+       << ", "
        << log.snapshotCycles().size() << " snapshots, "
        << (log.closed() ? std::string("closed: ") + endReasonName(log.endReason()) : std::string("not closed")) << "\n";
   if (log.damaged()) out_ << "damage: " << log.damage() << "\n";
@@ -258,10 +292,11 @@ void Debugger::help() const {
           "  step [N]            run N cycles (default 1)\n"
           "  continue            run to a breakpoint, a watched change or the end\n"
           "  break cycle N       stop after cycle N\n"
-          "  break phase NAME    stop when the phase becomes NAME (";
+          "  break phase NAME    stop when the phase becomes NAME (every phase of that name) or index N (";
   for (std::size_t i = 0; i < s_.kind().phase_names.size(); ++i) out_ << (i ? " " : "") << s_.kind().phase_names[i];
   out_ << ")\n"
-          "  break when EXPR     stop when PATH OP VALUE holds (OP: < <= > >= == !=)\n"
+          "  break when EXPR     stop when PATH OP VALUE holds (OP: < <= > >= == !=; VALUE a number,\n"
+          "                      true/false, ok, or a name of the field's enum: status == failed)\n"
           "  delete N            remove breakpoint N\n"
           "  goto N              go to cycle N (through the nearest snapshot)\n"
           "  print PATH          a field or all fields under a prefix (in, out, state)\n"
@@ -272,87 +307,130 @@ void Debugger::help() const {
           "base.x/y/z, base.roll/yaw, mpc.status, phase, tick; or a suffix (arm.replies_missed)\n";
 }
 
+void Debugger::addBreakpoint(const std::string& spec) {
+  const std::vector<std::string> w = words(spec);
+  const char* const usage = "break cycle N | break phase NAME | break when PATH OP VALUE";
+  if (w.size() < 2) throw Error(usage);
+  Breakpoint b;
+  b.id = next_id_;
+  const RunLogReader& log = s_.log();
+  if (w[0] == "cycle") {
+    if (w.size() != 2) throw Error("break cycle N");
+    b.kind = Breakpoint::Kind::kCycle;
+    b.cycle = parseU64(w[1], "break cycle N");
+    // A cycle outside the log never runs: the breakpoint could never stop.
+    if (!log.hasCycle(b.cycle)) throw Error("break cycle " + w[1] + ": not in the log (" + cycleRange() + ")");
+    b.text = "cycle " + w[1];
+  } else if (w[0] == "phase") {
+    b.kind = Breakpoint::Kind::kPhase;
+    std::string name = w[1];  // a mission's phase names may hold spaces
+    for (std::size_t i = 2; i < w.size(); ++i) name += " " + w[i];
+    const std::vector<std::string>& names = s_.kind().phase_names;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == name) b.phases.push_back(static_cast<int>(i));
+    std::string known;
+    for (std::size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + std::to_string(i) + " " + names[i];
+    if (b.phases.empty()) {
+      if (name.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("unknown phase '" + clip(name) + "' (phases: " + known + ")");
+      const std::uint64_t index = parseU64(name, "break phase N");
+      if (index >= names.size()) throw Error("no phase " + name + " in this log (phases: " + known + ")");
+      b.phases.push_back(static_cast<int>(index));
+    }
+    b.text = "phase " + s_.kind().phaseName(b.phases.front());
+  } else if (w[0] == "when") {
+    if (w.size() != 4) throw Error("break when PATH OP VALUE (spaces around OP)");
+    b.kind = Breakpoint::Kind::kWhen;
+    b.path = resolve(w[1]);
+    if (b.path.empty()) throw Error("no field '" + clip(w[1]) + "' (print in, print out, print state list them)");
+    b.op = w[2];
+    if (b.op != "<" && b.op != "<=" && b.op != ">" && b.op != ">=" && b.op != "==" && b.op != "!=")
+      throw Error("unknown comparison '" + clip(b.op) + "' (< <= > >= == !=)");
+    if (!parseValue(b.path, w[3], b.value))
+      throw Error("cannot read '" + clip(w[3]) + "' as a value of " + b.path);
+    b.text = b.path + " " + b.op + " " + w[3];
+  } else {
+    throw Error(usage);
+  }
+  breaks_.push_back(b);
+  ++next_id_;
+  out_ << "breakpoint " << b.id << ": " << b.text;
+  if (b.kind == Breakpoint::Kind::kPhase) {
+    out_ << (b.phases.size() > 1 ? " (phase indices" : " (phase index");
+    for (std::size_t i = 0; i < b.phases.size(); ++i) out_ << (i ? ", " : " ") << b.phases[i];
+    out_ << ")";
+  }
+  out_ << "\n";
+}
+
+void Debugger::dispatch(const std::vector<std::string>& w) {
+  const std::string& c = w[0];
+  if (c == "help" || c == "h") {
+    help();
+  } else if (c == "step" || c == "s" || c == "next" || c == "n") {
+    if (w.size() > 2) throw Error("step [N]");
+    run(w.size() > 1 ? parseU64(w[1], "step N") : 1, false);
+  } else if (c == "continue" || c == "c") {
+    if (w.size() != 1) throw Error("continue takes no argument");
+    run(UINT64_MAX, true);
+  } else if (c == "break" || c == "b") {
+    std::string spec;
+    for (std::size_t i = 1; i < w.size(); ++i) spec += (i > 1 ? " " : "") + w[i];
+    addBreakpoint(spec);
+  } else if (c == "delete" || c == "d") {
+    if (w.size() != 2) throw Error("delete N");
+    const std::uint64_t id = parseU64(w[1], "delete N");
+    const auto before = breaks_.size();
+    for (auto it = breaks_.begin(); it != breaks_.end(); ++it)
+      if (static_cast<std::uint64_t>(it->id) == id) {
+        breaks_.erase(it);
+        break;
+      }
+    if (breaks_.size() == before) throw Error("no breakpoint " + clip(w[1]));
+    out_ << "deleted breakpoint " << id << "\n";
+  } else if (c == "goto" || c == "g") {
+    if (w.size() != 2) throw Error("goto N");
+    const std::uint64_t n = parseU64(w[1], "goto N");
+    if (!s_.log().hasCycle(n)) throw Error("goto " + w[1] + ": not in the log (" + cycleRange() + ")");
+    const std::string how = s_.gotoCycle(n);
+    out_ << "reached cycle " << n << " " << how << "\n";
+    if (!s_.outputMatches()) {
+      out_ << "cycle " << s_.cycle() << ": the replayed output differs from the log\n";
+      if (!diverged_) divergent_cycle_ = s_.cycle();
+      diverged_ = true;
+    }
+    updateWatches(false);
+    where();
+  } else if (c == "print" || c == "p") {
+    if (w.size() != 2) throw Error("print PATH");
+    print(w[1]);
+  } else if (c == "watch" || c == "w") {
+    if (w.size() != 2) throw Error("watch PATH");
+    const std::string full = resolve(w[1]);
+    if (full.empty()) throw Error("no field '" + clip(w[1]) + "' (print in, print out, print state list them)");
+    Watch x;
+    x.path = full;
+    x.have = s_.lookup(full, x.last);
+    watches_.push_back(x);
+    out_ << "watching " << full << (x.have ? " = " + x.last.text() : std::string(" (no value at this cycle)")) << "\n";
+  } else if (c == "info" || c == "i") {
+    info();
+  } else {
+    throw Error("unknown command '" + clip(c) + "' (help lists them)");
+  }
+}
+
 bool Debugger::execute(const std::string& line) {
   const std::vector<std::string> w = words(line);
+  last_failed_ = false;
   if (w.empty() || w[0][0] == '#') return true;
-  const std::string& c = w[0];
+  if (w[0] == "quit" || w[0] == "q" || w[0] == "exit") return false;
   try {
-    if (c == "quit" || c == "q" || c == "exit") return false;
-    if (c == "help" || c == "h") {
-      help();
-    } else if (c == "step" || c == "s" || c == "next" || c == "n") {
-      std::uint64_t n = 1;
-      if (w.size() > 1 && !parseU64(w[1], n)) throw Error("step N: N must be a count");
-      run(n, false);
-    } else if (c == "continue" || c == "c") {
-      run(UINT64_MAX, true);
-    } else if (c == "break" || c == "b") {
-      if (w.size() < 3) throw Error("break cycle N | break phase NAME | break when PATH OP VALUE");
-      Breakpoint b;
-      b.id = next_id_;
-      if (w[1] == "cycle") {
-        b.kind = Breakpoint::Kind::kCycle;
-        if (!parseU64(w[2], b.cycle)) throw Error("break cycle N: N must be a cycle number");
-        b.text = "cycle " + w[2];
-      } else if (w[1] == "phase") {
-        b.kind = Breakpoint::Kind::kPhase;
-        b.phase = s_.kind().phaseNumber(w[2]);
-        std::uint64_t num = 0;
-        if (b.phase < 0 && parseU64(w[2], num)) b.phase = static_cast<int>(num);
-        if (b.phase < 0) throw Error("unknown phase '" + w[2] + "' (see help)");
-        b.text = "phase " + s_.kind().phaseName(b.phase);
-      } else if (w[1] == "when") {
-        if (w.size() != 5) throw Error("break when PATH OP VALUE (spaces around OP)");
-        b.kind = Breakpoint::Kind::kWhen;
-        b.path = resolve(w[2]);
-        if (b.path.empty()) throw Error("no field '" + w[2] + "'");
-        b.op = w[3];
-        if (b.op != "<" && b.op != "<=" && b.op != ">" && b.op != ">=" && b.op != "==" && b.op != "!=")
-          throw Error("unknown comparison '" + b.op + "'");
-        if (!parseValue(b.path, w[4], b.value)) throw Error("cannot read '" + w[4] + "' as a value of " + b.path);
-        b.text = b.path + " " + b.op + " " + w[4];
-      } else {
-        throw Error("break cycle N | break phase NAME | break when PATH OP VALUE");
-      }
-      breaks_.push_back(b);
-      ++next_id_;
-      out_ << "breakpoint " << b.id << ": " << b.text << "\n";
-    } else if (c == "delete" || c == "d") {
-      std::uint64_t id = 0;
-      if (w.size() != 2 || !parseU64(w[1], id)) throw Error("delete N");
-      const auto before = breaks_.size();
-      for (auto it = breaks_.begin(); it != breaks_.end(); ++it)
-        if (static_cast<std::uint64_t>(it->id) == id) {
-          breaks_.erase(it);
-          break;
-        }
-      if (breaks_.size() == before) throw Error("no breakpoint " + w[1]);
-      out_ << "deleted breakpoint " << id << "\n";
-    } else if (c == "goto" || c == "g") {
-      std::uint64_t n = 0;
-      if (w.size() != 2 || !parseU64(w[1], n)) throw Error("goto N: N must be a cycle number");
-      const std::string how = s_.gotoCycle(n);
-      out_ << "reached cycle " << n << " " << how << "\n";
-      updateWatches(false);
-      where();
-    } else if (c == "print" || c == "p") {
-      if (w.size() != 2) throw Error("print PATH");
-      print(w[1]);
-    } else if (c == "watch" || c == "w") {
-      if (w.size() != 2) throw Error("watch PATH");
-      const std::string full = resolve(w[1]);
-      if (full.empty()) throw Error("no field '" + w[1] + "'");
-      Watch x;
-      x.path = full;
-      x.have = s_.lookup(full, x.last);
-      watches_.push_back(x);
-      out_ << "watching " << full << " = " << x.last.text() << "\n";
-    } else if (c == "info" || c == "i") {
-      info();
-    } else {
-      throw Error("unknown command '" + c + "' (help lists them)");
-    }
+    dispatch(w);
   } catch (const std::exception& e) {
+    last_failed_ = true;
+    last_error_ = e.what();
+    ++errors_;
     out_ << "error: " << e.what() << "\n";
   }
   return true;

@@ -65,11 +65,19 @@ RunLogReader::~RunLogReader() {
 }
 
 void RunLogReader::openFile() {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  // Only a regular file has the size and offsets a log needs. O_NONBLOCK: the
+  // open() of a named pipe (FIFO) with no writer would block forever, and
+  // fstat() then refuses it; reads of a regular file ignore the flag.
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd_ < 0) throw Error("cannot open " + path_ + ": " + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd_, &st) != 0) throw Error("cannot read " + path_ + ": " + std::strerror(errno));
   if (S_ISDIR(st.st_mode)) throw Error("cannot read " + path_ + ": it is a directory");
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd_);  // the constructor throws: no destructor closes it
+    fd_ = -1;
+    throw Error("cannot read " + path_ + ": not a regular file (a named pipe, device or socket); a run log is a file");
+  }
   size_ = st.st_size > 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
 }
 

@@ -4,7 +4,7 @@
 // planner and pose results and warm starts, the mission state machine. They
 // serve the controllers' visitState() (run log snapshots, the replay
 // debugger's print / watch); src/runtime/controller_state.cpp. Enumerations
-// are visited as i32. Arrays with a count (a plan's knots, a horizon) are
+// are visited as i32 with their names (visitEnum). Arrays with a count (a plan's knots, a horizon) are
 // visited up to it: the elements past it are never read, and Eigen leaves
 // them uninitialised, which a log must not contain. Other arrays are whole.
 
@@ -16,7 +16,7 @@
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_optimizer.hpp"
-#include "locoman/runtime/cycle_records.hpp"  // visitEnum
+#include "locoman/runtime/cycle_records.hpp"
 #include "locoman/runtime/planning_pipeline.hpp"
 
 namespace locoman {

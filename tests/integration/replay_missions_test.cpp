@@ -248,7 +248,8 @@ TEST_F(DefaultMission, ScriptedDebuggerSession) {
   }
   ASSERT_GT(first, 0u);
   const std::string l = std::to_string(lift);
-  EXPECT_NE(o.find("stopped at breakpoint 1: phase lift\ncycle " + std::to_string(first) + " phase lift\n"),
+  EXPECT_NE(o.find("stopped at breakpoint 1: phase lift (index " + std::to_string(lift) + ")\ncycle " +
+                   std::to_string(first) + " phase lift\n"),
             std::string::npos)
       << o;
   EXPECT_NE(o.find("out.phase = " + l + " (lift)\n"), std::string::npos) << o;

@@ -488,7 +488,7 @@ TEST(ReplayDebugger, ScriptedSession) {
   r.input(250, in250);
   FieldValue pv;
   pv.d = in250.base.rpy_rad[1];
-  EXPECT_NE(o.find("breakpoint 1: phase b\ncycle 250 phase b\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("breakpoint 1: phase b (index 1)\ncycle 250 phase b\n"), std::string::npos) << o;
   EXPECT_NE(o.find("in.base.rpy_rad[1] = " + pv.text() + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("out.diag.arm.replies_missed = 2\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle 255 phase b\n"), std::string::npos) << o;

@@ -8,6 +8,9 @@
 
 namespace locoman {
 
+enum class ArmState : std::int32_t;  // arm/arm_driver.hpp
+EnumNames enumNames(ArmState);
+
 struct ArmDiagnostics {
   std::int32_t state = 0;            ///< arm driver state (see arm/arm_driver.hpp)
   std::uint32_t fault_flags = 0;     ///< latched faults, bit mask
@@ -33,7 +36,7 @@ struct ArmDiagnostics {
 
 /// Every field once, for the log codec (append new fields at the end).
 inline void visit(FieldVisitor& v, ArmDiagnostics& d) {
-  v.field({"state"}, d.state);
+  visitEnumAs<ArmState>(v, {"state"}, d.state);
   v.field({"fault_flags"}, d.fault_flags);
   v.field({"frames_sent"}, d.frames_sent);
   v.field({"replies_ok"}, d.replies_ok);

@@ -28,6 +28,7 @@
 
 #include "locoman/arm/mit_protocol.hpp"
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/fixed_vector.hpp"
 #include "locoman/arm/arm_diagnostics.hpp"
 
@@ -51,6 +52,8 @@ enum class ArmState : std::int32_t {
   kFault = 5,
 };
 const char* to_string(ArmState s);
+/// The names to_string gives (core/enum_names.hpp).
+EnumNames enumNames(ArmState);
 
 /// Latched fault bits (ArmDiagnostics::fault_flags).
 enum ArmFault : std::uint32_t {

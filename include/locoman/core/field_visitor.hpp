@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/fixed_vector.hpp"
 #include "locoman/core/types.hpp"
 
@@ -32,8 +33,11 @@ namespace locoman {
 /// A field's name inside its parent: "rpy_rad" with index 1 is "rpy_rad[1]".
 struct FieldName {
   const char* name;
-  int index = -1;  ///< -1: not an array element
+  int index = -1;  ///< -1: not an array element; kAnyListIndex: "name[*]", a list's element in a schema
 };
+
+/// The index of a list's one element in a schema visit (wantsListSchema): printed "[*]".
+constexpr int kAnyListIndex = -2;
 
 class FieldVisitor {
  public:
@@ -44,6 +48,11 @@ class FieldVisitor {
   virtual void field(FieldName n, std::uint32_t& x) = 0;
   virtual void field(FieldName n, std::uint64_t& x) = 0;
   virtual void field(FieldName n, double& x) = 0;
+  /// An enumeration's value (i32 in every encoding) with its names (visitEnum); default: field(n, x).
+  virtual void enumField(FieldName n, std::int32_t& x, const EnumNames& names) {
+    (void)names;
+    field(n, x);
+  }
   /// A nested record or array element begins / ends.
   virtual void beginGroup(FieldName n) {}
   virtual void endGroup() {}
@@ -53,6 +62,9 @@ class FieldVisitor {
   virtual std::size_t listSize(FieldName n, std::size_t size, std::size_t capacity) = 0;
   /// False: visitList reports only a list's size, not its elements (fixed CSV columns).
   virtual bool wantsListItems() const { return true; }
+  /// True: visitList visits one default element as "name[*]" whatever the list holds (the
+  /// fields a list's elements have, for a schema of the paths); the list is not changed.
+  virtual bool wantsListSchema() const { return false; }
   /// True while decoding failed (short or malformed data); later fields are then skipped.
   virtual bool failed() const { return false; }
 };
@@ -67,6 +79,21 @@ inline void field(FieldVisitor& v, FieldName n, int& x) {
   std::int32_t y = static_cast<std::int32_t>(x);
   v.field(n, y);
   x = static_cast<int>(y);
+}
+
+/// An enum through its int32 value, with its names (enumNames(E), declared beside E;
+/// the log keeps the number).
+template <typename E>
+void visitEnum(FieldVisitor& v, const char* name, E& e) {
+  std::int32_t x = static_cast<std::int32_t>(e);
+  v.enumField({name}, x, enumNames(E{}));
+  e = static_cast<E>(x);
+}
+
+/// An int32 field that holds an E (the diagnostics blocks keep enums as int32).
+template <typename E>
+void visitEnumAs(FieldVisitor& v, FieldName n, std::int32_t& x) {
+  v.enumField(n, x, enumNames(E{}));
 }
 
 inline void visitVec3(FieldVisitor& v, const char* name, Vec3& x) {
@@ -108,6 +135,11 @@ template <typename T, std::size_t N>
 void visitList(FieldVisitor& v, const char* name, FixedVector<T, N>& list) {
   const std::size_t n = v.listSize(FieldName{name}, list.size(), N);
   if (v.failed() || !v.wantsListItems()) return;
+  if (v.wantsListSchema()) {
+    T element{};
+    visitStruct(v, name, element, kAnyListIndex);
+    return;
+  }
   list.resize(n);
   for (std::size_t i = 0; i < n; ++i) visitStruct(v, name, list[i], static_cast<int>(i));
 }

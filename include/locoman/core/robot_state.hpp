@@ -8,6 +8,7 @@
 
 #include <cstdint>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -36,6 +37,8 @@ enum class ObservationSource : std::int32_t {
   kGroundTruth = 1,  ///< the simulator's ground truth
   kEstimate = 2,     ///< an estimator (runtime ObservationEstimator)
 };
+/// "none", "ground_truth", "estimate" (core/enum_names.hpp; src/core/robot_state.cpp).
+EnumNames enumNames(ObservationSource);
 
 /// Capacity of the object observations in a CycleInput.
 constexpr int kMaxObservedObjects = 4;
@@ -70,5 +73,7 @@ enum class GripperCommand : std::int32_t {
   kOpen = 1,   ///< open: release what is held
   kClose = 2,  ///< close: grasp an object within reach (simulation: docs/simulator.md)
 };
+/// "keep", "open", "close" (core/enum_names.hpp; src/core/robot_state.cpp).
+EnumNames enumNames(GripperCommand);
 
 }  // namespace locoman

@@ -12,6 +12,7 @@
 
 #include "locoman/config/config_node.hpp"
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -22,6 +23,8 @@ constexpr int kNumGaitTypes = 4;
 
 /// Name used in config files and on the command line ("stand", "trot", ...).
 const char* gaitName(GaitType type);
+/// The names gaitName gives (core/enum_names.hpp).
+EnumNames enumNames(GaitType);
 /// Parses a gait name; throws locoman::Error listing the valid names.
 GaitType gaitFromName(const std::string& name);
 

@@ -9,6 +9,9 @@
 
 namespace locoman {
 
+enum class GaitType : int;  // locomotion/locomotion_config.hpp
+EnumNames enumNames(GaitType);
+
 struct LocomotionDiagnostics {
   std::int32_t gait = 0;                  ///< current GaitType
   std::uint32_t stance_mask = 0;          ///< bit i set: leg i in stance (FR, FL, RR, RL)
@@ -25,7 +28,7 @@ struct LocomotionDiagnostics {
 
 /// Every field once, for the log codec (append new fields at the end).
 inline void visit(FieldVisitor& v, LocomotionDiagnostics& d) {
-  v.field({"gait"}, d.gait);
+  visitEnumAs<GaitType>(v, {"gait"}, d.gait);
   v.field({"stance_mask"}, d.stance_mask);
   v.field({"clamped_ticks"}, d.clamped_ticks);
   v.field({"invalid_estimate_ticks"}, d.invalid_estimate_ticks);

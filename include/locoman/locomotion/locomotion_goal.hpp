@@ -30,6 +30,7 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/mpc/convex_mpc.hpp"  // kMpcMaxHorizon
@@ -38,6 +39,8 @@ namespace locoman {
 
 enum class LocomotionMode : std::int32_t { kStand = 0, kVelocity = 1, kWalkToPose = 2 };
 const char* locomotionModeName(LocomotionMode mode);
+/// The names locomotionModeName gives (core/enum_names.hpp).
+EnumNames enumNames(LocomotionMode);
 
 /// Target of kWalkToPose (world frame).
 struct PoseTarget {
@@ -85,6 +88,8 @@ enum class ManipulationPoint : std::int32_t {
   kGripper = 0,  ///< at the gripper: arm FK at the measured arm angle on each step's reference trunk pose
   kGiven = 1,    ///< at manipulation_point_world_m[k]
 };
+/// "gripper", "given" (core/enum_names.hpp).
+EnumNames enumNames(ManipulationPoint);
 
 struct LocomotionGoal {
   LocomotionMode mode = LocomotionMode::kStand;

@@ -28,6 +28,7 @@
 #include "locoman/config/config_node.hpp"
 #include "locoman/config/world_config.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -50,6 +51,8 @@ enum class PhaseKind : std::uint8_t {
 constexpr int kNumPhaseKinds = 10;
 /// "stand", "approach", ... (the `type:` value in a mission file).
 const char* phaseKindName(PhaseKind kind);
+/// The names phaseKindName gives (core/enum_names.hpp).
+EnumNames enumNames(PhaseKind);
 
 /// Fall detection of a phase: abort (safe stop) when the base leaves these.
 struct AbortLimits {

@@ -53,6 +53,7 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/fixed_vector.hpp"
 #include "locoman/core/types.hpp"
 #include "locoman/mission/mission.hpp"
@@ -71,6 +72,7 @@ enum class SubPhase : std::uint8_t {
   kReachPush,   ///< open_door: gripper to the push point (push_standoff_m in front of the door)
 };
 const char* subPhaseName(SubPhase s);
+EnumNames enumNames(SubPhase);  ///< the same names (core/enum_names.hpp)
 
 enum class MissionStatus : std::uint8_t {
   kNotStarted,
@@ -80,6 +82,7 @@ enum class MissionStatus : std::uint8_t {
   kAborted,    ///< operator abort -> safe stop (final)
 };
 const char* missionStatusName(MissionStatus s);
+EnumNames enumNames(MissionStatus);  ///< the same names (core/enum_names.hpp)
 
 enum class SafeStopKind : std::uint8_t {
   kNone,
@@ -87,6 +90,7 @@ enum class SafeStopKind : std::uint8_t {
   kSitDown,     ///< arm damped hold, legs sit down (standing no longer possible)
 };
 const char* safeStopKindName(SafeStopKind k);
+EnumNames enumNames(SafeStopKind);  ///< the same names (core/enum_names.hpp)
 
 /// Why a transition happened.
 enum class MissionReason : std::uint8_t {
@@ -106,6 +110,7 @@ enum class MissionReason : std::uint8_t {
   kOperatorAbort,
 };
 const char* missionReasonName(MissionReason r);
+EnumNames enumNames(MissionReason);  ///< the same names (core/enum_names.hpp)
 
 enum class MissionEventKind : std::uint8_t {
   kMissionStarted,
@@ -121,6 +126,7 @@ enum class MissionEventKind : std::uint8_t {
   kMissionSucceeded,
 };
 const char* missionEventKindName(MissionEventKind k);
+EnumNames enumNames(MissionEventKind);  ///< the same names (core/enum_names.hpp)
 
 struct MissionEvent {
   std::uint64_t tick = 0;
@@ -172,6 +178,7 @@ enum class MotionRequest : std::uint8_t {
   kFollowPlan,  ///< walk (trot) along the pose optimisation's trunk path (pushing a door open)
 };
 const char* motionRequestName(MotionRequest m);
+EnumNames enumNames(MotionRequest);  ///< the same names (core/enum_names.hpp)
 
 enum class ArmMode : std::uint8_t {
   kHold,        ///< hold the current joint angle (stiff)
@@ -184,8 +191,10 @@ enum class ArmMode : std::uint8_t {
   kPushDoor,    ///< push the door to door_target_rad (force perpendicular to the door)
 };
 const char* armModeName(ArmMode m);
+EnumNames enumNames(ArmMode);  ///< the same names (core/enum_names.hpp)
 
 enum class MissionGripper : std::uint8_t { kOpen, kClose };
+EnumNames enumNames(MissionGripper);  ///< "open", "close" (core/enum_names.hpp)
 
 /// An object height profile: from start_z to target_z (centre, world) over
 /// duration_ticks starting at start_tick (the planner shapes it, eq:obj_dyn).
@@ -229,6 +238,7 @@ struct PhaseRequest {
 /// Outcome of one finished (or failed) phase.
 enum class PhaseOutcome : std::uint8_t { kSucceeded, kFailed, kAborted };
 const char* phaseOutcomeName(PhaseOutcome o);
+EnumNames enumNames(PhaseOutcome);  ///< the same names (core/enum_names.hpp)
 
 struct PhaseRecord {
   int phase = -1;

@@ -8,6 +8,9 @@
 
 namespace locoman {
 
+enum class QpStatus : int;  // qp/qp_solver.hpp
+EnumNames enumNames(QpStatus);
+
 struct MpcDiagnostics {
   std::uint32_t solves = 0;          ///< MPC solves attempted
   std::uint32_t failures = 0;        ///< failed or iteration-capped solves (previous plan reused)
@@ -21,7 +24,7 @@ struct MpcDiagnostics {
 inline void visit(FieldVisitor& v, MpcDiagnostics& d) {
   v.field({"solves"}, d.solves);
   v.field({"failures"}, d.failures);
-  v.field({"last_status"}, d.last_status);
+  visitEnumAs<QpStatus>(v, {"last_status"}, d.last_status);
   v.field({"last_iterations"}, d.last_iterations);
   v.field({"consecutive_failures"}, d.consecutive_failures);
   v.field({"last_cost"}, d.last_cost);

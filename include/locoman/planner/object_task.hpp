@@ -19,6 +19,7 @@
 #include <array>
 
 #include "locoman/config/world_config.hpp"
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -30,6 +31,8 @@ constexpr int kObjectMaxDofs = 3;
 
 enum class ObjectTaskKind : int { kLift = 0, kCarry = 1, kDoor = 2 };
 const char* objectTaskKindName(ObjectTaskKind kind);
+/// The names objectTaskKindName gives (core/enum_names.hpp).
+EnumNames enumNames(ObjectTaskKind);
 
 /// How a lift is commanded: by its duration or by the profile's peak speed
 /// (then T = 1.875 |target - start| / v).

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {
@@ -90,6 +91,8 @@ enum class PoseStatus : std::uint8_t {
   kFailed,           ///< Ipopt failed or the point violates a constraint: last good kept
 };
 const char* poseStatusName(PoseStatus s);
+/// The names poseStatusName gives (core/enum_names.hpp).
+EnumNames enumNames(PoseStatus);
 inline bool poseStatusGood(PoseStatus s) { return s == PoseStatus::kOptimal || s == PoseStatus::kAcceptable; }
 
 /// The robot reference at one horizon knot (eq. nlp_cost variables + derived).

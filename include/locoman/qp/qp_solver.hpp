@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "locoman/core/enum_names.hpp"
 #include "locoman/qp/qp_problem.hpp"
 
 namespace locoman {
@@ -22,6 +23,8 @@ enum class QpStatus : int {
 };
 
 const char* qpStatusName(QpStatus status);
+/// The names qpStatusName gives (core/enum_names.hpp).
+EnumNames enumNames(QpStatus);
 
 enum class QpSolverKind : int { kOwn = 0, kAlglib = 1, kIpopt = 2, kOwnActiveSet = 3 };
 const char* qpSolverKindName(QpSolverKind kind);

@@ -11,6 +11,9 @@
 ///  - FieldFlattener: every scalar as ("in.base.rpy_rad[1]", value), for
 ///    print, diff and CSV export (allocates; never in the 1 kHz path).
 ///  - FieldFinder: the value of one path, without building the whole list.
+///  - SchemaVisitor: every path a record can have, with its type and enum
+///    names (a list's element once, as "name[*]"): the debugger's check of
+///    a path that is not there this cycle, docs/replay.md's record tables.
 
 #include <cstddef>
 #include <cstdint>
@@ -93,7 +96,11 @@ struct FieldValue {
   std::int64_t i = 0;
   std::uint64_t u = 0;
   double d = 0.0;
+  /// An enum's names (visitEnum; empty for other fields): name() is the value's.
+  EnumNames names;
   double asDouble() const;
+  /// The enum value's name; null when the field is no enum or the value has no name.
+  const char* name() const { return kind == Kind::kInt ? names.name(i) : nullptr; }
   /// Bit-exact equality (doubles compared by their bits: -0 != +0, NaN == same NaN).
   bool identical(const FieldValue& o) const;
   /// Shortest text that reads back to the same value ("0.1", "true", "42").
@@ -117,6 +124,7 @@ class FieldFlattener final : public FieldVisitor {
   void field(FieldName n, std::uint32_t& x) override;
   void field(FieldName n, std::uint64_t& x) override;
   void field(FieldName n, double& x) override;
+  void enumField(FieldName n, std::int32_t& x, const EnumNames& names) override;
   void beginGroup(FieldName n) override;
   void endGroup() override;
   std::size_t listSize(FieldName n, std::size_t size, std::size_t capacity) override;
@@ -139,6 +147,7 @@ class FieldFinder final : public FieldVisitor {
   void field(FieldName n, std::uint32_t& x) override;
   void field(FieldName n, std::uint64_t& x) override;
   void field(FieldName n, double& x) override;
+  void enumField(FieldName n, std::int32_t& x, const EnumNames& names) override;
   void beginGroup(FieldName n) override;
   void endGroup() override;
   std::size_t listSize(FieldName n, std::size_t size, std::size_t capacity) override;
@@ -155,6 +164,54 @@ class FieldFinder final : public FieldVisitor {
   bool found_ = false;
   FieldValue value_;
 };
+
+/// One path of a record's schema.
+struct SchemaField {
+  std::string path;      ///< "in.can_rx[*].id": a list's element is "[*]"
+  const char* type = ""; ///< bool, u8, i32, u32, u64, f64, enum (an i32), list (its u16 size: "name.size")
+  EnumNames names;       ///< type enum: the names of its values
+  std::size_t capacity = 0;  ///< type list: the most elements it holds
+};
+
+/// Collects the schema under `prefix`: every scalar a visit reaches, and each
+/// list's elements once whatever the list holds (wantsListSchema). Reads
+/// only: visiting a live controller's state with it changes nothing.
+class SchemaVisitor final : public FieldVisitor {
+ public:
+  SchemaVisitor(std::vector<SchemaField>& out, const std::string& prefix) : out_(out), path_(prefix) {}
+  bool wantsListSchema() const override { return true; }
+  void field(FieldName n, bool&) override { add(n, "bool"); }
+  void field(FieldName n, std::uint8_t&) override { add(n, "u8"); }
+  void field(FieldName n, std::int32_t&) override { add(n, "i32"); }
+  void field(FieldName n, std::uint32_t&) override { add(n, "u32"); }
+  void field(FieldName n, std::uint64_t&) override { add(n, "u64"); }
+  void field(FieldName n, double&) override { add(n, "f64"); }
+  void enumField(FieldName n, std::int32_t& x, const EnumNames& names) override;
+  void beginGroup(FieldName n) override;
+  void endGroup() override;
+  std::size_t listSize(FieldName n, std::size_t size, std::size_t capacity) override;
+
+ private:
+  void add(FieldName n, const char* type, EnumNames names = {}, std::size_t capacity = 0);
+  std::vector<SchemaField>& out_;
+  std::string path_;
+  std::vector<std::size_t> marks_;
+};
+
+std::vector<SchemaField> inputSchema();
+std::vector<SchemaField> outputSchema();
+std::vector<SchemaField> stateSchema(SnapshotableController& controller);
+
+/// The schema field a concrete path stands for: `path`'s list indices
+/// ("outcomes[3]") match the schema's "[*]" when below the list's capacity.
+/// Null when the schema has no such path.
+const SchemaField* findInSchema(const std::vector<SchemaField>& schema, const std::string& path);
+
+/// docs/replay.md's record tables, generated from the records' visit
+/// functions (`locoman replay --fields`; a test compares them with the doc):
+/// for CycleInput and CycleOutput their encoded size and one row per field,
+/// arrays of the same fields folded into one row ("joints[12].tau_ff_nm").
+std::string recordTablesMarkdown();
 
 /// Encoded size bounds, from records at their largest (full CAN lists).
 std::size_t maxEncodedInputBytes();

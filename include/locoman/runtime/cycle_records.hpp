@@ -100,14 +100,6 @@ inline void visit(FieldVisitor& v, OperatorCommand& r) {
   v.field({"pause"}, r.pause);
 }
 
-/// An enum through its int32 value (the log keeps the number; names in docs/replay.md).
-template <typename E>
-void visitEnum(FieldVisitor& v, const char* name, E& e) {
-  std::int32_t x = static_cast<std::int32_t>(e);
-  v.field({name}, x);
-  e = static_cast<E>(x);
-}
-
 inline void visit(FieldVisitor& v, ObjectObservation& r) {
   v.field({"valid"}, r.valid);
   visitEnum(v, "source", r.source);

@@ -11,6 +11,14 @@
 
 namespace locoman {
 
+// The mission enums the block holds as int32 (mission/mission_state_machine.hpp).
+enum class MissionStatus : std::uint8_t;
+enum class SubPhase : std::uint8_t;
+enum class SafeStopKind : std::uint8_t;
+EnumNames enumNames(MissionStatus);
+EnumNames enumNames(SubPhase);
+EnumNames enumNames(SafeStopKind);
+
 /// The mission controller's view of a tick (zero for other controllers).
 struct MissionDiagnostics {
   std::int32_t phase = -1;               ///< mission phase index (-1: none)
@@ -34,9 +42,9 @@ struct MissionDiagnostics {
 
 inline void visit(FieldVisitor& v, MissionDiagnostics& d) {
   v.field({"phase"}, d.phase);
-  v.field({"status"}, d.status);
-  v.field({"sub_phase"}, d.sub_phase);
-  v.field({"safe_stop"}, d.safe_stop);
+  visitEnumAs<MissionStatus>(v, {"status"}, d.status);
+  visitEnumAs<SubPhase>(v, {"sub_phase"}, d.sub_phase);
+  visitEnumAs<SafeStopKind>(v, {"safe_stop"}, d.safe_stop);
   v.field({"held_object"}, d.held_object);
   v.field({"planning_published"}, d.planning_published);
   v.field({"planning_late"}, d.planning_late);

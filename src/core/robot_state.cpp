@@ -1,0 +1,16 @@
+#include "locoman/core/robot_state.hpp"
+
+namespace locoman {
+
+// The names of the observation and gripper enums (core/enum_names.hpp).
+namespace {
+const char* const kObservationSourceNames[] = {"none", "ground_truth", "estimate"};
+const char* const kGripperCommandNames[] = {"keep", "open", "close"};
+}  // namespace
+
+EnumNames enumNames(ObservationSource) {
+  return enumNamesOf<ObservationSource::kEstimate>(kObservationSourceNames);
+}
+EnumNames enumNames(GripperCommand) { return enumNamesOf<GripperCommand::kClose>(kGripperCommandNames); }
+
+}  // namespace locoman
