@@ -8,9 +8,7 @@ const char* const kObservationSourceNames[] = {"none", "ground_truth", "estimate
 const char* const kGripperCommandNames[] = {"keep", "open", "close"};
 }  // namespace
 
-EnumNames enumNames(ObservationSource) {
-  return enumNamesOf<ObservationSource::kEstimate>(kObservationSourceNames);
-}
+EnumNames enumNames(ObservationSource) { return enumNamesOf<ObservationSource::kEstimate>(kObservationSourceNames); }
 EnumNames enumNames(GripperCommand) { return enumNamesOf<GripperCommand::kClose>(kGripperCommandNames); }
 
 }  // namespace locoman

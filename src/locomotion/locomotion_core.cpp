@@ -43,7 +43,9 @@ EnumNames enumNames(ManipulationPoint) { return enumNamesOf<ManipulationPoint::k
 
 EnumNames enumNames(LocomotionMode) { return enumNamesOf<LocomotionMode::kWalkToPose>(kLocomotionModeNames); }
 
-const char* locomotionModeName(LocomotionMode mode) { return enumNames(mode).nameOr(static_cast<int>(mode), "unknown"); }
+const char* locomotionModeName(LocomotionMode mode) {
+  return enumNames(mode).nameOr(static_cast<int>(mode), "unknown");
+}
 
 LocomotionCore::LocomotionCore(const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc)
     : model_(model), loco_(loco), mpc_config_(mpc), mpc_(model, mpc_config_), legs_(model, loco.leg), s_(loco.gaits) {

@@ -72,7 +72,9 @@ const char* const kObjectTaskKindNames[] = {"lift", "carry", "door"};
 
 EnumNames enumNames(ObjectTaskKind) { return enumNamesOf<ObjectTaskKind::kDoor>(kObjectTaskKindNames); }
 
-const char* objectTaskKindName(ObjectTaskKind kind) { return enumNames(kind).nameOr(static_cast<int>(kind), "unknown"); }
+const char* objectTaskKindName(ObjectTaskKind kind) {
+  return enumNames(kind).nameOr(static_cast<int>(kind), "unknown");
+}
 
 ObjectModel::ObjectModel(int horizon_in, double dt_in, double gravity_in, const DoorModelParams& door_in)
     : horizon(horizon_in), dt_s(dt_in), gravity(gravity_in), door(door_in) {}

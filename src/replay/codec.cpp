@@ -344,7 +344,8 @@ std::string typeText(const SchemaField& f) {
   if (std::string(f.type) == "list") return "u16: the list's size (at most " + std::to_string(f.capacity) + ")";
   if (std::string(f.type) != "enum") return f.type;
   std::string t = "i32 enum:";
-  for (std::int32_t v = 0; v < f.names.count; ++v) t += std::string(v ? "," : "") + " " + std::to_string(v) + " " + f.names.name(v);
+  for (std::int32_t v = 0; v < f.names.count; ++v)
+    t += std::string(v ? "," : "") + " " + std::to_string(v) + " " + f.names.name(v);
   return t;
 }
 

@@ -73,9 +73,9 @@ bool endsWith(const std::string& s, const std::string& suffix) {
 /// A mission phase index (the mission controller's state and diagnostics, its
 /// events and outcomes): named like out.phase, by the controller's phase names.
 bool missionPhasePath(const std::string& p) {
-  if (endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase"))
-    return true;
-  return endsWith(p, "].phase") && (p.find(".outcomes[") != std::string::npos || p.find(".events[") != std::string::npos);
+  if (endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase")) return true;
+  return endsWith(p, "].phase") &&
+         (p.find(".outcomes[") != std::string::npos || p.find(".events[") != std::string::npos);
 }
 
 }  // namespace
@@ -140,8 +140,10 @@ bool Debugger::parseValue(const std::string& path, const std::string& text, doub
   // An enum's value by name, from the enum's one table (core/enum_names.hpp).
   EnumNames names;
   FieldValue now;
-  if (s_.started() && s_.lookup(path, now)) names = now.names;
-  else if (const SchemaField* f = schemaField(path)) names = f->names;
+  if (s_.started() && s_.lookup(path, now))
+    names = now.names;
+  else if (const SchemaField* f = schemaField(path))
+    names = f->names;
   const std::int32_t n = names.value(text.c_str());
   if (n >= 0) {
     value = n;
@@ -193,7 +195,8 @@ void Debugger::print(const std::string& path) const {
       }
     if (n) return;
   }
-  if (!full.empty()) throw Error(full + " has no value at cycle " + std::to_string(s_.cycle()) + " (its list is shorter at this cycle)");
+  if (!full.empty())
+    throw Error(full + " has no value at cycle " + std::to_string(s_.cycle()) + " (its list is shorter at this cycle)");
   throw Error("no field '" + clip(path) + "' (try print in, print out, print state)");
 }
 
@@ -239,8 +242,10 @@ void Debugger::run(std::uint64_t max_steps, bool stop_at_breaks) {
   while (n < max_steps) {
     const int previous_phase = s_.started() ? s_.output().phase : -1;
     if (!s_.step()) {
-      if (s_.log().empty()) out_ << "end of the log: it holds no readable cycle\n";
-      else out_ << "end of the log after cycle " << s_.log().lastCycle() << "\n";
+      if (s_.log().empty())
+        out_ << "end of the log: it holds no readable cycle\n";
+      else
+        out_ << "end of the log after cycle " << s_.log().lastCycle() << "\n";
       return;
     }
     ++n;
@@ -269,8 +274,7 @@ void Debugger::info() const {
        << (log.empty() ? std::string("no readable cycle")
                        : "cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle()) + " (" +
                              std::to_string(log.cycleCount()) + ")")
-       << ", "
-       << log.snapshotCycles().size() << " snapshots, "
+       << ", " << log.snapshotCycles().size() << " snapshots, "
        << (log.closed() ? std::string("closed: ") + endReasonName(log.endReason()) : std::string("not closed")) << "\n";
   if (log.damaged()) out_ << "damage: " << log.damage() << "\n";
   if (log.openedByIndex())
@@ -346,8 +350,7 @@ void Debugger::addBreakpoint(const std::string& spec) {
     b.op = w[2];
     if (b.op != "<" && b.op != "<=" && b.op != ">" && b.op != ">=" && b.op != "==" && b.op != "!=")
       throw Error("unknown comparison '" + clip(b.op) + "' (< <= > >= == !=)");
-    if (!parseValue(b.path, w[3], b.value))
-      throw Error("cannot read '" + clip(w[3]) + "' as a value of " + b.path);
+    if (!parseValue(b.path, w[3], b.value)) throw Error("cannot read '" + clip(w[3]) + "' as a value of " + b.path);
     b.text = b.path + " " + b.op + " " + w[3];
   } else {
     throw Error(usage);

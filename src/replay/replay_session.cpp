@@ -39,8 +39,9 @@ bool ReplaySession::step() {
 std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   if (!log_.hasCycle(cycle))
     throw Error("cycle " + std::to_string(cycle) + " is not in the log (" +
-                (log_.empty() ? std::string("it holds no readable cycle")
-                              : "cycles " + std::to_string(log_.firstCycle()) + ".." + std::to_string(log_.lastCycle())) +
+                (log_.empty()
+                     ? std::string("it holds no readable cycle")
+                     : "cycles " + std::to_string(log_.firstCycle()) + ".." + std::to_string(log_.lastCycle())) +
                 ")");
   // The records of `cycle` come from stepping it, so start after a snapshot before it.
   std::uint64_t snap = 0;

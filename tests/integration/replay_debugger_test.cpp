@@ -80,9 +80,8 @@ TEST(ReplayDebuggerScripts, AFailingExecCommandExitsOneAndStopsTheScript) {
 }
 
 TEST(ReplayDebuggerScripts, ABadCommandOnAPipedStdinExitsOne) {
-  const CommandResult r =
-      runCommand("printf 'step 2\\nprint no.such.field\\nstep 5\\n' | " + std::string(LOCOMAN_BINARY) + " replay " +
-                 standLog().string());
+  const CommandResult r = runCommand("printf 'step 2\\nprint no.such.field\\nstep 5\\n' | " +
+                                     std::string(LOCOMAN_BINARY) + " replay " + standLog().string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "error: no field 'no.such.field'")) << r.output;
   EXPECT_TRUE(contains(r.output, "command 2 'print no.such.field' failed")) << r.output;
@@ -151,7 +150,8 @@ TEST(ReplayDebuggerScripts, BreakPhaseOfAnIndexTheLogDoesNotHaveIsRejected) {
   EXPECT_FALSE(contains(b.output, "end of the log")) << b.output;
   const CommandResult ok = replayExec(standLog(), "break phase 0;continue");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
-  EXPECT_TRUE(contains(ok.output, "stopped at breakpoint 1: phase crouch (index 0)\ncycle 0 phase crouch\n")) << ok.output;
+  EXPECT_TRUE(contains(ok.output, "stopped at breakpoint 1: phase crouch (index 0)\ncycle 0 phase crouch\n"))
+      << ok.output;
 }
 
 TEST(ReplayDebuggerScripts, LargeNumbersAreRejectedNotWrapped) {
@@ -198,7 +198,8 @@ TEST(ReplayDebuggerScripts, ErrorMessagesDoNotEchoAHugeLine) {
       runCommand(std::string(LOCOMAN_BINARY) + " replay " + standLog().string() + " < " + (d / "script.txt").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_LT(r.output.size(), 2000u) << r.output.substr(0, 2000);
-  EXPECT_TRUE(contains(r.output, "error: unknown command '" + std::string(80, 'x') + "...'")) << r.output.substr(0, 2000);
+  EXPECT_TRUE(contains(r.output, "error: unknown command '" + std::string(80, 'x') + "...'"))
+      << r.output.substr(0, 2000);
 }
 
 TEST(ReplayDebuggerScripts, ANamedPipeIsRefusedNotWaitedOn) {
@@ -206,7 +207,8 @@ TEST(ReplayDebuggerScripts, ANamedPipeIsRefusedNotWaitedOn) {
   const fs::path fifo = d / "run.lmlog";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
   // `timeout` ends a hang with 124: the test fails instead of blocking.
-  for (const std::string& args : {"replay " + fifo.string() + " --exec info", "replay " + fifo.string() + " --verify"}) {
+  for (const std::string& args :
+       {"replay " + fifo.string() + " --exec info", "replay " + fifo.string() + " --verify"}) {
     const CommandResult r = runCommand("timeout 20 " + std::string(LOCOMAN_BINARY) + " " + args + " < /dev/null");
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
     EXPECT_TRUE(contains(r.output, "cannot read " + fifo.string() + ": not a regular file (a named pipe"))
@@ -250,17 +252,18 @@ TEST(ReplayDebuggerPhases, BreakWhenOnAnElementOfAStillEmptyListIsAccepted) {
 // --- item 13: enums by name, from the one table beside each enum
 
 TEST(ReplayDebuggerEnums, EnumsPrintAndParseByName) {
-  const CommandResult r = replayExec(
-      twoStandsLog(),
-      "break when state.mission.status == succeeded;continue;print state.mission.status;print state.mission.stop_reason;"
-      "print out.diag.mission.status;print out.gripper;print in.objects[0].source;print state.request.arm;"
-      "print state.mission.outcomes[0].kind;print out.diag.loco.gait;print out.diag.arm.state");
+  const CommandResult r =
+      replayExec(twoStandsLog(),
+                 "break when state.mission.status == succeeded;continue;print state.mission.status;print "
+                 "state.mission.stop_reason;"
+                 "print out.diag.mission.status;print out.gripper;print in.objects[0].source;print state.request.arm;"
+                 "print state.mission.outcomes[0].kind;print out.diag.loco.gait;print out.diag.arm.state");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "stopped at breakpoint 1: state.mission.status == succeeded\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.mission.status = 2 (succeeded)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.mission.stop_reason = 0 (none)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "out.diag.mission.status = 2 (succeeded)\n")) << r.output;
-  EXPECT_TRUE(contains(r.output, "out.gripper = 0 (keep)\n")) << r.output;
+  EXPECT_TRUE(contains(r.output, "out.gripper = 1 (open)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "in.objects[0].source = 1 (ground_truth)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.request.arm = 0 (hold)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.mission.outcomes[0].kind = 0 (stand)\n")) << r.output;

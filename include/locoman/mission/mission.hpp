@@ -27,8 +27,8 @@
 #include "locoman/can/virtual_can_bus.hpp"
 #include "locoman/config/config_node.hpp"
 #include "locoman/config/world_config.hpp"
-#include "locoman/core/error.hpp"
 #include "locoman/core/enum_names.hpp"
+#include "locoman/core/error.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman {

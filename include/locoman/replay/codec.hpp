@@ -167,9 +167,9 @@ class FieldFinder final : public FieldVisitor {
 
 /// One path of a record's schema.
 struct SchemaField {
-  std::string path;      ///< "in.can_rx[*].id": a list's element is "[*]"
-  const char* type = ""; ///< bool, u8, i32, u32, u64, f64, enum (an i32), list (its u16 size: "name.size")
-  EnumNames names;       ///< type enum: the names of its values
+  std::string path;          ///< "in.can_rx[*].id": a list's element is "[*]"
+  const char* type = "";     ///< bool, u8, i32, u32, u64, f64, enum (an i32), list (its u16 size: "name.size")
+  EnumNames names;           ///< type enum: the names of its values
   std::size_t capacity = 0;  ///< type list: the most elements it holds
 };
 
