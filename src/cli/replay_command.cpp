@@ -122,26 +122,22 @@ int replayCommand(int argc, char** argv) {
             "header, feeds it the logged inputs and compares every output (exit 0 identical, 1 different).\n"
             "Without --verify: the replay debugger; commands from the terminal (line editing, history) or from\n"
             "stdin when it is not one (step [N], continue, break cycle|phase|when, goto N, print PATH,\n"
-            "watch PATH, info, help, quit).",
+            "watch PATH, info, help, quit). A script (--exec, or stdin that is not a terminal) exits 1 at its\n"
+            "first failing command (the rest is not run) or when the replay differs from the log.\n"
+            "`locoman replay --fields` prints every field of the input and output records (docs/replay.md).",
             {{"verify", "", "replay every cycle and compare the outputs", ""},
              {"break", "SPECS", "breakpoints before the session, ';'-separated (e.g. 'phase walking;cycle 500')", ""},
-             {"exec", "CMDS",
-              "run these ';'-separated commands and exit: 0, or 1 if one fails (the rest is not run) or the\n"
-              "replay differs from the log (e.g. 'continue;print base.pitch'); stdin that is not a terminal\n"
-              "is such a script too",
-              ""}});
+             {"exec", "CMDS", "run these ';'-separated commands and exit (e.g. 'continue;print base.pitch')", ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
-      std::cout << args.help()
-                << "locoman replay --fields prints the record tables of docs/replay.md (every field of the\n"
-                   "input and output records, from their visit functions).\n";
+      std::cout << args.help();
       return 0;
     }
     if (argc == 1 && std::string(argv[0]) == "--fields") {
       std::cout << replay::recordTablesMarkdown();
       return 0;
     }
-    throw Error("usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS] (see --help)");
+    throw Error("usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS], or locoman replay --fields (see --help)");
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;

@@ -296,7 +296,8 @@ void Debugger::help() const {
           "  step [N]            run N cycles (default 1)\n"
           "  continue            run to a breakpoint, a watched change or the end\n"
           "  break cycle N       stop after cycle N\n"
-          "  break phase NAME    stop when the phase becomes NAME (every phase of that name) or index N (";
+          "  break phase NAME    stop when the phase becomes NAME (at every phase of that name) or\n"
+          "                      index N (";
   for (std::size_t i = 0; i < s_.kind().phase_names.size(); ++i) out_ << (i ? " " : "") << s_.kind().phase_names[i];
   out_ << ")\n"
           "  break when EXPR     stop when PATH OP VALUE holds (OP: < <= > >= == !=; VALUE a number,\n"
