@@ -60,9 +60,6 @@ int verify(const replay::RunLogReader& log) {
   return 1;
 }
 
-/// User text in a message: at most 80 characters.
-std::string clip(const std::string& text) { return text.size() <= 80 ? text : text.substr(0, 80) + "..."; }
-
 /// A script's exit status once its commands ran: 1 if the replay diverged from the log.
 int scriptStatus(const replay::Debugger& dbg) {
   if (!dbg.diverged()) return kExitOk;
@@ -77,7 +74,7 @@ bool scriptCommand(replay::Debugger& dbg, const std::string& command, std::size_
   if (!dbg.execute(command)) return false;
   if (!dbg.lastFailed()) return true;
   std::cout.flush();
-  std::cerr << "locoman replay: command " << number << " '" << clip(command) << "' failed: " << clip(dbg.lastError())
+  std::cerr << "locoman replay: command " << number << " '" << replay::clipEcho(command) << "' failed: " << replay::clipEcho(dbg.lastError())
             << "; the rest of the script is not run\n";
   failed = true;
   return false;
@@ -137,7 +134,8 @@ int replayCommand(int argc, char** argv) {
       std::cout << replay::recordTablesMarkdown();
       return 0;
     }
-    throw Error("usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS], or locoman replay --fields (see --help)");
+    throw Error(
+        "usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS], or locoman replay --fields (see --help)");
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;
@@ -157,7 +155,7 @@ int replayCommand(int argc, char** argv) {
     try {
       dbg.addBreakpoint(b);
     } catch (const Error& e) {
-      throw Error("--break '" + clip(b) + "': " + e.what());
+      throw Error("--break '" + replay::clipEcho(b) + "': " + e.what());
     }
   }
   if (args.given("exec")) {

@@ -39,20 +39,14 @@ std::vector<std::string> words(const std::string& line) {
   return w;
 }
 
-/// User text echoed in a message: at most 80 characters (a line may be megabytes).
-std::string clip(const std::string& text) {
-  constexpr std::size_t kMax = 80;
-  return text.size() <= kMax ? text : text.substr(0, kMax) + "...";
-}
-
 /// A whole number in decimal digits, range-checked (never wraps); throws
 /// Error "USAGE: 'TEXT' is not a whole number" / "... is too large".
 std::uint64_t parseU64(const std::string& t, const std::string& usage) {
   std::uint64_t v = 0;
   const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-  if (r.ec == std::errc::result_out_of_range) throw Error(usage + ": '" + clip(t) + "' is too large");
+  if (r.ec == std::errc::result_out_of_range) throw Error(usage + ": '" + clipEcho(t) + "' is too large");
   if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
-    throw Error(usage + ": '" + clip(t) + "' is not a whole number");
+    throw Error(usage + ": '" + clipEcho(t) + "' is not a whole number");
   return v;
 }
 
@@ -79,6 +73,11 @@ bool missionPhasePath(const std::string& p) {
 }
 
 }  // namespace
+
+std::string clipEcho(const std::string& text) {
+  constexpr std::size_t kMax = 80;
+  return text.size() <= kMax ? text : text.substr(0, kMax) + "...";
+}
 
 Debugger::Debugger(ReplaySession& session, std::ostream& out) : s_(session), out_(out) {}
 
@@ -197,7 +196,7 @@ void Debugger::print(const std::string& path) const {
   }
   if (!full.empty())
     throw Error(full + " has no value at cycle " + std::to_string(s_.cycle()) + " (its list is shorter at this cycle)");
-  throw Error("no field '" + clip(path) + "' (try print in, print out, print state)");
+  throw Error("no field '" + clipEcho(path) + "' (try print in, print out, print state)");
 }
 
 const Debugger::Breakpoint* Debugger::hit(int previous_phase) const {
@@ -337,7 +336,7 @@ void Debugger::addBreakpoint(const std::string& spec) {
     for (std::size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + std::to_string(i) + " " + names[i];
     if (b.phases.empty()) {
       if (name.find_first_not_of("0123456789") != std::string::npos)
-        throw Error("unknown phase '" + clip(name) + "' (phases: " + known + ")");
+        throw Error("unknown phase '" + clipEcho(name) + "' (phases: " + known + ")");
       const std::uint64_t index = parseU64(name, "break phase N");
       if (index >= names.size()) throw Error("no phase " + name + " in this log (phases: " + known + ")");
       b.phases.push_back(static_cast<int>(index));
@@ -347,11 +346,11 @@ void Debugger::addBreakpoint(const std::string& spec) {
     if (w.size() != 4) throw Error("break when PATH OP VALUE (spaces around OP)");
     b.kind = Breakpoint::Kind::kWhen;
     b.path = resolve(w[1]);
-    if (b.path.empty()) throw Error("no field '" + clip(w[1]) + "' (print in, print out, print state list them)");
+    if (b.path.empty()) throw Error("no field '" + clipEcho(w[1]) + "' (print in, print out, print state list them)");
     b.op = w[2];
     if (b.op != "<" && b.op != "<=" && b.op != ">" && b.op != ">=" && b.op != "==" && b.op != "!=")
-      throw Error("unknown comparison '" + clip(b.op) + "' (< <= > >= == !=)");
-    if (!parseValue(b.path, w[3], b.value)) throw Error("cannot read '" + clip(w[3]) + "' as a value of " + b.path);
+      throw Error("unknown comparison '" + clipEcho(b.op) + "' (< <= > >= == !=)");
+    if (!parseValue(b.path, w[3], b.value)) throw Error("cannot read '" + clipEcho(w[3]) + "' as a value of " + b.path);
     b.text = b.path + " " + b.op + " " + w[3];
   } else {
     throw Error(usage);
@@ -390,7 +389,7 @@ void Debugger::dispatch(const std::vector<std::string>& w) {
         breaks_.erase(it);
         break;
       }
-    if (breaks_.size() == before) throw Error("no breakpoint " + clip(w[1]));
+    if (breaks_.size() == before) throw Error("no breakpoint " + clipEcho(w[1]));
     out_ << "deleted breakpoint " << id << "\n";
   } else if (c == "goto" || c == "g") {
     if (w.size() != 2) throw Error("goto N");
@@ -411,7 +410,7 @@ void Debugger::dispatch(const std::vector<std::string>& w) {
   } else if (c == "watch" || c == "w") {
     if (w.size() != 2) throw Error("watch PATH");
     const std::string full = resolve(w[1]);
-    if (full.empty()) throw Error("no field '" + clip(w[1]) + "' (print in, print out, print state list them)");
+    if (full.empty()) throw Error("no field '" + clipEcho(w[1]) + "' (print in, print out, print state list them)");
     Watch x;
     x.path = full;
     x.have = s_.lookup(full, x.last);
@@ -420,7 +419,7 @@ void Debugger::dispatch(const std::vector<std::string>& w) {
   } else if (c == "info" || c == "i") {
     info();
   } else {
-    throw Error("unknown command '" + clip(c) + "' (help lists them)");
+    throw Error("unknown command '" + clipEcho(c) + "' (help lists them)");
   }
 }
 

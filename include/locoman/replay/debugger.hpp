@@ -39,6 +39,10 @@
 
 namespace locoman::replay {
 
+/// User text echoed in a message: at most 80 characters, then "..." (a
+/// command line may be megabytes long).
+std::string clipEcho(const std::string& text);
+
 class Debugger {
  public:
   Debugger(ReplaySession& session, std::ostream& out);
