@@ -14,7 +14,7 @@
 ///                       name of a value of the field's enum (core/enum_names.hpp)
 ///   delete N            remove breakpoint N
 ///   goto N              reach cycle N through the nearest snapshot
-///   print PATH          a field (with its name for phases, arm states, solver statuses), or every field under a prefix
+///   print PATH          a field (an enum or phase with its name), or every field under a prefix
 ///   watch PATH          print PATH whenever it changes; continue stops there
 ///   info                the log, the current cycle, breakpoints and watches
 ///   help, quit
