@@ -228,6 +228,18 @@ TEST(ReplayDebuggerPhases, BreakPhaseNameStopsAtEveryPhaseOfThatNameAndSaysWhich
   EXPECT_TRUE(contains(r.output, "end of the log after cycle ")) << r.output;
 }
 
+TEST(ReplayDebuggerPhases, TheDefaultMissionsFinalStandIsHitByName) {
+  const fs::path d = tempDir("default_mission");
+  const CommandResult run = runLocoman("run config/missions/default.yaml --out " + (d / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const CommandResult r = replayExec(d / "out" / "run.lmlog", "break phase stand;continue;continue;print phase");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "breakpoint 1: phase stand (phase indices 0, 7)\n")) << r.output;
+  EXPECT_TRUE(contains(r.output, "stopped at breakpoint 1: phase stand (index 0)\n")) << r.output;
+  EXPECT_TRUE(contains(r.output, "stopped at breakpoint 1: phase stand (index 7)\n")) << r.output;
+  EXPECT_TRUE(contains(r.output, "out.phase = 7 (stand)\n")) << r.output;
+}
+
 TEST(ReplayDebuggerPhases, BreakWhenOnAnElementOfAStillEmptyListIsAccepted) {
   // No phase has ended at the start: outcomes is empty, but the schema has its elements.
   const CommandResult r = replayExec(
