@@ -1,10 +1,16 @@
 # locoman - the one entry point. `make run` runs the default scenario in
 # simulation, `make test` builds and runs the test suite.
 
-PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
-            libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libalglib-dev \
-            can-utils user-mode-linux kmod iproute2 python3 python3-matplotlib python3-yaml libedit-dev \
-            libjs-three chromium clang libclang-rt-14-dev
+# What running a mission needs (`make run`): the compiler, the libraries the
+# program links, libjs-three for its viewer page.
+RUN_PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
+                libyaml-cpp-dev libalglib-dev libedit-dev libjs-three
+# What testing adds (`make test`, `make bench`, `make experiments`, `make fuzz`):
+# GoogleTest and Benchmark, can-utils and user-mode Linux for the vcan tests,
+# Python for the experiment claims, Chromium for the viewer test, clang for the
+# fuzz targets, ccache for rebuilds (the build does not need it).
+TEST_PACKAGES := libgtest-dev libgmock-dev libbenchmark-dev can-utils user-mode-linux kmod iproute2 \
+                 python3 python3-matplotlib python3-yaml chromium clang libclang-rt-14-dev ccache
 
 JOBS  ?= 2
 SAN   ?= 0
@@ -41,14 +47,17 @@ CCACHE := $(shell command -v ccache 2>/dev/null)
 ifneq ($(CCACHE),)
 CMAKE_FLAGS += -DCMAKE_CXX_COMPILER_LAUNCHER=$(CCACHE)
 endif
+# ccache caches files built with a precompiled header only with this sloppiness.
+export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
 
-.PHONY: all deps configure build run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
+.PHONY: all deps deps-run configure configure-tests build build-tests run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
 
 all: build
 
 help:
-	@echo "make deps       install the Debian packages (root) or print the apt-get line"
-	@echo "make            build build/locoman and the libraries"
+	@echo "make deps       install every Debian package (root) or print the apt-get line; deps-run: only the run's"
+	@echo "make            build build/locoman and the libraries it links (nothing else)"
+	@echo "make build-tests  build everything: the program, the test programs, the benchmarks"
 	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/, prints the viewer page)"
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
@@ -57,7 +66,10 @@ help:
 	@echo "make fuzz       build the libFuzzer targets, run each to FUZZ_RUNS ($(FUZZ_RUNS)) executions (UBSan build),"
 	@echo "                then FUZZ_ASAN_SECONDS ($(FUZZ_ASAN_SECONDS) s) under ASan + UBSan; report in $(FUZZ_BUILD)/fuzz-report.txt"
 
-deps:
+# `make deps` installs every package; `make deps-run` only the run's.
+deps: PACKAGES = $(RUN_PACKAGES) $(TEST_PACKAGES)
+deps-run: PACKAGES = $(RUN_PACKAGES)
+deps deps-run:
 	@missing=""; for p in $(PACKAGES); do \
 	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
@@ -71,13 +83,25 @@ deps:
 	  fi; \
 	fi
 
-$(BUILD)/CMakeCache.txt: | deps
-	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) >/dev/null
+# The build folder is configured once (cmake --build re-runs CMake itself when
+# a CMakeLists.txt changes). Configuring on every make with other flags (a
+# compiler launcher that appeared, say) would change every compile line and
+# rebuild the world; tests/make/check-no-rebuild.sh checks that it does not.
+configure: deps-run
+	@[ -f $(BUILD)/CMakeCache.txt ] || cmake -S . -B $(BUILD) $(CMAKE_FLAGS) >/dev/null
 
-configure: deps
-	cmake -S . -B $(BUILD) $(CMAKE_FLAGS) >/dev/null
+# The tests need GoogleTest and Benchmark: a folder configured by `make run`
+# before they were installed is configured once more, with the tests required.
+configure-tests: deps
+	@grep -qx 'LOCOMAN_TESTS:STRING=ON' $(BUILD)/CMakeCache.txt 2>/dev/null || \
+	  cmake -S . -B $(BUILD) $(CMAKE_FLAGS) -DLOCOMAN_TESTS=ON >/dev/null
 
+# `make` and `make run` build the program and the libraries it links, nothing else.
 build: configure
+	cmake --build $(BUILD) -j$(JOBS) --target locoman
+
+# Everything: the program, the test programs, the benchmarks, the UML shim.
+build-tests: configure-tests
 	cmake --build $(BUILD) -j$(JOBS)
 
 run: build
@@ -86,7 +110,7 @@ run: build
 	@$(BUILD)/locoman view $(RUN_OUT) >/dev/null
 	@echo "viewer page: file://$(abspath $(RUN_OUT))/view.html"
 
-test-unit: build
+test-unit: build-tests
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) $(CTEST_FLAGS)
 
 ifeq ($(SAN),1)
@@ -97,7 +121,7 @@ test: test-unit
 	$(MAKE) --no-print-directory fuzz-smoke
 endif
 
-test-vcan: build
+test-vcan: build-tests
 	bash hil/run-vcan-tests.sh $(BUILD)
 
 fuzz-build: deps
@@ -123,12 +147,13 @@ fuzz: fuzz-build fuzz-build-volume
 fuzz-smoke: fuzz-build
 	FUZZ_JOBS=$(FUZZ_JOBS) bash tests/fuzz/run-fuzzers.sh $(FUZZ_BUILD) $(FUZZ_SMOKE_SECONDS)
 
-bench: build
+bench: configure-tests
+	cmake --build $(BUILD) -j$(JOBS) --target locoman-bench
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
 
 # The paper's experiments E1-E6 (config/missions/experiments/plan.yaml) in
 # parallel processes; writes docs/results.md and docs/results/*.png.
-experiments: build
+experiments: build deps
 	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS)
 
 clean:
