@@ -4,6 +4,7 @@
 
 #include "locoman/core/error.hpp"
 #include "locoman/replay/run_log_writer.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "sim/view_recorder.hpp"
 
 namespace locoman::sim {
@@ -29,7 +30,6 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   d.stand_file = o.stand_config;
   d.controller = ScenarioController::kStand;
   d.seconds = o.seconds;
-  d.can_log_path = o.can_log_path;
   d.stop_flag = o.stop_flag;
   {
     // The holding window starts `settle_s` after the stand-up.
@@ -38,7 +38,10 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
     const auto up = static_cast<std::uint64_t>(std::llround(c.stand_up_time_s * c.tick_rate_hz));
     d.metrics_from_tick = settle + up + static_cast<std::uint64_t>(std::llround(o.settle_s / kStepSeconds));
   }
-  Scenario s(d);
+  Scenario s(d);  // loads and validates every input file
+  StandOutputPaths paths{o.can_log_path, o.view_path, o.run_log_path};
+  if (o.open_outputs) paths = o.open_outputs(s);
+  if (!paths.can_log.empty()) s.plant().logCanTraffic(paths.can_log);
   const std::uint64_t ticks = s.ticks();
   const std::uint64_t track_from = *d.metrics_from_tick;
   RunReport report("stand", 10, kStepSeconds);
@@ -46,24 +49,24 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   s.loop().addObserver(&report);
   ViewRecorder view(s.world(), {"stand", kViewSampleEveryTicks, kStepSeconds, {"crouch", "standing_up", "holding"}});
   view.setTrunkHeightReference(s.standConfig().height_m);
-  if (!o.view_path.empty()) {
+  if (!paths.view.empty()) {
     view.reserve(ticks);
     s.loop().addObserver(&view);
   }
   // The run log's header holds the texts replay rebuilds the controller from
   // (replay --verify checks that it gives this run's outputs).
   std::unique_ptr<replay::RunLogWriter> log;
-  if (!o.run_log_path.empty()) {
+  if (!paths.run_log.empty()) {
     replay::RunLogOptions lo = o.run_log;
     lo.expected_cycles = ticks;
-    log = std::make_unique<replay::RunLogWriter>(o.run_log_path, standLogHeader(o), lo,
+    log = std::make_unique<replay::RunLogWriter>(paths.run_log, standLogHeader(o), lo,
                                                  dynamic_cast<SnapshotableController*>(&s.controller()));
     s.loop().addObserver(log.get());
   }
   const LoopStats stats = s.run();
   if (log && !log->close(s.loop().stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
     throw RunFailure(log->error());
-  if (!o.view_path.empty()) view.write(o.view_path);
+  if (!paths.view.empty()) writeOutputFile(paths.view, view.json());  // a write failure is RunFailure (exit 1)
   const RunMetrics& m = s.metrics();
 
   report.setTicks(stats.ticks);

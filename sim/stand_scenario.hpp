@@ -3,15 +3,22 @@
 /// The stand scenario: the robot starts crouched at rest on the ground, stands
 /// up to the configured height with the joint PD of StandController, and holds.
 
-#include <string>
-
 #include <csignal>
+#include <functional>
+#include <string>
 
 #include "locoman/replay/run_log_writer.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "sim/scenario.hpp"
 
 namespace locoman::sim {
+
+/// Where a stand run writes its outputs (empty: not written).
+struct StandOutputPaths {
+  std::string can_log;  ///< the arm's CAN traffic as a candump log
+  std::string view;     ///< ViewRecorder's view data (view.json)
+  std::string run_log;  ///< the run log (replay/run_log_writer.hpp)
+};
 
 struct StandScenarioOptions {
   ScenarioFiles files;
@@ -30,6 +37,11 @@ struct StandScenarioOptions {
   std::string command_line;  ///< recorded in the run log's header
   /// Ends the run early when non-zero (a signal handler's flag); the log is closed as stopped.
   const volatile std::sig_atomic_t* stop_flag = nullptr;
+  /// When set, called once every input is loaded and validated (the scenario
+  /// is built) and before any output is opened; it opens the caller's output
+  /// folder (runtime/output_dir.hpp), so bad input never touches it, and its
+  /// paths replace can_log_path, view_path and run_log_path.
+  std::function<StandOutputPaths(const Scenario&)> open_outputs;
 };
 
 /// The stand run's log header: controller "stand", files robot, world,

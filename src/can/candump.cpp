@@ -233,15 +233,26 @@ void CandumpWriter::write(std::uint64_t ts, const std::string& iface, const CanF
   char buf[kCandumpMaxLine + 2];
   std::size_t n = formatCandumpLine(buf, sizeof(buf), ts, iface, frame);
   buf[n++] = '\n';
+  errno = 0;
   os_->write(buf, static_cast<std::streamsize>(n));
-  if (!*os_) throw Error("candump: write to '" + name_ + "' failed");
+  if (!*os_) throwWriteFailure();
   ++lines_;
 }
 
 void CandumpWriter::flush() {
+  errno = 0;
   os_->flush();
-  if (!*os_) throw Error("candump: flushing '" + name_ + "' failed");
+  if (!*os_) throwWriteFailure();
 }
+
+void CandumpWriter::throwWriteFailure() const {
+  // An output that cannot be written (a full disk) is a failed run, not bad input:
+  // RunFailure (exit 1) with the errno of the failed write(2), when the stream kept it.
+  const int e = errno;
+  throw RunFailure("cannot write " + name_ + ": " + (e ? std::strerror(e) : "write failed"));
+}
+
+void validateCandumpInterfaceName(const std::string& name) { checkInterfaceName(name); }
 
 CandumpReader::CandumpReader(const std::string& path)
     : file_(std::make_unique<std::ifstream>(path, std::ios::in | std::ios::binary)), is_(file_.get()), name_(path) {

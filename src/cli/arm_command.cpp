@@ -101,13 +101,16 @@ int armCommand(int argc, char** argv) {
   const hil::ArmBenchSetup setup = hil::armBenchSetupFromHeader(header);
   const ActuatorConfig& act = setup.motor.actuator;
 
-  const std::string out_dir = args.get("out");
-  OutputDir out(out_dir, {"summary.json", "can.log", "run.lmlog"});
-
   SocketCanOptions so;
   so.interface = args.get("can");
   so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
   SocketCanBus bus(so);
+
+  // The output folder (runtime/output_dir.hpp) once every input is read and the bus is open;
+  // none of its files may be one of the inputs.
+  const std::string out_dir = args.get("out");
+  OutputDir out(out_dir, {"summary.json", "can.log", "run.lmlog"},
+                {motorModelPath(args.get("motors"), args.get("model")), args.get("driver"), args.get("trajectory")});
 
   hil::SocketCanArmBackendOptions bo;
   bo.reply_id = static_cast<std::uint32_t>(act.master_id);

@@ -1,13 +1,14 @@
 // locoman export: a run log as CSV (every field of every cycle) or candump.
 
-#include <fstream>
 #include <iostream>
 #include <string>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "locoman/can/candump.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/replay/log_export.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
 
 namespace locoman::cli {
@@ -31,16 +32,22 @@ int exportCommand(int argc, char** argv) {
   if (!args.parse(argc - 1, argv + 1)) return 0;
   const bool csv = !args.get("csv").empty(), candump = !args.get("candump").empty();
   if (csv == candump) throw Error("give exactly one of --csv FILE and --candump FILE");
+  // Every argument is checked, and the log read, before the output file is created.
+  if (candump) validateCandumpInterfaceName(args.get("interface"));
   const replay::RunLogReader log(path);
   if (log.damaged()) std::cerr << "locoman export: " << log.damage() << "\n";
   replay::ReplaySession session(log, controllerRegistry());
   const std::string file = csv ? args.get("csv") : args.get("candump");
-  std::ofstream out(file);
-  if (!out) throw Error("cannot create " + file);
-  const replay::ExportStats st =
-      csv ? replay::exportCsv(session, out) : replay::exportCandump(session, out, args.get("interface"));
-  out.close();
-  if (!out) throw Error("cannot write " + file);
+  // FILE.partial renamed onto FILE at the end (runtime/output_dir.hpp); never the log itself.
+  AtomicFile out(file, {path}, csv ? "--csv " : "--candump ");
+  replay::ExportStats st;
+  try {
+    st = csv ? replay::exportCsv(session, out.stream()) : replay::exportCandump(session, out.stream(), args.get("interface"));
+  } catch (const Error&) {
+    if (!out.error().empty()) throw RunFailure(out.error());  // the write failed first (a full disk)
+    throw;
+  }
+  out.commit();
   std::cout << "export: " << st.cycles << " cycles";
   if (candump) std::cout << ", " << st.frames << " frames";
   std::cout << " -> " << file << "\n";

@@ -10,6 +10,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/output_dir.hpp"
 
 namespace {
 
@@ -50,16 +51,23 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (std::strcmp(argv[1], c.name) == 0) {
+      // The command's own error first, then what its output folder could not do on the way out.
+      auto secondary = [] {
+        for (const std::string& m : locoman::takeDeferredOutputMessages()) std::cerr << m << "\n";
+      };
       try {
         return c.run(argc - 2, argv + 2);
       } catch (const locoman::RunFailure& e) {
         std::cerr << "locoman " << c.name << ": run failed: " << e.what() << "\n";
+        secondary();
         return kExitRunFailed;
       } catch (const locoman::Error& e) {
         std::cerr << "locoman " << c.name << ": error: " << e.what() << "\n";
+        secondary();
         return kExitBadInput;
       } catch (const std::exception& e) {
         std::cerr << "locoman " << c.name << ": unexpected error: " << e.what() << "\n";
+        secondary();
         return kExitRunFailed;
       }
     }

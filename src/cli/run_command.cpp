@@ -13,6 +13,7 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "hil/socketcan_arm_plant.hpp"
+#include "locoman/arm/arm_driver.hpp"
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/config/config_node.hpp"
 #include "locoman/config/robot_config.hpp"
@@ -233,16 +234,6 @@ int runCommand(int argc, char** argv) {
     return kExitBadInput;
   }
   const std::string out_dir = args.get("out");
-  // The one output writer (runtime/output_dir.hpp): stale outputs removed, partial files renamed
-  // at the end, or summary.json marked failed
-  // (also when the mission or a configuration below is bad input: nothing stale survives).
-  std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(out_dir, simulationOutputs());
-  } catch (const Error& e) {
-    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
-    return kExitBadInput;
-  }
   const std::string mission_path = args.positional();
   Mission mission;
   MissionVariant variant = MissionVariant::kLocoManip;
@@ -252,6 +243,9 @@ int runCommand(int argc, char** argv) {
   MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
   std::string arm_iface;  // empty: the simulated motor on the virtual bus
+  ActuatorConfig arm_actuator;
+  // Every file the run reads: none of its outputs may be one of them (runtime/output_dir.hpp).
+  std::vector<std::string> inputs;
   long reply_wait_us = 0;
   // The run log's header: every text the controller is built from, after the
   // --set overrides, so `replay` rebuilds it without the disk (kind "mission").
@@ -318,6 +312,16 @@ int runCommand(int argc, char** argv) {
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
       max_seconds = std::min(max_seconds, kMaxRunSeconds);
     }
+    // The files the simulated plant reads (sim::SimPlant), validated here too: every input is
+    // read and checked before the output folder is opened (and cleaned).
+    arm_actuator = loadRobotConfig(mission.configs.robot, robot_o).arm.actuator;
+    const std::string motor_path = motorModelPath(mission.configs.motor_dir, arm_actuator.model);
+    checkReplyLengthMatches(loadArmDriverConfig(mission.configs.arm_driver).reply_format, mission.configs.arm_driver,
+                            loadMotorModel(motor_path), motor_path);
+    inputs = {mission_path,          files.locomotion,         files.mpc,          mission.configs.robot,
+              mission.configs.stand, mission.configs.arm_driver, motor_path,       args.get("planner"),
+              args.get("pose"),      args.get("mission-controller")};
+    for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
   } catch (const Error& e) {
     std::cerr << "locoman run: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -328,11 +332,28 @@ int runCommand(int argc, char** argv) {
   std::unique_ptr<hil::SocketCanArmPlant> arm_plant;
   if (!arm_iface.empty()) {
     try {
-      const ActuatorConfig act = loadRobotConfig(mission.configs.robot, d.files.robot_overrides).arm.actuator;
       SocketCanOptions so;
       so.interface = arm_iface;
-      so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
+      so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(arm_actuator.master_id)));
       arm_bus = std::make_unique<SocketCanBus>(so);
+    } catch (const Error& e) {
+      std::cerr << "locoman run: error: --arm-bus " << args.get("arm-bus") << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  }
+  // The one output writer (runtime/output_dir.hpp), opened once every input is read and
+  // validated: the folder locked, stale outputs removed, partial files renamed at the end, or
+  // summary.json marked failed.
+  std::unique_ptr<OutputDir> out;
+  try {
+    out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (arm_bus) {
+    try {
+      const ActuatorConfig& act = arm_actuator;
       hil::SocketCanArmPlantOptions po;
       po.backend.reply_id = static_cast<std::uint32_t>(act.master_id);
       po.backend.reply_wait_ns = reply_wait_us * 1000;
@@ -475,7 +496,7 @@ int runCommand(int argc, char** argv) {
                                  "tick_compute_* on the monotonic clock (includes preemption by other processes), "
                                  "tick_cpu_* in the thread's CPU time");
   if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
-  view.write(out->partialPath("view.json"));
+  out->write("view.json", view.json());
   s.plant().closeCanLog();
   if (arm_plant) {
     const hil::SocketCanArmBackendStats& bs = arm_plant->backend().stats();
@@ -486,11 +507,7 @@ int runCommand(int argc, char** argv) {
     report.setMetric("arm_bus_reply_timeouts", static_cast<double>(bs.reply_timeouts));
     report.setMetric("arm_bus_rx_overflow", static_cast<double>(bs.rx_overflow + arm_plant->rxOverflow()));
     report.setMetric("arm_motor_replies_decoded", static_cast<double>(arm_plant->repliesDecoded()));
-    try {
-      arm_plant->backend().flushLog();
-    } catch (const Error& e) {
-      std::cerr << "locoman run: can.log: " << e.what() << "\n";
-    }
+    arm_plant->backend().flushLog();  // a can.log that cannot be written fails the run (RunFailure, exit 1)
   } else {
     report.setNote("arm_bus", "sim");
   }

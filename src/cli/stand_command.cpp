@@ -1,7 +1,11 @@
 #include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
+#include "locoman/arm/motor_model.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
 #include "sim/stand_scenario.hpp"
@@ -21,15 +25,22 @@ int standCommand(int argc, char** argv) {
   o.files.world = args.get("world");
   o.stand_config = args.get("stand-config");
   o.seconds = args.getDuration("seconds").seconds;
-  OutputDir out(args.get("out"), simulationOutputs());
-  o.can_log_path = out.partialPath("can.log");
-  o.view_path = out.partialPath("view.json");
-  o.run_log_path = out.partialPath("run.lmlog");
+  // The output folder (runtime/output_dir.hpp) is opened once the scenario has read and
+  // validated every input; none of its files may be one of them.
+  std::unique_ptr<OutputDir> out;
+  o.open_outputs = [&](const sim::Scenario& s) {
+    const std::string motor = motorModelPath(s.description().files.motor_dir, s.model().config().arm.actuator.model);
+    out = std::make_unique<OutputDir>(args.get("out"), simulationOutputs(),
+                                      std::vector<std::string>{o.files.robot, o.files.world, o.files.arm_driver,
+                                                               o.stand_config, motor});
+    return sim::StandOutputPaths{out->partialPath("can.log"), out->partialPath("view.json"),
+                                 out->partialPath("run.lmlog")};
+  };
   o.command_line = commandLine("stand", argc, argv);
   installStopSignals();
   o.stop_flag = stopFlag();
   const RunReport report = sim::runStandScenario(o);
-  report.write(out);
+  report.write(*out);
   std::cout << report.summaryJson();
   return report.ok() ? kExitOk : kExitRunFailed;
 }

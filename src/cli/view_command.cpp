@@ -11,11 +11,13 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <vector>
 #include <sys/stat.h>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "viewer_assets.hpp"
 
 namespace locoman::cli {
@@ -133,10 +135,13 @@ int viewCommand(int argc, char** argv) {
   fill(page, at, "/*LOCOMAN_VIEWER_JS*/", scriptSafe(joined(viewer::k_js)));
 
   const std::string out = args.get("out").empty() ? run_dir + "/view.html" : args.get("out");
-  std::ofstream f(out, std::ios::binary);
-  if (!f) throw Error("cannot write " + out);
-  f << page;
-  if (!f) throw Error("error while writing " + out);
+  // Never one of the files read, nor the run's own files (runtime/output_dir.hpp); written to
+  // OUT.partial and renamed at the end.
+  std::vector<std::string> inputs = {view_path, summary_path, three_path, orbit_path};
+  for (const std::string& name : simulationOutputs()) inputs.push_back(run_dir + "/" + name);
+  AtomicFile f(out, inputs, "--out ");
+  f.stream() << page;
+  f.commit();
   std::cout << "view: " << out << " (" << page.size() / 1024 << " KiB)\n";
   return 0;
 }

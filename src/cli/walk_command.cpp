@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "args.hpp"
 #include "commands.hpp"
@@ -12,6 +14,7 @@
 #include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
 #include "locoman/arm/arm_driver.hpp"
+#include "locoman/arm/motor_model.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "run_log_support.hpp"
 #include "sim/scenario.hpp"
@@ -108,11 +111,16 @@ int walkCommand(int argc, char** argv) {
   d.command = command;
   d.seconds = seconds;
   const std::string out_dir = args.get("out");
-  OutputDir out(out_dir, simulationOutputs());
-  d.can_log_path = out.partialPath("can.log");
   installStopSignals();
   d.stop_flag = stopFlag();
-  sim::Scenario scenario(d);
+  sim::Scenario scenario(d);  // loads and validates every input file
+  // The output folder (runtime/output_dir.hpp) only now, after every input was read; none of
+  // its files may be one of them.
+  std::vector<std::string> inputs = {d.files.robot, d.files.world, d.files.arm_driver, d.locomotion_file, d.mpc_file,
+                                     motorModelPath(d.files.motor_dir, scenario.model().config().arm.actuator.model)};
+  if (start == "crouch") inputs.push_back(d.stand_file);
+  OutputDir out(out_dir, simulationOutputs(), inputs);
+  scenario.plant().logCanTraffic(out.partialPath("can.log"));
   // The run log's header holds the texts `replay` rebuilds the controller from
   // (replay --verify checks they give this run's outputs).
   replay::LogHeader header;
@@ -182,7 +190,7 @@ int walkCommand(int argc, char** argv) {
   report.setNote("arm_state", to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)));
   report.setMetric("arm_fault_flags", loop.lastOutput().diag.arm.fault_flags);
   report.setMetric("arm_replies_missed", loop.lastOutput().diag.arm.replies_missed);
-  view.write(out.partialPath("view.json"));
+  out.write("view.json", view.json());
   scenario.plant().closeCanLog();
   report.write(out);
 

@@ -120,13 +120,12 @@ TEST_F(Cli, FailedRunLeavesNoStaleOutputs) {
   ASSERT_NE(readFile(out + "/summary.json").find("\"ok\": true"), std::string::npos);
   ASSERT_TRUE(exists(out + "/can.log"));
   const std::string f = writeVariant(dir, "stand.yaml", "config/controller/stand.yaml", "  height_m: 0.38", "  height_m: 5");
+  // Bad input (issue 18, docs/cli.md): nothing ran, --out is not touched: the previous run's set stays whole.
   expectBadInput("stand --seconds 1 --stand-config " + f + " --out " + out,
                  "locoman stand: error: " + f + ":7: key 'stand.height_m': value 5 out of range [0.1, 1]");
-  EXPECT_EQ(readFile(out + "/summary.json"),
-            "{\n  \"ok\": false,\n  \"failed\": true,\n  \"error\": \"the run stopped before its outputs were complete "
-            "(see the command's error message)\"\n}\n");
-  EXPECT_FALSE(exists(out + "/can.log"));
-  EXPECT_FALSE(exists(out + "/timeseries.csv"));
+  EXPECT_NE(readFile(out + "/summary.json").find("\"ok\": true"), std::string::npos);
+  EXPECT_TRUE(exists(out + "/can.log"));
+  EXPECT_TRUE(exists(out + "/timeseries.csv"));
   EXPECT_FALSE(exists(out + "/.can.log.partial"));
 }
 

@@ -67,6 +67,10 @@ std::string formatCandumpLine(std::uint64_t timestamp_us, const std::string& int
 /// for a malformed line.
 CandumpRecord parseCandumpLine(const std::string& line, const std::string& where);
 
+/// Throws Error unless `name` can be a candump interface name (1..15
+/// characters, no blank, '#', '(' or ')'): check options before opening outputs.
+void validateCandumpInterfaceName(const std::string& name);
+
 /// Writes a candump log to a file or a stream.
 class CandumpWriter {
  public:
@@ -82,11 +86,13 @@ class CandumpWriter {
   void write(std::uint64_t timestamp_us, const CanFrame& frame);
   /// Appends one line on another interface name.
   void write(std::uint64_t timestamp_us, const std::string& interface, const CanFrame& frame);
-  /// Flushes; throws Error if the stream has failed (disk full, closed).
+  /// Flushes; throws RunFailure "cannot write NAME: <errno text>" if the
+  /// stream has failed (disk full, closed), like write().
   void flush();
   std::uint64_t linesWritten() const { return lines_; }
 
  private:
+  [[noreturn]] void throwWriteFailure() const;
   std::unique_ptr<std::ofstream> file_;
   std::ostream* os_;
   std::string interface_;
