@@ -181,7 +181,8 @@ AtomicFile::AtomicFile(std::string path, const std::vector<std::string>& inputs,
     partial_ = target_ + ".partial";
     refuseInputPaths(label, partial_, inputs);
     // A stale partial file (or a symlink put there) is replaced, never written through.
-    if (::unlink(partial_.c_str()) != 0 && errno != ENOENT)
+    struct stat pst {};
+    if (::lstat(partial_.c_str(), &pst) == 0 && ::unlink(partial_.c_str()) != 0 && errno != ENOENT)
       throw Error(where + "cannot remove the stale " + partial_ + ": " + std::strerror(errno));
     fd_ = ::open(partial_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd_ < 0) {
@@ -263,7 +264,8 @@ OutputDir::OutputDir(std::string dir, std::vector<std::string> names, const std:
 
 void OutputDir::lock() {
   const std::string path = dir_ + "/" + kLockName;
-  lock_fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  // Read-only: flock needs no write access, and the folder's file system is not kept busy for writing.
+  lock_fd_ = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (lock_fd_ < 0) throw Error("cannot create the lock file " + path + ": " + std::strerror(errno));
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     const int e = errno;
@@ -281,7 +283,11 @@ void OutputDir::lock() {
   }
   // Who holds it, for the message of a second run (information only; the lock is the flock).
   const std::string me = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(lock_fd_, 0) == 0) (void)writeAll(lock_fd_, me.data(), me.size());
+  const int w = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC | O_NOFOLLOW);
+  if (w >= 0) {
+    (void)writeAll(w, me.data(), me.size());
+    ::close(w);
+  }
 }
 
 OutputDir::~OutputDir() {

@@ -7,9 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include "locoman/core/error.hpp"
+#include "locoman/runtime/output_dir.hpp"
 #include "support/program_runner.hpp"
 
 #include <sys/mount.h>
+#include <csignal>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -204,20 +207,22 @@ TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
   const std::string out = dir + "/out";
   const std::string first_rc = dir + "/first.rc", first_log = dir + "/first.txt";
   // The first run in the background, a few seconds long.
-  ASSERT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " stand --seconds 3 --out " + out + " >" + first_log +
+  ASSERT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " stand --seconds 10 --out " + out + " >" + first_log +
                          " 2>&1; echo $? >" + first_rc + ") &")
                             .c_str()),
             0);
   // It holds the lock once DIR/.lock holds its pid.
   std::string pid;
-  for (int i = 0; i < 600 && pid.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 3000 && pid.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
     pid = readFile(out + "/.lock");
     if (!pid.empty() && pid.back() != '\n') pid.clear();
   }
   ASSERT_FALSE(pid.empty()) << readFile(first_log);
   pid.pop_back();
-  ASSERT_FALSE(exists(first_rc)) << "the first run ended before the second started: " << readFile(first_log);
+  // Paused while the others try (so a fast host cannot finish it first), resumed after.
+  ASSERT_EQ(::kill(std::stoi(pid), SIGSTOP), 0);
+  ASSERT_TRUE(readFile(first_rc).empty()) << "the first run ended before the second started: " << readFile(first_log);
   const std::string busy = "is in use by another locoman run (pid " + pid + ") that holds " + out +
                            "/.lock: two runs into one folder would mix their files; wait for it to end or choose "
                            "another --out\n";
@@ -230,6 +235,7 @@ TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_EQ(r.output, "locoman run: error: --out '" + out + "': output folder " + out + " " + busy);
   // The first run is not disturbed: its outputs are its own and complete.
+  ASSERT_EQ(::kill(std::stoi(pid), SIGCONT), 0);
   for (int i = 0; i < 2400 && readFile(first_rc).empty(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(readFile(first_rc), "0\n") << readFile(first_log);
@@ -311,6 +317,27 @@ TEST_F(CliOutputs, UnwritableOutPrintsThePrimaryErrorFirst) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_EQ(r.output, "locoman export: error: --csv " + dir + "/ro/x.csv: cannot create " + dir +
                           "/ro/x.csv.partial: Read-only file system\n");
+}
+
+// What the output folder cannot do while the command's error is on its way (the failure marker on a
+// folder turned read-only) is kept for the command's handler to print after that error.
+TEST_F(CliOutputs, ASecondaryErrorIsReportedAfterThePrimaryOne) {
+  const std::string out = dir + "/disk";
+  SmallDisk disk(out, "size=64k");
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
+  try {
+    locoman::OutputDir o(out, locoman::simulationOutputs());
+    // The lock file is held open read-only, so the folder can be made read-only under it.
+    ASSERT_EQ(::mount("tmpfs", out.c_str(), "tmpfs", MS_REMOUNT | MS_RDONLY, "size=64k"), 0);
+    throw locoman::RunFailure("the primary error");
+  } catch (const locoman::RunFailure& e) {
+    EXPECT_STREQ(e.what(), "the primary error");
+  }
+  EXPECT_EQ(locoman::takeDeferredOutputMessages(),
+            std::vector<std::string>{"output folder " + out + ": cannot mark the run failed: " + out +
+                                     "/summary.json: cannot create " + out +
+                                     "/summary.json.partial: Read-only file system"});
+  EXPECT_TRUE(locoman::takeDeferredOutputMessages().empty());
 }
 
 // --- 8. Inputs are read and validated before the output folder is opened.
