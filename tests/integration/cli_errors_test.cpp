@@ -226,9 +226,10 @@ TEST_F(Cli, RunSharesTheValidatedOptionsAndTheOutputWriter) {
   expectBadInput("run config/missions/default.yaml --set phases.0.bogus=1 --out " + out,
                  "locoman run: error: config/missions/default.yaml (--set phases.0.bogus=1): key 'phases[0].bogus': "
                  "unknown key");
-  EXPECT_NE(readFile(out + "/summary.json").find("\"failed\": true"), std::string::npos);
-  EXPECT_FALSE(exists(out + "/view.json"));
-  EXPECT_FALSE(exists(out + "/can.log"));
-  EXPECT_FALSE(exists(out + "/timeseries.csv"));
+  // Bad input (issue 18, docs/cli.md): read before --out is opened, so the previous run's set stays whole.
+  EXPECT_NE(readFile(out + "/summary.json").find("\"success\": false"), std::string::npos);
+  EXPECT_TRUE(exists(out + "/view.json"));
+  EXPECT_TRUE(exists(out + "/can.log"));
+  EXPECT_TRUE(exists(out + "/timeseries.csv"));
 }
 }  // namespace
