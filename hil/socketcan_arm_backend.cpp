@@ -27,6 +27,10 @@ SocketCanArmBackend::~SocketCanArmBackend() = default;
 
 void SocketCanArmBackend::startClock() { t0_ns_ = monotonicClockNs(); }
 
+void SocketCanArmBackend::logCanTraffic(const std::string& path) {
+  log_ = std::make_unique<CandumpWriter>(path, bus_.interfaceName());
+}
+
 double SocketCanArmBackend::elapsedSeconds() const { return static_cast<double>(monotonicClockNs() - t0_ns_) * 1e-9; }
 
 void SocketCanArmBackend::flushLog() {

@@ -60,6 +60,10 @@ class SocketCanArmBackend final : public IoBackend {
   double elapsedSeconds() const;
   /// Flushes the candump log (if any); throws Error if writing failed.
   void flushLog();
+  /// Starts the candump log at `path` (before the run; instead of
+  /// options.can_log_path, for a caller that opens its outputs after the
+  /// backend is built). Throws Error if it cannot be created.
+  void logCanTraffic(const std::string& path);
 
  private:
   void take(const CanFrame& f, std::int64_t now_ns);

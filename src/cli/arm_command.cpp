@@ -106,20 +106,21 @@ int armCommand(int argc, char** argv) {
   so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
   SocketCanBus bus(so);
 
-  // The output folder (runtime/output_dir.hpp) once every input is read and the bus is open;
-  // none of its files may be one of the inputs.
-  const std::string out_dir = args.get("out");
-  OutputDir out(out_dir, {"summary.json", "can.log", "run.lmlog"},
-                {motorModelPath(args.get("motors"), args.get("model")), args.get("driver"), args.get("trajectory")});
-
   hil::SocketCanArmBackendOptions bo;
   bo.reply_id = static_cast<std::uint32_t>(act.master_id);
   bo.reply_wait_ns = wait_us * 1000;
-  if (args.flag("can-log")) bo.can_log_path = out.partialPath("can.log");
   hil::SocketCanArmBackend backend(bus, bo);
   backend.setStopFlag(&g_stop);
   const std::unique_ptr<hil::ArmBenchController> bench = hil::buildArmBench(setup);
   hil::ArmBenchController& controller = *bench;
+
+  // The output folder (runtime/output_dir.hpp) once every input is read, the bus open and the
+  // bench built; none of its files may be one of the inputs.
+  const std::string out_dir = args.get("out");
+  OutputDir out(out_dir, {"summary.json", "can.log", "run.lmlog"},
+                {motorModelPath(args.get("motors"), args.get("model")), args.get("driver"), args.get("trajectory")});
+  const bool can_log = args.flag("can-log");
+  if (can_log) backend.logCanTraffic(out.partialPath("can.log"));
 
   struct sigaction sa {};
   sa.sa_handler = onSignal;
@@ -188,7 +189,7 @@ int armCommand(int argc, char** argv) {
     << "  \"latency_p99_us\": " << percentileUs(bs.latency_ns, 0.99) << ",\n"
     << "  \"latency_max_us\": " << percentileUs(bs.latency_ns, 1.0) << ",\n"
     << "  \"run_log\": " << jsonString(out.finalPath("run.lmlog")) << ",\n"
-    << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : jsonString(out.finalPath("can.log"))) << "\n"
+    << "  \"can_log\": " << (can_log ? jsonString(out.finalPath("can.log")) : "null") << "\n"
     << "}\n";
   const std::string path = out.finalPath("summary.json");
   out.write("summary.json", j.str());

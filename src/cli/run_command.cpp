@@ -13,7 +13,6 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "hil/socketcan_arm_plant.hpp"
-#include "locoman/arm/arm_driver.hpp"
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/config/config_node.hpp"
 #include "locoman/config/robot_config.hpp"
@@ -243,9 +242,6 @@ int runCommand(int argc, char** argv) {
   MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
   std::string arm_iface;  // empty: the simulated motor on the virtual bus
-  ActuatorConfig arm_actuator;
-  // Every file the run reads: none of its outputs may be one of them (runtime/output_dir.hpp).
-  std::vector<std::string> inputs;
   long reply_wait_us = 0;
   // The run log's header: every text the controller is built from, after the
   // --set overrides, so `replay` rebuilds it without the disk (kind "mission").
@@ -312,16 +308,6 @@ int runCommand(int argc, char** argv) {
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
       max_seconds = std::min(max_seconds, kMaxRunSeconds);
     }
-    // The files the simulated plant reads (sim::SimPlant), validated here too: every input is
-    // read and checked before the output folder is opened (and cleaned).
-    arm_actuator = loadRobotConfig(mission.configs.robot, robot_o).arm.actuator;
-    const std::string motor_path = motorModelPath(mission.configs.motor_dir, arm_actuator.model);
-    checkReplyLengthMatches(loadArmDriverConfig(mission.configs.arm_driver).reply_format, mission.configs.arm_driver,
-                            loadMotorModel(motor_path), motor_path);
-    inputs = {mission_path,          files.locomotion,         files.mpc,          mission.configs.robot,
-              mission.configs.stand, mission.configs.arm_driver, motor_path,       args.get("planner"),
-              args.get("pose"),      args.get("mission-controller")};
-    for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
   } catch (const Error& e) {
     std::cerr << "locoman run: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -332,32 +318,14 @@ int runCommand(int argc, char** argv) {
   std::unique_ptr<hil::SocketCanArmPlant> arm_plant;
   if (!arm_iface.empty()) {
     try {
+      const ActuatorConfig act = loadRobotConfig(mission.configs.robot, d.files.robot_overrides).arm.actuator;
       SocketCanOptions so;
       so.interface = arm_iface;
-      so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(arm_actuator.master_id)));
+      so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
       arm_bus = std::make_unique<SocketCanBus>(so);
-    } catch (const Error& e) {
-      std::cerr << "locoman run: error: --arm-bus " << args.get("arm-bus") << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-  }
-  // The one output writer (runtime/output_dir.hpp), opened once every input is read and
-  // validated: the folder locked, stale outputs removed, partial files renamed at the end, or
-  // summary.json marked failed.
-  std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
-  } catch (const Error& e) {
-    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
-    return kExitBadInput;
-  }
-  if (arm_bus) {
-    try {
-      const ActuatorConfig& act = arm_actuator;
       hil::SocketCanArmPlantOptions po;
       po.backend.reply_id = static_cast<std::uint32_t>(act.master_id);
       po.backend.reply_wait_ns = reply_wait_us * 1000;
-      po.backend.can_log_path = out->partialPath("can.log");
       po.start_q_rad = d.locomotion->start.com_arm_q_rad;
       arm_plant = std::make_unique<hil::SocketCanArmPlant>(*arm_bus, act, po);
     } catch (const Error& e) {
@@ -365,8 +333,6 @@ int runCommand(int argc, char** argv) {
       return kExitBadInput;
     }
     d.external_arm = arm_plant.get();
-  } else {
-    d.can_log_path = out->partialPath("can.log");
   }
   d.seconds = max_seconds;
   // Ctrl-C / SIGTERM is an operator abort, an input of the cycle: the mission
@@ -376,8 +342,34 @@ int runCommand(int argc, char** argv) {
                           const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
     return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
   };
-  sim::Scenario s(d);
+  sim::Scenario s(d);  // loads and validates the robot, arm driver and motor files; builds the controller
   MissionController& mc = static_cast<MissionController&>(*s.coreController());
+  // The one output writer (runtime/output_dir.hpp), opened only now that every input is read and
+  // validated (bad input leaves --out as it was): the folder locked, stale outputs removed,
+  // partial files renamed at the end, or summary.json marked failed. None of its files may be
+  // one of the inputs.
+  std::unique_ptr<OutputDir> out;
+  try {
+    std::vector<std::string> inputs = {mission_path,
+                                       mission.configs.robot,
+                                       mission.configs.locomotion,
+                                       mission.configs.mpc,
+                                       mission.configs.stand,
+                                       mission.configs.arm_driver,
+                                       motorModelPath(mission.configs.motor_dir, s.model().config().arm.actuator.model),
+                                       args.get("planner"),
+                                       args.get("pose"),
+                                       args.get("mission-controller")};
+    for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
+    out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (arm_plant)
+    arm_plant->backend().logCanTraffic(out->partialPath("can.log"));
+  else
+    s.plant().logCanTraffic(out->partialPath("can.log"));
   const double tick_s = s.locomotionConfig().tick_s;
 
   RunReport report(mission.name, 10, tick_s);
