@@ -370,6 +370,11 @@ TEST_F(CliOutputs, InputsAreReadBeforeTheOutputFolderIsOpened) {
   EXPECT_EQ(r.output, "locoman stand: error: " + stand + ":7: key 'stand.height_m': value 5 out of range [0.1, 1]\n");
   r = run("walk --seconds 1 --mpc " + bad + " --out " + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
+  // A file only the simulated plant reads (the motor model the robot file names).
+  r = run("run config/missions/default.yaml --set robot.arm.actuator.model=nosuch --out " + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_EQ(r.output, "locoman run: error: config/arm/motors/nosuch.yaml: cannot open configuration file: No such "
+                      "file or directory\n");
   EXPECT_EQ(readFile(out + "/summary.json"), "{\"ok\": true}\n");
   EXPECT_EQ(readFile(out + "/can.log"), "previous\n");
   EXPECT_EQ(listing(out), (std::vector<std::string>{"can.log", "summary.json"}));
