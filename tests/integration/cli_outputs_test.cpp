@@ -248,6 +248,30 @@ TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
   EXPECT_NE(readFile(out + "/summary.json").find("\"ok\": false"), std::string::npos);
 }
 
+// docs/cli.md: after SIGINT the run ends after the current cycle and its outputs are complete (exit 1).
+TEST_F(CliOutputs, AfterASignalTheOutputsAreCompleteAndSaySo) {
+  const std::string out = dir + "/out", rc = dir + "/rc", text = dir + "/out.txt";
+  ASSERT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " stand --seconds 60 --out " + out + " >" + text +
+                         " 2>&1; echo $? >" + rc + ") &")
+                            .c_str()),
+            0);
+  std::string pid;
+  for (int i = 0; i < 3000 && pid.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    pid = readFile(out + "/.lock");
+    if (!pid.empty() && pid.back() != '\n') pid.clear();
+  }
+  ASSERT_FALSE(pid.empty()) << readFile(text);
+  ASSERT_EQ(::kill(std::stoi(pid), SIGINT), 0);
+  for (int i = 0; i < 2400 && readFile(rc).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(readFile(rc), "1\n") << readFile(text);
+  EXPECT_EQ(listing(out), (std::vector<std::string>{".lock", "can.log", "run.lmlog", "summary.json",
+                                                    "timeseries.csv", "view.json"}));
+  const std::string summary = readFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"ok\": false"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"stopped\": \"by a signal\""), std::string::npos) << summary;
+}
+
 // --- 5. The filesystem root is refused also through a link.
 
 TEST_F(CliOutputs, OutThroughALinkToTheRootIsRefused) {
