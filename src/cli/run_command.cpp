@@ -233,16 +233,6 @@ int runCommand(int argc, char** argv) {
     return kExitBadInput;
   }
   const std::string out_dir = args.get("out");
-  // The one output writer (runtime/output_dir.hpp): stale outputs removed, partial files renamed
-  // at the end, or summary.json marked failed
-  // (also when the mission or a configuration below is bad input: nothing stale survives).
-  std::unique_ptr<OutputDir> out;
-  try {
-    out = std::make_unique<OutputDir>(out_dir, simulationOutputs());
-  } catch (const Error& e) {
-    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
-    return kExitBadInput;
-  }
   const std::string mission_path = args.positional();
   Mission mission;
   MissionVariant variant = MissionVariant::kLocoManip;
@@ -336,7 +326,6 @@ int runCommand(int argc, char** argv) {
       hil::SocketCanArmPlantOptions po;
       po.backend.reply_id = static_cast<std::uint32_t>(act.master_id);
       po.backend.reply_wait_ns = reply_wait_us * 1000;
-      po.backend.can_log_path = out->partialPath("can.log");
       po.start_q_rad = d.locomotion->start.com_arm_q_rad;
       arm_plant = std::make_unique<hil::SocketCanArmPlant>(*arm_bus, act, po);
     } catch (const Error& e) {
@@ -344,8 +333,6 @@ int runCommand(int argc, char** argv) {
       return kExitBadInput;
     }
     d.external_arm = arm_plant.get();
-  } else {
-    d.can_log_path = out->partialPath("can.log");
   }
   d.seconds = max_seconds;
   // Ctrl-C / SIGTERM is an operator abort, an input of the cycle: the mission
@@ -355,8 +342,34 @@ int runCommand(int argc, char** argv) {
                           const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
     return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
   };
-  sim::Scenario s(d);
+  sim::Scenario s(d);  // loads and validates the robot, arm driver and motor files; builds the controller
   MissionController& mc = static_cast<MissionController&>(*s.coreController());
+  // The one output writer (runtime/output_dir.hpp), opened only now that every input is read and
+  // validated (bad input leaves --out as it was): the folder locked, stale outputs removed,
+  // partial files renamed at the end, or summary.json marked failed. None of its files may be
+  // one of the inputs.
+  std::unique_ptr<OutputDir> out;
+  try {
+    std::vector<std::string> inputs = {mission_path,
+                                       mission.configs.robot,
+                                       mission.configs.locomotion,
+                                       mission.configs.mpc,
+                                       mission.configs.stand,
+                                       mission.configs.arm_driver,
+                                       motorModelPath(mission.configs.motor_dir, s.model().config().arm.actuator.model),
+                                       args.get("planner"),
+                                       args.get("pose"),
+                                       args.get("mission-controller")};
+    for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
+    out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
+  } catch (const Error& e) {
+    std::cerr << "locoman run: error: --out '" << out_dir << "': " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  if (arm_plant)
+    arm_plant->backend().logCanTraffic(out->partialPath("can.log"));
+  else
+    s.plant().logCanTraffic(out->partialPath("can.log"));
   const double tick_s = s.locomotionConfig().tick_s;
 
   RunReport report(mission.name, 10, tick_s);
@@ -475,7 +488,7 @@ int runCommand(int argc, char** argv) {
                                  "tick_compute_* on the monotonic clock (includes preemption by other processes), "
                                  "tick_cpu_* in the thread's CPU time");
   if (realtime) report.setMetric("realtime_overruns", static_cast<double>(overruns));
-  view.write(out->partialPath("view.json"));
+  out->write("view.json", view.json());
   s.plant().closeCanLog();
   if (arm_plant) {
     const hil::SocketCanArmBackendStats& bs = arm_plant->backend().stats();
@@ -486,11 +499,7 @@ int runCommand(int argc, char** argv) {
     report.setMetric("arm_bus_reply_timeouts", static_cast<double>(bs.reply_timeouts));
     report.setMetric("arm_bus_rx_overflow", static_cast<double>(bs.rx_overflow + arm_plant->rxOverflow()));
     report.setMetric("arm_motor_replies_decoded", static_cast<double>(arm_plant->repliesDecoded()));
-    try {
-      arm_plant->backend().flushLog();
-    } catch (const Error& e) {
-      std::cerr << "locoman run: can.log: " << e.what() << "\n";
-    }
+    arm_plant->backend().flushLog();  // a can.log that cannot be written fails the run (RunFailure, exit 1)
   } else {
     report.setNote("arm_bus", "sim");
   }
