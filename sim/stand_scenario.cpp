@@ -1,6 +1,7 @@
 #include "sim/stand_scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "locoman/core/error.hpp"
 #include "locoman/replay/run_log_writer.hpp"
@@ -80,6 +81,25 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   const bool stood = !s.loop().stopped() && ticks > track_from && m.maxHeightError() <= o.height_tolerance_m;
   report.setOk(stood && m.armFaultFlags() == 0);
   if (ticks <= track_from) report.setNote("ok", "run too short to reach the holding phase");
+  // Why it did not succeed (the command names the signal of a stopped run).
+  char b[256];
+  if (s.loop().stopped()) {
+    std::snprintf(b, sizeof b, "stopped by a signal at t=%.3f s", static_cast<double>(stats.ticks) * kStepSeconds);
+    report.setStatus("stopped", b);
+  } else if (ticks <= track_from) {
+    std::snprintf(b, sizeof b, "run too short to reach the holding phase (it starts at t=%.3f s)",
+                  static_cast<double>(track_from) * kStepSeconds);
+    report.setStatus("failed", b);
+  } else if (!stood) {
+    std::snprintf(b, sizeof b, "max height error while holding %.4f m above the tolerance %.4f m",
+                  m.maxHeightError(), o.height_tolerance_m);
+    report.setStatus("failed", b);
+  } else if (m.armFaultFlags() != 0) {
+    std::snprintf(b, sizeof b, "arm fault flags 0x%x", static_cast<unsigned>(m.armFaultFlags()));
+    report.setStatus("failed", b);
+  } else {
+    report.setStatus("succeeded");
+  }
   return report;
 }
 

@@ -7,6 +7,7 @@
 
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/core/json_writer.hpp"
 #include "locoman/core/rotation.hpp"
 #include "sim/door_geometry.hpp"
 
@@ -41,22 +42,8 @@ void number(std::string& o, double v, int decimals) {
   o.append(buf, static_cast<std::size_t>(n));
 }
 
-void jsonString(std::string& o, const std::string& s) {
-  o += '"';
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  o += '"';
-}
+// Every string goes through the one JSON string writer (core/json_writer.hpp).
+void jsonString(std::string& o, const std::string& s) { appendJsonString(o, s); }
 
 void vec(std::string& o, const Vec3& v, int decimals) {
   o += '[';
@@ -132,16 +119,28 @@ void ViewRecorder::onCycle(const CycleInput& in, const CycleOutput& out) {
   for (int i = 0; i < s.num_boxes; ++i)
     if (s.boxes[i].attached) attached_mask |= 1u << i;
   if (s.door.handle_attached) attached_mask |= kHandleHeldBit;
-  if (!wantSample(in, out, attached_mask)) return;
+  if (!wantSample(in, out, attached_mask)) {
+    // Not a sample tick, but maybe the run's last: kept aside so view.json
+    // ends with the final state, not up to a sample period before it.
+    record(in, out, attached_mask, tail_);
+    has_tail_ = true;
+    return;
+  }
   have_last_ = true;
+  has_tail_ = false;
   last_phase_ = out.phase;
   last_arm_state_ = out.diag.arm.state;
   last_arm_faults_ = out.diag.arm.fault_flags;
   last_mpc_failures_ = out.diag.mpc.failures;
   last_attached_ = attached_mask;
+  samples_.emplace_back();
+  record(in, out, attached_mask, samples_.back());
+}
 
+void ViewRecorder::record(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask, Sample& x) const {
+  const Sensors& s = world_.sensors();
   const RobotModel& model = world_.model();
-  Sample x;
+  x = Sample();
   x.tick = in.tick;
   x.phase = out.phase;
   x.events = out.diag.events;
@@ -202,7 +201,6 @@ void ViewRecorder::onCycle(const CycleInput& in, const CycleOutput& out) {
   x.arm_state = out.diag.arm.state;
   x.arm_faults = out.diag.arm.fault_flags;
   x.arm_replies_missed = out.diag.arm.replies_missed;
-  samples_.push_back(x);
 }
 
 std::string ViewRecorder::json() const {
@@ -210,7 +208,7 @@ std::string ViewRecorder::json() const {
   const WorldConfig& wc = world_.worldConfig();
   const int nb = static_cast<int>(wc.boxes.size());
   std::string o;
-  o.reserve(samples_.size() * 1200 + 4096);
+  o.reserve(samples() * 1200 + 4096);
   o += "{\"format\":\"locoman-view\",\"version\":";
   o += std::to_string(kFormatVersion);
   o += ",\n\"scenario\":";
@@ -218,7 +216,10 @@ std::string ViewRecorder::json() const {
   o += ",\"tick_s\":";
   number(o, options_.tick_s, 9);
   o += ",\"sample_every_ticks\":" + std::to_string(options_.sample_every_ticks);
-  o += ",\"samples\":" + std::to_string(samples_.size());
+  const std::size_t count = samples();
+  // The samples, then the run's last cycle if it was not one.
+  auto sampleAt = [&](std::size_t i) -> const Sample& { return i < samples_.size() ? samples_[i] : tail_; };
+  o += ",\"samples\":" + std::to_string(count);
   o += ",\n\"phase_names\":[";
   for (std::size_t i = 0; i < options_.phase_names.size(); ++i) {
     if (i) o += ',';
@@ -302,9 +303,9 @@ std::string ViewRecorder::json() const {
     first_column = false;
     o += name;
     o += "\":[";
-    for (std::size_t i = 0; i < samples_.size(); ++i) {
+    for (std::size_t i = 0; i < count; ++i) {
       if (i) o += ',';
-      put(samples_[i]);
+      put(sampleAt(i));
     }
     o += ']';
   };

@@ -7,7 +7,8 @@
 /// Sampling: every `sample_every_ticks` ticks, and additionally on every tick
 /// where the phase, the arm driver's state or fault flags, the MPC failure
 /// count, the gripper attachment or the event mask changes (so phase changes
-/// and faults appear at their exact tick).
+/// and faults appear at their exact tick), and the run's last cycle (so the
+/// page ends at the final state).
 ///
 /// Each sample holds what the page draws and plots, all positions computed
 /// here with the model's kinematics (RobotModel) and the door geometry
@@ -77,7 +78,8 @@ class ViewRecorder : public CycleObserver {
 
   void onCycle(const CycleInput& in, const CycleOutput& out) override;
 
-  std::size_t samples() const { return samples_.size(); }
+  /// Samples in view.json: the ones taken, and the last cycle seen if it was not one of them.
+  std::size_t samples() const { return samples_.size() + (has_tail_ ? 1 : 0); }
   /// view.json text.
   std::string json() const;
   /// Writes json() to `path`; throws Error on I/O failure.
@@ -123,6 +125,7 @@ class ViewRecorder : public CycleObserver {
     std::uint32_t mpc_solves = 0, mpc_failures = 0, arm_faults = 0, arm_replies_missed = 0;
   };
   bool wantSample(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask) const;
+  void record(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask, Sample& x) const;
 
   const World& world_;
   ViewRecorderOptions options_;
@@ -134,6 +137,8 @@ class ViewRecorder : public CycleObserver {
   double trunk_height_ref_m_ = 0.0;
   bool has_trunk_height_ref_ = false;
   std::vector<Sample> samples_;
+  Sample tail_;            ///< the latest cycle when it was not sampled (the run's end, if it is the last)
+  bool has_tail_ = false;
   bool have_last_ = false;
   int last_phase_ = 0, last_arm_state_ = 0;
   std::uint32_t last_arm_faults_ = 0, last_mpc_failures_ = 0, last_attached_ = 0;

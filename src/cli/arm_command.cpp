@@ -54,7 +54,7 @@ double percentileUs(std::vector<std::int64_t> v, double p) {
 std::string faultNames(std::uint32_t f) {
   std::string s;
   auto add = [&](std::uint32_t bit, const char* name) {
-    if (f & bit) s += std::string(s.empty() ? "" : ", ") + "\"" + name + "\"";
+    if (f & bit) s += std::string(s.empty() ? "" : ", ") + jsonString(name);
   };
   add(kArmFaultCommLost, "comm_lost");
   add(kArmFaultMotorError, "motor_error");
@@ -149,21 +149,21 @@ int armCommand(int argc, char** argv) {
   std::ostringstream j;
   j.precision(9);
   j << "{\n"
-    << "  \"interface\": \"" << so.interface << "\",\n"
-    << "  \"motor_model\": \"" << act.model << "\",\n"
+    << "  \"interface\": " << jsonString(so.interface) << ",\n"
+    << "  \"motor_model\": " << jsonString(act.model) << ",\n"
     << "  \"completed\": " << (completed ? "true" : "false") << ",\n"
     << "  \"success\": " << (ok ? "true" : "false") << ",\n"
-    << "  \"failure\": \"" << controller.failure() << "\",\n"
-    << "  \"final_phase\": \"" << hil::to_string(controller.phase()) << "\",\n"
-    << "  \"final_state\": \"" << to_string(controller.driver().state()) << "\",\n"
+    << "  \"failure\": " << jsonString(controller.failure()) << ",\n"
+    << "  \"final_phase\": " << jsonString(hil::to_string(controller.phase())) << ",\n"
+    << "  \"final_state\": " << jsonString(to_string(controller.driver().state())) << ",\n"
     << "  \"ticks\": " << ls.ticks << ",\n"
     << "  \"overruns\": " << ls.overruns << ",\n"
-    << "  \"wall_time_s\": " << wall_s << ",\n"
-    << "  \"effective_rate_hz\": " << (wall_s > 0.0 ? static_cast<double>(ls.ticks) / wall_s : 0.0) << ",\n"
-    << "  \"worst_cycle_us\": " << static_cast<double>(ls.worst_cycle_ns) * 1e-3 << ",\n"
+    << "  \"wall_time_s\": " << jsonNumber(wall_s) << ",\n"
+    << "  \"effective_rate_hz\": " << jsonNumber(wall_s > 0.0 ? static_cast<double>(ls.ticks) / wall_s : 0.0) << ",\n"
+    << "  \"worst_cycle_us\": " << jsonNumber(static_cast<double>(ls.worst_cycle_ns) * 1e-3) << ",\n"
     << "  \"tracking_samples\": " << m.samples << ",\n"
-    << "  \"tracking_rms_rad\": " << m.rms() << ",\n"
-    << "  \"tracking_max_rad\": " << m.max_abs_error_rad << ",\n"
+    << "  \"tracking_rms_rad\": " << jsonNumber(m.rms()) << ",\n"
+    << "  \"tracking_max_rad\": " << jsonNumber(m.max_abs_error_rad) << ",\n"
     << "  \"frames_sent\": " << d.frames_sent << ",\n"
     << "  \"replies_received\": " << d.replies_ok << ",\n"
     << "  \"replies_missed\": " << d.replies_missed << ",\n"
@@ -176,14 +176,14 @@ int armCommand(int argc, char** argv) {
     << "  \"motor_error_events\": " << d.motor_error_events << ",\n"
     << "  \"bus_off_events\": " << d.bus_off_events << ",\n"
     << "  \"last_error_code\": " << d.last_error_code << ",\n"
-    << "  \"temperature_c\": " << d.temperature_c << ",\n"
+    << "  \"temperature_c\": " << jsonNumber(d.temperature_c) << ",\n"
     << "  \"backend_send_failures\": " << bs.send_failures << ",\n"
     << "  \"backend_reply_timeouts\": " << bs.reply_timeouts << ",\n"
     << "  \"backend_rx_overflow\": " << bs.rx_overflow << ",\n"
     << "  \"latency_samples\": " << bs.latency_ns.size() << ",\n"
-    << "  \"latency_p50_us\": " << percentileUs(bs.latency_ns, 0.50) << ",\n"
-    << "  \"latency_p99_us\": " << percentileUs(bs.latency_ns, 0.99) << ",\n"
-    << "  \"latency_max_us\": " << percentileUs(bs.latency_ns, 1.0) << ",\n"
+    << "  \"latency_p50_us\": " << jsonNumber(percentileUs(bs.latency_ns, 0.50)) << ",\n"
+    << "  \"latency_p99_us\": " << jsonNumber(percentileUs(bs.latency_ns, 0.99)) << ",\n"
+    << "  \"latency_max_us\": " << jsonNumber(percentileUs(bs.latency_ns, 1.0)) << ",\n"
     << "  \"run_log\": " << jsonString(out.finalPath("run.lmlog")) << ",\n"
     << "  \"can_log\": " << (bo.can_log_path.empty() ? "null" : jsonString(out.finalPath("can.log"))) << "\n"
     << "}\n";

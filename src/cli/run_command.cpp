@@ -49,17 +49,38 @@ std::string fmt(double v, const char* f = "%.6g") {
 /// Per-phase and whole-run metrics from the record stream (outside the controller).
 class MissionMetrics : public CycleObserver {
  public:
+  // An error is measured only on ticks with a reference (referenced_ticks):
+  // without one it is null in summary.json, never a made-up 0.
   struct PhaseStats {
+    std::uint64_t referenced_ticks = 0;
     double max_height_error_m = 0.0;
     double max_pitch_error_rad = 0.0;
     double max_abs_pitch_rad = 0.0;
     double object_max_z_m = -1e9;
+  };
+  /// The cycle where the mission left `running` (a phase failed or was aborted): the event and what was measured.
+  struct EndDetail {
+    bool seen = false;
+    MissionEvent event;
+    BaseStateEstimate base;
+    std::uint32_t arm_faults = 0;
+    std::uint32_t planner_failures = 0, pose_failures = 0, mpc_failures = 0;
   };
   MissionMetrics(const MissionController& mc, int phases, double ground_z_m)
       : mc_(mc), phases_(static_cast<std::size_t>(phases)), ground_z_m_(ground_z_m) {}
 
   void onCycle(const CycleInput& in, const CycleOutput& out) override {
     const MissionDiagnostics& m = out.diag.mission;
+    for (const MissionEvent& e : mc_.lastRequest().events)
+      if (!end_.seen && (e.kind == MissionEventKind::kPhaseFailed || e.kind == MissionEventKind::kPhaseAborted)) {
+        end_.seen = true;
+        end_.event = e;
+        end_.base = in.base;
+        end_.arm_faults = out.diag.arm.fault_flags;
+        end_.planner_failures = m.planner_failures;
+        end_.pose_failures = m.pose_failures;
+        end_.mpc_failures = out.diag.mpc.failures;
+      }
     if (m.phase < 0 || m.phase >= static_cast<int>(phases_.size())) return;
     if (static_cast<MissionStatus>(m.status) != MissionStatus::kRunning) return;
     PhaseStats& p = phases_[static_cast<std::size_t>(m.phase)];
@@ -71,6 +92,8 @@ class MissionMetrics : public CycleObserver {
       p.max_height_error_m = std::max(p.max_height_error_m, eh);
       p.max_pitch_error_rad = std::max(p.max_pitch_error_rad, ep);
       p.max_abs_pitch_rad = std::max(p.max_abs_pitch_rad, std::abs(in.base.rpy_rad.y()));
+      ++p.referenced_ticks;
+      ++referenced_ticks_;
       max_height_error_m_ = std::max(max_height_error_m_, eh);
       max_pitch_error_rad_ = std::max(max_pitch_error_rad_, ep);
       min_ref_height_m_ = std::min(min_ref_height_m_, m.ref_height_m);
@@ -80,15 +103,19 @@ class MissionMetrics : public CycleObserver {
       const ObjectObservation& o = in.objects[static_cast<std::size_t>(i)];
       if (!o.valid) continue;
       auto& st = objects_[static_cast<std::size_t>(i)];
-      if (!st.seen) {
-        st.seen = true;
-        st.start = o.position_m;
-      }
-      st.max_rise_m = std::max(st.max_rise_m, o.position_m.z() - st.start.z());
+      st.seen = true;
+      // The rise is measured from where the object was when it was grasped
+      // (its rest height on whatever it lay on), not from where it spawned:
+      // a box dropped from 5 m and then lifted shows the real lift.
       if (o.attached) {
-        if (!st.was_attached) st.attach_xy = o.position_m;
+        if (!st.was_attached) {
+          st.attach_xy = o.position_m;
+          st.grasp_z_m = o.position_m.z();
+          st.grasped = true;
+        }
         const Vec3 d = o.position_m - st.attach_xy;
         st.carry_m = std::max(st.carry_m, std::hypot(d.x(), d.y()));
+        st.max_rise_m = std::max(st.max_rise_m, o.position_m.z() - st.grasp_z_m);
       }
       st.was_attached = o.attached;
       if (o.attached) p.object_max_z_m = std::max(p.object_max_z_m, o.position_m.z());
@@ -100,17 +127,23 @@ class MissionMetrics : public CycleObserver {
   }
 
   struct ObjectStats {
-    bool seen = false, was_attached = false;
-    Vec3 start = Vec3::Zero(), attach_xy = Vec3::Zero();
+    bool seen = false, was_attached = false, grasped = false;
+    Vec3 attach_xy = Vec3::Zero();
+    double grasp_z_m = 0.0;                 ///< the object's height at the (latest) grasp
     double max_rise_m = 0.0, carry_m = 0.0;
+    /// Above the height at the grasp, while held; NaN if never grasped.
+    double rise() const { return grasped ? max_rise_m : NAN; }
+    double carry() const { return grasped ? carry_m : NAN; }
   };
   const std::vector<PhaseStats>& phases() const { return phases_; }
   const ObjectStats& object(int i) const { return objects_[static_cast<std::size_t>(i)]; }
-  double maxHeightError() const { return max_height_error_m_; }
-  double maxPitchError() const { return max_pitch_error_rad_; }
-  double minRefHeight() const { return min_ref_height_m_; }
-  double maxAbsRefPitch() const { return max_abs_ref_pitch_rad_; }
-  double doorMaxAngle() const { return door_max_rad_; }
+  const EndDetail& end() const { return end_; }
+  // NaN when never measured (no tick with a reference, no door observation).
+  double maxHeightError() const { return referenced_ticks_ ? max_height_error_m_ : NAN; }
+  double maxPitchError() const { return referenced_ticks_ ? max_pitch_error_rad_ : NAN; }
+  double minRefHeight() const { return referenced_ticks_ ? min_ref_height_m_ : NAN; }
+  double maxAbsRefPitch() const { return referenced_ticks_ ? max_abs_ref_pitch_rad_ : NAN; }
+  double doorMaxAngle() const { return door_max_rad_ > -1e8 ? door_max_rad_ : NAN; }
   std::uint64_t doorContacts() const { return door_contacts_; }
 
  private:
@@ -122,6 +155,8 @@ class MissionMetrics : public CycleObserver {
   double min_ref_height_m_ = 1e9, max_abs_ref_pitch_rad_ = 0.0;
   double door_max_rad_ = -1e9;
   std::uint64_t door_contacts_ = 0;
+  std::uint64_t referenced_ticks_ = 0;
+  EndDetail end_;
 };
 
 /// One line per mission transition; on a terminal a progress line redrawn in place.
@@ -164,14 +199,14 @@ class TransitionPrinter : public CycleObserver {
 };
 
 double percentile(std::vector<std::int64_t> v, double q) {
-  if (v.empty()) return 0.0;
+  if (v.empty()) return NAN;  // no tick measured: null, not 0
   const auto k = static_cast<std::size_t>(std::min<double>(v.size() - 1, q * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return static_cast<double>(v[k]);
 }
 
 std::string phasesJson(const Mission& mission, const MissionState& st, const MissionMetrics& mm,
-                       std::uint64_t last_tick) {
+                       std::uint64_t last_tick, const std::string& cut_reason) {
   std::ostringstream s;
   s << "[";
   for (std::size_t i = 0; i < mission.phases.size(); ++i) {
@@ -180,20 +215,84 @@ std::string phasesJson(const Mission& mission, const MissionState& st, const Mis
     for (const PhaseRecord& r : st.outcomes)
       if (r.phase == static_cast<int>(i)) rec = &r;
     const bool active = !rec && st.phase == static_cast<int>(i) && st.status == MissionStatus::kRunning;
-    std::string outcome = rec ? phaseOutcomeName(rec->outcome) : (active ? "running" : "not_run");
-    std::string reason = rec ? missionReasonName(rec->reason) : "";
+    // A phase still active when the run was cut (--max-seconds) was interrupted, not failed.
+    std::string outcome = rec ? phaseOutcomeName(rec->outcome) : (active ? "interrupted" : "not_run");
+    std::string reason = rec ? missionReasonName(rec->reason) : (active ? cut_reason : "");
     const MissionMetrics::PhaseStats& ps = mm.phases()[i];
-    s << (i ? ",\n    " : "\n    ") << "{\"name\": \"" << p.name << "\", \"type\": \"" << phaseKindName(p.kind)
-      << "\", \"start_tick\": " << (rec ? std::to_string(rec->start_tick) : (active ? std::to_string(st.phase_entry_tick) : "null"))
+    const bool measured = ps.referenced_ticks > 0;
+    s << (i ? ",\n    " : "\n    ") << "{\"name\": " << jsonString(p.name) << ", \"type\": " << jsonString(phaseKindName(p.kind))
+      << ", \"start_tick\": " << (rec ? std::to_string(rec->start_tick) : (active ? std::to_string(st.phase_entry_tick) : "null"))
       << ", \"end_tick\": " << (rec ? std::to_string(rec->end_tick) : (active ? std::to_string(last_tick) : "null"))
-      << ", \"outcome\": \"" << outcome << "\", \"reason\": \"" << reason << "\""
-      << ", \"metrics\": {\"max_height_error_m\": " << fmt(ps.max_height_error_m)
-      << ", \"max_pitch_error_rad\": " << fmt(ps.max_pitch_error_rad)
-      << ", \"max_abs_pitch_rad\": " << fmt(ps.max_abs_pitch_rad)
+      << ", \"outcome\": " << jsonString(outcome) << ", \"reason\": " << jsonString(reason)
+      << ", \"metrics\": {\"max_height_error_m\": " << fmt(measured ? ps.max_height_error_m : NAN)
+      << ", \"max_pitch_error_rad\": " << fmt(measured ? ps.max_pitch_error_rad : NAN)
+      << ", \"max_abs_pitch_rad\": " << fmt(measured ? ps.max_abs_pitch_rad : NAN)
       << ", \"object_max_height_m\": " << fmt(ps.object_max_z_m > -1e8 ? ps.object_max_z_m : NAN) << "}}";
   }
   s << "\n  ]";
   return s.str();
+}
+
+std::string phaseLabel(const Mission& mission, int phase) {
+  if (phase < 0 || phase >= static_cast<int>(mission.phases.size())) return "the mission";
+  const ::locoman::Phase& p = mission.phases[static_cast<std::size_t>(phase)];
+  return "phase " + std::to_string(phase) + " '" + p.name + "' (" + phaseKindName(p.kind) + ")";
+}
+
+/// Why a mission failed, specifically: which phase (and sub-phase), when,
+/// which rule, the measured value and its limit.
+std::string failureReason(const Mission& mission, const MissionState& ms, const MissionMetrics& mm, double tick_s) {
+  const MissionMetrics::EndDetail& e = mm.end();
+  const int phase = e.seen ? e.event.phase : ms.phase;
+  const MissionReason r = e.seen ? e.event.reason : ms.stop_reason;
+  const ::locoman::Phase* p =
+      phase >= 0 && phase < static_cast<int>(mission.phases.size()) ? &mission.phases[static_cast<std::size_t>(phase)] : nullptr;
+  std::string s = phaseLabel(mission, phase) + " failed";
+  if (e.seen) {
+    s += " at t=" + fmt(static_cast<double>(e.event.tick) * tick_s, "%.3f") + " s";
+    if (e.event.sub_phase != SubPhase::kNone) s += std::string(" in sub-phase ") + subPhaseName(e.event.sub_phase);
+  }
+  s += std::string(": ") + missionReasonName(r);
+  const Vec3& z = e.base.position_m;
+  const Vec3& rpy = e.base.rpy_rad;
+  switch (r) {
+    case MissionReason::kTimeout:
+      if (p) s += ": its success condition was not met within its timeout_s of " + fmt(p->timeout_s) + " s";
+      break;
+    case MissionReason::kFallHeight:
+      if (p && e.seen)
+        s += ": base height " + fmt(z.z(), "%.3f") + " m below abort.min_base_height_m " +
+             fmt(p->abort.min_base_height_m) + " m";
+      break;
+    case MissionReason::kFallRoll:
+      if (p && e.seen)
+        s += ": |roll| " + fmt(std::abs(rpy.x()), "%.3f") + " rad above abort.max_abs_roll_rad " +
+             fmt(p->abort.max_abs_roll_rad) + " rad";
+      break;
+    case MissionReason::kFallPitch:
+      if (p && e.seen)
+        s += ": |pitch| " + fmt(std::abs(rpy.y()), "%.3f") + " rad above abort.max_abs_pitch_rad " +
+             fmt(p->abort.max_abs_pitch_rad) + " rad";
+      break;
+    case MissionReason::kBaseEstimateInvalid: s += ": the base state estimate was not valid"; break;
+    case MissionReason::kArmFault:
+      s += ": arm fault flags " + armFaultNames(e.seen ? e.arm_faults : 0);
+      break;
+    case MissionReason::kSolverFailures:
+      s += ": consecutive solver failures reached safety.max_consecutive_solver_failures " +
+           std::to_string(mission.safety.max_consecutive_solver_failures) + " (planner failures " +
+           std::to_string(e.planner_failures) + ", pose failures " + std::to_string(e.pose_failures) +
+           ", MPC failures " + std::to_string(e.mpc_failures) + " so far)";
+      break;
+    case MissionReason::kObjectDropped:
+      s += ": the held object";
+      if (ms.held_object >= 0 && ms.held_object < static_cast<int>(mission.world.boxes.size()))
+        s += " '" + mission.world.boxes[static_cast<std::size_t>(ms.held_object)].name + "'";
+      s += " was no longer attached to the gripper";
+      break;
+    default: break;
+  }
+  return s;
 }
 
 }  // namespace
@@ -428,28 +527,45 @@ int runCommand(int argc, char** argv) {
     throw RunFailure(run_log.error());
   const MissionState& ms = mc.missionState();
   const bool success = ms.status == MissionStatus::kSucceeded && !aborted;
+  // How the run ended (summary.json "status" and "reason"): a signal, the
+  // --max-seconds limit with the mission still running, or the mission's end.
+  const bool cut = !aborted && (ms.status == MissionStatus::kRunning || ms.status == MissionStatus::kNotStarted);
+  const std::string at = " at t=" + fmt(static_cast<double>(ticks) * tick_s, "%.3f") + " s";
+  std::string status = missionStatusName(ms.status), reason;
+  if (aborted) {
+    status = "aborted";
+    reason = "stopped by signal " + stopSignalName() + at + " (" + phaseLabel(mission, ms.phase) + " was active)";
+  } else if (cut) {
+    status = "max_seconds_reached";
+    reason = "max_seconds_reached: the --max-seconds limit of " + fmt(max_seconds) + " s was reached while " +
+             phaseLabel(mission, ms.phase) + " was still running";
+  } else if (!success) {
+    reason = failureReason(mission, ms, metrics, tick_s);
+  }
 
   report.setOk(success);
+  report.setStatus(status, reason);
   report.setTicks(ticks);
   report.setStateHash(s.plant().stateHash());
   report.setNote("mission", mission.name);
   report.setNote("mission_file", mission_path);
   report.setNote("controller", missionVariantName(variant));
-  report.setNote("status", aborted ? "aborted" : missionStatusName(ms.status));
+  report.setNote("status", status);
   report.setNote("base_state", "simulator ground truth");
   report.setNote("objects", "simulator ground truth");
   if (ms.stop_reason != MissionReason::kNone) report.setNote("failure_reason", missionReasonName(ms.stop_reason));
-  report.setJson("mission", "\"" + mission.name + "\"");
+  report.setJson("mission", jsonString(mission.name));
   report.setJson("success", success ? "true" : "false");
   report.setJson("aborted", aborted ? "true" : "false");
-  report.setJson("phases", phasesJson(mission, ms, metrics, ticks));
+  report.setJson("phases", phasesJson(mission, ms, metrics, ticks, cut ? "max_seconds_reached" : ""));
   report.setMetric("max_com_height_error_m", metrics.maxHeightError());
   report.setMetric("max_pitch_error_rad", metrics.maxPitchError());
-  report.setMetric("min_com_height_ref_m", metrics.minRefHeight() < 1e8 ? metrics.minRefHeight() : NAN);
+  report.setMetric("min_com_height_ref_m", metrics.minRefHeight());
   report.setMetric("max_abs_pitch_ref_rad", metrics.maxAbsRefPitch());
   if (!mission.world.boxes.empty()) {
-    report.setMetric("object_max_rise_m", metrics.object(0).max_rise_m);
-    report.setMetric("object_carry_distance_m", metrics.object(0).carry_m);
+    // From the object's height at the grasp; null if it was never grasped.
+    report.setMetric("object_max_rise_m", metrics.object(0).rise());
+    report.setMetric("object_carry_distance_m", metrics.object(0).carry());
   }
   if (mission.world.door.enabled) {
     report.setMetric("door_max_angle_rad", metrics.doorMaxAngle());
@@ -467,10 +583,10 @@ int runCommand(int argc, char** argv) {
   report.setMetric("arm_replies_missed", last.diag.arm.replies_missed);
   report.setMetric("tick_compute_p50_us", percentile(tick_ns, 0.5) * 1e-3);
   report.setMetric("tick_compute_p99_us", percentile(tick_ns, 0.99) * 1e-3);
-  report.setMetric("tick_compute_max_us", tick_ns.empty() ? 0.0 : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);
+  report.setMetric("tick_compute_max_us", tick_ns.empty() ? NAN : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);
   report.setMetric("tick_cpu_p50_us", percentile(tick_cpu_ns, 0.5) * 1e-3);
   report.setMetric("tick_cpu_p99_us", percentile(tick_cpu_ns, 0.99) * 1e-3);
-  report.setMetric("tick_cpu_max_us", tick_cpu_ns.empty() ? 0.0 : *std::max_element(tick_cpu_ns.begin(), tick_cpu_ns.end()) * 1e-3);
+  report.setMetric("tick_cpu_max_us", tick_cpu_ns.empty() ? NAN : *std::max_element(tick_cpu_ns.begin(), tick_cpu_ns.end()) * 1e-3);
   report.setNote("tick_compute", "controller + simulated plant + observers per tick, outside the controller: "
                                  "tick_compute_* on the monotonic clock (includes preemption by other processes), "
                                  "tick_cpu_* in the thread's CPU time");
@@ -496,13 +612,19 @@ int runCommand(int argc, char** argv) {
   }
   report.write(*out);
 
-  std::cout << "mission " << mission.name << ": " << (success ? "succeeded" : (aborted ? "ABORTED" : "FAILED"))
-            << " after " << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";
-  if (!mission.world.boxes.empty())
-    std::cout << ", object lifted " << fmt(metrics.object(0).max_rise_m, "%.3f") << " m, carried "
-              << fmt(metrics.object(0).carry_m, "%.2f") << " m";
+  std::cout << "mission " << mission.name << ": "
+            << (success ? "succeeded" : aborted ? "ABORTED" : cut ? "STOPPED at --max-seconds" : "FAILED") << " after "
+            << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";
+  if (!mission.world.boxes.empty()) {
+    if (metrics.object(0).grasped)
+      std::cout << ", object lifted " << fmt(metrics.object(0).rise(), "%.3f") << " m (above its height at the grasp), carried "
+                << fmt(metrics.object(0).carry(), "%.2f") << " m";
+    else
+      std::cout << ", object never grasped";
+  }
   std::cout << ", max CoM height error " << fmt(metrics.maxHeightError(), "%.4f") << " m, max pitch error "
             << fmt(metrics.maxPitchError(), "%.4f") << " rad -> " << out_dir << "\n";
+  if (!reason.empty()) std::cout << "  reason: " << reason << "\n";
   return success ? 0 : kExitFailed;
 }
 

@@ -4,6 +4,7 @@
 // command line for the log header.
 
 #include <csignal>
+#include <cstdint>
 #include <string>
 
 #include "locoman/replay/controller_registry.hpp"
@@ -16,6 +17,11 @@ const replay::ControllerRegistry& controllerRegistry();
 /// SIGINT / SIGTERM set the flag; the run ends after the current cycle and closes its log.
 void installStopSignals();
 const volatile std::sig_atomic_t* stopFlag();
+/// The stop signal received ("SIGINT", "SIGTERM"), empty if none.
+std::string stopSignalName();
+
+/// The arm driver's fault flags by name ("comm_lost|bus_off"; "none").
+std::string armFaultNames(std::uint32_t flags);
 
 /// "locoman <command> <args...>" for the log header (argv after the command).
 std::string commandLine(const char* command, int argc, char** argv);

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <iostream>
 
 #include "args.hpp"
@@ -28,7 +29,13 @@ int standCommand(int argc, char** argv) {
   o.command_line = commandLine("stand", argc, argv);
   installStopSignals();
   o.stop_flag = stopFlag();
-  const RunReport report = sim::runStandScenario(o);
+  RunReport report = sim::runStandScenario(o);
+  if (!stopSignalName().empty()) {
+    char b[160];
+    std::snprintf(b, sizeof b, "stopped by signal %s at t=%.3f s", stopSignalName().c_str(),
+                  static_cast<double>(report.ticks()) * report.tickSeconds());
+    report.setStatus("stopped", b);
+  }
   report.write(out);
   std::cout << report.summaryJson();
   return report.ok() ? kExitOk : kExitRunFailed;

@@ -16,6 +16,8 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/core/json_check.hpp"
+#include "locoman/core/json_writer.hpp"
 #include "viewer_assets.hpp"
 
 namespace locoman::cli {
@@ -46,8 +48,9 @@ std::string joined(const char* const (&chunks)[N]) {
   return s;
 }
 
-// Inline <script> / JSON text must not close its element early: "</" becomes
-// "<\/" (the same string inside a JS or JSON string literal).
+// Inline <script> text (the JavaScript libraries) must not close its element
+// early: "</" becomes "<\/" (the same string inside a JS string literal). The
+// JSON data is embedded with jsonForHtmlScript instead.
 std::string scriptSafe(const std::string& text) {
   std::string o;
   o.reserve(text.size() + 16);
@@ -66,6 +69,55 @@ std::size_t fill(std::string& page, std::size_t from, const std::string& key, co
   if (at == std::string::npos) throw Error("internal: viewer.html has no placeholder " + key);
   page.replace(at, key.size(), value);
   return at + value.size();
+}
+
+// The outline of `path`'s text as JSON, or Error "PATH: WHAT" (a truncated or
+// damaged file is bad input: nothing is written).
+JsonOutline checkedJson(const std::string& path, const std::string& text, int keep_depth) {
+  JsonOutline o;
+  const std::string error = parseJsonOutline(text, keep_depth, o);
+  if (!error.empty())
+    throw Error(path + " is not valid JSON (truncated or damaged?): " + error + "; run the simulation again to rewrite it");
+  if (o.kind != JsonOutline::Kind::kObject)
+    throw Error(path + ": expected a JSON object, found " + jsonKindName(o.kind));
+  return o;
+}
+
+// view.json beyond its syntax: what the page needs (docs/viewer.md) is there
+// and consistent, so a page that cannot work is never written.
+void checkViewData(const std::string& path, const JsonOutline& v) {
+  auto need = [&](const char* key, JsonOutline::Kind kind) -> const JsonOutline& {
+    const JsonOutline* m = v.find(key);
+    if (!m) throw Error(path + ": missing member \"" + key + "\"");
+    if (m->kind != kind)
+      throw Error(path + ": member \"" + key + "\" must be " + jsonKindName(kind) + ", found " + jsonKindName(m->kind));
+    return *m;
+  };
+  const JsonOutline& format = need("format", JsonOutline::Kind::kString);
+  const JsonOutline& version = need("version", JsonOutline::Kind::kNumber);
+  if (format.text != "locoman-view" || version.number != 1.0)
+    throw Error(path + " is not a locoman view file of version 1 (format \"" + format.text + "\", version " +
+                std::to_string(version.number) + ")");
+  const double tick_s = need("tick_s", JsonOutline::Kind::kNumber).number;
+  if (!(tick_s > 0.0)) throw Error(path + ": tick_s must be positive, found " + std::to_string(tick_s));
+  const double samples = need("samples", JsonOutline::Kind::kNumber).number;
+  if (!(samples >= 1.0) || samples != static_cast<double>(static_cast<std::size_t>(samples)))
+    throw Error(path + ": samples must be a whole number >= 1, found " + std::to_string(samples));
+  const auto n = static_cast<std::size_t>(samples);
+  need("phase_names", JsonOutline::Kind::kArray);
+  const JsonOutline& series = need("series", JsonOutline::Kind::kObject);
+  for (const char* column : {"t_s", "tick", "phase", "base_p_m", "base_q_xyzw"})
+    if (!series.find(column)) throw Error(path + ": series has no column \"" + column + "\"");
+  for (const auto& [name, column] : series.members) {
+    if (column.kind != JsonOutline::Kind::kArray)
+      throw Error(path + ": series column \"" + name + "\" must be an array, found " + jsonKindName(column.kind));
+    if (column.size == 0 || column.size % n != 0)
+      throw Error(path + ": series column \"" + name + "\" has " + std::to_string(column.size) +
+                  " values, not a multiple of the " + std::to_string(n) + " samples");
+  }
+  if (series.find("t_s")->size != n)
+    throw Error(path + ": series column \"t_s\" has " + std::to_string(series.find("t_s")->size) + " values for " +
+                std::to_string(n) + " samples");
 }
 
 std::string htmlEscape(const std::string& s) {
@@ -105,12 +157,19 @@ int viewCommand(int argc, char** argv) {
   const std::string kMagic = "{\"format\":\"locoman-view\",\"version\":1,";
   if (view.compare(0, kMagic.size(), kMagic) != 0)
     throw Error(view_path + " is not a locoman view file of version 1 (it must start with " + kMagic + ")");
+  // Both inputs are checked whole before anything is written: a truncated or
+  // garbage file is bad input (exit 2), never a page that cannot load.
+  checkViewData(view_path, checkedJson(view_path, view, 1));
   const std::string summary_path = run_dir + "/summary.json";
   std::string summary = "null";
   if (fileExists(summary_path)) {
     summary = readFile(summary_path);
     if (summary.find_first_not_of(" \t\r\n") == std::string::npos)
       throw Error(summary_path + " is empty");
+    const JsonOutline so = checkedJson(summary_path, summary, 0);
+    const JsonOutline* ok = so.find("ok");
+    if (!ok || ok->kind != JsonOutline::Kind::kBool)
+      throw Error(summary_path + ": no boolean member \"ok\" (not a run summary)");
   } else {
     std::cerr << "locoman view: warning: " << summary_path << " not found; the summary panel stays empty\n";
   }
@@ -126,8 +185,9 @@ int viewCommand(int argc, char** argv) {
   std::size_t at = 0;
   at = fill(page, at, "<!--LOCOMAN_TITLE-->", htmlEscape("locoman view: " + run_dir));
   at = fill(page, at, "/*LOCOMAN_CSS*/", joined(viewer::k_css));
-  at = fill(page, at, "<!--LOCOMAN_VIEW_DATA-->", scriptSafe(view));
-  at = fill(page, at, "<!--LOCOMAN_SUMMARY_DATA-->", scriptSafe(summary));
+  // The data (checked JSON) with <, >, & escaped: no name in it can end or reinterpret its <script>.
+  at = fill(page, at, "<!--LOCOMAN_VIEW_DATA-->", jsonForHtmlScript(view));
+  at = fill(page, at, "<!--LOCOMAN_SUMMARY_DATA-->", jsonForHtmlScript(summary));
   at = fill(page, at, "/*LOCOMAN_THREE*/", scriptSafe(readFile(three_path)));
   at = fill(page, at, "/*LOCOMAN_ORBIT*/", scriptSafe(readFile(orbit_path)));
   fill(page, at, "/*LOCOMAN_VIEWER_JS*/", scriptSafe(joined(viewer::k_js)));

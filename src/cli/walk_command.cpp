@@ -1,6 +1,7 @@
 // locoman walk: the walking controller (baseline convex MPC) in simulation.
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "args.hpp"
@@ -156,10 +157,35 @@ int walkCommand(int argc, char** argv) {
   const LoopStats stats = loop.run();
   if (!run_log.close(loop.stopped() ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
     throw RunFailure(run_log.error());
-  const bool arm_ok = loop.lastOutput().diag.arm.fault_flags == 0;
-  const bool ok = !metrics.fell() && stats.ticks == ticks && arm_ok;
+  const std::uint32_t arm_faults = loop.lastOutput().diag.arm.fault_flags;
+  const bool arm_ok = arm_faults == 0;
+  const bool stopped = loop.stopped();
+  const bool ok = !stopped && !metrics.fell() && stats.ticks == ticks && arm_ok;
   report.setOk(ok);
   report.setTicks(stats.ticks);
+  // Why the run did not succeed, most decisive first: a stop signal ends the
+  // run whatever the robot did (it did not fall because of it).
+  std::string status = "succeeded", reason;
+  char when[128];
+  std::snprintf(when, sizeof when, " at t=%.3f s (after %llu of %llu ticks)",
+                static_cast<double>(stats.ticks) * loco.tick_s, static_cast<unsigned long long>(stats.ticks),
+                static_cast<unsigned long long>(ticks));
+  if (stopped) {
+    status = "stopped";
+    reason = "stopped by signal " + stopSignalName() + when;
+  } else if (metrics.fell()) {
+    status = "failed";
+    reason = metrics.fallReason(loco.tick_s);
+  } else if (!arm_ok) {
+    status = "failed";
+    reason = "arm fault: flags " + armFaultNames(arm_faults) + ", arm state " +
+             to_string(static_cast<ArmState>(loop.lastOutput().diag.arm.state)) + ", " +
+             std::to_string(loop.lastOutput().diag.arm.replies_missed) + " CAN replies missed";
+  } else if (stats.ticks != ticks) {
+    status = "failed";
+    reason = std::string("the run ended early") + when;
+  }
+  report.setStatus(status, reason);
   report.setStateHash(scenario.plant().stateHash());  // world + arm motor + virtual bus
   report.setNote("controller", controller);
   report.setNote("gait", gaitName(loco.walking_gait));
@@ -186,7 +212,14 @@ int walkCommand(int argc, char** argv) {
   scenario.plant().closeCanLog();
   report.write(out);
 
-  std::cout << "walk: " << (report.ok() ? "ok" : !ok ? (arm_ok ? "FAILED (robot fell)" : "FAILED (arm fault)") : "FAILED (run shorter than the metrics window)") << ", " << stats.ticks << " ticks, forward "
+  std::string headline = "ok";
+  if (stopped)
+    headline = "STOPPED (" + reason + ")";
+  else if (!ok)
+    headline = "FAILED (" + reason + ")";
+  else if (!report.ok())
+    headline = "FAILED (run shorter than the metrics window)";
+  std::cout << "walk: " << headline << ", " << stats.ticks << " ticks, forward "
             << metrics.meanForwardSpeed() << " m/s, lateral " << metrics.meanLateralSpeed() << " m/s, yaw rate "
             << metrics.meanYawRate() << " rad/s, max height error " << metrics.maxHeightError() << " m, max |roll| "
             << metrics.maxAbsRoll() << ", max |pitch| " << metrics.maxAbsPitch() << ", MPC failures "

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace locoman {
 
@@ -10,6 +11,7 @@ RunMetrics::RunMetrics(std::uint64_t from_tick, double height_m, double ground_z
 
 void RunMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {
   const BaseStateEstimate& b = in.base;
+  ++cycles_;
   mpc_failures_ = out.diag.mpc.failures;
   mpc_solves_ = out.diag.mpc.solves;
   arm_faults_ |= out.diag.arm.fault_flags;
@@ -28,8 +30,32 @@ void RunMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {
   min_height_ = std::min(min_height_, h);
   max_roll_ = std::max(max_roll_, std::abs(b.rpy_rad.x()));
   max_pitch_ = std::max(max_pitch_, std::abs(b.rpy_rad.y()));
-  if (h < 0.5 * height_m_ || std::abs(b.rpy_rad.x()) > 1.0 || std::abs(b.rpy_rad.y()) > 1.0 || !std::isfinite(h))
+  if (!fell_ && (h < fallHeightLimit() || std::abs(b.rpy_rad.x()) > kFallAngleRad ||
+                 std::abs(b.rpy_rad.y()) > kFallAngleRad || !std::isfinite(h))) {
     fell_ = true;
+    fall_tick_ = in.tick;
+    fall_height_ = h;
+    fall_roll_ = b.rpy_rad.x();
+    fall_pitch_ = b.rpy_rad.y();
+  }
+}
+
+std::string RunMetrics::fallReason(double tick_s) const {
+  if (!fell_) return "";
+  char b[256];
+  const double t = static_cast<double>(fall_tick_) * tick_s;
+  if (!std::isfinite(fall_height_))
+    std::snprintf(b, sizeof b, "robot fell at t=%.3f s: the trunk height is not a finite number", t);
+  else if (fall_height_ < fallHeightLimit())
+    std::snprintf(b, sizeof b, "robot fell at t=%.3f s: trunk height %.3f m below the fall limit %.3f m (half the %.3f m height)",
+                  t, fall_height_, fallHeightLimit(), height_m_);
+  else if (std::abs(fall_roll_) > kFallAngleRad)
+    std::snprintf(b, sizeof b, "robot fell at t=%.3f s: |roll| %.3f rad above the fall limit %.3f rad", t,
+                  std::abs(fall_roll_), kFallAngleRad);
+  else
+    std::snprintf(b, sizeof b, "robot fell at t=%.3f s: |pitch| %.3f rad above the fall limit %.3f rad", t,
+                  std::abs(fall_pitch_), kFallAngleRad);
+  return b;
 }
 
 }  // namespace locoman

@@ -8,39 +8,10 @@
 #include <sys/stat.h>
 
 #include "locoman/core/error.hpp"
+#include "locoman/core/json_writer.hpp"
 #include "locoman/runtime/output_dir.hpp"
 
 namespace locoman {
-namespace {
-
-std::string jsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-}  // namespace
-
-std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
-
 
 void makeDirectories(const std::string& dir) {
   std::string path;
@@ -86,7 +57,14 @@ std::string RunReport::summaryJson() const {
   if (window_empty)
     notes["ok"] = "run too short: it ended before the metrics window starting at " +
                   jsonNumber(static_cast<double>(window_from_tick_) * tick_s_) + " s";
+  std::string status = status_.empty() ? (ok() ? "succeeded" : "failed") : status_;
+  std::string reason = reason_;
+  if (window_empty && (status_.empty() || status_ == "succeeded")) {
+    status = "failed";
+    reason = notes["ok"];
+  }
   s << "{\n  \"scenario\": " << jsonString(scenario_) << ",\n  \"ok\": " << (ok() ? "true" : "false")
+    << ",\n  \"status\": " << jsonString(status) << ",\n  \"reason\": " << (reason.empty() ? "null" : jsonString(reason))
     << ",\n  \"ticks\": " << ticks_ << ",\n  \"sim_time_s\": " << jsonNumber(static_cast<double>(ticks_) * tick_s_)
     << ",\n  \"state_hash\": " << jsonString(state_hash_) << ",\n  \"metrics\": {";
   bool first = true;

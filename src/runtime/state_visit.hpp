@@ -144,7 +144,9 @@ inline void visit(FieldVisitor& v, PoseReference& r) {
 
 inline void visit(FieldVisitor& v, PosePlan& p) {
   visitInt(v, {"num_knots"}, p.num_knots);
-  visitStructArray(v, "knot", p.knots);
+  // The knots in use only (the MPC horizon, e.g. 10 of kPoseMaxKnots = 16).
+  const int knots = std::clamp(p.num_knots, 0, kPoseMaxKnots);
+  for (int k = 0; k < knots; ++k) visitStruct(v, "knot", p.knots[static_cast<std::size_t>(k)], k);
   visitEnum(v, "status", p.status);
   visitInt(v, {"iterations"}, p.iterations);
   visitInt(v, {"solves"}, p.solves);

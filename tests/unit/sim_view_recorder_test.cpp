@@ -65,11 +65,13 @@ TEST(SimViewRecorder, SamplesAtTheDisplayRateAndAtEveryEventTick) {
     view.onCycle(in, out);
   }
   const std::string json = view.json();
-  EXPECT_EQ(column(json, "tick"), (std::vector<double>{0, 20, 37, 40, 55, 60, 71, 80}));
-  EXPECT_EQ(column(json, "phase"), (std::vector<double>{0, 0, 1, 1, 1, 1, 1, 1}));
-  EXPECT_EQ(column(json, "arm_fault_flags"), (std::vector<double>{0, 0, 0, 0, 1, 1, 1, 1}));
-  EXPECT_EQ(column(json, "events"), (std::vector<double>{0, 0, 0, 0, 0, 0, 4, 0}));
-  EXPECT_EQ(view.samples(), 8u);
+  // ... and the last cycle (99): the page ends at the run's final state.
+  EXPECT_EQ(column(json, "tick"), (std::vector<double>{0, 20, 37, 40, 55, 60, 71, 80, 99}));
+  EXPECT_EQ(column(json, "phase"), (std::vector<double>{0, 0, 1, 1, 1, 1, 1, 1, 1}));
+  EXPECT_EQ(column(json, "arm_fault_flags"), (std::vector<double>{0, 0, 0, 0, 1, 1, 1, 1, 1}));
+  EXPECT_EQ(column(json, "events"), (std::vector<double>{0, 0, 0, 0, 0, 0, 4, 0, 0}));
+  EXPECT_EQ(view.samples(), 9u);
+  EXPECT_NE(json.find("\"samples\":9,"), std::string::npos);
   EXPECT_EQ(json.rfind("{\"format\":\"locoman-view\",\"version\":1,", 0), 0u);
   EXPECT_NE(json.find("\"phase_names\":[\"a\",\"b\"]"), std::string::npos);
   EXPECT_NE(json.find("\"plan\":null"), std::string::npos);
@@ -93,7 +95,7 @@ TEST(SimViewRecorder, LongRunsGetAWiderSamplePeriod) {
     in.tick = out.tick = t;
     longer.onCycle(in, out);
   }
-  EXPECT_EQ(column(longer.json(), "tick"), (std::vector<double>{0, 61, 122, 183}));
+  EXPECT_EQ(column(longer.json(), "tick"), (std::vector<double>{0, 61, 122, 183, 199}));
   EXPECT_NE(longer.json().find("\"sample_every_ticks\":61"), std::string::npos);
   EXPECT_THROW(longer.reserve(100), Error);
 }

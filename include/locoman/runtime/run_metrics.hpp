@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <string>
 
 #include "locoman/runtime/controller.hpp"
 
@@ -35,12 +36,22 @@ class RunMetrics : public CycleObserver {
   double maxAbsRoll() const { return n_ ? max_roll_ : kNoSample; }
   double maxAbsPitch() const { return n_ ? max_pitch_ : kNoSample; }
   static constexpr double kNoSample = std::numeric_limits<double>::quiet_NaN();
-  double minHeight() const { return min_height_; }
+  double minHeight() const { return n_ ? min_height_ : kNoSample; }
   bool fell() const { return fell_; }
-  // Whole run.
-  double maxAbsRollOverRun() const { return run_max_roll_; }
-  double maxAbsPitchOverRun() const { return run_max_pitch_; }
-  double finalHeight() const { return final_height_; }
+  /// The first fall (fell()): its tick and the trunk height above the ground and roll / pitch there.
+  std::uint64_t fallTick() const { return fall_tick_; }
+  double fallHeight() const { return fall_height_; }
+  double fallRoll() const { return fall_roll_; }
+  double fallPitch() const { return fall_pitch_; }
+  /// The fall limits: trunk below fallHeightLimit() (half the height), |roll| or |pitch| above kFallAngleRad.
+  double fallHeightLimit() const { return 0.5 * height_m_; }
+  static constexpr double kFallAngleRad = 1.0;
+  /// Why the robot fell, with the measured value and the limit (empty if it did not).
+  std::string fallReason(double tick_s) const;
+  // Whole run (NaN before the first cycle).
+  double maxAbsRollOverRun() const { return cycles_ ? run_max_roll_ : kNoSample; }
+  double maxAbsPitchOverRun() const { return cycles_ ? run_max_pitch_ : kNoSample; }
+  double finalHeight() const { return cycles_ ? final_height_ : kNoSample; }
   std::uint32_t armFaultFlags() const { return arm_faults_; }
   std::uint32_t mpcFailures() const { return mpc_failures_; }
   std::uint32_t mpcSolves() const { return mpc_solves_; }
@@ -52,6 +63,8 @@ class RunMetrics : public CycleObserver {
   double sum_forward_ = 0.0, sum_lateral_ = 0.0, sum_yaw_rate_ = 0.0;
   double max_height_error_ = 0.0, max_roll_ = 0.0, max_pitch_ = 0.0, min_height_ = 1e9;
   bool fell_ = false;
+  std::uint64_t fall_tick_ = 0, cycles_ = 0;
+  double fall_height_ = 0.0, fall_roll_ = 0.0, fall_pitch_ = 0.0;
   double run_max_roll_ = 0.0, run_max_pitch_ = 0.0, final_height_ = 0.0;
   std::uint32_t arm_faults_ = 0, mpc_failures_ = 0, mpc_solves_ = 0;
 };

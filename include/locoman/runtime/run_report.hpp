@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "locoman/core/json_writer.hpp"  // jsonString, the one JSON string writer
 #include "locoman/runtime/controller.hpp"
 
 namespace locoman {
@@ -20,8 +21,6 @@ class OutputDir;
 
 /// Creates `dir` and its parents (like mkdir -p); throws Error on failure.
 void makeDirectories(const std::string& dir);
-/// `s` as a JSON string literal (quotes, escapes).
-std::string jsonString(const std::string& s);
 
 class RunReport : public CycleObserver {
  public:
@@ -32,7 +31,19 @@ class RunReport : public CycleObserver {
   void onCycle(const CycleInput& in, const CycleOutput& out) override;
 
   void setOk(bool ok) { ok_ = ok; }
+  /// How the run ended: summary.json's top-level "status" ("succeeded",
+  /// "failed", "stopped", "max_seconds_reached", ...) and "reason", the
+  /// specific why of a run that did not succeed (which phase, which limit,
+  /// the measured value), null when empty. Unset: "succeeded" / "failed"
+  /// from ok(); a run too short for its metrics window is "failed" with
+  /// that reason whatever was set.
+  void setStatus(std::string status, std::string reason = "") {
+    status_ = std::move(status);
+    reason_ = std::move(reason);
+  }
   void setTicks(std::uint64_t ticks) { ticks_ = ticks; }
+  std::uint64_t ticks() const { return ticks_; }
+  double tickSeconds() const { return tick_s_; }
   void setStateHash(std::string hash) { state_hash_ = std::move(hash); }
   void setMetric(const std::string& name, double value) { metrics_[name] = value; }
   void setNote(const std::string& name, const std::string& text) { notes_[name] = text; }
@@ -79,6 +90,7 @@ class RunReport : public CycleObserver {
   std::uint64_t window_from_tick_ = 0;
   std::uint64_t ticks_ = 0;
   std::string state_hash_;
+  std::string status_, reason_;
   std::map<std::string, double> metrics_;
   std::map<std::string, std::string> notes_;
   std::map<std::string, std::string> json_;

@@ -602,6 +602,7 @@
       [s.mission ? 'mission' : 'command', value(name)],
       ['controller', value(s.controller || notes.controller || '-')],
       ['success', ok === undefined ? '-' : value(!!ok)],
+      ['status', value(s.status)], ['reason', value(s.reason)],
       ['ticks', value(s.ticks)], ['simulated time [s]', value(s.sim_time_s)],
       ['world', value(V.world)], ['state hash', value(s.state_hash)],
       ['view samples', value(N + ' (every ' + V.sample_every_ticks + ' ticks + events)')]]));
