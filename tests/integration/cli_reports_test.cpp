@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "locoman/core/json_check.hpp"
+#include "locoman/core/json_writer.hpp"
 #include "support/program_runner.hpp"
 
 namespace {
@@ -70,6 +72,27 @@ std::string embedded(const std::string& page, const std::string& id) {
 }
 
 // --- item 6: one JSON string writer; the page embeds its data safely
+
+TEST(CliReports, TheJsonStringWriterEscapesEveryControlCharacterAndKeepsUtf8) {
+  using locoman::jsonString;
+  EXPECT_EQ(jsonString("a\"b\\c/d"), "\"a\\\"b\\\\c/d\"");
+  EXPECT_EQ(jsonString("\n\r\t\b\f"), "\"\\n\\r\\t\\b\\f\"");
+  for (int c = 0; c < 0x20; ++c) {
+    const std::string s = jsonString(std::string(1, static_cast<char>(c)));
+    EXPECT_TRUE(s.size() == 4 || s.size() == 8) << c << " " << s;  // "\n" or "\u00XX"
+    EXPECT_EQ(locoman::jsonSyntaxError(s), "") << c << " " << s;
+  }
+  EXPECT_EQ(jsonString(std::string("\x01\x1f\x7f", 3)), "\"\\u0001\\u001f\\u007f\"");
+  EXPECT_EQ(jsonString("caf\xc3\xa9 \xe6\x97\xa5 \xf0\x9f\xa4\x96"), "\"caf\xc3\xa9 \xe6\x97\xa5 \xf0\x9f\xa4\x96\"");  // UTF-8 as is
+  EXPECT_EQ(jsonString("a\xff\xc3"), "\"a\\ufffd\\ufffd\"");  // not UTF-8: the replacement character
+  EXPECT_EQ(jsonString("\xe2\x80\xa8"), "\"\\u2028\"");        // a line break to JavaScript
+  EXPECT_EQ(locoman::jsonForHtmlScript("{\"n\": \"</script><!--&\"}"),
+            "{\"n\": \"\\u003c/script\\u003e\\u003c!--\\u0026\"}");
+  EXPECT_EQ(locoman::jsonNumber(NAN), "null");
+  EXPECT_EQ(locoman::jsonSyntaxError("{\"a\": [1, 2,]}"), "line 1, column 13: unexpected character ']' where a value must start");
+  EXPECT_EQ(locoman::jsonSyntaxError("{\"a\": \"x\ny\"}"), "line 1, column 9: raw control character in a string (must be escaped)");
+  EXPECT_EQ(locoman::jsonSyntaxError(std::string(100, '[')), "line 1, column 66: nesting deeper than 64 levels");
+}
 
 TEST(CliReports, NamesWithQuotesBackslashesControlCharactersAndScriptTagsGiveValidFiles) {
   const std::string dir = freshTempDir("cli_reports", "json_names").string();
@@ -272,10 +295,10 @@ TEST_F(ViewInputs, TruncatedGarbageOrInconsistentFilesAreBadInputAndWriteNoPage)
 
 TEST_F(ViewInputs, ViewDataEndsAtTheRunsLastCycle) {
   // stand --seconds 0.5: 500 ticks, 0..499, sampled every 20 ticks: 480 is the last periodic sample.
-  const CommandResult j = pyJson(run_ + "/view.json", "[d['samples'], d['series']['tick'][-1], d['series']['t_s'][-1], "
-                                                      "len(d['series']['tick'])]");
+  const CommandResult j = pyJson(run_ + "/view.json", "[d['series']['tick'][-2:], d['series']['t_s'][-1], "
+                                                      "len(d['series']['tick']) == d['samples']]");
   EXPECT_EQ(j.exit_code, 0) << j.output;
-  EXPECT_EQ(trimmed(j.output), "[26, 499, 0.499, 26]") << j.output;
+  EXPECT_EQ(trimmed(j.output), "[[480, 499], 0.499, true]") << j.output;
   EXPECT_NE(readFile(run_ + "/summary.json").find("\"ticks\": 500,"), std::string::npos);
 }
 
