@@ -39,9 +39,15 @@ void writeFile(const std::string& path, const std::string& text) {
 // `expr` evaluated by Python on the parsed JSON file `path` (as d), printed
 // with json.dumps (so strings come back escaped, in ASCII). Exit 0 only if
 // the file parses.
+std::string shellQuoted(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
 CommandResult pyJson(const std::string& path, const std::string& expr) {
-  return runCommand("python3 -c 'import json,sys; d=json.load(open(sys.argv[1], encoding=\"utf-8\")); "
-                    "print(json.dumps(" + expr + "))' " + path);
+  const std::string script = "import json,sys; d=json.load(open(sys.argv[1], encoding='utf-8')); print(json.dumps(" + expr + "))";
+  return runCommand("python3 -c " + shellQuoted(script) + " " + shellQuoted(path));
 }
 
 std::string trimmed(std::string s) {
@@ -141,6 +147,31 @@ TEST(CliReports, NamesWithQuotesBackslashesControlCharactersAndScriptTagsGiveVal
   EXPECT_EQ(page.find("<!--<script>"), std::string::npos);
 }
 
+// The page of such a run opens in a browser: its status line says ready, with no script error (needs chromium,
+// as tests/integration/viewer_test.py; a few seconds of headless browser).
+TEST(CliReports, ThePageOfARunWithSuchNamesLoadsInABrowser) {
+  if (!exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium not installed: the page was not opened";
+  const std::string dir = freshTempDir("cli_reports", "json_names_page").string();
+  const std::string mission = missionVariant(
+      dir, {{"name: default", "name: \"a\\\"b\\\\c\\nd\\x01 </script><!--<script>\""},
+            {"  - type: stand\n    height_m: 0.38", "  - type: stand\n    name: \"st\\\"and</SCRIPT>\"\n    height_m: 0.38"}});
+  ASSERT_EQ(runLocoman("run " + mission + " --max-seconds 0.3 --out " + dir + "/out").exit_code, 1);
+  const CommandResult v = runLocoman("view " + dir + "/out --out " + dir + "/page.html");
+  ASSERT_EQ(v.exit_code, 0) << v.output;
+  const std::string profile = freshTempDir("cli_reports", "chromium_profile").string();
+  const CommandResult b = runCommand("timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu "
+                                     "--enable-unsafe-swiftshader --disable-dev-shm-usage --no-first-run --disable-quic "
+                                     "--disable-background-networking --disable-component-update --disable-sync "
+                                     "--virtual-time-budget=3000 --user-data-dir=" + profile +
+                                     " --dump-dom 'file://" + dir + "/page.html#t=0.1' 2>/dev/null");
+  const std::size_t at = b.output.find("LOCOMAN_STATUS {");
+  ASSERT_NE(at, std::string::npos) << b.output.substr(0, 2000);
+  const std::string status = b.output.substr(at, b.output.find("</pre>", at) - at);
+  EXPECT_NE(status.find("\"ready\":true"), std::string::npos) << status;
+  EXPECT_NE(status.find("\"errors\":[]"), std::string::npos) << status;
+  EXPECT_NE(status.find("\"phase\":\"st\\\"and&lt;/SCRIPT&gt;\""), std::string::npos) << status;
+}
+
 // --- item 7: outputs that say how and why the run ended
 
 TEST(CliReports, WalkStoppedBySignalSaysStoppedNotFell) {
@@ -204,7 +235,9 @@ TEST(CliReports, ObjectRiseIsMeasuredFromItsHeightAtTheGraspNotItsSpawnHeight) {
   // The box spawns 5 m up and falls onto the ground long before the robot reaches it.
   const std::string mission =
       missionVariant(dir, {{"position_m: [1.5, 0.0, 0.125]", "position_m: [1.5, 0.0, 5.0]"}});
-  const CommandResult r = runLocoman("run " + mission + " --out " + dir + "/out");
+  // Up to the end of the lift (5.4 .. 6.3 s).
+  const CommandResult r = runLocoman("run " + mission + " --max-seconds 7 --out " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
   const std::string s = readFile(dir + "/out/summary.json");
   const double rise = locoman::test::jsonNumber(s, "object_max_rise_m");
   // The lift is 0.25 m; from the spawn height it would be 0.
@@ -305,7 +338,7 @@ TEST_F(ViewInputs, ViewDataEndsAtTheRunsLastCycle) {
 TEST(CliReports, PosePlanKnotsAreVisitedUpToTheirCount) {
   const std::string out = freshTempDir("cli_reports", "knots").string() + "/out";
   // Up to the lift, where the pose optimisation publishes plans of the MPC horizon (10 knots).
-  const CommandResult r = runLocoman("run config/missions/default.yaml --max-seconds 16 --out " + out);
+  const CommandResult r = runLocoman("run config/missions/default.yaml --max-seconds 7 --out " + out);
   ASSERT_TRUE(exists(out + "/run.lmlog")) << r.output;
   const CommandResult p = runLocoman("replay " + out + "/run.lmlog --exec 'break phase lift;continue;step 200;"
                                      "print state.pipeline.published.pose.num_knots;"
