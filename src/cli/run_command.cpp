@@ -533,8 +533,13 @@ int runCommand(int argc, char** argv) {
   const std::string at = " at t=" + fmt(static_cast<double>(ticks) * tick_s, "%.3f") + " s";
   std::string status = missionStatusName(ms.status), reason;
   if (aborted) {
+    // When the abort took effect (the safe stop then runs on for the tail second).
+    const MissionMetrics::EndDetail& e = metrics.end();
+    const bool seen = e.seen && e.event.kind == MissionEventKind::kPhaseAborted;
     status = "aborted";
-    reason = "stopped by signal " + stopSignalName() + at + " (" + phaseLabel(mission, ms.phase) + " was active)";
+    reason = "stopped by signal " + stopSignalName() +
+             (seen ? " at t=" + fmt(static_cast<double>(e.event.tick) * tick_s, "%.3f") + " s" : at) + " (" +
+             phaseLabel(mission, seen ? e.event.phase : ms.phase) + " was active)";
   } else if (cut) {
     status = "max_seconds_reached";
     reason = "max_seconds_reached: the --max-seconds limit of " + fmt(max_seconds) + " s was reached while " +
@@ -622,8 +627,12 @@ int runCommand(int argc, char** argv) {
     else
       std::cout << ", object never grasped";
   }
-  std::cout << ", max CoM height error " << fmt(metrics.maxHeightError(), "%.4f") << " m, max pitch error "
-            << fmt(metrics.maxPitchError(), "%.4f") << " rad -> " << out_dir << "\n";
+  if (std::isfinite(metrics.maxHeightError()))
+    std::cout << ", max CoM height error " << fmt(metrics.maxHeightError(), "%.4f") << " m, max pitch error "
+              << fmt(metrics.maxPitchError(), "%.4f") << " rad";
+  else
+    std::cout << ", no CoM reference tracked";
+  std::cout << " -> " << out_dir << "\n";
   if (!reason.empty()) std::cout << "  reason: " << reason << "\n";
   return success ? 0 : kExitFailed;
 }

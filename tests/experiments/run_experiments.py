@@ -112,7 +112,8 @@ def read_series(out):
 
 def metric(result, name, default=float("nan")):
     s = result.get("summary") or {}
-    return s.get("metrics", {}).get(name, default)
+    v = s.get("metrics", {}).get(name, default)
+    return default if v is None else v  # null: never measured (e.g. a box never grasped)
 
 
 def success(result):

@@ -192,6 +192,20 @@ TEST(CliReports, WalkStoppedBySignalSaysStoppedNotFell) {
       << s;
 }
 
+TEST(CliReports, WalkThatFallsSaysWhenWhichLimitAndTheMeasuredValue) {
+  const std::string out = freshTempDir("cli_reports", "walk_fell").string() + "/out";
+  // A 2000 N sideways push for 0.3 s knocks the standing robot over.
+  const CommandResult r = runLocoman("walk --seconds 6 --push-n 2000 --push-at-s 3 --push-duration-s 0.3 --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const std::regex why("robot fell at t=3\\.[0-9]{3} s: \\|roll\\| 1\\.[0-9]{3} rad above the fall limit 1\\.000 rad");
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("^walk: FAILED \\(robot fell at t="))) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, why)) << r.output;
+  const std::string s = readFile(out + "/summary.json");
+  EXPECT_NE(s.find("\"status\": \"failed\""), std::string::npos) << s;
+  EXPECT_TRUE(std::regex_search(s, std::regex("\"reason\": \"robot fell at t=3\\.[0-9]{3} s: \\|roll\\| 1\\.[0-9]{3} rad "
+                                              "above the fall limit 1\\.000 rad\""))) << s;
+}
+
 TEST(CliReports, RunCutByMaxSecondsHasItsOwnStatusAndNullForWhatWasNeverMeasured) {
   const std::string out = freshTempDir("cli_reports", "max_seconds").string() + "/out";
   const CommandResult r = runLocoman("run config/missions/default.yaml --max-seconds 0.5 --out " + out);
