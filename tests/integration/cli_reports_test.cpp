@@ -50,6 +50,15 @@ CommandResult pyJson(const std::string& path, const std::string& expr) {
   return runCommand("python3 -c " + shellQuoted(script) + " " + shellQuoted(path));
 }
 
+// The same with several files, parsed into the list d (one Python start: it is slow on a loaded machine).
+CommandResult pyJsonFiles(const std::vector<std::string>& paths, const std::string& expr) {
+  const std::string script = "import json,sys; d=[json.load(open(p, encoding='utf-8')) for p in sys.argv[1:]]; "
+                             "print(json.dumps(" + expr + "))";
+  std::string cmd = "python3 -c " + shellQuoted(script);
+  for (const std::string& p : paths) cmd += " " + shellQuoted(p);
+  return runCommand(cmd);
+}
+
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
   return s;
@@ -110,23 +119,13 @@ TEST(CliReports, NamesWithQuotesBackslashesControlCharactersAndScriptTagsGiveVal
   const CommandResult r = runLocoman("run " + mission + " --max-seconds 0.3 --out " + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;  // cut by --max-seconds: not a success
   const std::string expected_name = "\"a\\\"b\\\\c\\nd\\u0001 </script><!--<script>\"";
-  CommandResult j = pyJson(out + "/summary.json", "d['mission']");
-  EXPECT_EQ(j.exit_code, 0) << j.output << readFile(out + "/summary.json");
-  EXPECT_EQ(trimmed(j.output), expected_name);
-  j = pyJson(out + "/summary.json", "[d['scenario'], d['notes']['mission'], d['phases'][0]['name']]");
-  EXPECT_EQ(trimmed(j.output), "[" + expected_name + ", " + expected_name + ", \"st\\\"and</SCRIPT>\"]") << j.output;
-  j = pyJson(out + "/view.json", "[d['scenario'], d['phase_names'][0]]");
-  EXPECT_EQ(j.exit_code, 0) << j.output;
-  EXPECT_EQ(trimmed(j.output), "[" + expected_name + ", \"st\\\"and</SCRIPT>\"]");
+  const std::string expected_phase = "\"st\\\"and</SCRIPT>\"";
 
   // The same through --set (a YAML value on the command line).
   const std::string out2 = dir + "/out2";
   const CommandResult s =
       runLocoman("run config/missions/default.yaml --set 'name=\"x\\\"y\\\\z\"' --max-seconds 0.2 --out " + out2);
   EXPECT_EQ(s.exit_code, 1) << s.output;
-  j = pyJson(out2 + "/summary.json", "d['mission']");
-  EXPECT_EQ(j.exit_code, 0) << j.output << readFile(out2 + "/summary.json");
-  EXPECT_EQ(trimmed(j.output), "\"x\\\"y\\\\z\"");
 
   // The page: the data cannot end its <script> or open a comment, and still parses to the same names.
   const CommandResult v = runLocoman("view " + out + " --out " + dir + "/page.html");
@@ -139,10 +138,17 @@ TEST(CliReports, NamesWithQuotesBackslashesControlCharactersAndScriptTagsGiveVal
     EXPECT_EQ(data.find('>'), std::string::npos) << id;
     writeFile(dir + "/" + id + ".json", data);
   }
-  j = pyJson(dir + "/summary-data.json", "d['mission']");
-  EXPECT_EQ(trimmed(j.output), expected_name) << j.output;
-  j = pyJson(dir + "/view-data.json", "d['phase_names'][0]");
-  EXPECT_EQ(trimmed(j.output), "\"st\\\"and</SCRIPT>\"") << j.output;
+
+  // Every file parses (Python's json) and holds the names as they were given.
+  const CommandResult j = pyJsonFiles(
+      {out + "/summary.json", out + "/view.json", out2 + "/summary.json", dir + "/summary-data.json",
+       dir + "/view-data.json"},
+      "[d[0]['mission'], d[0]['scenario'], d[0]['notes']['mission'], d[0]['phases'][0]['name'], d[1]['scenario'], "
+      "d[1]['phase_names'][0], d[2]['mission'], d[3]['mission'], d[4]['phase_names'][0]]");
+  EXPECT_EQ(j.exit_code, 0) << j.output << readFile(out + "/summary.json") << readFile(out2 + "/summary.json");
+  EXPECT_EQ(trimmed(j.output), "[" + expected_name + ", " + expected_name + ", " + expected_name + ", " +
+                                   expected_phase + ", " + expected_name + ", " + expected_phase +
+                                   ", \"x\\\"y\\\\z\", " + expected_name + ", " + expected_phase + "]");
   // The mission name appears in the page only escaped.
   EXPECT_EQ(page.find("<!--<script>"), std::string::npos);
 }
