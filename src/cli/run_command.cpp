@@ -350,6 +350,7 @@ int runCommand(int argc, char** argv) {
   PoseConfig pose_cfg;
   MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
+  bool max_seconds_default = false;  // --max-seconds 0: the stand-up and the phase timeouts summed
   std::string arm_iface;  // empty: the simulated motor on the virtual bus
   long reply_wait_us = 0;
   // The run log's header: every text the controller is built from, after the
@@ -412,6 +413,7 @@ int runCommand(int argc, char** argv) {
     // The validated duration of every command (args.hpp): [one tick, kMaxRunSeconds], or 0 for the default.
     const Duration max_run = args.getDuration("max-seconds");
     max_seconds = max_run.seconds;
+    max_seconds_default = max_run.zero;
     if (max_run.zero) {
       max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s + 2.0;
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
@@ -542,8 +544,10 @@ int runCommand(int argc, char** argv) {
              phaseLabel(mission, seen ? e.event.phase : ms.phase) + " was active)";
   } else if (cut) {
     status = "max_seconds_reached";
-    reason = "max_seconds_reached: the --max-seconds limit of " + fmt(max_seconds) + " s was reached while " +
-             phaseLabel(mission, ms.phase) + " was still running";
+    reason = "max_seconds_reached: the " +
+             std::string(max_seconds_default ? "time limit (--max-seconds 0: the stand-up and the phase timeouts summed)"
+                                             : "--max-seconds limit") +
+             " of " + fmt(max_seconds) + " s was reached while " + phaseLabel(mission, ms.phase) + " was still running";
   } else if (!success) {
     reason = failureReason(mission, ms, metrics, tick_s);
   }
