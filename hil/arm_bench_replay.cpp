@@ -7,15 +7,15 @@ namespace locoman::hil {
 ArmBenchSetup armBenchSetupFromHeader(const replay::LogHeader& h) {
   ArmBenchSetup s;
   const replay::LogConfigFile& m = h.file("motor");
-  s.motor = loadMotorModelFromString(m.text, m.path);
+  s.motor = loadMotorModelFromString(m.text, m.name());
   const replay::LogConfigFile& d = h.file("arm_driver");
-  s.driver = loadArmDriverConfigFromString(d.text, d.path);
+  s.driver = loadArmDriverConfigFromString(d.text, d.name());
   // The driver's reply length must match the motor firmware's (a mismatch is bad input, never overridden).
-  checkReplyLengthMatches(s.driver.reply_format, d.path, s.motor, m.path);
+  checkReplyLengthMatches(s.driver.reply_format, d.name(), s.motor, m.name());
   // The motor's silent period after set-zero is a lower bound for the driver's wait.
   s.driver.zero_silent_ticks = std::max(s.driver.zero_silent_ticks, s.motor.firmware.zero_silent_ms);
   const replay::LogConfigFile& t = h.file("trajectory");
-  s.trajectory = loadArmTrajectoryFromString(t.text, t.path, s.motor.actuator.p_min_rad, s.motor.actuator.p_max_rad);
+  s.trajectory = loadArmTrajectoryFromString(t.text, t.name(), s.motor.actuator.p_min_rad, s.motor.actuator.p_max_rad);
   return s;
 }
 

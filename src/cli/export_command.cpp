@@ -16,10 +16,12 @@ int exportCommand(int argc, char** argv) {
   Args args("export LOG",
             "Export a run log: --csv FILE (one row per cycle, a column per input and output field) or\n"
             "--candump FILE (frames received and sent, time-stamped by tick). Replays the controller for the\n"
-            "outputs the log holds only as hashes.",
+            "outputs the log holds only as hashes. A damaged log (cut, a bad block, appended bytes) is refused\n"
+            "with exit 1 and nothing written, unless --allow-damaged.",
             {{"csv", "FILE", "write CSV here", "", OptionKind::kText},
              {"candump", "FILE", "write a candump log here", "", OptionKind::kText},
-             {"interface", "NAME", "interface name in the candump log", "can0"}});
+             {"interface", "NAME", "interface name in the candump log", "can0"},
+             {"allow-damaged", "", "export a damaged log's readable cycles (else a damaged log is refused)", ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
       std::cout << args.help();
@@ -32,7 +34,17 @@ int exportCommand(int argc, char** argv) {
   const bool csv = !args.get("csv").empty(), candump = !args.get("candump").empty();
   if (csv == candump) throw Error("give exactly one of --csv FILE and --candump FILE");
   const replay::RunLogReader log(path);
-  if (log.damaged()) std::cerr << "locoman export: " << log.damage() << "\n";
+  printDamage("locoman export: ", log);
+  // A damaged log is refused before anything is written (exit 1), unless --allow-damaged: then its
+  // readable cycles are exported and the result says it holds only those.
+  const bool allow_damaged = args.flag("allow-damaged");
+  if (log.damaged() && (!allow_damaged || log.empty())) {
+    std::cerr << "locoman export: nothing exported: the log is damaged ("
+              << (log.empty() ? std::string("no cycle is readable")
+                              : "readable: cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle()))
+              << (log.empty() ? ")\n" : "; --allow-damaged exports them)\n");
+    return kExitRunFailed;
+  }
   replay::ReplaySession session(log, controllerRegistry());
   const std::string file = csv ? args.get("csv") : args.get("candump");
   std::ofstream out(file);
@@ -44,6 +56,13 @@ int exportCommand(int argc, char** argv) {
   std::cout << "export: " << st.cycles << " cycles";
   if (candump) std::cout << ", " << st.frames << " frames";
   std::cout << " -> " << file << "\n";
+  if (log.damaged())
+    std::cout << "export: the log is damaged at byte " << log.completeness().firstBadByte() << ": "
+              << (log.completeness().allCyclesRead() ? "every cycle was exported (accepted by --allow-damaged)"
+                                                     : "ONLY cycles " + std::to_string(log.firstCycle()) + ".." +
+                                                           std::to_string(log.lastCycle()) +
+                                                           " were exported (accepted by --allow-damaged)")
+              << "\n";
   if (st.divergent_cycles) {
     std::cerr << "locoman export: warning: " << st.divergent_cycles
               << " replayed outputs differ from the log (run replay --verify)\n";

@@ -38,26 +38,75 @@ std::vector<std::string> splitCommands(const std::string& s) {
   return v;
 }
 
-int verify(const replay::RunLogReader& log) {
+/// The differing fields, or what is known when there is none to list.
+void printDivergence(const replay::RunLogReader& log, const replay::VerifyReport& r) {
+  const std::string n = std::to_string(r.divergent_cycle);
+  std::cout << "cycle " << n << ": the replayed output differs from the log (" << r.cycles << " cycles replayed)\n";
+  const auto list = [&](const char* intro) {
+    std::cout << intro;
+    for (const auto& f : r.fields) std::cout << "  " << f.path << ": logged " << f.a << ", replayed " << f.b << "\n";
+  };
+  if (r.divergent_full) {
+    if (!r.fields.empty()) return list("  fields that differ:\n");
+    std::cout << "  the log holds the input and the full output record of cycle " << n
+              << "; the output hashes differ, yet every field of the two outputs is equal as compared field by field\n";
+    return;
+  }
+  std::cout << "  the log holds the input and only the output's hash for cycle " << n
+            << ": the output hash differs, which fields differ cannot be told there\n";
+  if (!r.has_fields_cycle) {
+    std::cout << "  no later cycle has a full output record (the log ends at cycle " << log.lastCycle() << ")\n";
+  } else if (r.fields.empty()) {
+    std::cout << "  at cycle " << r.fields_cycle
+              << ", the next cycle with a full output record, the replayed output equals the logged one in every field\n";
+  } else {
+    list(("  fields that differ at cycle " + std::to_string(r.fields_cycle) + ", the next cycle with a full output record:\n")
+             .c_str());
+  }
+}
+
+/// Exit 0 only when every cycle of a whole log was replayed and is identical; a damaged log is exit 1
+/// (the damage is on stderr) unless `allow_damaged`, which accepts the readable cycles and says which.
+int verify(const replay::RunLogReader& log, bool allow_damaged) {
+  const replay::LogCompleteness& whole = log.completeness();
   const replay::VerifyReport r = replay::verifyLog(log, controllerRegistry());
-  if (r.identical) {
-    std::cout << r.cycles << " cycles replayed, identical";
-    if (log.damaged()) std::cout << " (up to the damage; the rest is unreadable)";
-    std::cout << "\n";
-    return 0;
+  if (!r.identical) {
+    printDivergence(log, r);
+    return kExitRunFailed;
   }
-  std::cout << "cycle " << r.divergent_cycle << ": the replayed output differs from the log (" << r.cycles
-            << " cycles replayed)\n";
-  if (r.fields_cycle != r.divergent_cycle) {
-    if (r.fields.empty() && r.fields_cycle == 0) {
-      std::cout << "  only the output's hash is logged there, and no later cycle has a full output\n";
-    } else {
-      std::cout << "  only the output's hash is logged there; fields that differ at cycle " << r.fields_cycle
-                << ", the next full record:\n";
+  const std::string range = log.empty() ? std::string()
+                                        : "cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle());
+  if (whole.whole()) {
+    if (log.empty()) {
+      std::cout << "0 cycles replayed: the log holds no cycle, nothing was verified\n";
+      return kExitRunFailed;
     }
+    std::cout << r.cycles << " cycles replayed, identical\n";
+    return kExitOk;
   }
-  for (const auto& f : r.fields) std::cout << "  " << f.path << ": logged " << f.a << ", replayed " << f.b << "\n";
-  return 1;
+  const std::string where = "the log is damaged at byte " + std::to_string(whole.firstBadByte()) + " (" +
+                            whole.damage.front().what + ")";
+  if (log.empty()) {
+    std::cout << "0 cycles replayed: no cycle is readable, nothing was verified (" << where << ")\n";
+    return kExitRunFailed;
+  }
+  if (whole.allCyclesRead()) {
+    std::cout << r.cycles << " cycles replayed, identical: every cycle was compared, but " << where;
+    if (allow_damaged) {
+      std::cout << "; accepted by --allow-damaged\n";
+      return kExitOk;
+    }
+    std::cout << ": the log is not whole, so it is not verified (--allow-damaged accepts it)\n";
+    return kExitRunFailed;
+  }
+  if (allow_damaged) {
+    std::cout << r.cycles << " cycles replayed, identical: ONLY A PREFIX WAS VERIFIED, " << range << " (" << where
+              << "; the cycles after " << log.lastCycle() << " were not read), accepted by --allow-damaged\n";
+    return kExitOk;
+  }
+  std::cout << r.cycles << " cycles replayed, identical up to the damage: NOT VERIFIED, only " << range
+            << " could be read (" << where << "; --allow-damaged verifies the readable prefix)\n";
+  return kExitRunFailed;
 }
 
 int interactive(replay::Debugger& dbg) {
@@ -89,11 +138,13 @@ int interactive(replay::Debugger& dbg) {
 int replayCommand(int argc, char** argv) {
   Args args("replay LOG",
             "Replay a run log (DIR/run.lmlog). --verify rebuilds the controller from the configs in the log's\n"
-            "header, feeds it the logged inputs and compares every output (exit 0 identical, 1 different).\n"
+            "header, feeds it the logged inputs and compares every output (exit 0: every cycle of a whole log\n"
+            "identical; 1: different, or the log is damaged: cut, a bad block, appended bytes, no cycle).\n"
             "Without --verify: the replay debugger; commands from the terminal (line editing, history) or from\n"
             "stdin when it is not one (step [N], continue, break cycle|phase|when, goto N, print PATH,\n"
             "watch PATH, info, help, quit).",
             {{"verify", "", "replay every cycle and compare the outputs", ""},
+             {"allow-damaged", "", "with --verify: accept a damaged log's readable cycles (exit 0 if they are identical)", ""},
              {"break", "SPECS", "breakpoints before the session, ';'-separated (e.g. 'phase walking;cycle 500')", ""},
              {"exec", "CMDS", "run these ';'-separated commands and exit (e.g. 'continue;print base.pitch')", ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
@@ -105,13 +156,15 @@ int replayCommand(int argc, char** argv) {
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;
+  if (args.flag("allow-damaged") && !args.flag("verify"))
+    throw Error("--allow-damaged goes with --verify (the debugger reads any log's readable cycles)");
   // --verify reads every block anyway: check them all first. The debugger seeks: open by the index.
   const replay::RunLogReader log(path, args.flag("verify") ? replay::LogOpen::kVerifyAll : replay::LogOpen::kByIndex);
-  if (log.damaged()) std::cerr << "locoman replay: " << log.damage() << "\n";
+  printDamage("locoman replay: ", log);
   if (log.header().build_id != replay::buildId())
     std::cerr << "locoman replay: note: the log was written by '" << log.header().build_id << "', this is '"
               << replay::buildId() << "'\n";
-  if (args.flag("verify")) return verify(log);
+  if (args.flag("verify")) return verify(log, args.flag("allow-damaged"));
 
   replay::ReplaySession session(log, controllerRegistry());
   replay::Debugger dbg(session, std::cout);

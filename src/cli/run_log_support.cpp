@@ -1,5 +1,7 @@
 #include "run_log_support.hpp"
 
+#include <iostream>
+
 #include "hil/arm_bench_replay.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 
@@ -30,6 +32,19 @@ void installStopSignals() {
 }
 
 const volatile std::sig_atomic_t* stopFlag() { return &g_stop; }
+
+void printDamage(const std::string& prefix, const replay::RunLogReader& log) {
+  if (!log.damaged()) return;
+  std::string line;
+  for (const char c : log.damage() + "\n") {
+    if (c != '\n') {
+      line += c;
+      continue;
+    }
+    std::cerr << prefix << line << "\n";
+    line.clear();
+  }
+}
 
 std::string commandLine(const char* command, int argc, char** argv) {
   std::string s = std::string("locoman ") + command;

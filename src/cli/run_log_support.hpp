@@ -7,6 +7,7 @@
 #include <string>
 
 #include "locoman/replay/controller_registry.hpp"
+#include "locoman/replay/run_log_reader.hpp"
 
 namespace locoman::cli {
 
@@ -16,6 +17,9 @@ const replay::ControllerRegistry& controllerRegistry();
 /// SIGINT / SIGTERM set the flag; the run ends after the current cycle and closes its log.
 void installStopSignals();
 const volatile std::sig_atomic_t* stopFlag();
+
+/// Each line of a damaged log's damage() on stderr, after `prefix` (nothing for a whole log).
+void printDamage(const std::string& prefix, const replay::RunLogReader& log);
 
 /// "locoman <command> <args...>" for the log header (argv after the command).
 std::string commandLine(const char* command, int argc, char** argv);

@@ -53,19 +53,19 @@ namespace {
 
 std::shared_ptr<RobotModel> robotFrom(const LogHeader& h) {
   const LogConfigFile& f = h.file("robot");
-  return std::make_shared<RobotModel>(loadRobotConfigFromString(f.text, f.path));
+  return std::make_shared<RobotModel>(loadRobotConfigFromString(f.text, f.name()));
 }
 
 ArmDriverConfig driverFrom(const LogHeader& h) {
   const LogConfigFile& f = h.file("arm_driver");
-  return loadArmDriverConfigFromString(f.text, f.path);
+  return loadArmDriverConfigFromString(f.text, f.name());
 }
 
 BuiltController buildStand(const LogHeader& h) {
   BuiltController b;
   auto model = robotFrom(h);
   const LogConfigFile& s = h.file("stand");
-  auto c = std::make_unique<StandController>(*model, loadStandConfigFromString(s.text, s.path), driverFrom(h));
+  auto c = std::make_unique<StandController>(*model, loadStandConfigFromString(s.text, s.name()), driverFrom(h));
   b.snapshotable = c.get();
   b.controller = std::move(c);
   b.owned = model;
@@ -76,11 +76,11 @@ BuiltController buildWalk(const LogHeader& h) {
   BuiltController b;
   auto model = robotFrom(h);
   const LogConfigFile& l = h.file("locomotion");
-  LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.path);
+  LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.name());
   const std::string gait = h.param("gait");
   if (!gait.empty()) loco.walking_gait = gaitFromName(gait);
   const LogConfigFile& m = h.file("mpc");
-  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.path);
+  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.name());
   const ArmDriverConfig driver = driverFrom(h);
   auto c = std::make_unique<WalkController>(*model, loco, mpc, &driver);
   b.snapshotable = c.get();
@@ -99,16 +99,16 @@ BuiltController buildMission(const LogHeader& h) {
   auto parts = std::make_shared<MissionParts>();
   parts->model = robotFrom(h);
   const LogConfigFile& l = h.file("locomotion");
-  const LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.path);
+  const LocomotionConfig loco = loadLocomotionConfigFromString(l.text, l.name());
   const LogConfigFile& m = h.file("mpc");
-  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.path);
+  const MpcConfig mpc = loadMpcConfigFromString(m.text, m.name());
   const ArmDriverConfig driver = driverFrom(h);
   const LogConfigFile& pl = h.file("planner");
-  const PlannerConfig planner = loadPlannerConfigFromString(pl.text, pl.path);
+  const PlannerConfig planner = loadPlannerConfigFromString(pl.text, pl.name());
   const LogConfigFile& po = h.file("pose");
-  const PoseConfig pose = loadPoseConfigFromString(po.text, po.path);
+  const PoseConfig pose = loadPoseConfigFromString(po.text, po.name());
   const LogConfigFile& mc = h.file("mission_controller");
-  const MissionControllerConfig mc_cfg = loadMissionControllerConfigFromString(mc.text, mc.path);
+  const MissionControllerConfig mc_cfg = loadMissionControllerConfigFromString(mc.text, mc.name());
   // The files the mission names come from the header, never from the disk.
   const MissionFileReader from_header = [&h](const std::string& path) -> std::string {
     for (const LogConfigFile& f : h.files)
@@ -116,7 +116,7 @@ BuiltController buildMission(const LogHeader& h) {
     throw Error("the log header holds no world or phase_defaults text for '" + path + "'");
   };
   const LogConfigFile& mf = h.file("mission");
-  parts->mission = loadMissionFromString(mf.text, mf.path, {}, loco.tick_s, from_header);
+  parts->mission = loadMissionFromString(mf.text, mf.name(), {}, loco.tick_s, from_header);
   const MissionVariant variant = missionVariantFromName(h.param("controller"));
   auto c = std::make_unique<MissionController>(*parts->model, parts->mission, loco, mpc, &driver, planner, pose,
                                                mc_cfg, variant);

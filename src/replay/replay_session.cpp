@@ -1,5 +1,12 @@
 #include "locoman/replay/replay_session.hpp"
 
+#include <cfloat>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <optional>
+
+#include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
 
 namespace locoman::replay {
@@ -40,16 +47,27 @@ std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   if (!log_.hasCycle(cycle))
     throw Error("cycle " + std::to_string(cycle) + " is not in the log (cycles " + std::to_string(log_.firstCycle()) +
                 ".." + std::to_string(log_.lastCycle()) + ")");
-  // The records of `cycle` come from stepping it, so start after a snapshot before it.
-  std::uint64_t snap = 0;
+  // The records of `cycle` come from stepping it, so start after a snapshot before it. A snapshot
+  // that does not load (a damaged block found on reading it) is passed over for the one before it.
   std::string how = "from the first cycle";
-  if (state() && cycle > log_.firstCycle() && log_.nearestSnapshot(cycle - 1, snap)) {
+  std::string passed_over;
+  bool loaded = false;
+  std::uint64_t before = cycle - 1, snap = 0;
+  while (state() && cycle > log_.firstCycle() && log_.nearestSnapshot(before, snap)) {
     rebuild(snap + 1);
-    log_.loadSnapshot(snap, *built_.snapshotable);
-    how = "from the snapshot after cycle " + std::to_string(snap);
-  } else {
-    rebuild(log_.firstCycle());
+    try {
+      log_.loadSnapshot(snap, *built_.snapshotable);
+      how = "from the snapshot after cycle " + std::to_string(snap);
+      loaded = true;
+      break;
+    } catch (const Error& e) {
+      passed_over += std::string(passed_over.empty() ? "" : "; ") + e.what();
+    }
+    if (snap == 0) break;
+    before = snap - 1;
   }
+  if (!loaded) rebuild(log_.firstCycle());
+  if (!passed_over.empty()) how += " (passed over: " + passed_over + ")";
   while (nextCycle() <= cycle)
     if (!step()) break;
   return how;
@@ -101,13 +119,18 @@ VerifyReport verifyLog(const RunLogReader& log, const ControllerRegistry& regist
     r.divergent_cycle = s.cycle();
     // The fields: here if the full output is logged, else at the next cycle that has it.
     CycleOutput logged;
-    do {
-      if (log.fullOutput(s.cycle(), logged)) {
+    r.divergent_full = log.fullOutput(s.cycle(), logged);
+    bool full = r.divergent_full;
+    while (true) {
+      if (full) {
         r.fields = differences(flattenOutput(logged), flattenOutput(s.output()));
+        r.has_fields_cycle = true;
         r.fields_cycle = s.cycle();
         break;
       }
-    } while (s.step());
+      if (!s.step()) break;
+      full = log.fullOutput(s.cycle(), logged);
+    }
     r.cycles = r.divergent_cycle - log.firstCycle() + 1;
     return r;
   }
@@ -118,12 +141,93 @@ VerifyReport verifyLog(const RunLogReader& log, const ControllerRegistry& regist
 
 namespace {
 
+/// The shortest text that reads back as `v`.
+std::string numberText(double v) {
+  char buf[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+/// Every value of a YAML tree by its key path ("gains.kp", "phases[2].name"), in file order.
+void flattenConfig(const ConfigNode& n, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& out) {
+  if (n.isMap()) {
+    const std::vector<std::string> keys = n.keys();
+    if (keys.empty()) out.emplace_back(prefix, "{}");
+    for (const std::string& k : keys) {
+      const std::string p = prefix.empty() ? k : prefix + "." + k;
+      std::optional<ConfigNode> nested;
+      try {
+        nested.emplace(n.child(k));
+      } catch (const Error&) {  // a scalar
+      }
+      if (nested) {
+        flattenConfig(*nested, p, out);
+        continue;
+      }
+      try {
+        out.emplace_back(p, n.getString(k));
+      } catch (const Error&) {
+        out.emplace_back(p, "null");
+      }
+    }
+  } else if (n.isSequence()) {
+    const std::vector<ConfigNode> items = n.elements();
+    if (items.empty()) out.emplace_back(prefix, "[]");
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const std::string p = prefix + "[" + std::to_string(i) + "]";
+      if (items[i].isMap() || items[i].isSequence()) {
+        flattenConfig(items[i], p, out);
+        continue;
+      }
+      try {
+        out.emplace_back(p, numberText(items[i].asDouble(-DBL_MAX, DBL_MAX)));
+      } catch (const Error&) {
+        out.emplace_back(p, "(a list element that is not a number)");
+      }
+    }
+  }
+}
+
+/// "config 'ROLE' differs (PATH_A vs PATH_B): key 'K': A x, B y", one line per key whose value differs.
+void configDifferences(const LogConfigFile& a, const LogConfigFile& b, std::vector<std::string>& out) {
+  const std::string head = "config '" + a.role + "' differs (" + a.path + " vs " + b.path + ")";
+  std::vector<std::pair<std::string, std::string>> va, vb;
+  try {
+    flattenConfig(ConfigNode::loadString(a.text, a.name()), "", va);
+    flattenConfig(ConfigNode::loadString(b.text, b.name()), "", vb);
+  } catch (const Error& e) {
+    out.push_back(head + ": the texts differ (not compared key by key: " + e.what() + ")");
+    return;
+  }
+  std::map<std::string, std::string> in_b(vb.begin(), vb.end());
+  std::map<std::string, bool> in_a;
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : va) {
+    in_a[key] = true;
+    const auto it = in_b.find(key);
+    if (it == in_b.end()) keys.push_back("key '" + key + "': A " + value + ", B (absent)");
+    else if (it->second != value) keys.push_back("key '" + key + "': A " + value + ", B " + it->second);
+  }
+  for (const auto& [key, value] : vb)
+    if (!in_a.count(key)) keys.push_back("key '" + key + "': A (absent), B " + value);
+  if (keys.empty()) {
+    out.push_back(head + " in its text only (comments or layout): every key has the same value");
+    return;
+  }
+  constexpr std::size_t kMaxKeys = 20;
+  for (std::size_t i = 0; i < keys.size() && i < kMaxKeys; ++i) out.push_back(head + ": " + keys[i]);
+  if (keys.size() > kMaxKeys)
+    out.push_back(head + ": and " + std::to_string(keys.size() - kMaxKeys) + " more keys");
+}
+
 void headerDifferences(const LogHeader& a, const LogHeader& b, std::vector<std::string>& out) {
   if (a.controller != b.controller) out.push_back("controller: " + a.controller + " vs " + b.controller);
   for (const auto& f : a.files) {
     if (!b.hasFile(f.role)) out.push_back("config '" + f.role + "' only in A");
-    else if (b.file(f.role).text != f.text)
-      out.push_back("config '" + f.role + "' differs (" + f.path + " vs " + b.file(f.role).path + ")");
+    else if (b.file(f.role).text != f.text) configDifferences(f, b.file(f.role), out);
   }
   for (const auto& f : b.files)
     if (!a.hasFile(f.role)) out.push_back("config '" + f.role + "' only in B");
@@ -169,21 +273,30 @@ LogDiff diffLogs(const RunLogReader& a, const RunLogReader& b, const ControllerR
     d.what = "output";
     CycleOutput oa, ob;
     const bool fa = a.fullOutput(c, oa), fb = b.fullOutput(c, ob);
+    const auto held = [](bool full) { return full ? "the full output record" : "only the output's hash"; };
+    const std::string records = "A logs " + std::string(held(fa)) + ", B logs " + held(fb) + " at cycle " + std::to_string(c);
     if (fa && fb) {
       d.fields = differences(flattenOutput(oa), flattenOutput(ob));
+      if (d.fields.empty())
+        d.note = "the logged output hashes differ, but every field of the two full output records is equal (" +
+                 records + ")";
       return d;
     }
     if (!registry) {
-      d.note = "only the outputs' hashes are logged at this cycle";
+      d.note = "the logged output hashes differ; " + records + ", and the outputs are not rebuilt (no controllers given)";
       return d;
     }
     ReplaySession sa(a, *registry), sb(b, *registry);
     sa.gotoCycle(c);
     sb.gotoCycle(c);
     d.fields = differences(flattenOutput(fa ? oa : sa.output()), flattenOutput(fb ? ob : sb.output()));
-    d.note = "outputs rebuilt by replaying both logs";
+    d.note = d.fields.empty() ? "the logged output hashes differ, but the outputs rebuilt by replaying both logs are "
+                                "equal in every field (" + records + ")"
+                              : "outputs rebuilt by replaying both logs; " + records;
     if (!sa.outputMatches() || !sb.outputMatches())
-      d.note += " (warning: a replay does not reproduce its own log here; run replay --verify)";
+      d.note += std::string("; warning: the replay of ") +
+                (!sa.outputMatches() && !sb.outputMatches() ? "both logs does" : !sa.outputMatches() ? "A does" : "B does") +
+                " not reproduce its own logged hash here: run replay --verify";
     return d;
   }
   if (a.cycleCount() != b.cycleCount()) {

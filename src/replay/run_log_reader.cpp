@@ -49,15 +49,20 @@ std::uint16_t knownVersion(std::uint16_t t) {
 
 RunLogReader::RunLogReader(const std::string& path, LogOpen open) : path_(path) {
   openFile();
-  if (open == LogOpen::kByIndex && openByIndex()) return;
-  scan();
+  if (open != LogOpen::kByIndex || !openByIndex()) scan();
+  nameStoredTexts();
 }
 
 RunLogReader::RunLogReader(std::vector<std::uint8_t> bytes, const std::string& source_name, LogOpen open)
     : path_(source_name), mem_(std::move(bytes)), in_memory_(true) {
   size_ = mem_.size();
-  if (open == LogOpen::kByIndex && openByIndex()) return;
-  scan();
+  if (open != LogOpen::kByIndex || !openByIndex()) scan();
+  nameStoredTexts();
+}
+
+void RunLogReader::nameStoredTexts() {
+  // A replay's config errors must not name the file on disk as if it had been read from there.
+  for (LogConfigFile& f : header_.files) f.source = "the " + f.role + " config stored in " + path_ + " (from " + f.path + ")";
 }
 
 RunLogReader::~RunLogReader() {
@@ -109,8 +114,125 @@ std::string RunLogReader::readBlock(std::uint64_t off, std::vector<std::uint8_t>
   if (!readAt(off + kBlockHeaderBytes, payload + kBlockTrailerBytes, buf.data() + kBlockHeaderBytes))
     return "truncated " + std::string(blockName(type)) + " block";
   if (hashBytes(buf.data(), body) != loadAs<std::uint64_t>(buf.data() + body))
-    return "checksum mismatch in a " + std::string(blockName(type)) + " block";
+    return std::string("checksum mismatch in ") + (static_cast<BlockType>(type) == BlockType::kIndex || static_cast<BlockType>(type) == BlockType::kEnd ? "an " : "a ") +
+           blockName(type) + " block";
   return "";
+}
+
+void RunLogReader::addDamage(std::uint64_t byte, const std::string& what, bool cycles_lost, const std::string& cycles) {
+  completeness_.damage.push_back(LogDamage{byte, what, cycles_lost, cycles});
+  if (!damage_.empty()) damage_ += "\n";
+  damage_ += path_ + ": damaged at byte " + std::to_string(byte) + " (" + what + "); " + cycles;
+}
+
+std::string RunLogReader::allCyclesText() const {
+  return "no cycle lost: every one of the log's " + std::to_string(cycle_count_) + " cycles was read";
+}
+
+void RunLogReader::addStop(std::uint64_t byte, const std::string& what, std::uint64_t hint, bool all_read) {
+  std::string cycles = lastGood();
+  bool lost = true;
+  EndRecord e;
+  if (all_read) {
+    // The index (written after the last cycle) matched the blocks found: no cycle is missing.
+    lost = false;
+    cycles = allCyclesText();
+  } else if (findEnd(hint, e) && e.cycles >= cycle_count_) {
+    if (e.cycles == cycle_count_) {
+      lost = false;
+      cycles = allCyclesText();
+    } else if (cycle_count_ == 0) {
+      cycles += "; all " + std::to_string(e.cycles) + " of the log's cycles are unreadable";
+    } else {
+      const std::uint64_t n = e.cycles - cycle_count_;
+      cycles += "; cycles " + std::to_string(lastCycle() + 1) + ".." + std::to_string(lastCycle() + n) + " (" +
+                std::to_string(n) + " of " + std::to_string(e.cycles) + ") are unreadable";
+    }
+  } else {
+    cycles += cycle_count_ == 0 ? "; how many cycles the log held is unknown (its end is lost)"
+                                : "; the cycles after " + std::to_string(lastCycle()) +
+                                      " are unreadable (how many is unknown: the log's end is lost)";
+  }
+  addDamage(byte, what, lost, cycles);
+}
+
+bool RunLogReader::listedBlocks(std::vector<BlockRef>& listed, std::uint64_t& index_offset) const {
+  std::uint8_t footer[kFooterBytes];
+  if (size_ < kFooterBytes || !readAt(size_ - kFooterBytes, kFooterBytes, footer) ||
+      loadAs<std::uint64_t>(footer + 8) != kFooterMagic)
+    return false;
+  index_offset = loadAs<std::uint64_t>(footer);
+  std::vector<std::uint8_t> buf;
+  if (!readBlock(index_offset, buf).empty() ||
+      static_cast<BlockType>(loadAs<std::uint16_t>(buf.data() + 4)) != BlockType::kIndex ||
+      loadAs<std::uint16_t>(buf.data() + 6) != kIndexBlockVersion)
+    return false;
+  return decodeIndex(buf.data() + kBlockHeaderBytes, buf.size() - kBlockHeaderBytes - kBlockTrailerBytes, listed);
+}
+
+bool RunLogReader::findEnd(std::uint64_t hint, EndRecord& e) const {
+  std::vector<std::uint8_t> buf;
+  const auto endAt = [&](std::uint64_t off) {
+    return off < size_ && readBlock(off, buf).empty() &&
+           static_cast<BlockType>(loadAs<std::uint16_t>(buf.data() + 4)) == BlockType::kEnd &&
+           loadAs<std::uint16_t>(buf.data() + 6) == kEndBlockVersion &&
+           decodeEnd(buf.data() + kBlockHeaderBytes, buf.size() - kBlockHeaderBytes - kBlockTrailerBytes, e);
+  };
+  if (hint != 0 && endAt(hint)) return true;
+  // From the footer: the index block's header gives its length, the end block follows it.
+  std::uint8_t footer[kFooterBytes], head[kBlockHeaderBytes];
+  if (size_ < kFooterBytes || !readAt(size_ - kFooterBytes, kFooterBytes, footer) ||
+      loadAs<std::uint64_t>(footer + 8) != kFooterMagic)
+    return false;
+  const std::uint64_t io = loadAs<std::uint64_t>(footer);
+  if (!readAt(io, kBlockHeaderBytes, head) || loadAs<std::uint32_t>(head) != kBlockMagic) return false;
+  const std::uint64_t end = io + kBlockHeaderBytes + loadAs<std::uint32_t>(head + 8) + kBlockTrailerBytes;
+  return endAt(end) && e.index_offset == io;
+}
+
+bool RunLogReader::skipDamagedSnapshot(std::uint64_t off, const std::string& why, std::uint64_t& next,
+                                       BlockRef& skipped) {
+  if (cycle_count_ == 0) return false;  // a snapshot follows the cycle it was taken after
+  std::uint8_t head[kBlockHeaderBytes];
+  const bool have_head = readAt(off, kBlockHeaderBytes, head);
+  bool snapshot = have_head && static_cast<BlockType>(loadAs<std::uint16_t>(head + 4)) == BlockType::kSnapshot;
+  bool from_index = false;
+  std::vector<std::uint64_t> candidates;  // where the block after it may start
+  std::vector<BlockRef> listed;
+  std::uint64_t index_offset = 0;
+  if (listedBlocks(listed, index_offset))
+    for (std::size_t i = 0; i < listed.size(); ++i)
+      if (listed[i].offset == off && static_cast<BlockType>(listed[i].type) == BlockType::kSnapshot) {
+        snapshot = from_index = true;
+        skipped = listed[i];
+        candidates.push_back(i + 1 < listed.size() ? listed[i + 1].offset : index_offset);
+      }
+  if (!snapshot) return false;
+  if (have_head) {
+    const std::uint64_t payload = loadAs<std::uint32_t>(head + 8);
+    if (payload <= size_) candidates.push_back(off + kBlockHeaderBytes + payload + kBlockTrailerBytes);
+  }
+  std::vector<std::uint8_t> buf;
+  for (const std::uint64_t c : candidates) {
+    if (c <= off || c >= size_ || !readBlock(c, buf).empty()) continue;
+    const auto type = static_cast<BlockType>(loadAs<std::uint16_t>(buf.data() + 4));
+    // The block after it must carry on where the cycles stopped: then no cycle was in the bad block.
+    if (!((type == BlockType::kCycles && loadAs<std::uint64_t>(buf.data() + 12) == lastCycle() + 1) ||
+          type == BlockType::kIndex))
+      continue;
+    if (!from_index)
+      skipped = BlockRef{static_cast<std::uint16_t>(BlockType::kSnapshot), loadAs<std::uint64_t>(head + 12),
+                         loadAs<std::uint32_t>(head + 20), off};
+    next = c;
+    const std::string which = hasCycle(skipped.first_cycle)
+                                  ? "the snapshot after cycle " + std::to_string(skipped.first_cycle)
+                                  : std::string("a snapshot (its cycle is unreadable)");
+    addDamage(off, why, false,
+              "no cycle lost (verify, diff and export do not need snapshots); " + which +
+                  " is unusable: the debugger's goto falls back to an earlier snapshot");
+    return true;
+  }
+  return false;
 }
 
 void RunLogReader::scan() {
@@ -119,130 +241,170 @@ void RunLogReader::scan() {
   std::vector<BlockRef> blocks;
   std::uint64_t index_offset = 0;
   bool have_index = false;
+  bool stopped = false;  // a damage ended the readable part
   std::vector<std::uint8_t> buf;
   std::vector<Cycle> cycles;
-  auto damaged = [&](const std::string& why) {
-    damage_ = path_ + ": damaged at byte " + std::to_string(off) + " (" + why + "); " + lastGood();
+  // The offset after the block at `at` by its own header (0 if unreadable): where an end block may be found.
+  const auto nextByHeader = [&](std::uint64_t at) -> std::uint64_t {
+    std::uint8_t head[kBlockHeaderBytes];
+    if (!readAt(at, kBlockHeaderBytes, head)) return 0;
+    return at + kBlockHeaderBytes + loadAs<std::uint32_t>(head + 8) + kBlockTrailerBytes;
   };
-  while (off < size_) {
-    // A closed log ends with the footer right after the end block.
-    if (closed_ && size_ - off == kFooterBytes) {
-      std::uint8_t footer[kFooterBytes];
-      if (readAt(off, kFooterBytes, footer) && loadAs<std::uint64_t>(footer + 8) == kFooterMagic) {
-        const std::uint64_t io = loadAs<std::uint64_t>(footer);
-        if (have_index && io == index_offset) indexed_ = true;
-        else damaged("the footer's index offset does not match the index block");
-        off = size_;
-        break;
-      }
-    }
-    if (closed_) {
-      damaged("data after the end block");
-      break;
-    }
-    // The version first: a log of another format version has another checksum, and must be named as such.
-    if (!have_header && size_ - off >= kBlockHeaderBytes) {
-      std::uint8_t head[kBlockHeaderBytes];
-      readAt(off, kBlockHeaderBytes, head);
+  // The header block: a damaged one (cut, flipped byte) is a damaged log; a file that never was a log is bad input.
+  {
+    std::uint8_t head[kBlockHeaderBytes] = {};
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(size_, kBlockHeaderBytes));
+    if (n > 0) readAt(0, n, head);
+    std::uint8_t magic[4];
+    std::memcpy(magic, &kBlockMagic, 4);
+    const bool magic_ok = std::memcmp(head, magic, std::min<std::size_t>(n, 4)) == 0;
+    const bool header_type = n >= 8 && static_cast<BlockType>(loadAs<std::uint16_t>(head + 4)) == BlockType::kHeader;
+    if (size_ == 0)
+      throw RunFailure(path_ + ": damaged at byte 0 (the file is empty: the log was cut before its header block); no "
+                               "cycle is readable");
+    if (!magic_ok && !header_type) throw Error(path_ + ": not a locoman run log (no block marker at byte 0)");
+    // The version first: a log of another format version has another checksum, and must be named as such
+    // (both the block's version and the payload's format version say so; a flipped byte changes only one).
+    if (n == kBlockHeaderBytes && header_type) {
       const std::uint16_t version = loadAs<std::uint16_t>(head + 6);
-      if (loadAs<std::uint32_t>(head) == kBlockMagic && static_cast<BlockType>(loadAs<std::uint16_t>(head + 4)) ==
-          BlockType::kHeader && version != kHeaderBlockVersion)
+      std::uint8_t format[4];
+      if (version != kHeaderBlockVersion && readAt(kBlockHeaderBytes, 4, format) &&
+          loadAs<std::uint32_t>(format) == version)
         throw Error(path_ + ": run log of format version " + std::to_string(version) + ", this build reads version " +
                     std::to_string(kFormatVersion) + " (replay it with the build that wrote it: its header names it)");
     }
-    const std::string bad = readBlock(off, buf);
-    if (!bad.empty()) {
-      if (!have_header) throw Error(path_ + ": not a locoman run log (" + bad + " at byte 0)");
-      damaged(bad);
+    const std::string bad = readBlock(0, buf);
+    if (!bad.empty() || loadAs<std::uint16_t>(buf.data() + 6) != kHeaderBlockVersion)
+      throw RunFailure(path_ + ": damaged at byte 0 (" + (bad.empty() ? "header block version" : bad) +
+                       ": the header block, which holds the configs, is unreadable); no cycle is readable");
+    const std::uint32_t payload = loadAs<std::uint32_t>(buf.data() + 8);
+    if (static_cast<BlockType>(loadAs<std::uint16_t>(buf.data() + 4)) != BlockType::kHeader ||
+        !decodeHeaderPayload(buf.data() + kBlockHeaderBytes, payload, header_))
+      throw Error(path_ + ": not a locoman run log (no valid header block)");
+    if (header_.format_version != kFormatVersion)
+      throw Error(path_ + ": log format version " + std::to_string(header_.format_version) +
+                  ", this build reads version " + std::to_string(kFormatVersion));
+    have_header = true;
+    blocks.push_back(BlockRef{static_cast<std::uint16_t>(BlockType::kHeader), loadAs<std::uint64_t>(buf.data() + 12),
+                              loadAs<std::uint32_t>(buf.data() + 20), 0});
+    off = buf.size();
+  }
+  bool tail_checked = false;
+  while (off < size_) {
+    if (closed_) {
+      // A closed log ends with the footer right after the end block, and nothing after it.
+      tail_checked = true;
+      std::uint8_t footer[kFooterBytes];
+      const bool has_footer = size_ - off >= kFooterBytes && readAt(off, kFooterBytes, footer) &&
+                              loadAs<std::uint64_t>(footer + 8) == kFooterMagic;
+      if (!has_footer)
+        addDamage(off,
+                  size_ - off == kFooterBytes
+                      ? std::string("a damaged footer")
+                      : "no footer after the end block but " + std::to_string(size_ - off) + " other bytes",
+                  false, allCyclesText());
+      else if (!have_index || loadAs<std::uint64_t>(footer) != index_offset)
+        addDamage(off, "the footer's index offset does not match the index block", false, allCyclesText());
+      else {
+        indexed_ = true;
+        if (size_ - off > kFooterBytes)
+          addDamage(off + kFooterBytes,
+                    std::to_string(size_ - off - kFooterBytes) + " bytes after the footer (appended data)", false,
+                    allCyclesText());
+      }
       break;
     }
-    const std::uint8_t* p = buf.data();
-    const std::uint16_t type = loadAs<std::uint16_t>(p + 4);
-    const std::uint16_t version = loadAs<std::uint16_t>(p + 6);
-    const std::uint32_t payload = loadAs<std::uint32_t>(p + 8);
-    const std::uint64_t first = loadAs<std::uint64_t>(p + 12);
-    const std::uint32_t count = loadAs<std::uint32_t>(p + 20);
-    if (knownVersion(type) == 0) {
-      damaged("unknown block type " + std::to_string(type));
-      break;
-    }
-    if (version != knownVersion(type)) {
-      damaged(std::string(blockName(type)) + " block version " + std::to_string(version) +
-              " (this build reads version " + std::to_string(knownVersion(type)) + ")");
-      break;
-    }
-    const std::uint8_t* pl = p + kBlockHeaderBytes;
-    std::string why;
-    if (!have_header) {
-      if (static_cast<BlockType>(type) != BlockType::kHeader || !decodeHeaderPayload(pl, payload, header_))
-        throw Error(path_ + ": not a locoman run log (no valid header block)");
-      if (header_.format_version != kFormatVersion)
-        throw Error(path_ + ": log format version " + std::to_string(header_.format_version) +
-                    ", this build reads version " + std::to_string(kFormatVersion));
-      have_header = true;
-    } else {
-      switch (static_cast<BlockType>(type)) {
-        case BlockType::kHeader: why = "a second header block"; break;
-        case BlockType::kCycles: {
-          if (cycle_count_ > 0 && first != lastCycle() + 1)
-            why = "cycles block starts at cycle " + std::to_string(first) + ", expected " +
-                  std::to_string(lastCycle() + 1);
-          else if (parseCycles(buf, count, cycles, why)) {
-            if (cycle_count_ == 0) first_cycle_ = first;
-            cycle_blocks_.push_back(BlockRef{type, first, count, off});
-            cycle_count_ += cycles.size();
+    std::string why = readBlock(off, buf);
+    if (why.empty()) {
+      const std::uint8_t* p = buf.data();
+      const std::uint16_t type = loadAs<std::uint16_t>(p + 4);
+      const std::uint16_t version = loadAs<std::uint16_t>(p + 6);
+      const std::uint32_t payload = loadAs<std::uint32_t>(p + 8);
+      const std::uint64_t first = loadAs<std::uint64_t>(p + 12);
+      const std::uint32_t count = loadAs<std::uint32_t>(p + 20);
+      const std::uint8_t* pl = p + kBlockHeaderBytes;
+      if (knownVersion(type) == 0) {
+        why = "unknown block type " + std::to_string(type);
+      } else if (version != knownVersion(type)) {
+        why = std::string(blockName(type)) + " block version " + std::to_string(version) +
+              " (this build reads version " + std::to_string(knownVersion(type)) + ")";
+      } else {
+        switch (static_cast<BlockType>(type)) {
+          case BlockType::kHeader: why = "a second header block"; break;
+          case BlockType::kCycles: {
+            if (cycle_count_ > 0 && first != lastCycle() + 1)
+              why = "cycles block starts at cycle " + std::to_string(first) + ", expected " +
+                    std::to_string(lastCycle() + 1);
+            else if (parseCycles(buf, count, cycles, why)) {
+              if (cycle_count_ == 0) first_cycle_ = first;
+              cycle_blocks_.push_back(BlockRef{type, first, count, off});
+              cycle_count_ += cycles.size();
+            }
+            break;
           }
-          break;
-        }
-        case BlockType::kSnapshot:
-          if (!hasCycle(first)) why = "a snapshot of a cycle not in the log";
-          else {
-            snapshots_.push_back(SnapshotRef{first, off});
-            snapshot_cycles_.push_back(first);
+          case BlockType::kSnapshot:
+            if (!hasCycle(first)) why = "a snapshot of a cycle not in the log";
+            else {
+              snapshots_.push_back(SnapshotRef{first, off});
+              snapshot_cycles_.push_back(first);
+            }
+            break;
+          case BlockType::kIndex: {
+            std::vector<BlockRef> listed;
+            if (!decodeIndex(pl, payload, listed)) why = "a malformed index block";
+            else if (listed.size() != blocks.size()) why = "the index lists " + std::to_string(listed.size()) + " blocks, the log has " + std::to_string(blocks.size());
+            else
+              for (std::size_t i = 0; i < listed.size() && why.empty(); ++i)
+                if (listed[i].type != blocks[i].type || listed[i].first_cycle != blocks[i].first_cycle ||
+                    listed[i].count != blocks[i].count || listed[i].offset != blocks[i].offset)
+                  why = "the index disagrees with block " + std::to_string(i);
+            if (why.empty()) {
+              have_index = true;
+              index_offset = off;
+            }
+            break;
           }
-          break;
-        case BlockType::kIndex: {
-          std::vector<BlockRef> listed;
-          if (!decodeIndex(pl, payload, listed)) why = "a malformed index block";
-          else if (listed.size() != blocks.size()) why = "the index lists " + std::to_string(listed.size()) + " blocks, the log has " + std::to_string(blocks.size());
-          else
-            for (std::size_t i = 0; i < listed.size() && why.empty(); ++i)
-              if (listed[i].type != blocks[i].type || listed[i].first_cycle != blocks[i].first_cycle ||
-                  listed[i].count != blocks[i].count || listed[i].offset != blocks[i].offset)
-                why = "the index disagrees with block " + std::to_string(i);
-          if (why.empty()) {
-            have_index = true;
-            index_offset = off;
+          case BlockType::kEnd: {
+            EndRecord e;
+            const bool decoded = decodeEnd(pl, payload, e);
+            end_message_ = e.message;
+            if (!decoded) why = "a malformed end block";
+            else if (e.cycles != cycle_count_) why = "the end block counts " + std::to_string(e.cycles) + " cycles, the log holds " + std::to_string(cycle_count_);
+            else {
+              closed_ = true;
+              end_reason_ = static_cast<EndReason>(e.reason);
+            }
+            break;
           }
-          break;
-        }
-        case BlockType::kEnd: {
-          EndRecord e;
-          const bool decoded = decodeEnd(pl, payload, e);
-          end_message_ = e.message;
-          if (!decoded) why = "a malformed end block";
-          else if (e.cycles != cycle_count_) why = "the end block counts " + std::to_string(e.cycles) + " cycles, the log holds " + std::to_string(cycle_count_);
-          else {
-            closed_ = true;
-            end_reason_ = static_cast<EndReason>(e.reason);
-          }
-          break;
         }
       }
+      if (why.empty()) {
+        if (static_cast<BlockType>(type) != BlockType::kIndex && static_cast<BlockType>(type) != BlockType::kEnd)
+          blocks.push_back(BlockRef{type, first, count, off});
+        off += buf.size();
+        continue;
+      }
     }
-    if (!why.empty()) {
-      damaged(why);
-      break;
+    // A bad block: a snapshot is skipped when what follows it is whole; anything else ends the readable part.
+    std::uint64_t next = 0;
+    BlockRef skipped{};
+    if (skipDamagedSnapshot(off, why, next, skipped)) {
+      blocks.push_back(skipped);
+      off = next;
+      continue;
     }
-    if (static_cast<BlockType>(type) != BlockType::kIndex && static_cast<BlockType>(type) != BlockType::kEnd)
-      blocks.push_back(BlockRef{type, first, count, off});
-    off += buf.size();
+    const std::uint64_t after = nextByHeader(off);
+    addStop(off, why, why.rfind("the end block counts", 0) == 0 ? off : after, have_index);
+    stopped = true;
+    break;
   }
   if (!have_header) throw Error(path_ + ": not a locoman run log (empty or no header block)");
-  if (damage_.empty() && !closed_)
-    damage_ = path_ + ": the log ends without its end block (run killed?); " + lastGood();
-  else if (damage_.empty() && !indexed_)
-    damage_ = path_ + ": the log's footer is missing; " + lastGood();
+  if (!stopped && !tail_checked) {
+    if (!closed_)
+      addStop(size_, "the log ends without its end block: run killed?", 0, have_index);
+    else
+      addDamage(size_, "the log ends after its end block, without its footer", false, allCyclesText());
+  }
   // A snapshot past a damaged block's cut is unusable.
   while (!snapshot_cycles_.empty() && !hasCycle(snapshot_cycles_.back())) {
     snapshot_cycles_.pop_back();

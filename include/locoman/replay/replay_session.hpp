@@ -52,7 +52,9 @@ class ReplaySession {
   bool step();
   /// Rebuilds the controller and runs up to and including `cycle`, starting
   /// after the nearest snapshot at or before it (or from the first cycle).
-  /// Returns how ("from snapshot 3000" / "from the first cycle").
+  /// A snapshot that does not load (a damaged block) is passed over for the
+  /// one before it. Returns how ("from the snapshot after cycle 3000" / "from
+  /// the first cycle", with the snapshots passed over and why).
   std::string gotoCycle(std::uint64_t cycle);
 
   const CycleInput& input() const { return loop_->lastInput(); }
@@ -80,14 +82,20 @@ class ReplaySession {
   bool matches_ = true;
 };
 
+/// What verifyLog compared. Whether the log itself is whole is the reader's
+/// (RunLogReader::completeness()); a command needs both to say "verified".
 struct VerifyReport {
   std::uint64_t cycles = 0;      ///< cycles replayed (up to and including a divergence)
   bool identical = true;
   std::uint64_t divergent_cycle = 0;
+  /// The log holds the full output record at the divergent cycle (false: only the output's hash).
+  bool divergent_full = false;
   /// Fields that differ (logged = a, replayed = b) at the divergent cycle, or
   /// at `fields_cycle` (the next cycle whose full output is logged) when only
-  /// the hash was logged there.
+  /// the hash was logged there. May be empty even so: the fields at
+  /// `fields_cycle` agree again, or the hashes differ in no printed field.
   std::vector<FieldDifference> fields;
+  bool has_fields_cycle = false;  ///< a cycle with a full output record was found at or after the divergence
   std::uint64_t fields_cycle = 0;
 };
 VerifyReport verifyLog(const RunLogReader& log, const ControllerRegistry& registry);
@@ -97,8 +105,12 @@ struct LogDiff {
   std::uint64_t cycle = 0;
   std::string what;  ///< "input", "output", "length"
   std::vector<FieldDifference> fields;
+  /// What else is known; for an output difference with no differing field
+  /// it says what is (which records each log holds at `cycle`), never empty then.
   std::string note;
-  std::vector<std::string> config_differences;  ///< header roles / parameters whose text differs
+  /// Header differences: the controller, each config whose text differs with
+  /// every key whose value differs and both values, parameters.
+  std::vector<std::string> config_differences;
 };
 /// Outputs that differ where only hashes are logged are rebuilt by replaying
 /// both logs (`registry` may be null: then only the hash difference is reported).

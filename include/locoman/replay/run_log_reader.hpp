@@ -6,9 +6,17 @@
 ///  - LogOpen::kVerifyAll (replay --verify, diff, export, tests): every
 ///    block's checksum is checked in file order and what is good is kept: on
 ///    the first bad block (truncated by a killed run or a full disk, a flipped
-///    bit) it stops there, and damage() names the byte offset, the reason and
-///    the last good cycle; every cycle before that block stays readable. A
-///    closed log's index block is checked against the blocks found.
+///    bit) it stops there; every cycle before that block stays readable. A
+///    bad snapshot block is skipped when the block after it is whole and
+///    continues the cycles (no cycle needs a snapshot). A closed log's index
+///    block is checked against the blocks found, and the footer must end the
+///    file. completeness() is the one answer to "is this log whole, and if
+///    not, what is lost": the first untrusted byte, what is wrong there and
+///    the cycles affected; the commands decide from it alone.
+///    A log whose header block is damaged (cut, flipped byte) cannot be
+///    replayed at all (the header holds the configs): the constructor throws
+///    RunFailure naming the byte (the CLI's exit 1), while a file that is no
+///    run log at all (no block marker, no header) throws Error (exit 2).
 ///  - LogOpen::kByIndex (the interactive debugger): a closed log is opened
 ///    from its footer, index and end block alone (a few reads, whatever the
 ///    log's length); each block's checksum is checked when the block is first
@@ -26,6 +34,31 @@
 #include "locoman/runtime/controller.hpp"
 
 namespace locoman::replay {
+
+/// One place where a log is not whole.
+struct LogDamage {
+  std::uint64_t byte = 0;   ///< the first byte not trusted: the start of the bad block, or where the log ends early
+  std::string what;         ///< what is wrong there, e.g. "checksum mismatch in a cycles block"
+  bool cycles_lost = true;  ///< cycles the log held may be unreadable (false: every cycle was read)
+  std::string cycles;       ///< the cycles affected, in words ("cycles 1400..2499 (1100 of 2500) are unreadable")
+};
+
+/// What of a log is whole: the one value `replay --verify`, `diff` and
+/// `export` decide from. Only a LogOpen::kVerifyAll reader checked every
+/// block; one opened by its index checked the header, index, end block and
+/// footer (its blocks are checked when read).
+struct LogCompleteness {
+  std::vector<LogDamage> damage;  ///< in file order; empty: the log is whole
+  bool whole() const { return damage.empty(); }
+  /// Every cycle the log held was read (any damage is in a snapshot, the index, the end block, the footer or after it).
+  bool allCyclesRead() const {
+    for (const LogDamage& d : damage)
+      if (d.cycles_lost) return false;
+    return true;
+  }
+  /// The first damaged byte (whole(): 0).
+  std::uint64_t firstBadByte() const { return damage.empty() ? 0 : damage.front().byte; }
+};
 
 enum class LogOpen : std::uint8_t {
   kVerifyAll,  ///< check every block at open (damage() says where a damaged log breaks)
@@ -68,9 +101,12 @@ class RunLogReader {
   /// Loads the snapshot taken after `snapshot_cycle` into `controller`; throws Error if malformed.
   void loadSnapshot(std::uint64_t snapshot_cycle, SnapshotableController& controller) const;
 
-  /// Empty for an intact log, else what is wrong and the last good cycle.
+  /// What is whole and what is not (see LogCompleteness).
+  const LogCompleteness& completeness() const { return completeness_; }
+  /// Empty for an intact log, else one line per damage: "LOG: damaged at byte N (what); read up to
+  /// cycle C, the last good one; the cycles affected".
   const std::string& damage() const { return damage_; }
-  bool damaged() const { return !damage_.empty(); }
+  bool damaged() const { return !completeness_.whole(); }
   /// True if the log was closed (end block present).
   bool closed() const { return closed_; }
   EndReason endReason() const { return end_reason_; }
@@ -118,6 +154,22 @@ class RunLogReader {
   static bool decodeIndex(const std::uint8_t* payload, std::size_t size, std::vector<BlockRef>& blocks);
   static bool decodeEnd(const std::uint8_t* payload, std::size_t size, EndRecord& end);
 
+  /// The end block found from the footer (or at `hint`, the offset after a bad block), checksum
+  /// checked; false when there is none. Used only to say how many cycles a damage lost.
+  bool findEnd(std::uint64_t hint, EndRecord& end) const;
+  /// The blocks the footer's index lists (and the index block's offset), when the footer and the index block are whole.
+  bool listedBlocks(std::vector<BlockRef>& listed, std::uint64_t& index_offset) const;
+  /// At a bad block at `off`: if it is a snapshot (its header or the index says so) and the
+  /// block after it is whole and continues the cycles, records the damage, sets `next` and returns true.
+  bool skipDamagedSnapshot(std::uint64_t off, const std::string& why, std::uint64_t& next, BlockRef& skipped);
+  void addDamage(std::uint64_t byte, const std::string& what, bool cycles_lost, const std::string& cycles);
+  /// Adds the damage that ends the readable cycles at `byte`: `all_read` when the index already
+  /// matched every block, else the cycles affected from the end block (found at `hint` or from the footer).
+  void addStop(std::uint64_t byte, const std::string& what, std::uint64_t hint, bool all_read);
+  std::string allCyclesText() const;
+  /// The header's texts are named as stored in this log (LogConfigFile::source).
+  void nameStoredTexts();
+
   void openFile();
   void scan();
   bool openByIndex();
@@ -143,6 +195,7 @@ class RunLogReader {
   std::vector<BlockRef> cycle_blocks_;  ///< in cycle order
   std::vector<SnapshotRef> snapshots_;
   std::vector<std::uint64_t> snapshot_cycles_;
+  LogCompleteness completeness_;
   std::string damage_;
   bool closed_ = false;
   EndReason end_reason_ = EndReason::kError;

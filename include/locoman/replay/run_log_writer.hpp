@@ -32,6 +32,11 @@ struct LogConfigFile {
   std::string role;  ///< "robot", "mpc", ... (what the controller builder looks up)
   std::string path;  ///< where it was read from (information only)
   std::string text;  ///< the full text the run used
+  /// What messages call this text when it is not the file on disk: a reader
+  /// sets it to "the ROLE config stored in LOG (from PATH)" (not encoded).
+  std::string source;
+  /// The name loaders give in their errors: `source`, or `path` for a header the run itself built.
+  const std::string& name() const { return source.empty() ? path : source; }
 };
 
 /// The log header: everything needed to rebuild the controller.
