@@ -328,6 +328,8 @@ void RunLogReader::scan() {
       } else if (version != knownVersion(type)) {
         why = std::string(blockName(type)) + " block version " + std::to_string(version) +
               " (this build reads version " + std::to_string(knownVersion(type)) + ")";
+      } else if (have_index && static_cast<BlockType>(type) != BlockType::kEnd) {
+        why = std::string("a ") + blockName(type) + " block after the index block (only the end block may follow it)";
       } else {
         switch (static_cast<BlockType>(type)) {
           case BlockType::kHeader: why = "a second header block"; break;
@@ -370,6 +372,8 @@ void RunLogReader::scan() {
             end_message_ = e.message;
             if (!decoded) why = "a malformed end block";
             else if (e.cycles != cycle_count_) why = "the end block counts " + std::to_string(e.cycles) + " cycles, the log holds " + std::to_string(cycle_count_);
+            else if (have_index && e.index_offset != index_offset)
+              why = "the end block's index offset does not match the index block";
             else {
               closed_ = true;
               end_reason_ = static_cast<EndReason>(e.reason);

@@ -19,6 +19,7 @@
 
 #include "support/program_runner.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -74,8 +75,6 @@ void reseal(std::string& b, std::size_t off) {
   const std::uint64_t h = replay::hashBytes(reinterpret_cast<const std::uint8_t*>(b.data() + off), body);
   std::memcpy(&b[off + body], &h, 8);
 }
-
-std::string str(const std::string& s) { return s; }
 
 class DamagedLog : public ::testing::Test {
  protected:

@@ -3,7 +3,7 @@
 // logs; replay --verify is identical over every cycle; goto N then step gives
 // the state of a replay from the start; diff finds the first cycle a changed
 // MPC gain changes the output; a scripted debugger session; a damaged log of
-// a real run replays up to its last good cycle.
+// a real run replays up to its last good cycle (with --allow-damaged).
 
 #include <gtest/gtest.h>
 
@@ -194,7 +194,11 @@ TEST(ReplayRuns, DamagedStandLogReplaysUpToItsLastGoodCycle) {
     const replay::RunLogReader log((d / "cut.lmlog").string());
     ASSERT_TRUE(log.damaged());
     std::string out;
-    ASSERT_EQ(runCommand(binary() + " replay " + (d / "cut.lmlog").string() + " --verify", out), 0) << out;
+    // A damaged log never verifies (exit 1, tests/integration/damaged_log_test.cpp); --allow-damaged
+    // accepts its readable prefix.
+    ASSERT_EQ(runCommand(binary() + " replay " + (d / "cut.lmlog").string() + " --verify", out), 1) << out;
+    ASSERT_EQ(runCommand(binary() + " replay " + (d / "cut.lmlog").string() + " --verify --allow-damaged", out), 0)
+        << out;
     EXPECT_NE(out.find("read up to cycle " + std::to_string(log.lastCycle()) + ", the last good one"),
               std::string::npos)
         << out;
