@@ -100,14 +100,14 @@ std::string RunLogReader::lastGood() const {
 }
 
 std::string RunLogReader::readBlock(std::uint64_t off, std::vector<std::uint8_t>& buf) const {
-  if (off > size_ || size_ - off < kBlockHeaderBytes + kBlockTrailerBytes) return "truncated block";
+  if (off > size_ || size_ - off < kBlockHeaderBytes) return "truncated block";
   buf.resize(kBlockHeaderBytes);
   if (!readAt(off, kBlockHeaderBytes, buf.data())) return "truncated block";
   const std::uint8_t* p = buf.data();
   if (loadAs<std::uint32_t>(p) != kBlockMagic) return "no block marker";
   const std::uint16_t type = loadAs<std::uint16_t>(p + 4);
   const std::uint32_t payload = loadAs<std::uint32_t>(p + 8);
-  if (payload > size_ - off - kBlockHeaderBytes - kBlockTrailerBytes)
+  if (size_ - off < kBlockHeaderBytes + kBlockTrailerBytes || payload > size_ - off - kBlockHeaderBytes - kBlockTrailerBytes)
     return "truncated " + std::string(blockName(type)) + " block";
   const std::size_t body = kBlockHeaderBytes + payload;
   buf.resize(body + kBlockTrailerBytes);

@@ -44,7 +44,7 @@ const std::string& LogHeader::addFile(const std::string& role, const std::string
   std::ostringstream s;
   s << f.rdbuf();
   if (f.bad()) throw Error("cannot read " + path);
-  files.push_back(LogConfigFile{role, path, s.str()});
+  files.push_back(LogConfigFile{role, path, s.str(), {}});
   return files.back().text;
 }
 
@@ -56,7 +56,7 @@ const std::string& LogHeader::addFile(const std::string& role, const std::string
 }
 
 const std::string& LogHeader::addText(const std::string& role, const std::string& path, const std::string& text) {
-  files.push_back(LogConfigFile{role, path, text});
+  files.push_back(LogConfigFile{role, path, text, {}});
   return files.back().text;
 }
 

@@ -67,7 +67,7 @@ std::vector<std::uint8_t> makeSeed() {
     h.build_id = "fuzz";
     h.command_line = "run_log_fuzz";
     h.controller = "seed";
-    h.files.push_back(locoman::replay::LogConfigFile{"cfg", "seed.yaml", "a: 1\n"});
+    h.files.push_back(locoman::replay::LogConfigFile{"cfg", "seed.yaml", "a: 1\n", {}});
     locoman::replay::RunLogOptions o;
     o.cycles_per_block = 10;
     o.full_output_every = 7;

@@ -2,8 +2,8 @@
 // commands that trust a log say what is known.
 //
 // The damaged-log corpus is made here from one short fresh run (`stand
-// --seconds 2.5`: 2500 cycles in blocks of 100, snapshots after cycles 1000
-// and 2000, index, end block, footer): cuts at several points (an empty
+// --seconds 3`: 3000 cycles in blocks of 100, snapshots after cycles 999
+// and 1999, index, end block, footer): cuts at several points (an empty
 // file, inside the header, a log with no cycle, inside the first cycles
 // block, inside a later one, at a block boundary, inside the index, the
 // footer removed), a flipped byte in every block kind (header, cycles,
@@ -27,8 +27,10 @@
 #include <string>
 #include <vector>
 
+#include "locoman/core/error.hpp"
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/log_format.hpp"
+#include "locoman/replay/run_log_reader.hpp"
 
 namespace locoman {
 namespace {
@@ -80,7 +82,7 @@ class DamagedLog : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(test::freshTempDir("locoman_damaged_log", "corpus"));
-    const CommandResult r = run("stand --seconds 2.5 --out " + (*dir_ / "run").string());
+    const CommandResult r = run("stand --seconds 3 --out " + (*dir_ / "run").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     good_ = new std::string(readFile((*dir_ / "run" / "run.lmlog").string()));
     blocks_ = new std::vector<Block>(blocksOf(*good_));
@@ -147,9 +149,9 @@ std::vector<Block>* DamagedLog::blocks_ = nullptr;
 TEST_F(DamagedLog, TheFreshRunIsWholeAndHasEveryBlockKind) {
   const CommandResult v = run("replay " + goodPath() + " --verify");
   EXPECT_EQ(v.exit_code, 0) << v.output;
-  EXPECT_EQ(v.output, "2500 cycles replayed, identical\n");
-  EXPECT_EQ(block(replay::BlockType::kSnapshot, 0).first, 1000u);
-  EXPECT_EQ(block(replay::BlockType::kSnapshot, 1).first, 2000u);
+  EXPECT_EQ(v.output, "3000 cycles replayed, identical\n");
+  EXPECT_EQ(block(replay::BlockType::kSnapshot, 0).first, 999u);
+  EXPECT_EQ(block(replay::BlockType::kSnapshot, 1).first, 1999u);
   EXPECT_EQ(block(replay::BlockType::kEnd).offset + block(replay::BlockType::kEnd).size + replay::kFooterBytes,
             good().size());
 }
@@ -194,7 +196,7 @@ TEST_F(DamagedLog, AFlippedByteInACyclesBlockNamesTheCyclesLost) {
   const std::string log = write("flip_cycles", flip(b.offset + b.size / 2));
   expectRejected(log, "damaged at byte " + std::to_string(b.offset) +
                           " (checksum mismatch in a cycles block); read up to cycle 1399, the last good one; cycles "
-                          "1400..2499 (1100 of 2500) are unreadable");
+                          "1400..2999 (1600 of 3000) are unreadable");
   const CommandResult v = run("replay " + log + " --verify");
   EXPECT_NE(v.output.find("1400 cycles replayed, identical up to the damage: NOT VERIFIED, only cycles 0..1399"),
             std::string::npos)
@@ -203,7 +205,7 @@ TEST_F(DamagedLog, AFlippedByteInACyclesBlockNamesTheCyclesLost) {
   const Block& b0 = block(replay::BlockType::kCycles, 0);
   expectRejected(write("flip_first_cycles_header", flip(b0.offset + 12)),
                  "damaged at byte " + std::to_string(b0.offset) +
-                     " (checksum mismatch in a cycles block); no cycle is readable; all 2500 of the log's cycles are "
+                     " (checksum mismatch in a cycles block); no cycle is readable; all 3000 of the log's cycles are "
                      "unreadable");
 }
 
@@ -223,11 +225,11 @@ TEST_F(DamagedLog, DamageBesideTheCyclesIsStillDamage) {
   const Block& index = block(replay::BlockType::kIndex);
   expectRejected(write("flip_index", flip(index.offset + replay::kBlockHeaderBytes + 40)),
                  "damaged at byte " + std::to_string(index.offset) +
-                     " (checksum mismatch in an index block); no cycle lost: every one of the log's 2500 cycles was read");
+                     " (checksum mismatch in an index block); no cycle lost: every one of the log's 3000 cycles was read");
   const Block& end = block(replay::BlockType::kEnd);
   expectRejected(write("flip_end", flip(end.offset + replay::kBlockHeaderBytes + 2)),
                  "damaged at byte " + std::to_string(end.offset) +
-                     " (checksum mismatch in an end block); no cycle lost: every one of the log's 2500 cycles was read");
+                     " (checksum mismatch in an end block); no cycle lost: every one of the log's 3000 cycles was read");
   expectRejected(write("flip_footer", flip(good().size() - 3)),
                  "damaged at byte " + std::to_string(good().size() - replay::kFooterBytes) + " (a damaged footer)");
   expectRejected(write("flip_footer_offset", flip(good().size() - replay::kFooterBytes + 1)),
@@ -236,7 +238,7 @@ TEST_F(DamagedLog, DamageBesideTheCyclesIsStillDamage) {
   expectRejected(write("appended", good() + "garbage"),
                  "damaged at byte " + std::to_string(good().size()) + " (7 bytes after the footer (appended data))");
   const CommandResult v = run("replay " + write("appended", good() + "garbage") + " --verify");
-  EXPECT_NE(v.output.find("2500 cycles replayed, identical: every cycle was compared, but the log is damaged at byte " +
+  EXPECT_NE(v.output.find("3000 cycles replayed, identical: every cycle was compared, but the log is damaged at byte " +
                           std::to_string(good().size())),
             std::string::npos)
       << v.output;
@@ -250,29 +252,29 @@ TEST_F(DamagedLog, ADamagedSnapshotDoesNotStopVerifyButIsReported) {
   const std::string log = write("flip_snapshot", flip(s.offset + s.size / 2));
   const std::string message = "damaged at byte " + std::to_string(s.offset) +
                               " (checksum mismatch in a snapshot block); no cycle lost (verify, diff and export do not "
-                              "need snapshots); the snapshot after cycle 2000 is unusable";
+                              "need snapshots); the snapshot after cycle 1999 is unusable";
   expectRejected(log, message);
   const CommandResult v = run("replay " + log + " --verify");
-  EXPECT_NE(v.output.find("2500 cycles replayed, identical: every cycle was compared, but the log is damaged"),
+  EXPECT_NE(v.output.find("3000 cycles replayed, identical: every cycle was compared, but the log is damaged"),
             std::string::npos)
       << v.output;
   const CommandResult a = run("replay " + log + " --verify --allow-damaged");
   EXPECT_EQ(a.exit_code, 0) << a.output;
-  EXPECT_NE(a.output.find("2500 cycles replayed, identical: every cycle was compared, but the log is damaged at byte " +
+  EXPECT_NE(a.output.find("3000 cycles replayed, identical: every cycle was compared, but the log is damaged at byte " +
                           std::to_string(s.offset) + " (checksum mismatch in a snapshot block); accepted by "
                           "--allow-damaged"),
             std::string::npos)
       << a.output;
   // The debugger's goto into the damaged snapshot's range falls back to the one before it.
   const CommandResult g = run("replay " + log + " --exec 'goto 2300;print tick'");
-  EXPECT_NE(g.output.find("reached cycle 2300 from the snapshot after cycle 1000 (passed over: " + log +
+  EXPECT_NE(g.output.find("reached cycle 2300 from the snapshot after cycle 999 (passed over: " + log +
                           ": damaged at byte " + std::to_string(s.offset) + " (checksum mismatch"),
             std::string::npos)
       << g.output;
   EXPECT_NE(g.output.find("in.tick = 2300"), std::string::npos) << g.output;
   // And a goto before it still uses the good one.
   const CommandResult g1 = run("replay " + log + " --exec 'goto 1500'");
-  EXPECT_NE(g1.output.find("reached cycle 1500 from the snapshot after cycle 1000\n"), std::string::npos) << g1.output;
+  EXPECT_NE(g1.output.find("reached cycle 1500 from the snapshot after cycle 999\n"), std::string::npos) << g1.output;
 }
 
 TEST_F(DamagedLog, AllowDamagedVerifiesOnlyTheReadablePrefixAndSaysSo) {
@@ -302,6 +304,39 @@ TEST_F(DamagedLog, AllowDamagedVerifiesOnlyTheReadablePrefixAndSaysSo) {
       << e.output;
   const std::string text = readFile(csv);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 701) << "a header row and 700 cycles";
+}
+
+// The reader itself, over many flipped bytes (every block's first bytes, and positions spread over the
+// whole log): never whole, and what it still returns is the good log's own.
+TEST_F(DamagedLog, TheReaderNeverReportsAFlippedByteAsWhole) {
+  const std::vector<std::uint8_t> bytes(good().begin(), good().end());
+  const replay::RunLogReader truth(bytes, "good.lmlog");
+  ASSERT_TRUE(truth.completeness().whole()) << truth.damage();
+  std::vector<std::size_t> positions;
+  for (const Block& b : *blocks_)
+    for (std::size_t k = 0; k < replay::kBlockHeaderBytes + 2; ++k) positions.push_back(b.offset + k);
+  for (std::size_t k = 0; k < replay::kFooterBytes; ++k) positions.push_back(bytes.size() - 1 - k);
+  for (std::size_t p = 0; p < bytes.size(); p += bytes.size() / 401) positions.push_back(p);
+  for (const std::size_t p : positions) {
+    std::vector<std::uint8_t> b = bytes;
+    b[p] ^= 0x20;
+    try {
+      const replay::RunLogReader r(b, "flipped.lmlog");
+      ASSERT_FALSE(r.completeness().whole()) << "byte " << p;
+      ASSERT_FALSE(r.damage().empty()) << "byte " << p;
+      ASSERT_LE(r.completeness().firstBadByte(), p) << "the damage starts at or before the flipped byte";
+      if (r.empty()) continue;
+      ASSERT_EQ(r.firstCycle(), truth.firstCycle());
+      ASSERT_LE(r.lastCycle(), truth.lastCycle());
+      for (std::uint64_t c = r.firstCycle(); c <= r.lastCycle(); c += 37)
+        ASSERT_EQ(r.outputHash(c), truth.outputHash(c)) << "byte " << p << ", cycle " << c;
+      ASSERT_EQ(r.outputHash(r.lastCycle()), truth.outputHash(r.lastCycle()));
+    } catch (const locoman::Error& e) {
+      // Only a damaged header stops the reader (exit 1), naming byte 0.
+      ASSERT_LT(p, block(replay::BlockType::kHeader).size) << e.what();
+      ASSERT_NE(std::string(e.what()).find("damaged at byte 0"), std::string::npos) << e.what();
+    }
+  }
 }
 
 /// The good log with the output hash of the first hash-only cycle in the 4th cycles block changed (and
@@ -363,8 +398,10 @@ TEST_F(DamagedLog, DiffNamesTheConfigTheKeyAndBothValues) {
   const std::string cfg = (*dir_ / "stand_b.yaml").string();
   std::ofstream(cfg) << stand;
   const std::string a = (*dir_ / "cfg_a").string(), b = (*dir_ / "cfg_b").string();
-  ASSERT_EQ(run("stand --seconds 0.5 --out " + a).exit_code, 0);
-  ASSERT_EQ(run("stand --seconds 0.5 --stand-config " + cfg + " --out " + b).exit_code, 0);
+  // Runs too short to hold (exit 1) still write their logs.
+  run("stand --seconds 0.5 --out " + a);
+  run("stand --seconds 0.5 --stand-config " + cfg + " --out " + b);
+  ASSERT_TRUE(fs::exists(a + "/run.lmlog") && fs::exists(b + "/run.lmlog"));
   const CommandResult d = run("diff " + a + "/run.lmlog " + b + "/run.lmlog");
   EXPECT_EQ(d.exit_code, 1) << d.output;
   EXPECT_NE(d.output.find("header: config 'stand' differs (config/controller/stand.yaml vs " + cfg +

@@ -88,7 +88,7 @@ LogHeader testHeader() {
   h.build_id = "test";
   h.command_line = "replay_test";
   h.controller = "counter";
-  h.files.push_back(LogConfigFile{"cfg", "inline.yaml", "a: 1\n"});
+  h.files.push_back(LogConfigFile{"cfg", "inline.yaml", "a: 1\n", {}});
   h.setParam("gait", "trot");
   return h;
 }
