@@ -45,6 +45,10 @@ int exportCommand(int argc, char** argv) {
               << (log.empty() ? ")\n" : "; --allow-damaged exports them)\n");
     return kExitRunFailed;
   }
+  if (log.empty()) {
+    std::cerr << "locoman export: nothing exported: the log holds no cycle\n";
+    return kExitRunFailed;
+  }
   replay::ReplaySession session(log, controllerRegistry());
   const std::string file = csv ? args.get("csv") : args.get("candump");
   std::ofstream out(file);

@@ -31,6 +31,7 @@
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/log_format.hpp"
 #include "locoman/replay/run_log_reader.hpp"
+#include "locoman/replay/run_log_writer.hpp"
 
 namespace locoman {
 namespace {
@@ -304,6 +305,28 @@ TEST_F(DamagedLog, AllowDamagedVerifiesOnlyTheReadablePrefixAndSaysSo) {
       << e.output;
   const std::string text = readFile(csv);
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 701) << "a header row and 700 cycles";
+}
+
+// A whole log that holds no cycle (closed at once): nothing was verified or exported, exit 1.
+TEST_F(DamagedLog, AWholeLogWithNoCycleVerifiesNothing) {
+  const replay::RunLogReader good_log(goodPath());
+  const std::string path = (*dir_ / "closed_empty.lmlog").string();
+  {
+    replay::RunLogWriter w(path, good_log.header());
+    ASSERT_TRUE(w.close(replay::EndReason::kCompleted)) << w.error();
+  }
+  const replay::RunLogReader empty(path);
+  ASSERT_TRUE(empty.completeness().whole()) << empty.damage();
+  const CommandResult v = run("replay " + path + " --verify");
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_EQ(v.output, "0 cycles replayed: the log holds no cycle, nothing was verified\n");
+  const CommandResult e = run("export " + path + " --csv " + path + ".csv");
+  EXPECT_EQ(e.exit_code, 1) << e.output;
+  EXPECT_EQ(e.output, "locoman export: nothing exported: the log holds no cycle\n");
+  EXPECT_FALSE(fs::exists(path + ".csv"));
+  const CommandResult d = run("diff " + goodPath() + " " + path);
+  EXPECT_EQ(d.exit_code, 1) << d.output;
+  EXPECT_NE(d.output.find("B has no cycles"), std::string::npos) << d.output;
 }
 
 // The reader itself, over many flipped bytes (every block's first bytes, and positions spread over the
