@@ -67,7 +67,8 @@ enum class LogOpen : std::uint8_t {
 
 class RunLogReader {
  public:
-  /// Throws Error if the file cannot be read or has no valid header block.
+  /// Throws Error if the file cannot be read or is no run log of this format; RunFailure (an Error)
+  /// if it is one whose header block is damaged or cut (an empty file is one cut before its header).
   explicit RunLogReader(const std::string& path, LogOpen open = LogOpen::kVerifyAll);
   /// The same over bytes already in memory (fuzzing, tests); `source_name`
   /// stands in for the path in messages.
