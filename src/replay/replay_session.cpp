@@ -151,6 +151,9 @@ std::string numberText(double v) {
   return buf;
 }
 
+/// Stands for a list element that is text (not a number): such elements are not compared.
+constexpr const char* kUncomparedText = "(text in a list)";
+
 /// Every value of a YAML tree by its key path ("gains.kp", "phases[2].name"), in file order.
 void flattenConfig(const ConfigNode& n, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& out) {
   if (n.isMap()) {
@@ -184,8 +187,8 @@ void flattenConfig(const ConfigNode& n, const std::string& prefix, std::vector<s
       }
       try {
         out.emplace_back(p, numberText(items[i].asDouble(-DBL_MAX, DBL_MAX)));
-      } catch (const Error&) {
-        out.emplace_back(p, "(a list element that is not a number)");
+      } catch (const Error&) {  // ConfigNode gives a list element's text only as a number
+        out.emplace_back(p, kUncomparedText);
       }
     }
   }
@@ -214,7 +217,10 @@ void configDifferences(const LogConfigFile& a, const LogConfigFile& b, std::vect
   for (const auto& [key, value] : vb)
     if (!in_a.count(key)) keys.push_back("key '" + key + "': A (absent), B " + value);
   if (keys.empty()) {
-    out.push_back(head + " in its text only (comments or layout): every key has the same value");
+    bool uncompared = false;
+    for (const auto& kv : va) uncompared = uncompared || kv.second == kUncomparedText;
+    out.push_back(head + (uncompared ? ": no number or key differs; texts inside lists are not compared one by one"
+                                     : " in its text only (comments or layout): every key has the same value"));
     return;
   }
   constexpr std::size_t kMaxKeys = 20;
