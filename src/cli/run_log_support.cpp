@@ -1,6 +1,7 @@
 #include "run_log_support.hpp"
 
 #include <utility>
+#include <iostream>
 
 #include "hil/arm_bench_replay.hpp"
 #include "locoman/arm/arm_driver.hpp"
@@ -52,6 +53,19 @@ std::string armFaultNames(std::uint32_t flags) {
                                   {kArmFaultBusOff, "bus_off"}})
     if (flags & bit) s += (s.empty() ? "" : "|") + std::string(name);
   return s.empty() ? "none" : s;
+}
+
+void printDamage(const std::string& prefix, const replay::RunLogReader& log) {
+  if (!log.damaged()) return;
+  std::string line;
+  for (const char c : log.damage() + "\n") {
+    if (c != '\n') {
+      line += c;
+      continue;
+    }
+    std::cerr << prefix << line << "\n";
+    line.clear();
+  }
 }
 
 std::string commandLine(const char* command, int argc, char** argv) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "locoman/replay/controller_registry.hpp"
+#include "locoman/replay/run_log_reader.hpp"
 
 namespace locoman::cli {
 
@@ -22,6 +23,9 @@ std::string stopSignalName();
 
 /// The arm driver's fault flags by name ("comm_lost|bus_off"; "none").
 std::string armFaultNames(std::uint32_t flags);
+
+/// Each line of a damaged log's damage() on stderr, after `prefix` (nothing for a whole log).
+void printDamage(const std::string& prefix, const replay::RunLogReader& log);
 
 /// "locoman <command> <args...>" for the log header (argv after the command).
 std::string commandLine(const char* command, int argc, char** argv);
