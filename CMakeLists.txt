@@ -75,17 +75,13 @@ add_library(locoman_alglib INTERFACE)
 target_include_directories(locoman_alglib SYSTEM INTERFACE ${ALGLIB_INCLUDE_DIR})
 target_link_libraries(locoman_alglib INTERFACE ${ALGLIB_LIB})
 
-# Precompiled headers: Eigen/Dense (core/types.hpp brings it into almost every
-# translation unit) and the standard headers most files include take about
-# 1.8 s of gcc's front end per file; parsed once per target instead.
-# Test programs share one (gtest besides), from the first of them.
-set(LOCOMAN_PCH <Eigen/Dense> <array> <cstdint> <memory> <string> <vector>)
-function(locoman_pch target)
-  if(NOT LOCOMAN_NO_PCH)
-    target_precompile_headers(${target} PRIVATE ${LOCOMAN_PCH})
-  endif()
-endfunction()
-option(LOCOMAN_NO_PCH "Build without precompiled headers" OFF)
+# Precompiled headers for the test programs: gtest, Eigen/Dense (core/types.hpp
+# brings it into almost every file) and the standard headers most files
+# include take about 1.5-3 s of gcc's front end per file; the test programs
+# share one, made by the first of them. (For a library of a few files a header
+# of its own costs about as much as it saves: 5.5 s to make, 0.6-0.9 s saved a file.)
+option(LOCOMAN_NO_PCH "Build the tests without precompiled headers" OFF)
+set(LOCOMAN_TEST_PCH <gtest/gtest.h> <Eigen/Dense> <array> <cstdint> <memory> <string> <vector>)
 
 # --- Core modules: one static library per folder under src/, in layer order.
 # A module may only depend on modules listed before it (lower layers).
@@ -94,10 +90,6 @@ function(locoman_module name)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
   if(srcs)
     add_library(locoman_${name} STATIC ${srcs})
-    list(LENGTH srcs n_srcs)
-    if(n_srcs GREATER 1)
-      locoman_pch(locoman_${name})
-    endif()
     target_include_directories(locoman_${name} PUBLIC ${CMAKE_SOURCE_DIR}/include)
     target_link_libraries(locoman_${name} PUBLIC ${M_DEPS} ${M_EXTERNAL} PkgConfig::EIGEN)
   else()
@@ -137,7 +129,6 @@ target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locom
 file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
 if(sim_srcs)
   add_library(locoman_sim STATIC ${sim_srcs})
-  locoman_pch(locoman_sim)
   target_include_directories(locoman_sim PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(locoman_sim PUBLIC locoman_all PkgConfig::ODE)
 else()
@@ -150,7 +141,6 @@ endif()
 file(GLOB hil_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/hil/*.cpp)
 if(hil_srcs)
   add_library(locoman_hil STATIC ${hil_srcs})
-  locoman_pch(locoman_hil)
   target_link_libraries(locoman_hil PUBLIC locoman_sim)
 else()
   add_library(locoman_hil INTERFACE)
@@ -168,7 +158,6 @@ target_link_libraries(uml_xstate_shim PRIVATE ${CMAKE_DL_LIBS})
 # --- The command-line program.
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(locoman ${cli_srcs})
-locoman_pch(locoman)
 target_link_libraries(locoman PRIVATE locoman_hil)
 # The viewer page (src/cli/viewer/) is embedded into the program at build time.
 set(viewer_dir ${CMAKE_SOURCE_DIR}/src/cli/viewer)
@@ -223,7 +212,7 @@ foreach(t ${test_srcs})
   if(NOT LOCOMAN_NO_PCH)
     if(NOT test_pch_from)
       set(test_pch_from ${tname})
-      target_precompile_headers(${tname} PRIVATE <gtest/gtest.h> ${LOCOMAN_PCH})
+      target_precompile_headers(${tname} PRIVATE ${LOCOMAN_TEST_PCH})
     else()
       target_precompile_headers(${tname} REUSE_FROM ${test_pch_from})
     endif()
