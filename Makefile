@@ -70,8 +70,9 @@ help:
 deps: PACKAGES = $(RUN_PACKAGES) $(TEST_PACKAGES)
 deps-run: PACKAGES = $(RUN_PACKAGES)
 deps deps-run:
-	@missing=""; for p in $(PACKAGES); do \
-	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	@installed=" $$(dpkg-query -W -f='$${db:Status-Abbrev} $${Package}\n' $(PACKAGES) 2>/dev/null \
+	  | awk '$$1 == "ii" { printf "%s ", $$2 }') "; missing=""; for p in $(PACKAGES); do \
+	  case "$$installed" in *" $$p "*) ;; *) missing="$$missing $$p";; esac; \
 	done; \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = "0" ]; then \
