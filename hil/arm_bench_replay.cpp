@@ -15,7 +15,8 @@ ArmBenchSetup armBenchSetupFromHeader(const replay::LogHeader& h) {
   // The motor's silent period after set-zero is a lower bound for the driver's wait.
   s.driver.zero_silent_ticks = std::max(s.driver.zero_silent_ticks, s.motor.firmware.zero_silent_ms);
   const replay::LogConfigFile& t = h.file("trajectory");
-  s.trajectory = loadArmTrajectoryFromString(t.text, t.path, s.motor.actuator.p_min_rad, s.motor.actuator.p_max_rad);
+  // Against the motor model's limits (position, velocity, kp / kd ranges), before any bus is opened.
+  s.trajectory = loadArmTrajectoryFromString(t.text, t.path, s.motor.actuator);
   return s;
 }
 

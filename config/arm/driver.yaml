@@ -5,8 +5,8 @@ zero_silent_ticks: 1000       # wait after set-zero (the AK firmware is silent a
 hold:                         # ArmCommand::hold: position hold where hold began
   kp_nm_per_rad: 40.0
   kd_nms_per_rad: 2.0
-fault:
-  # Sent every tick while in fault: no stiffness, only damping, so a loaded
-  # arm sinks instead of falling freely (8 kg at 0.35 m horizontal is 27 N m:
-  # at kd = 5, the top of the AK range, it sinks at most 5.5 rad/s).
+# Disabling sends the zero command, then exit motor mode (FD); while the FD gets
+exit_attempts: 3              # no reply, the pair goes out again: this many times in all
+fault:  # sent every tick in fault: damping only, a loaded arm sinks instead of falling freely
+  # (8 kg at 0.35 m horizontal is 27 N m: at kd = 5, the top of the AK range, it sinks at most 5.5 rad/s)
   damping_kd_nms_per_rad: 5.0

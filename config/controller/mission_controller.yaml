@@ -49,7 +49,7 @@ carry:
   foothold_shift_max_m: 0.2
 safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
-  abort_arm_disable_s: 0.5  # operator abort (Ctrl-C): damped arm hold this long, then the motor is disabled
+  abort_arm_disable_s: 0.5  # after any mission end (success, failure, Ctrl-C): arm hold this long, then the motor is disabled
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
   # Static balance: the CoM of robot + held object (8 kg at the gripper moves it

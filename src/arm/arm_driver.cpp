@@ -26,6 +26,7 @@ ArmDriverConfig parseDriver(const ConfigNode& root) {
   c.hold_kp_nm_per_rad = hold.getDouble("kp_nm_per_rad", 0.0, 5000.0);
   c.hold_kd_nms_per_rad = hold.getDouble("kd_nms_per_rad", 0.0, 500.0);
   c.fault_damping_kd_nms_per_rad = root.child("fault").getDouble("damping_kd_nms_per_rad", 0.0, 500.0);
+  c.exit_attempts = root.getInt("exit_attempts", 1, 20, c.exit_attempts);
   root.finish();
   return c;
 }
@@ -55,6 +56,7 @@ ArmDriver::ArmDriver(const ActuatorConfig& actuator, const ArmDriverConfig& conf
   mit::validateActuator(actuator_);
   if (config_.comm_timeout_ticks < 1) throw Error("arm driver: comm_timeout_ticks must be >= 1");
   if (config_.zero_silent_ticks < 0) throw Error("arm driver: zero_silent_ticks must be >= 0");
+  if (config_.exit_attempts < 1) throw Error("arm driver: exit_attempts must be >= 1");
   if (!(config_.hold_kp_nm_per_rad >= 0.0) || !(config_.hold_kd_nms_per_rad >= 0.0) ||
       !(config_.fault_damping_kd_nms_per_rad >= 0.0))
     throw Error("arm driver: gains must be >= 0");
@@ -66,6 +68,10 @@ ArmDriver::ArmDriver(const ActuatorConfig& actuator, const ArmDriverConfig& conf
 void ArmDriver::enter(ArmState s) {
   state_ = s;
   phase_ticks_ = 0;
+  if (s == ArmState::kDisabling) {  // a new disable sequence (its retries stay in the state)
+    exit_frames_ = 0;
+    exit_acknowledged_ = false;
+  }
 }
 
 std::uint32_t ArmDriver::latch(std::uint32_t bit) {
@@ -239,13 +245,23 @@ std::uint32_t ArmDriver::step(std::uint64_t tick, const ArmFrameList& rx, const 
       }
 
       case ArmState::kDisabling:
+        // Best effort, in ticks: zero command, FD; the tick after, the reply to
+        // FD acknowledges the exit. Without one (a motor that went quiet, a
+        // frame the bus dropped) the sequence goes out again, up to
+        // exit_attempts times, so the motor's last frames are always these two.
         if (phase_ticks_ == kSlotZeroCommand) {
           sendZeroCommand(tx);
         } else if (phase_ticks_ == kSlotSpecial) {
           sendSpecial(mit::SpecialFrame::kExitMotorMode, true, tx);
+          ++exit_frames_;
+          if (in_motor_mode_) events |= kEventArmDisabled;
           in_motor_mode_ = false;
-          events |= kEventArmDisabled;
+        } else if (!got_reply && exit_frames_ < config_.exit_attempts) {
+          phase_ticks_ = kSlotZeroCommand;  // no answer to FD: the whole sequence again, this tick
+          again = true;
+          break;
         } else {
+          exit_acknowledged_ = got_reply;
           enter(ArmState::kDisabled);
           again = faults_ == 0 && cmd.enable;  // re-enable at once if asked
           break;
@@ -316,6 +332,8 @@ void ArmDriver::visitState(FieldVisitor& v) {
   v.field({"prev_clear"}, prev_clear_);
   v.field({"prev_hold"}, prev_hold_);
   v.field({"zero_pending"}, zero_pending_);
+  field(v, {"exit_frames"}, exit_frames_);
+  v.field({"exit_acknowledged"}, exit_acknowledged_);
   v.field({"hold_q_rad"}, hold_q_rad_);
   visitStruct(v, "joint", joint_);
   visitStruct(v, "diag", diag_);

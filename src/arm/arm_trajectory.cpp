@@ -1,15 +1,38 @@
 #include "locoman/arm/arm_trajectory.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
 #include "locoman/config/config_node.hpp"
 
 namespace locoman {
 namespace {
 
-ArmTrajectory parse(const ConfigNode& root, double q_min, double q_max) {
+/// Peak speed of a minimum-jerk segment, midway: ds/dtau = 30 tau^2 (1 - tau)^2 is 1.875 at tau = 1/2.
+constexpr double kMinJerkPeakSpeedFactor = 1.875;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+/// `motor`: null for the loader's own bounds only.
+ArmTrajectory parse(const ConfigNode& root, double q_min, double q_max, const ActuatorConfig* motor) {
   ArmTrajectory t;
   const ConfigNode gains = root.child("gains");
+  const std::string range_of = motor ? " of the motor model " + motor->model + " (its MIT protocol range)" : "";
   t.kp_nm_per_rad = gains.getDouble("kp_nm_per_rad", 0.0, 5000.0);
   t.kd_nms_per_rad = gains.getDouble("kd_nms_per_rad", 0.0, 500.0);
+  if (motor) {
+    const auto within = [&](const char* key, double v, double lo, double hi, const char* name) {
+      if (!(v >= lo && v <= hi))
+        gains.fail(key, num(v) + " is outside the " + name + " range [" + num(lo) + ", " + num(hi) + "]" + range_of);
+    };
+    within("kp_nm_per_rad", t.kp_nm_per_rad, motor->kp_min, motor->kp_max, "kp");
+    within("kd_nms_per_rad", t.kd_nms_per_rad, motor->kd_min, motor->kd_max, "kd");
+  }
   t.settle_s = root.getDouble("settle_s", 0.0, 60.0);
   t.hold_s = root.getDouble("hold_s", 0.0, 60.0);
   t.zero_first = root.getBool("zero_first");
@@ -25,6 +48,16 @@ ArmTrajectory parse(const ConfigNode& root, double q_min, double q_max) {
       root.fail("waypoints", "the first waypoint must be at time 0 (line " + std::to_string(w.line()) + ")");
     if (!t.points.empty() && !(p.time_s > t.points.back().time_s))
       root.fail("waypoints", "times must increase strictly (line " + std::to_string(w.line()) + ")");
+    if (motor && !t.points.empty()) {
+      const ArmTrajectoryPoint& a = t.points.back();
+      const double peak = kMinJerkPeakSpeedFactor * std::abs(p.q_rad - a.q_rad) / (p.time_s - a.time_s);
+      const double v_max = std::min(std::abs(motor->v_min_radps), std::abs(motor->v_max_radps));
+      if (!(peak <= v_max))
+        root.fail("waypoints", "the segment to line " + std::to_string(w.line()) + " (" + num(p.q_rad - a.q_rad) +
+                                   " rad in " + num(p.time_s - a.time_s) + " s) needs " + num(peak) +
+                                   " rad/s, beyond the velocity range [" + num(motor->v_min_radps) + ", " +
+                                   num(motor->v_max_radps) + "] rad/s" + range_of + "; give it more time");
+    }
     t.points.push_back(p);
   }
   if (t.points.size() < 2) root.fail("waypoints", "needs at least two waypoints");
@@ -60,13 +93,22 @@ void ArmTrajectory::evaluate(double t_s, double& q_rad, double& qd_radps) const 
   qd_radps = (b.q_rad - a.q_rad) * ds / T;
 }
 
+ArmTrajectory loadArmTrajectory(const std::string& path, const ActuatorConfig& motor) {
+  return parse(ConfigNode::loadFile(path), motor.p_min_rad, motor.p_max_rad, &motor);
+}
+
+ArmTrajectory loadArmTrajectoryFromString(const std::string& text, const std::string& source_name,
+                                          const ActuatorConfig& motor) {
+  return parse(ConfigNode::loadString(text, source_name), motor.p_min_rad, motor.p_max_rad, &motor);
+}
+
 ArmTrajectory loadArmTrajectory(const std::string& path, double q_min_rad, double q_max_rad) {
-  return parse(ConfigNode::loadFile(path), q_min_rad, q_max_rad);
+  return parse(ConfigNode::loadFile(path), q_min_rad, q_max_rad, nullptr);
 }
 
 ArmTrajectory loadArmTrajectoryFromString(const std::string& text, const std::string& source_name, double q_min_rad,
                                           double q_max_rad) {
-  return parse(ConfigNode::loadString(text, source_name), q_min_rad, q_max_rad);
+  return parse(ConfigNode::loadString(text, source_name), q_min_rad, q_max_rad, nullptr);
 }
 
 }  // namespace locoman

@@ -156,6 +156,11 @@ int armCommand(int argc, char** argv) {
     << "  \"failure\": \"" << controller.failure() << "\",\n"
     << "  \"final_phase\": \"" << hil::to_string(controller.phase()) << "\",\n"
     << "  \"final_state\": \"" << to_string(controller.driver().state()) << "\",\n"
+    // The disable sequence that ended the run (zero command, exit motor mode; repeated while unanswered).
+    << "  \"exit_frames\": " << controller.driver().exitFrames() << ",\n"
+    << "  \"exit_acknowledged\": "
+    << (controller.driver().exitFrames() == 0 ? "null" : controller.driver().exitAcknowledged() ? "true" : "false")
+    << ",\n"
     << "  \"ticks\": " << ls.ticks << ",\n"
     << "  \"overruns\": " << ls.overruns << ",\n"
     << "  \"wall_time_s\": " << wall_s << ",\n"
@@ -191,11 +196,14 @@ int armCommand(int argc, char** argv) {
   out.write("summary.json", j.str());
   out.commit();
   std::printf("arm: %s (%s), %llu ticks, tracking RMS %.5f rad max %.5f rad, replies %u received %u missed, "
-              "latency p50 %.1f us p99 %.1f us, faults %s -> %s\n",
+              "latency p50 %.1f us p99 %.1f us, faults %s, motor exit %s -> %s\n",
               ok ? "ok" : "FAILED", ok ? "completed" : controller.failure(),
               static_cast<unsigned long long>(ls.ticks), m.rms(), m.max_abs_error_rad, d.replies_ok,
               d.replies_missed, percentileUs(bs.latency_ns, 0.5), percentileUs(bs.latency_ns, 0.99),
-              faultNames(d.fault_flags).c_str(), path.c_str());
+              faultNames(d.fault_flags).c_str(),
+              controller.driver().exitFrames() == 0 ? "not sent"
+              : controller.driver().exitAcknowledged() ? "acknowledged" : "NOT acknowledged",
+              path.c_str());
   if (!ok) return kExitRunFailed;
   if (!log_ok) return kExitRunFailed;
   if (fail_missed >= 0 && d.replies_missed > static_cast<unsigned long>(fail_missed)) {

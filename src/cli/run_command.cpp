@@ -19,6 +19,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/core/tick.hpp"
 #include "locoman/mission/mission.hpp"
+#include "locoman/model/robot_model.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/replay/run_log_writer.hpp"
@@ -26,6 +27,7 @@
 #include "locoman/runtime/monotonic_clock.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
+#include "locoman/runtime/stand_controller.hpp"
 #include "run_log_support.hpp"
 #include "sim/scenario.hpp"
 #include "sim/view_recorder.hpp"
@@ -271,7 +273,20 @@ int runCommand(int argc, char** argv) {
       if (!overridesUnder(rest, key).empty())
         throw Error(std::string("--set ") + key + ".*: this file is not overridable from `run` (edit a copy and name it in the mission's configs:)");
     const LocomotionConfig loco = loadLocomotionConfig(files.locomotion, loco_o);
-    mission = loadMission(mission_path, rest, loco.tick_s);
+    // The stand file is named by the mission but not read by its run: it must load all the same.
+    loadStandConfig(files.stand);
+    MissionChecks checks;  // the mission against the configuration it runs with (mission.hpp)
+    checks.loco = &loco;
+    checks.loco_source = files.locomotion;
+    {
+      const RobotModel model(loadRobotConfig(files.robot, robot_o));
+      const RobotModel::HeightRange reach = model.standHeightRange(0.0);
+      checks.has_stand_reach = true;
+      checks.stand_min_height_m = reach.min_m;
+      checks.stand_max_height_m = reach.max_m;
+      checks.robot_source = files.robot;
+    }
+    mission = loadMission(mission_path, rest, checks);
     if (static_cast<int>(mission.world.boxes.size()) > kMaxObservedObjects)
       throw Error(mission_path + ": at most " + std::to_string(kMaxObservedObjects) + " boxes can be observed");
     const bool manipulates = !mission.world.boxes.empty() || mission.world.door.enabled;
@@ -411,7 +426,12 @@ int runCommand(int argc, char** argv) {
       ended = true;
       end_tick = ticks;
     }
-    if (ended && ticks >= end_tick + tail_ticks) break;
+    // The mission controller disables the arm motor after its final hold: the run waits for the
+    // driver's disable sequence (a few ticks more; bounded) so it never ends in motor mode.
+    const ArmDriver* arm = mc.armDriver();
+    const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
+    const auto arm_wait_ticks = tail_ticks + static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks) + 100;
+    if (ended && ticks >= end_tick + tail_ticks && (arm_off || ticks >= end_tick + arm_wait_ticks)) break;
     if (realtime) {
       next_ns += period_ns;
       if (t1 > next_ns) {
@@ -465,6 +485,11 @@ int runCommand(int argc, char** argv) {
   report.setMetric("mpc_failures", last.diag.mpc.failures);
   report.setMetric("arm_fault_flags", last.diag.arm.fault_flags);
   report.setMetric("arm_replies_missed", last.diag.arm.replies_missed);
+  if (const ArmDriver* arm = mc.armDriver()) {  // the last disable sequence (zero command, exit motor mode)
+    report.setJson("arm_exit_acknowledged",
+                   arm->exitFrames() == 0 ? "null" : (arm->exitAcknowledged() ? "true" : "false"));
+    report.setMetric("arm_exit_frames", arm->exitFrames());
+  }
   report.setMetric("tick_compute_p50_us", percentile(tick_ns, 0.5) * 1e-3);
   report.setMetric("tick_compute_p99_us", percentile(tick_ns, 0.99) * 1e-3);
   report.setMetric("tick_compute_max_us", tick_ns.empty() ? 0.0 : *std::max_element(tick_ns.begin(), tick_ns.end()) * 1e-3);

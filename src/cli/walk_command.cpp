@@ -89,20 +89,22 @@ int walkCommand(int argc, char** argv) {
   d.files.arm_driver = args.get("arm-driver");
   d.files.motor_dir = args.get("motor-dir");
   d.locomotion_file = args.get("locomotion");
+  if (!args.get("gait").empty()) d.walking_gait = gaitFromName(args.get("gait"));
   {
     LocomotionConfig loco = loadLocomotionConfig(d.locomotion_file);
-    // The controller clamps commands to these limits: reject instead of silently using less.
-    const std::string limits = " in " + d.locomotion_file;
-    args.getDouble("vx", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
-    args.getDouble("vy", -loco.start.max_speed_mps, loco.start.max_speed_mps, "start.max_speed_mps" + limits);
-    args.getDouble("yaw-rate", -loco.start.max_yaw_rate_radps, loco.start.max_yaw_rate_radps,
-                   "start.max_yaw_rate_radps" + limits);
+    // The one command range (locomotion_config.hpp; a mission's walk phase has the same): the controller
+    // would clamp beyond it, and the stand gait takes no velocity: reject instead of silently using less.
+    const GaitType gait = d.walking_gait ? *d.walking_gait : loco.walking_gait;
+    const char* const names[3] = {"vx", "vy", "yaw-rate"};
+    for (int i = 0; i < 3; ++i) {
+      const VelocityCommandLimit lim = velocityCommandLimit(loco, gait, i, d.locomotion_file);
+      args.getDouble(names[i], lim.max > 0.0 ? -lim.max : 0.0, lim.max, lim.why);
+    }
     d.locomotion = loco;
   }
   d.mpc_file = args.get("mpc");
   d.stand_file = args.get("stand-config");
   d.controller = sim::ScenarioController::kWalk;
-  if (!args.get("gait").empty()) d.walking_gait = gaitFromName(args.get("gait"));
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   d.start = start == "crouch" ? sim::ScenarioStart::kCrouch : sim::ScenarioStart::kNominalStance;
   d.command = command;

@@ -40,19 +40,52 @@ namespace {
 using Value = ConfigNode::Value;
 using Kind = ConfigNode::Value::Kind;
 
+/// A syntax error of the text: the line to report (1-based) and what is
+/// wrong; `parser_message` is the parser's own text (kept for overrides).
+struct YamlSyntaxError {
+  int line = 0;
+  std::string what;
+  std::string parser_message;
+};
+
 /// Builds the tree from yaml-cpp's event stream, the one pass over the text.
 /// On the way it rejects duplicate mapping keys (naming the first line),
 /// keys that are not scalars, nesting deeper than kMaxDepth (before the
-/// recursive parser goes there) and aliases. A file's first such problem
-/// throws at once; with `deferred` (an override's value, whose syntax error
-/// should be named first), the builder stops building and `deferredProblem()`
-/// holds it once the parser has read the whole text.
+/// recursive parser goes there) and aliases. A syntax error is named first:
+/// those problems are kept (the first one) and the builder stops building,
+/// and deferredProblem() holds it once the parser has read the whole text
+/// without a syntax error. Only the depth limit throws at once (it guards the
+/// parser's recursion). The parser accepts a quoted string that is never
+/// closed (it runs to the end of the text); the builder throws a
+/// YamlSyntaxError for it, and keeps the collections still open, so that a
+/// parser error about an unclosed '[' or '{' names the line that opened it.
 class TreeBuilder final : public YAML::EventHandler {
  public:
-  TreeBuilder(const std::string& file, Value& root, bool deferred = false)
-      : file_(file), root_(root), deferred_(deferred) {}
+  TreeBuilder(const std::string& file, const std::string& text, Value& root)
+      : file_(file), text_(text), root_(root) {
+    // yaml-cpp's marks count from after a UTF-8 byte order mark.
+    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) mark_base_ = 3;
+  }
 
   const std::string& deferredProblem() const { return problem_; }
+
+  /// The syntax error for a parser exception: an unclosed flow list or
+  /// mapping is reported at the line of its opening bracket.
+  YamlSyntaxError syntaxError(const YAML::Exception& e) const {
+    YamlSyntaxError s{e.mark.line + 1, e.msg, e.msg};
+    const bool seq = e.msg == YAML::ErrorMsg::END_OF_SEQ_FLOW;
+    const bool map = e.msg == YAML::ErrorMsg::END_OF_MAP_FLOW;
+    if (!seq && !map) return s;
+    const char open = seq ? '[' : '{';
+    for (auto it = open_.rbegin(); it != open_.rend(); ++it) {
+      if (it->is_sequence != seq || charAt(it->mark) != open) continue;
+      s.line = it->mark.line + 1;
+      s.what = std::string("unclosed '") + open + "' (no matching '" + (seq ? ']' : '}') +
+               "'; the parser stopped at line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")";
+      break;
+    }
+    return s;
+  }
 
   void OnDocumentStart(const YAML::Mark&) override {}
   void OnDocumentEnd() override {}
@@ -65,24 +98,79 @@ class TreeBuilder final : public YAML::EventHandler {
     if (problem_.empty()) refuse(at(mark) + ": YAML aliases (*name) are not supported");
   }
   void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t, const std::string& v) override {
+    checkQuoteClosed(mark);
     if (problem_.empty()) scalar(mark, &v, tag);
   }
   void OnSequenceStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t,
                        YAML::EmitterStyle::value style) override {
+    push(mark, true);
     if (problem_.empty()) open(mark, Kind::kSequence, style, tag);
   }
   void OnSequenceEnd() override {
+    open_.pop_back();
     if (problem_.empty()) frames_.pop_back();
   }
   void OnMapStart(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t,
                   YAML::EmitterStyle::value style) override {
+    push(mark, false);
     if (problem_.empty()) open(mark, Kind::kMap, style, tag);
   }
   void OnMapEnd() override {
+    open_.pop_back();
     if (problem_.empty()) frames_.pop_back();
   }
 
  private:
+  struct Open {
+    YAML::Mark mark;
+    bool is_sequence = false;
+  };
+
+  // The character a mark points at ('\0' past the end).
+  char charAt(const YAML::Mark& mark) const {
+    const std::size_t i = mark_base_ + static_cast<std::size_t>(mark.pos < 0 ? 0 : mark.pos);
+    return i < text_.size() ? text_[i] : '\0';
+  }
+
+  // A list or mapping opens: kept (even after a problem) for syntax messages;
+  // the depth limit applies here, before the parser recurses further.
+  void push(const YAML::Mark& mark, bool is_sequence) {
+    if (open_.size() >= ConfigNode::kMaxDepth) {
+      if (!problem_.empty()) throw Error(problem_);  // the first problem, as it would have been reported
+      throw Error(at(mark) + ": key '" + nextPath() + "': nested deeper than " +
+                  std::to_string(ConfigNode::kMaxDepth) + " levels");
+    }
+    open_.push_back({mark, is_sequence});
+  }
+
+  // A quoted scalar that is never closed: the parser takes the rest of the
+  // text as its content; that is a syntax error at the line it opens.
+  void checkQuoteClosed(const YAML::Mark& mark) const {
+    std::size_t i = mark_base_ + static_cast<std::size_t>(mark.pos < 0 ? 0 : mark.pos);
+    // Skip node properties (a tag `!x`, an anchor `&a`) before the scalar itself.
+    while (i < text_.size() && (text_[i] == '!' || text_[i] == '&')) {
+      while (i < text_.size() && text_[i] != ' ' && text_[i] != '\t' && text_[i] != '\n') ++i;
+      while (i < text_.size() && (text_[i] == ' ' || text_[i] == '\t')) ++i;
+    }
+    if (i >= text_.size() || (text_[i] != '"' && text_[i] != '\'')) return;
+    const char quote = text_[i];
+    for (std::size_t k = i + 1; k < text_.size(); ++k) {
+      if (quote == '"' && text_[k] == '\\') {
+        ++k;  // an escape: the next character is content
+      } else if (text_[k] == quote) {
+        if (quote == '\'' && k + 1 < text_.size() && text_[k + 1] == '\'') {
+          ++k;  // '' is a quote inside a single-quoted string
+          continue;
+        }
+        return;
+      }
+    }
+    const std::string q(1, quote);
+    const std::string what = "unclosed " + std::string(quote == '"' ? "double" : "single") + " quote (the " + q +
+                             " opened on this line is never closed: the string would run to the end of the text)";
+    throw YamlSyntaxError{mark.line + 1, what, what};
+  }
+
   struct Frame {
     Value* node = nullptr;
     bool expect_key = true;  // maps alternate key, value
@@ -134,11 +222,9 @@ class TreeBuilder final : public YAML::EventHandler {
     if (isTag(tag)) v.tag = tag;
   }
 
-  // A problem: thrown, or (deferred) kept, after which every event is ignored.
-  void refuse(std::string message) {
-    if (!deferred_) throw Error(message);
-    problem_ = std::move(message);
-  }
+  // A problem: kept (the first one), after which the tree is no longer built;
+  // parseTree throws it once the text has no syntax error.
+  void refuse(std::string message) { problem_ = std::move(message); }
 
   // Where the next node goes: the document's root, a list element or a key's value.
   Value& place(const YAML::Mark& mark) {
@@ -183,9 +269,6 @@ class TreeBuilder final : public YAML::EventHandler {
       return refuse(at(mark) + ": key '" + (parent.empty() ? "" : parent + ".") +
                   "?': a key must be a plain name, not a list or mapping");
     }
-    if (frames_.size() >= ConfigNode::kMaxDepth)
-      return refuse(at(mark) + ": key '" + nextPath() + "': nested deeper than " +
-                  std::to_string(ConfigNode::kMaxDepth) + " levels");
     Value& v = place(mark);
     keepTag(v, tag);
     v.kind = kind;
@@ -196,24 +279,37 @@ class TreeBuilder final : public YAML::EventHandler {
   }
 
   const std::string& file_;
+  const std::string& text_;
+  std::size_t mark_base_ = 0;
   Value& root_;
-  const bool deferred_;
   std::string problem_;  // the deferred problem
   std::vector<Frame> frames_;
+  std::vector<Open> open_;  // every list and mapping still open, outermost first
 };
 
 // Parses one YAML document into `root` (a Null root for text without one).
-// `where_name` names the text in messages; `deferred`: see TreeBuilder.
-void parseTree(const std::string& text, const std::string& where_name, Value& root, bool deferred = false) {
+// `where_name` names the text in messages. Throws YamlSyntaxError for a
+// syntax error, else Error for the first problem the builder found.
+void parseTree(const std::string& text, const std::string& where_name, Value& root) {
   std::istringstream in(text);
   YAML::Parser parser(in);
-  TreeBuilder builder(where_name, root, deferred);
-  if (parser.HandleNextDocument(builder)) {
-    if (!builder.deferredProblem().empty()) throw Error(builder.deferredProblem());
-    Value scratch;  // a second document is read (and checked) only to be refused
-    TreeBuilder second(where_name, scratch);
-    if (parser.HandleNextDocument(second))
-      throw Error(where_name + ": more than one YAML document ('---'); a configuration file holds one");
+  TreeBuilder builder(where_name, text, root);
+  try {
+    if (parser.HandleNextDocument(builder)) {
+      if (!builder.deferredProblem().empty()) throw Error(builder.deferredProblem());
+      Value scratch;  // a second document is read (and checked) only to be refused
+      TreeBuilder second(where_name, text, scratch);
+      bool more = false;
+      try {
+        more = parser.HandleNextDocument(second);
+      } catch (const YAML::Exception& e) {
+        throw second.syntaxError(e);
+      }
+      if (!second.deferredProblem().empty()) throw Error(second.deferredProblem());
+      if (more) throw Error(where_name + ": more than one YAML document ('---'); a configuration file holds one");
+    }
+  } catch (const YAML::Exception& e) {
+    throw builder.syntaxError(e);
   }
 }
 
@@ -223,8 +319,8 @@ void parseStrict(const std::string& text, const std::string& source_name, Value&
                 std::to_string(kMaxConfigFileBytes) + " bytes");
   try {
     parseTree(text, source_name, root);
-  } catch (const YAML::Exception& e) {
-    throw Error(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YamlSyntaxError& e) {
+    throw Error(source_name + ":" + std::to_string(e.line) + ": YAML syntax error: " + e.what);
   }
 }
 
@@ -525,7 +621,23 @@ ConfigOverride parseConfigOverride(const std::string& spec) {
 
 std::vector<ConfigOverride> parseConfigOverrides(const std::vector<std::string>& specs) {
   std::vector<ConfigOverride> out;
-  for (const auto& s : specs) out.push_back(parseConfigOverride(s));
+  for (const auto& s : specs) {
+    ConfigOverride o = parseConfigOverride(s);
+    // Two values for one path: the user meant one of them, and which one
+    // would win (the last) is invisible in the results. A list index is
+    // compared by value ("phases.02" is "phases.2").
+    const std::vector<std::string> parts = splitPath(o.path);
+    for (const auto& earlier : out) {
+      const std::vector<std::string> e = splitPath(earlier.path);
+      bool same = e.size() == parts.size();
+      for (std::size_t i = 0; same && i < e.size(); ++i)
+        same = e[i] == parts[i] || (isIndex(e[i]) && isIndex(parts[i]) && std::stoul(e[i]) == std::stoul(parts[i]));
+      if (same)
+        throw Error("--set " + o.path + " given twice ('" + earlier.text() + "' and '" + o.text() +
+                    "'): give each path once");
+    }
+    out.push_back(std::move(o));
+  }
   return out;
 }
 
@@ -600,9 +712,9 @@ ConfigNode ConfigNode::withOverrides(std::shared_ptr<State> state, const std::ve
     const std::string origin = state->file + " (" + o.text() + ")";
     Value value;
     try {
-      parseTree(o.value, origin, value, /*deferred=*/true);
-    } catch (const YAML::Exception& e) {
-      problems.push_back(origin + ": value is not valid YAML: " + e.msg);
+      parseTree(o.value, origin, value);
+    } catch (const YamlSyntaxError& e) {
+      problems.push_back(origin + ": value is not valid YAML: " + e.parser_message);
       continue;
     } catch (const Error& e) {
       problems.push_back(e.what());

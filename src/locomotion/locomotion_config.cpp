@@ -118,6 +118,14 @@ GaitType gaitFromName(const std::string& name) {
   throw Error("unknown gait '" + name + "' (expected one of: stand, trot, walk, pace)");
 }
 
+VelocityCommandLimit velocityCommandLimit(const LocomotionConfig& c, GaitType gait, int component,
+                                          const std::string& source) {
+  if (gait == GaitType::kStand)
+    return {0.0, "the stand gait never steps: a velocity command needs a walking gait (trot, walk, pace)"};
+  if (component == 2) return {c.start.max_yaw_rate_radps, "start.max_yaw_rate_radps in " + source};
+  return {c.start.max_speed_mps, "start.max_speed_mps in " + source};
+}
+
 LocomotionConfig loadLocomotionConfig(const std::string& path) { return parse(ConfigNode::loadFile(path)); }
 
 LocomotionConfig loadLocomotionConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {

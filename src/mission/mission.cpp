@@ -1,6 +1,7 @@
 #include "locoman/mission/mission.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <optional>
@@ -81,6 +82,7 @@ struct Reader {
   const ConfigNode& n;
   Problems& pr;
   bool required;
+  double tick_s = 0.0;  ///< durations must be 0 or at least this (0: no tick check)
 
   void number(const std::string& key, double min, double max, double& field) const {
     if (!required && !n.has(key)) return;
@@ -96,12 +98,30 @@ struct Reader {
       field = v;
     });
   }
+  /// A duration in seconds, at most `max`; > 0 unless `may_be_zero`. A
+  /// non-zero duration shorter than one tick is rejected: the phase counts
+  /// whole ticks, so it would silently become one tick (or none).
+  void duration(const std::string& key, double max, bool may_be_zero, double& field) const {
+    if (!required && !n.has(key)) return;
+    pr.check([&] {
+      const double v = n.getDouble(key, may_be_zero ? 0.0 : -kBig, may_be_zero ? max : kBig);
+      if (!may_be_zero && !(v > 0.0)) n.fail(key, "must be > 0, got " + num(v));
+      if (v > max) n.fail(key, "must be <= " + num(max) + ", got " + num(v));
+      checkAtLeastOneTick(n, key, v, tick_s);
+      field = v;
+    });
+  }
+  static void checkAtLeastOneTick(const ConfigNode& n, const std::string& key, double v, double tick_s) {
+    if (tick_s > 0.0 && v > 0.0 && v < tick_s * (1.0 - 1e-9))  // (the slack: decimal text of one tick)
+      n.fail(key, num(v) + " s is shorter than one tick (" + num(tick_s) +
+                      " s): durations are counted in whole ticks; give 0 or at least " + num(tick_s) + " s");
+  }
   void abortLimits(AbortLimits& a) const {
     if (!n.has("abort")) return;
     pr.check(
         [&] {
           const ConfigNode c = n.child("abort");
-          Reader r{c, pr, false};
+          Reader r{c, pr, false, tick_s};
           r.positive("min_base_height_m", 2.0, a.min_base_height_m);
           r.positive("max_abs_roll_rad", M_PI, a.max_abs_roll_rad);
           r.positive("max_abs_pitch_rad", M_PI, a.max_abs_pitch_rad);
@@ -112,14 +132,14 @@ struct Reader {
 
 /// The tunable keys of a kind (present in the defaults file, optional in a mission).
 void readTunables(const Reader& r, Phase& p) {
-  r.positive("timeout_s", kMaxTime_s, p.timeout_s);
+  r.duration("timeout_s", kMaxTime_s, false, p.timeout_s);
   r.abortLimits(p.abort);
   switch (p.kind) {
     case PhaseKind::kStand:
       r.positive("height_m", 1.0, p.stand.height_m);
       r.positive("height_tolerance_m", 0.5, p.stand.height_tolerance_m);
       r.positive("settle_speed_mps", kMaxSpeed_mps, p.stand.settle_speed_mps);
-      r.number("settle_time_s", 0.0, kMaxTime_s, p.stand.settle_time_s);
+      r.duration("settle_time_s", kMaxTime_s, true, p.stand.settle_time_s);
       break;
     case PhaseKind::kApproach:
       r.number("standoff_m", 0.0, 10.0, p.walk_to.standoff_m);
@@ -129,10 +149,10 @@ void readTunables(const Reader& r, Phase& p) {
       break;
     case PhaseKind::kGrasp:
       r.positive("reach_tolerance_m", 0.5, p.grasp.reach_tolerance_m);
-      r.number("close_time_s", 0.0, kMaxTime_s, p.grasp.close_time_s);
+      r.duration("close_time_s", kMaxTime_s, true, p.grasp.close_time_s);
       break;
     case PhaseKind::kLift:
-      r.positive("lift_time_s", kMaxTime_s, p.lift.lift_time_s);
+      r.duration("lift_time_s", kMaxTime_s, false, p.lift.lift_time_s);
       r.positive("height_tolerance_m", 0.5, p.lift.height_tolerance_m);
       r.positive("arm_angle_tolerance_rad", M_PI, p.lift.arm_angle_tolerance_rad);
       break;
@@ -143,28 +163,28 @@ void readTunables(const Reader& r, Phase& p) {
       break;
     case PhaseKind::kPlace:
       r.number("surface_height_m", 0.0, 2.0, p.place.surface_height_m);
-      r.positive("lower_time_s", kMaxTime_s, p.place.lower_time_s);
+      r.duration("lower_time_s", kMaxTime_s, false, p.place.lower_time_s);
       r.positive("height_tolerance_m", 0.5, p.place.height_tolerance_m);
       break;
     case PhaseKind::kRelease:
-      r.number("open_time_s", 0.0, kMaxTime_s, p.release.open_time_s);
+      r.duration("open_time_s", kMaxTime_s, true, p.release.open_time_s);
       break;
     case PhaseKind::kOpenDoor:
       r.positive("angle_tolerance_rad", 1.0, p.door.angle_tolerance_rad);
       r.positive("handle_tolerance_rad", 1.0, p.door.handle_tolerance_rad);
       r.positive("reach_tolerance_m", 0.5, p.door.reach_tolerance_m);
-      r.number("close_time_s", 0.0, kMaxTime_s, p.door.close_time_s);
+      r.duration("close_time_s", kMaxTime_s, true, p.door.close_time_s);
       r.number("lever_grasp_along_m", 0.0, 1.0, p.door.lever_grasp_along_m);
       r.number("lever_grasp_standoff_m", 0.0, 0.5, p.door.lever_grasp_standoff_m);
-      r.positive("turn_time_s", kMaxTime_s, p.door.turn_time_s);
+      r.duration("turn_time_s", kMaxTime_s, false, p.door.turn_time_s);
       r.positive("crack_angle_rad", 1.0, p.door.crack_angle_rad);
-      r.positive("crack_time_s", kMaxTime_s, p.door.crack_time_s);
-      r.number("release_time_s", 0.0, kMaxTime_s, p.door.release_time_s);
+      r.duration("crack_time_s", kMaxTime_s, false, p.door.crack_time_s);
+      r.duration("release_time_s", kMaxTime_s, true, p.door.release_time_s);
       r.positive("push_distance_from_hinge_m", 5.0, p.door.push_distance_from_hinge_m);
       r.positive("push_height_m", 5.0, p.door.push_height_m);
       r.number("push_standoff_m", 0.0, 0.5, p.door.push_standoff_m);
       r.number("push_depth_m", 0.0, 0.1, p.door.push_depth_m);
-      r.positive("push_time_s", kMaxTime_s, p.door.push_time_s);
+      r.duration("push_time_s", kMaxTime_s, false, p.door.push_time_s);
       break;
     case PhaseKind::kWalk:
     case PhaseKind::kWait:
@@ -172,12 +192,40 @@ void readTunables(const Reader& r, Phase& p) {
   }
 }
 
+/// The tick period and the checks against the configuration the mission runs with.
+struct RunLimits {
+  double tick_s = 0.0;
+  MissionChecks checks;
+};
+
+RunLimits limitsOf(const MissionChecks& c) {
+  if (!c.loco) throw Error("internal: MissionChecks without a locomotion configuration");
+  return RunLimits{c.loco->tick_s, c};
+}
+
+/// A stand height the robot's legs cannot reach (MissionChecks::has_stand_reach).
+/// Only a height that is otherwise valid (readTunables reports the rest).
+void checkStandReach(const ConfigNode& n, const std::string& key, const MissionChecks& c) {
+  if (!c.has_stand_reach || !n.has(key)) return;
+  double height_m = 0.0;
+  try {
+    height_m = n.getDouble(key, 0.0, 1.0);
+  } catch (const Error&) {
+    return;
+  }
+  if (height_m < c.stand_min_height_m - 1e-9 || height_m > c.stand_max_height_m + 1e-9)
+    n.fail(key, num(height_m) + " m is out of the legs' reach: the robot (" + c.robot_source + ") stands at " +
+                    num(c.stand_min_height_m) + " to " + num(c.stand_max_height_m) + " m");
+}
+
 struct Defaults {
   MissionSafety safety;
   Phase phase[kNumPhaseKinds];
 };
 
-Defaults loadDefaults(const std::string& path, const MissionFileReader& read, std::string& text) {
+Defaults loadDefaults(const std::string& path, const MissionFileReader& read, const RunLimits& limits,
+                      std::string& text) {
+  const double tick_s = limits.tick_s;
   Problems pr;
   Defaults d;
   text = read(path);
@@ -189,7 +237,7 @@ Defaults loadDefaults(const std::string& path, const MissionFileReader& read, st
   AbortLimits global;
   pr.check([&] {
     const ConfigNode a = root.child("abort");
-    Reader r{a, pr, true};
+    Reader r{a, pr, true, tick_s};
     r.positive("min_base_height_m", 2.0, global.min_base_height_m);
     r.positive("max_abs_roll_rad", M_PI, global.max_abs_roll_rad);
     r.positive("max_abs_pitch_rad", M_PI, global.max_abs_pitch_rad);
@@ -202,7 +250,8 @@ Defaults loadDefaults(const std::string& path, const MissionFileReader& read, st
       p.abort = global;
       pr.check([&] {
         const ConfigNode n = phases.child(kKindNames[k]);
-        readTunables(Reader{n, pr, true}, p);
+        readTunables(Reader{n, pr, true, tick_s}, p);
+        if (p.kind == PhaseKind::kStand) pr.check([&] { checkStandReach(n, "height_m", limits.checks); });
       });
     }
   });
@@ -245,7 +294,9 @@ void readPose(const ConfigNode& n, const std::string& key, Problems& pr, WalkToP
 }
 
 /// The keys that only a mission phase has (targets, objects, durations).
-void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bool world_ok, Problems& pr) {
+void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bool world_ok, const RunLimits& limits,
+                     Problems& pr) {
+  const double tick_s = limits.tick_s;
   auto exactlyOne = [&](const std::string& a, const std::string& b) {
     const bool ha = n.has(a), hb = n.has(b);
     if (ha && hb) {
@@ -364,12 +415,26 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
       break;
     }
     case PhaseKind::kWalk:
-      pr.check([&] { p.timed.velocity = n.getVec3("velocity", -kMaxSpeed_mps * 2.0, kMaxSpeed_mps * 2.0); });
+      pr.check([&] {
+        p.timed.velocity = n.getVec3("velocity", -kMaxSpeed_mps * 2.0, kMaxSpeed_mps * 2.0);
+        const LocomotionConfig* loco = limits.checks.loco;
+        if (!loco) return;
+        // The one command range of the walking controller (walk --vx has the same): it would clamp beyond.
+        static const char* const kNames[3] = {"vx", "vy", "yaw rate"};
+        for (int i = 0; i < 3; ++i) {
+          const VelocityCommandLimit lim = velocityCommandLimit(*loco, loco->walking_gait, i, limits.checks.loco_source);
+          const double v = p.timed.velocity[i];
+          if (!(std::abs(v) <= lim.max))
+            n.fail("velocity", std::string(kNames[i]) + " " + num(v) + " is outside [" +
+                                   (lim.max > 0.0 ? num(-lim.max) : "0") + ", " + num(lim.max) + "] (" + lim.why + ")");
+        }
+      });
       [[fallthrough]];
     case PhaseKind::kWait:
       pr.check([&] {
         p.timed.duration_s = n.getDouble("duration_s", -kBig, kBig);
         if (!(p.timed.duration_s > 0.0)) n.fail("duration_s", "must be > 0");
+        Reader::checkAtLeastOneTick(n, "duration_s", p.timed.duration_s, tick_s);
         if (p.timed.duration_s >= p.timeout_s)
           n.fail("duration_s", "must be shorter than the phase's timeout_s (" + num(p.timeout_s) +
                                    " s); set timeout_s");
@@ -438,8 +503,9 @@ void checkOrder(const std::vector<Phase>& phases, const std::vector<ConfigNode>&
 }
 
 Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& world_overrides,
-                     const std::vector<ConfigOverride>& applied, double tick_s, const MissionFileReader& read,
+                     const std::vector<ConfigOverride>& applied, RunLimits limits, const MissionFileReader& read,
                      Problems& pr) {
+  const double tick_s = limits.tick_s;
   Mission m;
   m.source = root.file();
   m.tick_s = tick_s;
@@ -467,7 +533,9 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
   pr.check([&] {
     m.phase_defaults_source = root.getString("phase_defaults");
     std::string text;
-    defaults = loadDefaults(m.phase_defaults_source, read, text);
+    RunLimits defaults_limits = limits;
+    if (!(tick_s > 0.0) || !std::isfinite(tick_s)) defaults_limits.tick_s = 0.0;
+    defaults = loadDefaults(m.phase_defaults_source, read, defaults_limits, text);
     m.sources.push_back({"phase_defaults", m.phase_defaults_source, text});
     defaults_ok = true;
   });
@@ -564,8 +632,10 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
           p.name = kKindNames[static_cast<int>(p.kind)];
           pr.check([&] { p.name = n.getString("name", p.name); });
           if (defaults_ok) {
-            readTunables(Reader{n, pr, false}, p);
-            readMissionOnly(n, p, m.world, world_ok, pr);
+            readTunables(Reader{n, pr, false, tick_s}, p);
+            if (p.kind == PhaseKind::kStand) pr.check([&] { checkStandReach(n, "height_m", limits.checks); });
+            if (limits.checks.loco_source.empty()) limits.checks.loco_source = m.configs.locomotion;
+            readMissionOnly(n, p, m.world, world_ok, limits, pr);
           } else {
             pr.skipUnknownBelow(n.path());
           }
@@ -600,7 +670,7 @@ std::string readFromDisk(const std::string& path) {
 
 /// Loads the mission `text` (named `source_name`) with the overrides applied.
 Mission loadWith(const std::string& text, const std::string& source_name, const std::vector<ConfigOverride>& overrides,
-                 double tick_s, const MissionFileReader& read) {
+                 const RunLimits& limits, const MissionFileReader& read) {
   const auto open = [&](const std::vector<ConfigOverride>& ov) { return ConfigNode::loadString(text, source_name, ov); };
   // Overrides for referenced config files stay with the mission; a world
   // given as a path takes the world.* overrides itself.
@@ -628,7 +698,7 @@ Mission loadWith(const std::string& text, const std::string& source_name, const 
     throw MissionError(splitLines(e.what()));
   }
   Problems pr;
-  Mission m = parseMission(*root, world_ov, own, tick_s, read, pr);
+  Mission m = parseMission(*root, world_ov, own, limits, read, pr);
   m.sources.insert(m.sources.begin(), MissionSourceText{"mission", source_name, effective_text});
   for (const auto& key : missionConfigFileKeys()) {
     auto ov = overridesUnder(overrides, key);
@@ -663,18 +733,35 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
   } catch (const Error& e) {
     throw MissionError(splitLines(e.what()));
   }
-  return loadWith(text, path, overrides, tick_s, readFromDisk);
+  return loadWith(text, path, overrides, RunLimits{tick_s}, readFromDisk);
+}
+
+Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                    const MissionChecks& checks) {
+  std::string text;
+  try {
+    text = readFromDisk(path);
+  } catch (const Error& e) {
+    throw MissionError(splitLines(e.what()));
+  }
+  return loadWith(text, path, overrides, limitsOf(checks), readFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadWith(text, source_name, overrides, tick_s, readFromDisk);
+  return loadWith(text, source_name, overrides, RunLimits{tick_s}, readFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s,
                               const MissionFileReader& read) {
-  return loadWith(text, source_name, overrides, tick_s, read);
+  return loadWith(text, source_name, overrides, RunLimits{tick_s}, read);
+}
+
+Mission loadMissionFromString(const std::string& text, const std::string& source_name,
+                              const std::vector<ConfigOverride>& overrides, const MissionChecks& checks,
+                              const MissionFileReader& read) {
+  return loadWith(text, source_name, overrides, limitsOf(checks), read);
 }
 
 MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides) {
@@ -687,12 +774,29 @@ MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::ve
       if (o.path.rfind("configs.", 0) == 0) own.push_back(o);
     const ConfigNode root = ConfigNode::loadFile(path, own);
     const ConfigNode c = root.child("configs");
-    files.robot = c.getString("robot");
-    files.locomotion = c.getString("locomotion");
-    files.mpc = c.getString("mpc");
-    files.stand = c.getString("stand");
-    files.arm_driver = c.getString("arm_driver");
-    files.motor_dir = c.getString("motor_dir");
+    // Every file the section names must be there, also one this run does not read
+    // (stand): the mission claims to run with it. Named at the mission's key.
+    const auto file = [&](const std::string& key, std::string& field) {
+      pr.check([&] {
+        field = c.getString(key);
+        try {
+          checkInputFile(field, kMaxConfigFileBytes, "configuration file");
+        } catch (const Error& e) {
+          c.fail(key, e.what());
+        }
+      });
+    };
+    file("robot", files.robot);
+    file("locomotion", files.locomotion);
+    file("mpc", files.mpc);
+    file("stand", files.stand);
+    file("arm_driver", files.arm_driver);
+    pr.check([&] {
+      files.motor_dir = c.getString("motor_dir");
+      std::error_code ec;
+      if (!std::filesystem::is_directory(files.motor_dir, ec))
+        c.fail("motor_dir", "'" + files.motor_dir + "' is not a folder (the motor models)");
+    });
   });
   pr.throwIfAny();
   return files;

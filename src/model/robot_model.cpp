@@ -103,6 +103,32 @@ bool RobotModel::inverseKinematics(int leg, const Vec3& p, Vec3& q) const {
   return reachable;
 }
 
+bool RobotModel::standJoints(int leg, double height_m, double stance_width_extra_m, Vec3& q) const {
+  const double foot_r = config_.legs.foot_radius_m;
+  // Foot centre straight under the thigh joint, one foot radius above the ground.
+  const Vec3 foot_in_hip(0.0, legSideSign(leg) * (config_.legs.hip_link_m + stance_width_extra_m),
+                         -(height_m - foot_r) - hipOffset(leg).z());
+  if (!inverseKinematics(leg, foot_in_hip, q)) return false;
+  const Vec3 lo = jointMin(), hi = jointMax();
+  for (int j = 0; j < kJointsPerLeg; ++j)
+    if (!(q[j] >= lo[j] && q[j] <= hi[j])) return false;
+  return true;
+}
+
+RobotModel::HeightRange RobotModel::standHeightRange(double stance_width_extra_m) const {
+  HeightRange r{1.0, 0.0};
+  Vec3 q;
+  for (int mm = 1; mm <= 2000; ++mm) {
+    const double h = mm * 1e-3;
+    bool all = true;
+    for (int leg = 0; leg < kNumLegs && all; ++leg) all = standJoints(leg, h, stance_width_extra_m, q);
+    if (!all) continue;
+    r.min_m = std::min(r.min_m, h);
+    r.max_m = std::max(r.max_m, h);
+  }
+  return r;
+}
+
 std::array<Vec3, kNumLegs> RobotModel::hipPositionsWorld(const BasePose& pose) const {
   const Mat3 R = rotationFromEuler(pose.rpy_rad);
   std::array<Vec3, kNumLegs> out;

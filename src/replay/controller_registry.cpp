@@ -116,7 +116,15 @@ BuiltController buildMission(const LogHeader& h) {
     throw Error("the log header holds no world or phase_defaults text for '" + path + "'");
   };
   const LogConfigFile& mf = h.file("mission");
-  parts->mission = loadMissionFromString(mf.text, mf.path, {}, loco.tick_s, from_header);
+  MissionChecks checks;  // as `run` checked it (run_command.cpp)
+  checks.loco = &loco;
+  checks.loco_source = l.path;
+  const RobotModel::HeightRange reach = parts->model->standHeightRange(0.0);
+  checks.has_stand_reach = true;
+  checks.stand_min_height_m = reach.min_m;
+  checks.stand_max_height_m = reach.max_m;
+  checks.robot_source = h.file("robot").path;
+  parts->mission = loadMissionFromString(mf.text, mf.path, {}, checks, from_header);
   const MissionVariant variant = missionVariantFromName(h.param("controller"));
   auto c = std::make_unique<MissionController>(*parts->model, parts->mission, loco, mpc, &driver, planner, pose,
                                                mc_cfg, variant);

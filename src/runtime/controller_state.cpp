@@ -31,8 +31,8 @@ static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1736, "LocomotionG
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 19232, "CoreController: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 37824, "MissionController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 19248, "CoreController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 37840, "MissionController: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 15488, "PlanningPipeline: a member was added or changed");
 
 }  // namespace
@@ -115,7 +115,7 @@ void MissionController::visitState(FieldVisitor& v) {
     v.field({name}, u);
     x = static_cast<std::int64_t>(u);
   };
-  tick64("aborted_at_tick", aborted_at_tick_);
+  tick64("ended_at_tick", ended_at_tick_);
   tick64("stow_start_tick", stow_start_tick_);
   v.field({"stow_start_q_rad"}, stow_start_q_rad_);
   visitVec3(v, "reach_correction_m", reach_correction_m_);

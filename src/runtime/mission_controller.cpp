@@ -700,11 +700,14 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     g.has_body_reference = false;
     g.has_manipulation_force = false;
   }
-  // Operator abort: after the damped hold has let a loaded arm settle, the
-  // motor is disabled the safe way (the driver: zero command, exit motor mode).
-  if (r.status == MissionStatus::kAborted) {
-    if (aborted_at_tick_ < 0) aborted_at_tick_ = static_cast<std::int64_t>(in.tick);
-    if (static_cast<std::int64_t>(in.tick) >= aborted_at_tick_ + config_.abort_arm_disable_ticks) g.arm.enable = false;
+  // The mission has ended (success, a failure and its safe stop, an operator
+  // abort): after the final hold (damped on a safe stop) has let a loaded arm
+  // settle, the motor is disabled the safe way (the driver: zero command, exit
+  // motor mode), so that no run ends with the motor left in motor mode.
+  if (r.status == MissionStatus::kSucceeded || r.status == MissionStatus::kFailed ||
+      r.status == MissionStatus::kAborted) {
+    if (ended_at_tick_ < 0) ended_at_tick_ = static_cast<std::int64_t>(in.tick);
+    if (static_cast<std::int64_t>(in.tick) >= ended_at_tick_ + config_.abort_arm_disable_ticks) g.arm.enable = false;
   }
   goal = g;
   gripper = r.gripper == MissionGripper::kClose ? GripperCommand::kClose : GripperCommand::kOpen;

@@ -19,6 +19,7 @@ StandConfig parseStand(const ConfigNode& root) {
   c.settle_time_s = crouch.getDouble("settle_time_s", 0.0, 60.0);
   const ConfigNode stand = root.child("stand");
   c.height_m = stand.getDouble("height_m", 0.1, 1.0);
+  c.height_where = stand.where("height_m");
   c.stance_width_extra_m = stand.getDouble("stance_width_extra_m", -0.1, 0.2);
   c.stand_up_time_s = stand.getDouble("stand_up_time_s", 0.01, 60.0);
   c.kp_nm_per_rad = stand.getVec3("kp_nm_per_rad", 0.0, 2000.0);
@@ -65,15 +66,16 @@ StandController::StandController(const RobotModel& model, const StandConfig& con
     throw Error("stand: arm.q_rad is outside the arm's joint limits");
   settle_ticks_ = static_cast<std::uint64_t>(std::llround(config.settle_time_s * config.tick_rate_hz));
   stand_up_ticks_ = static_cast<std::uint64_t>(std::llround(config.stand_up_time_s * config.tick_rate_hz));
-  const double foot_r = model.config().legs.foot_radius_m;
   const double weight_per_leg_n = model.totalMass() * model.gravity() / kNumLegs;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    // Foot centre straight under the thigh joint, one foot radius above the ground.
-    const Vec3 foot_in_hip(0.0, legSideSign(leg) * (model.config().legs.hip_link_m + config.stance_width_extra_m),
-                           -(config.height_m - foot_r) - model.hipOffset(leg).z());
     Vec3 q;
-    if (!model.inverseKinematics(leg, foot_in_hip, q))
-      throw Error("stand: height " + std::to_string(config.height_m) + " m is out of the legs' reach");
+    if (!model.standJoints(leg, config.height_m, config.stance_width_extra_m, q)) {
+      const RobotModel::HeightRange r = model.standHeightRange(config.stance_width_extra_m);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%.4g m is out of the legs' reach (the robot stands at %.3f to %.3f m)",
+                    config.height_m, r.min_m, r.max_m);
+      throw Error((config.height_where.empty() ? std::string("stand: stand.height_m: ") : config.height_where) + buf);
+    }
     stand_q_[leg] = q;
     // The leg pushes down on the ground with a quarter of the weight: tau = J^T (-f).
     stand_tau_ff_[leg] = -model.footJacobian(leg, q).transpose() * Vec3(0.0, 0.0, weight_per_leg_n);

@@ -22,9 +22,14 @@
 #include <thread>
 #include <vector>
 
+#include "hil/arm_bench_controller.hpp"
+#include "hil/socketcan_arm_backend.hpp"
+#include "locoman/arm/arm_trajectory.hpp"
+#include "locoman/arm/motor_model.hpp"
 #include "locoman/can/candump.hpp"
 #include "locoman/can/socketcan_bus.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/runtime/cycle_loop.hpp"
 
 namespace locoman {
 namespace {
@@ -416,6 +421,71 @@ TEST(SocketCan, CandumpLogOfOurTrafficReadsBack) {
     }
   }
   std::remove(path.c_str());
+}
+
+// Issue 18, item 19 on the real bus: the arm bench against a minimal motor
+// (a thread answering every frame with a reply) that stops answering after
+// 300 frames. The bench latches comm_lost and ends; the last frames on the
+// bus must be the disable sequence (zero command, exit motor mode), repeated
+// exit_attempts times, and the exit reported as not acknowledged.
+TEST(SocketCan, ArmBenchEndsWithTheDisableSequenceWhenTheMotorGoesQuiet) {
+  REQUIRE_VCAN();
+  const MotorModel model = loadMotorModel("config/arm/motors/ak10-9.yaml");
+  const ActuatorConfig& act = model.actuator;
+  ArmDriverConfig dc = loadArmDriverConfig("config/arm/driver.yaml");
+  dc.reply_format = model.firmware.reply_format;
+  const ArmTrajectory traj = loadArmTrajectoryFromString(
+      "gains:\n  kp_nm_per_rad: 50\n  kd_nms_per_rad: 1\nzero_first: false\nsettle_s: 0.1\nhold_s: 0.1\n"
+      "waypoints:\n  - [0.0, 0.0]\n  - [1.0, -0.2]\n",
+      "t.yaml", act);
+  auto motor = openBus({CanIdFilter::exact(static_cast<std::uint32_t>(act.can_id))});
+  std::atomic<bool> stop{false};
+  std::vector<CanFrame> to_motor;
+  std::thread motor_thread([&] {
+    CanFrame f;
+    while (!stop.load()) {
+      struct pollfd p{motor->fd(), POLLIN, 0};
+      poll(&p, 1, 10);
+      while (motor->receive(f)) {
+        to_motor.push_back(f);
+        if (to_motor.size() > 300) continue;  // quiet from now on
+        mit::MotorReply r;
+        r.motor_id = act.can_id;
+        motor->send(mit::packReply(act, r, model.firmware.reply_format));
+      }
+    }
+  });
+  SocketCanOptions so;
+  so.interface = iface();
+  so.filters.push_back(CanIdFilter::exact(static_cast<std::uint32_t>(act.master_id)));
+  SocketCanBus bus(so);
+  hil::SocketCanArmBackendOptions bo;
+  bo.reply_id = static_cast<std::uint32_t>(act.master_id);
+  hil::SocketCanArmBackend backend(bus, bo);
+  hil::ArmBenchController bench(act, dc, traj);
+  LoopOptions lo;
+  lo.max_ticks = bench.maxTicks();
+  CycleLoop loop(backend, bench, lo);
+  struct Finish final : CycleObserver {
+    hil::SocketCanArmBackend& b;
+    explicit Finish(hil::SocketCanArmBackend& backend) : b(backend) {}
+    void onCycle(const CycleInput&, const CycleOutput& out) override {
+      if (out.phase == static_cast<int>(hil::BenchPhase::kDone)) b.finish();
+    }
+  } finish(backend);
+  loop.addObserver(&finish);
+  loop.run();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last frames reach the motor thread
+  stop = true;
+  motor_thread.join();
+  EXPECT_EQ(bench.driver().faults() & kArmFaultCommLost, kArmFaultCommLost);
+  EXPECT_EQ(bench.driver().state(), ArmState::kDisabled);
+  EXPECT_EQ(bench.driver().exitFrames(), dc.exit_attempts);
+  EXPECT_FALSE(bench.driver().exitAcknowledged());
+  ASSERT_GE(to_motor.size(), 2u);
+  mit::SpecialFrame kind;
+  EXPECT_TRUE(mit::isSpecialFrame(to_motor.back(), kind) && kind == mit::SpecialFrame::kExitMotorMode);
+  EXPECT_EQ(to_motor[to_motor.size() - 2], mit::packCommand(act, mit::MotorCommand{}).frame);
 }
 
 }  // namespace

@@ -288,9 +288,10 @@ TEST(ArmDriver, CommLostWhileEnablingIsDetectedToo) {
   EXPECT_EQ(r.diag.fault_flags, kArmFaultCommLost);
   EXPECT_TRUE(r.events & kEventArmFault);
   EXPECT_EQ(r.driver.state(), ArmState::kFault);
-  // Disabling from fault still sends zero command + exit, then stays disabled (fault latched).
+  // Disabling from fault still sends zero command + exit (again while the deaf motor does not
+  // answer: exit_attempts sequences of two ticks), then stays disabled (fault latched).
   r.cmd.enable = false;
-  r.run(5);
+  r.run(2 * r.driver.config().exit_attempts + 3);
   EXPECT_EQ(r.driver.state(), ArmState::kDisabled);
   r.cmd.enable = true;
   r.run(10);

@@ -9,7 +9,11 @@
 /// States:
 ///   disabled -> enabling (zero command, then enter motor mode FC, then the
 ///   first reply) -> enabled (one command frame per tick) -> disabling (zero
-///   command, then exit FD) -> disabled.
+///   command, then exit FD; again while the exit gets no reply, up to
+///   exit_attempts sequences in all, counted in ticks) -> disabled. Whatever
+///   ends a run (the caller's disable, a fault, a stop), the last frames the
+///   driver sends are that sequence; exitAcknowledged() says whether the
+///   motor answered its last exit frame.
 ///   zeroing (from disabled or enabled): zero command, exit FD, set zero FE,
 ///   wait the silent period, then enabling again if enable is still requested.
 ///   fault: a latched fault while the motor is in motor mode; the driver sends
@@ -67,6 +71,9 @@ struct ArmDriverConfig {
   double hold_kp_nm_per_rad = 40.0;   ///< gains of the position hold (ArmCommand::hold)
   double hold_kd_nms_per_rad = 2.0;
   double fault_damping_kd_nms_per_rad = 2.0;  ///< damping command sent while in fault
+  /// Disable sequences (zero command, exit motor mode) sent in all while the
+  /// exit frame gets no reply (a motor that went quiet); at least 1.
+  int exit_attempts = 3;
 };
 
 /// Loads config/arm/driver.yaml strictly (file:line:key errors).
@@ -126,6 +133,10 @@ class ArmDriver {
   const ArmDiagnostics& diagnostics() const { return diag_; }
   const ActuatorConfig& actuator() const { return actuator_; }
   const ArmDriverConfig& config() const { return config_; }
+  /// Exit-motor-mode frames (FD) sent by the last disable sequence (0: none
+  /// yet), and whether the motor answered the last of them.
+  int exitFrames() const { return exit_frames_; }
+  bool exitAcknowledged() const { return exit_acknowledged_; }
   /// Every mutable member once (snapshot save / load, printing): the
   /// configuration is not state. Loading a state saved from a driver built
   /// from the same configuration continues bit for bit.
@@ -152,6 +163,8 @@ class ArmDriver {
   bool prev_clear_ = false;
   bool prev_hold_ = false;
   bool zero_pending_ = false;
+  int exit_frames_ = 0;           ///< FD frames of the current / last disable sequence
+  bool exit_acknowledged_ = false;  ///< the motor answered the last FD
   double hold_q_rad_ = 0.0;
   ArmJointState joint_;
   ArmDiagnostics diag_;

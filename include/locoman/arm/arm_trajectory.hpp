@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "locoman/config/robot_config.hpp"
+
 namespace locoman {
 
 struct ArmTrajectoryPoint {
@@ -30,8 +32,17 @@ struct ArmTrajectory {
   double duration() const { return points.empty() ? 0.0 : points.back().time_s; }
 };
 
-/// Loads a trajectory file; errors name file:line:key. `q_min`/`q_max` bound
-/// every waypoint angle (the motor's position range).
+/// Loads a trajectory file checked against the motor model's limits (its
+/// MIT ranges, motor_model.hpp): every waypoint angle within the position
+/// range, the peak speed of every segment (1.875 |dq| / dt, midway of a
+/// minimum-jerk segment) within the velocity range, and the gains within the
+/// kp / kd ranges (the protocol could not carry more: the motor would get
+/// saturated values, not the trajectory). Errors name file:line:key.
+ArmTrajectory loadArmTrajectory(const std::string& path, const ActuatorConfig& motor);
+ArmTrajectory loadArmTrajectoryFromString(const std::string& text, const std::string& source_name,
+                                          const ActuatorConfig& motor);
+/// Without a motor model: `q_min`/`q_max` bound every waypoint angle, the
+/// gains have the loader's own bounds (tests, fuzzing).
 ArmTrajectory loadArmTrajectory(const std::string& path, double q_min_rad, double q_max_rad);
 ArmTrajectory loadArmTrajectoryFromString(const std::string& text, const std::string& source_name, double q_min_rad,
                                           double q_max_rad);

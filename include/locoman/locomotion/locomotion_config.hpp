@@ -102,6 +102,20 @@ struct LocomotionConfig {
   ArmSetpointConfig arm;
 };
 
+/// The one range of a velocity command to the walking controller (component
+/// 0: vx, 1: vy in m/s, 2: yaw rate in rad/s, yaw-aligned frame), shared by
+/// `walk --vx/--vy/--yaw-rate` and a mission's walk phase: within
+/// start.max_speed_mps / start.max_yaw_rate_radps (the controller would
+/// clamp anything beyond, silently), and zero for the stand gait (it never
+/// steps: a command would only tip the robot over).
+struct VelocityCommandLimit {
+  double max = 0.0;  ///< the component must lie in [-max, max]
+  std::string why;   ///< where max comes from, e.g. "start.max_speed_mps in FILE"
+};
+/// The limit of `component` for `gait`; `source` (the locomotion file) goes into `why`.
+VelocityCommandLimit velocityCommandLimit(const LocomotionConfig& c, GaitType gait, int component,
+                                          const std::string& source);
+
 /// Loads and validates a locomotion file; errors name file, line and key.
 LocomotionConfig loadLocomotionConfig(const std::string& path);
 /// Same with `--set` overrides applied to the file's tree first (ConfigNode::loadFile).

@@ -29,6 +29,7 @@
 #include "locoman/config/world_config.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/core/types.hpp"
+#include "locoman/locomotion/locomotion_config.hpp"
 
 namespace locoman {
 
@@ -257,6 +258,27 @@ Mission loadMissionFromString(const std::string& text, const std::string& source
 /// Same with the world and phase defaults files read through `read` (a replay: from the log header).
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s,
+                              const MissionFileReader& read);
+/// What a mission is checked against besides its own files: the
+/// configuration it runs with.
+struct MissionChecks {
+  /// Its tick period, and the velocity command range (velocityCommandLimit,
+  /// the one `walk --vx` has) every walk phase must lie in.
+  const LocomotionConfig* loco = nullptr;
+  std::string loco_source;   ///< names the locomotion file in messages ("": the mission's configs.locomotion)
+  /// The trunk heights the robot's legs reach (RobotModel::standHeightRange):
+  /// every stand height (stand phases, the phase defaults) must lie in it.
+  bool has_stand_reach = false;
+  double stand_min_height_m = 0.0;
+  double stand_max_height_m = 0.0;
+  std::string robot_source;  ///< names the robot file in messages
+};
+/// Same, checked against `checks` (checks.loco must be set: its tick period
+/// converts durations).
+Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                    const MissionChecks& checks);
+Mission loadMissionFromString(const std::string& text, const std::string& source_name,
+                              const std::vector<ConfigOverride>& overrides, const MissionChecks& checks,
                               const MissionFileReader& read);
 /// Only the `configs:` section (with the overrides applied), for a caller
 /// that needs the controller files (and so the tick period) before

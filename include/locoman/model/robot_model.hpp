@@ -46,6 +46,19 @@ class RobotModel {
   /// (body frame), knee-backward branch (calf < 0). Returns false and the
   /// closest solution if the point is out of reach.
   bool inverseKinematics(int leg, const Vec3& foot_in_hip, Vec3& q) const;
+  /// Joint angles of a leg standing with the trunk centre `height_m` above
+  /// flat ground, level, the foot under its thigh joint (the hip link plus
+  /// `stance_width_extra_m` out): false when the legs cannot reach that
+  /// height or a joint would be outside its limits. The one reach check of
+  /// every stand height (stand controller, mission stand phases).
+  bool standJoints(int leg, double height_m, double stance_width_extra_m, Vec3& q) const;
+  /// The trunk heights every leg can stand at (standJoints), to 1 mm; for
+  /// messages. min > max when there is none.
+  struct HeightRange {
+    double min_m = 0.0;
+    double max_m = 0.0;
+  };
+  HeightRange standHeightRange(double stance_width_extra_m) const;
   /// Hip positions in the world for a base pose.
   std::array<Vec3, kNumLegs> hipPositionsWorld(const BasePose& pose) const;
   Vec3 jointMin() const;

@@ -30,8 +30,9 @@
 ///
 /// Safe stop (docs/faults.md): arm damped hold (kp 0), legs stand still at the
 /// stop height, or sit down (height safe_stop.sit_height_m) when standing is
-/// no longer possible. After an operator abort the arm motor is disabled
-/// (zero command, exit motor mode) safe_stop.abort_arm_disable_s later.
+/// no longer possible. After any end of the mission (success, failure, an
+/// operator abort) the arm motor is disabled (zero command, exit motor mode)
+/// safe_stop.abort_arm_disable_s later.
 ///
 /// CycleOutput::phase is the mission phase index; phaseCount() = "done",
 /// phaseCount() + 1 = "safe_stop" (phaseNames()).
@@ -80,7 +81,9 @@ struct MissionControllerConfig {
   double arm_capacity_fraction = 1.0;
   double arm_capacity_min_lever_m = 0.05;  ///< ... with the lever at least this
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
-  int abort_arm_disable_ticks = 500;     ///< operator abort: damped hold this long, then the arm motor is disabled
+  /// Once the mission has ended (success, failure, operator abort): the final
+  /// (damped, on a safe stop) hold lasts this long, then the arm motor is disabled.
+  int abort_arm_disable_ticks = 500;
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
   /// Static balance of the pose optimisation: the CoM of robot and held object
   /// stays this far inside the feet's rectangle (< 0: no bound).
@@ -167,7 +170,7 @@ class MissionController final : public CoreController {
   double motion_start_arm_q_rad_ = 0.0;
   DoorModelParams door_model_;            ///< the world's door (planner model), for the door sub-phases
   DoorMotionStart door_start_;            ///< door state when the current door motion began
-  std::int64_t aborted_at_tick_ = -1;     ///< first tick of an operator abort (-1: none)
+  std::int64_t ended_at_tick_ = -1;       ///< first tick after the mission ended (any end; -1: running)
   std::int64_t stow_start_tick_ = -1;     ///< start of the current stow motion (-1: not stowing)
   double stow_start_q_rad_ = 0.0;
   Vec3 reach_correction_m_ = Vec3::Zero();  ///< reach: accumulated gripper error (integral action)

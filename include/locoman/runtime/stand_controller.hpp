@@ -29,6 +29,8 @@ struct StandConfig {
   double arm_kd_nms_per_rad = 0.0;
   /// "file:line: key 'crouch.joint_rad': " of the loaded file, for messages.
   std::string crouch_where;
+  /// The same for 'stand.height_m' (a height the legs cannot reach is named there).
+  std::string height_where;
 };
 
 StandConfig loadStandConfig(const std::string& path);
