@@ -264,7 +264,7 @@ int runCommand(int argc, char** argv) {
     planner_cfg = loadPlannerConfig(args.get("planner"), overridesUnder(all, "planner"));
     pose_cfg = loadPoseConfig(args.get("pose"), overridesUnder(all, "pose"));
     mc_cfg = loadMissionControllerConfig(args.get("mission-controller"), overridesUnder(all, "mission_controller"));
-    const MissionConfigFiles files = loadMissionConfigFiles(mission_path, rest);
+    const MissionConfigFiles files = loadMissionConfigFiles(mission_path, rest, /*files_must_exist=*/true);
     std::vector<ConfigOverride> loco_o, mpc_o, robot_o;
     loco_o = overridesUnder(rest, "locomotion");
     mpc_o = overridesUnder(rest, "mpc");

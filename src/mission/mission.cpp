@@ -764,7 +764,8 @@ Mission loadMissionFromString(const std::string& text, const std::string& source
   return loadWith(text, source_name, overrides, limitsOf(checks), read);
 }
 
-MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                                          bool files_must_exist) {
   Problems pr;
   MissionConfigFiles files;
   pr.check([&] {
@@ -779,6 +780,7 @@ MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::ve
     const auto file = [&](const std::string& key, std::string& field) {
       pr.check([&] {
         field = c.getString(key);
+        if (!files_must_exist) return;
         try {
           checkInputFile(field, kMaxConfigFileBytes, "configuration file");
         } catch (const Error& e) {
@@ -793,6 +795,7 @@ MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::ve
     file("arm_driver", files.arm_driver);
     pr.check([&] {
       files.motor_dir = c.getString("motor_dir");
+      if (!files_must_exist) return;
       std::error_code ec;
       if (!std::filesystem::is_directory(files.motor_dir, ec))
         c.fail("motor_dir", "'" + files.motor_dir + "' is not a folder (the motor models)");

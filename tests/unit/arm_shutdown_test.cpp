@@ -17,6 +17,7 @@
 #include "locoman/arm/arm_trajectory.hpp"
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/config/robot_config.hpp"
+#include "locoman/core/error.hpp"
 #include "sim/arm_rig.hpp"
 #include "sim/can_arm_plant.hpp"
 #include "support/program_runner.hpp"
@@ -131,6 +132,9 @@ TEST(ArmShutdown, RepliesDroppedAfterNTicksEndWithTheRepeatedDisableSequence) {
   EXPECT_FALSE(r.succeeded);
   EXPECT_EQ(r.failure, "fault");
   EXPECT_EQ(r.faults, kArmFaultCommLost);
+  // Latched comm_timeout_ticks after the drop, then the disable sequence: the run ends within a few ticks.
+  EXPECT_GT(r.ticks, 1505u);
+  EXPECT_LT(r.ticks, 1530u);
   ASSERT_EQ(r.exit_attempts, 3);  // config/arm/driver.yaml
   // Unanswered, the whole sequence goes out exit_attempts times: the last frames on the bus.
   EXPECT_EQ(kinds(r.actuator, r.sent, 7), "cmd zero FD zero FD zero FD");

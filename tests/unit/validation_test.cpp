@@ -207,7 +207,7 @@ TEST_F(Validation, ArmTrajectoryIsCheckedAgainstTheMotorModelBeforeTheBus) {
   const std::string f = write(dir + "/fast.yaml", fast);
   // The interface does not exist: the trajectory must be refused before the bus is opened.
   expectBadInput("arm --can nosuchcan0 --trajectory " + f + " --out " + out,
-                 f + ":" + std::to_string(lineOf(fast, "waypoints:")) +
+                 f + ":" + std::to_string(lineOf(fast, "- [0.0")) +  // (the list's line, as for every key)
                      ": key 'waypoints': the segment to line " + std::to_string(lineOf(fast, "[0.001")) +
                      " (12 rad in 0.001 s) needs 22500 rad/s, beyond the velocity range [-50, 50] rad/s of the "
                      "motor model AK10-9 (its MIT protocol range); give it more time");

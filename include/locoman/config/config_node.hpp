@@ -13,7 +13,10 @@
 /// instead of a line ("mission.yaml (--set phases.2.lift_time_s=-1): key
 /// 'phases[2].lift_time_s': ...").
 ///
-/// Before a document is built, the loader rejects (with file:line and key):
+/// A syntax error is reported first, at its line, naming what is wrong (an
+/// unclosed '[' or '{' at the line that opened it, an unclosed quote, which
+/// the parser itself would take as running to the end of the text).
+/// Otherwise, before a document is built, the loader rejects (with file:line and key):
 /// duplicate keys in a mapping (naming the line of the first occurrence),
 /// nesting deeper than kMaxDepth, more than one document, aliases, and text larger
 /// than kMaxConfigFileBytes (core/input_file.hpp). loadFile also rejects a
@@ -46,6 +49,8 @@ struct ConfigOverride {
 /// Parses "dotted.path=value"; throws Error naming the spec when it has no
 /// '=', an empty path, an empty path component or an empty value.
 ConfigOverride parseConfigOverride(const std::string& spec);
+/// Every spec, in order; also throws Error when two name the same path
+/// (list indices compared by value), naming both: last-wins would be silent.
 std::vector<ConfigOverride> parseConfigOverrides(const std::vector<std::string>& specs);
 /// The overrides whose path starts with "`prefix`.", with that prefix removed
 /// (for a referenced file: "robot.trunk_mass_kg=12" -> "trunk_mass_kg=12").

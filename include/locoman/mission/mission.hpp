@@ -282,7 +282,11 @@ Mission loadMissionFromString(const std::string& text, const std::string& source
                               const MissionFileReader& read);
 /// Only the `configs:` section (with the overrides applied), for a caller
 /// that needs the controller files (and so the tick period) before
-/// loadMission. Throws MissionError.
-MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides);
+/// loadMission. With `files_must_exist` (a run reading them from the disk)
+/// every file the section names must be a readable configuration file (and
+/// motor_dir a folder), also one the run does not read itself (stand): each
+/// problem is named at the mission's key. Throws MissionError.
+MissionConfigFiles loadMissionConfigFiles(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                                          bool files_must_exist = false);
 
 }  // namespace locoman
