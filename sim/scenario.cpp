@@ -92,6 +92,7 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   if (start == ScenarioStart::kCrouch) checkCrouchWithinLimits(stand_config_, plant_->model());
   arm_driver_ = loadArmDriverConfig(d.files.arm_driver);
   const RobotModel& model = plant_->model();
+  if (!stand) checkStandHeightWithinReach(loco_, model);
 
   std::uint64_t from_tick = 0;
   double height_m = 0.0;

@@ -280,6 +280,7 @@ int runCommand(int argc, char** argv) {
     checks.loco_source = files.locomotion;
     {
       const RobotModel model(loadRobotConfig(files.robot, robot_o));
+      checkStandHeightWithinReach(loco, model);
       const RobotModel::HeightRange reach = model.standHeightRange(0.0);
       checks.has_stand_reach = true;
       checks.stand_min_height_m = reach.min_m;

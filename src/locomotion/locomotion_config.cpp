@@ -1,9 +1,11 @@
 #include "locoman/locomotion/locomotion_config.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/model/robot_model.hpp"
 
 namespace locoman {
 namespace {
@@ -68,6 +70,7 @@ LocomotionConfig parse(const ConfigNode& root) {
 
   const ConfigNode w = root.child("start");
   c.start.default_height_m = w.getDouble("default_height_m", 0.15, 0.6);
+  c.start.default_height_where = w.where("default_height_m");
   c.start.stand_up_ticks = ticksOf(w, "stand_up_s", c.tick_s, 20.0);
   c.start.stand_up_kp_nm_per_rad = w.getDouble("stand_up_kp_nm_per_rad", 0.0, 1000.0);
   c.start.stand_up_kd_nms_per_rad = w.getDouble("stand_up_kd_nms_per_rad", 0.0, 100.0);
@@ -116,6 +119,19 @@ GaitType gaitFromName(const std::string& name) {
   for (int i = 0; i < kNumGaitTypes; ++i)
     if (name == kGaitNames[i]) return static_cast<GaitType>(i);
   throw Error("unknown gait '" + name + "' (expected one of: stand, trot, walk, pace)");
+}
+
+void checkStandHeightWithinReach(const LocomotionConfig& c, const RobotModel& model) {
+  Vec3 q;
+  bool all = true;
+  for (int leg = 0; leg < kNumLegs && all; ++leg) all = model.standJoints(leg, c.start.default_height_m, 0.0, q);
+  if (all) return;
+  const RobotModel::HeightRange r = model.standHeightRange(0.0);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.4g m is out of the legs' reach (the robot stands at %.3f to %.3f m)",
+                c.start.default_height_m, r.min_m, r.max_m);
+  throw Error((c.start.default_height_where.empty() ? std::string("locomotion: start.default_height_m: ")
+                                                    : c.start.default_height_where) + buf);
 }
 
 VelocityCommandLimit velocityCommandLimit(const LocomotionConfig& c, GaitType gait, int component,

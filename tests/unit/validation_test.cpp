@@ -193,6 +193,20 @@ TEST_F(Validation, UnreachableStandHeightsAreRejected) {
                      ": key 'stand.height_m': 0.9 m is out of the legs' reach (the robot stands at ");
 }
 
+TEST_F(Validation, UnreachableWalkingHeightIsRejected) {
+  std::string loco = readFile("config/controller/locomotion.yaml");
+  const std::string from = "default_height_m: 0.38";
+  loco.replace(loco.find(from), from.size(), "default_height_m: 0.58");
+  const std::string l = write(dir + "/locomotion.yaml", loco);
+  expectBadInput("walk --seconds 0.5 --locomotion " + l + " --out " + out,
+                 l + ":" + std::to_string(lineOf(loco, "default_height_m: 0.58")) +
+                     ": key 'start.default_height_m': 0.58 m is out of the legs' reach (the robot stands at ");
+  // The same in a mission run (its locomotion file, through an override of configs).
+  expectBadInput("run config/missions/default.yaml --set configs.locomotion=" + l + " --out " + out,
+                 l + ":" + std::to_string(lineOf(loco, "default_height_m: 0.58")) +
+                     ": key 'start.default_height_m': 0.58 m is out of the legs' reach");
+}
+
 TEST_F(Validation, StandGaitTakesNoVelocityCommand) {
   expectBadInput("walk --gait stand --vx 0.3 --seconds 0.5 --out " + out,
                  "locoman walk: error: --vx 0.3 is outside [0, 0] (the stand gait never steps: a velocity command "

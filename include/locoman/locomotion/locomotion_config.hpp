@@ -16,6 +16,8 @@
 
 namespace locoman {
 
+class RobotModel;
+
 /// The gaits the scheduler knows. kStand keeps all four feet on the ground.
 enum class GaitType : int { kStand = 0, kTrot = 1, kWalk = 2, kPace = 3 };
 constexpr int kNumGaitTypes = 4;
@@ -55,6 +57,7 @@ struct LegControlConfig {
 /// Start-up and commands of the walking controller.
 struct WalkStartConfig {
   double default_height_m = 0.38;         ///< trunk-centre height above the ground
+  std::string default_height_where;       ///< "file:line: key 'start.default_height_m': " (messages)
   std::int64_t stand_up_ticks = 1000;     ///< joint-PD interpolation to the nominal stance (0: skip)
   double stand_up_kp_nm_per_rad = 120.0;
   double stand_up_kd_nms_per_rad = 3.0;
@@ -115,6 +118,11 @@ struct VelocityCommandLimit {
 /// The limit of `component` for `gait`; `source` (the locomotion file) goes into `why`.
 VelocityCommandLimit velocityCommandLimit(const LocomotionConfig& c, GaitType gait, int component,
                                           const std::string& source);
+
+/// Throws Error naming start.default_height_m unless the robot's legs reach
+/// that height (RobotModel::standJoints, the one reach check of every stand
+/// height): the controller would stand up toward a height it never gets to.
+void checkStandHeightWithinReach(const LocomotionConfig& c, const RobotModel& model);
 
 /// Loads and validates a locomotion file; errors name file, line and key.
 LocomotionConfig loadLocomotionConfig(const std::string& path);
