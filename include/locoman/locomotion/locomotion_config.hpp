@@ -17,6 +17,8 @@
 
 namespace locoman {
 
+class RobotModel;
+
 /// The gaits the scheduler knows. kStand keeps all four feet on the ground.
 enum class GaitType : int { kStand = 0, kTrot = 1, kWalk = 2, kPace = 3 };
 constexpr int kNumGaitTypes = 4;
@@ -58,6 +60,7 @@ struct LegControlConfig {
 /// Start-up and commands of the walking controller.
 struct WalkStartConfig {
   double default_height_m = 0.38;         ///< trunk-centre height above the ground
+  std::string default_height_where;       ///< "file:line: key 'start.default_height_m': " (messages)
   std::int64_t stand_up_ticks = 1000;     ///< joint-PD interpolation to the nominal stance (0: skip)
   double stand_up_kp_nm_per_rad = 120.0;
   double stand_up_kd_nms_per_rad = 3.0;
@@ -104,6 +107,25 @@ struct LocomotionConfig {
   GoalConfig goal;
   ArmSetpointConfig arm;
 };
+
+/// The one range of a velocity command to the walking controller (component
+/// 0: vx, 1: vy in m/s, 2: yaw rate in rad/s, yaw-aligned frame), shared by
+/// `walk --vx/--vy/--yaw-rate` and a mission's walk phase: within
+/// start.max_speed_mps / start.max_yaw_rate_radps (the controller would
+/// clamp anything beyond, silently), and zero for the stand gait (it never
+/// steps: a command would only tip the robot over).
+struct VelocityCommandLimit {
+  double max = 0.0;  ///< the component must lie in [-max, max]
+  std::string why;   ///< where max comes from, e.g. "start.max_speed_mps in FILE"
+};
+/// The limit of `component` for `gait`; `source` (the locomotion file) goes into `why`.
+VelocityCommandLimit velocityCommandLimit(const LocomotionConfig& c, GaitType gait, int component,
+                                          const std::string& source);
+
+/// Throws Error naming start.default_height_m unless the robot's legs reach
+/// that height (RobotModel::standJoints, the one reach check of every stand
+/// height): the controller would stand up toward a height it never gets to.
+void checkStandHeightWithinReach(const LocomotionConfig& c, const RobotModel& model);
 
 /// Loads and validates a locomotion file; errors name file, line and key.
 LocomotionConfig loadLocomotionConfig(const std::string& path);
