@@ -50,6 +50,13 @@ carry:
 safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
   abort_arm_disable_s: 0.5  # operator abort (Ctrl-C): damped arm hold this long, then the motor is disabled
+run:
+  # After the mission's end (its last phase succeeded, or its safe stop began)
+  # the run goes on this long: standing still, a held payload compensated as in
+  # the last phase, every tick judged against the last phase's abort limits
+  # (a breach fails the run: fell_after_mission). 3 s: long enough for the
+  # falls seen within 1-2 s of a mission's end (E1 baseline, E3 fixed force).
+  post_mission_hold_s: 3.0
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
   # Static balance: the CoM of robot + held object (8 kg at the gripper moves it

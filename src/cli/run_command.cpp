@@ -47,6 +47,9 @@ std::string fmt(double v, const char* f = "%.6g") {
 }
 
 /// Per-phase and whole-run metrics from the record stream (outside the controller).
+/// The whole-run metrics cover every tick of the run: the mission's, then the
+/// post-mission hold's (mission_controller.run.post_mission_hold_s), which is
+/// also judged against the last phase's abort limits (PostMission).
 class MissionMetrics : public CycleObserver {
  public:
   // An error is measured only on ticks with a reference (referenced_ticks):
@@ -66,8 +69,22 @@ class MissionMetrics : public CycleObserver {
     std::uint32_t arm_faults = 0;
     std::uint32_t planner_failures = 0, pose_failures = 0, mpc_failures = 0;
   };
-  MissionMetrics(const MissionController& mc, int phases, double ground_z_m)
-      : mc_(mc), phases_(static_cast<std::size_t>(phases)), ground_z_m_(ground_z_m) {}
+  /// The ticks after the mission succeeded (the hold) and the first one that
+  /// breached the last phase's abort limits (a fall after the mission).
+  struct PostMission {
+    bool started = false;
+    std::uint64_t start_tick = 0;  ///< the first tick with the mission succeeded
+    std::uint64_t ticks = 0;
+    std::uint64_t referenced_ticks = 0;
+    double max_height_error_m = 0.0, max_pitch_error_rad = 0.0;
+    bool fell = false;
+    std::uint64_t fall_tick = 0;
+    int limits_phase = -1;  ///< the phase whose abort limits were breached (the last one)
+    MissionReason fall_reason = MissionReason::kNone;
+    BaseStateEstimate fall_base;
+  };
+  MissionMetrics(const MissionController& mc, const Mission& mission, double ground_z_m)
+      : mc_(mc), mission_(mission), phases_(mission.phases.size()), ground_z_m_(ground_z_m) {}
 
   void onCycle(const CycleInput& in, const CycleOutput& out) override {
     const MissionDiagnostics& m = out.diag.mission;
@@ -81,18 +98,49 @@ class MissionMetrics : public CycleObserver {
         end_.pose_failures = m.pose_failures;
         end_.mpc_failures = out.diag.mpc.failures;
       }
-    if (m.phase < 0 || m.phase >= static_cast<int>(phases_.size())) return;
-    if (static_cast<MissionStatus>(m.status) != MissionStatus::kRunning) return;
-    PhaseStats& p = phases_[static_cast<std::size_t>(m.phase)];
+    const auto status = static_cast<MissionStatus>(m.status);
+    const bool valid_phase = m.phase >= 0 && m.phase < static_cast<int>(phases_.size());
+    // A phase's own stats: the ticks it ran. The whole-run ones below: every tick.
+    PhaseStats* p = valid_phase && status == MissionStatus::kRunning ? &phases_[static_cast<std::size_t>(m.phase)] : nullptr;
+    // The hold: the cycles after the one whose guard ended the last phase (that
+    // one is the mission's own, its fall rules checked by the state machine).
+    PostMission* hold = status == MissionStatus::kSucceeded && succeeded_seen_ ? &post_ : nullptr;
+    if (status == MissionStatus::kSucceeded) succeeded_seen_ = true;
+    if (hold) {
+      if (!post_.started) {
+        post_.started = true;
+        post_.start_tick = in.tick;
+      }
+      ++post_.ticks;
+      // The run is judged as the mission: the last phase's fall limits hold on.
+      const MissionReason fall =
+          valid_phase ? fallLimitBreached(mission_.phases[static_cast<std::size_t>(m.phase)].abort, in.base.position_m,
+                                          in.base.rpy_rad)
+                      : MissionReason::kNone;
+      if (!post_.fell && fall != MissionReason::kNone) {
+        post_.fell = true;
+        post_.fall_tick = in.tick;
+        post_.limits_phase = m.phase;
+        post_.fall_reason = fall;
+        post_.fall_base = in.base;
+      }
+    }
     const bool referenced = out.diag.loco.gait >= 0 && mc_.core().state().goal_phase;
     if (referenced) {
       const double ref_z = ground_z_m_ + m.ref_height_m;
       const double eh = std::abs(in.base.position_m.z() - ref_z);
       const double ep = std::abs(in.base.rpy_rad.y() - m.ref_pitch_rad);
-      p.max_height_error_m = std::max(p.max_height_error_m, eh);
-      p.max_pitch_error_rad = std::max(p.max_pitch_error_rad, ep);
-      p.max_abs_pitch_rad = std::max(p.max_abs_pitch_rad, std::abs(in.base.rpy_rad.y()));
-      ++p.referenced_ticks;
+      if (p) {
+        p->max_height_error_m = std::max(p->max_height_error_m, eh);
+        p->max_pitch_error_rad = std::max(p->max_pitch_error_rad, ep);
+        p->max_abs_pitch_rad = std::max(p->max_abs_pitch_rad, std::abs(in.base.rpy_rad.y()));
+        ++p->referenced_ticks;
+      }
+      if (hold) {
+        hold->max_height_error_m = std::max(hold->max_height_error_m, eh);
+        hold->max_pitch_error_rad = std::max(hold->max_pitch_error_rad, ep);
+        ++hold->referenced_ticks;
+      }
       ++referenced_ticks_;
       max_height_error_m_ = std::max(max_height_error_m_, eh);
       max_pitch_error_rad_ = std::max(max_pitch_error_rad_, ep);
@@ -118,7 +166,7 @@ class MissionMetrics : public CycleObserver {
         st.max_rise_m = std::max(st.max_rise_m, o.position_m.z() - st.grasp_z_m);
       }
       st.was_attached = o.attached;
-      if (o.attached) p.object_max_z_m = std::max(p.object_max_z_m, o.position_m.z());
+      if (o.attached && p) p->object_max_z_m = std::max(p->object_max_z_m, o.position_m.z());
     }
     if (in.door.valid) {
       door_max_rad_ = std::max(door_max_rad_, in.door.angle_rad);
@@ -138,6 +186,8 @@ class MissionMetrics : public CycleObserver {
   const std::vector<PhaseStats>& phases() const { return phases_; }
   const ObjectStats& object(int i) const { return objects_[static_cast<std::size_t>(i)]; }
   const EndDetail& end() const { return end_; }
+  const PostMission& postMission() const { return post_; }
+  std::uint64_t referencedTicks() const { return referenced_ticks_; }
   // NaN when never measured (no tick with a reference, no door observation).
   double maxHeightError() const { return referenced_ticks_ ? max_height_error_m_ : NAN; }
   double maxPitchError() const { return referenced_ticks_ ? max_pitch_error_rad_ : NAN; }
@@ -148,6 +198,7 @@ class MissionMetrics : public CycleObserver {
 
  private:
   const MissionController& mc_;
+  const Mission& mission_;
   std::vector<PhaseStats> phases_;
   double ground_z_m_;
   std::array<ObjectStats, kMaxObservedObjects> objects_{};
@@ -157,6 +208,8 @@ class MissionMetrics : public CycleObserver {
   std::uint64_t door_contacts_ = 0;
   std::uint64_t referenced_ticks_ = 0;
   EndDetail end_;
+  PostMission post_;
+  bool succeeded_seen_ = false;
 };
 
 /// One line per mission transition; on a terminal a progress line redrawn in place.
@@ -239,6 +292,34 @@ std::string phaseLabel(const Mission& mission, int phase) {
   return "phase " + std::to_string(phase) + " '" + p.name + "' (" + phaseKindName(p.kind) + ")";
 }
 
+/// A fall rule's measured value against its limit, e.g. "|pitch| 0.650 rad above abort.max_abs_pitch_rad 0.6 rad".
+std::string fallLimitText(MissionReason r, const AbortLimits& a, const BaseStateEstimate& base) {
+  switch (r) {
+    case MissionReason::kFallHeight:
+      return "base height " + fmt(base.position_m.z(), "%.3f") + " m below abort.min_base_height_m " +
+             fmt(a.min_base_height_m) + " m";
+    case MissionReason::kFallRoll:
+      return "|roll| " + fmt(std::abs(base.rpy_rad.x()), "%.3f") + " rad above abort.max_abs_roll_rad " +
+             fmt(a.max_abs_roll_rad) + " rad";
+    case MissionReason::kFallPitch:
+      return "|pitch| " + fmt(std::abs(base.rpy_rad.y()), "%.3f") + " rad above abort.max_abs_pitch_rad " +
+             fmt(a.max_abs_pitch_rad) + " rad";
+    default: return missionReasonName(r);
+  }
+}
+
+/// Why a run whose mission succeeded failed after it: the tick of the first
+/// breach in the post-mission hold, how far into the hold, which limit, the value.
+std::string fellAfterMissionReason(const Mission& mission, const MissionMetrics::PostMission& pm, double tick_s,
+                                   double hold_s) {
+  const ::locoman::Phase& p = mission.phases[static_cast<std::size_t>(pm.limits_phase)];
+  return "fell_after_mission: at t=" + fmt(static_cast<double>(pm.fall_tick) * tick_s, "%.3f") + " s (tick " +
+         std::to_string(pm.fall_tick) + "), " + fmt(static_cast<double>(pm.fall_tick - pm.start_tick) * tick_s, "%.3f") +
+         " s into the post-mission hold (mission_controller.run.post_mission_hold_s " + fmt(hold_s) + " s) after " +
+         phaseLabel(mission, pm.limits_phase) + ", the last, succeeded: " + missionReasonName(pm.fall_reason) + ": " +
+         fallLimitText(pm.fall_reason, p.abort, pm.fall_base);
+}
+
 /// Why a mission failed, specifically: which phase (and sub-phase), when,
 /// which rule, the measured value and its limit.
 std::string failureReason(const Mission& mission, const MissionState& ms, const MissionMetrics& mm, double tick_s) {
@@ -253,26 +334,14 @@ std::string failureReason(const Mission& mission, const MissionState& ms, const 
     if (e.event.sub_phase != SubPhase::kNone) s += std::string(" in sub-phase ") + subPhaseName(e.event.sub_phase);
   }
   s += std::string(": ") + missionReasonName(r);
-  const Vec3& z = e.base.position_m;
-  const Vec3& rpy = e.base.rpy_rad;
   switch (r) {
     case MissionReason::kTimeout:
       if (p) s += ": its success condition was not met within its timeout_s of " + fmt(p->timeout_s) + " s";
       break;
     case MissionReason::kFallHeight:
-      if (p && e.seen)
-        s += ": base height " + fmt(z.z(), "%.3f") + " m below abort.min_base_height_m " +
-             fmt(p->abort.min_base_height_m) + " m";
-      break;
     case MissionReason::kFallRoll:
-      if (p && e.seen)
-        s += ": |roll| " + fmt(std::abs(rpy.x()), "%.3f") + " rad above abort.max_abs_roll_rad " +
-             fmt(p->abort.max_abs_roll_rad) + " rad";
-      break;
     case MissionReason::kFallPitch:
-      if (p && e.seen)
-        s += ": |pitch| " + fmt(std::abs(rpy.y()), "%.3f") + " rad above abort.max_abs_pitch_rad " +
-             fmt(p->abort.max_abs_pitch_rad) + " rad";
+      if (p && e.seen) s += ": " + fallLimitText(r, p->abort, e.base);
       break;
     case MissionReason::kBaseEstimateInvalid: s += ": the base state estimate was not valid"; break;
     case MissionReason::kArmFault:
@@ -405,7 +474,9 @@ int runCommand(int argc, char** argv) {
     max_seconds = max_run.seconds;
     max_seconds_default = max_run.zero;
     if (max_run.zero) {
-      max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s + 2.0;
+      // Every phase to its timeout, then the whole post-mission hold; the stand-up time as a margin.
+      max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s +
+                    mc_cfg.post_mission_hold_s;
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
       max_seconds = std::min(max_seconds, kMaxRunSeconds);
     }
@@ -475,7 +546,7 @@ int runCommand(int argc, char** argv) {
 
   RunReport report(mission.name, 10, tick_s);
   report.reserve(s.ticks());
-  MissionMetrics metrics(mc, mc.phaseCount(), 0.0);
+  MissionMetrics metrics(mc, mission, 0.0);
   TransitionPrinter printer(mc, mission, tick_s, isatty(1) != 0);
   sim::ViewRecorder view(s.world(), {mission.name, sim::kViewSampleEveryTicks, tick_s, mc.phaseNames()});
   view.setPlan(&mc.lastMpcInput(), &mc.lastPlan(), s.mpcConfig().horizon, s.mpcConfig().dt_s);
@@ -502,8 +573,9 @@ int runCommand(int argc, char** argv) {
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
   std::int64_t next_ns = monotonicClockNs();
-  // After the mission ends (success or safe stop) the run goes on this long, then stops.
-  const auto tail_ticks = static_cast<std::uint64_t>(std::llround(1.0 / tick_s));
+  // After the mission ends (success or safe stop) the run holds this long, judged
+  // as the mission (MissionMetrics::PostMission), then stops.
+  const auto hold_ticks = static_cast<std::uint64_t>(std::llround(mc_cfg.post_mission_hold_s / tick_s));
   std::uint64_t ticks = 0, end_tick = 0;
   bool ended = false;
   while (ticks < s.ticks()) {
@@ -525,7 +597,7 @@ int runCommand(int argc, char** argv) {
       ended = true;
       end_tick = ticks;
     }
-    if (ended && ticks >= end_tick + tail_ticks) break;
+    if (ended && ticks >= end_tick + hold_ticks) break;
     if (realtime) {
       next_ns += period_ns;
       if (t1 > next_ns) {
@@ -541,14 +613,17 @@ int runCommand(int argc, char** argv) {
   if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
     throw RunFailure(run_log.error());
   const MissionState& ms = mc.missionState();
-  const bool success = ms.status == MissionStatus::kSucceeded && !aborted;
+  const MissionMetrics::PostMission& pm = metrics.postMission();
+  // The whole run is judged: a mission that succeeded and then fell in the hold failed.
+  const bool fell_after = ms.status == MissionStatus::kSucceeded && !aborted && pm.fell;
+  const bool success = ms.status == MissionStatus::kSucceeded && !aborted && !fell_after;
   // How the run ended (summary.json "status" and "reason"): a signal, the
   // --max-seconds limit with the mission still running, or the mission's end.
   const bool cut = !aborted && (ms.status == MissionStatus::kRunning || ms.status == MissionStatus::kNotStarted);
   const std::string at = " at t=" + fmt(static_cast<double>(ticks) * tick_s, "%.3f") + " s";
   std::string status = missionStatusName(ms.status), reason;
   if (aborted) {
-    // When the abort took effect (the safe stop then runs on for the tail second).
+    // When the abort took effect (the safe stop then runs on for the post-mission hold).
     const MissionMetrics::EndDetail& e = metrics.end();
     const bool seen = e.seen && e.event.kind == MissionEventKind::kPhaseAborted;
     status = "aborted";
@@ -561,6 +636,9 @@ int runCommand(int argc, char** argv) {
              std::string(max_seconds_default ? "time limit (--max-seconds 0: the stand-up and the phase timeouts summed)"
                                              : "--max-seconds limit") +
              " of " + fmt(max_seconds) + " s was reached while " + phaseLabel(mission, ms.phase) + " was still running";
+  } else if (fell_after) {
+    status = "fell_after_mission";
+    reason = fellAfterMissionReason(mission, pm, tick_s, mc_cfg.post_mission_hold_s);
   } else if (!success) {
     reason = failureReason(mission, ms, metrics, tick_s);
   }
@@ -576,14 +654,30 @@ int runCommand(int argc, char** argv) {
   report.setNote("base_state", "simulator ground truth");
   report.setNote("objects", "simulator ground truth");
   if (ms.stop_reason != MissionReason::kNone) report.setNote("failure_reason", missionReasonName(ms.stop_reason));
+  if (fell_after) report.setNote("failure_reason", "fell_after_mission");
   report.setJson("mission", jsonString(mission.name));
   report.setJson("success", success ? "true" : "false");
   report.setJson("aborted", aborted ? "true" : "false");
   report.setJson("phases", phasesJson(mission, ms, metrics, ticks, cut ? "max_seconds_reached" : ""));
+  {
+    // The post-mission hold: configured and run (--max-seconds may cut it), its own errors, the first breach.
+    std::ostringstream h;
+    h << "{\"configured_s\": " << fmt(mc_cfg.post_mission_hold_s) << ", \"start_tick\": "
+      << (pm.started ? std::to_string(pm.start_tick) : "null") << ", \"ticks\": " << pm.ticks
+      << ", \"held_s\": " << fmt(static_cast<double>(pm.ticks) * tick_s)
+      << ", \"max_height_error_m\": " << fmt(pm.referenced_ticks ? pm.max_height_error_m : NAN)
+      << ", \"max_pitch_error_rad\": " << fmt(pm.referenced_ticks ? pm.max_pitch_error_rad : NAN)
+      << ", \"fell\": " << (pm.fell ? "true" : "false") << ", \"fall_tick\": "
+      << (pm.fell ? std::to_string(pm.fall_tick) : "null")
+      << ", \"fall_reason\": " << (pm.fell ? jsonString(missionReasonName(pm.fall_reason)) : "null") << "}";
+    report.setJson("post_mission", h.str());
+  }
   report.setMetric("max_com_height_error_m", metrics.maxHeightError());
   report.setMetric("max_pitch_error_rad", metrics.maxPitchError());
   report.setMetric("min_com_height_ref_m", metrics.minRefHeight());
   report.setMetric("max_abs_pitch_ref_rad", metrics.maxAbsRefPitch());
+  // The ticks the whole-run errors above cover (every tick with a reference, the post-mission hold's too).
+  report.setMetric("measured_ticks", static_cast<double>(metrics.referencedTicks()));
   if (!mission.world.boxes.empty()) {
     // From the object's height at the grasp; null if it was never grasped.
     report.setMetric("object_max_rise_m", metrics.object(0).rise());
@@ -631,7 +725,9 @@ int runCommand(int argc, char** argv) {
   report.write(*out);
 
   std::cout << "mission " << mission.name << ": "
-            << (success ? "succeeded" : aborted ? "ABORTED" : cut ? "STOPPED at --max-seconds" : "FAILED") << " after "
+            << (success ? "succeeded" : aborted ? "ABORTED" : cut ? "STOPPED at --max-seconds"
+                                                    : fell_after ? "FAILED (fell after the mission)" : "FAILED")
+            << " after "
             << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";
   if (!mission.world.boxes.empty()) {
     if (metrics.object(0).grasped)

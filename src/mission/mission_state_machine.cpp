@@ -235,10 +235,7 @@ bool phaseSucceeded(const Mission& m, std::uint64_t tick, const MissionObservati
 
 /// Fall rules of the active phase; kNone when the base is inside them.
 MissionReason fallReason(const AbortLimits& a, const MissionObservation& obs) {
-  if (obs.base_position_m.z() < a.min_base_height_m) return MissionReason::kFallHeight;
-  if (std::abs(obs.base_rpy_rad.x()) > a.max_abs_roll_rad) return MissionReason::kFallRoll;
-  if (std::abs(obs.base_rpy_rad.y()) > a.max_abs_pitch_rad) return MissionReason::kFallPitch;
-  return MissionReason::kNone;
+  return fallLimitBreached(a, obs.base_position_m, obs.base_rpy_rad);
 }
 
 /// The safety rules (rules 3-7 of the header), apart from the machinery:
@@ -425,6 +422,13 @@ const char* armModeName(ArmMode m) { return enumNames(m).nameOr(static_cast<int>
 EnumNames enumNames(MissionGripper) { return enumNamesOf<MissionGripper::kClose>(kMissionGripperNames); }
 EnumNames enumNames(PhaseOutcome) { return enumNamesOf<PhaseOutcome::kAborted>(kPhaseOutcomeNames); }
 const char* phaseOutcomeName(PhaseOutcome o) { return enumNames(o).nameOr(static_cast<int>(o), "?"); }
+
+MissionReason fallLimitBreached(const AbortLimits& a, const Vec3& position_m, const Vec3& rpy_rad) {
+  if (position_m.z() < a.min_base_height_m) return MissionReason::kFallHeight;
+  if (std::abs(rpy_rad.x()) > a.max_abs_roll_rad) return MissionReason::kFallRoll;
+  if (std::abs(rpy_rad.y()) > a.max_abs_pitch_rad) return MissionReason::kFallPitch;
+  return MissionReason::kNone;
+}
 
 MissionState initialMissionState(const Mission& mission) {
   MissionState s;

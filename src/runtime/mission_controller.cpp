@@ -49,6 +49,7 @@ MissionControllerConfig parseRoot(const ConfigNode& root) {
   c.support_margin_m = po.getDouble("support_margin_m", -1.0, 0.5);
   c.support_weight = po.getDouble("support_weight_per_m2", 0.0, 1.0e9);
   c.foothold_shift_max_m = root.child("carry").getDouble("foothold_shift_max_m", 0.0, 0.3);
+  c.post_mission_hold_s = root.child("run").getDouble("post_mission_hold_s", 0.0, 60.0);
   root.finish();
   return c;
 }
@@ -608,10 +609,18 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   const MissionObservation obs = observe(in);
   const bool was_arm_angle_lift = request_.arm == ArmMode::kLift && request_.lift_by_arm_angle;
   const double lifted_arm_angle_rad = request_.lift_arm_angle_rad;
+  const MissionStatus was_status = request_.status;
+  const ArmMode was_arm = request_.arm;
   request_ = update(mission_, in.tick, obs, mission_state_);
   const PhaseRequest& r = request_;
+  // The mission's end is a new motion when the arm's task changes with it (a
+  // last phase that lifts: the post-mission hold carries the object where the
+  // lift put it, as a wait after the lift would); a hold that continues the
+  // last phase's task (wait, stand) or leaves manipulation (release) goes on undisturbed.
+  const bool end_changes_task = was_status == MissionStatus::kRunning && r.status == MissionStatus::kSucceeded &&
+                                r.arm != was_arm && manipulating(r);
 
-  if (r.phase != last_phase_ || r.sub_phase != last_sub_phase_) {
+  if (r.phase != last_phase_ || r.sub_phase != last_sub_phase_ || end_changes_task) {
     // A new motion: the plan of the last one must not leak into it.
     last_phase_ = r.phase;
     last_sub_phase_ = r.sub_phase;

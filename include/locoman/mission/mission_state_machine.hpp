@@ -278,6 +278,11 @@ struct MissionState {
 /// or the defaults of the mission's first phase of kind stand).
 MissionState initialMissionState(const Mission& mission);
 
+/// The fall rules (rule 5): the abort limit the base breaches (kFallHeight,
+/// kFallRoll, kFallPitch, checked in that order), kNone inside them. Also
+/// what `locoman run` judges the ticks after the mission's end by.
+MissionReason fallLimitBreached(const AbortLimits& limits, const Vec3& base_position_m, const Vec3& base_rpy_rad);
+
 /// Advances the mission by one tick (see the file comment). Pure: the same
 /// mission, ticks, observations and state give the same requests and state.
 /// Allocates nothing.

@@ -81,6 +81,10 @@ struct MissionControllerConfig {
   double arm_capacity_min_lever_m = 0.05;  ///< ... with the lever at least this
   double sit_height_m = 0.22;            ///< safe stop when standing is impossible
   int abort_arm_disable_ticks = 500;     ///< operator abort: damped hold this long, then the arm motor is disabled
+  /// After the mission's end (its last phase succeeded, or its safe stop began) the run goes on this
+  /// long, standing still with a held payload compensated, and every tick of it is judged like the
+  /// mission's (`locoman run`: a fall-limit breach in it fails the run, `fell_after_mission`).
+  double post_mission_hold_s = 3.0;
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
   /// Static balance of the pose optimisation: the CoM of robot and held object
   /// stays this far inside the feet's rectangle (< 0: no bound).
