@@ -32,7 +32,7 @@ static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "Loc
 static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 19232, "CoreController: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 37824, "MissionController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 37832, "MissionController: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 15488, "PlanningPipeline: a member was added or changed");
 
 }  // namespace

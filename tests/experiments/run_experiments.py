@@ -121,6 +121,13 @@ def success(result):
     return bool(s.get("success", False)) and result["exit"] == 0
 
 
+def outcome(result):
+    """How a run ended, as its summary says: "succeeded", or the status and reason (e.g. fell_after_mission: ...)."""
+    s = result.get("summary") or {}
+    status = s.get("status") or ("succeeded" if success(result) else f"exit {result['exit']}")
+    return status if status == "succeeded" or not s.get("reason") else s["reason"]
+
+
 def fmt(x, digits=3):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
@@ -149,9 +156,11 @@ def verdict_e1(results, crit):
     h = metric(lm, "max_com_height_error_m") <= r * metric(bl, "max_com_height_error_m")
     p = metric(lm, "max_pitch_error_rad") <= r * metric(bl, "max_pitch_error_rad")
     ok = success(lm) and h and p
+    # Over the whole run (the mission and the post-mission hold); whether the baseline falls, and when.
     why = (f"height error {fmt(metric(lm, 'max_com_height_error_m'), 4)} vs {fmt(metric(bl, 'max_com_height_error_m'), 4)} m, "
            f"pitch error {fmt(metric(lm, 'max_pitch_error_rad'), 4)} vs {fmt(metric(bl, 'max_pitch_error_rad'), 4)} rad "
-           f"(locomanip vs baseline; needed ratio <= {r})")
+           f"(locomanip vs baseline over the whole run; needed ratio <= {r}); locomanip: {outcome(lm)}; "
+           f"baseline: {outcome(bl)}")
     return ("reproduced" if ok else "not reproduced"), why
 
 
@@ -170,16 +179,32 @@ def verdict_e2(results, crit):
 
 
 def verdict_e3(results, crit):
-    pt = crit["fast_point"]
-    lm, ff = by(results, "E3", "locomanip", pt), by(results, "E3", "fixed_force", pt)
+    """The paper's E3: the planner succeeds at every lift time; the fixed force fails at the fast point and
+    degrades at the degrade point (fails, or at least min_pitch_ratio times the planner's max pitch error)."""
+    fast, slow = crit["fast_point"], crit["degrade_point"]
+    lm_all = by(results, "E3", "locomanip")
+    lm, ff = by(results, "E3", "locomanip", fast), by(results, "E3", "fixed_force", fast)
     if not lm or not ff:
         return "not run", ""
-    lm, ff = lm[0], ff[0]
     ratio = crit["min_pitch_ratio"]
-    ff_worse = (not success(ff)) or metric(ff, "max_pitch_error_rad") >= ratio * metric(lm, "max_pitch_error_rad")
-    ok = success(lm) and ff_worse
-    why = (f"at {pt}: planner {'succeeds' if success(lm) else 'fails'} (pitch error {fmt(metric(lm, 'max_pitch_error_rad'), 4)} rad), "
-           f"fixed force {'succeeds' if success(ff) else 'fails'} (pitch error {fmt(metric(ff, 'max_pitch_error_rad'), 4)} rad)")
+    planner_ok = all(success(r) for r in lm_all)
+    ff_fails_fast = not success(ff[0])
+    lm_slow, ff_slow = by(results, "E3", "locomanip", slow), by(results, "E3", "fixed_force", slow)
+    if lm_slow and ff_slow:
+        degrades = (not success(ff_slow[0])) or (
+            metric(ff_slow[0], "max_pitch_error_rad") >= ratio * metric(lm_slow[0], "max_pitch_error_rad"))
+        slow_why = (f"at {slow}: fixed force {outcome(ff_slow[0])} (pitch error "
+                    f"{fmt(metric(ff_slow[0], 'max_pitch_error_rad'), 4)} vs the planner's "
+                    f"{fmt(metric(lm_slow[0], 'max_pitch_error_rad'), 4)} rad; degraded: {fmt(degrades)})")
+    else:
+        degrades = True  # not run in this subset (the claim test): judged on the points run
+        slow_why = f"{slow} not run in this subset"
+    ok = planner_ok and ff_fails_fast and degrades
+    why = (f"planner at {', '.join(str(r['point']) for r in lm_all)}: "
+           f"{'all succeed' if planner_ok else 'not all succeed'} "
+           f"({'; '.join(str(r['point']) + ' ' + outcome(r) for r in lm_all if not success(r)) or 'none failed'}); "
+           f"at {fast}: fixed force {outcome(ff[0])} (pitch error {fmt(metric(ff[0], 'max_pitch_error_rad'), 4)} vs the "
+           f"planner's {fmt(metric(lm[0], 'max_pitch_error_rad'), 4)} rad); {slow_why}")
     return ("reproduced" if ok else "not reproduced"), why
 
 

@@ -58,7 +58,8 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
       "run config/missions/experiments/e1_lift_3kg.yaml --controller baseline --out out/test/mission_e1_base");
   ASSERT_EQ(a.exit_code, 0) << a.output;
   ASSERT_EQ(b.exit_code, 0) << b.output;
-  ASSERT_EQ(c.exit_code, 0) << c.output;
+  // The baseline finishes the mission, then falls in the post-mission hold (tests/integration/post_mission_test.cpp).
+  ASSERT_EQ(c.exit_code, 1) << c.output;
   const std::string sa = readFile("out/test/mission_e1_a/summary.json");
   const std::string sb = readFile("out/test/mission_e1_b/summary.json");
   const std::string sc = readFile("out/test/mission_e1_base/summary.json");

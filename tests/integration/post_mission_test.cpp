@@ -11,8 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/program_runner.hpp"
 
@@ -104,6 +107,47 @@ TEST(PostMission, ARunThatHoldsSucceedsWithMetricsOverTheHold) {
   EXPECT_FALSE(std::isnan(jsonNumber(pm, "max_pitch_error_rad"))) << pm;  // measured in the hold, not null
 }
 
+// The hold compensates the payload as the last phase did: a mission whose last
+// phase lifts the box holds it where the lift put it, exactly as E1 does in its
+// wait after the same lift (the timeseries agree to the last digit up to the
+// lift-last run's end, the phase column apart), and the baseline falls there
+// at the very tick it falls in E1.
+TEST(PostMission, AHoldAfterALiftCarriesTheBoxAsAWaitWould) {
+  const std::string last = freshTempDir("post_mission", "lift_last").string();
+  const std::string wait = freshTempDir("post_mission", "lift_wait").string();
+  const CommandResult a = runLocoman("run tests/data/missions/lift_last_phase.yaml --out " + last);
+  const CommandResult b = runLocoman(std::string("run ") + kE1 + " --out " + wait);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  // Every column but the phase (column 20), row by row, over the lift-last run's rows.
+  auto rows = [](const std::string& csv) {
+    std::vector<std::string> out;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) {
+      std::string cut;
+      std::istringstream cells(line);
+      int col = 0;
+      for (std::string cell; std::getline(cells, cell, ',');)
+        if (++col != 20) cut += cell + ",";
+      out.push_back(cut);
+    }
+    return out;
+  };
+  const std::vector<std::string> ra = rows(readFile(last + "/timeseries.csv"));
+  const std::vector<std::string> rb = rows(readFile(wait + "/timeseries.csv"));
+  ASSERT_GT(ra.size(), 500u);
+  ASSERT_GT(rb.size(), ra.size());
+  for (std::size_t i = 0; i < ra.size(); ++i) ASSERT_EQ(ra[i], rb[i]) << "row " << i;
+  const CommandResult c =
+      runLocoman("run tests/data/missions/lift_last_phase.yaml --controller baseline --out " + last + "_baseline");
+  const CommandResult d = runLocoman(std::string("run ") + kE1 + " --controller baseline --out " + wait + "_baseline");
+  ASSERT_EQ(c.exit_code, 1) << c.output;
+  ASSERT_EQ(d.exit_code, 1) << d.output;
+  const double fall_c = jsonNumber(postMission(readFile(last + "_baseline/summary.json")), "fall_tick");
+  EXPECT_EQ(fall_c, jsonNumber(postMission(readFile(wait + "_baseline/summary.json")), "fall_tick"));
+  EXPECT_FALSE(std::isnan(fall_c));
+}
+
 TEST(PostMission, TheHoldIsValidatedLikeEveryKey) {
   const std::string out = freshTempDir("post_mission", "bad").string();
   const CommandResult r =
@@ -112,6 +156,19 @@ TEST(PostMission, TheHoldIsValidatedLikeEveryKey) {
   EXPECT_NE(r.output.find("config/controller/mission_controller.yaml"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("post_mission_hold_s"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("mission_started"), std::string::npos) << r.output;
+  // In the file: its path, line and key.
+  const std::string dir = freshTempDir("post_mission", "bad_file").string();
+  std::string text = readFile("config/controller/mission_controller.yaml");
+  const std::string key = "post_mission_hold_s: 3.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "post_mission_hold_s: 100");
+  std::ofstream(dir + "/mission_controller.yaml") << text;
+  const CommandResult f = runLocoman(std::string("run ") + kE1 + " --mission-controller " + dir +
+                                     "/mission_controller.yaml --out " + out);
+  EXPECT_EQ(f.exit_code, 2) << f.output;
+  EXPECT_TRUE(std::regex_search(f.output, std::regex("mission_controller\\.yaml:[0-9]+: key 'run\\.post_mission_hold_s': "
+                                                     "value 100 out of range \\[0, 60\\]")))
+      << f.output;
 }
 
 }  // namespace
