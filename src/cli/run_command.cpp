@@ -73,7 +73,7 @@ class MissionMetrics : public CycleObserver {
   /// breached the last phase's abort limits (a fall after the mission).
   struct PostMission {
     bool started = false;
-    std::uint64_t start_tick = 0;  ///< the first tick with the mission succeeded
+    std::uint64_t start_tick = 0;  ///< the first tick after the last phase's final tick
     std::uint64_t ticks = 0;
     std::uint64_t referenced_ticks = 0;
     double max_height_error_m = 0.0, max_pitch_error_rad = 0.0;

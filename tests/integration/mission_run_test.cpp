@@ -79,8 +79,8 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
 
 // E2 at 8 kg (the paper's payload, half the robot's weight class): lifted and
 // carried 2 m by locomanip. E3 at 0.25 s with 10 kg: the planner variant keeps
-// balance and the fixed quasi-static force shows at least twice its pitch error
-// (measured 0.137 vs 0.061 rad, docs/results.md E3).
+// balance over the whole run and the fixed quasi-static force fails (it falls
+// in the post-mission hold, as the paper's "fails at 0.25 s"; docs/results.md E3).
 TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   const CommandResult e2 = runLocoman(
       "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");
@@ -98,9 +98,9 @@ TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   ASSERT_EQ(p.exit_code, 0) << p.output;
   const std::string sp = readFile("out/test/mission_e3_planner/summary.json");
   const std::string sf = readFile("out/test/mission_e3_fixed/summary.json");
-  if (f.exit_code == 0) {
-    EXPECT_GE(jsonNumber(sf, "max_pitch_error_rad"), 2.0 * jsonNumber(sp, "max_pitch_error_rad"));
-  }
+  EXPECT_EQ(f.exit_code, 1) << f.output;
+  EXPECT_NE(jsonString(sf, "status"), "succeeded") << sf;
+  EXPECT_GE(jsonNumber(sf, "max_pitch_error_rad"), 2.0 * jsonNumber(sp, "max_pitch_error_rad"));
 }
 
 TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
