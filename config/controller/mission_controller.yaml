@@ -49,7 +49,14 @@ carry:
   foothold_shift_max_m: 0.2
 safe_stop:
   sit_height_m: 0.22        # trunk height when standing is no longer possible
-  abort_arm_disable_s: 0.5  # after any mission end (success, failure, Ctrl-C): arm hold this long, then the motor is disabled
+  abort_arm_disable_s: 0.5  # after a failure or an operator abort: damped arm hold this long, then the motor is disabled (after success: at the end of run.post_mission_hold_s)
+run:
+  # After the mission's end (its last phase succeeded, or its safe stop began)
+  # the run goes on this long: standing still, a held payload compensated as in
+  # the last phase, every tick judged against the last phase's abort limits
+  # (a breach fails the run: fell_after_mission). 3 s: long enough for the
+  # falls seen within 1-2 s of a mission's end (E1 baseline, E3 fixed force).
+  post_mission_hold_s: 3.0
 pose:
   com_height_ref_m: 0.0     # p_rz^ref of eq:nlp_cost; 0: the stand height plus the CoM offset
   # Static balance: the CoM of robot + held object (8 kg at the gripper moves it
