@@ -37,6 +37,10 @@ std::string postMission(const std::string& summary) {
   return summary.substr(at, summary.find('}', at) - at + 1);
 }
 
+// After the hold the run waits for the arm driver's disable sequence: zero command and exit
+// motor mode, answered in the next tick (2 ticks), repeated at most exit_attempts (3) times.
+constexpr double kArmDisableTicksMax = 10.0;
+
 TEST(PostMission, ARunThatFallsAfterItsLastPhaseFails) {
   const std::string out = freshTempDir("post_mission", "falls").string();
   const CommandResult r = runLocoman(std::string("run ") + kE1 + " --controller baseline --out " + out);
@@ -78,7 +82,8 @@ TEST(PostMission, TheHoldIsWhatJudgesItAndTheMetricsCoverIt) {
   const CommandResult b = runLocoman(std::string("run ") + kE1 + " --controller baseline --out " + fell);
   ASSERT_EQ(b.exit_code, 1) << b.output;
   const std::string sa = readFile(none + "/summary.json"), sb = readFile(fell + "/summary.json");
-  EXPECT_EQ(jsonNumber(postMission(sa), "ticks"), 0.0) << sa;
+  // No hold: only the arm's disable sequence (zero command, exit motor mode, its reply) follows the mission.
+  EXPECT_LE(jsonNumber(postMission(sa), "ticks"), kArmDisableTicksMax) << sa;
   // The whole-run metrics include the fall in the hold: far above the mission's own errors.
   EXPECT_LT(jsonNumber(sa, "max_pitch_error_rad"), 0.3) << sa;
   EXPECT_GT(jsonNumber(sb, "max_pitch_error_rad"), 0.5) << sb;
@@ -95,11 +100,14 @@ TEST(PostMission, ARunThatHoldsSucceedsWithMetricsOverTheHold) {
   const std::string pm = postMission(s);
   // The full configured hold ran (3 s at 1 kHz), after the mission's end, and nothing fell.
   EXPECT_EQ(jsonNumber(pm, "configured_s"), 3.0) << pm;
-  EXPECT_EQ(jsonNumber(pm, "ticks"), 3000.0) << pm;
+  // The hold, then the arm's disable sequence (a few ticks, judged like the rest).
+  EXPECT_GE(jsonNumber(pm, "ticks"), 3000.0) << pm;
+  EXPECT_LE(jsonNumber(pm, "ticks"), 3000.0 + kArmDisableTicksMax) << pm;
   EXPECT_NE(pm.find("\"fell\": false"), std::string::npos) << pm;
   const double ticks = jsonNumber(s, "ticks");
   const double end_tick = std::round(jsonNumber(s, "time_to_complete_s") / 0.001);
-  EXPECT_EQ(ticks, end_tick + 3000.0) << s;
+  EXPECT_GE(ticks, end_tick + 3000.0) << s;
+  EXPECT_LE(ticks, end_tick + 3000.0 + kArmDisableTicksMax) << s;
   // The whole-run errors cover the hold: measured on its ticks and at least its own maxima.
   EXPECT_GE(jsonNumber(s, "measured_ticks"), 3000.0) << s;
   EXPECT_GE(jsonNumber(s, "max_pitch_error_rad"), jsonNumber(pm, "max_pitch_error_rad")) << s;
