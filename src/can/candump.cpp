@@ -214,7 +214,8 @@ CandumpWriter::CandumpWriter(const std::string& path, std::string interface)
       os_(file_.get()),
       interface_(std::move(interface)),
       name_(path) {
-  if (!*file_) throw Error("candump: cannot create '" + path + "': " + std::strerror(errno));
+  // An output of a run that has started (its folder is open): a failure of the run, not bad input.
+  if (!*file_) throw RunFailure("candump: cannot create '" + path + "': " + std::strerror(errno));
   checkInterfaceName(interface_);
 }
 

@@ -560,13 +560,25 @@ int runCommand(int argc, char** argv) {
     s.plant().logCanTraffic(out->partialPath("can.log"));
   const double tick_s = s.locomotionConfig().tick_s;
 
+  // --max-seconds reached while the mission still runs: the cut ends like an operator abort (the
+  // stop command in the cycle input, as Ctrl-C), and the run steps on until the arm driver has
+  // disabled the motor (its damped hold of abort_arm_disable_s, then the disable sequence, repeated
+  // up to exit_attempts times when unanswered; a margin for the abort to take effect), so a cut run
+  // never leaves the motor in motor mode. Bounded: these ticks at most past the limit.
+  const ArmDriver* const cut_arm = mc.armDriver();
+  const std::uint64_t cut_tail_ticks =
+      cut_arm ? static_cast<std::uint64_t>(std::max(0, mc_cfg.abort_arm_disable_ticks)) +
+                    3 * static_cast<std::uint64_t>(cut_arm->config().exit_attempts) + 100
+              : 0;
+  const std::uint64_t max_ticks = s.ticks() + cut_tail_ticks;
+
   RunReport report(mission.name, 10, tick_s);
-  report.reserve(s.ticks());
+  report.reserve(max_ticks);
   MissionMetrics metrics(mc, mission, 0.0);
   TransitionPrinter printer(mc, mission, tick_s, isatty(1) != 0);
   sim::ViewRecorder view(s.world(), {mission.name, sim::kViewSampleEveryTicks, tick_s, mc.phaseNames()});
   view.setPlan(&mc.lastMpcInput(), &mc.lastPlan(), s.mpcConfig().horizon, s.mpcConfig().dt_s);
-  view.reserve(s.ticks());
+  view.reserve(max_ticks);
   s.loop().addObserver(&report);
   s.loop().addObserver(&metrics);
   s.loop().addObserver(&printer);
@@ -574,7 +586,7 @@ int runCommand(int argc, char** argv) {
   // The simulated motor's model: the plant's, not the controller's (information for the reader).
   header.addFile("motor", motorModelPath(mission.configs.motor_dir, s.model().config().arm.actuator.model));
   replay::RunLogOptions log_options;
-  log_options.expected_cycles = s.ticks();
+  log_options.expected_cycles = max_ticks;
   replay::RunLogWriter run_log(out->partialPath("run.lmlog"), header, log_options, &mc);
   s.loop().addObserver(&run_log);
 
@@ -583,9 +595,9 @@ int runCommand(int argc, char** argv) {
   const bool realtime = args.flag("realtime") || arm_plant != nullptr;
   bool stop_requested = false;
   std::vector<std::int64_t> tick_ns;
-  tick_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
+  tick_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
   std::vector<std::int64_t> tick_cpu_ns;  // the same ticks in thread CPU time (no preemption by other processes)
-  tick_cpu_ns.reserve(static_cast<std::size_t>(s.ticks()) + 1);
+  tick_cpu_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
   std::uint64_t overruns = 0;
   const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
   std::int64_t next_ns = monotonicClockNs();
@@ -594,8 +606,28 @@ int runCommand(int argc, char** argv) {
   const auto hold_ticks = static_cast<std::uint64_t>(std::llround(mc_cfg.post_mission_hold_s / tick_s));
   std::uint64_t ticks = 0, end_tick = 0;
   bool ended = false;
-  while (ticks < s.ticks()) {
-    if (!stop_requested && *stopFlag()) {
+  bool cut = false;              // --max-seconds reached with the mission still running
+  std::uint64_t cut_ticks = 0;   // the ticks run when it was
+  MissionState cut_state;        // the mission then (the summary reports the cut, not the abort after it)
+  while (ticks < max_ticks) {
+    if (!cut && ticks >= s.ticks()) {
+      const MissionStatus st = mc.missionState().status;
+      const ArmDriver* arm = mc.armDriver();
+      const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
+      if (stop_requested || (st != MissionStatus::kRunning && st != MissionStatus::kNotStarted)) break;
+      cut = true;
+      cut_ticks = ticks;
+      cut_state = mc.missionState();
+      if (arm_off) break;
+      OperatorCommand c = s.plant().backend().operatorCommand();  // the abort Ctrl-C gives (below)
+      c.stop = true;
+      s.plant().backend().setOperatorCommand(c);
+    }
+    if (cut) {
+      const ArmDriver* arm = mc.armDriver();
+      if (!arm || arm->state() == ArmState::kDisabled) break;
+    }
+    if (!stop_requested && !cut && *stopFlag()) {
       stop_requested = true;
       OperatorCommand c = s.plant().backend().operatorCommand();
       c.stop = true;
@@ -635,14 +667,15 @@ int runCommand(int argc, char** argv) {
   const bool aborted = stop_requested;
   if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))
     throw RunFailure(run_log.error());
-  const MissionState& ms = mc.missionState();
+  // A cut run is reported as it was at the limit (the phase then active interrupted), not by the abort after it.
+  const MissionState& ms = cut ? cut_state : mc.missionState();
   const MissionMetrics::PostMission& pm = metrics.postMission();
   // The whole run is judged: a mission that succeeded and then fell in the hold failed.
   const bool fell_after = ms.status == MissionStatus::kSucceeded && !aborted && pm.fell;
   const bool success = ms.status == MissionStatus::kSucceeded && !aborted && !fell_after;
   // How the run ended (summary.json "status" and "reason"): a signal, the
   // --max-seconds limit with the mission still running, or the mission's end.
-  const bool cut = !aborted && (ms.status == MissionStatus::kRunning || ms.status == MissionStatus::kNotStarted);
+  // (cut: set in the loop, when the limit was reached; the arm was then disabled as after an abort.)
   const std::string at = " at t=" + fmt(static_cast<double>(ticks) * tick_s, "%.3f") + " s";
   std::string status = missionStatusName(ms.status), reason;
   if (aborted) {
@@ -659,6 +692,13 @@ int runCommand(int argc, char** argv) {
              std::string(max_seconds_default ? "time limit (--max-seconds 0: the stand-up and the phase timeouts summed)"
                                              : "--max-seconds limit") +
              " of " + fmt(max_seconds) + " s was reached while " + phaseLabel(mission, ms.phase) + " was still running";
+    if (ticks > cut_ticks) {
+      const ArmDriver* arm = mc.armDriver();
+      const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
+      reason += "; then stopped as an operator abort: " +
+                std::string(arm_off ? "the arm motor disabled" : "the arm motor NOT disabled (bounded wait ended)") +
+                " at t=" + fmt(static_cast<double>(ticks) * tick_s, "%.3f") + " s";
+    }
   } else if (fell_after) {
     status = "fell_after_mission";
     reason = fellAfterMissionReason(mission, pm, tick_s, mc_cfg.post_mission_hold_s);
@@ -681,7 +721,7 @@ int runCommand(int argc, char** argv) {
   report.setJson("mission", jsonString(mission.name));
   report.setJson("success", success ? "true" : "false");
   report.setJson("aborted", aborted ? "true" : "false");
-  report.setJson("phases", phasesJson(mission, ms, metrics, ticks, cut ? "max_seconds_reached" : ""));
+  report.setJson("phases", phasesJson(mission, ms, metrics, cut ? cut_ticks : ticks, cut ? "max_seconds_reached" : ""));
   {
     // The post-mission hold: configured and run (--max-seconds may cut it), its own errors, the first breach.
     std::ostringstream h;
@@ -756,7 +796,7 @@ int runCommand(int argc, char** argv) {
             << (success ? "succeeded" : aborted ? "ABORTED" : cut ? "STOPPED at --max-seconds"
                                                     : fell_after ? "FAILED (fell after the mission)" : "FAILED")
             << " after "
-            << fmt(static_cast<double>(ticks) * tick_s, "%.2f") << " s";
+            << fmt(static_cast<double>(cut ? cut_ticks : ticks) * tick_s, "%.2f") << " s";
   if (!mission.world.boxes.empty()) {
     if (metrics.object(0).grasped)
       std::cout << ", object lifted " << fmt(metrics.object(0).rise(), "%.3f") << " m (above its height at the grasp), carried "

@@ -228,8 +228,10 @@ Defaults loadDefaults(const std::string& path, const MissionFileReader& read, co
   const double tick_s = limits.tick_s;
   Problems pr;
   Defaults d;
-  text = read(path);
-  ConfigNode root = ConfigNode::loadString(text, path);  // a missing file or bad syntax throws at once
+  MissionFileText file = read(path);
+  text = std::move(file.text);
+  // Messages name the file as the reader does (a replay: the text stored in the log).
+  ConfigNode root = ConfigNode::loadString(text, file.name.empty() ? path : file.name);  // bad syntax throws at once
   pr.check([&] {
     d.safety.max_consecutive_solver_failures =
         root.child("safety").getInt("max_consecutive_solver_failures", 1, 1000000);
@@ -556,13 +558,16 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
     if (is_path) {
       pr.check([&] {
         m.world_source = root.getString("world");
-        std::string text;
+        std::string text, name;
         try {
-          text = read(m.world_source);
+          MissionFileText file = read(m.world_source);
+          text = std::move(file.text);
+          name = file.name.empty() ? m.world_source : file.name;
         } catch (const Error&) {
           root.fail("world", "cannot open world file '" + m.world_source + "'");
         }
-        const ConfigNode w = ConfigNode::loadString(text, m.world_source, world_overrides);
+        // Messages name the file as the reader does (a replay: the text stored in the log).
+        const ConfigNode w = ConfigNode::loadString(text, name, world_overrides);
         m.world = parseWorldConfig(w);
         w.finish();
         m.sources.push_back({"world", m.world_source, ConfigNode::textWithOverrides(text, m.world_source, world_overrides)});
@@ -668,6 +673,8 @@ std::string readFromDisk(const std::string& path) {
   return readInputFile(path, kMaxConfigFileBytes, "configuration file");
 }
 
+MissionFileText readMissionFileFromDisk(const std::string& path) { return MissionFileText(readFromDisk(path)); }
+
 /// Loads the mission `text` (named `source_name`) with the overrides applied.
 Mission loadWith(const std::string& text, const std::string& source_name, const std::vector<ConfigOverride>& overrides,
                  const RunLimits& limits, const MissionFileReader& read) {
@@ -735,7 +742,7 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
   } catch (const Error& e) {
     throw MissionError(splitLines(e.what()));
   }
-  return loadWith(text, path, overrides, RunLimits{tick_s}, readFromDisk);
+  return loadWith(text, path, overrides, RunLimits{tick_s}, readMissionFileFromDisk);
 }
 
 Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides,
@@ -746,12 +753,12 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
   } catch (const Error& e) {
     throw MissionError(splitLines(e.what()));
   }
-  return loadWith(text, path, overrides, limitsOf(checks), readFromDisk);
+  return loadWith(text, path, overrides, limitsOf(checks), readMissionFileFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadWith(text, source_name, overrides, RunLimits{tick_s}, readFromDisk);
+  return loadWith(text, source_name, overrides, RunLimits{tick_s}, readMissionFileFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,

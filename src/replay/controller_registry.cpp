@@ -110,9 +110,10 @@ BuiltController buildMission(const LogHeader& h) {
   const LogConfigFile& mc = h.file("mission_controller");
   const MissionControllerConfig mc_cfg = loadMissionControllerConfigFromString(mc.text, mc.name());
   // The files the mission names come from the header, never from the disk.
-  const MissionFileReader from_header = [&h](const std::string& path) -> std::string {
+  // Named as stored in the log ("the world config stored in LOG (from PATH)"), never as the file on disk.
+  const MissionFileReader from_header = [&h](const std::string& path) -> MissionFileText {
     for (const LogConfigFile& f : h.files)
-      if ((f.role == "world" || f.role == "phase_defaults") && f.path == path) return f.text;
+      if ((f.role == "world" || f.role == "phase_defaults") && f.path == path) return MissionFileText(f.text, f.name());
     throw Error("the log header holds no world or phase_defaults text for '" + path + "'");
   };
   const LogConfigFile& mf = h.file("mission");

@@ -163,7 +163,8 @@ RunLogWriter::RunLogWriter(const std::string& path, const LogHeader& header, con
   index_.reserve(blocks + 8);
 
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw Error("cannot create " + path + ": " + std::strerror(errno));
+  // An output of a run that has started (its folder is open): a failure of the run, not bad input.
+  if (fd_ < 0) throw RunFailure("cannot create " + path + ": " + std::strerror(errno));
   beginBlock(BlockType::kHeader, kHeaderBlockVersion, 0);
   std::memcpy(block_.data() + block_len_, head.data(), head.size());
   block_len_ += head.size();

@@ -74,7 +74,9 @@ void validateCandumpInterfaceName(const std::string& name);
 /// Writes a candump log to a file or a stream.
 class CandumpWriter {
  public:
-  /// Creates (truncates) the file; throws Error naming it if that fails.
+  /// Creates (truncates) the file. If that fails, throws RunFailure naming it
+  /// and the errno text: a log file is an output of a run whose input was
+  /// accepted (inside its open output folder), so that is a failed run (exit 1).
   CandumpWriter(const std::string& path, std::string interface);
   /// Writes to a caller-owned stream.
   CandumpWriter(std::ostream& os, std::string interface);

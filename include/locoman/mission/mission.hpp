@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "locoman/can/virtual_can_bus.hpp"
@@ -211,10 +212,20 @@ struct MissionSourceText {
   std::string text;
 };
 
+/// The text of a file a mission names, and what messages call it.
+struct MissionFileText {
+  std::string text;
+  /// The name in the loader's messages: empty for the path itself (a file on
+  /// disk); a replay gives "the world config stored in LOG (from PATH)".
+  std::string name;
+  MissionFileText(std::string text_in, std::string name_in = "")  // NOLINT: a text alone is named by its path
+      : text(std::move(text_in)), name(std::move(name_in)) {}
+};
+
 /// Gives the text of a file a mission names (world file, phase defaults).
 /// The default reads the disk (readInputFile); a replay serves the texts of
-/// its log header. Throws Error when there is no such file.
-using MissionFileReader = std::function<std::string(const std::string& path)>;
+/// its log header, named as stored there. Throws Error when there is no such file.
+using MissionFileReader = std::function<MissionFileText(const std::string& path)>;
 
 struct Mission {
   std::string source;               ///< mission file

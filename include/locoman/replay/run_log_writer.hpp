@@ -79,7 +79,9 @@ struct RunLogOptions {
 class RunLogWriter final : public CycleObserver {
  public:
   /// Creates (truncates) `path` and writes the header. `controller` (may be
-  /// null) provides the snapshots. Throws Error if the file cannot be created.
+  /// null) provides the snapshots. Throws RunFailure (a failed run, exit 1: the
+  /// log is an output of a run whose input was accepted) naming the path and
+  /// the errno text if the file cannot be created.
   RunLogWriter(const std::string& path, const LogHeader& header, const RunLogOptions& options = {},
                SnapshotableController* controller = nullptr);
   ~RunLogWriter() override;
