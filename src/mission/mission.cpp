@@ -742,7 +742,7 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
   } catch (const Error& e) {
     throw MissionError(splitLines(e.what()));
   }
-  return loadWith(text, path, overrides, RunLimits{tick_s}, readMissionFileFromDisk);
+  return loadWith(text, path, overrides, RunLimits{tick_s, {}}, readMissionFileFromDisk);
 }
 
 Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& overrides,
@@ -758,13 +758,13 @@ Mission loadMission(const std::string& path, const std::vector<ConfigOverride>& 
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s) {
-  return loadWith(text, source_name, overrides, RunLimits{tick_s}, readMissionFileFromDisk);
+  return loadWith(text, source_name, overrides, RunLimits{tick_s, {}}, readMissionFileFromDisk);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
                               const std::vector<ConfigOverride>& overrides, double tick_s,
                               const MissionFileReader& read) {
-  return loadWith(text, source_name, overrides, RunLimits{tick_s}, read);
+  return loadWith(text, source_name, overrides, RunLimits{tick_s, {}}, read);
 }
 
 Mission loadMissionFromString(const std::string& text, const std::string& source_name,
