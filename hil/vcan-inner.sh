@@ -206,7 +206,10 @@ if [ -x "$LOCOMAN" ] && "$LOCOMAN" run --help 2>/dev/null | grep -q "socketcan:I
   timeout -k 2 200 candump -L -r 33554432 "$IF_UP,001:7FF" > "$dump" 2>"$WORK/mission_sigint.candump.err" &
   dump_pid=$!
   sleep 1
-  timeout -k 5 200 "$LOCOMAN" run config/missions/default.yaml --arm-bus "socketcan:$IF_UP" \
+  # run_pid is timeout's: it passes the SIGINT on and, with -k, kills the run that long after it.
+  # The run's safe stop (arm disabled after abort_arm_disable_s) takes a few times longer under
+  # UML than in real time: leave it 30 s.
+  timeout -k 30 200 "$LOCOMAN" run config/missions/default.yaml --arm-bus "socketcan:$IF_UP" \
     --reply-wait-us "$MISSION_REPLY_WAIT_US" --out "$WORK/mission_sigint" > "$WORK/mission_sigint.out" 2>&1 &
   run_pid=$!
   sleep "${MISSION_SIGINT_AFTER_S:-8}"

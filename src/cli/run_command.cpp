@@ -652,7 +652,11 @@ int runCommand(int argc, char** argv) {
     const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
     const auto arm_wait_ticks =
         std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + 100;
-    if (ended && ticks >= end_tick + hold_ticks && (arm_off || ticks >= end_tick + arm_wait_ticks)) break;
+    // Ctrl-C (SIGINT/SIGTERM): the operator stopped the run, which ends as soon as the safe stop has
+    // disabled the arm motor (its damped hold, abort_arm_disable_s); the post-mission hold that judges
+    // a mission's end is not waited out (an operator who stops a program expects it to end).
+    const std::uint64_t end_hold_ticks = stop_requested ? 0 : hold_ticks;
+    if (ended && ticks >= end_tick + end_hold_ticks && (arm_off || ticks >= end_tick + arm_wait_ticks)) break;
     if (realtime) {
       next_ns += period_ns;
       if (t1 > next_ns) {
