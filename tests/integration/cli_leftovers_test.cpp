@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/motor_frames.hpp"
 #include "support/program_runner.hpp"
 
 #include <sys/mount.h>
@@ -106,17 +107,6 @@ TEST(CliLeftovers, StoredWorldAndPhaseDefaultsThatDoNotLoadAreNamedAsStoredInThe
 // --- 19. A run cut by --max-seconds disables the arm motor.
 
 /// The data of the frames the controller sent to the motor (id 001) in a candump log, in order.
-std::vector<std::string> framesToMotor(const std::string& can_log) {
-  std::vector<std::string> v;
-  std::size_t p = 0;
-  while ((p = can_log.find(" 001#", p)) != std::string::npos) {
-    const std::size_t end = can_log.find('\n', p);
-    v.push_back(can_log.substr(p + 5, end - p - 5));
-    p = end;
-  }
-  return v;
-}
-
 TEST(CliLeftovers, ARunCutByMaxSecondsEndsLikeAnAbortWithTheArmMotorDisabled) {
   const std::string out = test::freshTempDir("locoman_cli_leftovers", "max_seconds").string() + "/out";
   const CommandResult r = run("run config/missions/default.yaml --max-seconds 2 --out " + out);
@@ -135,14 +125,10 @@ TEST(CliLeftovers, ARunCutByMaxSecondsEndsLikeAnAbortWithTheArmMotorDisabled) {
   EXPECT_NE(s.find("\"arm_exit_acknowledged\": true"), std::string::npos) << s;
 
   // The last two frames to the motor: the zero command, then exit motor mode (FD).
-  const std::vector<std::string> to_motor = framesToMotor(readFile(out + "/can.log"));
+  const std::vector<std::string> to_motor = test::framesToMotor(readFile(out + "/can.log"));
   ASSERT_GE(to_motor.size(), 2u);
-  EXPECT_EQ(to_motor.back(), "FFFFFFFFFFFFFFFD");
-  const MotorModel model = loadMotorModel("config/arm/motors/ak10-9.yaml");
-  const CanFrame zero = mit::packCommand(model.actuator, mit::MotorCommand{}).frame;
-  char hex[17] = {};
-  for (int i = 0; i < 8; ++i) std::snprintf(hex + 2 * i, 3, "%02X", zero.data[static_cast<std::size_t>(i)]);
-  EXPECT_EQ(to_motor[to_motor.size() - 2], std::string(hex));
+  EXPECT_EQ(to_motor.back(), test::kExitMotorModeHex);
+  EXPECT_EQ(to_motor[to_motor.size() - 2], test::zeroCommandHex());
 
   // The abort is an input of the cycle like Ctrl-C's: the log replays bit for bit, every cycle.
   const CommandResult v = run("replay " + out + "/run.lmlog --verify");

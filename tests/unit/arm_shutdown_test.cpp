@@ -20,6 +20,7 @@
 #include "locoman/core/error.hpp"
 #include "sim/arm_rig.hpp"
 #include "sim/can_arm_plant.hpp"
+#include "support/motor_frames.hpp"
 #include "support/program_runner.hpp"
 
 namespace locoman {
@@ -227,21 +228,10 @@ TEST(ArmShutdown, MissionEndDisablesTheArmMotor) {
   const std::string summary = test::readFile(dir + "/out/summary.json");
   EXPECT_NE(summary.find("\"arm_exit_acknowledged\": true"), std::string::npos) << summary;
   // can.log (candump): the controller's frames go to id 001.
-  const std::string log = test::readFile(dir + "/out/can.log");
-  std::vector<std::string> to_motor;
-  std::size_t at = 0;
-  while ((at = log.find(" 001#", at)) != std::string::npos) {
-    const std::size_t end = log.find('\n', at);
-    to_motor.push_back(log.substr(at + 5, end - at - 5));
-    at = end;
-  }
+  const std::vector<std::string> to_motor = test::framesToMotor(test::readFile(dir + "/out/can.log"));
   ASSERT_GE(to_motor.size(), 2u);
-  EXPECT_EQ(to_motor.back(), "FFFFFFFFFFFFFFFD");
-  const MotorModel model = loadMotorModel("config/arm/motors/ak10-9.yaml");
-  const CanFrame zero = mit::packCommand(model.actuator, mit::MotorCommand{}).frame;
-  char hex[17] = {};
-  for (int i = 0; i < 8; ++i) std::snprintf(hex + 2 * i, 3, "%02X", zero.data[static_cast<std::size_t>(i)]);
-  EXPECT_EQ(to_motor[to_motor.size() - 2], std::string(hex));
+  EXPECT_EQ(to_motor.back(), test::kExitMotorModeHex);
+  EXPECT_EQ(to_motor[to_motor.size() - 2], test::zeroCommandHex());
 }
 
 }  // namespace
