@@ -198,6 +198,11 @@ endif()
 
 # --- Tests: one executable per test file, so a module's tests build alone.
 enable_testing()
+# Every test's temporary files (std::filesystem::temp_directory_path, Python's
+# tempfile, the runs they start) go under this build folder: two builds' suites
+# (build/ and build-san/) can run at once without sharing output folders.
+set(LOCOMAN_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test-tmp)
+file(MAKE_DIRECTORY ${LOCOMAN_TEST_TMPDIR})
 set(LOCOMAN_SLOW_TESTS walk_test plant_snapshot_test)
 file(GLOB test_srcs CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/tests/unit/*_test.cpp
@@ -221,6 +226,7 @@ foreach(t ${test_srcs})
   target_compile_definitions(${tname} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
   add_dependencies(${tname} locoman)
   add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${tname} PROPERTIES ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
   # Whole-walk runs, labelled slow: `ctest -LE slow` leaves them out.
   if(tname IN_LIST LOCOMAN_SLOW_TESTS)
     set_tests_properties(${tname} PROPERTIES LABELS "${tkind};slow" TIMEOUT 900)
@@ -233,7 +239,7 @@ endforeach()
 add_test(NAME viewer_test
   COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/integration/viewer_test.py $<TARGET_FILE:locoman> ${CMAKE_BINARY_DIR}/viewer_test
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900)
+set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900 ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
 
 # The paper's cheapest claims (issue 9): E1, E2 at 8 kg with both controllers, E3 at 0.25 s with both
 # variants, E5; each verdict must be the one config/missions/experiments/plan.yaml records.
@@ -242,7 +248,8 @@ add_test(NAME experiment_claims_test
           --quick --only E1,E2,E3,E5 --check --no-plots --jobs 2 --out ${CMAKE_BINARY_DIR}/experiment_claims
           --doc ${CMAKE_BINARY_DIR}/experiment_claims/results.md
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(experiment_claims_test PROPERTIES LABELS integration TIMEOUT 900)
+set_tests_properties(experiment_claims_test PROPERTIES LABELS integration TIMEOUT 900
+                     ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
 
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
 file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)

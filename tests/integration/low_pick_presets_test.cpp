@@ -16,10 +16,15 @@
 #include <limits>
 #include <regex>
 #include <sstream>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 namespace {
+
+// Outputs under the temporary folder (ctest points TMPDIR into the build folder), not under the
+// source tree: two builds' suites running at once must not share output folders.
+const std::string kOut = (std::filesystem::temp_directory_path() / "locoman_low_pick").string() + "/";
 
 using locoman::test::CommandResult;
 using locoman::test::readFile;
@@ -70,7 +75,7 @@ TEST(LowPickPresets, EveryPresetLiftsTheLowBoxAndThePosesDifferAsThePaperSays) {
   const char* presets[] = {"baseline", "squat", "pitch", "mixed"};
   ReachPose pose[4];
   for (int i = 0; i < 4; ++i) {
-    const std::string out = std::string("out/test/e4_") + presets[i];
+    const std::string out = std::string(kOut + "e4_") + presets[i];
     const CommandResult r = runLocoman("run config/missions/experiments/e4_low_pick.yaml --set pose.pose.preset=" +
                                    std::string(presets[i]) + " --out " + out);
     ASSERT_EQ(r.exit_code, 0) << presets[i] << "\n" << r.output;

@@ -14,9 +14,14 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <filesystem>
 #include <string>
 
 namespace {
+
+// Outputs under the temporary folder (ctest points TMPDIR into the build folder), not under the
+// source tree: two builds' suites running at once must not share output folders.
+const std::string kOut = (std::filesystem::temp_directory_path() / "locoman_mission_run").string() + "/";
 
 using locoman::test::CommandResult;
 using locoman::test::readFile;
@@ -25,7 +30,7 @@ using locoman::test::jsonString;
 using locoman::test::runLocoman;
 
 TEST(MissionRun, DefaultMissionLiftsCarriesAndPlacesTheBox) {
-  const std::string out = "out/test/mission_default";
+  const std::string out = kOut + "mission_default";
   const CommandResult r = runLocoman("run config/missions/default.yaml --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = readFile(out + "/summary.json");
@@ -52,19 +57,19 @@ TEST(MissionRun, DefaultMissionLiftsCarriesAndPlacesTheBox) {
 }
 
 TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
-  const CommandResult a = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_a");
-  const CommandResult b = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out out/test/mission_e1_b");
+  const CommandResult a = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out " + kOut + "mission_e1_a");
+  const CommandResult b = runLocoman("run config/missions/experiments/e1_lift_3kg.yaml --out " + kOut + "mission_e1_b");
   const CommandResult c = runLocoman(
-      "run config/missions/experiments/e1_lift_3kg.yaml --controller baseline --out out/test/mission_e1_base");
+      "run config/missions/experiments/e1_lift_3kg.yaml --controller baseline --out " + kOut + "mission_e1_base");
   ASSERT_EQ(a.exit_code, 0) << a.output;
   ASSERT_EQ(b.exit_code, 0) << b.output;
   // The baseline finishes the mission, then falls in the post-mission hold (tests/integration/post_mission_test.cpp).
   ASSERT_EQ(c.exit_code, 1) << c.output;
-  const std::string sa = readFile("out/test/mission_e1_a/summary.json");
-  const std::string sb = readFile("out/test/mission_e1_b/summary.json");
-  const std::string sc = readFile("out/test/mission_e1_base/summary.json");
+  const std::string sa = readFile(kOut + "mission_e1_a/summary.json");
+  const std::string sb = readFile(kOut + "mission_e1_b/summary.json");
+  const std::string sc = readFile(kOut + "mission_e1_base/summary.json");
   EXPECT_EQ(jsonString(sa, "state_hash"), jsonString(sb, "state_hash"));
-  EXPECT_EQ(readFile("out/test/mission_e1_a/timeseries.csv"), readFile("out/test/mission_e1_b/timeseries.csv"));
+  EXPECT_EQ(readFile(kOut + "mission_e1_a/timeseries.csv"), readFile(kOut + "mission_e1_b/timeseries.csv"));
   EXPECT_NE(jsonString(sa, "state_hash"), jsonString(sc, "state_hash"));  // the controllers really differ
   EXPECT_GE(jsonNumber(sa, "object_max_rise_m"), 0.15);
   EXPECT_GE(jsonNumber(sc, "object_max_rise_m"), 0.15);
@@ -83,35 +88,35 @@ TEST(MissionRun, LiftRunsAreBitIdenticalAndBothControllersLift) {
 // in the post-mission hold, as the paper's "fails at 0.25 s"; docs/results.md E3).
 TEST(MissionRun, HeavyLiftCarryAndFastLiftClaims) {
   const CommandResult e2 = runLocoman(
-      "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out out/test/mission_e2_8kg");
+      "run config/missions/experiments/e2_lift_carry.yaml --set world.boxes.0.mass_kg=8 --out " + kOut + "mission_e2_8kg");
   ASSERT_EQ(e2.exit_code, 0) << e2.output;
-  const std::string s2 = readFile("out/test/mission_e2_8kg/summary.json");
+  const std::string s2 = readFile(kOut + "mission_e2_8kg/summary.json");
   EXPECT_EQ(jsonString(s2, "controller"), "locomanip");
   EXPECT_GE(jsonNumber(s2, "object_max_rise_m"), 0.17);
   EXPECT_GE(jsonNumber(s2, "object_carry_distance_m"), 1.8);
   const CommandResult p = runLocoman(
       "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
-      "--out out/test/mission_e3_planner");
+      "--out " + kOut + "mission_e3_planner");
   const CommandResult f = runLocoman(
       "run config/missions/experiments/e3_dynamic_lift_10kg.yaml --set phases.2.lift_time_s=0.25 "
-      "--controller fixed_force --out out/test/mission_e3_fixed");
+      "--controller fixed_force --out " + kOut + "mission_e3_fixed");
   ASSERT_EQ(p.exit_code, 0) << p.output;
-  const std::string sp = readFile("out/test/mission_e3_planner/summary.json");
-  const std::string sf = readFile("out/test/mission_e3_fixed/summary.json");
+  const std::string sp = readFile(kOut + "mission_e3_planner/summary.json");
+  const std::string sf = readFile(kOut + "mission_e3_fixed/summary.json");
   EXPECT_EQ(f.exit_code, 1) << f.output;
   EXPECT_NE(jsonString(sf, "status"), "succeeded") << sf;
   EXPECT_GE(jsonNumber(sf, "max_pitch_error_rad"), 2.0 * jsonNumber(sp, "max_pitch_error_rad"));
 }
 
 TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
-  const CommandResult r = runLocoman("run tests/data/missions/bad_unknown_phase.yaml --out out/test/mission_bad");
+  const CommandResult r = runLocoman("run tests/data/missions/bad_unknown_phase.yaml --out " + kOut + "mission_bad");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("tests/data/missions/bad_unknown_phase.yaml:"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("mission_started"), std::string::npos);
-  const CommandResult o = runLocoman("run config/missions/default.yaml --set phases.3.lift_time_s=-1 --out out/test/mission_bad");
+  const CommandResult o = runLocoman("run config/missions/default.yaml --set phases.3.lift_time_s=-1 --out " + kOut + "mission_bad");
   EXPECT_EQ(o.exit_code, 2) << o.output;
   EXPECT_NE(o.output.find("lift_time_s"), std::string::npos) << o.output;
-  const CommandResult c = runLocoman("run config/missions/default.yaml --controller nope --out out/test/mission_bad");
+  const CommandResult c = runLocoman("run config/missions/default.yaml --controller nope --out " + kOut + "mission_bad");
   EXPECT_EQ(c.exit_code, 2) << c.output;
   EXPECT_NE(c.output.find("locomanip, baseline or fixed_force"), std::string::npos) << c.output;
 }
@@ -122,9 +127,9 @@ TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
 // push), the door is measured in the simulator past 60 degrees, and no robot
 // part touched the door frame on the way.
 TEST(MissionRun, DoorMissionTurnsTheHandleAndPushesTheDoorPastSixtyDegrees) {
-  const CommandResult r = runLocoman("run config/missions/open_door.yaml --out out/test/mission_door");
+  const CommandResult r = runLocoman("run config/missions/open_door.yaml --out " + kOut + "mission_door");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string s = readFile("out/test/mission_door/summary.json");
+  const std::string s = readFile(kOut + "mission_door/summary.json");
   EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
   EXPECT_EQ(jsonString(s, "controller"), "locomanip");
   EXPECT_GE(jsonNumber(s, "door_max_angle_rad"), 1.047) << s;
@@ -140,7 +145,7 @@ TEST(MissionRun, DoorMissionTurnsTheHandleAndPushesTheDoorPastSixtyDegrees) {
   }
   EXPECT_NE(r.output.find("mission_succeeded"), std::string::npos);
   // The trunk rolled to turn the handle (the roll reference of the turn reached past 0.2 rad).
-  const std::string ts = readFile("out/test/mission_door/timeseries.csv");
+  const std::string ts = readFile(kOut + "mission_door/timeseries.csv");
   std::istringstream lines(ts);
   std::string line;
   std::getline(lines, line);
