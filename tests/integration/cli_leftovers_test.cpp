@@ -14,6 +14,7 @@
 
 #include "support/motor_frames.hpp"
 #include "support/program_runner.hpp"
+#include "support/run_log_bytes.hpp"
 
 #include <sys/mount.h>
 
@@ -41,21 +42,6 @@ CommandResult run(const std::string& args) { return test::runLocoman(args); }
 
 // --- 17. Configs stored in the log are named as such.
 
-template <typename T>
-T at(const std::string& b, std::size_t off) {
-  T v;
-  std::memcpy(&v, b.data() + off, sizeof v);
-  return v;
-}
-
-/// Recomputes the checksum of the block at `off`, so that an edited block reads as whole
-/// (as damaged_log_test.cpp does: the text is what is wrong, not the bytes).
-void reseal(std::string& b, std::size_t off) {
-  const std::size_t body = replay::kBlockHeaderBytes + at<std::uint32_t>(b, off + 8);
-  const std::uint64_t h = replay::hashBytes(reinterpret_cast<const std::uint8_t*>(b.data() + off), body);
-  std::memcpy(&b[off + body], &h, 8);
-}
-
 /// A copy of `log` whose header block (the first, at byte 0) has `from` replaced by `to` (same length).
 std::string withHeaderEdit(const std::string& log, const std::string& from, const std::string& to,
                            const std::string& name) {
@@ -65,10 +51,10 @@ std::string withHeaderEdit(const std::string& log, const std::string& from, cons
   EXPECT_NE(pos, std::string::npos) << from;
   if (pos == std::string::npos) return "";
   EXPECT_EQ(b.find(from, pos + 1), std::string::npos) << "'" << from << "' is not unique in the log";
-  EXPECT_EQ(static_cast<replay::BlockType>(at<std::uint16_t>(b, 4)), replay::BlockType::kHeader);
-  EXPECT_LT(pos, replay::kBlockHeaderBytes + at<std::uint32_t>(b, 8)) << "not in the header block";
+  EXPECT_EQ(static_cast<replay::BlockType>(test::logField<std::uint16_t>(b, 4)), replay::BlockType::kHeader);
+  EXPECT_LT(pos, replay::kBlockHeaderBytes + test::logField<std::uint32_t>(b, 8)) << "not in the header block";
   b.replace(pos, from.size(), to);
-  reseal(b, 0);
+  test::resealLogBlock(b, 0);
   const std::string p = (fs::path(log).parent_path() / (name + ".lmlog")).string();
   std::ofstream(p, std::ios::binary) << b;
   return p;

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "support/program_runner.hpp"
+#include "support/run_log_bytes.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -42,42 +43,10 @@ using test::readFile;
 
 CommandResult run(const std::string& args) { return test::runLocoman(args); }
 
-/// One block of a log, as the layout in replay/log_format.hpp has it.
-struct Block {
-  replay::BlockType type;
-  std::size_t offset, size;  ///< header + payload + checksum
-  std::uint64_t first;
-  std::uint32_t count;
-};
-
-template <typename T>
-T at(const std::string& b, std::size_t off) {
-  T v;
-  std::memcpy(&v, b.data() + off, sizeof v);
-  return v;
-}
-
-/// The blocks of a whole log (the footer follows the last one).
-std::vector<Block> blocksOf(const std::string& b) {
-  std::vector<Block> v;
-  std::size_t off = 0;
-  while (off + replay::kFooterBytes < b.size()) {
-    const std::size_t size =
-        replay::kBlockHeaderBytes + at<std::uint32_t>(b, off + 8) + replay::kBlockTrailerBytes;
-    v.push_back(Block{static_cast<replay::BlockType>(at<std::uint16_t>(b, off + 4)), off, size,
-                      at<std::uint64_t>(b, off + 12), at<std::uint32_t>(b, off + 20)});
-    off += size;
-  }
-  EXPECT_EQ(off + replay::kFooterBytes, b.size());
-  return v;
-}
-
-/// Recomputes the checksum of the block at `off` (an edit that must look like a whole block).
-void reseal(std::string& b, std::size_t off) {
-  const std::size_t body = replay::kBlockHeaderBytes + at<std::uint32_t>(b, off + 8);
-  const std::uint64_t h = replay::hashBytes(reinterpret_cast<const std::uint8_t*>(b.data() + off), body);
-  std::memcpy(&b[off + body], &h, 8);
-}
+using Block = test::LogBlock;
+using test::logBlocks;
+using test::logField;
+using test::resealLogBlock;
 
 class DamagedLog : public ::testing::Test {
  protected:
@@ -86,7 +55,7 @@ class DamagedLog : public ::testing::Test {
     const CommandResult r = run("stand --seconds 3 --out " + (*dir_ / "run").string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
     good_ = new std::string(readFile((*dir_ / "run" / "run.lmlog").string()));
-    blocks_ = new std::vector<Block>(blocksOf(*good_));
+    blocks_ = new std::vector<Block>(logBlocks(*good_));
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -370,10 +339,10 @@ std::uint64_t forgeHashOnlyDivergence(std::string& b, const Block& blk) {
   bool input_seen = false;
   while (off < blk.offset + blk.size - replay::kBlockTrailerBytes) {
     const auto type = static_cast<replay::RecordType>(static_cast<std::uint8_t>(b[off]));
-    const std::uint16_t len = at<std::uint16_t>(b, off + 2);
+    const std::uint16_t len = logField<std::uint16_t>(b, off + 2);
     if (type == replay::RecordType::kOutputHash && cycle > blk.first + 3) {
       b[off + 4] = static_cast<char>(b[off + 4] ^ 0x01);
-      reseal(b, blk.offset);
+      resealLogBlock(b, blk.offset);
       return cycle;
     }
     if (type == replay::RecordType::kInput) input_seen = true;
@@ -440,7 +409,7 @@ TEST_F(DamagedLog, AStoredConfigThatDoesNotLoadIsNamedAsStoredInTheLog) {
   ASSERT_NE(pos, std::string::npos);
   ASSERT_LT(pos, block(replay::BlockType::kHeader).size);
   b.replace(pos, from.size(), to);
-  reseal(b, 0);
+  resealLogBlock(b, 0);
   const std::string log = write("bad_stored_robot", b);
   const CommandResult v = run("replay " + log + " --verify");
   EXPECT_EQ(v.exit_code, 2) << v.output;

@@ -16,6 +16,7 @@
 
 #include "locoman/replay/codec.hpp"
 #include "support/program_runner.hpp"
+#include "support/run_log_bytes.hpp"
 
 namespace locoman {
 namespace {
@@ -95,33 +96,23 @@ TEST(ReplayDebuggerScripts, ABadCommandOnAPipedStdinExitsOne) {
 fs::path logWithAWrongOutputHash() {
   std::string bytes = readFile(standLog().string());
   const fs::path out = tempDir("diverge") / "run.lmlog";
-  // Blocks: u32 magic, u16 type, u16 version, u32 payload bytes, u64 first cycle,
-  // u32 records, payload, u64 checksum (docs/replay.md); find the first cycles block (type 2).
-  std::size_t at = 0;
-  while (at + 24 <= bytes.size()) {
-    std::uint16_t type = 0;
-    std::uint32_t payload = 0;
-    std::memcpy(&type, bytes.data() + at + 4, 2);
-    std::memcpy(&payload, bytes.data() + at + 8, 4);
-    if (type == 2) {
-      // Records: u8 type, u8 version, u16 length, bytes; the 11th output hash (type 2).
-      std::size_t r = at + 24;
-      int hashes = 0;
-      while (r < at + 24 + payload) {
-        std::uint16_t len = 0;
-        std::memcpy(&len, bytes.data() + r + 2, 2);
-        if (bytes[r] == 2 && len == 8 && ++hashes == 11) {
-          bytes[r + 4] = static_cast<char>(bytes[r + 4] ^ 0x5a);
-          break;
-        }
-        r += 4 + len;
+  // In the first cycles block, the 11th output hash record (records: u8 type, u8 version, u16
+  // length, bytes; docs/replay.md), then the block's checksum recomputed.
+  for (const test::LogBlock& blk : test::logBlocks(bytes)) {
+    if (blk.type != replay::BlockType::kCycles) continue;
+    std::size_t r = blk.offset + replay::kBlockHeaderBytes;
+    int hashes = 0;
+    while (r < blk.offset + blk.size - replay::kBlockTrailerBytes) {
+      const std::uint16_t len = test::logField<std::uint16_t>(bytes, r + 2);
+      if (static_cast<replay::RecordType>(static_cast<std::uint8_t>(bytes[r])) == replay::RecordType::kOutputHash &&
+          len == 8 && ++hashes == 11) {
+        bytes[r + 4] = static_cast<char>(bytes[r + 4] ^ 0x5a);
+        break;
       }
-      const std::uint64_t sum =
-          replay::hashBytes(reinterpret_cast<const std::uint8_t*>(bytes.data() + at), 24 + payload);
-      std::memcpy(&bytes[at + 24 + payload], &sum, 8);
-      break;
+      r += 4 + len;
     }
-    at += 24 + payload + 8;
+    test::resealLogBlock(bytes, blk.offset);
+    break;
   }
   std::ofstream(out, std::ios::binary) << bytes;
   return out;
