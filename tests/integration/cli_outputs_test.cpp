@@ -68,6 +68,30 @@ class CliOutputs : public ::testing::Test {
   static std::string run_dir_;
   std::string dir;
   std::string log() const { return run_dir_ + "/run.lmlog"; }
+
+  /// Starts `locoman ARGS --out OUT` in the background (output to `text`, exit code to `rc` when it
+  /// ends) and returns its pid once it holds the output folder's lock (OUT/.lock holds the pid);
+  /// empty if it never did.
+  static std::string startHoldingTheLock(const std::string& args, const std::string& out, const std::string& text,
+                                         const std::string& rc) {
+    EXPECT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " " + args + " --out " + out + " >" + text +
+                           " 2>&1; echo $? >" + rc + ") &")
+                              .c_str()),
+              0);
+    std::string pid;
+    for (int i = 0; i < 3000 && pid.empty(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      pid = readFile(out + "/.lock");
+      if (!pid.empty() && pid.back() != '\n') pid.clear();
+    }
+    if (!pid.empty()) pid.pop_back();
+    return pid;
+  }
+  /// Waits (at most 120 s) for the background run's exit code file; returns its text.
+  static std::string waitForExit(const std::string& rc) {
+    for (int i = 0; i < 2400 && readFile(rc).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return readFile(rc);
+  }
 };
 std::string CliOutputs::run_dir_;
 
@@ -206,20 +230,9 @@ TEST_F(CliOutputs, ViewRefusesTheRunFoldersOwnFiles) {
 TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
   const std::string out = dir + "/out";
   const std::string first_rc = dir + "/first.rc", first_log = dir + "/first.txt";
-  // The first run in the background, a few seconds long.
-  ASSERT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " stand --seconds 10 --out " + out + " >" + first_log +
-                         " 2>&1; echo $? >" + first_rc + ") &")
-                            .c_str()),
-            0);
-  // It holds the lock once DIR/.lock holds its pid.
-  std::string pid;
-  for (int i = 0; i < 3000 && pid.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    pid = readFile(out + "/.lock");
-    if (!pid.empty() && pid.back() != '\n') pid.clear();
-  }
+  // The first run in the background, a few seconds long, holding the lock.
+  const std::string pid = startHoldingTheLock("stand --seconds 10", out, first_log, first_rc);
   ASSERT_FALSE(pid.empty()) << readFile(first_log);
-  pid.pop_back();
   // Paused while the others try (so a fast host cannot finish it first), resumed after.
   ASSERT_EQ(::kill(std::stoi(pid), SIGSTOP), 0);
   ASSERT_TRUE(readFile(first_rc).empty()) << "the first run ended before the second started: " << readFile(first_log);
@@ -236,9 +249,7 @@ TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
   EXPECT_EQ(r.output, "locoman run: error: --out '" + out + "': output folder " + out + " " + busy);
   // The first run is not disturbed: its outputs are its own and complete.
   ASSERT_EQ(::kill(std::stoi(pid), SIGCONT), 0);
-  for (int i = 0; i < 2400 && readFile(first_rc).empty(); ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_EQ(readFile(first_rc), "0\n") << readFile(first_log);
+  EXPECT_EQ(waitForExit(first_rc), "0\n") << readFile(first_log);
   EXPECT_NE(readFile(out + "/summary.json").find("\"ok\": true"), std::string::npos);
   EXPECT_EQ(listing(out), (std::vector<std::string>{".lock", "can.log", "run.lmlog", "summary.json",
                                                     "timeseries.csv", "view.json"}));
@@ -251,20 +262,10 @@ TEST_F(CliOutputs, SecondRunIntoALockedFolderIsRefused) {
 // docs/cli.md: after SIGINT the run ends after the current cycle and its outputs are complete (exit 1).
 TEST_F(CliOutputs, AfterASignalTheOutputsAreCompleteAndSaySo) {
   const std::string out = dir + "/out", rc = dir + "/rc", text = dir + "/out.txt";
-  ASSERT_EQ(std::system(("(" + std::string(LOCOMAN_BINARY) + " stand --seconds 60 --out " + out + " >" + text +
-                         " 2>&1; echo $? >" + rc + ") &")
-                            .c_str()),
-            0);
-  std::string pid;
-  for (int i = 0; i < 3000 && pid.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    pid = readFile(out + "/.lock");
-    if (!pid.empty() && pid.back() != '\n') pid.clear();
-  }
+  const std::string pid = startHoldingTheLock("stand --seconds 60", out, text, rc);
   ASSERT_FALSE(pid.empty()) << readFile(text);
   ASSERT_EQ(::kill(std::stoi(pid), SIGINT), 0);
-  for (int i = 0; i < 2400 && readFile(rc).empty(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_EQ(readFile(rc), "1\n") << readFile(text);
+  EXPECT_EQ(waitForExit(rc), "1\n") << readFile(text);
   EXPECT_EQ(listing(out), (std::vector<std::string>{".lock", "can.log", "run.lmlog", "summary.json",
                                                     "timeseries.csv", "view.json"}));
   const std::string summary = readFile(out + "/summary.json");
