@@ -604,6 +604,24 @@ int runCommand(int argc, char** argv) {
   // After the mission ends (success or safe stop) the run holds this long, judged
   // as the mission (MissionMetrics::PostMission), then stops.
   const auto hold_ticks = static_cast<std::uint64_t>(std::llround(mc_cfg.post_mission_hold_s / tick_s));
+  // The mission controller disables the arm motor at the end of its final hold (after success: the
+  // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
+  // disable sequence (a few ticks more; bounded) so it never ends in motor mode.
+  const auto arm_wait_ticks =
+      std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + 100;
+  const auto armOff = [&mc] {
+    const ArmDriver* arm = mc.armDriver();
+    return !arm || arm->state() == ArmState::kDisabled;
+  };
+  const auto missionEnded = [&mc] {
+    const MissionStatus st = mc.missionState().status;
+    return st != MissionStatus::kRunning && st != MissionStatus::kNotStarted;
+  };
+  const auto requestStop = [&s] {  // the operator abort Ctrl-C gives
+    OperatorCommand c = s.plant().backend().operatorCommand();
+    c.stop = true;
+    s.plant().backend().setOperatorCommand(c);
+  };
   std::uint64_t ticks = 0, end_tick = 0;
   bool ended = false;
   bool cut = false;              // --max-seconds reached with the mission still running
@@ -611,27 +629,17 @@ int runCommand(int argc, char** argv) {
   MissionState cut_state;        // the mission then (the summary reports the cut, not the abort after it)
   while (ticks < max_ticks) {
     if (!cut && ticks >= s.ticks()) {
-      const MissionStatus st = mc.missionState().status;
-      const ArmDriver* arm = mc.armDriver();
-      const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
-      if (stop_requested || (st != MissionStatus::kRunning && st != MissionStatus::kNotStarted)) break;
+      if (stop_requested || missionEnded()) break;
       cut = true;
       cut_ticks = ticks;
       cut_state = mc.missionState();
-      if (arm_off) break;
-      OperatorCommand c = s.plant().backend().operatorCommand();  // the abort Ctrl-C gives (below)
-      c.stop = true;
-      s.plant().backend().setOperatorCommand(c);
+      if (armOff()) break;
+      requestStop();
     }
-    if (cut) {
-      const ArmDriver* arm = mc.armDriver();
-      if (!arm || arm->state() == ArmState::kDisabled) break;
-    }
+    if (cut && armOff()) break;
     if (!stop_requested && !cut && *stopFlag()) {
       stop_requested = true;
-      OperatorCommand c = s.plant().backend().operatorCommand();
-      c.stop = true;
-      s.plant().backend().setOperatorCommand(c);
+      requestStop();
     }
     const std::int64_t t0 = monotonicClockNs();
     const std::int64_t c0 = threadCpuTimeNs();
@@ -640,23 +648,15 @@ int runCommand(int argc, char** argv) {
     tick_ns.push_back(t1 - t0);
     tick_cpu_ns.push_back(threadCpuTimeNs() - c0);
     ++ticks;
-    const MissionStatus st = mc.missionState().status;
-    if (!ended && st != MissionStatus::kRunning && st != MissionStatus::kNotStarted) {
+    if (!ended && missionEnded()) {
       ended = true;
       end_tick = ticks;
     }
-    // The mission controller disables the arm motor at the end of its final hold (after success: the
-    // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
-    // disable sequence (a few ticks more; bounded) so it never ends in motor mode.
-    const ArmDriver* arm = mc.armDriver();
-    const bool arm_off = !arm || arm->state() == ArmState::kDisabled;
-    const auto arm_wait_ticks =
-        std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + 100;
     // Ctrl-C (SIGINT/SIGTERM): the operator stopped the run, which ends as soon as the safe stop has
     // disabled the arm motor (its damped hold, abort_arm_disable_s); the post-mission hold that judges
     // a mission's end is not waited out (an operator who stops a program expects it to end).
     const std::uint64_t end_hold_ticks = stop_requested ? 0 : hold_ticks;
-    if (ended && ticks >= end_tick + end_hold_ticks && (arm_off || ticks >= end_tick + arm_wait_ticks)) break;
+    if (ended && ticks >= end_tick + end_hold_ticks && (armOff() || ticks >= end_tick + arm_wait_ticks)) break;
     if (realtime) {
       next_ns += period_ns;
       if (t1 > next_ns) {
