@@ -603,7 +603,7 @@ int runCommand(int argc, char** argv) {
   std::int64_t next_ns = monotonicClockNs();
   // After the mission ends (success or safe stop) the run holds this long, judged
   // as the mission (MissionMetrics::PostMission), then stops.
-  const auto hold_ticks = static_cast<std::uint64_t>(std::llround(mc_cfg.post_mission_hold_s / tick_s));
+  const auto hold_ticks = static_cast<std::uint64_t>(mc_cfg.postMissionHoldTicks());
   // The mission controller disables the arm motor at the end of its final hold (after success: the
   // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
   // disable sequence (a few ticks more; bounded) so it never ends in motor mode.

@@ -719,7 +719,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
     // After success the arm keeps the payload through the post-mission hold; after a failure or an
     // abort the damped hold lasts abort_arm_disable_s.
     const std::int64_t hold_ticks =
-        r.status == MissionStatus::kSucceeded ? std::llround(config_.post_mission_hold_s / kTickSeconds)
+        r.status == MissionStatus::kSucceeded ? config_.postMissionHoldTicks()
                                               : static_cast<std::int64_t>(config_.abort_arm_disable_ticks);
     if (static_cast<std::int64_t>(in.tick) >= ended_at_tick_ + hold_ticks) g.arm.enable = false;
   }

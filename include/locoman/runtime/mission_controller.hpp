@@ -37,11 +37,14 @@
 /// CycleOutput::phase is the mission phase index; phaseCount() = "done",
 /// phaseCount() + 1 = "safe_stop" (phaseNames()).
 
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "locoman/config/config_node.hpp"
+#include "locoman/core/tick.hpp"
 #include <vector>
 
 #include "locoman/mission/mission.hpp"
@@ -89,6 +92,8 @@ struct MissionControllerConfig {
   /// long, standing still with a held payload compensated, and every tick of it is judged like the
   /// mission's (`locoman run`: a fall-limit breach in it fails the run, `fell_after_mission`).
   double post_mission_hold_s = 3.0;
+  /// The post-mission hold in ticks (of kTickSeconds, the tick every config is checked against).
+  std::int64_t postMissionHoldTicks() const { return std::llround(post_mission_hold_s / kTickSeconds); }
   double com_height_ref_m = 0.0;         ///< pose eq:nlp_cost reference; 0: stand height + CoM offset
   /// Static balance of the pose optimisation: the CoM of robot and held object
   /// stays this far inside the feet's rectangle (< 0: no bound).
