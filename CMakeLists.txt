@@ -184,9 +184,24 @@ if(LOCOMAN_FUZZ)
   foreach(f ${fuzz_srcs})
     get_filename_component(fname ${f} NAME_WE)
     string(REGEX REPLACE "_fuzz$" "" fname ${fname})
-    add_executable(fuzz_${fname} ${f})
-    target_include_directories(fuzz_${fname} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz)
-    target_link_libraries(fuzz_${fname} PRIVATE locoman_sim)
+    # Each target links the modules its own includes name ("locoman/<module>/...")
+    # and compiles the simulator files it includes ("sim/<file>.hpp"), so the
+    # instrumented build compiles only what some fuzz target reaches (no ODE
+    # plant, no hil, no program).
+    file(STRINGS ${f} fuzz_includes REGEX "^#include \"(locoman/[a-z_]+|sim)/")
+    set(fuzz_libs locoman_core)
+    set(fuzz_sim_srcs "")
+    foreach(line ${fuzz_includes})
+      if(line MATCHES "^#include \"locoman/([a-z_]+)/")
+        list(APPEND fuzz_libs locoman_${CMAKE_MATCH_1})
+      elseif(line MATCHES "^#include \"sim/([a-z_]+)\\.hpp\"")
+        list(APPEND fuzz_sim_srcs ${CMAKE_SOURCE_DIR}/sim/${CMAKE_MATCH_1}.cpp)
+      endif()
+    endforeach()
+    list(REMOVE_DUPLICATES fuzz_libs)
+    add_executable(fuzz_${fname} ${f} ${fuzz_sim_srcs})
+    target_include_directories(fuzz_${fname} PRIVATE ${CMAKE_SOURCE_DIR}/tests/fuzz ${CMAKE_SOURCE_DIR})
+    target_link_libraries(fuzz_${fname} PRIVATE ${fuzz_libs})
     target_link_options(fuzz_${fname} PRIVATE -fsanitize=fuzzer)
     add_dependencies(fuzz_all fuzz_${fname})
   endforeach()
@@ -196,7 +211,13 @@ if(NOT LOCOMAN_BUILD_TESTS)
   return()
 endif()
 
-# --- Tests: one executable per test file, so a module's tests build alone.
+# --- Tests: one program per folder (tests/unit -> unit_tests, tests/integration
+# -> integration_tests), so the static libraries are linked twice, not once per
+# test file. ctest still lists one test per file (its name, its label, its
+# timeout): the file's test suites as a --gtest_filter on its folder's program,
+# so `ctest -R mission_run_test` runs what it always ran, and a suite's shared
+# set-up (SetUpTestSuite) runs once per file as before. A suite name may be used
+# by one file only (checked below), so no test runs twice or under two names.
 enable_testing()
 # Every test's temporary files (std::filesystem::temp_directory_path, Python's
 # tempfile, the runs they start) go under this build folder: two builds' suites
@@ -204,36 +225,85 @@ enable_testing()
 set(LOCOMAN_TEST_TMPDIR ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LOCOMAN_TEST_TMPDIR})
 set(LOCOMAN_SLOW_TESTS walk_test plant_snapshot_test)
-file(GLOB test_srcs CONFIGURE_DEPENDS
-  ${CMAKE_SOURCE_DIR}/tests/unit/*_test.cpp
-  ${CMAKE_SOURCE_DIR}/tests/integration/*_test.cpp)
-foreach(t ${test_srcs})
-  get_filename_component(tname ${t} NAME_WE)
-  get_filename_component(tdir ${t} DIRECTORY)
-  get_filename_component(tkind ${tdir} NAME)
-  add_executable(${tname} ${t})
-  target_include_directories(${tname} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-  target_link_libraries(${tname} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
+# Programs of their own: sim_alloc_test replaces malloc for its whole process.
+set(LOCOMAN_STANDALONE_TESTS sim_alloc_test)
+
+function(locoman_test_program target)
+  add_executable(${target} ${ARGN})
+  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(${target} PRIVATE locoman_hil GTest::gtest GTest::gtest_main)
   if(NOT LOCOMAN_NO_PCH)
-    if(NOT test_pch_from)
-      set(test_pch_from ${tname})
-      target_precompile_headers(${tname} PRIVATE ${LOCOMAN_TEST_PCH})
+    get_property(pch_from GLOBAL PROPERTY LOCOMAN_TEST_PCH_FROM)
+    if(NOT pch_from)
+      set_property(GLOBAL PROPERTY LOCOMAN_TEST_PCH_FROM ${target})
+      target_precompile_headers(${target} PRIVATE ${LOCOMAN_TEST_PCH})
     else()
-      target_precompile_headers(${tname} REUSE_FROM ${test_pch_from})
+      target_precompile_headers(${target} REUSE_FROM ${pch_from})
     endif()
   endif()
   # Tests of the program itself run the binary of this build.
-  target_compile_definitions(${tname} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
-  add_dependencies(${tname} locoman)
-  add_test(NAME ${tname} COMMAND ${tname} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE LOCOMAN_BINARY="$<TARGET_FILE:locoman>")
+  add_dependencies(${target} locoman)
+endfunction()
+
+function(locoman_add_file_test tname kind program filter)
+  add_test(NAME ${tname} COMMAND ${program} ${filter} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${tname} PROPERTIES ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
   # Whole-walk runs, labelled slow: `ctest -LE slow` leaves them out.
   if(tname IN_LIST LOCOMAN_SLOW_TESTS)
-    set_tests_properties(${tname} PROPERTIES LABELS "${tkind};slow" TIMEOUT 900)
+    set_tests_properties(${tname} PROPERTIES LABELS "${kind};slow" TIMEOUT 900)
   else()
-    set_tests_properties(${tname} PROPERTIES LABELS ${tkind} TIMEOUT 900)
+    set_tests_properties(${tname} PROPERTIES LABELS ${kind} TIMEOUT 900)
   endif()
+endfunction()
+
+set(suite_owners "")
+foreach(kind unit integration)
+  file(GLOB kind_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${kind}/*_test.cpp)
+  set(program_srcs "")
+  foreach(t ${kind_srcs})
+    get_filename_component(tname ${t} NAME_WE)
+    if(tname IN_LIST LOCOMAN_STANDALONE_TESTS)
+      locoman_test_program(${tname} ${t} ${CMAKE_SOURCE_DIR}/tests/support/alloc_counter.cpp)
+      locoman_add_file_test(${tname} ${kind} ${tname} "")
+      continue()
+    endif()
+    list(APPEND program_srcs ${t})
+    # The file's suites: TEST(Suite, ...), TEST_F, TEST_P (Prefix/Suite.Name/0), TYPED_TEST (Suite/0.Name).
+    file(STRINGS ${t} test_lines REGEX "^[ \t]*(TEST|TEST_F|TEST_P|TYPED_TEST|TYPED_TEST_P)\\([ \t]*[A-Za-z0-9_]+")
+    set(filter "")
+    set(file_suites "")
+    foreach(line ${test_lines})
+      # (a line with a ';' arrives in pieces: only the piece with the macro counts)
+      if(NOT line MATCHES "^[ \t]*(TEST|TEST_F|TEST_P|TYPED_TEST|TYPED_TEST_P)\\([ \t]*([A-Za-z0-9_]+)")
+        continue()
+      endif()
+      set(suite ${CMAKE_MATCH_2})
+      if(suite IN_LIST file_suites)
+        continue()
+      endif()
+      list(APPEND file_suites ${suite})
+      foreach(owner ${suite_owners})
+        if(owner MATCHES "^${suite}=(.*)$")
+          message(FATAL_ERROR "test suite ${suite} is used by ${CMAKE_MATCH_1} and ${tname}: "
+                              "give each test file suites of its own (its ctest entry filters by suite)")
+        endif()
+      endforeach()
+      list(APPEND suite_owners "${suite}=${tname}")
+      string(APPEND filter "${suite}.*:*/${suite}.*:${suite}/*:")
+    endforeach()
+    if(NOT file_suites)
+      message(FATAL_ERROR "${t}: no TEST, TEST_F or TEST_P found at the start of a line")
+    endif()
+    locoman_add_file_test(${tname} ${kind} ${kind}_tests "--gtest_filter=${filter}")
+  endforeach()
+  locoman_test_program(${kind}_tests ${program_srcs} ${CMAKE_SOURCE_DIR}/tests/support/alloc_counter.cpp)
 endforeach()
+
+# Each test of unit_tests / integration_tests is run by exactly one ctest entry above.
+add_test(NAME test_filters_test
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/make/check-test-filters.py ${CMAKE_BINARY_DIR})
+set_tests_properties(test_filters_test PROPERTIES LABELS unit TIMEOUT 300)
 
 # The viewer page in headless Chromium (a script: it drives locoman and chromium, decodes the screenshots).
 add_test(NAME viewer_test

@@ -1,25 +1,10 @@
 #pragma once
-// Counts global heap allocations. Include from exactly one source file of a
-// test executable: it replaces the global operator new/delete.
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
+// Counts global heap allocations: tests/support/alloc_counter.cpp replaces the
+// global operator new/delete of the test programs it is linked into (the unit
+// and integration test programs, CMakeLists.txt). Measure a section with
+//   const long before = test::allocationCount(); ...; allocationCount() - before
 
 namespace locoman::test {
-inline std::atomic<long> g_allocations{0};
-inline long allocationCount() { return g_allocations.load(); }
+/// Calls of the global operator new / new[] since the program started.
+long allocationCount();
 }  // namespace locoman::test
-
-void* operator new(std::size_t n) {
-  ++locoman::test::g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }

@@ -197,7 +197,7 @@ TEST(OutputDir, RejectsBadPaths) {
 }
 
 // --- 7: a run shorter than its metrics window is not ok.
-TEST(RunReport, RunShorterThanTheMetricsWindowIsNotOk) {
+TEST(RunReportHardening, RunShorterThanTheMetricsWindowIsNotOk) {
   RunReport r("walk", 10, kTickSeconds);
   r.setOk(true);
   r.setMetricsWindow(2500);
@@ -222,7 +222,7 @@ class NullController final : public Controller {
   void step(const CycleInput&, CycleOutput&) override {}
 };
 
-TEST(CycleLoop, ZeroTicksIsAnErrorUnlessUnboundedIsAskedFor) {
+TEST(CycleLoopHardening, ZeroTicksIsAnErrorUnlessUnboundedIsAskedFor) {
   EndlessBackend b;
   NullController c;
   LoopOptions o;
@@ -237,7 +237,7 @@ TEST(CycleLoop, ZeroTicksIsAnErrorUnlessUnboundedIsAskedFor) {
 }
 
 // --- 10: candump lines are capped; messages quote at most 100 characters.
-TEST(Candump, LongLinesAreRejectedWithoutCopyingThem) {
+TEST(CandumpHardening, LongLinesAreRejectedWithoutCopyingThem) {
   const std::string huge = "(0.000000) vcan0 123#" + std::string(10'000'000, '0') + "\n";
   std::istringstream is(huge);
   CandumpReader r(is, "big.log");
