@@ -126,7 +126,8 @@ target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locom
   locoman_can locoman_model locoman_config locoman_core)
 
 # --- Simulator (ODE plant, simulated motor, sim IO backend): beside the core.
-file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
+# sim/sensors/: the sensor and perception models (what the robot would measure, from the truth).
+file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp ${CMAKE_SOURCE_DIR}/sim/sensors/*.cpp)
 if(sim_srcs)
   add_library(locoman_sim STATIC ${sim_srcs})
   target_include_directories(locoman_sim PUBLIC ${CMAKE_SOURCE_DIR})
