@@ -17,11 +17,13 @@
 
 namespace locoman::sim {
 
-/// One box as the perception system last reported it. Between captures the
-/// last report is held (capture_tick tells its age); valid = false until
-/// the first report arrives.
+/// One box as the perception system last reported it. Between deliveries the
+/// last report is held (capture_tick tells its age, `fresh` whether it arrived
+/// in this tick, as a message from the device would); valid = false until the
+/// first report arrives.
 struct BoxObservationMeasurement {
   bool valid = false;
+  bool fresh = false;                   ///< this report arrived in this tick (false: held from an earlier one)
   std::uint64_t capture_tick = 0;       ///< tick the image was taken (delivery is later by the latency)
   Vec3 position_m = Vec3::Zero();       ///< centre, world
   Quat orientation = Quat::Identity();  ///< box-to-world
@@ -32,6 +34,7 @@ struct BoxObservationMeasurement {
 /// The door as the perception system last reported it (held like a box's).
 struct DoorObservationMeasurement {
   bool valid = false;
+  bool fresh = false;                   ///< this report arrived in this tick
   std::uint64_t capture_tick = 0;
   double angle_rad = 0.0;               ///< > 0: open
   double rate_radps = 0.0;
@@ -47,6 +50,7 @@ struct SensorFrame {
   Vec3 imu_gyro_radps = Vec3::Zero();       ///< body frame
   Vec3 imu_accel_mps2 = Vec3::Zero();       ///< specific force, body frame
   bool imu_valid = true;                    ///< false: no sample this tick (the values are the last valid ones)
+  bool imu_saturated = false;               ///< an axis of gyro or accelerometer is at its range (clipped)
 
   // Joint encoders and the motors' torque estimate, leg-major (FR hip, thigh, calf, FL ...).
   LegJointArray q_rad{};

@@ -39,6 +39,8 @@ inline Vec3 saturate(const Vec3& v, double range) {
   return Vec3(saturate(v.x(), range), saturate(v.y(), range), saturate(v.z(), range));
 }
 
+inline bool atRange(const Vec3& v, double range) { return range > 0.0 && v.cwiseAbs().maxCoeff() >= range; }
+
 }  // namespace
 
 SensorModel::SensorModel(const SensorProfile& profile, std::uint64_t seed, const DoorConfig& door)
@@ -88,7 +90,9 @@ void SensorModel::measureProprioception(const Sensors& truth, std::uint64_t tick
     st.held_orientation = orientation;
     st.held_gyro_radps = gyro;
     st.held_accel_mps2 = accel;
+    st.held_saturated = atRange(gyro, ip.gyro.range) || atRange(accel, ip.accel.range);
   }
+  s.imu_saturated = st.held_saturated;
   s.imu_orientation = st.held_orientation;
   s.imu_gyro_radps = st.held_gyro_radps;
   s.imu_accel_mps2 = st.held_accel_mps2;
@@ -176,12 +180,20 @@ void SensorModel::capturePerception(const Sensors& truth, std::uint64_t tick) {
 void SensorModel::deliverPerception(std::uint64_t tick) {
   SensorModelState& st = state_;
   const auto latency = static_cast<std::uint64_t>(profile_.perception.latency_ticks);
+  for (BoxObservationMeasurement& b : st.delivered_boxes) b.fresh = false;
+  st.delivered_door.fresh = false;
   while (st.pending_count > 0) {
     const PerceptionCapture& c = st.pending[st.pending_head];
     if (c.tick + latency > tick) break;
-    for (int b = 0; b < kMaxBoxes; ++b)
-      if (c.boxes[b].valid) st.delivered_boxes[b] = c.boxes[b];
-    if (c.door.valid) st.delivered_door = c.door;
+    for (int b = 0; b < kMaxBoxes; ++b) {
+      if (!c.boxes[b].valid) continue;
+      st.delivered_boxes[b] = c.boxes[b];
+      st.delivered_boxes[b].fresh = true;
+    }
+    if (c.door.valid) {
+      st.delivered_door = c.door;
+      st.delivered_door.fresh = true;
+    }
     st.pending_head = (st.pending_head + 1) % kMaxPendingCaptures;
     --st.pending_count;
   }
@@ -210,6 +222,7 @@ void SensorModel::measure(const Sensors& truth, std::uint64_t tick, SensorFrame&
   out.imu_gyro_radps = s.imu_gyro_radps;
   out.imu_accel_mps2 = s.imu_accel_mps2;
   out.imu_valid = s.imu_valid;
+  out.imu_saturated = s.imu_saturated;
   out.q_rad = s.q_rad;
   out.qd_radps = s.qd_radps;
   out.tau_est_nm = s.tau_est_nm;

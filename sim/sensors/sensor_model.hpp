@@ -46,6 +46,7 @@ struct ProprioceptiveSample {
   Vec3 imu_gyro_radps = Vec3::Zero();
   Vec3 imu_accel_mps2 = Vec3::Zero();
   bool imu_valid = true;
+  bool imu_saturated = false;
   LegJointArray q_rad{};
   LegJointArray qd_radps{};
   LegJointArray tau_est_nm{};
@@ -72,6 +73,7 @@ struct SensorModelState {
   Quat held_orientation = Quat::Identity();
   Vec3 held_gyro_radps = Vec3::Zero();
   Vec3 held_accel_mps2 = Vec3::Zero();
+  bool held_saturated = false;
   /// Delay line: sample k of the run at delay[k % size].
   std::array<ProprioceptiveSample, kMaxSensorLatencyTicks + 1> delay{};
   std::uint64_t samples = 0;                       ///< samples measured so far

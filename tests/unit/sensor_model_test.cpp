@@ -71,6 +71,7 @@ TEST(SensorModel, IdealProfileReproducesTheTruth) {
     m.measure(s, t, f);
     ASSERT_EQ(f.tick, t);
     EXPECT_TRUE(f.imu_valid);
+    EXPECT_FALSE(f.imu_saturated);
     EXPECT_EQ(f.imu_orientation.coeffs(), s.imu.orientation.coeffs());
     EXPECT_EQ(f.imu_gyro_radps, s.imu.gyro_radps);
     EXPECT_EQ(f.imu_accel_mps2, s.imu.accel_mps2);
@@ -83,6 +84,7 @@ TEST(SensorModel, IdealProfileReproducesTheTruth) {
     }
     for (int b = 0; b < 2; ++b) {
       EXPECT_TRUE(f.boxes[b].valid);
+      EXPECT_TRUE(f.boxes[b].fresh);
       EXPECT_EQ(f.boxes[b].capture_tick, t);
       EXPECT_EQ(f.boxes[b].position_m, s.boxes[b].state.position_m);
       EXPECT_EQ(f.boxes[b].orientation.coeffs(), s.boxes[b].state.orientation.coeffs());
@@ -150,11 +152,16 @@ TEST(SensorModel, InitialBiasIsConstantAndSaturationClips) {
   EXPECT_GT(bias.norm(), 0.0);
   EXPECT_LT(bias.norm(), 0.1);
   EXPECT_EQ(f.imu_accel_mps2.z(), 10.0);  // 9.81 + 0.2 clipped at the 10 m/s^2 range
+  EXPECT_TRUE(f.imu_saturated);
   s.imu.accel_mps2 = Vec3(-30.0, 3.0, 0.0);
   m.measure(s, 1, f);
   EXPECT_NEAR((f.imu_gyro_radps - s.imu.gyro_radps - bias).norm(), 0.0, 1e-15);
   EXPECT_EQ(f.imu_accel_mps2.x(), -10.0);
   EXPECT_EQ(f.imu_accel_mps2.y(), 3.0);
+  EXPECT_TRUE(f.imu_saturated);
+  s.imu.accel_mps2 = Vec3(1.0, 3.0, 9.0);
+  m.measure(s, 2, f);
+  EXPECT_FALSE(f.imu_saturated);
 }
 
 TEST(SensorModel, SameSeedSameSequenceOtherSeedOther) {

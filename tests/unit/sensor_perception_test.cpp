@@ -31,8 +31,15 @@ TEST(SensorPerception, ThirtyHertzFiftyMillisecondsLate) {
   SensorModel m(sensorProfile("ideal", camera()), 1);
   SensorFrame f;
   std::set<std::uint64_t> captures;
+  std::uint64_t previous_capture = 0;
   for (std::uint64_t t = 0; t < 2000; ++t) {
     m.measure(varyingTruth(t), t, f);
+    // Fresh exactly in the tick a new report arrives (its capture tick + the latency).
+    EXPECT_EQ(f.boxes[0].fresh, f.boxes[0].valid && (t == 50 || f.boxes[0].capture_tick != previous_capture)) << t;
+    if (f.boxes[0].fresh) {
+      EXPECT_EQ(f.boxes[0].capture_tick + 50, t);
+    }
+    previous_capture = f.boxes[0].capture_tick;
     if (t < 50) {
       EXPECT_FALSE(f.boxes[0].valid) << t;  // nothing delivered before the first latency
       continue;
@@ -108,6 +115,7 @@ TEST(SensorPerception, HeldBoxIsNotSeenAndLastReportKept) {
     m.measure(s, t, f);
     EXPECT_TRUE(f.boxes[0].valid);
     EXPECT_EQ(f.boxes[0].capture_tick, std::min<std::uint64_t>(t, 39));
+    EXPECT_EQ(f.boxes[0].fresh, t < 40);
     EXPECT_EQ(f.boxes[1].capture_tick, t);
     EXPECT_EQ(f.gripper_holding, t >= 40);
   }
