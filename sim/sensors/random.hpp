@@ -13,6 +13,8 @@
 #include <array>
 #include <cstdint>
 
+#include "locoman/core/field_visitor.hpp"
+
 namespace locoman::sim {
 
 /// splitmix64 step: advances `state` and returns the next output (used to seed).
@@ -38,6 +40,13 @@ class Rng {
   /// Standard normal N(0, 1) (polar method; the second value of a pair is kept).
   double normal();
 
+  /// The generator's state, field by field (snapshots, hashes).
+  void visitState(FieldVisitor& v) {
+    visitArray(v, "s", s_);
+    v.field({"has_spare"}, has_spare_);
+    v.field({"spare"}, spare_);
+  }
+
   bool operator==(const Rng& o) const {
     return s_ == o.s_ && has_spare_ == o.has_spare_ && spare_ == o.spare_;
   }
@@ -47,5 +56,7 @@ class Rng {
   bool has_spare_ = false;
   double spare_ = 0.0;
 };
+
+inline void visit(FieldVisitor& v, Rng& r) { r.visitState(v); }
 
 }  // namespace locoman::sim

@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "locoman/config/world_config.hpp"  // kMaxBoxes
+#include "locoman/core/field_visitor.hpp"
 #include "locoman/core/types.hpp"
 
 namespace locoman::sim {
@@ -70,5 +71,44 @@ struct SensorFrame {
   std::array<BoxObservationMeasurement, kMaxBoxes> boxes{};
   DoorObservationMeasurement door;
 };
+
+// --- The fields, once each (core/field_visitor.hpp): for a log, a printer, a diff or a hash.
+
+inline void visit(FieldVisitor& v, BoxObservationMeasurement& r) {
+  v.field({"valid"}, r.valid);
+  v.field({"fresh"}, r.fresh);
+  v.field({"capture_tick"}, r.capture_tick);
+  visitVec3(v, "position_m", r.position_m);
+  visitQuat(v, "orientation", r.orientation);
+  v.field({"position_sigma_m"}, r.position_sigma_m);
+  v.field({"angle_sigma_rad"}, r.angle_sigma_rad);
+}
+
+inline void visit(FieldVisitor& v, DoorObservationMeasurement& r) {
+  v.field({"valid"}, r.valid);
+  v.field({"fresh"}, r.fresh);
+  v.field({"capture_tick"}, r.capture_tick);
+  v.field({"angle_rad"}, r.angle_rad);
+  v.field({"rate_radps"}, r.rate_radps);
+  v.field({"handle_angle_rad"}, r.handle_angle_rad);
+  v.field({"angle_sigma_rad"}, r.angle_sigma_rad);
+}
+
+inline void visit(FieldVisitor& v, SensorFrame& r) {
+  v.field({"tick"}, r.tick);
+  visitQuat(v, "imu_orientation", r.imu_orientation);
+  visitVec3(v, "imu_gyro_radps", r.imu_gyro_radps);
+  visitVec3(v, "imu_accel_mps2", r.imu_accel_mps2);
+  v.field({"imu_valid"}, r.imu_valid);
+  v.field({"imu_saturated"}, r.imu_saturated);
+  visitArray(v, "q_rad", r.q_rad);
+  visitArray(v, "qd_radps", r.qd_radps);
+  visitArray(v, "tau_est_nm", r.tau_est_nm);
+  visitArray(v, "foot_force_n", r.foot_force_n);
+  visitArray(v, "foot_contact", r.foot_contact);
+  v.field({"gripper_holding"}, r.gripper_holding);
+  visitStructArray(v, "boxes", r.boxes);
+  visitStruct(v, "door", r.door);
+}
 
 }  // namespace locoman::sim

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "locoman/core/hash.hpp"
 #include "locoman/core/tick.hpp"
 #include "sim/door_geometry.hpp"
 
@@ -41,7 +42,73 @@ inline Vec3 saturate(const Vec3& v, double range) {
 
 inline bool atRange(const Vec3& v, double range) { return range > 0.0 && v.cwiseAbs().maxCoeff() >= range; }
 
+// Folds every visited scalar into an FNV-1a 64 hash (bools as one byte).
+class HashVisitor final : public FieldVisitor {
+ public:
+  FieldHasher hasher;
+  void field(FieldName, bool& x) override { hasher.flag(x); }
+  void field(FieldName, std::uint8_t& x) override { hasher.u8(x); }
+  void field(FieldName, std::int32_t& x) override { hasher.i64(x); }
+  void field(FieldName, std::uint32_t& x) override { hasher.u64(x); }
+  void field(FieldName, std::uint64_t& x) override { hasher.u64(x); }
+  void field(FieldName, double& x) override { hasher.f64(x); }
+  std::size_t listSize(FieldName, std::size_t size, std::size_t) override { return size; }
+};
+
 }  // namespace
+
+void visit(FieldVisitor& v, ProprioceptiveSample& r) {
+  visitQuat(v, "imu_orientation", r.imu_orientation);
+  visitVec3(v, "imu_gyro_radps", r.imu_gyro_radps);
+  visitVec3(v, "imu_accel_mps2", r.imu_accel_mps2);
+  v.field({"imu_valid"}, r.imu_valid);
+  v.field({"imu_saturated"}, r.imu_saturated);
+  visitArray(v, "q_rad", r.q_rad);
+  visitArray(v, "qd_radps", r.qd_radps);
+  visitArray(v, "tau_est_nm", r.tau_est_nm);
+  visitArray(v, "foot_force_n", r.foot_force_n);
+  visitArray(v, "foot_contact", r.foot_contact);
+  v.field({"gripper_holding"}, r.gripper_holding);
+}
+
+void visit(FieldVisitor& v, PerceptionCapture& r) {
+  v.field({"tick"}, r.tick);
+  visitStructArray(v, "boxes", r.boxes);
+  visitStruct(v, "door", r.door);
+}
+
+void visit(FieldVisitor& v, SensorModelState& r) {
+  visitStruct(v, "imu_rng", r.imu_rng);
+  visitStruct(v, "joint_rng", r.joint_rng);
+  visitStruct(v, "foot_rng", r.foot_rng);
+  visitStruct(v, "perception_rng", r.perception_rng);
+  visitVec3(v, "gyro_bias_radps", r.gyro_bias_radps);
+  visitVec3(v, "accel_bias_mps2", r.accel_bias_mps2);
+  v.field({"yaw_error_rad"}, r.yaw_error_rad);
+  visitArray(v, "foot_bias_n", r.foot_bias_n);
+  visitArray(v, "foot_threshold_n", r.foot_threshold_n);
+  visitQuat(v, "held_orientation", r.held_orientation);
+  visitVec3(v, "held_gyro_radps", r.held_gyro_radps);
+  visitVec3(v, "held_accel_mps2", r.held_accel_mps2);
+  v.field({"held_saturated"}, r.held_saturated);
+  visitStructArray(v, "delay", r.delay);
+  v.field({"samples"}, r.samples);
+  visitStructArray(v, "pending", r.pending);
+  field(v, {"pending_head"}, r.pending_head);
+  field(v, {"pending_count"}, r.pending_count);
+  visitStructArray(v, "delivered_boxes", r.delivered_boxes);
+  visitStruct(v, "delivered_door", r.delivered_door);
+  std::uint64_t last = static_cast<std::uint64_t>(r.last_capture_index);
+  v.field({"last_capture_index"}, last);
+  r.last_capture_index = static_cast<std::int64_t>(last);
+  v.field({"burst_end_tick"}, r.burst_end_tick);
+}
+
+std::uint64_t SensorModel::stateHash() const {
+  HashVisitor h;
+  visit(h, asMutable(state_));
+  return h.hasher.h;
+}
 
 SensorModel::SensorModel(const SensorProfile& profile, std::uint64_t seed, const DoorConfig& door)
     : profile_(profile), door_(door) {

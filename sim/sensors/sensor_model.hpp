@@ -88,6 +88,11 @@ struct SensorModelState {
   std::uint64_t burst_end_tick = 0;                ///< captures before this tick are lost (a burst)
 };
 
+// The state's fields, once each (core/field_visitor.hpp): snapshots, hashes, printing.
+void visit(FieldVisitor& v, ProprioceptiveSample& r);
+void visit(FieldVisitor& v, PerceptionCapture& r);
+void visit(FieldVisitor& v, SensorModelState& r);
+
 class SensorModel {
  public:
   /// `door`: where the door is (its panel centre is what must be in view); a
@@ -103,6 +108,8 @@ class SensorModel {
   const SensorModelState& state() const { return state_; }
   /// Restores a state taken from a model of the same profile and door (snapshots, goto).
   void restore(const SensorModelState& state) { state_ = state; }
+  /// FNV-1a 64 over every field of the state (core/hash.hpp), for a plant's state hash.
+  std::uint64_t stateHash() const;
 
  private:
   void measureProprioception(const Sensors& truth, std::uint64_t tick, ProprioceptiveSample& s);

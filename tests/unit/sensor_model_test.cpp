@@ -191,7 +191,9 @@ TEST(SensorModel, StateCopyContinuesIdentically) {
   SensorFrame fa, fb;
   for (std::uint64_t t = 0; t < 400; ++t) a.measure(varyingTruth(t), t, fa);
   SensorModel b(p, 1234);
+  EXPECT_NE(b.stateHash(), a.stateHash());
   b.restore(a.state());
+  EXPECT_EQ(b.stateHash(), a.stateHash());
   for (std::uint64_t t = 400; t < 800; ++t) {
     a.measure(varyingTruth(t), t, fa);
     b.measure(varyingTruth(t), t, fb);
@@ -200,6 +202,10 @@ TEST(SensorModel, StateCopyContinuesIdentically) {
     ASSERT_EQ(fa.boxes[1].capture_tick, fb.boxes[1].capture_tick);
     ASSERT_EQ(fa.boxes[1].position_m, fb.boxes[1].position_m);
   }
+  EXPECT_EQ(b.stateHash(), a.stateHash());
+  const std::uint64_t before = a.stateHash();
+  a.measure(varyingTruth(800), 800, fa);
+  EXPECT_NE(a.stateHash(), before);  // every tick moves the generators and the delay line
 }
 
 TEST(SensorModel, EncoderQuantisationStep) {
@@ -301,6 +307,33 @@ TEST(SensorModel, AttitudeEstimateDriftsInYaw) {
   const Eigen::AngleAxisd aa(err);
   EXPECT_NEAR(aa.angle(), 0.01, 1e-9);
   EXPECT_NEAR(std::abs(aa.axis().z()), 1.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace locoman
+
+namespace locoman {
+namespace {
+
+// Counts the scalars a visit function names (each field of the frame once).
+struct CountingVisitor final : FieldVisitor {
+  int n = 0;
+  void field(FieldName, bool&) override { ++n; }
+  void field(FieldName, std::uint8_t&) override { ++n; }
+  void field(FieldName, std::int32_t&) override { ++n; }
+  void field(FieldName, std::uint32_t&) override { ++n; }
+  void field(FieldName, std::uint64_t&) override { ++n; }
+  void field(FieldName, double&) override { ++n; }
+  std::size_t listSize(FieldName, std::size_t size, std::size_t) override { return size; }
+};
+
+TEST(SensorFrame, VisitNamesEveryField) {
+  sim::SensorFrame f;
+  CountingVisitor c;
+  visit(c, f);
+  // tick, IMU (4 + 3 + 3 + 2 flags), 3 x 12 joints, 4 forces + 4 flags, gripper,
+  // 8 boxes x (2 flags, tick, 3, 4, 2 sigmas), door (2 flags, tick, 3 angles, sigma).
+  EXPECT_EQ(c.n, 1 + 12 + 36 + 8 + 1 + kMaxBoxes * 12 + 7);
 }
 
 }  // namespace
