@@ -34,6 +34,12 @@ Quat perturbed(const Quat& q, double sigma, Rng& rng) {
   return (q * Quat(Eigen::AngleAxisd(angle, v / angle))).normalized();
 }
 
+// x + b, exactly x where b is 0 (keeps a -0.0 of the truth: the ideal profile is bit-exact).
+inline Vec3 plusBias(const Vec3& x, const Vec3& b) {
+  return Vec3(b.x() == 0.0 ? x.x() : x.x() + b.x(), b.y() == 0.0 ? x.y() : x.y() + b.y(),
+              b.z() == 0.0 ? x.z() : x.z() + b.z());
+}
+
 inline double saturate(double x, double range) { return range > 0.0 ? std::clamp(x, -range, range) : x; }
 
 inline Vec3 saturate(const Vec3& v, double range) {
@@ -142,9 +148,10 @@ void SensorModel::measureProprioception(const Sensors& truth, std::uint64_t tick
   // IMU: the bias walks first, then this sample's white noise on top.
   st.gyro_bias_radps = noisy(st.gyro_bias_radps, gyro_walk_sigma_, st.imu_rng);
   st.accel_bias_mps2 = noisy(st.accel_bias_mps2, accel_walk_sigma_, st.imu_rng);
-  const Vec3 gyro = saturate(noisy(truth.imu.gyro_radps + st.gyro_bias_radps, gyro_sigma_, st.imu_rng), ip.gyro.range);
+  const Vec3 gyro =
+      saturate(noisy(plusBias(truth.imu.gyro_radps, st.gyro_bias_radps), gyro_sigma_, st.imu_rng), ip.gyro.range);
   const Vec3 accel =
-      saturate(noisy(truth.imu.accel_mps2 + st.accel_bias_mps2, accel_sigma_, st.imu_rng), ip.accel.range);
+      saturate(noisy(plusBias(truth.imu.accel_mps2, st.accel_bias_mps2), accel_sigma_, st.imu_rng), ip.accel.range);
   // The device's attitude: yaw drifts (no magnetometer), plus white error; the world z axis is REP-103 up.
   st.yaw_error_rad += ip.yaw_drift_radps * kTickSeconds;
   Quat orientation = perturbed(truth.imu.orientation, ip.orientation_noise_rad, st.imu_rng);

@@ -95,6 +95,28 @@ TEST(SensorModel, IdealProfileReproducesTheTruth) {
   }
 }
 
+// Bit for bit, down to the sign of a zero (a run with `ideal` equals one with the truth).
+TEST(SensorModel, IdealProfileKeepsNegativeZeros) {
+  SensorModel m(sensorProfile("ideal"), 7);
+  sim::Sensors s = varyingTruth(0);
+  s.imu.gyro_radps = Vec3(-0.0, 0.0, -0.0);
+  s.imu.accel_mps2.x() = -0.0;
+  s.qd_radps[3] = -0.0;
+  s.tau_nm[4] = -0.0;
+  s.q_rad[5] = -0.0;
+  s.boxes[0].state.position_m.y() = -0.0;
+  SensorFrame f;
+  m.measure(s, 0, f);
+  EXPECT_TRUE(std::signbit(f.imu_gyro_radps.x()));
+  EXPECT_FALSE(std::signbit(f.imu_gyro_radps.y()));
+  EXPECT_TRUE(std::signbit(f.imu_gyro_radps.z()));
+  EXPECT_TRUE(std::signbit(f.imu_accel_mps2.x()));
+  EXPECT_TRUE(std::signbit(f.qd_radps[3]));
+  EXPECT_TRUE(std::signbit(f.tau_est_nm[4]));
+  EXPECT_TRUE(std::signbit(f.q_rad[5]));
+  EXPECT_TRUE(std::signbit(f.boxes[0].position_m.y()));
+}
+
 // Only the gyro's white noise: per-sample sigma = density * sqrt(1 kHz), zero mean.
 TEST(SensorModel, GyroAndAccelWhiteNoiseStatistics) {
   SensorModel m(sensorProfile("ideal", {"imu.gyro.noise_density=2.443e-4", "imu.accel.noise_density=1.716e-3"}), 3);
