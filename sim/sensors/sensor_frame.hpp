@@ -58,7 +58,8 @@ struct SensorFrame {
   LegJointArray qd_radps{};
   LegJointArray tau_est_nm{};
 
-  /// One scalar per foot (FR, FL, RR, RL), like Aliengo's foot force sensors.
+  /// One scalar per foot (FR, FL, RR, RL), like Aliengo's foot force sensors: the
+  /// normal (world z on the level ground) component of the contact force, with the sensor's errors.
   std::array<double, kNumLegs> foot_force_n{};
   /// The sensor's own contact flag: foot_force_n above the foot's threshold
   /// (which differs per foot and from the nominal: not exact).

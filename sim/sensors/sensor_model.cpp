@@ -181,10 +181,10 @@ void SensorModel::measureProprioception(const Sensors& truth, std::uint64_t tick
                             jp.torque_noise_nm, st.joint_rng);
   }
 
-  // Feet: the sensor measures the magnitude of the contact force.
+  // Feet: the sensor measures the contact force's normal (world z: the ground is level) component.
   const FootForceProfile& fp = profile_.foot_force;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const double f = truth.foot_force_world_n[leg].norm();
+    const double f = truth.foot_force_world_n[leg].z();
     const double gained = fp.scale == 1.0 ? f : fp.scale * f;
     const double biased = st.foot_bias_n[leg] == 0.0 ? gained : gained + st.foot_bias_n[leg];
     s.foot_force_n[leg] = noisy(biased, fp.noise_n, st.foot_rng);

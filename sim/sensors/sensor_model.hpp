@@ -12,7 +12,8 @@
 ///    attitude estimate = truth with a yaw drift and white error.
 ///  - Joints: encoder quantisation (counts per rev), velocity noise, torque
 ///    estimate = scale * applied torque + noise.
-///  - Foot force: one scalar per foot (|contact force|) with gain, bias and
+///  - Foot force: one scalar per foot (the contact force's normal, world-z
+///    component) with gain, bias and
 ///    noise; the contact flag compares it with a per-foot threshold drawn
 ///    about the nominal.
 ///  - Latency: these proprioceptive readings of tick t arrive at t + latency_ticks.

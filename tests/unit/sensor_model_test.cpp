@@ -79,7 +79,7 @@ TEST(SensorModel, IdealProfileReproducesTheTruth) {
     EXPECT_EQ(f.qd_radps, s.qd_radps);
     EXPECT_EQ(f.tau_est_nm, s.tau_nm);
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      EXPECT_EQ(f.foot_force_n[leg], s.foot_force_world_n[leg].norm());
+      EXPECT_EQ(f.foot_force_n[leg], s.foot_force_world_n[leg].z());
       EXPECT_EQ(f.foot_contact[leg], s.foot_contact[leg]);
     }
     for (int b = 0; b < 2; ++b) {
@@ -280,7 +280,7 @@ TEST(SensorModel, FootForceNoiseBiasAndInexactThreshold) {
     const sim::Sensors s = varyingTruth(t);
     m.measure(s, t, f);
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      err.push_back(f.foot_force_n[leg] - (1.1 * s.foot_force_world_n[leg].norm() + 3.0));
+      err.push_back(f.foot_force_n[leg] - (1.1 * s.foot_force_world_n[leg].z() + 3.0));
       EXPECT_EQ(f.foot_contact[leg], f.foot_force_n[leg] > th[leg]);
     }
   }
@@ -300,7 +300,7 @@ TEST(SensorModel, OneTickLatency) {
     EXPECT_EQ(f.tick, t);
     EXPECT_EQ(f.q_rad, varyingTruth(t - 1).q_rad);
     EXPECT_EQ(f.imu_gyro_radps, varyingTruth(t - 1).imu.gyro_radps);
-    EXPECT_EQ(f.foot_force_n[0], varyingTruth(t - 1).foot_force_world_n[0].norm());
+    EXPECT_EQ(f.foot_force_n[0], varyingTruth(t - 1).foot_force_world_n[0].z());
   }
   SensorModel m3(sensorProfile("ideal", {"latency_s=0.003"}), 1);
   for (std::uint64_t t = 0; t < 20; ++t) m3.measure(varyingTruth(t), t, f);
