@@ -206,6 +206,24 @@ TEST(SensorModel, SameSeedSameSequenceOtherSeedOther) {
   EXPECT_TRUE(differs);
 }
 
+// Each sensor group draws from its own stream: more joint noise leaves the IMU's sequence as it was.
+TEST(SensorModel, GroupsDrawFromTheirOwnStreams) {
+  SensorModel a(sensorProfile("realistic"), 5);
+  SensorModel b(sensorProfile("realistic", {"joints.velocity_noise_radps=0.5", "foot_force.noise_n=20",
+                                            "perception.position_sigma_m=0.05"}),
+                5);
+  SensorFrame fa, fb;
+  for (std::uint64_t t = 0; t < 300; ++t) {
+    a.measure(varyingTruth(t), t, fa);
+    b.measure(varyingTruth(t), t, fb);
+    ASSERT_EQ(fa.imu_gyro_radps, fb.imu_gyro_radps);
+    ASSERT_EQ(fa.imu_accel_mps2, fb.imu_accel_mps2);
+    ASSERT_EQ(fa.tau_est_nm, fb.tau_est_nm);  // same joint stream: only the sigma of qd differs
+  }
+  EXPECT_NE(fa.qd_radps, fb.qd_radps);
+  EXPECT_NE(fa.foot_force_n, fb.foot_force_n);
+}
+
 // The state is one value: a copy taken mid-run continues bit for bit.
 TEST(SensorModel, StateCopyContinuesIdentically) {
   const sim::SensorProfile p = sensorProfile("realistic");
