@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "locoman/core/error.hpp"
@@ -63,8 +66,6 @@ TEST(SensorProfile, OverridesAreValidatedAndNamed) {
 
 // The shipped ideal profile with one line replaced (for file:line errors).
 std::string idealWith(const std::string& from, const std::string& to) {
-  sim::SensorProfile unused;
-  (void)unused;
   std::string text;
   {
     FILE* f = std::fopen("config/sensors/ideal.yaml", "rb");
