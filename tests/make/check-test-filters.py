@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Every test of the folder test programs (unit_tests, integration_tests) is run
-by exactly one ctest entry. CMakeLists.txt gives each test file a ctest entry
-that filters its folder's program by the file's suites; a test written so that
+by exactly one ctest entry, and every entry selects at least one test.
+CMakeLists.txt gives each test file a ctest entry that filters its folder's program by the file's suites; a test written so that
 the suite scan misses it (a macro wrapping TEST, say) would silently never run.
 Usage: check-test-filters.py BUILD_DIR"""
 import json
@@ -41,7 +41,12 @@ def main():
         if not filters:
             print(f"ctest entry {t['name']} runs {cmd[0]} without a filter")
             return 1
-        for name in list_tests(cmd[0], filters[0]):
+        selected = list_tests(cmd[0], filters[0])
+        if not selected:
+            # A filter that selects nothing passes silently under gtest.
+            print(f"ctest entry {t['name']} selects no test of {os.path.basename(cmd[0])} ({filters[0]})")
+            return 1
+        for name in selected:
             runs.setdefault(name, []).append(t["name"])
     if not programs:
         print("no ctest entry runs unit_tests or integration_tests")
