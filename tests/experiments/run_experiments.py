@@ -6,15 +6,19 @@ Every experiment is a mission file under config/missions/experiments/ run by
 optional `--set` overrides (sweep points). Runs go to out/experiments/<id>/ in
 parallel processes, up to the core count. Every figure in the report is read
 from the runs' summary.json and timeseries.csv; nothing is typed by hand.
+The ablations of plan.yaml (each addition beyond the paper switched off by
+`--set`) re-run their experiments with locomanip; --quick leaves them out.
 
 Usage: tests/experiments/run_experiments.py [--quick] [--jobs N] [--only E1,E3]
          [--binary build/locoman] [--out out/experiments] [--doc docs/results.md]
          [--check] [--no-plots]
 
 --check (the claim tests of `make test`): every experiment run must reach the
-verdict plan.yaml records for it (`expected: reproduced` or `not_reproduced`);
-a claim that starts to hold or stops holding fails the check until the plan
-(and so docs/results.md) says so. Exit code 1 on any mismatch.
+verdict plan.yaml records for it (`expected: reproduced`, `partly_reproduced`
+or `not_reproduced`); a claim that starts to hold or stops holding fails the
+check until the plan (and so docs/results.md) says so. Exit code 1 on any
+mismatch. A verdict is judged on the points that ran (the quick subset judges
+the criteria its points decide).
 Debian packages: python3, python3-matplotlib, python3-yaml (make deps).
 """
 
@@ -40,15 +44,40 @@ def load_plan(path):
     return plan
 
 
-def run_id(exp_id, controller, point):
+def repo_relative(text):
+    """A text for the report with this checkout's absolute paths made repository-relative."""
+    return str(text).replace(ROOT + os.sep, "").replace(ROOT, ".")
+
+
+def run_id(exp_id, controller, point, ablation=None):
     name = f"{exp_id}-{controller}"
     if point is not None:
         name += "-" + str(point["label"])
+    if ablation is not None:
+        name += "-no_" + ablation
     return name.replace(" ", "_").replace("/", "_")
 
 
+def job(exp, controller, point, ablation=None):
+    sets = list(exp.get("set", []))
+    if point is not None:
+        sets += point.get("set", [])
+    if ablation is not None:
+        sets += ablation.get("set", [])
+    return {
+        "exp": exp["id"],
+        "controller": controller,
+        "point": None if point is None else point["label"],
+        "value": None if point is None else point.get("value"),
+        "ablation": None if ablation is None else ablation["id"],
+        "mission": exp["mission"],
+        "set": sets,
+        "id": run_id(exp["id"], controller, point, None if ablation is None else ablation["id"]),
+    }
+
+
 def expand(plan, only, quick):
-    """Yields one job per (experiment, controller, sweep point)."""
+    """Yields one job per (experiment, controller, sweep point), then the ablations' jobs (not with quick)."""
     jobs = []
     for exp in plan["experiments"]:
         if only and exp["id"] not in only:
@@ -58,24 +87,23 @@ def expand(plan, only, quick):
             points = [p for p in points if p is None or p["label"] in exp["quick_points"]]
         for controller in exp["controllers"]:
             for point in points:
-                sets = list(exp.get("set", []))
-                if point is not None:
-                    sets += point.get("set", [])
-                jobs.append({
-                    "exp": exp["id"],
-                    "controller": controller,
-                    "point": None if point is None else point["label"],
-                    "mission": exp["mission"],
-                    "set": sets,
-                    "id": run_id(exp["id"], controller, point),
-                })
+                jobs.append(job(exp, controller, point))
+    abl = plan.get("ablations") or {}
+    if not quick:
+        for exp in plan["experiments"]:
+            if exp["id"] not in abl.get("experiments", []) or (only and exp["id"] not in only):
+                continue
+            for variant in abl.get("variants", []):
+                for point in exp.get("sweep") or [None]:
+                    jobs.append(job(exp, abl["controller"], point, variant))
     return jobs
 
 
 def run_job(job, binary, out_root):
     out = os.path.join(out_root, job["id"])
-    cmd = [binary, "run", os.path.join(ROOT, job["mission"]), "--controller", job["controller"],
-           "--out", out]
+    # The mission path relative to the repository (the run's working folder): the summary and
+    # its messages then name repository-relative files.
+    cmd = [binary, "run", job["mission"], "--controller", job["controller"], "--out", out]
     for s in job["set"]:
         cmd += ["--set", s]
     t0 = time.monotonic()
@@ -125,7 +153,19 @@ def outcome(result):
     """How a run ended, as its summary says: "succeeded", or the status and reason (e.g. fell_after_mission: ...)."""
     s = result.get("summary") or {}
     status = s.get("status") or ("succeeded" if success(result) else f"exit {result['exit']}")
-    return status if status == "succeeded" or not s.get("reason") else s["reason"]
+    return status if status == "succeeded" or not s.get("reason") else repo_relative(s["reason"])
+
+
+def short_outcome(result):
+    """The outcome's first clause: "succeeded", "fell_after_mission", "phase 3 'carry' (carry) failed"."""
+    s = result.get("summary") or {}
+    if success(result):
+        return "succeeded"
+    status = s.get("status") or f"exit {result['exit']}"
+    reason = s.get("reason") or ""
+    if status == "failed" and " at t=" in reason:
+        return reason.split(" at t=")[0]
+    return status
 
 
 def fmt(x, digits=3):
@@ -136,10 +176,80 @@ def fmt(x, digits=3):
     return f"{x:.{digits}f}"
 
 
-# --- verdicts: one function per experiment, numbers from plan.yaml's criteria ---
+def tick_s(result):
+    s = result.get("summary") or {}
+    ticks, t = s.get("ticks"), s.get("sim_time_s")
+    return t / ticks if ticks and t else float("nan")
+
+
+def phase_of_type(result, phase_type):
+    """The first phase of that type in the summary (name, index, start and end tick), or None."""
+    for i, ph in enumerate((result.get("summary") or {}).get("phases", [])):
+        if ph.get("type") == phase_type:
+            return dict(ph, index=i)
+    return None
+
+
+def phase_duration_s(result, phase_type):
+    ph = phase_of_type(result, phase_type)
+    if ph is None or ph.get("end_tick") is None or ph.get("outcome") != "succeeded":
+        return float("nan")
+    return (ph["end_tick"] - ph["start_tick"]) * tick_s(result)
+
+
+def mission_config(result, group, key_path):
+    """A value of one of the mission's configuration files (configs: GROUP), e.g. the robot's arm torque limit."""
+    try:
+        with open(os.path.join(ROOT, result["mission"])) as f:
+            mission = yaml.safe_load(f)
+        with open(os.path.join(ROOT, mission["configs"][group])) as f:
+            node = yaml.safe_load(f)
+        for k in key_path:
+            node = node[k]
+        return float(node)
+    except (OSError, KeyError, TypeError, ValueError):
+        return float("nan")
+
+
+def arm_torque_saturation(result, phase_type="lift"):
+    """(time at the arm's torque limit in the phase, peak |arm torque|, the limit): from timeseries.csv's
+    arm_tau_nm rows of that phase and the robot file's arm.actuator.torque_limit_nm."""
+    limit = mission_config(result, "robot", ["arm", "actuator", "torque_limit_nm"])
+    ts = read_series(result["out"])
+    ph = phase_of_type(result, phase_type)
+    if ts is None or ph is None or "arm_tau_nm" not in ts or "phase" not in ts or len(ts.get("t_s", [])) < 2:
+        return float("nan"), float("nan"), limit
+    dt = ts["t_s"][1] - ts["t_s"][0]
+    taus = [abs(t) for t, p in zip(ts["arm_tau_nm"], ts["phase"]) if p == ph["index"]]
+    if not taus:
+        return float("nan"), float("nan"), limit
+    at_limit = sum(1 for t in taus if t >= 0.99 * limit) * dt  # the command's quantisation sits at the limit
+    return at_limit, max(taus), limit
+
+
+def reach_pose(result, phase_type="grasp"):
+    """E4: the trunk references of the reach, from timeseries.csv: (stand height ref, lowest height ref in the
+    phase, largest pitch ref in the phase, nose down positive)."""
+    ts = read_series(result["out"])
+    ph = phase_of_type(result, phase_type)
+    if ts is None or ph is None or not all(k in ts for k in ("phase", "ref_height_m", "ref_pitch_rad")):
+        return float("nan"), float("nan"), float("nan")
+    stand = [h for h, p in zip(ts["ref_height_m"], ts["phase"]) if p < ph["index"]]
+    h = [v for v, p in zip(ts["ref_height_m"], ts["phase"]) if p == ph["index"]]
+    th = [v for v, p in zip(ts["ref_pitch_rad"], ts["phase"]) if p == ph["index"]]
+    if not stand or not h:
+        return float("nan"), float("nan"), float("nan")
+    return stand[-1], min(h), max(th)
+
+
+# --- verdicts: one function per experiment, numbers from plan.yaml's `pass:` ---
+#
+# Each verdict is a list of parts, each the paper's statement, whether it holds
+# (None: not decided by the points run) and what was measured. All parts hold:
+# reproduced; none: not reproduced; some: partly reproduced.
 
 def by(results, exp, controller=None, point=None):
-    out = [r for r in results if r["exp"] == exp]
+    out = [r for r in results if r["exp"] == exp and r.get("ablation") is None]
     if controller is not None:
         out = [r for r in out if r["controller"] == controller]
     if point is not None:
@@ -147,105 +257,231 @@ def by(results, exp, controller=None, point=None):
     return out
 
 
-def verdict_e1(results, crit):
+def judge(parts):
+    decided = [p for p in parts if p[1] is not None]
+    if not decided:
+        return "not run", ""
+    held = [p for p in decided if p[1]]
+    verdict = ("reproduced" if len(held) == len(decided) else "not reproduced" if not held
+               else "partly reproduced")
+    text = "; ".join(f"{name}: {'yes' if ok else 'NO' if ok is False else 'not run in this subset'}"
+                     + (f" ({detail})" if detail else "") for name, ok, detail in parts)
+    return verdict, text
+
+
+def not_held(parts):
+    return [name for name, ok, _ in parts if ok is False]
+
+
+def verdict_e1(results, exp):
+    crit = exp["pass"]
     lm, bl = by(results, "E1", "locomanip"), by(results, "E1", "baseline")
     if not lm or not bl:
-        return "not run", ""
+        return "not run", "", []
     lm, bl = lm[0], bl[0]
     r = crit["max_ratio"]
-    h = metric(lm, "max_com_height_error_m") <= r * metric(bl, "max_com_height_error_m")
-    p = metric(lm, "max_pitch_error_rad") <= r * metric(bl, "max_pitch_error_rad")
-    ok = success(lm) and h and p
-    # Over the whole run (the mission and the post-mission hold); whether the baseline falls, and when.
-    why = (f"height error {fmt(metric(lm, 'max_com_height_error_m'), 4)} vs {fmt(metric(bl, 'max_com_height_error_m'), 4)} m, "
-           f"pitch error {fmt(metric(lm, 'max_pitch_error_rad'), 4)} vs {fmt(metric(bl, 'max_pitch_error_rad'), 4)} rad "
-           f"(locomanip vs baseline over the whole run; needed ratio <= {r}); locomanip: {outcome(lm)}; "
-           f"baseline: {outcome(bl)}")
-    return ("reproduced" if ok else "not reproduced"), why
+    eh, ebh = metric(lm, "max_com_height_error_m"), metric(bl, "max_com_height_error_m")
+    ep, ebp = metric(lm, "max_pitch_error_rad"), metric(bl, "max_pitch_error_rad")
+    parts = [
+        ("locomanip completes the task (the whole run)", success(lm), outcome(lm)),
+        (f"locomanip holds the CoM height (max error at most {r} x the baseline's)", eh <= r * ebh,
+         f"{fmt(eh, 4)} vs {fmt(ebh, 4)} m"),
+        (f"locomanip holds the pitch (max error at most {r} x the baseline's)", ep <= r * ebp,
+         f"{fmt(ep, 4)} vs {fmt(ebp, 4)} rad"),
+    ]
+    verdict, text = judge(parts)
+    return verdict, text + f". Baseline (reported, not judged): {outcome(bl)}", parts
 
 
-def verdict_e2(results, crit):
-    lm_heavy = [r for r in by(results, "E2", "locomanip") if r["point"] == crit["locomanip_must_carry"]]
-    if not lm_heavy:
-        return "not run", ""
-    ok_heavy = success(lm_heavy[0])
-    bl_fail = [r for r in by(results, "E2", "baseline") if not success(r)]
-    lm_ok = {r["point"] for r in by(results, "E2", "locomanip") if success(r)}
-    bl_fail_where_ours_ok = [r["point"] for r in bl_fail if r["point"] in lm_ok]
-    ok = ok_heavy and len(bl_fail_where_ours_ok) > 0
-    why = (f"locomanip {'carries' if ok_heavy else 'does not carry'} {crit['locomanip_must_carry']}; "
-           f"baseline fails where locomanip succeeds at: {', '.join(map(str, bl_fail_where_ours_ok)) or 'none'}")
-    return ("reproduced" if ok else "not reproduced"), why
+def sweep_boundary(rs, unit):
+    """'succeeds up to X (first failure at Y)' over a sweep's numeric `value`s, in order."""
+    pts = sorted((r for r in rs if r.get("value") is not None), key=lambda r: r["value"])
+    if not pts:
+        return "-"
+    last_ok, first_fail = None, None
+    for r in pts:
+        if success(r) and first_fail is None:
+            last_ok = r["value"]
+        elif not success(r) and first_fail is None:
+            first_fail = r["value"]
+    later_ok = [r["value"] for r in pts if first_fail is not None and r["value"] > first_fail and success(r)]
+    g = lambda v: f"{v:g} {unit}"
+    text = (f"succeeds up to {g(last_ok)}" if last_ok is not None else f"fails from the lightest point, {g(pts[0]['value'])}")
+    if first_fail is not None and last_ok is not None:
+        text += f", fails from {g(first_fail)}"
+    elif first_fail is None:
+        text += " (every point run)"
+    if later_ok:
+        text += f" (succeeds again at {', '.join(g(v) for v in later_ok)})"
+    return text
 
 
-def verdict_e3(results, crit):
-    """The paper's E3: the planner succeeds at every lift time; the fixed force fails at the fast point and
-    degrades at the degrade point (fails, or at least min_pitch_ratio times the planner's max pitch error)."""
-    fast, slow = crit["fast_point"], crit["degrade_point"]
+def sweep_step(rs):
+    vals = sorted({r["value"] for r in rs if r.get("value") is not None})
+    steps = {round(b - a, 9) for a, b in zip(vals, vals[1:])}
+    return f"{min(steps):g}" if steps else "-"
+
+
+def verdict_e2(results, exp):
+    crit = exp["pass"]
+    lm, bl = by(results, "E2", "locomanip"), by(results, "E2", "baseline")
+    if not lm and not bl:
+        return "not run", "", []
+    b_max, l_min = crit["baseline_max_kg"], crit["locomanip_carries_kg"]
+
+    def all_of(rs, pred_point, want):
+        sel = [r for r in rs if r.get("value") is not None and pred_point(r["value"])]
+        if not sel:
+            return None, "not run"
+        bad = [r["point"] for r in sel if success(r) != want]
+        return not bad, (f"{'fails' if want else 'succeeds'} at {', '.join(bad)}" if bad
+                         else f"{', '.join(r['point'] for r in sel)}")
+
+    ok_b_low, d_b_low = all_of(bl, lambda v: v <= b_max + 1e-9, True)
+    ok_b_high, d_b_high = all_of(bl, lambda v: v > b_max + 1e-9, False)
+    ok_l, d_l = all_of(lm, lambda v: v <= l_min + 1e-9, True)
+    if not any(r.get("value") is not None and abs(r["value"] - l_min) < 1e-9 for r in lm):
+        ok_l, d_l = None, f"{l_min:g} kg not run"
+    parts = [
+        (f"the baseline lifts and carries every payload up to {b_max:g} kg", ok_b_low, d_b_low),
+        (f"the baseline fails at every payload above {b_max:g} kg", ok_b_high, d_b_high),
+        (f"locomanip lifts and carries {l_min:g} kg (and every lighter payload)", ok_l, d_l),
+    ]
+    verdict, text = judge(parts)
+    text += (f". Measured boundaries (mass step {sweep_step(lm + bl)} kg): baseline {sweep_boundary(bl, 'kg')}; "
+             f"locomanip {sweep_boundary(lm, 'kg')}")
+    return verdict, text, parts
+
+
+def verdict_e3(results, exp):
+    """The paper's E3: both variants succeed at the quasi-static lift; the fixed force degrades (still completes,
+    height or pitch error at least min_error_ratio times the planner's) at the degrade point and fails at the
+    fast point; the planner succeeds at every lift time."""
+    crit = exp["pass"]
+    slow, mid, fast = crit["quasi_static_point"], crit["degrade_point"], crit["fast_point"]
     lm_all = by(results, "E3", "locomanip")
-    lm, ff = by(results, "E3", "locomanip", fast), by(results, "E3", "fixed_force", fast)
-    if not lm or not ff:
-        return "not run", ""
-    ratio = crit["min_pitch_ratio"]
-    planner_ok = all(success(r) for r in lm_all)
-    ff_fails_fast = not success(ff[0])
-    lm_slow, ff_slow = by(results, "E3", "locomanip", slow), by(results, "E3", "fixed_force", slow)
-    if lm_slow and ff_slow:
-        degrades = (not success(ff_slow[0])) or (
-            metric(ff_slow[0], "max_pitch_error_rad") >= ratio * metric(lm_slow[0], "max_pitch_error_rad"))
-        slow_why = (f"at {slow}: fixed force {outcome(ff_slow[0])} (pitch error "
-                    f"{fmt(metric(ff_slow[0], 'max_pitch_error_rad'), 4)} vs the planner's "
-                    f"{fmt(metric(lm_slow[0], 'max_pitch_error_rad'), 4)} rad; degraded: {fmt(degrades)})")
+    if not lm_all and not by(results, "E3", "fixed_force"):
+        return "not run", "", []
+    ratio = crit["min_error_ratio"]
+
+    def one(controller, point):
+        rs = by(results, "E3", controller, point)
+        return rs[0] if rs else None
+
+    ff_slow, ff_mid, ff_fast, lm_mid = one("fixed_force", slow), one("fixed_force", mid), one("fixed_force", fast), \
+        one("locomanip", mid)
+    parts = [("with the planner every lift time succeeds (the whole run)",
+              all(success(r) for r in lm_all) if lm_all else None,
+              "; ".join(f"{r['point']} {short_outcome(r)}" for r in lm_all)),
+             (f"with the fixed force the {slow} lift succeeds", None if ff_slow is None else success(ff_slow),
+              "" if ff_slow is None else outcome(ff_slow))]
+    if ff_mid is not None and lm_mid is not None:
+        rh = metric(ff_mid, "max_com_height_error_m") / max(metric(lm_mid, "max_com_height_error_m"), 1e-12)
+        rp = metric(ff_mid, "max_pitch_error_rad") / max(metric(lm_mid, "max_pitch_error_rad"), 1e-12)
+        degraded = success(ff_mid) and (rh >= ratio or rp >= ratio)
+        parts.append((f"with the fixed force the {mid} lift degrades: it completes, with a max height or pitch "
+                      f"error at least {ratio:g} x the planner's", degraded,
+                      f"{outcome(ff_mid)}; errors {fmt(rh, 2)} x (height) and {fmt(rp, 2)} x (pitch) the planner's"))
     else:
-        degrades = True  # not run in this subset (the claim test): judged on the points run
-        slow_why = f"{slow} not run in this subset"
-    ok = planner_ok and ff_fails_fast and degrades
-    why = (f"planner at {', '.join(str(r['point']) for r in lm_all)}: "
-           f"{'all succeed' if planner_ok else 'not all succeed'} "
-           f"({'; '.join(str(r['point']) + ' ' + outcome(r) for r in lm_all if not success(r)) or 'none failed'}); "
-           f"at {fast}: fixed force {outcome(ff[0])} (pitch error {fmt(metric(ff[0], 'max_pitch_error_rad'), 4)} vs the "
-           f"planner's {fmt(metric(lm[0], 'max_pitch_error_rad'), 4)} rad); {slow_why}")
-    return ("reproduced" if ok else "not reproduced"), why
+        parts.append((f"with the fixed force the {mid} lift degrades", None, ""))
+    parts.append((f"with the fixed force the {fast} lift fails", None if ff_fast is None else not success(ff_fast),
+                  "" if ff_fast is None else outcome(ff_fast)))
+    verdict, text = judge(parts)
+    lifts = []
+    for r in by(results, "E3"):
+        at, peak, limit = arm_torque_saturation(r)
+        lifts.append(f"{r['controller']} {r['point']}: {fmt(phase_duration_s(r, 'lift'), 2)} s, "
+                     f"{fmt(at, 2)} s at the limit (peak {fmt(peak, 1)} N m)")
+        lim = limit
+    text += (f". Measured lift duration (the lift phase, set lift time to the arm within its tolerance of the set "
+             f"angle) and the arm's time at its {fmt(lim, 0)} N m torque limit in it: " + "; ".join(lifts))
+    return verdict, text, parts
 
 
-def verdict_e4(results, crit):
+def verdict_e4(results, exp):
+    crit = exp["pass"]
     rs = by(results, "E4")
     if not rs:
-        return "not run", ""
-    all_ok = all(success(r) for r in rs)
-    z = {r["point"]: metric(r, "min_com_height_ref_m") for r in rs}
-    pitch = {r["point"]: metric(r, "max_abs_pitch_ref_rad") for r in rs}
-    order = (z.get("squat", 1) < z.get("baseline", 0) and pitch.get("pitch", 0) > pitch.get("baseline", 1))
-    why = ("lowest CoM reference: " + ", ".join(f"{k} {fmt(v, 3)} m" for k, v in z.items()) +
-           "; largest pitch reference: " + ", ".join(f"{k} {fmt(v, 3)} rad" for k, v in pitch.items()))
-    return ("reproduced" if all_ok and order else "not reproduced"), why
+        return "not run", "", []
+    tol_h, tol_p = crit["height_change_m"], crit["pitch_change_rad"]
+    pose = {}
+    for r in rs:
+        stand, hmin, pmax = reach_pose(r)
+        pose[r["point"]] = (stand - hmin, pmax)  # the squat (m) and the pitch (rad) of the reach pose
+    b = pose.get("baseline")
+
+    def lower(p):
+        return None if p not in pose or b is None else pose[p][0] > b[0] + tol_h
+
+    def pitched(p):
+        return None if p not in pose or b is None else pose[p][1] > b[1] + tol_p
+
+    mixed = None if lower("mixed") is None else lower("mixed") and pitched("mixed")
+    parts = [
+        ("every preset completes the lift", all(success(r) for r in rs),
+         "; ".join(f"{r['point']} {short_outcome(r)}" for r in rs)),
+        (f"the baseline pose keeps the stand's height and pitch and reaches with the arm (within {tol_h:g} m and "
+         f"{tol_p:g} rad)", None if b is None else (b[0] <= tol_h and abs(b[1]) <= tol_p),
+         "" if b is None else f"{fmt(b[0], 3)} m lower, {fmt(b[1], 3)} rad pitch"),
+        (f"the squat pose trades CoM height (more than {tol_h:g} m lower than the baseline)", lower("squat"), ""),
+        (f"the pitch pose trades body rotation (more than {tol_p:g} rad more pitch than the baseline)",
+         pitched("pitch"), ""),
+        ("the mixed pose uses all DOFs (lower and more pitched than the baseline, by those margins)", mixed, ""),
+    ]
+    verdict, text = judge(parts)
+    text += (". Reach pose against the stand's reference (grasp phase, timeseries ref_height_m / ref_pitch_rad, "
+             "nose down positive): " + ", ".join(f"{k} {fmt(v[0], 3)} m lower and {fmt(v[1], 3)} rad"
+                                               for k, v in pose.items()))
+    return verdict, text, parts
 
 
-def verdict_e5(results, crit):
-    rs = by(results, "E5", "locomanip")
-    if not rs:
-        return "not run", ""
-    r = rs[0]
+def door_line(r):
+    ang = metric(r, "door_max_angle_rad")
+    return (f"{fmt(math.degrees(ang) if not math.isnan(ang) else ang, 1)} deg, "
+            f"{fmt(metric(r, 'door_frame_contact_ticks'), 0)} frame-contact ticks, {short_outcome(r)}")
+
+
+def verdict_e5(results, exp):
+    crit = exp["pass"]
+    nominal = by(results, "E5", "locomanip", crit["nominal_point"])
+    if not nominal:
+        return "not run", "", []
+    r = nominal[0]
     ang = metric(r, "door_max_angle_rad")
     contacts = metric(r, "door_frame_contact_ticks")
-    ok = success(r) and ang >= math.radians(crit["min_angle_deg"]) - 1e-9 and contacts == 0
-    why = f"door reached {fmt(math.degrees(ang) if not math.isnan(ang) else ang, 1)} deg, frame contact ticks {fmt(contacts, 0)}"
-    return ("reproduced" if ok else "not reproduced"), why
+    parts = [
+        ("locomanip turns the handle and pushes the door open (the whole run succeeds)", success(r), outcome(r)),
+        (f"the door past {crit['min_angle_deg']} degrees", ang >= math.radians(crit["min_angle_deg"]) - 1e-9,
+         f"{fmt(math.degrees(ang) if not math.isnan(ang) else ang, 1)} deg"),
+        ("collision-free with the door frame (0 robot-frame contact ticks)", contacts == 0, f"{fmt(contacts, 0)} ticks"),
+    ]
+    verdict, text = judge(parts)
+    others = [x for x in by(results, "E5") if x is not r]
+    if others:
+        text += (". Measured at every door resistance (not judged): " +
+                 "; ".join(f"{x['controller']} {x['point']}: {door_line(x)}" for x in others))
+    return verdict, text, parts
 
 
-def verdict_e6(results, crit):
+def verdict_e6(results, exp):
+    crit = exp["pass"]
     rs = by(results, "E6", "locomanip")
     if not rs:
-        return "not run", ""
+        return "not run", "", []
     r = rs[0]
     d = metric(r, "object_carry_distance_m")
-    ok = success(r) and d >= crit["min_distance_m"]
-    why = f"carried {fmt(d, 2)} m"
-    return ("reproduced" if ok else "not reproduced"), why
+    parts = [("locomanip lifts the 8 kg box and carries it while walking (the whole run succeeds)", success(r),
+              outcome(r)),
+             (f"carried at least {crit['min_distance_m']:g} m", d >= crit["min_distance_m"], f"{fmt(d, 2)} m")]
+    return (*judge(parts), parts)
 
 
 VERDICTS = {"E1": verdict_e1, "E2": verdict_e2, "E3": verdict_e3, "E4": verdict_e4,
             "E5": verdict_e5, "E6": verdict_e6}
+
+
+def verdict_of(results, exp):
+    return VERDICTS[exp["id"]](results, exp)
 
 
 def plot_experiment(exp, rs, fig_dir):
@@ -255,6 +491,8 @@ def plot_experiment(exp, rs, fig_dir):
     files = []
     panels = [("z_m", "trunk height (m)", "ref_height_m"), ("pitch_rad", "pitch (rad)", "ref_pitch_rad"),
               ("object_z_m", "object height (m)", None), ("fm_z_n", "manipulation force z (N)", None)]
+    if exp["id"] == "E5":
+        panels[2] = ("door_angle_rad", "door angle (rad)", None)
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
     drew = False
     for r in rs:
@@ -283,8 +521,8 @@ def plot_experiment(exp, rs, fig_dir):
     if exp["id"] == "E2":
         fig, ax = plt.subplots(figsize=(7, 3))
         for controller in exp["controllers"]:
-            pts = [(float(str(r["point"]).rstrip("kg")), 1.0 if success(r) else 0.0)
-                   for r in rs if r["controller"] == controller]
+            pts = [(r["value"], 1.0 if success(r) else 0.0)
+                   for r in rs if r["controller"] == controller and r.get("value") is not None]
             pts.sort()
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=controller)
@@ -304,9 +542,9 @@ def check_claims(plan, results):
     """Compares each run experiment's verdict with plan.yaml's `expected`; returns the mismatches."""
     bad = []
     for exp in plan["experiments"]:
-        if not any(r["exp"] == exp["id"] for r in results):
+        if not any(r["exp"] == exp["id"] and r.get("ablation") is None for r in results):
             continue
-        verdict, why = VERDICTS[exp["id"]](results, exp.get("pass", {}))
+        verdict, why, _ = verdict_of(results, exp)
         expected = str(exp.get("expected", "")).replace("_", " ")
         ok = verdict == expected
         print(f"{'ok  ' if ok else 'FAIL'} {exp['id']}: {verdict} (plan.yaml expects {expected or 'nothing'}): {why}")
@@ -315,51 +553,125 @@ def check_claims(plan, results):
     return bad
 
 
+# Columns beyond the common ones, per experiment: (header, function of a run).
+EXTRA_COLUMNS = {
+    "E3": [("lift duration (s)", lambda r: fmt(phase_duration_s(r, "lift"), 2)),
+           ("arm at torque limit in the lift (s)", lambda r: fmt(arm_torque_saturation(r)[0], 2))],
+    "E5": [("door max (deg)", lambda r: fmt(math.degrees(metric(r, "door_max_angle_rad")), 1)),
+           ("frame-contact ticks", lambda r: fmt(metric(r, "door_frame_contact_ticks"), 0))],
+    "E6": [("carried (m)", lambda r: fmt(metric(r, "object_carry_distance_m"), 2))],
+    "E2": [("carried (m)", lambda r: fmt(metric(r, "object_carry_distance_m"), 2))],
+}
+
+
+def results_table(exp_id, rs):
+    extra = EXTRA_COLUMNS.get(exp_id, [])
+    head = (["controller", "point", "success (whole run)", "how it ended", "max CoM height error (m)",
+             "max pitch error (rad)", "object rise (m)"] + [h for h, _ in extra] + ["time to complete (s)", "exit"])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rs:
+        cells = ([r["controller"], str(r["point"] or "-"), fmt(success(r)), short_outcome(r),
+                  fmt(metric(r, "max_com_height_error_m"), 4), fmt(metric(r, "max_pitch_error_rad"), 4),
+                  fmt(metric(r, "object_max_rise_m"), 3)] + [f(r) for _, f in extra] +
+                 [fmt(metric(r, "time_to_complete_s"), 2), str(r["exit"])])
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def ablation_section(plan, results):
+    abl = plan.get("ablations") or {}
+    if not abl:
+        return []
+    lines = ["## Additions beyond the paper, and ablations", "", abl.get("intro", "").strip(), "",
+             "| addition | switched off by | why it was added |", "|---|---|---|"]
+    for v in abl.get("variants", []):
+        if v.get("addition"):
+            lines.append(f"| {v['addition']} | {', '.join('`' + s + '`' for s in v['set'])} | {v['why']} |")
+    lines.append("")
+    rs = [r for r in results if r.get("ablation") is not None]
+    if not rs:
+        return lines + ["The ablation runs are not in this report (quick subset).", ""]
+    exps = [e for e in plan["experiments"] if e["id"] in abl.get("experiments", [])]
+    ctrl = abl["controller"]
+    head = ["switched off"] + [e["id"] + (" (" + e["ablation_column"] + ")" if e.get("ablation_column") else "")
+                               for e in exps]
+    lines += [f"{ctrl}, each run judged over the whole run as above; a row's label is what is switched off "
+              "(none: the shipped configuration, the rows of the sections above).", "",
+              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def cell(exp, group):
+        if not group:
+            return "-"
+        if exp.get("sweep"):
+            kg = [r for r in group if r.get("value") is not None]
+            return sweep_boundary(kg, exp.get("sweep_unit", "")) + (
+                "; " + "; ".join(f"{r['point']}: {short_outcome(r)}" for r in kg if not success(r)) if
+                any(not success(r) for r in kg) else "")
+        r = group[0]
+        return (f"{short_outcome(r)}, carried {fmt(metric(r, 'object_carry_distance_m'), 2)} m, max errors "
+                f"{fmt(metric(r, 'max_com_height_error_m'), 3)} m / {fmt(metric(r, 'max_pitch_error_rad'), 3)} rad")
+
+    variants = [{"id": None, "label": "none"}] + [dict(v, label=v["id"]) for v in abl.get("variants", [])]
+    for v in variants:
+        row = [v["label"]]
+        for e in exps:
+            group = ([r for r in results if r["exp"] == e["id"] and r.get("ablation") is None and r["controller"] == ctrl]
+                     if v["id"] is None else [r for r in rs if r["exp"] == e["id"] and r["ablation"] == v["id"]])
+            row.append(cell(e, group))
+        lines.append("| " + " | ".join(row) + " |")
+    return lines + [""]
+
+
 def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True):
     os.makedirs(fig_dir, exist_ok=True)
+    main_runs = [r for r in results if r.get("ablation") is None]
     lines = ["# Results: the paper's experiments in our simulator", "",
              "Written by `make experiments` (tests/experiments/run_experiments.py) from the runs' "
              "summary.json and timeseries.csv; do not edit by hand.", "",
-             f"Run: {len(results)} missions in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
+             f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
+             f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
              f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}.", "",
-             "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: E1, "
-             "E2 at its quick point with both controllers, E3 at 0.25 s with both variants, E5): each "
-             "verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
+             "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: "
+             "`run_experiments.py --quick --only E1,E2,E3,E5 --check`, each experiment at its `quick_points`): "
+             "each verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
              "claim that starts or stops holding fails the test until the plan says so.", "",
-             "## Pass criteria", ""]
+             plan.get("intro", "").strip(), "",
+             "## Pass criteria (the paper's statements)", ""]
     for exp in plan["experiments"]:
         lines.append(f"- **{exp['id']}** ({exp['title']}): {exp['criterion']}")
+    lines += ["", "## Verdicts", "", "| experiment | verdict | not reproduced |", "|---|---|---|"]
+    for exp in plan["experiments"]:
+        verdict, _, parts = verdict_of(results, exp)
+        lines.append(f"| {exp['id']} | {verdict} | {'; '.join(not_held(parts)) or '-'} |")
     lines.append("")
     for exp in plan["experiments"]:
-        rs = [r for r in results if r["exp"] == exp["id"]]
+        rs = [r for r in main_runs if r["exp"] == exp["id"]]
         lines += [f"## {exp['id']}: {exp['title']}", "", f"Paper's claim: {exp['claim']}", "",
                   f"Mission: `{exp['mission']}`" + (f", overrides {', '.join('`'+s+'`' for s in exp.get('set', []))}" if exp.get("set") else ""), ""]
+        if exp.get("sweep"):
+            lines += ["Sweep points: " + "; ".join(f"{p['label']}: " + ", ".join(f"`{s}`" for s in p.get("set", []))
+                                                   for p in exp["sweep"]), ""]
         if not rs:
             lines += ["Not run in this report.", ""]
             continue
-        lines += ["| controller | point | success | max CoM height error (m) | max pitch error (rad) | object rise (m) | time to complete (s) | exit |",
-                  "|---|---|---|---|---|---|---|---|"]
-        for r in rs:
-            lines.append(f"| {r['controller']} | {r['point'] or '-'} | {fmt(success(r))} | "
-                         f"{fmt(metric(r, 'max_com_height_error_m'), 4)} | {fmt(metric(r, 'max_pitch_error_rad'), 4)} | "
-                         f"{fmt(metric(r, 'object_max_rise_m'), 3)} | {fmt(metric(r, 'time_to_complete_s'), 2)} | {r['exit']} |")
-        verdict, why = VERDICTS[exp["id"]](results, exp.get("pass", {}))
-        lines += ["", f"**Verdict: {verdict}.** {why}", ""]
+        lines += results_table(exp["id"], rs)
+        verdict, why, parts = verdict_of(results, exp)
+        missed = not_held(parts)
+        lines += ["", f"**Verdict: {verdict}**" + (f" (not reproduced: {'; '.join(missed)})" if missed and
+                                                   verdict == "partly reproduced" else "") + f". {why}", ""]
         if exp.get("finding"):
-            label = "Reason found" if verdict != "reproduced" else "Measured"
-            lines += [f"{label}: {exp['finding']}", ""]
+            lines += [f"Why, and where the simulator differs from the paper: {exp['finding'].strip()}", ""]
         failed = [r for r in rs if not success(r)]
         for r in failed:
-            s = r.get("summary") or {}
-            reason = s.get("failure_reason") or s.get("error") or r["log"].strip().splitlines()[-1:] 
-            lines.append(f"- {r['id']} failed: {reason}")
+            lines.append(f"- {r['id']} failed: {outcome(r)}")
         if failed:
             lines.append("")
         for path in (plot_experiment(exp, rs, fig_dir) if plots else []):
             rel = os.path.relpath(path, os.path.dirname(doc_path))
             lines += [f"![{exp['id']}]({rel})", ""]
+    lines += ablation_section(plan, results)
     with open(doc_path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write("\n".join(repo_relative(l) for l in lines) + "\n")
 
 
 def main():
@@ -370,7 +682,7 @@ def main():
     ap.add_argument("--plan", default=PLAN)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--only", default="")
-    ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points")
+    ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points, no ablations")
     ap.add_argument("--check", action="store_true", help="fail unless every verdict is plan.yaml's expected one")
     ap.add_argument("--no-plots", action="store_true", help="write the report without plots")
     args = ap.parse_args()
@@ -380,7 +692,7 @@ def main():
     t0 = time.monotonic()
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = [pool.submit(run_job, j, args.binary, args.out) for j in jobs]
+        futures = [pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out)) for j in jobs]
         for fut in concurrent.futures.as_completed(futures):
             r = fut.result()
             print(f"{r['id']}: exit {r['exit']}, success {success(r)}, {r['wall_s']:.1f} s", flush=True)
