@@ -599,17 +599,35 @@ def ablation_section(plan, results):
               "(none: the shipped configuration, the rows of the sections above).", "",
               "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
 
+    def state_hash(r):
+        return (r.get("summary") or {}).get("state_hash")
+
+    def shipped_twin(r):
+        """The shipped configuration's run of the same experiment and point."""
+        twins = [x for x in results if x["exp"] == r["exp"] and x.get("ablation") is None and
+                 x["controller"] == r["controller"] and x["point"] == r["point"]]
+        return twins[0] if twins else None
+
+    def identical(r):
+        t = shipped_twin(r)
+        return r.get("ablation") is not None and t is not None and state_hash(t) is not None and \
+            state_hash(t) == state_hash(r)
+
     def cell(exp, group):
         if not group:
             return "-"
         if exp.get("sweep"):
             kg = [r for r in group if r.get("value") is not None]
+            same = sum(1 for r in kg if identical(r))
             return sweep_boundary(kg, exp.get("sweep_unit", "")) + (
                 "; " + "; ".join(f"{r['point']}: {short_outcome(r)}" for r in kg if not success(r)) if
-                any(not success(r) for r in kg) else "")
+                any(not success(r) for r in kg) else "") + (
+                f"; identical to the shipped run (same state hash) at {same} of {len(kg)} points" if
+                group[0].get("ablation") is not None else "")
         r = group[0]
         return (f"{short_outcome(r)}, carried {fmt(metric(r, 'object_carry_distance_m'), 2)} m, max errors "
-                f"{fmt(metric(r, 'max_com_height_error_m'), 3)} m / {fmt(metric(r, 'max_pitch_error_rad'), 3)} rad")
+                f"{fmt(metric(r, 'max_com_height_error_m'), 3)} m / {fmt(metric(r, 'max_pitch_error_rad'), 3)} rad"
+                + ("; identical to the shipped run (same state hash)" if identical(r) else ""))
 
     variants = [{"id": None, "label": "none"}] + [dict(v, label=v["id"]) for v in abl.get("variants", [])]
     for v in variants:
@@ -649,7 +667,8 @@ def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plo
         lines += [f"## {exp['id']}: {exp['title']}", "", f"Paper's claim: {exp['claim']}", "",
                   f"Mission: `{exp['mission']}`" + (f", overrides {', '.join('`'+s+'`' for s in exp.get('set', []))}" if exp.get("set") else ""), ""]
         if exp.get("sweep"):
-            lines += ["Sweep points: " + "; ".join(f"{p['label']}: " + ", ".join(f"`{s}`" for s in p.get("set", []))
+            lines += ["Sweep points: " + "; ".join(f"{p['label']}: " + (", ".join(f"`{s}`" for s in p.get("set", []))
+                                                                       or "the mission as shipped")
                                                    for p in exp["sweep"]), ""]
         if not rs:
             lines += ["Not run in this report.", ""]
