@@ -11,7 +11,10 @@ The ablations of plan.yaml (each addition beyond the paper switched off by
 
 Usage: tests/experiments/run_experiments.py [--quick] [--jobs N] [--only E1,E3]
          [--binary build/locoman] [--out out/experiments] [--doc docs/results.md]
-         [--check] [--no-plots]
+         [--check] [--no-plots] [--report-only]
+
+--report-only writes the report from the run folders an earlier run left in
+--out (each holds run.json: what ran), running nothing.
 
 --check (the claim tests of `make test`): every experiment run must reach the
 verdict plan.yaml records for it (`expected: reproduced`, `partly_reproduced`
@@ -99,6 +102,24 @@ def expand(plan, only, quick):
     return jobs
 
 
+def reuse_job(job, out_root):
+    """--report-only: a job's result from the folder an earlier run left (its summary.json and run.json)."""
+    out = os.path.join(out_root, job["id"])
+    result = dict(job)
+    result.update({"exit": None, "wall_s": float("nan"), "out": out, "log": "", "summary": None})
+    try:
+        with open(os.path.join(out, "run.json")) as f:
+            ran = json.load(f)
+        if ran.get("set") != job["set"] or ran.get("mission") != job["mission"] or ran.get("controller") != job["controller"]:
+            raise ValueError("the folder holds a different run")
+        result.update({"exit": ran["exit"], "wall_s": ran["wall_s"]})
+        with open(os.path.join(out, "summary.json")) as f:
+            result["summary"] = json.load(f)
+    except (OSError, ValueError, KeyError) as e:
+        result.update({"exit": -1, "log": f"not reused: {e}"})
+    return result
+
+
 def run_job(job, binary, out_root):
     out = os.path.join(out_root, job["id"])
     # The mission path relative to the repository (the run's working folder): the summary and
@@ -114,6 +135,9 @@ def run_job(job, binary, out_root):
                    "command": " ".join(cmd)})
     summary_path = os.path.join(out, "summary.json")
     result["summary"] = None
+    if os.path.isdir(out):  # what ran, for --report-only
+        with open(os.path.join(out, "run.json"), "w") as f:
+            json.dump({k: result[k] for k in ("mission", "controller", "set", "exit", "wall_s")}, f)
     if os.path.exists(summary_path):
         with open(summary_path) as f:
             result["summary"] = json.load(f)
@@ -374,18 +398,18 @@ def verdict_e3(results, exp):
               all(success(r) for r in lm_all) if lm_all else None,
               "; ".join(f"{r['point']} {short_outcome(r)}" for r in lm_all)),
              (f"with the fixed force the {slow} lift succeeds", None if ff_slow is None else success(ff_slow),
-              "" if ff_slow is None else outcome(ff_slow))]
+              "" if ff_slow is None else short_outcome(ff_slow))]
     if ff_mid is not None and lm_mid is not None:
         rh = metric(ff_mid, "max_com_height_error_m") / max(metric(lm_mid, "max_com_height_error_m"), 1e-12)
         rp = metric(ff_mid, "max_pitch_error_rad") / max(metric(lm_mid, "max_pitch_error_rad"), 1e-12)
         degraded = success(ff_mid) and (rh >= ratio or rp >= ratio)
         parts.append((f"with the fixed force the {mid} lift degrades: it completes, with a max height or pitch "
                       f"error at least {ratio:g} x the planner's", degraded,
-                      f"{outcome(ff_mid)}; errors {fmt(rh, 2)} x (height) and {fmt(rp, 2)} x (pitch) the planner's"))
+                      f"{short_outcome(ff_mid)}; errors {fmt(rh, 2)} x (height) and {fmt(rp, 2)} x (pitch) the planner's"))
     else:
         parts.append((f"with the fixed force the {mid} lift degrades", None, ""))
     parts.append((f"with the fixed force the {fast} lift fails", None if ff_fast is None else not success(ff_fast),
-                  "" if ff_fast is None else outcome(ff_fast)))
+                  "" if ff_fast is None else short_outcome(ff_fast)))
     verdict, text = judge(parts)
     lifts = []
     for r in by(results, "E3"):
@@ -640,15 +664,18 @@ def ablation_section(plan, results):
     return lines + [""]
 
 
-def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True):
+def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True, reused=False):
     os.makedirs(fig_dir, exist_ok=True)
     main_runs = [r for r in results if r.get("ablation") is None]
     lines = ["# Results: the paper's experiments in our simulator", "",
              "Written by `make experiments` (tests/experiments/run_experiments.py) from the runs' "
              "summary.json and timeseries.csv; do not edit by hand.", "",
-             f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
-             f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
-             f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}.", "",
+             (f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
+              f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
+              f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}." if not reused else
+              f"Runs: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
+              f"ablation runs), {sum(r['wall_s'] for r in results if r['wall_s'] == r['wall_s']):.0f} s of run wall "
+              f"time in all; this report was written from their folders (`--report-only`)."), "",
              "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: "
              "`run_experiments.py --quick --only E1,E2,E3,E5 --check`, each experiment at its `quick_points`): "
              "each verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
@@ -704,6 +731,8 @@ def main():
     ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points, no ablations")
     ap.add_argument("--check", action="store_true", help="fail unless every verdict is plan.yaml's expected one")
     ap.add_argument("--no-plots", action="store_true", help="write the report without plots")
+    ap.add_argument("--report-only", action="store_true",
+                    help="run nothing: write the report from the run folders in --out (each must hold the same run)")
     args = ap.parse_args()
     plan = load_plan(args.plan)
     only = {s.strip() for s in args.only.split(",") if s.strip()}
@@ -711,7 +740,8 @@ def main():
     t0 = time.monotonic()
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = [pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out)) for j in jobs]
+        futures = [pool.submit(reuse_job, j, os.path.abspath(args.out)) if args.report_only else
+                   pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out)) for j in jobs]
         for fut in concurrent.futures.as_completed(futures):
             r = fut.result()
             print(f"{r['id']}: exit {r['exit']}, success {success(r)}, {r['wall_s']:.1f} s", flush=True)
@@ -721,7 +751,7 @@ def main():
     elapsed = time.monotonic() - t0
     os.makedirs(os.path.dirname(os.path.abspath(args.doc)), exist_ok=True)
     write_report(plan, results, args.doc, os.path.join(os.path.dirname(args.doc), "results"), elapsed,
-                 args.jobs, args.quick, plots=not args.no_plots)
+                 args.jobs, args.quick, plots=not args.no_plots, reused=args.report_only)
     print(f"wrote {args.doc} ({len(results)} runs, {elapsed:.0f} s)")
     if args.check:
         bad = check_claims(plan, results)

@@ -32,7 +32,7 @@ experiments:
     pass: {max_ratio: 0.5}
   - id: E2
     expected: partly_reproduced
-    finding: "From its boundary on the baseline falls during the carry, pitching forward: its MPC and pose optimisation know nothing of the object, so it neither leans back nor steps around the load's CoM. The paper's boundary is 'heavier than 5 kg'; how much of locomanip's payload comes from the additions beyond the paper (the foothold shift above all) is the ablation table at the end. The arm's torque limit bounds the heaviest liftable box at the carry's arm angle."
+    finding: "From its boundary on the baseline falls during the carry, pitching forward: its MPC and pose optimisation know nothing of the object, so it neither leans back nor steps around the load's CoM. The paper's boundary is 'heavier than 5 kg'; how much of locomanip's payload comes from the additions beyond the paper is the ablation table at the end: without the foothold shift (and with the paper's components alone) locomanip no longer carries the paper's 8 kg."
     title: payload sweep 1-10 kg, lifted and carried
     claim: "with objects heavier than 5 kg the baseline MPC fails, while the proposed controller can still handle them, up to its maximum payload of 8 kg"
     criterion: "the baseline lifts and carries every payload up to 5 kg and fails at every payload above 5 kg; locomanip lifts and carries 8 kg and every lighter payload; both boundaries reported as measured, with the mass step"
@@ -96,7 +96,7 @@ experiments:
     pass: {nominal_point: 1.0x, min_angle_deg: 60}
   - id: E6
     expected: reproduced
-    finding: "With 8 kg ahead the CoM of robot and load sits well ahead of the trunk's and the front leg of each trot pair would carry most of both; the footholds step around that CoM (mission_controller.yaml carry.foothold_shift_max_m, an addition beyond the paper: see the ablations). The paper gives no distance; the mission walks 3.5 m."
+    finding: "With 8 kg ahead the CoM of robot and load sits well ahead of the trunk's and the front leg of each trot pair would carry most of both; the footholds step around that CoM (mission_controller.yaml carry.foothold_shift_max_m, an addition beyond the paper: see the ablations). Without it (ablations) the 8 kg carry falls. The paper gives no distance; the mission walks 3.5 m."
     title: carry 8 kg while walking
     claim: the robot carries the 8 kg payload while walking
     criterion: "locomanip lifts the 8 kg box and carries it at least 3 m while trotting, the whole run succeeding; the distance is reported"
