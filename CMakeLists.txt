@@ -251,6 +251,11 @@ add_test(NAME experiment_claims_test
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(experiment_claims_test PROPERTIES LABELS integration TIMEOUT 900
                      ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
+# The verdicts of those criteria on hand-built run results (no runs).
+add_test(NAME experiment_verdicts_test
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/verdicts_test.py
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(experiment_verdicts_test PROPERTIES LABELS unit TIMEOUT 60)
 
 # SocketCAN tests need a real kernel vcan; run by hil/run-vcan-tests.sh, not by ctest.
 file(GLOB hil_test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/hil/*_test.cpp)
