@@ -4,9 +4,9 @@ pose:
   # baseline | squat | pitch | mixed (the weights below). The paper's lifts and
   # carries (E1, E2, E6) hold CoM height and pitch: baseline. Under a heavy load
   # the others trade pitch for arm torque (tau -> 0 with the arm vertical): with
-  # 8 kg the mixed preset pitches nose-up 0.2 rad while the gripper is below the
-  # hinge and flips to nose-down 0.3 rad once it rises above it, which tips the
-  # robot over its front feet (docs/results.md E2). E4 sets each preset.
+  # 8 kg the mixed preset pitched nose-up while the gripper was below the hinge
+  # and flipped to nose-down once it rose above it, which tipped the robot over
+  # its front feet (an earlier build's 8 kg carry). E4 sets each preset.
   preset: baseline
   # Cost eq. (nlp_cost): Q_p (p_rz - p_rz_ref)^2 + ||Theta - Theta_ref||^2_QTheta + Q_tau tau^2,
   # with Q_p in 1/m^2, Q_Theta on [roll, pitch, yaw] in 1/rad^2, Q_tau in 1/(N m)^2.
