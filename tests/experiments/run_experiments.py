@@ -673,9 +673,10 @@ def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plo
              (f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
               f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
               f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}." if not reused else
-              f"Runs: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
-              f"ablation runs), {sum(r['wall_s'] for r in results if r['wall_s'] == r['wall_s']):.0f} s of run wall "
-              f"time in all; this report was written from their folders (`--report-only`)."), "",
+              f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
+              f"ablation runs)" + (f" in {reused['elapsed_s']:.0f} s wall time with {reused['jobs']} parallel processes"
+                                   if isinstance(reused, dict) else "") +
+              f"; this report was rewritten from their folders (`--report-only`)."), "",
              "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: "
              "`run_experiments.py --quick --only E1,E2,E3,E5 --check`, each experiment at its `quick_points`): "
              "each verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
@@ -750,8 +751,18 @@ def main():
     results.sort(key=lambda r: order[r["id"]])
     elapsed = time.monotonic() - t0
     os.makedirs(os.path.dirname(os.path.abspath(args.doc)), exist_ok=True)
+    # The whole run's wall time, for a report rewritten later from the same folders (--report-only).
+    timing = os.path.join(args.out, "experiments_run.json")
+    reused = args.report_only
+    if not args.report_only and os.path.isdir(args.out):
+        with open(timing, "w") as f:
+            json.dump({"runs": len(results), "elapsed_s": elapsed, "jobs": args.jobs}, f)
+    elif args.report_only and os.path.exists(timing):
+        with open(timing) as f:
+            ran = json.load(f)
+        reused = ran if ran.get("runs") == len(results) else True
     write_report(plan, results, args.doc, os.path.join(os.path.dirname(args.doc), "results"), elapsed,
-                 args.jobs, args.quick, plots=not args.no_plots, reused=args.report_only)
+                 args.jobs, args.quick, plots=not args.no_plots, reused=reused)
     print(f"wrote {args.doc} ({len(results)} runs, {elapsed:.0f} s)")
     if args.check:
         bad = check_claims(plan, results)
