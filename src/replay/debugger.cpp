@@ -1,12 +1,18 @@
 #include "locoman/replay/debugger.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <map>
 #include <ostream>
 #include <sstream>
 
 #include "locoman/core/error.hpp"
+#include "locoman/core/tick.hpp"
 
 namespace locoman::replay {
 
@@ -50,16 +56,6 @@ std::uint64_t parseU64(const std::string& t, const std::string& usage) {
   return v;
 }
 
-bool compare(double a, const std::string& op, double b) {
-  if (op == "<") return a < b;
-  if (op == "<=") return a <= b;
-  if (op == ">") return a > b;
-  if (op == ">=") return a >= b;
-  if (op == "==") return a == b;
-  if (op == "!=") return a != b;
-  return false;
-}
-
 bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -70,6 +66,57 @@ bool missionPhasePath(const std::string& p) {
   if (endsWith(p, "mission.phase") || endsWith(p, "request.phase") || endsWith(p, "controller.last_phase")) return true;
   return endsWith(p, "].phase") &&
          (p.find(".outcomes[") != std::string::npos || p.find(".events[") != std::string::npos);
+}
+
+const char* const kCommands[] = {"step", "continue", "reverse-step", "reverse-continue", "reverse-finish", "break",
+                                 "ignore", "delete", "goto", "print", "fields", "watch", "trace", "where", "info",
+                                 "help", "quit"};
+
+/// Seconds of a cycle, printed to the tick ("6.359").
+std::string seconds(std::uint64_t cycle) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(cycle) * kTickSeconds);
+  return buf;
+}
+
+/// The unit a field's name ends in (docs/architecture.md: SI units in names), or empty.
+const char* unitOf(const std::string& path) {
+  static const std::pair<const char*, const char*> kUnits[] = {
+      {"_radps2", "rad/s^2"}, {"_radps", "rad/s"}, {"_rad", "rad"},   {"_mps2", "m/s^2"}, {"_mps", "m/s"},
+      {"_m", "m"},            {"_nms", "N m s"},   {"_nm", "N m"},    {"_n", "N"},        {"_s", "s"},
+      {"_kgm2", "kg m^2"},    {"_kg", "kg"},       {"_hz", "Hz"},     {"_ns", "ns"},      {"_w", "W"},
+      {"_v", "V"},            {"_deg", "deg"}};
+  // The name's last component, without an index: "force_on_object_n[2]" -> "force_on_object_n".
+  std::string name = path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1);
+  if (const std::size_t b = name.find('['); b != std::string::npos) name.resize(b);
+  for (const auto& [suffix, unit] : kUnits)
+    if (endsWith(name, suffix)) return unit;
+  return "";
+}
+
+/// "x[3]" -> base "x", index 3; false if the path does not end in a number index.
+bool trailingIndex(const std::string& path, std::string& base, long& index) {
+  if (path.empty() || path.back() != ']') return false;
+  const std::size_t open = path.rfind('[');
+  if (open == std::string::npos || open + 2 > path.size() - 1) return false;
+  const std::string digits = path.substr(open + 1, path.size() - open - 2);
+  if (digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  base = path.substr(0, open);
+  index = std::stol(digits);
+  return true;
+}
+
+/// The part of `path` up to its first index at or after `from` ("a.b[3].c" -> "a.b", 3); false: none.
+bool firstIndexAfter(const std::string& path, std::size_t from, std::string& base, long& index) {
+  const std::size_t open = path.find('[', from);
+  if (open == std::string::npos) return false;
+  const std::size_t close = path.find(']', open);
+  if (close == std::string::npos) return false;
+  const std::string digits = path.substr(open + 1, close - open - 1);
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  base = path.substr(0, open);
+  index = std::stol(digits);
+  return true;
 }
 
 }  // namespace
@@ -99,6 +146,10 @@ std::string Debugger::resolve(const std::string& path) const {
 }
 
 const SchemaField* Debugger::schemaField(const std::string& full) const {
+  return findInSchema(schema(), full);
+}
+
+const std::vector<SchemaField>& Debugger::schema() const {
   if (schema_.empty()) {
     schema_ = inputSchema();
     const std::vector<SchemaField> o = outputSchema();
@@ -108,7 +159,7 @@ const SchemaField* Debugger::schemaField(const std::string& full) const {
       schema_.insert(schema_.end(), st.begin(), st.end());
     }
   }
-  return findInSchema(schema_, full);
+  return schema_;
 }
 
 std::string Debugger::cycleRange() const {
@@ -151,7 +202,31 @@ bool Debugger::parseValue(const std::string& path, const std::string& text, doub
   return false;
 }
 
-void Debugger::where() const {
+Expression Debugger::parseExpression(const std::string& text) const {
+  ExpressionContext c;
+  c.resolve = [this](const std::string& p) { return resolve(p); };
+  c.name_value = [this](const std::string& full, const std::string& name, double& v) {
+    // A number is no name; names only (an enum's, a phase's, true/false/ok).
+    if (!name.empty() && (std::isdigit(static_cast<unsigned char>(name[0])) || name[0] == '.')) return false;
+    return parseValue(full, name, v);
+  };
+  return Expression::parse(text, c);
+}
+
+bool Debugger::holds(const Expression& e) const {
+  double v = 0.0;
+  const bool known = e.evaluate(
+      [this](const std::string& p, double& x) {
+        FieldValue f;
+        if (!s_.lookup(p, f)) return false;
+        x = f.asDouble();
+        return true;
+      },
+      v);
+  return known && v != 0.0 && !std::isnan(v);
+}
+
+void Debugger::location() const {
   if (!s_.started()) {
     out_ << "at the start, next cycle " << s_.nextCycle() << "\n";
     return;
@@ -159,6 +234,20 @@ void Debugger::where() const {
   out_ << "cycle " << s_.cycle() << " phase " << s_.kind().phaseName(s_.output().phase);
   if (!s_.outputMatches()) out_ << " (output DIFFERS from the log)";
   out_ << "\n";
+}
+
+void Debugger::whereCommand() const {
+  if (!s_.started()) {
+    out_ << "at the start, next cycle " << s_.nextCycle() << " (t = " << seconds(s_.nextCycle()) << " s)\n";
+    return;
+  }
+  out_ << "cycle " << s_.cycle() << ", t = " << seconds(s_.cycle()) << " s, phase "
+       << s_.kind().phaseName(s_.output().phase) << " (index " << s_.output().phase << ")";
+  FieldValue sub;
+  const std::string sub_path = "out.diag.mission.sub_phase";
+  if (s_.lookup(sub_path, sub)) out_ << ", sub-phase " << symbol(sub_path, sub);
+  out_ << (s_.outputMatches() ? "" : ", output DIFFERS from the log") << "\n";
+  out_ << "last stop: " << last_stop_ << "\n";
 }
 
 /// A name for enumerated values: phases (the controller's names), every enum
@@ -171,100 +260,433 @@ std::string Debugger::symbol(const std::string& path, const FieldValue& v) const
   return {};
 }
 
-void Debugger::print(const std::string& path) const {
+void Debugger::print(const std::string& path, bool full) const {
   if (!s_.started()) {
     throw Error("no cycle has run yet (step or goto first)");
   }
-  const std::string full = resolve(path);
+  const std::string resolved = resolve(path);
   FieldValue v;
-  if (!full.empty() && s_.lookup(full, v)) {
-    const std::string name = symbol(full, v);
-    out_ << full << " = " << v.text() << (name.empty() ? "" : " (" + name + ")") << "\n";
+  if (!resolved.empty() && s_.lookup(resolved, v)) {
+    const std::string name = symbol(resolved, v);
+    out_ << resolved << " = " << v.text() << (name.empty() ? "" : " (" + name + ")") << "\n";
     return;
   }
   // A prefix: every field under it.
-  int n = 0;
+  std::vector<FlatField> under;
+  std::string want;
+  const std::vector<FlatField> all = s_.flatten();
   for (const char* prefix : kPrefixes) {
-    const std::string want = prefix + path;
-    for (const FlatField& f : s_.flatten())
-      if (f.path.rfind(want + ".", 0) == 0 || f.path.rfind(want + "[", 0) == 0) {
-        const std::string name = symbol(f.path, f.value);
-        out_ << f.path << " = " << f.value.text() << (name.empty() ? "" : " (" + name + ")") << "\n";
-        ++n;
-      }
-    if (n) return;
+    want = prefix + path;
+    for (const FlatField& f : all)
+      if (f.path.rfind(want + ".", 0) == 0 || f.path.rfind(want + "[", 0) == 0) under.push_back(f);
+    if (!under.empty()) break;
   }
-  if (!full.empty())
-    throw Error(full + " has no value at cycle " + std::to_string(s_.cycle()) + " (its list is shorter at this cycle)");
-  throw Error("no field '" + clipEcho(path) + "' (try print in, print out, print state)");
-}
-
-const Debugger::Breakpoint* Debugger::hit(int previous_phase) const {
-  for (const Breakpoint& b : breaks_) {
-    switch (b.kind) {
-      case Breakpoint::Kind::kCycle:
-        if (s_.cycle() == b.cycle) return &b;
-        break;
-      case Breakpoint::Kind::kPhase: {
-        const int now = s_.output().phase;
-        if (now != previous_phase && std::find(b.phases.begin(), b.phases.end(), now) != b.phases.end()) return &b;
-        break;
-      }
-      case Breakpoint::Kind::kWhen: {
-        FieldValue v;
-        if (s_.lookup(b.path, v) && compare(v.asDouble(), b.op, b.value)) return &b;
-        break;
+  if (under.empty()) {
+    if (!resolved.empty())
+      throw Error(resolved + " has no value at cycle " + std::to_string(s_.cycle()) +
+                  " (its list is shorter at this cycle)");
+    throw Error("no field '" + clipEcho(path) + "' (try print in, print out, print state; fields lists the paths)");
+  }
+  const auto valueText = [&](const FlatField& f) {
+    const std::string name = symbol(f.path, f.value);
+    return f.value.text() + (name.empty() ? "" : " (" + name + ")");
+  };
+  // Compact: a scalar array on one line (long ones summarised); of an array of records, the first
+  // two elements (the rest counted), unless -full.
+  constexpr std::size_t kMaxValues = 8;
+  constexpr long kRecordElements = 2;
+  std::map<std::string, std::pair<long, std::size_t>> folded;  // array of records -> (elements, fields) not shown
+  std::vector<std::string> folded_order;
+  std::size_t lines = 0;
+  for (std::size_t i = 0; i < under.size();) {
+    std::string base, rbase;
+    long index = 0, rindex = 0;
+    if (!full && firstIndexAfter(under[i].path, want.size(), rbase, rindex) && rindex >= kRecordElements &&
+        under[i].path.size() > rbase.size() && under[i].path.find("].", rbase.size()) != std::string::npos) {
+      auto& f = folded[rbase];
+      if (f.second == 0) folded_order.push_back(rbase);
+      f.first = std::max(f.first, rindex - kRecordElements + 1);
+      ++f.second;
+      ++i;
+      continue;
+    }
+    if (trailingIndex(under[i].path, base, index) && index == 0) {
+      std::size_t j = i + 1;
+      std::string b2;
+      long k = 0;
+      while (j < under.size() && trailingIndex(under[j].path, b2, k) && b2 == base && k == static_cast<long>(j - i)) ++j;
+      if (j - i > 1) {
+        const std::size_t n = j - i;
+        out_ << base << " = [";
+        const std::size_t shown = full || n <= kMaxValues ? n : kMaxValues - 2;
+        for (std::size_t m = 0; m < shown; ++m) out_ << (m ? ", " : "") << valueText(under[i + m]);
+        if (shown < n) {
+          double lo = under[i].value.asDouble(), hi = lo;
+          for (std::size_t m = i; m < j; ++m) {
+            lo = std::min(lo, under[m].value.asDouble());
+            hi = std::max(hi, under[m].value.asDouble());
+          }
+          FieldValue a, b;
+          a.d = lo;
+          b.d = hi;
+          out_ << ", ... (" << n << " values, min " << a.text() << ", max " << b.text() << ")";
+        }
+        out_ << "]\n";
+        ++lines;
+        i = j;
+        continue;
       }
     }
+    out_ << under[i].path << " = " << valueText(under[i]) << "\n";
+    ++lines;
+    ++i;
   }
-  return nullptr;
+  for (const std::string& b : folded_order)
+    out_ << b << "[" << kRecordElements << "..]: " << folded[b].first << " more elements, " << folded[b].second
+         << " fields (print -full " << path << ")\n";
 }
 
-bool Debugger::updateWatches(bool print) {
-  bool changed = false;
+void Debugger::fields(const std::string& prefix) const {
+  std::string want = prefix;
+  for (const Alias& a : kAliases)
+    if (want == a.name) want = a.path;
+  std::vector<const SchemaField*> rows;
+  for (const char* p : kPrefixes) {
+    const std::string w = p + want;
+    for (const SchemaField& f : schema())
+      if (w.empty() || f.path == w || f.path.rfind(w + ".", 0) == 0 || f.path.rfind(w + "[", 0) == 0)
+        rows.push_back(&f);
+    if (!rows.empty()) break;
+  }
+  if (rows.empty()) throw Error("no field under '" + clipEcho(prefix) + "' (fields in, fields out, fields state)");
+  for (std::size_t i = 0; i < rows.size();) {
+    // Scalar arrays folded: x[0..2].
+    std::string base, b2;
+    long index = 0, k = 0;
+    std::size_t j = i + 1;
+    if (trailingIndex(rows[i]->path, base, index) && index == 0)
+      while (j < rows.size() && trailingIndex(rows[j]->path, b2, k) && b2 == base && k == static_cast<long>(j - i) &&
+             std::string(rows[j]->type) == rows[i]->type)
+        ++j;
+    const SchemaField& f = *rows[i];
+    out_ << (j - i > 1 ? base + "[0.." + std::to_string(j - i - 1) + "]" : f.path) << "  " << f.type;
+    if (std::string(f.type) == "list") out_ << " (at most " << f.capacity << ")";
+    if (const char* unit = unitOf(f.path); *unit) out_ << "  " << unit;
+    if (!f.names.empty()) {
+      out_ << "  {";
+      for (std::int32_t v = 0; v < f.names.count; ++v) out_ << (v ? " " : "") << f.names.name(v);
+      out_ << "}";
+    } else if (f.path == "out.phase" || missionPhasePath(f.path)) {
+      out_ << "  {";
+      for (std::size_t p = 0; p < s_.kind().phase_names.size(); ++p) out_ << (p ? " " : "") << s_.kind().phase_names[p];
+      out_ << "}";
+    }
+    out_ << "\n";
+    i = std::max(j, i + 1);
+  }
+}
+
+void Debugger::forget() {
+  previous_phase_ = -1;
+  for (Breakpoint& b : breaks_) b.was_true = false;
+  for (Watch& w : watches_) w.have = false;
+}
+
+void Debugger::settle() {
+  forget();
+  if (s_.started()) observe(false, false, false, false);
+}
+
+Debugger::Stop Debugger::observe(bool breaks, bool forward, bool watches, bool print) {
+  Stop stop;
+  const int phase = s_.output().phase;
+  for (Breakpoint& b : breaks_) {
+    bool fires = false;
+    switch (b.kind) {
+      case Breakpoint::Kind::kCycle:
+        fires = s_.cycle() == b.cycle;
+        break;
+      case Breakpoint::Kind::kPhase:
+        fires = phase != previous_phase_ && std::find(b.phases.begin(), b.phases.end(), phase) != b.phases.end();
+        break;
+      case Breakpoint::Kind::kWhen: {
+        const bool now = holds(b.expr);
+        fires = now && !b.was_true;
+        b.was_true = now;
+        break;
+      }
+      case Breakpoint::Kind::kWhile:
+        fires = holds(b.expr);
+        break;
+    }
+    if (!breaks || !fires) continue;
+    if (forward) {
+      ++b.hits;
+      if (b.ignore > 0) {
+        --b.ignore;
+        continue;
+      }
+    }
+    if (!stop.breakpoint) stop.breakpoint = &b;
+  }
+  previous_phase_ = phase;
   for (Watch& w : watches_) {
     FieldValue v;
     if (!s_.lookup(w.path, v)) continue;
-    if (w.have && !v.identical(w.last)) {
-      changed = true;
-      if (print)
-        out_ << "watch " << w.path << ": " << w.last.text() << " -> " << v.text() << " at cycle " << s_.cycle() << "\n";
+    if (watches && w.have && !v.identical(w.last)) {
+      const std::string change =
+          "watch " + w.path + ": " + w.last.text() + " -> " + v.text() + " at cycle " + std::to_string(s_.cycle());
+      if (stop.watch.empty()) stop.watch = change;
+      if (print) out_ << change << "\n";
     }
     w.last = v;
     w.have = true;
   }
-  return changed;
+  return stop;
+}
+
+void Debugger::noteDivergence() {
+  if (s_.outputMatches()) return;
+  out_ << "cycle " << s_.cycle() << ": the replayed output differs from the log\n";
+  if (!diverged_) divergent_cycle_ = s_.cycle();
+  diverged_ = true;
 }
 
 void Debugger::run(std::uint64_t max_steps, bool stop_at_breaks) {
   std::uint64_t n = 0;
   while (n < max_steps) {
-    const int previous_phase = s_.started() ? s_.output().phase : -1;
     if (!s_.step()) {
       if (s_.log().empty())
         out_ << "end of the log: it holds no readable cycle\n";
       else
         out_ << "end of the log after cycle " << s_.log().lastCycle() << "\n";
+      last_stop_ = "the end of the log";
       return;
     }
     ++n;
     if (!s_.outputMatches()) {
-      out_ << "cycle " << s_.cycle() << ": the replayed output differs from the log\n";
-      if (!diverged_) divergent_cycle_ = s_.cycle();
-      diverged_ = true;
-      if (stop_at_breaks) break;
+      noteDivergence();
+      if (stop_at_breaks) {
+        last_stop_ = "the replayed output differs from the log at cycle " + std::to_string(s_.cycle());
+        break;
+      }
     }
-    const bool changed = updateWatches(true);
+    const Stop stop = observe(stop_at_breaks, true, true, true);
     if (!stop_at_breaks) continue;
-    if (const Breakpoint* b = hit(previous_phase)) {
+    if (const Breakpoint* b = stop.breakpoint) {
       out_ << "stopped at breakpoint " << b->id << ": " << b->text;
       if (b->kind == Breakpoint::Kind::kPhase) out_ << " (index " << s_.output().phase << ")";
       out_ << "\n";
+      last_stop_ = "breakpoint " + std::to_string(b->id) + ": " + b->text;
       break;
     }
-    if (changed) break;
+    if (!stop.watch.empty()) {
+      last_stop_ = stop.watch;
+      break;
+    }
   }
-  where();
+  if (!stop_at_breaks) last_stop_ = "step " + std::to_string(n);
+  location();
+}
+
+bool Debugger::scanBack(std::uint64_t hi, const std::function<bool(bool)>& fires, std::uint64_t& found) {
+  const std::uint64_t first = s_.log().firstCycle();
+  while (true) {
+    // From the snapshot before hi - 1, so the segment has two cycles at least: its first cycle
+    // only primes the comparison with the cycle before (the segment before checks it).
+    s_.rewindTo(hi > first ? hi - 1 : first);
+    const std::uint64_t start = s_.nextCycle();
+    forget();
+    bool any = false;
+    while (s_.nextCycle() <= hi && s_.step()) {
+      const bool checked = s_.cycle() > start || start == first;
+      if (fires(checked) && checked) {
+        found = s_.cycle();
+        any = true;
+      }
+    }
+    if (any) return true;
+    if (start == first) return false;
+    hi = start;
+  }
+}
+
+void Debugger::reverseStep(std::uint64_t n) {
+  if (!s_.started()) throw Error("no cycle has run yet: there is nothing before it");
+  const std::uint64_t first = s_.log().firstCycle();
+  if (n == 0) throw Error("reverse-step N: N is at least 1");
+  if (s_.cycle() - first < n)
+    throw Error("reverse-step " + std::to_string(n) + ": cycle " + std::to_string(s_.cycle()) + " has only " +
+                std::to_string(s_.cycle() - first) + " cycles before it in the log");
+  const std::uint64_t target = s_.cycle() - n;
+  const std::uint64_t before = s_.cyclesExecuted();
+  const std::string how = s_.gotoCycle(target);
+  settle();
+  out_ << "back at cycle " << target << " (t = " << seconds(target) << " s) " << how << " ("
+       << s_.cyclesExecuted() - before << " cycles re-executed)\n";
+  last_stop_ = "reverse-step " + std::to_string(n);
+  noteDivergence();
+  location();
+}
+
+void Debugger::reverseContinue() {
+  if (!s_.started()) throw Error("no cycle has run yet: there is nothing before it");
+  const std::uint64_t first = s_.log().firstCycle();
+  const std::uint64_t from = s_.cycle();
+  if (from == first) throw Error("at the log's first cycle " + std::to_string(first) + ": there is nothing before it");
+  const std::uint64_t before = s_.cyclesExecuted();
+  std::uint64_t found = 0;
+  std::string why;
+  const bool any = scanBack(from - 1, [&](bool checked) {
+    const Stop st = observe(checked, false, checked, false);
+    if (checked && st.any())
+      why = st.breakpoint ? "breakpoint " + std::to_string(st.breakpoint->id) + ": " + st.breakpoint->text : st.watch;
+    return st.any();
+  }, found);
+  const std::uint64_t target = any ? found : first;
+  const std::string how = s_.gotoCycle(target);
+  settle();
+  const std::uint64_t cost = s_.cyclesExecuted() - before;
+  if (any) {
+    out_ << "stopped going back at " << why << " (cycle " << target << ", t = " << seconds(target) << " s; " << cost
+         << " cycles re-executed)\n";
+    last_stop_ = why + " (reverse-continue)";
+  } else {
+    out_ << "no breakpoint fires and no watched value changes before cycle " << from << ": at the first cycle "
+         << first << " (" << cost << " cycles re-executed)\n";
+    last_stop_ = "the log's first cycle (reverse-continue)";
+  }
+  noteDivergence();
+  location();
+}
+
+void Debugger::reverseFinish() {
+  if (!s_.started()) throw Error("no cycle has run yet: there is nothing before it");
+  const int phase = s_.output().phase;
+  const std::uint64_t from = s_.cycle();
+  const std::uint64_t before = s_.cyclesExecuted();
+  int prev = -1;
+  std::uint64_t found = s_.log().firstCycle();
+  scanBack(from, [&](bool checked) {
+    const int now = s_.output().phase;
+    const bool starts = checked && now == phase && prev != phase;
+    prev = now;
+    return starts;
+  }, found);
+  const std::string how = s_.gotoCycle(found);
+  settle();
+  out_ << "at the start of phase " << s_.kind().phaseName(phase) << ": cycle " << found << " (t = " << seconds(found)
+       << " s; " << s_.cyclesExecuted() - before << " cycles re-executed)\n";
+  last_stop_ = "the start of phase " + s_.kind().phaseName(phase) + " (reverse-finish)";
+  noteDivergence();
+  location();
+}
+
+std::uint64_t Debugger::parseCycle(const std::string& t, const std::string& usage) const {
+  std::uint64_t n = 0;
+  if (t.size() > 1 && t.back() == 's') {
+    const std::string num = t.substr(0, t.size() - 1);
+    char* end = nullptr;
+    const double sec = std::strtod(num.c_str(), &end);
+    if (*end != '\0' || !(sec >= 0.0) || !std::isfinite(sec) || sec > 1e12)
+      throw Error(usage + ": '" + clipEcho(t) + "' is not a time in seconds (6.359s)");
+    n = static_cast<std::uint64_t>(std::llround(sec / kTickSeconds));
+  } else {
+    n = parseU64(t, usage);
+  }
+  if (!s_.log().hasCycle(n))
+    throw Error(usage.substr(0, usage.find(" N")) + " " + t + ": not in the log (" + cycleRange() + ")" +
+                (s_.log().empty() ? std::string()
+                                  : ", times " + seconds(s_.log().firstCycle()) + ".." + seconds(s_.log().lastCycle()) + " s"));
+  return n;
+}
+
+void Debugger::gotoCommand(const std::vector<std::string>& w) {
+  if (w.size() >= 3 && w[1] == "phase") {
+    std::string name = w[2];
+    for (std::size_t i = 3; i < w.size(); ++i) name += " " + w[i];
+    const int index = s_.kind().phaseNumber(name);
+    if (index < 0) throw Error("unknown phase '" + clipEcho(name) + "' (help lists the phases)");
+    // The first cycle of the phase's first run: replayed from the start (the log keeps no phase index).
+    const std::uint64_t before = s_.cyclesExecuted();
+    s_.rewindTo(s_.log().firstCycle());
+    bool at = false;
+    while (s_.step())
+      if (s_.output().phase == index) {
+        at = true;
+        break;
+      }
+    settle();
+    if (!at) {
+      out_ << "phase " << name << " never runs in this log\n";
+      location();
+      throw Error("goto phase " + clipEcho(name) + ": the phase never runs in this log");
+    }
+    out_ << "reached cycle " << s_.cycle() << " (t = " << seconds(s_.cycle()) << " s), the first of phase " << name
+         << " (" << s_.cyclesExecuted() - before << " cycles re-executed)\n";
+    last_stop_ = "goto phase " + name;
+    noteDivergence();
+    location();
+    return;
+  }
+  if (w.size() != 2) throw Error("goto N | goto SECONDSs | goto phase NAME");
+  const std::uint64_t n = parseCycle(w[1], "goto N");
+  const std::string how = s_.gotoCycle(n);
+  out_ << "reached cycle " << n << " " << how << "\n";
+  noteDivergence();
+  settle();
+  last_stop_ = "goto " + w[1];
+  location();
+}
+
+void Debugger::trace(const std::vector<std::string>& w) {
+  const char* const usage = "trace PATH... [--from C|Ts] [--to C|Ts] --csv FILE";
+  std::vector<std::string> paths;
+  std::string csv;
+  const RunLogReader& log = s_.log();
+  if (log.empty()) throw Error("trace: the log holds no readable cycle");
+  std::uint64_t from = log.firstCycle(), to = log.lastCycle();
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    if (w[i] == "--from" || w[i] == "--to" || w[i] == "--csv") {
+      if (i + 1 >= w.size()) throw Error(std::string(usage) + ": " + w[i] + " needs a value");
+      const std::string& v = w[++i];
+      if (w[i - 1] == "--csv") csv = v;
+      else if (w[i - 1] == "--from") from = parseCycle(v, "trace --from");
+      else to = parseCycle(v, "trace --to");
+      continue;
+    }
+    const std::string full = resolve(w[i]);
+    if (full.empty()) throw Error("no field '" + clipEcho(w[i]) + "' (fields lists the paths)");
+    paths.push_back(full);
+  }
+  if (paths.empty() || csv.empty()) throw Error(usage);
+  if (from > to) throw Error("trace: --from " + std::to_string(from) + " is after --to " + std::to_string(to));
+  std::ofstream f(csv);
+  if (!f) throw Error("trace: cannot write " + clipEcho(csv));
+  f << "cycle,time_s";
+  for (const std::string& p : paths) f << "," << p;
+  f << "\n";
+  const std::uint64_t before = s_.cyclesExecuted();
+  std::uint64_t rows = 0;
+  s_.gotoCycle(from);
+  while (true) {
+    f << s_.cycle() << "," << seconds(s_.cycle());
+    for (const std::string& p : paths) {
+      FieldValue v;
+      f << "," << (s_.lookup(p, v) ? v.text() : std::string());  // empty: no value at this cycle
+    }
+    f << "\n";
+    ++rows;
+    noteDivergence();
+    if (s_.cycle() >= to || !s_.step()) break;
+  }
+  f.flush();
+  if (!f) throw Error("trace: writing " + clipEcho(csv) + " failed");
+  settle();
+  out_ << "traced " << paths.size() << " paths over " << rows << " cycles (" << from << ".." << s_.cycle() << ") to "
+       << csv << " (" << s_.cyclesExecuted() - before << " cycles executed)\n";
+  last_stop_ = "trace";
+  location();
 }
 
 void Debugger::info() const {
@@ -285,35 +707,60 @@ void Debugger::info() const {
   for (const auto& p : log.header().params) out_ << "parameter " << p.first << " = " << p.second << "\n";
   out_ << "state: " << (s_.state() ? "snapshotable" : "not exposed by this controller (goto replays from the start)")
        << "\n";
-  where();
-  for (const Breakpoint& b : breaks_) out_ << "breakpoint " << b.id << ": " << b.text << "\n";
-  for (const Watch& w : watches_) out_ << "watch " << w.path << "\n";
+  location();
+  infoBreakpoints();
+}
+
+void Debugger::infoBreakpoints() const {
+  for (const Breakpoint& b : breaks_) {
+    out_ << "breakpoint " << b.id << ": " << b.text;
+    const char* how = b.kind == Breakpoint::Kind::kWhen    ? "edge: the cycle it becomes true"
+                      : b.kind == Breakpoint::Kind::kWhile ? "level: every cycle it holds"
+                      : b.kind == Breakpoint::Kind::kPhase ? "when the phase becomes it"
+                                                           : "after the cycle";
+    out_ << " (" << how << "), hit " << b.hits << (b.hits == 1 ? " time" : " times");
+    if (b.ignore) out_ << ", the next " << b.ignore << " hits ignored";
+    out_ << "\n";
+  }
+  for (const Watch& w : watches_)
+    out_ << "watch " << w.path << (w.have ? " = " + w.last.text() : std::string()) << "\n";
+  if (breaks_.empty() && watches_.empty()) out_ << "no breakpoints or watches\n";
 }
 
 void Debugger::help() const {
   out_ << "commands:\n"
-          "  step [N]            run N cycles (default 1)\n"
-          "  continue            run to a breakpoint, a watched change or the end\n"
-          "  break cycle N       stop after cycle N\n"
-          "  break phase NAME    stop when the phase becomes NAME (at every phase of that name) or\n"
-          "                      index N (";
+          "  step [N]              run N cycles (default 1)\n"
+          "  continue              run to a breakpoint, a watched change or the end\n"
+          "  reverse-step [N]      go back N cycles (re-executes from the snapshot before)\n"
+          "  reverse-continue      go back to the latest breakpoint hit or watched change\n"
+          "  reverse-finish        go back to the first cycle of this phase\n"
+          "  break cycle N         stop after cycle N\n"
+          "  break phase NAME      stop when the phase becomes NAME (at every phase of that name) or\n"
+          "                        index N (";
   for (std::size_t i = 0; i < s_.kind().phase_names.size(); ++i) out_ << (i ? " " : "") << s_.kind().phase_names[i];
   out_ << ")\n"
-          "  break when EXPR     stop when PATH OP VALUE holds (OP: < <= > >= == !=; VALUE a number,\n"
-          "                      true/false, ok, or a name of the field's enum: status == failed)\n"
-          "  delete N            remove breakpoint N\n"
-          "  goto N              go to cycle N (through the nearest snapshot)\n"
-          "  print PATH          a field or all fields under a prefix (in, out, state)\n"
-          "  watch PATH          report PATH's changes; continue stops on them\n"
-          "  info                log, position, breakpoints, watches\n"
+          "  break when EXPR       stop on the cycle EXPR becomes true (edge)\n"
+          "  break while EXPR      stop on every cycle EXPR holds (level)\n"
+          "                        EXPR: paths, numbers, names of a field's enum or phases, true/false/ok,\n"
+          "                        && || ! < <= > >= == != + - * / abs() ( ):\n"
+          "                        base.pitch > 0.3 && abs(in.base.rpy_rad[0]) < 0.1 || mpc.status != ok\n"
+          "  ignore N COUNT        let breakpoint N pass its next COUNT hits\n"
+          "  delete N              remove breakpoint N\n"
+          "  goto N | Ts | phase NAME   a cycle, a time (6.359s), the first cycle of a phase\n"
+          "  print [-full] PATH    a field or all fields under a prefix (in, out, state)\n"
+          "  fields [PREFIX]       the paths with their types, units and value names\n"
+          "  watch PATH            report PATH's changes; continue and reverse-continue stop on them\n"
+          "  trace PATH... [--from C|Ts] [--to C|Ts] --csv FILE   the paths at every cycle, to CSV\n"
+          "  where                 cycle, time, phase, sub-phase, why the last stop\n"
+          "  info [breakpoints]    log, position, breakpoints, watches\n"
           "  help, quit\n"
           "paths: in.base.rpy_rad[1], out.diag.arm.replies_missed, state.arm.state; aliases base.pitch,\n"
           "base.x/y/z, base.roll/yaw, mpc.status, phase, tick; or a suffix (arm.replies_missed)\n";
 }
 
 void Debugger::addBreakpoint(const std::string& spec) {
-  const std::vector<std::string> w = words(spec);
-  const char* const usage = "break cycle N | break phase NAME | break when PATH OP VALUE";
+  std::vector<std::string> w = words(spec);
+  const char* const usage = "break cycle N | break phase NAME | break when EXPR | break while EXPR";
   if (w.size() < 2) throw Error(usage);
   Breakpoint b;
   b.id = next_id_;
@@ -342,16 +789,15 @@ void Debugger::addBreakpoint(const std::string& spec) {
       b.phases.push_back(static_cast<int>(index));
     }
     b.text = "phase " + s_.kind().phaseName(b.phases.front());
-  } else if (w[0] == "when") {
-    if (w.size() != 4) throw Error("break when PATH OP VALUE (spaces around OP)");
-    b.kind = Breakpoint::Kind::kWhen;
-    b.path = resolve(w[1]);
-    if (b.path.empty()) throw Error("no field '" + clipEcho(w[1]) + "' (print in, print out, print state list them)");
-    b.op = w[2];
-    if (b.op != "<" && b.op != "<=" && b.op != ">" && b.op != ">=" && b.op != "==" && b.op != "!=")
-      throw Error("unknown comparison '" + clipEcho(b.op) + "' (< <= > >= == !=)");
-    if (!parseValue(b.path, w[3], b.value)) throw Error("cannot read '" + clipEcho(w[3]) + "' as a value of " + b.path);
-    b.text = b.path + " " + b.op + " " + w[3];
+  } else if (w[0] == "when" || w[0] == "while") {
+    b.kind = w[0] == "when" ? Breakpoint::Kind::kWhen : Breakpoint::Kind::kWhile;
+    // The expression's text as given (the columns of its errors count from its first character).
+    const std::size_t at = spec.find(w[0]) + w[0].size();
+    const std::size_t begin = spec.find_first_not_of(" \t", at);
+    b.expr = parseExpression(begin == std::string::npos ? std::string() : spec.substr(begin));
+    b.text = (b.kind == Breakpoint::Kind::kWhile ? "while " : "") + b.expr.text();
+    // Edge: an expression that holds already has not become true (it fires after it falls and rises).
+    b.was_true = s_.started() && holds(b.expr);
   } else {
     throw Error(usage);
   }
@@ -366,6 +812,31 @@ void Debugger::addBreakpoint(const std::string& spec) {
   out_ << "\n";
 }
 
+std::vector<std::string> Debugger::complete(const std::string& text, bool first_word) const {
+  std::vector<std::string> out;
+  const auto add = [&](const std::string& c) {
+    if (c.rfind(text, 0) == 0 && std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  };
+  if (first_word) {
+    for (const char* c : kCommands) add(c);
+    return out;
+  }
+  for (const char* w : {"cycle", "phase", "when", "while", "breakpoints", "-full", "--from", "--to", "--csv"}) add(w);
+  for (const Alias& a : kAliases) add(a.name);
+  for (const std::string& p : s_.kind().phase_names) add(p);
+  // Paths: the schema's, a list's element as [0]; completed one component at a time.
+  for (const SchemaField& f : schema()) {
+    std::string p = f.path;
+    for (std::size_t star; (star = p.find("[*]")) != std::string::npos;) p.replace(star, 3, "[0]");
+    if (p.rfind(text, 0) != 0) continue;
+    const std::size_t next = p.find_first_of(".[", text.size() + (text.size() < p.size() && p[text.size()] == '.' ? 1 : 0));
+    add(next == std::string::npos ? p : p.substr(0, next + 1));
+  }
+  for (const char* prefix : {"in.", "out.", "state."}) add(prefix);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 void Debugger::dispatch(const std::vector<std::string>& w) {
   const std::string& c = w[0];
   if (c == "help" || c == "h") {
@@ -376,10 +847,29 @@ void Debugger::dispatch(const std::vector<std::string>& w) {
   } else if (c == "continue" || c == "c") {
     if (w.size() != 1) throw Error("continue takes no argument");
     run(UINT64_MAX, true);
+  } else if (c == "reverse-step" || c == "rs") {
+    if (w.size() > 2) throw Error("reverse-step [N]");
+    reverseStep(w.size() > 1 ? parseU64(w[1], "reverse-step N") : 1);
+  } else if (c == "reverse-continue" || c == "rc") {
+    if (w.size() != 1) throw Error("reverse-continue takes no argument");
+    reverseContinue();
+  } else if (c == "reverse-finish" || c == "rf") {
+    if (w.size() != 1) throw Error("reverse-finish takes no argument");
+    reverseFinish();
   } else if (c == "break" || c == "b") {
     std::string spec;
     for (std::size_t i = 1; i < w.size(); ++i) spec += (i > 1 ? " " : "") + w[i];
     addBreakpoint(spec);
+  } else if (c == "ignore") {
+    if (w.size() != 3) throw Error("ignore N COUNT");
+    const std::uint64_t id = parseU64(w[1], "ignore N COUNT");
+    for (Breakpoint& b : breaks_)
+      if (static_cast<std::uint64_t>(b.id) == id) {
+        b.ignore = parseU64(w[2], "ignore N COUNT");
+        out_ << "breakpoint " << id << ": the next " << b.ignore << " hits are ignored\n";
+        return;
+      }
+    throw Error("no breakpoint " + clipEcho(w[1]));
   } else if (c == "delete" || c == "d") {
     if (w.size() != 2) throw Error("delete N");
     const std::uint64_t id = parseU64(w[1], "delete N");
@@ -392,32 +882,35 @@ void Debugger::dispatch(const std::vector<std::string>& w) {
     if (breaks_.size() == before) throw Error("no breakpoint " + clipEcho(w[1]));
     out_ << "deleted breakpoint " << id << "\n";
   } else if (c == "goto" || c == "g") {
-    if (w.size() != 2) throw Error("goto N");
-    const std::uint64_t n = parseU64(w[1], "goto N");
-    if (!s_.log().hasCycle(n)) throw Error("goto " + w[1] + ": not in the log (" + cycleRange() + ")");
-    const std::string how = s_.gotoCycle(n);
-    out_ << "reached cycle " << n << " " << how << "\n";
-    if (!s_.outputMatches()) {
-      out_ << "cycle " << s_.cycle() << ": the replayed output differs from the log\n";
-      if (!diverged_) divergent_cycle_ = s_.cycle();
-      diverged_ = true;
-    }
-    updateWatches(false);
-    where();
+    gotoCommand(w);
   } else if (c == "print" || c == "p") {
-    if (w.size() != 2) throw Error("print PATH");
-    print(w[1]);
+    const bool full = w.size() == 3 && w[1] == "-full";
+    if (w.size() != 2 && !full) throw Error("print [-full] PATH");
+    print(w.back(), full);
+  } else if (c == "fields") {
+    if (w.size() > 2) throw Error("fields [PREFIX]");
+    fields(w.size() == 2 ? w[1] : std::string());
+  } else if (c == "trace") {
+    trace(w);
+  } else if (c == "where") {
+    if (w.size() != 1) throw Error("where takes no argument");
+    whereCommand();
   } else if (c == "watch" || c == "w") {
     if (w.size() != 2) throw Error("watch PATH");
     const std::string full = resolve(w[1]);
     if (full.empty()) throw Error("no field '" + clipEcho(w[1]) + "' (print in, print out, print state list them)");
     Watch x;
     x.path = full;
-    x.have = s_.lookup(full, x.last);
+    x.have = s_.started() && s_.lookup(full, x.last);
     watches_.push_back(x);
     out_ << "watching " << full << (x.have ? " = " + x.last.text() : std::string(" (no value at this cycle)")) << "\n";
   } else if (c == "info" || c == "i") {
-    info();
+    if (w.size() == 2 && (w[1] == "breakpoints" || w[1] == "b" || w[1] == "break" || w[1] == "watch"))
+      infoBreakpoints();
+    else if (w.size() == 1)
+      info();
+    else
+      throw Error("info [breakpoints]");
   } else {
     throw Error("unknown command '" + clipEcho(c) + "' (help lists them)");
   }
@@ -429,7 +922,13 @@ bool Debugger::execute(const std::string& line) {
   if (w.empty() || w[0][0] == '#') return true;
   if (w[0] == "quit" || w[0] == "q" || w[0] == "exit") return false;
   try {
-    dispatch(w);
+    // `break when/while`: the expression keeps its spaces (its error columns count in it).
+    if ((w[0] == "break" || w[0] == "b") && w.size() >= 2 && (w[1] == "when" || w[1] == "while")) {
+      const std::size_t at = line.find(w[0]) + w[0].size();
+      addBreakpoint(line.substr(line.find_first_not_of(" \t", at)));
+    } else {
+      dispatch(w);
+    }
   } catch (const std::exception& e) {
     last_failed_ = true;
     last_error_ = e.what();

@@ -38,12 +38,20 @@ bool ReplaySession::step() {
   if (!loop_->stepOnce()) return false;
   cycle_ = loop_->lastInput().tick;
   started_ = true;
+  ++cycles_executed_;
   const std::size_t n = encodeOutput(loop_->lastOutput(), scratch_.data(), scratch_.size());
   matches_ = hashBytes(scratch_.data(), n) == log_.outputHash(cycle_);
   return true;
 }
 
 std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
+  const std::string how = rewindTo(cycle);
+  while (nextCycle() <= cycle)
+    if (!step()) break;
+  return how;
+}
+
+std::string ReplaySession::rewindTo(std::uint64_t cycle) {
   if (!log_.hasCycle(cycle))
     throw Error("cycle " + std::to_string(cycle) + " is not in the log (" +
                 (log_.empty()
@@ -71,8 +79,6 @@ std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   }
   if (!loaded) rebuild(log_.firstCycle());
   if (!passed_over.empty()) how += " (passed over: " + passed_over + ")";
-  while (nextCycle() <= cycle)
-    if (!step()) break;
   return how;
 }
 

@@ -6,18 +6,34 @@
 ///
 ///   step [N]            run N cycles (default 1)
 ///   continue            run until a breakpoint, a watched value changes, or the end
+///   reverse-step [N]    go back N cycles (default 1)
+///   reverse-continue    go back to the latest earlier cycle where a breakpoint fires or a
+///                       watched value changes (ignore counts apply forward only)
+///   reverse-finish      go back to the first cycle of the current phase
 ///   break cycle N       stop when cycle N has run
 ///   break phase NAME    stop when the output's phase becomes NAME: every phase of that
 ///                       name (a mission may have several), or one phase index
-///   break when EXPR     stop when EXPR holds: PATH OP VALUE, OP one of < <= > >= == !=,
-///                       VALUE a number, true/false, ok (status 0), a phase name or the
-///                       name of a value of the field's enum (core/enum_names.hpp)
+///   break when EXPR     stop on the cycle EXPR becomes true (edge: false, or unknown, at
+///                       the cycle before); EXPR in the language of replay/expression.hpp
+///   break while EXPR    stop on every cycle EXPR holds (level)
+///   ignore N COUNT      let breakpoint N pass its next COUNT hits
 ///   delete N            remove breakpoint N
-///   goto N              reach cycle N through the nearest snapshot
-///   print PATH          a field (an enum or phase with its name), or every field under a prefix
-///   watch PATH          print PATH whenever it changes; continue stops there
-///   info                the log, the current cycle, breakpoints and watches
+///   goto N | Ts | phase NAME   cycle N, the cycle at T seconds (6.359s), the first cycle of
+///                       the first phase NAME; through the nearest snapshot
+///   print [-full] PATH  a field (an enum or phase with its name), or every field under a
+///                       prefix (scalar arrays on one line; long ones and arrays of records
+///                       summarised unless -full)
+///   fields [PREFIX]     every path of the records' schema with its type, unit and names
+///   watch PATH          print PATH whenever it changes; continue and reverse-continue stop there
+///   trace PATH... [--from C|Ts] [--to C|Ts] --csv FILE   the paths at every cycle, to CSV
+///   where               cycle, time, phase, sub-phase, why the last stop
+///   info [breakpoints]  the log, the current cycle, breakpoints and watches
 ///   help, quit
+///
+/// Reverse execution re-executes forward from snapshots (the log's, every
+/// snapshot_every cycles): reverse-step re-runs at most one snapshot interval;
+/// reverse-continue and reverse-finish scan back one interval at a time, then
+/// re-run at most one interval to the cycle found (docs/replay.md).
 ///
 /// Paths: in.*, out.*, state.* as FieldFlattener names them (in.base.rpy_rad[1]),
 /// aliases (base.roll / pitch / yaw, base.x / y / z, mpc.status, phase, tick), and
@@ -31,10 +47,12 @@
 /// (--exec, stdin that is not a terminal) use them for their exit status.
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
 
+#include "locoman/replay/expression.hpp"
 #include "locoman/replay/replay_session.hpp"
 
 namespace locoman::replay {
@@ -48,7 +66,7 @@ class Debugger {
   Debugger(ReplaySession& session, std::ostream& out);
   /// Executes one command line; returns false after `quit`. Errors are printed, never thrown.
   bool execute(const std::string& line);
-  /// Adds a breakpoint from "cycle N", "phase NAME" or "when PATH OP VALUE"
+  /// Adds a breakpoint from "cycle N", "phase NAME", "when EXPR" or "while EXPR"
   /// and prints it; throws Error (naming what is wrong) if it can never hold.
   void addBreakpoint(const std::string& spec);
   /// The full path a user's path stands for: a field of this cycle, else a
@@ -61,42 +79,79 @@ class Debugger {
   /// True once a replayed output differed from the log; the first such cycle.
   bool diverged() const { return diverged_; }
   std::uint64_t divergentCycle() const { return divergent_cycle_; }
+  /// Completions of the word `text` (commands when `first_word`, else paths and names).
+  std::vector<std::string> complete(const std::string& text, bool first_word) const;
+  /// Parses an expression against this log's fields (break when / while).
+  Expression parseExpression(const std::string& text) const;
 
  private:
   struct Breakpoint {
-    enum class Kind { kCycle, kPhase, kWhen } kind;
+    enum class Kind { kCycle, kPhase, kWhen, kWhile } kind;
     std::uint64_t cycle = 0;
     std::vector<int> phases;  ///< kPhase: every phase index with the name
-    std::string path, op, text;
-    double value = 0.0;
+    Expression expr;          ///< kWhen, kWhile
+    std::string text;
     int id = 0;
+    std::uint64_t ignore = 0;  ///< hits still to let pass (forward)
+    std::uint64_t hits = 0;
+    bool was_true = false;  ///< kWhen: the expression held at the cycle before
   };
   struct Watch {
     std::string path;
     bool have = false;
     FieldValue last;
   };
+  /// What the cycle that just ran triggers.
+  struct Stop {
+    const Breakpoint* breakpoint = nullptr;
+    std::string watch;  ///< a watch's change, "watch PATH: A -> B at cycle N"
+    bool any() const { return breakpoint || !watch.empty(); }
+  };
+  /// After a cycle ran: the breakpoints' and watches' values compared with the cycle before
+  /// (then remembered). `breaks`: report breakpoints (`forward`: count hits, honour ignore counts);
+  /// `watches`: report watch changes (`print`: print them).
+  Stop observe(bool breaks, bool forward, bool watches, bool print);
+  /// Forgets the values of the cycle before (a jump): the next observe() compares with nothing.
+  void forget();
+  /// At a new position after a jump: the current cycle's values remembered, nothing reported.
+  void settle();
+  /// The latest cycle c <= `hi` for which `fires` (called after each re-executed cycle, with
+  /// whether the cycle before it ran in this scan too) holds; false if none from the first cycle.
+  /// Re-executes back from snapshots, one interval at a time.
+  bool scanBack(std::uint64_t hi, const std::function<bool(bool)>& fires, std::uint64_t& found);
+  bool holds(const Expression& e) const;
   void run(std::uint64_t max_steps, bool stop_at_breaks);
-  /// The breakpoint that holds after the current cycle (null: none).
-  const Breakpoint* hit(int previous_phase) const;
-  bool updateWatches(bool print);
-  void where() const;
-  void print(const std::string& path) const;
+  void reverseStep(std::uint64_t n);
+  void reverseContinue();
+  void reverseFinish();
+  void gotoCommand(const std::vector<std::string>& w);
+  void trace(const std::vector<std::string>& w);
+  void location() const;
+  void whereCommand() const;
+  void print(const std::string& path, bool full) const;
+  void fields(const std::string& prefix) const;
   void info() const;
+  void infoBreakpoints() const;
   void help() const;
   void dispatch(const std::vector<std::string>& w);
   bool parseValue(const std::string& path, const std::string& text, double& value) const;
   std::string symbol(const std::string& path, const FieldValue& value) const;
   /// The schema entry of a full path (null: none); the schema is built on first use.
   const SchemaField* schemaField(const std::string& full) const;
+  const std::vector<SchemaField>& schema() const;
   /// "cycles F..L" or "no readable cycle".
   std::string cycleRange() const;
+  /// A cycle given as N or as seconds (6.359s), checked against the log.
+  std::uint64_t parseCycle(const std::string& text, const std::string& usage) const;
+  void noteDivergence();
 
   ReplaySession& s_;
   std::ostream& out_;
   std::vector<Breakpoint> breaks_;
   std::vector<Watch> watches_;
   int next_id_ = 1;
+  int previous_phase_ = -1;  ///< the phase at the cycle before (-1: none)
+  std::string last_stop_ = "no command has run";
   int errors_ = 0;
   bool last_failed_ = false;
   std::string last_error_;

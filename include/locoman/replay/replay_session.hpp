@@ -56,6 +56,11 @@ class ReplaySession {
   /// one before it. Returns how ("from the snapshot after cycle 3000" / "from
   /// the first cycle", with the snapshots passed over and why).
   std::string gotoCycle(std::uint64_t cycle);
+  /// gotoCycle's first half: the controller rebuilt after the nearest loadable snapshot before
+  /// `cycle` (or at the first cycle), nothing run yet: nextCycle() <= cycle. Returns how.
+  std::string rewindTo(std::uint64_t cycle);
+  /// Cycles run by step() since the session began (what going back cost: reverse execution).
+  std::uint64_t cyclesExecuted() const { return cycles_executed_; }
 
   const CycleInput& input() const { return loop_->lastInput(); }
   const CycleOutput& output() const { return loop_->lastOutput(); }
@@ -80,6 +85,7 @@ class ReplaySession {
   bool started_ = false;
   std::uint64_t cycle_ = 0;
   bool matches_ = true;
+  std::uint64_t cycles_executed_ = 0;
 };
 
 /// What verifyLog compared. Whether the log itself is whole is the reader's
