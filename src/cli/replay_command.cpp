@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -129,11 +130,43 @@ bool scriptCommand(replay::Debugger& dbg, const std::string& command, std::size_
   return false;
 }
 
+#ifdef LOCOMAN_HAVE_LIBEDIT
+// Tab completion: commands as the first word, then paths (a component at a time), phase and
+// keyword names (Debugger::complete). The line editor's callbacks are plain functions: the one
+// interactive debugger is reached through this pointer while it reads lines.
+const replay::Debugger* completing = nullptr;
+std::vector<std::string> candidates;
+
+char* nextCandidate(const char*, int state) {
+  static std::size_t next = 0;
+  if (state == 0) next = 0;
+  if (next >= candidates.size()) return nullptr;
+  return strdup(candidates[next++].c_str());
+}
+
+char** completeWord(const char* text, int start, int) {
+  rl_attempted_completion_over = 1;  // never file names
+  if (!completing) return nullptr;
+  const std::string before(rl_line_buffer, rl_line_buffer + start);
+  const bool first = before.find_first_not_of(" \t") == std::string::npos;
+  candidates = completing->complete(text, first);
+  // A path's component ending in '.' or '[' goes on: no space after it.
+  const bool more = candidates.size() == 1 && !candidates[0].empty() &&
+                    (candidates[0].back() == '.' || candidates[0].back() == '[');
+  rl_completion_append_character = more ? '\0' : ' ';
+  return rl_completion_matches(text, nextCandidate);
+}
+#endif
+
 int interactive(replay::Debugger& dbg) {
   const bool tty = isatty(STDIN_FILENO);
 #ifdef LOCOMAN_HAVE_LIBEDIT
   if (tty) {
-    std::cout << "locoman replay debugger; help lists the commands\n";
+    std::cout << "locoman replay debugger; help lists the commands (tab completes commands and paths)\n";
+    completing = &dbg;
+    static char breaks[] = " \t\n()!<>=&|+*/,;";
+    rl_completer_word_break_characters = breaks;
+    rl_attempted_completion_function = completeWord;
     while (char* line = readline("(replay) ")) {
       const std::string l = line;
       std::free(line);

@@ -86,11 +86,19 @@ const char* unitOf(const std::string& path) {
       {"_m", "m"},            {"_nms", "N m s"},   {"_nm", "N m"},    {"_n", "N"},        {"_s", "s"},
       {"_kgm2", "kg m^2"},    {"_kg", "kg"},       {"_hz", "Hz"},     {"_ns", "ns"},      {"_w", "W"},
       {"_v", "V"},            {"_deg", "deg"}};
-  // The name's last component, without an index: "force_on_object_n[2]" -> "force_on_object_n".
-  std::string name = path.substr(path.rfind('.') == std::string::npos ? 0 : path.rfind('.') + 1);
-  if (const std::size_t b = name.find('['); b != std::string::npos) name.resize(b);
-  for (const auto& [suffix, unit] : kUnits)
-    if (endsWith(name, suffix)) return unit;
+  // The nearest component that names a unit: "force_on_object_n[2]" is in N, so is
+  // "foot_force_world_n[0].xyz[1]".
+  std::size_t end = path.size();
+  while (end > 0) {
+    const std::size_t dot = path.rfind('.', end - 1);
+    const std::size_t begin = dot == std::string::npos ? 0 : dot + 1;
+    std::string name = path.substr(begin, end - begin);
+    if (const std::size_t b = name.find('['); b != std::string::npos) name.resize(b);
+    for (const auto& [suffix, unit] : kUnits)
+      if (endsWith(name, suffix)) return unit;
+    if (dot == std::string::npos) break;
+    end = dot;
+  }
   return "";
 }
 
@@ -154,10 +162,8 @@ const std::vector<SchemaField>& Debugger::schema() const {
     schema_ = inputSchema();
     const std::vector<SchemaField> o = outputSchema();
     schema_.insert(schema_.end(), o.begin(), o.end());
-    if (s_.state()) {
-      const std::vector<SchemaField> st = stateSchema(*s_.state());
-      schema_.insert(schema_.end(), st.begin(), st.end());
-    }
+    const std::vector<SchemaField> st = s_.stateSchemaOverSnapshots();
+    schema_.insert(schema_.end(), st.begin(), st.end());
   }
   return schema_;
 }
@@ -245,7 +251,7 @@ void Debugger::whereCommand() const {
        << s_.kind().phaseName(s_.output().phase) << " (index " << s_.output().phase << ")";
   FieldValue sub;
   const std::string sub_path = "out.diag.mission.sub_phase";
-  if (s_.lookup(sub_path, sub)) out_ << ", sub-phase " << symbol(sub_path, sub);
+  if (s_.lookup(sub_path, sub) && sub.asDouble() != 0.0) out_ << ", sub-phase " << symbol(sub_path, sub);
   out_ << (s_.outputMatches() ? "" : ", output DIFFERS from the log") << "\n";
   out_ << "last stop: " << last_stop_ << "\n";
 }
@@ -359,17 +365,52 @@ void Debugger::fields(const std::string& prefix) const {
     if (!rows.empty()) break;
   }
   if (rows.empty()) throw Error("no field under '" + clipEcho(prefix) + "' (fields in, fields out, fields state)");
-  for (std::size_t i = 0; i < rows.size();) {
-    // Scalar arrays folded: x[0..2].
-    std::string base, b2;
-    long index = 0, k = 0;
-    std::size_t j = i + 1;
-    if (trailingIndex(rows[i]->path, base, index) && index == 0)
-      while (j < rows.size() && trailingIndex(rows[j]->path, b2, k) && b2 == base && k == static_cast<long>(j - i) &&
-             std::string(rows[j]->type) == rows[i]->type)
-        ++j;
-    const SchemaField& f = *rows[i];
-    out_ << (j - i > 1 ? base + "[0.." + std::to_string(j - i - 1) + "]" : f.path) << "  " << f.type;
+  // Arrays folded, of scalars and of records: "knot[0..9].force_n[0..2]", one row per field.
+  struct Row {
+    const SchemaField* field;
+    std::vector<long> max_index;
+  };
+  std::vector<Row> folded;
+  std::map<std::string, std::size_t> by_key;
+  for (const SchemaField* f : rows) {
+    std::string key;
+    std::vector<long> index;
+    for (std::size_t i = 0; i < f->path.size(); ++i) {
+      const std::size_t close = f->path[i] == '[' ? f->path.find(']', i) : std::string::npos;
+      const std::string digits = close == std::string::npos ? "" : f->path.substr(i + 1, close - i - 1);
+      if (!digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos) {
+        key += "[#]";
+        index.push_back(std::stol(digits));
+        i = close;
+      } else {
+        key += f->path[i];
+      }
+    }
+    const auto it = by_key.find(key);
+    if (it == by_key.end()) {
+      by_key[key] = folded.size();
+      folded.push_back({f, index});
+      continue;
+    }
+    std::vector<long>& m = folded[it->second].max_index;
+    for (std::size_t k = 0; k < m.size() && k < index.size(); ++k) m[k] = std::max(m[k], index[k]);
+  }
+  for (const Row& r : folded) {
+    const SchemaField& f = *r.field;
+    std::string shown;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < f.path.size(); ++i) {
+      const std::size_t close = f.path[i] == '[' ? f.path.find(']', i) : std::string::npos;
+      const std::string digits = close == std::string::npos ? "" : f.path.substr(i + 1, close - i - 1);
+      if (!digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos && k < r.max_index.size()) {
+        const long m = r.max_index[k++];
+        shown += m > 0 ? "[0.." + std::to_string(m) + "]" : "[0]";
+        i = close;
+      } else {
+        shown += f.path[i];
+      }
+    }
+    out_ << shown << "  " << f.type;
     if (std::string(f.type) == "list") out_ << " (at most " << f.capacity << ")";
     if (const char* unit = unitOf(f.path); *unit) out_ << "  " << unit;
     if (!f.names.empty()) {
@@ -382,7 +423,6 @@ void Debugger::fields(const std::string& prefix) const {
       out_ << "}";
     }
     out_ << "\n";
-    i = std::max(j, i + 1);
   }
 }
 

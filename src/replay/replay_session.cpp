@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <unordered_set>
 
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
@@ -113,6 +114,44 @@ bool ReplaySession::lookup(const std::string& path, FieldValue& value) const {
     return f.found();
   }
   return false;
+}
+
+namespace {
+
+/// Adds the paths of `more` that `into` lacks, each after the path it follows in `more`.
+void mergeSchema(std::vector<SchemaField>& into, const std::vector<SchemaField>& more) {
+  std::unordered_set<std::string> have;
+  for (const SchemaField& f : into) have.insert(f.path);
+  std::size_t pos = 0;
+  for (const SchemaField& f : more) {
+    if (have.count(f.path)) {
+      while (pos < into.size() && into[pos].path != f.path) ++pos;
+      if (pos < into.size()) ++pos;
+      else pos = into.size();
+      continue;
+    }
+    into.insert(into.begin() + static_cast<std::ptrdiff_t>(std::min(pos, into.size())), f);
+    have.insert(f.path);
+    ++pos;
+  }
+}
+
+}  // namespace
+
+std::vector<SchemaField> ReplaySession::stateSchemaOverSnapshots() const {
+  if (!state()) return {};
+  std::vector<SchemaField> schema = stateSchema(*state());
+  BuiltController other = kind_.build(log_.header());
+  if (!other.snapshotable) return schema;
+  for (const std::uint64_t snap : log_.snapshotCycles()) {
+    try {
+      log_.loadSnapshot(snap, *other.snapshotable);
+    } catch (const Error&) {
+      continue;  // a damaged snapshot: the others still say what the state can hold
+    }
+    mergeSchema(schema, stateSchema(*other.snapshotable));
+  }
+  return schema;
 }
 
 // --- verify

@@ -72,6 +72,10 @@ class ReplaySession {
   std::vector<FlatField> flatten() const;
   /// The value at a full path; false if no such field.
   bool lookup(const std::string& path, FieldValue& value) const;
+  /// The state's schema as the log's snapshots and the live state have it: an array visited
+  /// up to its count (a plan's knots) has the elements it had at its longest. Empty when the
+  /// controller exposes no state. Builds a second controller (the live one is not touched).
+  std::vector<SchemaField> stateSchemaOverSnapshots() const;
 
  private:
   void rebuild(std::uint64_t first_cycle);
