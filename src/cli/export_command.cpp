@@ -1,27 +1,73 @@
 // locoman export: a run log as CSV (every field of every cycle) or candump.
 
 #include <iostream>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/can/candump.hpp"
 #include "locoman/core/error.hpp"
+#include "locoman/replay/debugger.hpp"
 #include "locoman/replay/log_export.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
 
 namespace locoman::cli {
 
+namespace {
+
+/// --trace: the debugger's trace (replay/debugger.hpp) of the given paths into FILE.
+int exportTrace(replay::ReplaySession& session, const Args& args, const std::string& file, const std::string& log_path) {
+  if (args.get("csv").empty()) throw Error("--trace goes with --csv FILE");
+  std::ostringstream messages;
+  replay::Debugger dbg(session, messages);
+  std::vector<std::string> paths;
+  std::string cur;
+  for (const char c : args.get("trace") + ",") {
+    if (c != ',') {
+      cur += c;
+      continue;
+    }
+    if (!cur.empty()) paths.push_back(cur);
+    cur.clear();
+  }
+  const replay::RunLogReader& log = session.log();
+  const std::uint64_t from = args.get("from").empty() ? log.firstCycle() : dbg.parseCycle(args.get("from"), "--from");
+  const std::uint64_t to = args.get("to").empty() ? log.lastCycle() : dbg.parseCycle(args.get("to"), "--to");
+  if (from > to) throw Error("--from " + std::to_string(from) + " is after --to " + std::to_string(to));
+  for (const std::string& p : paths)
+    if (dbg.resolve(p).empty()) throw Error("--trace: no field '" + replay::clipEcho(p) + "' (`replay LOG --exec fields` lists them)");
+  AtomicFile out(file, {log_path}, "--csv ");
+  const std::uint64_t rows = dbg.traceTo(paths, from, to, out.stream());
+  out.commit();
+  std::cout << "export: " << rows << " cycles, " << paths.size() << " paths -> " << file << "\n";
+  if (dbg.diverged()) {
+    std::cerr << "locoman export: warning: the replayed output differs from the log from cycle " << dbg.divergentCycle()
+              << " (run replay --verify)\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
 int exportCommand(int argc, char** argv) {
   Args args("export LOG",
             "Export a run log: --csv FILE (one row per cycle, a column per input and output field) or\n"
             "--candump FILE (frames received and sent, time-stamped by tick). Replays the controller for the\n"
             "outputs the log holds only as hashes. A damaged log (cut, a bad block, appended bytes) is refused\n"
-            "with exit 1 and nothing written, unless --allow-damaged.",
+            "with exit 1 and nothing written, unless --allow-damaged. --trace PATH,... --csv FILE writes only\n"
+            "those paths (any input, output or state field, as the replay debugger names them: base.pitch,\n"
+            "state.pipeline.published.force_on_robot_n[0].xyz[2]) at every cycle of --from..--to.",
             {{"csv", "FILE", "write CSV here", "", OptionKind::kText},
              {"candump", "FILE", "write a candump log here", "", OptionKind::kText},
              {"interface", "NAME", "interface name in the candump log", "can0"},
+             {"trace", "PATHS", "with --csv: only these ','-separated paths, state.* too (a column each)", "",
+              OptionKind::kText},
+             {"from", "CYCLE", "with --trace: the first cycle (N or seconds: 6.359s; default the log's first)", ""},
+             {"to", "CYCLE", "with --trace: the last cycle (default the log's last)", ""},
              {"allow-damaged", "", "export a damaged log's readable cycles (else a damaged log is refused)", ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
@@ -54,6 +100,8 @@ int exportCommand(int argc, char** argv) {
   }
   replay::ReplaySession session(log, controllerRegistry());
   const std::string file = csv ? args.get("csv") : args.get("candump");
+  if (!args.get("trace").empty()) return exportTrace(session, args, file, path);
+  if (!args.get("from").empty() || !args.get("to").empty()) throw Error("--from and --to go with --trace");
   // FILE.partial renamed onto FILE at the end (runtime/output_dir.hpp); never the log itself.
   AtomicFile out(file, {path}, csv ? "--csv " : "--candump ");
   replay::ExportStats st;

@@ -193,6 +193,46 @@ int interactive(replay::Debugger& dbg) {
   return failed ? kExitRunFailed : scriptStatus(dbg);
 }
 
+/// `replay LOG --set ...` without --exec: the first cycle whose output differs and its fields.
+/// Exit 0: the replay ran (whether or not the change made a difference; the report says).
+int whatIf(const replay::RunLogReader& log, const replay::LogHeader& header, const std::vector<ConfigOverride>& overrides,
+           const std::string& from_text) {
+  std::uint64_t from = log.empty() ? 0 : log.firstCycle();
+  if (!from_text.empty()) {
+    char* end = nullptr;
+    from = std::strtoull(from_text.c_str(), &end, 10);
+    if (from_text.find_first_not_of("0123456789") != std::string::npos || !log.hasCycle(from))
+      throw Error("--from '" + replay::clipEcho(from_text) + "': not a cycle of the log (" +
+                  (log.empty() ? std::string("it holds none")
+                               : "cycles " + std::to_string(log.firstCycle()) + ".." + std::to_string(log.lastCycle())) +
+                  ")");
+  }
+  std::string changes;
+  for (const ConfigOverride& o : overrides) changes += (changes.empty() ? "" : " ") + o.text();
+  // The changed controller is built before anything runs: a key its file does not know is bad input.
+  replay::ReplaySession check(log, controllerRegistry(), header);
+  const replay::WhatIfReport r = replay::whatIf(log, controllerRegistry(), header, from);
+  std::cout << "what-if " << changes << " (open loop: the logged inputs";
+  if (from != log.firstCycle()) std::cout << ", from the snapshot before cycle " << from;
+  std::cout << ")\n";
+  if (r.identical) {
+    std::cout << r.cycles << " cycles replayed: every output equals the recording\n";
+    return kExitOk;
+  }
+  std::cout << "the outputs first differ from the recording at cycle " << r.divergent_cycle << " (t = "
+            << replay::secondsText(r.divergent_cycle) << " s, phase " << check.kind().phaseName(r.phase) << ", "
+            << r.cycles << " cycles replayed)\n";
+  constexpr std::size_t kMaxFields = 30;
+  std::cout << "  " << r.fields.size() << (r.fields.size() == 1 ? " field differs" : " fields differ")
+            << " (recorded -> what-if):\n";
+  for (std::size_t i = 0; i < r.fields.size() && i < kMaxFields; ++i)
+    std::cout << "  " << r.fields[i].path << ": " << r.fields[i].a << " -> " << r.fields[i].b << "\n";
+  if (r.fields.size() > kMaxFields)
+    std::cout << "  and " << r.fields.size() - kMaxFields << " more (replay LOG --set ... --exec 'goto "
+              << r.divergent_cycle << ";print out' shows them all)\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int replayCommand(int argc, char** argv) {
@@ -208,7 +248,13 @@ int replayCommand(int argc, char** argv) {
             {{"verify", "", "replay every cycle and compare the outputs", ""},
              {"allow-damaged", "", "with --verify: accept a damaged log's readable cycles (exit 0 if they are identical)", ""},
              {"break", "SPECS", "breakpoints before the session, ';'-separated (e.g. 'phase walking;cycle 500')", ""},
-             {"exec", "CMDS", "run these ';'-separated commands and exit (e.g. 'continue;print base.pitch')", ""}});
+             {"exec", "CMDS", "run these ';'-separated commands and exit (e.g. 'continue;print base.pitch')", ""},
+             {"set", "PATH=VALUE",
+              "what-if: rebuild the controller with this config value changed (mpc.*, pose.*, planner.*, robot.*, "
+              "locomotion.*, mission_controller.*, a mission value, or a parameter: controller=locomanip), feed it "
+              "the logged inputs and report where the outputs first differ from the recording; with --exec the "
+              "debugger runs on the changed controller; repeatable", "", OptionKind::kRepeatedText},
+             {"from", "CYCLE", "what-if: start from the snapshot before this cycle (default: the first cycle)", ""}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
       std::cout << args.help();
@@ -231,9 +277,19 @@ int replayCommand(int argc, char** argv) {
   if (log.header().build_id != replay::buildId())
     std::cerr << "locoman replay: note: the log was written by '" << log.header().build_id << "', this is '"
               << replay::buildId() << "'\n";
-  if (args.flag("verify")) return verify(log, args.flag("allow-damaged"));
+  if (args.flag("verify")) {
+    if (!args.getAll("set").empty()) throw Error("--set goes without --verify (a changed controller is not verified)");
+    return verify(log, args.flag("allow-damaged"));
+  }
+  const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
+  if (!args.get("from").empty() && overrides.empty()) throw Error("--from goes with --set (a what-if replay)");
+  // A what-if replay: the header's texts changed as `run --set` changes the files (checked by
+  // building the controller once: a key no file has is bad input, nothing runs).
+  const replay::LogHeader header = replay::headerWithOverrides(log.header(), overrides);
+  if (!overrides.empty() && !args.given("exec") && args.get("break").empty())
+    return whatIf(log, header, overrides, args.get("from"));
 
-  replay::ReplaySession session(log, controllerRegistry());
+  replay::ReplaySession session(log, controllerRegistry(), header);
   replay::Debugger dbg(session, std::cout);
   // A breakpoint that cannot be set is bad input: nothing runs.
   for (const std::string& b : splitCommands(args.get("break"))) {

@@ -72,12 +72,7 @@ const char* const kCommands[] = {"step", "continue", "reverse-step", "reverse-co
                                  "ignore", "delete", "goto", "print", "fields", "watch", "trace", "where", "info",
                                  "help", "quit"};
 
-/// Seconds of a cycle, printed to the tick ("6.359").
-std::string seconds(std::uint64_t cycle) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(cycle) * kTickSeconds);
-  return buf;
-}
+std::string seconds(std::uint64_t cycle) { return secondsText(cycle); }
 
 /// The unit a field's name ends in (docs/architecture.md: SI units in names), or empty.
 const char* unitOf(const std::string& path) {
@@ -128,6 +123,12 @@ bool firstIndexAfter(const std::string& path, std::size_t from, std::string& bas
 }
 
 }  // namespace
+
+std::string secondsText(std::uint64_t cycle) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", static_cast<double>(cycle) * kTickSeconds);
+  return buf;
+}
 
 std::string clipEcho(const std::string& text) {
   constexpr std::size_t kMax = 80;
@@ -703,30 +704,41 @@ void Debugger::trace(const std::vector<std::string>& w) {
   if (from > to) throw Error("trace: --from " + std::to_string(from) + " is after --to " + std::to_string(to));
   std::ofstream f(csv);
   if (!f) throw Error("trace: cannot write " + clipEcho(csv));
-  f << "cycle,time_s";
-  for (const std::string& p : paths) f << "," << p;
-  f << "\n";
   const std::uint64_t before = s_.cyclesExecuted();
+  const std::uint64_t rows = traceTo(paths, from, to, f);
+  f.flush();
+  if (!f) throw Error("trace: writing " + clipEcho(csv) + " failed");
+  out_ << "traced " << paths.size() << " paths over " << rows << " cycles (" << from << ".." << s_.cycle() << ") to "
+       << csv << " (" << s_.cyclesExecuted() - before << " cycles executed)\n";
+  location();
+}
+
+std::uint64_t Debugger::traceTo(const std::vector<std::string>& paths, std::uint64_t from, std::uint64_t to,
+                                std::ostream& csv) {
+  std::vector<std::string> full;
+  for (const std::string& p : paths) {
+    full.push_back(resolve(p));
+    if (full.back().empty()) throw Error("no field '" + clipEcho(p) + "' (fields lists the paths)");
+  }
+  csv << "cycle,time_s";
+  for (const std::string& p : full) csv << "," << p;
+  csv << "\n";
   std::uint64_t rows = 0;
   s_.gotoCycle(from);
-  while (true) {
-    f << s_.cycle() << "," << seconds(s_.cycle());
-    for (const std::string& p : paths) {
+  while (s_.started()) {
+    csv << s_.cycle() << "," << seconds(s_.cycle());
+    for (const std::string& p : full) {
       FieldValue v;
-      f << "," << (s_.lookup(p, v) ? v.text() : std::string());  // empty: no value at this cycle
+      csv << "," << (s_.lookup(p, v) ? v.text() : std::string());  // empty: no value at this cycle
     }
-    f << "\n";
+    csv << "\n";
     ++rows;
     noteDivergence();
     if (s_.cycle() >= to || !s_.step()) break;
   }
-  f.flush();
-  if (!f) throw Error("trace: writing " + clipEcho(csv) + " failed");
   settle();
-  out_ << "traced " << paths.size() << " paths over " << rows << " cycles (" << from << ".." << s_.cycle() << ") to "
-       << csv << " (" << s_.cyclesExecuted() - before << " cycles executed)\n";
   last_stop_ = "trace";
-  location();
+  return rows;
 }
 
 void Debugger::info() const {

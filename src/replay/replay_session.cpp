@@ -1,5 +1,6 @@
 #include "locoman/replay/replay_session.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cstdio>
 #include <cstdlib>
@@ -19,14 +20,17 @@ bool LogBackend::read(std::uint64_t tick, CycleInput& in) {
 }
 
 ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& registry)
-    : log_(log), kind_(registry.get(log.header().controller)), backend_(log) {
+    : ReplaySession(log, registry, log.header()) {}
+
+ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& header)
+    : log_(log), header_(header), kind_(registry.get(header.controller)), backend_(log) {
   scratch_.assign(maxEncodedOutputBytes(), 0);
   rebuild(log_.firstCycle());
 }
 
 void ReplaySession::rebuild(std::uint64_t first_cycle) {
   loop_.reset();
-  built_ = kind_.build(log_.header());
+  built_ = kind_.build(header_);
   if (!built_.phase_names.empty()) kind_.phase_names = built_.phase_names;
   LoopOptions o;
   o.first_tick = first_cycle;
@@ -141,7 +145,7 @@ void mergeSchema(std::vector<SchemaField>& into, const std::vector<SchemaField>&
 std::vector<SchemaField> ReplaySession::stateSchemaOverSnapshots() const {
   if (!state()) return {};
   std::vector<SchemaField> schema = stateSchema(*state());
-  BuiltController other = kind_.build(log_.header());
+  BuiltController other = kind_.build(header_);
   if (!other.snapshotable) return schema;
   for (const std::uint64_t snap : log_.snapshotCycles()) {
     try {
@@ -152,6 +156,62 @@ std::vector<SchemaField> ReplaySession::stateSchemaOverSnapshots() const {
     mergeSchema(schema, stateSchema(*other.snapshotable));
   }
   return schema;
+}
+
+// --- what-if
+
+LogHeader headerWithOverrides(const LogHeader& header, const std::vector<ConfigOverride>& overrides) {
+  LogHeader h = header;
+  std::vector<std::string> roles;
+  for (const LogConfigFile& f : h.files) roles.push_back(f.role);
+  std::vector<std::string> params;
+  for (const auto& p : h.params) params.push_back(p.first);
+  for (const ConfigOverride& o : overrides)
+    if (std::find(params.begin(), params.end(), o.path) != params.end()) h.setParam(o.path, o.value);
+  std::vector<std::string> taken = roles;
+  taken.insert(taken.end(), params.begin(), params.end());
+  const std::vector<ConfigOverride> rest = overridesNotUnder(overrides, taken);
+  std::vector<ConfigOverride> to_mission;
+  for (const ConfigOverride& o : rest)
+    if (std::find(params.begin(), params.end(), o.path) == params.end()) to_mission.push_back(o);
+  for (LogConfigFile& f : h.files) {
+    std::vector<ConfigOverride> mine = overridesUnder(overrides, f.role);
+    if (f.role == "mission") mine.insert(mine.end(), to_mission.begin(), to_mission.end());
+    if (mine.empty()) continue;
+    f.text = ConfigNode::textWithOverrides(f.text, f.name(), mine);
+  }
+  if (!to_mission.empty() && !h.hasFile("mission")) {
+    std::string known;
+    for (const std::string& r : taken) known += (known.empty() ? "" : ", ") + r;
+    throw Error(to_mission.front().text() + ": no config of this log is named '" +
+                to_mission.front().path.substr(0, to_mission.front().path.find('.')) + "' (it has: " + known + ")");
+  }
+  return h;
+}
+
+WhatIfReport whatIf(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& changed,
+                    std::uint64_t from) {
+  WhatIfReport r;
+  if (log.empty()) return r;
+  ReplaySession s(log, registry, changed);
+  if (from > log.firstCycle()) s.rewindTo(from);
+  while (s.step()) {
+    ++r.cycles;
+    if (s.outputMatches()) continue;
+    r.identical = false;
+    r.divergent_cycle = s.cycle();
+    // The recorded output in full: logged, else the unchanged controller's replay of that cycle.
+    CycleOutput recorded;
+    if (!log.fullOutput(s.cycle(), recorded)) {
+      ReplaySession original(log, registry);
+      original.gotoCycle(s.cycle());
+      recorded = original.output();
+    }
+    r.phase = recorded.phase;
+    r.fields = differences(flattenOutput(recorded), flattenOutput(s.output()));
+    return r;
+  }
+  return r;
 }
 
 // --- verify

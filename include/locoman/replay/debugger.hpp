@@ -60,6 +60,8 @@ namespace locoman::replay {
 /// User text echoed in a message: at most 80 characters, then "..." (a
 /// command line may be megabytes long).
 std::string clipEcho(const std::string& text);
+/// A cycle's time in seconds, to the tick ("6.359").
+std::string secondsText(std::uint64_t cycle);
 
 class Debugger {
  public:
@@ -81,6 +83,11 @@ class Debugger {
   std::uint64_t divergentCycle() const { return divergent_cycle_; }
   /// Completions of the word `text` (commands when `first_word`, else paths and names).
   std::vector<std::string> complete(const std::string& text, bool first_word) const;
+  /// Writes CSV (cycle, time_s, a column per path; empty where a path has no value) of cycles
+  /// from..to (both in the log), replaying them; ends there. Returns the rows written.
+  std::uint64_t traceTo(const std::vector<std::string>& paths, std::uint64_t from, std::uint64_t to, std::ostream& csv);
+  /// A cycle given as N or as seconds (6.359s), checked against the log; throws Error "USAGE: ...".
+  std::uint64_t parseCycle(const std::string& text, const std::string& usage) const;
   /// Parses an expression against this log's fields (break when / while).
   Expression parseExpression(const std::string& text) const;
 
@@ -141,8 +148,6 @@ class Debugger {
   const std::vector<SchemaField>& schema() const;
   /// "cycles F..L" or "no readable cycle".
   std::string cycleRange() const;
-  /// A cycle given as N or as seconds (6.359s), checked against the log.
-  std::uint64_t parseCycle(const std::string& text, const std::string& usage) const;
   void noteDivergence();
 
   ReplaySession& s_;

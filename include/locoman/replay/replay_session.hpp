@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "locoman/config/config_node.hpp"
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/controller_registry.hpp"
 #include "locoman/replay/run_log_reader.hpp"
@@ -37,6 +38,11 @@ class ReplaySession {
  public:
   /// Throws Error if the log's controller kind is unknown or its configs do not load.
   ReplaySession(const RunLogReader& log, const ControllerRegistry& registry);
+  /// A what-if replay: the controller built from `header` (the log's with changed configs,
+  /// headerWithOverrides) and fed the log's inputs; outputs compared with the log's.
+  ReplaySession(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& header);
+  /// The header the controller is built from (the log's, or a what-if's).
+  const LogHeader& header() const { return header_; }
 
   const RunLogReader& log() const { return log_; }
   const ControllerKind& kind() const { return kind_; }
@@ -81,6 +87,7 @@ class ReplaySession {
   void rebuild(std::uint64_t first_cycle);
 
   const RunLogReader& log_;
+  LogHeader header_;
   ControllerKind kind_;  // a copy (the registry may be a temporary), with the built controller's phase names
   LogBackend backend_;
   BuiltController built_;
@@ -91,6 +98,28 @@ class ReplaySession {
   bool matches_ = true;
   std::uint64_t cycles_executed_ = 0;
 };
+
+/// The log's header with `--set` overrides applied to its texts, as `run` applies them: a path
+/// whose first component is a config role of the header (mpc.*, pose.*, planner.*, robot.*,
+/// locomotion.*, mission_controller.*, ...) changes that text, a header parameter's name
+/// (controller) the parameter, any other path the mission's text (phases.2.lift_time_s).
+/// Throws Error naming the override when its file has no such key or no file takes it.
+LogHeader headerWithOverrides(const LogHeader& header, const std::vector<ConfigOverride>& overrides);
+
+/// A what-if replay's finding: where the outputs first differ from the recording.
+struct WhatIfReport {
+  std::uint64_t cycles = 0;  ///< cycles replayed (up to and including the first difference)
+  bool identical = true;
+  std::uint64_t divergent_cycle = 0;
+  int phase = 0;  ///< the recorded run's phase there
+  /// Fields that differ there (a = recorded, b = what-if), from a replay of the unchanged
+  /// controller beside the changed one.
+  std::vector<FieldDifference> fields;
+};
+/// Replays the log's inputs (open loop: the recorded world) through the controller of
+/// `changed`, from the snapshot before `from` (or the first cycle).
+WhatIfReport whatIf(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& changed,
+                    std::uint64_t from);
 
 /// What verifyLog compared. Whether the log itself is whole is the reader's
 /// (RunLogReader::completeness()); a command needs both to say "verified".
