@@ -871,6 +871,7 @@ std::vector<std::string> Debugger::complete(const std::string& text, bool first_
   };
   if (first_word) {
     for (const char* c : kCommands) add(c);
+    std::sort(out.begin(), out.end());
     return out;
   }
   for (const char* w : {"cycle", "phase", "when", "while", "breakpoints", "-full", "--from", "--to", "--csv"}) add(w);
