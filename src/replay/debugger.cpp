@@ -6,13 +6,13 @@
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <ostream>
 #include <sstream>
 
 #include "locoman/core/error.hpp"
 #include "locoman/core/tick.hpp"
+#include "locoman/runtime/output_dir.hpp"
 
 namespace locoman::replay {
 
@@ -702,12 +702,11 @@ void Debugger::trace(const std::vector<std::string>& w) {
   }
   if (paths.empty() || csv.empty()) throw Error(usage);
   if (from > to) throw Error("trace: --from " + std::to_string(from) + " is after --to " + std::to_string(to));
-  std::ofstream f(csv);
-  if (!f) throw Error("trace: cannot write " + clipEcho(csv));
+  // The project's one writer of a single file (FILE.partial renamed onto FILE; never the log).
+  AtomicFile f(csv, {s_.log().path()}, "trace --csv ");
   const std::uint64_t before = s_.cyclesExecuted();
-  const std::uint64_t rows = traceTo(paths, from, to, f);
-  f.flush();
-  if (!f) throw Error("trace: writing " + clipEcho(csv) + " failed");
+  const std::uint64_t rows = traceTo(paths, from, to, f.stream());
+  f.commit();
   out_ << "traced " << paths.size() << " paths over " << rows << " cycles (" << from << ".." << s_.cycle() << ") to "
        << csv << " (" << s_.cyclesExecuted() - before << " cycles executed)\n";
   location();
