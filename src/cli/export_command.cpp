@@ -11,6 +11,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/replay/debugger.hpp"
 #include "locoman/replay/log_export.hpp"
+#include "locoman/replay/mcap_export.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
 
@@ -51,6 +52,28 @@ int exportTrace(replay::ReplaySession& session, const Args& args, const std::str
   return 0;
 }
 
+/// --mcap: the run as MCAP (replay/mcap_export.hpp).
+int exportMcapFile(replay::ReplaySession& session, const std::string& file, const std::string& log_path,
+                   std::uint64_t every) {
+  AtomicFile out(file, {log_path}, "--mcap ");
+  replay::McapStats st;
+  try {
+    st = replay::exportMcap(session, out.stream(), every);
+  } catch (const Error&) {
+    if (!out.error().empty()) throw RunFailure(out.error());
+    throw;
+  }
+  out.commit();
+  std::cout << "export: " << st.cycles << " cycles, " << st.records << " input and output messages (every " << every
+            << " cycles), " << st.events << " events -> " << file << "\n";
+  if (st.divergent_cycles) {
+    std::cerr << "locoman export: warning: " << st.divergent_cycles
+              << " replayed outputs differ from the log (run replay --verify)\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int exportCommand(int argc, char** argv) {
@@ -63,6 +86,8 @@ int exportCommand(int argc, char** argv) {
             "state.pipeline.published.force_on_robot_n[0].xyz[2]) at every cycle of --from..--to.",
             {{"csv", "FILE", "write CSV here", "", OptionKind::kText},
              {"candump", "FILE", "write a candump log here", "", OptionKind::kText},
+             {"mcap", "FILE", "write MCAP here (Foxglove, PlotJuggler: docs/replay.md)", "", OptionKind::kText},
+             {"every", "N", "with --mcap: the input and output every N cycles (1: all)", "10"},
              {"interface", "NAME", "interface name in the candump log", "can0"},
              {"trace", "PATHS", "with --csv: only these ','-separated paths, state.* too (a column each)", "",
               OptionKind::kText},
@@ -74,12 +99,19 @@ int exportCommand(int argc, char** argv) {
       std::cout << args.help();
       return 0;
     }
-    throw Error("usage: locoman export LOG --csv FILE | --candump FILE");
+    throw Error("usage: locoman export LOG --csv FILE | --candump FILE | --mcap FILE");
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;
-  const bool csv = !args.get("csv").empty(), candump = !args.get("candump").empty();
-  if (csv == candump) throw Error("give exactly one of --csv FILE and --candump FILE");
+  const bool csv = !args.get("csv").empty(), candump = !args.get("candump").empty(), mcap = !args.get("mcap").empty();
+  if (int(csv) + int(candump) + int(mcap) != 1) throw Error("give exactly one of --csv FILE, --candump FILE and --mcap FILE");
+  std::uint64_t every = 10;
+  {
+    const std::string e = args.get("every");
+    if (e.empty() || e.find_first_not_of("0123456789") != std::string::npos || e.size() > 9 || std::stoul(e) == 0)
+      throw Error("--every '" + e + "': a whole number of cycles, at least 1");
+    every = std::stoul(e);
+  }
   // Every argument is checked, and the log read, before the output file is created.
   if (candump) validateCandumpInterfaceName(args.get("interface"));
   const replay::RunLogReader log(path);
@@ -99,10 +131,11 @@ int exportCommand(int argc, char** argv) {
     return kExitRunFailed;
   }
   replay::ReplaySession session(log, controllerRegistry());
-  const std::string file = csv ? args.get("csv") : args.get("candump");
+  const std::string file = csv ? args.get("csv") : mcap ? args.get("mcap") : args.get("candump");
   if (!args.get("trace").empty()) return exportTrace(session, args, file, path);
   if (!args.get("from").empty() || !args.get("to").empty()) throw Error("--from and --to go with --trace");
   // FILE.partial renamed onto FILE at the end (runtime/output_dir.hpp); never the log itself.
+  if (mcap) return exportMcapFile(session, file, path, every);
   AtomicFile out(file, {path}, csv ? "--csv " : "--candump ");
   replay::ExportStats st;
   try {

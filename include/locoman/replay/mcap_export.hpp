@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// `locoman export LOG --mcap FILE`: a run as MCAP (replay/mcap_writer.hpp)
+/// that Foxglove and PlotJuggler open. JSON messages with JSON-schema
+/// channels, both generated from the records' visit() descriptions (a field
+/// added to a record appears in the file with no change here):
+///  - /locoman/input   every input field (CycleInput), nested as in the record
+///  - /locoman/output  every output field, diagnostics included (CycleOutput)
+///  - /locoman/events  foxglove.Log: each phase change, each replayed output
+///    that differs from the log
+/// Times are the cycle's tick x 1 ms (log_time = publish_time, in ns).
+/// Input and output are written every `every` cycles (1: all); events always.
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include "locoman/core/field_visitor.hpp"
+#include "locoman/replay/replay_session.hpp"
+
+namespace locoman::replay {
+
+struct McapStats {
+  std::uint64_t cycles = 0;    ///< cycles replayed
+  std::uint64_t records = 0;   ///< input and output messages
+  std::uint64_t events = 0;    ///< /locoman/events messages
+  std::uint64_t divergent_cycles = 0;
+};
+
+McapStats exportMcap(ReplaySession& session, std::ostream& out, std::uint64_t every);
+
+/// A record as JSON (`schema` false: its values; objects for groups, arrays
+/// for indexed fields and lists) or as the JSON schema of such messages
+/// (`schema` true: types, a list's element once). Enums are their number
+/// plus "NAME_name": the value's name.
+template <typename Visit>
+std::string recordJson(bool schema, Visit&& visit_record);
+
+class JsonRecordVisitor final : public FieldVisitor {
+ public:
+  explicit JsonRecordVisitor(bool schema);
+  /// The text, closed (call once, at the end).
+  std::string text();
+  bool wantsListSchema() const override { return schema_; }
+  void field(FieldName n, bool& x) override { scalar(n, x ? "true" : "false", "boolean"); }
+  void field(FieldName n, std::uint8_t& x) override { scalar(n, std::to_string(x), "integer"); }
+  void field(FieldName n, std::int32_t& x) override { scalar(n, std::to_string(x), "integer"); }
+  void field(FieldName n, std::uint32_t& x) override { scalar(n, std::to_string(x), "integer"); }
+  void field(FieldName n, std::uint64_t& x) override { scalar(n, std::to_string(x), "integer"); }
+  void field(FieldName n, double& x) override;
+  void enumField(FieldName n, std::int32_t& x, const EnumNames& names) override;
+  void beginGroup(FieldName n) override;
+  void endGroup() override;
+  std::size_t listSize(FieldName n, std::size_t size, std::size_t capacity) override;
+
+ private:
+  struct Level {
+    bool first = true;
+    std::string array;  ///< the name of the array open at this level, or empty
+    bool first_in_array = true;
+  };
+  /// Writes the key (and opens or continues an array) for `n`; false: skipped (schema: an element past the first).
+  bool key(FieldName n);
+  void closeArray();
+  void scalar(FieldName n, const std::string& value, const char* type);
+  bool schema_;
+  std::string out_;
+  std::vector<Level> levels_;
+  int skip_ = 0;  ///< schema: inside an array element past the first
+};
+
+template <typename Visit>
+std::string recordJson(bool schema, Visit&& visit_record) {
+  JsonRecordVisitor v(schema);
+  visit_record(v);
+  return v.text();
+}
+
+}  // namespace locoman::replay

@@ -1,0 +1,163 @@
+#include "locoman/replay/mcap_export.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include "locoman/core/json_writer.hpp"
+#include "locoman/core/tick.hpp"
+#include "locoman/replay/mcap_writer.hpp"
+#include "locoman/replay/run_log_writer.hpp"
+
+namespace locoman::replay {
+
+JsonRecordVisitor::JsonRecordVisitor(bool schema) : schema_(schema) {
+  out_ = schema_ ? R"({"type":"object","properties":{)" : "{";
+  levels_.emplace_back();
+}
+
+std::string JsonRecordVisitor::text() {
+  closeArray();
+  out_ += schema_ ? "}}" : "}";
+  return out_;
+}
+
+void JsonRecordVisitor::closeArray() {
+  Level& l = levels_.back();
+  if (l.array.empty()) return;
+  out_ += schema_ ? "}" : "]";  // schema: the end of {"type":"array","items":...}
+  l.array.clear();
+}
+
+bool JsonRecordVisitor::key(FieldName n) {
+  if (skip_ > 0) return false;
+  Level& l = levels_.back();
+  const bool element = n.index >= 0 || n.index == kAnyListIndex;
+  if (!element) {
+    closeArray();
+    if (!l.first) out_ += ',';
+    l.first = false;
+    out_ += jsonString(n.name) + ":";
+    return true;
+  }
+  if (l.array != n.name) {
+    closeArray();
+    if (!l.first) out_ += ',';
+    l.first = false;
+    out_ += jsonString(n.name) + (schema_ ? R"(:{"type":"array","items":)" : ":[");
+    l.array = n.name;
+    l.first_in_array = true;
+  } else if (schema_) {
+    return false;  // the items' schema is the first element's
+  }
+  if (!l.first_in_array) out_ += ',';
+  l.first_in_array = false;
+  return true;
+}
+
+void JsonRecordVisitor::scalar(FieldName n, const std::string& value, const char* type) {
+  if (!key(n)) return;
+  out_ += schema_ ? std::string(R"({"type":")") + type + "\"}" : value;
+}
+
+void JsonRecordVisitor::field(FieldName n, double& x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  scalar(n, std::isfinite(x) ? std::string(buf) : std::string("null"), "number");
+}
+
+void JsonRecordVisitor::enumField(FieldName n, std::int32_t& x, const EnumNames& names) {
+  scalar(n, std::to_string(x), "integer");
+  if (n.index >= 0 || n.index == kAnyListIndex || skip_ > 0) return;  // names of a scalar enum only
+  const std::string name_key = std::string(n.name) + "_name";
+  const char* name = names.name(x);
+  scalar(FieldName{name_key.c_str()}, jsonString(name ? name : ""), "string");
+}
+
+void JsonRecordVisitor::beginGroup(FieldName n) {
+  if (!key(n)) {
+    ++skip_;
+    return;
+  }
+  out_ += schema_ ? R"({"type":"object","properties":{)" : "{";
+  levels_.emplace_back();
+}
+
+void JsonRecordVisitor::endGroup() {
+  if (skip_ > 0) {
+    --skip_;
+    return;
+  }
+  closeArray();
+  out_ += schema_ ? "}}" : "}";
+  levels_.pop_back();
+}
+
+std::size_t JsonRecordVisitor::listSize(FieldName n, std::size_t size, std::size_t) {
+  // An empty list is an empty array (its elements, when there are some, open it); a schema
+  // gets one element (wantsListSchema).
+  if (!schema_ && size == 0 && key(FieldName{n.name})) out_ += "[]";
+  return size;
+}
+
+namespace {
+
+const char* const kLogSchema =
+    R"({"title":"foxglove.Log","type":"object","properties":{"timestamp":{"type":"object","properties":)"
+    R"({"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"level":{"type":"integer"},)"
+    R"("message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer"}}})";
+
+std::uint64_t timeNs(std::uint64_t tick) { return tick * static_cast<std::uint64_t>(kTickNs); }
+
+std::string logMessage(std::uint64_t tick, int level, const std::string& text) {
+  const std::uint64_t ns = timeNs(tick);
+  return R"({"timestamp":{"sec":)" + std::to_string(ns / 1000000000u) + R"(,"nsec":)" +
+         std::to_string(ns % 1000000000u) + R"(},"level":)" + std::to_string(level) + R"(,"message":)" +
+         jsonString(text) + R"(,"name":"locoman","file":"","line":0})";
+}
+
+}  // namespace
+
+McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
+  if (every == 0) every = 1;
+  McapStats st;
+  McapWriter w(out, "", buildId());
+  const std::string in_schema =
+      recordJson(true, [](FieldVisitor& v) { CycleInput x{}; visit(v, x); });
+  const std::string out_schema =
+      recordJson(true, [](FieldVisitor& v) { CycleOutput x{}; visit(v, x); });
+  const auto meta = std::vector<std::pair<std::string, std::string>>{{"source", s.log().path()}};
+  const std::uint16_t in_ch = w.addChannel(w.addSchema("locoman.CycleInput", "jsonschema", in_schema),
+                                           "/locoman/input", "json", meta);
+  const std::uint16_t out_ch = w.addChannel(w.addSchema("locoman.CycleOutput", "jsonschema", out_schema),
+                                            "/locoman/output", "json", meta);
+  const std::uint16_t ev_ch =
+      w.addChannel(w.addSchema("foxglove.Log", "jsonschema", kLogSchema), "/locoman/events", "json", meta);
+  int phase = -1;
+  std::uint64_t first = 0;
+  while (s.step()) {
+    if (st.cycles++ == 0) first = s.cycle();
+    const std::uint64_t t = timeNs(s.cycle());
+    if ((s.cycle() - first) % every == 0) {
+      w.message(in_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.input())); }));
+      w.message(out_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.output())); }));
+      st.records += 2;
+    }
+    if (s.output().phase != phase) {
+      phase = s.output().phase;
+      w.message(ev_ch, t, logMessage(s.cycle(), 2, "phase " + s.kind().phaseName(phase) + " (index " +
+                                                       std::to_string(phase) + ") from cycle " +
+                                                       std::to_string(s.cycle())));
+      ++st.events;
+    }
+    if (!s.outputMatches() && st.divergent_cycles++ == 0) {
+      w.message(ev_ch, t, logMessage(s.cycle(), 4, "the replayed output differs from the log from cycle " +
+                                                         std::to_string(s.cycle())));
+      ++st.events;
+    }
+  }
+  w.finish();
+  return st;
+}
+
+}  // namespace locoman::replay
