@@ -19,7 +19,10 @@
 #include "locoman/core/error.hpp"
 #include "locoman/core/json_check.hpp"
 #include "locoman/core/json_writer.hpp"
+#include "locoman/replay/debugger.hpp"
+#include "locoman/replay/replay_session.hpp"
 #include "locoman/runtime/output_dir.hpp"
+#include "run_log_support.hpp"
 #include "viewer_assets.hpp"
 
 namespace locoman::cli {
@@ -136,6 +139,50 @@ std::string htmlEscape(const std::string& s) {
   return o;
 }
 
+// Series from the run's log for the page (`--series`, and for a mission the planner's published
+// manipulation force, which view.json does not hold): each path's value at every cycle, from a
+// replay (the debugger's paths: replay/debugger.hpp). "null" when the folder has no log.
+std::string logSeriesJson(const std::string& run_dir, const std::vector<std::string>& chosen) {
+  const std::string log_path = run_dir + "/run.lmlog";
+  if (!fileExists(log_path)) {
+    if (!chosen.empty()) throw Error("--series: " + log_path + " not found (the series come from the run log)");
+    return "null";
+  }
+  const replay::RunLogReader log(log_path);
+  if (log.empty()) {
+    if (!chosen.empty()) throw Error("--series: " + log_path + " holds no readable cycle");
+    return "null";
+  }
+  replay::ReplaySession s(log, controllerRegistry());
+  std::ostringstream sink;
+  replay::Debugger dbg(s, sink);
+  std::vector<std::string> paths;
+  if (log.header().controller == "mission")
+    for (int k = 0; k < 3; ++k) {
+      const std::string p = "state.pipeline.published.force_on_robot_n[0].xyz[" + std::to_string(k) + "]";
+      if (!dbg.resolve(p).empty()) paths.push_back(p);
+    }
+  for (const std::string& c : chosen) {
+    const std::string full = dbg.resolve(c);
+    if (full.empty()) throw Error("--series: no field '" + replay::clipEcho(c) + "' (`locoman replay LOG --exec fields` lists them)");
+    paths.push_back(full);
+  }
+  if (paths.empty()) return "null";
+  std::vector<std::string> values(paths.size());
+  std::uint64_t n = 0;
+  while (s.step()) {
+    for (std::size_t i = 0; i < paths.size(); ++i) {
+      replay::FieldValue v;
+      values[i] += (n ? "," : "") + (s.lookup(paths[i], v) ? jsonNumber(v.asDouble(), "%.7g") : std::string("null"));
+    }
+    ++n;
+  }
+  std::string json = "{\"first_tick\":" + std::to_string(log.firstCycle()) + ",\"series\":[";
+  for (std::size_t i = 0; i < paths.size(); ++i)
+    json += std::string(i ? "," : "") + "{\"path\":" + jsonString(paths[i]) + ",\"values\":[" + values[i] + "]}";
+  return json + "]}";
+}
+
 }  // namespace
 
 int viewCommand(int argc, char** argv) {
@@ -145,7 +192,10 @@ int viewCommand(int argc, char** argv) {
             "slider, and the run's summary. Reads RUN_DIR/view.json (written by stand, walk and run) and\n"
             "RUN_DIR/summary.json; every script, style and datum is inlined (opens offline from a file URL).",
             {{"out", "FILE", "output HTML file (default: RUN_DIR/view.html)", "", OptionKind::kText},
-             {"js-dir", "DIR", "Debian JavaScript packages (libjs-three)", "/usr/share/javascript"}});
+             {"js-dir", "DIR", "Debian JavaScript packages (libjs-three)", "/usr/share/javascript"},
+             {"series", "PATHS", "','-separated paths of the run log to plot (any input, output or state field, as "
+              "the replay debugger names them); a mission's page always gets the planner's published force", "",
+              OptionKind::kText}});
   args.expectPositional("RUN_DIR", "a run's output folder (--out of stand, walk or run)");
   if (!args.parse(argc, argv)) return 0;
   std::string run_dir = args.positional();
@@ -183,6 +233,20 @@ int viewCommand(int argc, char** argv) {
     if (!fileExists(p))
       throw Error(p + " not found: install the Debian package libjs-three (make deps), or point --js-dir at it");
 
+  std::vector<std::string> chosen;
+  {
+    std::string cur;
+    for (const char c : args.get("series") + ",") {
+      if (c != ',') {
+        cur += c;
+        continue;
+      }
+      if (!cur.empty()) chosen.push_back(cur);
+      cur.clear();
+    }
+  }
+  const std::string log_series = logSeriesJson(run_dir, chosen);
+
   std::string page = joined(viewer::k_html);
   std::size_t at = 0;
   at = fill(page, at, "<!--LOCOMAN_TITLE-->", htmlEscape("locoman view: " + run_dir));
@@ -190,6 +254,7 @@ int viewCommand(int argc, char** argv) {
   // The data (checked JSON) with <, >, & escaped: no name in it can end or reinterpret its <script>.
   at = fill(page, at, "<!--LOCOMAN_VIEW_DATA-->", jsonForHtmlScript(view));
   at = fill(page, at, "<!--LOCOMAN_SUMMARY_DATA-->", jsonForHtmlScript(summary));
+  at = fill(page, at, "<!--LOCOMAN_LOG_SERIES-->", jsonForHtmlScript(log_series));
   at = fill(page, at, "/*LOCOMAN_THREE*/", scriptSafe(readFile(three_path)));
   at = fill(page, at, "/*LOCOMAN_ORBIT*/", scriptSafe(readFile(orbit_path)));
   fill(page, at, "/*LOCOMAN_VIEWER_JS*/", scriptSafe(joined(viewer::k_js)));

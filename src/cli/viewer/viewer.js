@@ -36,11 +36,42 @@
     return;
   }
 
+  // Series from the run log (`locoman view --series`): each path's value at every cycle from first_tick.
+  var X = null;
+  try {
+    X = JSON.parse($('log-series-data').textContent);
+  } catch (e) {
+    issues.errors.push('log series unreadable: ' + e.message);
+  }
   var ser = V.series, N = V.samples, T = ser.t_s;
+  function logSeries(k) {
+    var c = X.series[k];
+    return function (i) {
+      var j = ser.tick[i] - X.first_tick;
+      return j >= 0 && j < c.values.length ? c.values[j] : null;
+    };
+  }
+  // Why the run failed (summary.json): the failing phase, its reason and time; the abort limit it broke.
+  var failure = (function () {
+    if (!S || S.ok !== false) return null;
+    var f = {reason: S.reason || S.status || 'failed', t: null, phase: null, why: null, limits: {}};
+    (S.phases || []).forEach(function (p, k) {
+      if (f.phase === null && (p.outcome === 'failed' || p.outcome === 'aborted')) {
+        f.phase = k + ' ' + p.name;
+        f.why = p.reason;
+        if (typeof p.end_tick === 'number') f.t = p.end_tick * V.tick_s;
+      }
+    });
+    var m = /at t=([0-9.]+) s/.exec(f.reason);
+    if (f.t === null && m) f.t = Number(m[1]);
+    var re = /abort\.(max_abs_pitch_rad|max_abs_roll_rad|min_height_m) ([-0-9.eE]+)/g, l;
+    while ((l = re.exec(f.reason)) !== null) f.limits[l[1]] = Number(l[2]);
+    return f;
+  })();
   var H = V.plan ? V.plan.horizon : 0;
   var NB = V.boxes.length;
   var cur = 0, playing = false, playT = 0, lastFrameMs = null;
-  var mode = 'none', view = null, plots = [], plotsDrawn = 0;
+  var mode = 'none', view = null, plots = [], plotsDrawn = 0, failureMarkers = 0, limitLines = 0;
   var phaseNames = V.phase_names || [];
 
   function phaseName(p) { return phaseNames[p] !== undefined ? phaseNames[p] : 'phase ' + p; }
@@ -432,7 +463,12 @@
     d.push({title: 'height', unit: 'm', series: h});
     var p = [series('pitch', '#c2185b', comp('rpy_rad', 1, 1, 3)), series('roll', '#7b1fa2', comp('rpy_rad', 0, 1, 3))];
     if (ser.pitch_ref_rad) p.push(series('pitch ref (MPC)', '#c2185b', col('pitch_ref_rad'), [5, 4]));
-    d.push({title: 'pitch and roll', unit: 'rad', series: p});
+    var limits = [];
+    ['max_abs_pitch_rad', 'max_abs_roll_rad'].forEach(function (k) {
+      if (failure && failure.limits[k] !== undefined)
+        limits.push({value: failure.limits[k], label: k}, {value: -failure.limits[k], label: ''});
+    });
+    d.push({title: 'pitch and roll', unit: 'rad', series: p, limits: limits});
     var o = [];
     if (ser.object_z_m) o.push(series('object z', '#c08a3e', col('object_z_m')));
     if (ser.door_angle_rad) {
@@ -440,9 +476,18 @@
       o.push(series('handle angle [rad]', '#2b2d42', col('handle_angle_rad')));
     }
     if (o.length) d.push({title: ser.door_angle_rad ? 'object height / door' : 'object height', unit: ser.door_angle_rad ? '' : 'm', series: o});
-    d.push({title: 'manipulation force f_m', unit: 'N', series: [
-      series('f_m x', '#d32f2f', comp('fm_n', 0, 1, 3)), series('f_m y', '#388e3c', comp('fm_n', 1, 1, 3)),
-      series('f_m z', '#1976d2', comp('fm_n', 2, 1, 3))]});
+    // What the MPC was given (view.json), and beside it what the planner published (the run log:
+    // `view` adds it), so "the MPC got none" shows.
+    var fm = [series('f_m x (MPC)', '#d32f2f', comp('fm_n', 0, 1, 3)), series('f_m y (MPC)', '#388e3c', comp('fm_n', 1, 1, 3)),
+      series('f_m z (MPC)', '#1976d2', comp('fm_n', 2, 1, 3))];
+    var chosen = [];
+    if (X) X.series.forEach(function (c, k) {
+      var planned = /^state\.pipeline\.published\.force_on_robot_n\[0\]\.xyz\[([0-2])\]$/.exec(c.path);
+      if (planned) fm.push(series('f_m ' + 'xyz'[Number(planned[1])] + ' planned (published)', ['#d32f2f', '#388e3c', '#1976d2'][Number(planned[1])], logSeries(k), [6, 3]));
+      else chosen.push(series(c.path, ['#3d5a80', '#c2185b', '#2e9e4f', '#ef6c00', '#6a1b9a', '#00838f'][chosen.length % 6], logSeries(k)));
+    });
+    d.push({title: 'manipulation force f_m: given to the MPC (solid), published by the planner (dashed)', unit: 'N', series: fm});
+    if (chosen.length) d.push({title: 'from the run log (view --series)', unit: '', series: chosen});
     d.push({title: 'arm joint', unit: 'rad', series: [series('q (driver, CAN)', '#1d2330', col('arm_q_rad')),
       series('q (simulator)', '#8d99ae', col('arm_q_sim_rad'), [4, 3])]});
     d.push({title: 'arm torque', unit: 'N m', series: [series('tau (driver, CAN)', '#d90429', col('arm_tau_nm')),
@@ -547,6 +592,28 @@
         g.stroke();
         g.setLineDash([]);
       });
+      (def.limits || []).forEach(function (l) {
+        var yy = y(l.value, h);
+        g.strokeStyle = '#c62828';
+        g.lineWidth = 1;
+        g.setLineDash([2, 3]);
+        g.beginPath(); g.moveTo(PLOT_LEFT_PX, yy); g.lineTo(w - PLOT_RIGHT_PX, yy); g.stroke();
+        g.setLineDash([]);
+        if (l.label) { g.fillStyle = '#c62828'; g.font = '10px sans-serif'; g.fillText('abort limit ' + l.label, PLOT_LEFT_PX + 4, yy - 2); }
+      });
+      self.limitLines = (def.limits || []).length;
+      if (failure && failure.t !== null) {
+        var fx = x(failure.t, w);
+        g.strokeStyle = '#b71c1c';
+        g.lineWidth = 2;
+        g.setLineDash([6, 3]);
+        g.beginPath(); g.moveTo(fx, PLOT_TOP_PX); g.lineTo(fx, h - PLOT_BOTTOM_PX); g.stroke();
+        g.setLineDash([]);
+        g.fillStyle = '#b71c1c';
+        g.font = 'bold 10px sans-serif';
+        g.fillText(failure.why || 'failed', Math.min(fx + 3, w - PLOT_RIGHT_PX - 60), PLOT_TOP_PX + 22);
+      }
+      self.failureMarked = !!(failure && failure.t !== null);
       self.drawn = points >= 2;
       self.cursor(cur);
     };
@@ -597,7 +664,16 @@
     var notes = s.notes || {};
     var ok = s.ok;
     $('headline').innerHTML = esc(name) + ' &middot; ' + (ok === undefined ? 'no summary' :
-      (ok ? '<span class="ok">success</span>' : '<span class="fail">FAILED</span>'));
+      (ok ? '<span class="ok">success</span>' : '<span class="fail">FAILED' +
+        (failure && failure.why ? ': ' + esc(failure.why) : '') + (failure && failure.phase ? ' in phase ' + esc(failure.phase) : '') +
+        (failure && failure.t !== null ? ' at t = ' + failure.t.toFixed(3) + ' s' : '') + '</span>'));
+    if (failure) {
+      // The whole reason, wrapped, under the top bar: never in a clipped column.
+      var banner = document.createElement('div');
+      banner.id = 'failure';
+      banner.textContent = 'FAILED: ' + failure.reason;
+      $('top').parentNode.insertBefore(banner, $('top').nextSibling);
+    }
     h.push('<h3>Run</h3>' + table([
       [s.mission ? 'mission' : 'command', value(name)],
       ['controller', value(s.controller || notes.controller || '-')],
@@ -608,12 +684,24 @@
       ['view samples', value(N + ' (every ' + V.sample_every_ticks + ' ticks + events)')]]));
     var phases = s.phases;
     if (Array.isArray(phases) && phases.length) {
-      var keys = [];
-      phases.forEach(function (p) { Object.keys(p).forEach(function (k) { if (keys.indexOf(k) < 0) keys.push(k); }); });
-      h.push('<h3>Mission phases</h3><table><tr>' + keys.map(function (k) { return '<th>' + esc(k) + '</th>'; }).join('') + '</tr>' +
-        phases.map(function (p) {
-          return '<tr>' + keys.map(function (k) { return '<td>' + value(p[k]) + '</td>'; }).join('') + '</tr>';
-        }).join('') + '</table>');
+      // One block per phase: its outcome and times on one row, then its metrics as rows (no JSON text).
+      var rows = [];
+      phases.forEach(function (p, k) {
+        var t0 = typeof p.start_tick === 'number' ? (p.start_tick * V.tick_s).toFixed(3) : '-';
+        var t1 = typeof p.end_tick === 'number' ? (p.end_tick * V.tick_s).toFixed(3) : '-';
+        var failed = p.outcome === 'failed' || p.outcome === 'aborted';
+        rows.push('<tr><td><b>' + k + ' ' + esc(p.name || '') + '</b>' + (p.type && p.type !== p.name ? ' (' + esc(p.type) + ')' : '') +
+          '</td><td class="num">' + (failed ? '<span class="fail">' : '') + esc(p.outcome || '-') + (p.reason ? ': ' + esc(p.reason) : '') +
+          (failed ? '</span>' : '') + '<br>' + t0 + '..' + t1 + ' s</td></tr>');
+        Object.keys(p).forEach(function (key) {
+          if (['name', 'type', 'outcome', 'reason', 'start_tick', 'end_tick'].indexOf(key) >= 0) return;
+          var v = p[key];
+          if (v && typeof v === 'object' && !Array.isArray(v))
+            Object.keys(v).forEach(function (m) { rows.push('<tr><td>&nbsp;&nbsp;' + esc(m) + '</td><td class="num">' + value(v[m]) + '</td></tr>'); });
+          else rows.push('<tr><td>&nbsp;&nbsp;' + esc(key) + '</td><td class="num">' + value(v) + '</td></tr>');
+        });
+      });
+      h.push('<h3>Mission phases</h3><table>' + rows.join('') + '</table>');
     } else if (phases && typeof phases === 'object') {
       h.push('<h3>Mission phases</h3>' + table(Object.keys(phases).map(function (k) { return [k, value(phases[k])]; })));
     }
@@ -723,6 +811,9 @@
     var st = {ready: !!ready, ready_ms: readyMs, renderer: mode, samples: V ? N : 0, index: cur, t: V ? T[cur] : null,
               phase: V ? phaseName(ser.phase[cur]) : null, phase_bands: phaseBands.length,
               plots: plots.length, plots_drawn: plotsDrawn, view_colours: colours, view_rect: rect,
+              failure_markers: failureMarkers, limit_lines: limitLines, headline: $('headline').textContent,
+              failure_banner: $('failure') ? $('failure').textContent : null,
+              log_series: X ? X.series.map(function (c) { return c.path; }) : [],
               resources: resources, errors: issues.errors.slice(0, 20), blocked: issues.blocked.slice(0, 20)};
     var good = ready && issues.errors.length === 0 && issues.blocked.length === 0;
     $('status').textContent = 'LOCOMAN_STATUS ' + JSON.stringify(st);
@@ -757,6 +848,8 @@
     defs.forEach(function (d, k) { plots.push(new Plot(d, $('plots'), k === 0)); });
     plots.forEach(function (p) { p.layout(); });
     plotsDrawn = plots.filter(function (p) { return p.drawn; }).length;
+    failureMarkers = plots.filter(function (p) { return p.failureMarked; }).length;
+    limitLines = plots.reduce(function (a, p) { return a + (p.limitLines || 0); }, 0);
     $('slider').max = N - 1;
     $('slider').addEventListener('input', function () { pause(); setIndex(Number($('slider').value)); });
     $('btn-play').addEventListener('click', function () { if (playing) pause(); else play(); });
