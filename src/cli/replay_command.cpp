@@ -241,8 +241,10 @@ int replayCommand(int argc, char** argv) {
             "header, feeds it the logged inputs and compares every output (exit 0: every cycle of a whole log\n"
             "identical; 1: different, or the log is damaged: cut, a bad block, appended bytes, no cycle).\n"
             "Without --verify: the replay debugger; commands from the terminal (line editing, history) or from\n"
-            "stdin when it is not one (step [N], continue, break cycle|phase|when, goto N, print PATH,\n"
-            "watch PATH, info, help, quit). A script (--exec, or stdin that is not a terminal) exits 1 at its\n"
+            "stdin when it is not one (step [N], continue, reverse-step [N], reverse-continue, reverse-finish,\n"
+            "break cycle|phase|when EXPR|while EXPR, ignore, delete, goto N|Ts|phase NAME, print [-full] PATH,\n"
+            "fields, watch PATH, trace, where, info, help, quit; tab completes commands and paths).\n"
+            "A script (--exec, or stdin that is not a terminal) exits 1 at its\n"
             "first failing command (the rest is not run) or when the replay differs from the log.\n"
             "`locoman replay --fields` prints every field of the input and output records (docs/replay.md).",
             {{"verify", "", "replay every cycle and compare the outputs", ""},
@@ -265,7 +267,7 @@ int replayCommand(int argc, char** argv) {
       return 0;
     }
     throw Error(
-        "usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS], or locoman replay --fields (see --help)");
+        "usage: locoman replay LOG [--verify] [--break SPECS] [--exec CMDS] [--set PATH=VALUE [--from CYCLE]], or locoman replay --fields (see --help)");
   }
   const std::string path = argv[0];
   if (!args.parse(argc - 1, argv + 1)) return 0;

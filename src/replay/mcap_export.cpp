@@ -5,6 +5,7 @@
 #include <ostream>
 
 #include "locoman/core/json_writer.hpp"
+#include "locoman/core/rotation.hpp"
 #include "locoman/core/tick.hpp"
 #include "locoman/replay/mcap_writer.hpp"
 #include "locoman/replay/run_log_writer.hpp"
@@ -107,6 +108,19 @@ const char* const kLogSchema =
     R"({"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"level":{"type":"integer"},)"
     R"("message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer"}}})";
 
+const char* const kTimeSchema =
+    R"({"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}})";
+std::string vectorSchema(const char* names) {
+  std::string s = R"({"type":"object","properties":{)";
+  for (const char* c = names; *c; ++c) s += std::string(c == names ? "" : ",") + "\"" + *c + R"(":{"type":"number"})";
+  return s + "}}";
+}
+const std::string kFrameTransformsSchema =
+    std::string(R"({"title":"foxglove.FrameTransforms","type":"object","properties":{"transforms":{"type":"array",)") +
+    R"("items":{"title":"foxglove.FrameTransform","type":"object","properties":{"timestamp":)" + kTimeSchema +
+    R"(,"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":)" + vectorSchema("xyz") +
+    R"(,"rotation":)" + vectorSchema("xyzw") + "}}}}}";
+
 std::uint64_t timeNs(std::uint64_t tick) { return tick * static_cast<std::uint64_t>(kTickNs); }
 
 std::string logMessage(std::uint64_t tick, int level, const std::string& text) {
@@ -114,6 +128,26 @@ std::string logMessage(std::uint64_t tick, int level, const std::string& text) {
   return R"({"timestamp":{"sec":)" + std::to_string(ns / 1000000000u) + R"(,"nsec":)" +
          std::to_string(ns % 1000000000u) + R"(},"level":)" + std::to_string(level) + R"(,"message":)" +
          jsonString(text) + R"(,"name":"locoman","file":"","line":0})";
+}
+
+std::string stamp(std::uint64_t tick) {
+  const std::uint64_t ns = timeNs(tick);
+  return R"({"sec":)" + std::to_string(ns / 1000000000u) + R"(,"nsec":)" + std::to_string(ns % 1000000000u) + "}";
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return std::isfinite(v) ? buf : "null";
+}
+
+/// The trunk's pose as the controller saw it (in.base: the estimate), world -> base (REP-103).
+std::string baseTransform(std::uint64_t tick, const BaseStateEstimate& b) {
+  const Quat q = quaternionFromEuler(b.rpy_rad);
+  return R"({"transforms":[{"timestamp":)" + stamp(tick) + R"(,"parent_frame_id":"world","child_frame_id":"base",)" +
+         R"("translation":{"x":)" + number(b.position_m.x()) + R"(,"y":)" + number(b.position_m.y()) + R"(,"z":)" +
+         number(b.position_m.z()) + R"(},"rotation":{"x":)" + number(q.x()) + R"(,"y":)" + number(q.y()) + R"(,"z":)" +
+         number(q.z()) + R"(,"w":)" + number(q.w()) + "}}]}";
 }
 
 }  // namespace
@@ -133,6 +167,8 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
                                             "/locoman/output", "json", meta);
   const std::uint16_t ev_ch =
       w.addChannel(w.addSchema("foxglove.Log", "jsonschema", kLogSchema), "/locoman/events", "json", meta);
+  const std::uint16_t tf_ch = w.addChannel(w.addSchema("foxglove.FrameTransforms", "jsonschema", kFrameTransformsSchema),
+                                           "/tf", "json", meta);
   int phase = -1;
   std::uint64_t first = 0;
   while (s.step()) {
@@ -141,7 +177,9 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
     if ((s.cycle() - first) % every == 0) {
       w.message(in_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.input())); }));
       w.message(out_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.output())); }));
+      w.message(tf_ch, t, baseTransform(s.cycle(), s.input().base));
       st.records += 2;
+      ++st.transforms;
     }
     if (s.output().phase != phase) {
       phase = s.output().phase;

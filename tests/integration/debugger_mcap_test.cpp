@@ -219,18 +219,24 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   const CommandResult r = runLocoman("export " + (d / "out" / "run.lmlog").string() + " --mcap " + file + " --every 50");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // 600 cycles: input and output at cycles 0, 50, ..., 550; the phases crouch (0) and standing_up (500).
-  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 24 input and output messages (every 50 cycles), 2 events -> "))
+  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 24 input and output messages (every 50 cycles), 12 transforms, 2 events -> "))
       << r.output;
   const std::string b = readFile(file);
   const Parsed p = parse(b);
   std::map<std::string, std::uint16_t> by_topic;
   for (const auto& [id, topic] : p.channel_topic) by_topic[topic] = id;
-  ASSERT_EQ(by_topic.size(), 3u);
+  ASSERT_EQ(by_topic.size(), 4u);
   const std::uint16_t in = by_topic.at("/locoman/input"), out = by_topic.at("/locoman/output"),
                       ev = by_topic.at("/locoman/events");
   EXPECT_EQ(p.messages.at(in), 12u);
   EXPECT_EQ(p.messages.at(out), 12u);
   EXPECT_EQ(p.messages.at(ev), 2u);
+  const std::uint16_t tf = by_topic.at("/tf");
+  EXPECT_EQ(p.messages.at(tf), 12u);
+  EXPECT_EQ(p.schema_name.at(p.channel_schema.at(tf)), "foxglove.FrameTransforms");
+  EXPECT_TRUE(contains(p.data.at(tf)[1], R"({"transforms":[{"timestamp":{"sec":0,"nsec":50000000},"parent_frame_id":)"
+                                         R"("world","child_frame_id":"base","translation":{"x":)"))
+      << p.data.at(tf)[1];
   EXPECT_EQ(p.schema_name.at(p.channel_schema.at(in)), "locoman.CycleInput");
   EXPECT_EQ(p.schema_name.at(p.channel_schema.at(ev)), "foxglove.Log");
   for (const auto& [id, enc] : p.channel_encoding) EXPECT_EQ(enc, "json");

@@ -6,8 +6,10 @@
 /// added to a record appears in the file with no change here):
 ///  - /locoman/input   every input field (CycleInput), nested as in the record
 ///  - /locoman/output  every output field, diagnostics included (CycleOutput)
-///  - /locoman/events  foxglove.Log: each phase change, each replayed output
-///    that differs from the log
+///  - /locoman/events  foxglove.Log: each phase change, the first replayed
+///    output that differs from the log
+///  - /tf              foxglove.FrameTransforms: world -> base, the trunk's
+///    pose as the controller saw it (in.base), for the 3D panel
 /// Times are the cycle's tick x 1 ms (log_time = publish_time, in ns).
 /// Input and output are written every `every` cycles (1: all); events always.
 
@@ -23,6 +25,7 @@ namespace locoman::replay {
 struct McapStats {
   std::uint64_t cycles = 0;    ///< cycles replayed
   std::uint64_t records = 0;   ///< input and output messages
+  std::uint64_t transforms = 0;  ///< /tf messages
   std::uint64_t events = 0;    ///< /locoman/events messages
   std::uint64_t divergent_cycles = 0;
 };
