@@ -245,7 +245,15 @@ int viewCommand(int argc, char** argv) {
       cur.clear();
     }
   }
-  const std::string log_series = logSeriesJson(run_dir, chosen);
+  // The default series are a bonus: a log that cannot be read (damaged, another format) leaves them
+  // out with a warning; series the user asked for are required.
+  std::string log_series = "null";
+  try {
+    log_series = logSeriesJson(run_dir, chosen);
+  } catch (const Error& e) {
+    if (!chosen.empty()) throw;
+    std::cerr << "locoman view: warning: the run log's series are left out: " << e.what() << "\n";
+  }
 
   std::string page = joined(viewer::k_html);
   std::size_t at = 0;
