@@ -159,13 +159,7 @@ const SchemaField* Debugger::schemaField(const std::string& full) const {
 }
 
 const std::vector<SchemaField>& Debugger::schema() const {
-  if (schema_.empty()) {
-    schema_ = inputSchema();
-    const std::vector<SchemaField> o = outputSchema();
-    schema_.insert(schema_.end(), o.begin(), o.end());
-    const std::vector<SchemaField> st = s_.stateSchemaOverSnapshots();
-    schema_.insert(schema_.end(), st.begin(), st.end());
-  }
+  if (schema_.empty()) schema_ = s_.schema();
   return schema_;
 }
 

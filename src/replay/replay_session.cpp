@@ -158,6 +158,15 @@ std::vector<SchemaField> ReplaySession::stateSchemaOverSnapshots() const {
   return schema;
 }
 
+std::vector<SchemaField> ReplaySession::schema() const {
+  std::vector<SchemaField> all = inputSchema();
+  const std::vector<SchemaField> o = outputSchema();
+  all.insert(all.end(), o.begin(), o.end());
+  const std::vector<SchemaField> st = stateSchemaOverSnapshots();
+  all.insert(all.end(), st.begin(), st.end());
+  return all;
+}
+
 // --- what-if
 
 LogHeader headerWithOverrides(const LogHeader& header, const std::vector<ConfigOverride>& overrides) {

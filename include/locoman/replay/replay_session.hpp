@@ -82,6 +82,11 @@ class ReplaySession {
   /// up to its count (a plan's knots) has the elements it had at its longest. Empty when the
   /// controller exposes no state. Builds a second controller (the live one is not touched).
   std::vector<SchemaField> stateSchemaOverSnapshots() const;
+  /// Every path the session's records can have: the input's, the output's, the state's over the
+  /// snapshots (what flatten() and lookup() can return, lists' elements as "[*]"). A record added
+  /// to the session (flatten, lookup) belongs here too; the debugger's `fields`, completion and
+  /// its check of paths read only this.
+  std::vector<SchemaField> schema() const;
 
  private:
   void rebuild(std::uint64_t first_cycle);
