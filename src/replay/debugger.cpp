@@ -877,6 +877,8 @@ std::vector<std::string> Debugger::complete(const std::string& text, bool first_
     if (p.rfind(text, 0) != 0) continue;
     const std::size_t next = p.find_first_of(".[", text.size() + (text.size() < p.size() && p[text.size()] == '.' ? 1 : 0));
     add(next == std::string::npos ? p : p.substr(0, next + 1));
+    // An array's name alone too (print shows it whole): "rpy_rad" beside "rpy_rad[".
+    if (next != std::string::npos && p[next] == '[') add(p.substr(0, next));
   }
   for (const char* prefix : {"in.", "out.", "state."}) add(prefix);
   std::sort(out.begin(), out.end());

@@ -131,6 +131,7 @@ TEST(DebuggerDiscover, CompletionOfCommandsPathsAndNames) {
   const std::vector<std::string> base = dbg.complete("in.base.", false);
   EXPECT_NE(std::find(base.begin(), base.end(), "in.base.rpy_rad["), base.end());
   EXPECT_NE(std::find(base.begin(), base.end(), "in.base.valid"), base.end());
+  EXPECT_EQ(dbg.complete("in.base.rpy", false), (std::vector<std::string>{"in.base.rpy_rad", "in.base.rpy_rad["}));
   EXPECT_EQ(dbg.complete("in.base.rpy_rad[", false), (std::vector<std::string>{"in.base.rpy_rad[0]", "in.base.rpy_rad[1]",
                                                                                "in.base.rpy_rad[2]"}));
   // Aliases, phase names and the words after break.
