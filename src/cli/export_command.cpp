@@ -65,7 +65,8 @@ int exportMcapFile(replay::ReplaySession& session, const std::string& file, cons
   }
   out.commit();
   std::cout << "export: " << st.cycles << " cycles, " << st.records << " input and output messages (every " << every
-            << " cycles), " << st.transforms << " transforms, " << st.events << " events -> " << file << "\n";
+            << " cycles), " << st.transforms << " transforms, " << st.frames << " CAN frames, " << st.events
+            << " events -> " << file << "\n";
   if (st.divergent_cycles) {
     std::cerr << "locoman export: warning: " << st.divergent_cycles
               << " replayed outputs differ from the log (run replay --verify)\n";

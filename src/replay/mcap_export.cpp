@@ -169,6 +169,12 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
       w.addChannel(w.addSchema("foxglove.Log", "jsonschema", kLogSchema), "/locoman/events", "json", meta);
   const std::uint16_t tf_ch = w.addChannel(w.addSchema("foxglove.FrameTransforms", "jsonschema", kFrameTransformsSchema),
                                            "/tf", "json", meta);
+  const std::string frame_schema = recordJson(true, [](FieldVisitor& v) { CanFrame f{}; visit(v, f); });
+  const std::uint16_t can_ch = w.addChannel(
+      w.addSchema("locoman.CanFrame", "jsonschema",
+                  R"({"type":"object","properties":{"direction":{"type":"string","enum":["rx","tx"]},"frame":)" +
+                      frame_schema + "}}"),
+      "/locoman/can", "json", meta);
   int phase = -1;
   std::uint64_t first = 0;
   while (s.step()) {
@@ -181,6 +187,13 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
       st.records += 2;
       ++st.transforms;
     }
+    // Every CAN frame, received then sent (as `export --candump` orders them).
+    for (const auto& [dir, list] : {std::make_pair("rx", &s.input().can_rx), std::make_pair("tx", &s.output().can_tx)})
+      for (const CanFrame& f : *list) {
+        w.message(can_ch, t, std::string(R"({"direction":")") + dir + R"(","frame":)" +
+                                 recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(f)); }) + "}");
+        ++st.frames;
+      }
     if (s.output().phase != phase) {
       phase = s.output().phase;
       w.message(ev_ch, t, logMessage(s.cycle(), 2, "phase " + s.kind().phaseName(phase) + " (index " +

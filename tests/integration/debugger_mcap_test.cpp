@@ -219,18 +219,58 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   const CommandResult r = runLocoman("export " + (d / "out" / "run.lmlog").string() + " --mcap " + file + " --every 50");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // 600 cycles: input and output at cycles 0, 50, ..., 550; the phases crouch (0) and standing_up (500).
-  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 24 input and output messages (every 50 cycles), 12 transforms, 2 events -> "))
+  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 24 input and output messages (every 50 cycles), 12 transforms, "))
       << r.output;
+  EXPECT_TRUE(contains(r.output, " CAN frames, 2 events -> ")) << r.output;
+  // The CAN frames of every cycle, counted from the CSV export's list sizes (in.can_rx.size, out.can_tx.size).
+  const std::string csv = (d / "run.csv").string();
+  ASSERT_EQ(runLocoman("export " + (d / "out" / "run.lmlog").string() + " --csv " + csv).exit_code, 0);
+  std::uint64_t frames = 0;
+  {
+    const std::string t = readFile(csv);
+    std::vector<std::string> header;
+    std::size_t line_end = t.find('\n'), rx = 0, tx = 0;
+    std::string cell;
+    for (std::size_t i = 0; i <= line_end; ++i) {
+      if (i == line_end || t[i] == ',') {
+        if (cell == "in.can_rx.size") rx = header.size();
+        if (cell == "out.can_tx.size") tx = header.size();
+        header.push_back(cell);
+        cell.clear();
+      } else {
+        cell += t[i];
+      }
+    }
+    ASSERT_GT(rx + tx, 0u);
+    for (std::size_t at = line_end + 1; at < t.size();) {
+      const std::size_t e = t.find('\n', at);
+      std::vector<std::string> cells(1);
+      for (std::size_t i = at; i < e; ++i) {
+        if (t[i] == ',') cells.emplace_back();
+        else cells.back() += t[i];
+      }
+      frames += std::stoul(cells.at(rx)) + std::stoul(cells.at(tx));
+      at = e + 1;
+    }
+  }
+  EXPECT_GT(frames, 600u);
+  EXPECT_TRUE(contains(r.output, ", " + std::to_string(frames) + " CAN frames, ")) << r.output;
   const std::string b = readFile(file);
   const Parsed p = parse(b);
   std::map<std::string, std::uint16_t> by_topic;
   for (const auto& [id, topic] : p.channel_topic) by_topic[topic] = id;
-  ASSERT_EQ(by_topic.size(), 4u);
+  ASSERT_EQ(by_topic.size(), 5u);
   const std::uint16_t in = by_topic.at("/locoman/input"), out = by_topic.at("/locoman/output"),
                       ev = by_topic.at("/locoman/events");
   EXPECT_EQ(p.messages.at(in), 12u);
   EXPECT_EQ(p.messages.at(out), 12u);
   EXPECT_EQ(p.messages.at(ev), 2u);
+  const std::uint16_t can = by_topic.at("/locoman/can");
+  EXPECT_EQ(p.messages.at(can), frames);
+  EXPECT_EQ(p.schema_name.at(p.channel_schema.at(can)), "locoman.CanFrame");
+  EXPECT_TRUE(contains(p.data.at(can)[0], R"({"direction":")")) << p.data.at(can)[0];
+  EXPECT_TRUE(contains(p.data.at(can)[0], R"(","frame":{"id":)")) << p.data.at(can)[0];
+  for (std::size_t i = 1; i < p.times.at(can).size(); ++i) EXPECT_LE(p.times.at(can)[i - 1], p.times.at(can)[i]);
   const std::uint16_t tf = by_topic.at("/tf");
   EXPECT_EQ(p.messages.at(tf), 12u);
   EXPECT_EQ(p.schema_name.at(p.channel_schema.at(tf)), "foxglove.FrameTransforms");

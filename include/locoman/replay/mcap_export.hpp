@@ -8,6 +8,8 @@
 ///  - /locoman/output  every output field, diagnostics included (CycleOutput)
 ///  - /locoman/events  foxglove.Log: each phase change, the first replayed
 ///    output that differs from the log
+///  - /locoman/can     every CAN frame received (in.can_rx) and sent (out.can_tx), each
+///    cycle whatever `every` is: {"direction": "rx"|"tx", "frame": {...}}
 ///  - /tf              foxglove.FrameTransforms: world -> base, the trunk's
 ///    pose as the controller saw it (in.base), for the 3D panel
 /// Times are the cycle's tick x 1 ms (log_time = publish_time, in ns).
@@ -26,6 +28,7 @@ struct McapStats {
   std::uint64_t cycles = 0;    ///< cycles replayed
   std::uint64_t records = 0;   ///< input and output messages
   std::uint64_t transforms = 0;  ///< /tf messages
+  std::uint64_t frames = 0;      ///< /locoman/can messages
   std::uint64_t events = 0;    ///< /locoman/events messages
   std::uint64_t divergent_cycles = 0;
 };
