@@ -1,10 +1,12 @@
 #include "locoman/replay/replay_session.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <optional>
+#include <unordered_set>
 
 #include "locoman/config/config_node.hpp"
 #include "locoman/core/error.hpp"
@@ -18,14 +20,17 @@ bool LogBackend::read(std::uint64_t tick, CycleInput& in) {
 }
 
 ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& registry)
-    : log_(log), kind_(registry.get(log.header().controller)), backend_(log) {
+    : ReplaySession(log, registry, log.header()) {}
+
+ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& header)
+    : log_(log), header_(header), kind_(registry.get(header.controller)), backend_(log) {
   scratch_.assign(maxEncodedOutputBytes(), 0);
   rebuild(log_.firstCycle());
 }
 
 void ReplaySession::rebuild(std::uint64_t first_cycle) {
   loop_.reset();
-  built_ = kind_.build(log_.header());
+  built_ = kind_.build(header_);
   if (!built_.phase_names.empty()) kind_.phase_names = built_.phase_names;
   LoopOptions o;
   o.first_tick = first_cycle;
@@ -38,12 +43,20 @@ bool ReplaySession::step() {
   if (!loop_->stepOnce()) return false;
   cycle_ = loop_->lastInput().tick;
   started_ = true;
+  ++cycles_executed_;
   const std::size_t n = encodeOutput(loop_->lastOutput(), scratch_.data(), scratch_.size());
   matches_ = hashBytes(scratch_.data(), n) == log_.outputHash(cycle_);
   return true;
 }
 
 std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
+  const std::string how = rewindTo(cycle);
+  while (nextCycle() <= cycle)
+    if (!step()) break;
+  return how;
+}
+
+std::string ReplaySession::rewindTo(std::uint64_t cycle) {
   if (!log_.hasCycle(cycle))
     throw Error("cycle " + std::to_string(cycle) + " is not in the log (" +
                 (log_.empty()
@@ -71,8 +84,6 @@ std::string ReplaySession::gotoCycle(std::uint64_t cycle) {
   }
   if (!loaded) rebuild(log_.firstCycle());
   if (!passed_over.empty()) how += " (passed over: " + passed_over + ")";
-  while (nextCycle() <= cycle)
-    if (!step()) break;
   return how;
 }
 
@@ -107,6 +118,109 @@ bool ReplaySession::lookup(const std::string& path, FieldValue& value) const {
     return f.found();
   }
   return false;
+}
+
+namespace {
+
+/// Adds the paths of `more` that `into` lacks, each after the path it follows in `more`.
+void mergeSchema(std::vector<SchemaField>& into, const std::vector<SchemaField>& more) {
+  std::unordered_set<std::string> have;
+  for (const SchemaField& f : into) have.insert(f.path);
+  std::size_t pos = 0;
+  for (const SchemaField& f : more) {
+    if (have.count(f.path)) {
+      while (pos < into.size() && into[pos].path != f.path) ++pos;
+      if (pos < into.size()) ++pos;
+      else pos = into.size();
+      continue;
+    }
+    into.insert(into.begin() + static_cast<std::ptrdiff_t>(std::min(pos, into.size())), f);
+    have.insert(f.path);
+    ++pos;
+  }
+}
+
+}  // namespace
+
+std::vector<SchemaField> ReplaySession::stateSchemaOverSnapshots() const {
+  if (!state()) return {};
+  std::vector<SchemaField> schema = stateSchema(*state());
+  BuiltController other = kind_.build(header_);
+  if (!other.snapshotable) return schema;
+  for (const std::uint64_t snap : log_.snapshotCycles()) {
+    try {
+      log_.loadSnapshot(snap, *other.snapshotable);
+    } catch (const Error&) {
+      continue;  // a damaged snapshot: the others still say what the state can hold
+    }
+    mergeSchema(schema, stateSchema(*other.snapshotable));
+  }
+  return schema;
+}
+
+std::vector<SchemaField> ReplaySession::schema() const {
+  std::vector<SchemaField> all = inputSchema();
+  const std::vector<SchemaField> o = outputSchema();
+  all.insert(all.end(), o.begin(), o.end());
+  const std::vector<SchemaField> st = stateSchemaOverSnapshots();
+  all.insert(all.end(), st.begin(), st.end());
+  return all;
+}
+
+// --- what-if
+
+LogHeader headerWithOverrides(const LogHeader& header, const std::vector<ConfigOverride>& overrides) {
+  LogHeader h = header;
+  std::vector<std::string> roles;
+  for (const LogConfigFile& f : h.files) roles.push_back(f.role);
+  std::vector<std::string> params;
+  for (const auto& p : h.params) params.push_back(p.first);
+  for (const ConfigOverride& o : overrides)
+    if (std::find(params.begin(), params.end(), o.path) != params.end()) h.setParam(o.path, o.value);
+  std::vector<std::string> taken = roles;
+  taken.insert(taken.end(), params.begin(), params.end());
+  const std::vector<ConfigOverride> rest = overridesNotUnder(overrides, taken);
+  std::vector<ConfigOverride> to_mission;
+  for (const ConfigOverride& o : rest)
+    if (std::find(params.begin(), params.end(), o.path) == params.end()) to_mission.push_back(o);
+  for (LogConfigFile& f : h.files) {
+    std::vector<ConfigOverride> mine = overridesUnder(overrides, f.role);
+    if (f.role == "mission") mine.insert(mine.end(), to_mission.begin(), to_mission.end());
+    if (mine.empty()) continue;
+    f.text = ConfigNode::textWithOverrides(f.text, f.name(), mine);
+  }
+  if (!to_mission.empty() && !h.hasFile("mission")) {
+    std::string known;
+    for (const std::string& r : taken) known += (known.empty() ? "" : ", ") + r;
+    throw Error(to_mission.front().text() + ": no config of this log is named '" +
+                to_mission.front().path.substr(0, to_mission.front().path.find('.')) + "' (it has: " + known + ")");
+  }
+  return h;
+}
+
+WhatIfReport whatIf(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& changed,
+                    std::uint64_t from) {
+  WhatIfReport r;
+  if (log.empty()) return r;
+  ReplaySession s(log, registry, changed);
+  if (from > log.firstCycle()) s.rewindTo(from);
+  while (s.step()) {
+    ++r.cycles;
+    if (s.outputMatches()) continue;
+    r.identical = false;
+    r.divergent_cycle = s.cycle();
+    // The recorded output in full: logged, else the unchanged controller's replay of that cycle.
+    CycleOutput recorded;
+    if (!log.fullOutput(s.cycle(), recorded)) {
+      ReplaySession original(log, registry);
+      original.gotoCycle(s.cycle());
+      recorded = original.output();
+    }
+    r.phase = recorded.phase;
+    r.fields = differences(flattenOutput(recorded), flattenOutput(s.output()));
+    return r;
+  }
+  return r;
 }
 
 // --- verify

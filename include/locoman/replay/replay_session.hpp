@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "locoman/config/config_node.hpp"
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/controller_registry.hpp"
 #include "locoman/replay/run_log_reader.hpp"
@@ -37,6 +38,11 @@ class ReplaySession {
  public:
   /// Throws Error if the log's controller kind is unknown or its configs do not load.
   ReplaySession(const RunLogReader& log, const ControllerRegistry& registry);
+  /// A what-if replay: the controller built from `header` (the log's with changed configs,
+  /// headerWithOverrides) and fed the log's inputs; outputs compared with the log's.
+  ReplaySession(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& header);
+  /// The header the controller is built from (the log's, or a what-if's).
+  const LogHeader& header() const { return header_; }
 
   const RunLogReader& log() const { return log_; }
   const ControllerKind& kind() const { return kind_; }
@@ -56,6 +62,11 @@ class ReplaySession {
   /// one before it. Returns how ("from the snapshot after cycle 3000" / "from
   /// the first cycle", with the snapshots passed over and why).
   std::string gotoCycle(std::uint64_t cycle);
+  /// gotoCycle's first half: the controller rebuilt after the nearest loadable snapshot before
+  /// `cycle` (or at the first cycle), nothing run yet: nextCycle() <= cycle. Returns how.
+  std::string rewindTo(std::uint64_t cycle);
+  /// Cycles run by step() since the session began (what going back cost: reverse execution).
+  std::uint64_t cyclesExecuted() const { return cycles_executed_; }
 
   const CycleInput& input() const { return loop_->lastInput(); }
   const CycleOutput& output() const { return loop_->lastOutput(); }
@@ -67,11 +78,21 @@ class ReplaySession {
   std::vector<FlatField> flatten() const;
   /// The value at a full path; false if no such field.
   bool lookup(const std::string& path, FieldValue& value) const;
+  /// The state's schema as the log's snapshots and the live state have it: an array visited
+  /// up to its count (a plan's knots) has the elements it had at its longest. Empty when the
+  /// controller exposes no state. Builds a second controller (the live one is not touched).
+  std::vector<SchemaField> stateSchemaOverSnapshots() const;
+  /// Every path the session's records can have: the input's, the output's, the state's over the
+  /// snapshots (what flatten() and lookup() can return, lists' elements as "[*]"). A record added
+  /// to the session (flatten, lookup) belongs here too; the debugger's `fields`, completion and
+  /// its check of paths read only this.
+  std::vector<SchemaField> schema() const;
 
  private:
   void rebuild(std::uint64_t first_cycle);
 
   const RunLogReader& log_;
+  LogHeader header_;
   ControllerKind kind_;  // a copy (the registry may be a temporary), with the built controller's phase names
   LogBackend backend_;
   BuiltController built_;
@@ -80,7 +101,30 @@ class ReplaySession {
   bool started_ = false;
   std::uint64_t cycle_ = 0;
   bool matches_ = true;
+  std::uint64_t cycles_executed_ = 0;
 };
+
+/// The log's header with `--set` overrides applied to its texts, as `run` applies them: a path
+/// whose first component is a config role of the header (mpc.*, pose.*, planner.*, robot.*,
+/// locomotion.*, mission_controller.*, ...) changes that text, a header parameter's name
+/// (controller) the parameter, any other path the mission's text (phases.2.lift_time_s).
+/// Throws Error naming the override when its file has no such key or no file takes it.
+LogHeader headerWithOverrides(const LogHeader& header, const std::vector<ConfigOverride>& overrides);
+
+/// A what-if replay's finding: where the outputs first differ from the recording.
+struct WhatIfReport {
+  std::uint64_t cycles = 0;  ///< cycles replayed (up to and including the first difference)
+  bool identical = true;
+  std::uint64_t divergent_cycle = 0;
+  int phase = 0;  ///< the recorded run's phase there
+  /// Fields that differ there (a = recorded, b = what-if), from a replay of the unchanged
+  /// controller beside the changed one.
+  std::vector<FieldDifference> fields;
+};
+/// Replays the log's inputs (open loop: the recorded world) through the controller of
+/// `changed`, from the snapshot before `from` (or the first cycle).
+WhatIfReport whatIf(const RunLogReader& log, const ControllerRegistry& registry, const LogHeader& changed,
+                    std::uint64_t from);
 
 /// What verifyLog compared. Whether the log itself is whole is the reader's
 /// (RunLogReader::completeness()); a command needs both to say "verified".
