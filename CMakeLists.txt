@@ -112,6 +112,7 @@ locoman_module(locomotion DEPS locoman_mpc locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
 locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion)
 locoman_module(replay     DEPS locoman_runtime)
+locoman_module(campaign   DEPS locoman_config)
 # The run log's build id: the commit at configure time (no clock, so two builds of one commit agree).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
   OUTPUT_VARIABLE LOCOMAN_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -123,7 +124,7 @@ target_compile_definitions(locoman_replay PRIVATE LOCOMAN_GIT_COMMIT="${LOCOMAN_
 add_library(locoman_all INTERFACE)
 target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locoman_mission
   locoman_locomotion locoman_pose locoman_planner locoman_mpc locoman_qp locoman_arm
-  locoman_can locoman_model locoman_config locoman_core)
+  locoman_can locoman_model locoman_config locoman_core locoman_campaign)
 
 # --- Simulator (ODE plant, simulated motor, sim IO backend): beside the core.
 file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/sim/*.cpp)
@@ -167,6 +168,14 @@ add_custom_command(OUTPUT ${viewer_header}
   DEPENDS ${viewer_dir}/viewer.html ${viewer_dir}/viewer.css ${viewer_dir}/viewer.js ${viewer_dir}/embed.cmake
   COMMENT "Embedding the viewer page")
 target_sources(locoman PRIVATE ${viewer_header})
+# The campaign report's plot script (matplotlib) is embedded the same way.
+set(campaign_plots_header ${CMAKE_BINARY_DIR}/generated/campaign_plots_script.hpp)
+add_custom_command(OUTPUT ${campaign_plots_header}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/src/cli/campaign_plots.py -DOUT=${campaign_plots_header}
+          -DNAME=k_campaign_plots -P ${CMAKE_SOURCE_DIR}/src/cli/embed_text.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/campaign_plots.py ${CMAKE_SOURCE_DIR}/src/cli/embed_text.cmake
+  COMMENT "Embedding the campaign plot script")
+target_sources(locoman PRIVATE ${campaign_plots_header})
 target_include_directories(locoman PRIVATE ${CMAKE_BINARY_DIR}/generated)
 # Line editing and history for `locoman replay` on a terminal (libedit, BSD licence; optional).
 find_path(LIBEDIT_INCLUDE_DIR editline/readline.h)

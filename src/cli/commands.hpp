@@ -6,6 +6,7 @@ namespace locoman::cli {
 int standCommand(int argc, char** argv);
 int walkCommand(int argc, char** argv);
 int runCommand(int argc, char** argv);
+int campaignCommand(int argc, char** argv);
 
 int simMotorCommand(int argc, char** argv);
 int armCommand(int argc, char** argv);

@@ -22,6 +22,7 @@ struct Command {
 
 const Command kCommands[] = {
     {"run", "run a mission file (stand, approach, grasp, lift, carry, place, open a door ...) in simulation", locoman::cli::runCommand},
+    {"campaign", "a robustness campaign: many runs of a mission over axes of --set values, on local, GNU parallel or Slurm", locoman::cli::campaignCommand},
     {"stand", "stand the simulated robot up from a crouch and hold it", locoman::cli::standCommand},
     {"walk", "walk in simulation with the convex-MPC walking controller", locoman::cli::walkCommand},
     {"sim-motor", "serve the simulated MIT arm motor (ODE arm rig, real time) on a CAN interface", locoman::cli::simMotorCommand},

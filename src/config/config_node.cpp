@@ -551,6 +551,11 @@ double ConfigNode::asDouble(double min, double max) const {
   return v;
 }
 
+std::string ConfigNode::asString() const {
+  if (node_->kind != Kind::kScalar) fail("", "expected a scalar, got " + scalarText(*node_));
+  return node_->text;
+}
+
 void ConfigNode::collectUnread(const Value& node, const std::string& path,
                                std::vector<std::pair<std::string, std::string>>& out) const {
   if (node.kind == Kind::kMap) {

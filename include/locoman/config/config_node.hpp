@@ -118,6 +118,8 @@ class ConfigNode {
 
   /// This node as a number (for sequences of scalars).
   double asDouble(double min, double max) const;
+  /// This node as a scalar's text (for sequences of scalars).
+  std::string asString() const;
 
   /// Throws if any key below this node was never read.
   void finish() const;
