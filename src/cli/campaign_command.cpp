@@ -143,6 +143,7 @@ struct EngineOutcome {
   bool stopped = false;
   std::string bad_input;  ///< a run that exited 2: its id and message
   std::string failure;    ///< the engine itself failed (parallel / sbatch exit status)
+  int exit_code = 0;      ///< the engine program's exit status
 };
 
 /// local: the runs as child processes of this one, `jobs` at a time.
@@ -214,6 +215,7 @@ EngineOutcome runEngineProcess(const std::vector<std::string>& argv, const std::
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.exit_code = code;
   if (code != 0 && !o.stopped)
     o.failure = argv[0] + " exited with status " + std::to_string(code) + " (its output: " + log_path + ")";
   return o;
@@ -453,6 +455,8 @@ int campaignCommand(int argc, char** argv) {
         cmd.insert(cmd.end(), {"--sshloginfile", args.get("sshloginfile"), "--workdir", workdir});
       cmd.insert(cmd.end(), {"::::", (out_dir + "/jobs.txt")});
       eo = runEngineProcess(cmd, (out_dir + "/engine.log"), pending, progress, SIGINT);
+      // GNU parallel's exit status counts the jobs that failed (1-101): those are runs' outcomes.
+      if (eo.exit_code >= 1 && eo.exit_code <= 101) eo.failure.clear();
     } else {
       // sbatch --wait: submits the array and returns when every task has ended.
       std::string job_id;

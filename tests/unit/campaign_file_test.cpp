@@ -111,7 +111,9 @@ TEST(CampaignFile, RandomDrawsAreSeededAndInRange) {
     hi = std::max(hi, u);
     sum += n;
     choices.insert(a[i].axis_values[2]);
-    if (i % 2 == 1) EXPECT_EQ(a[i].axis_values, a[i - 1].axis_values);  // paired
+    if (i % 2 == 1) {
+      EXPECT_EQ(a[i].axis_values, a[i - 1].axis_values);  // paired
+    }
   }
   EXPECT_LT(lo, -0.25);
   EXPECT_GT(hi, 0.25);
