@@ -7,10 +7,13 @@ RUN_PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libo
                 libyaml-cpp-dev libalglib-dev libedit-dev libjs-three
 # What testing adds (`make test`, `make bench`, `make experiments`, `make fuzz`):
 # GoogleTest and Benchmark, can-utils and user-mode Linux for the vcan tests,
-# Python for the experiment claims, Chromium for the viewer test, clang for the
-# fuzz targets, ccache for rebuilds (the build does not need it).
+# Python for the experiment claims and the campaign plots, Chromium for the
+# viewer test, clang for the fuzz targets, GNU parallel and a single-node Slurm
+# (slurm-wlm, munge) for the campaign engines' tests, ccache for rebuilds (the
+# build does not need it).
 TEST_PACKAGES := libgtest-dev libgmock-dev libbenchmark-dev can-utils user-mode-linux kmod iproute2 \
-                 python3 python3-matplotlib python3-yaml chromium clang libclang-rt-14-dev ccache
+                 python3 python3-matplotlib python3-yaml chromium clang libclang-rt-14-dev ccache \
+                 parallel slurm-wlm munge
 
 JOBS  ?= 2
 SAN   ?= 0
@@ -50,7 +53,7 @@ endif
 # ccache caches files built with a precompiled header only with this sloppiness.
 export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
 
-.PHONY: all deps deps-run configure configure-tests build build-tests run test test-unit test-vcan bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
+.PHONY: all deps deps-run configure configure-tests build build-tests run test test-unit test-vcan test-slurm bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
 
 all: build
 
@@ -61,6 +64,7 @@ help:
 	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/, prints the viewer page)"
 	@echo "make test       build and run the test suite, then the vcan tests (SAN=1: ASan+UBSan)"
 	@echo "make test-vcan  run the SocketCAN tests on a real kernel vcan (UML fallback)"
+	@echo "make test-slurm start a single-node Slurm, run a campaign on it as a job array, stop it (SKIPPED where it cannot)"
 	@echo "make bench      build and run build/locoman-bench"
 	@echo "make experiments  run the paper's experiments E1-E6, write docs/results.md"
 	@echo "make fuzz       build the libFuzzer targets, run each to FUZZ_RUNS ($(FUZZ_RUNS)) executions (UBSan build),"
@@ -119,11 +123,17 @@ test: test-unit
 else
 test: test-unit
 	$(MAKE) --no-print-directory test-vcan
+	$(MAKE) --no-print-directory test-slurm
 	$(MAKE) --no-print-directory fuzz-smoke
 endif
 
 test-vcan: build-tests
 	bash hil/run-vcan-tests.sh $(BUILD)
+
+# The campaign's slurm engine on a real single-node cluster (tests/campaigns/run-slurm-test.sh:
+# munged, slurmctld, slurmd started and stopped by it; SKIPPED where Slurm cannot start).
+test-slurm: build
+	bash tests/campaigns/run-slurm-test.sh $(BUILD)
 
 fuzz-build: deps
 	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLOCOMAN_FUZZ=ON \
