@@ -193,10 +193,9 @@ EngineOutcome runEngineProcess(const std::vector<std::string>& argv, const std::
   std::vector<bool> seen(pending.size(), false);
   std::size_t done = 0, failures = 0;
   int status = 0;
-  while (true) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (*stopFlag() && !o.stopped) {
+  for (bool exited = false; !exited;) {
+    exited = ::waitpid(pid, &status, WNOHANG) == pid;  // then one last look at the summaries
+    if (!exited && *stopFlag() && !o.stopped) {
       o.stopped = true;
       ::kill(pid, stop_signal);
       if (on_stop) on_stop();
@@ -212,7 +211,7 @@ EngineOutcome runEngineProcess(const std::vector<std::string>& argv, const std::
       if (!r.success) ++failures;
     }
     progress.update(done, failures, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   o.exit_code = code;
