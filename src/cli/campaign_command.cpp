@@ -128,6 +128,9 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log_path) {
       ::dup2(out, 1);
       ::dup2(out, 2);
     }
+    // A process group of its own: a terminal's Ctrl-C reaches the campaign only, which
+    // passes the stop on to each engine in its way (a run: SIGINT; parallel: SIGINT; Slurm: scancel).
+    ::setpgid(0, 0);
     // The default dispositions: the child handles its own stop signals.
     ::signal(SIGINT, SIG_DFL);
     ::signal(SIGTERM, SIG_DFL);
@@ -184,7 +187,8 @@ EngineOutcome runLocal(const std::vector<const CampaignRun*>& pending, int jobs,
 
 /// Runs an engine program (parallel, sbatch) with its output to `log_path`, polling
 /// the pending runs' summaries for the progress line. A stop signal is passed on as
-/// `stop_signal`; `on_stop` runs once then (e.g. scancel).
+/// `stop_signal` (0: none); `on_stop` runs once then (e.g. scancel). Returns when the
+/// engine program has ended.
 EngineOutcome runEngineProcess(const std::vector<std::string>& argv, const std::string& log_path,
                                const std::vector<const CampaignRun*>& pending, Progress& progress, int stop_signal,
                                const std::function<void()>& on_stop = {}) {
@@ -197,7 +201,7 @@ EngineOutcome runEngineProcess(const std::vector<std::string>& argv, const std::
     exited = ::waitpid(pid, &status, WNOHANG) == pid;  // then one last look at the summaries
     if (!exited && *stopFlag() && !o.stopped) {
       o.stopped = true;
-      ::kill(pid, stop_signal);
+      if (stop_signal != 0) ::kill(pid, stop_signal);
       if (on_stop) on_stop();
     }
     for (std::size_t i = 0; i < pending.size(); ++i) {
@@ -254,12 +258,16 @@ SlurmPlan slurmScript(const std::string& name, const std::string& pending_file, 
     << "#SBATCH --chdir=" << workdir << "\n"
     << "#SBATCH --output=" << log_dir << "/task-%A_%a.out\n";
   for (const std::string& o : options) s << "#SBATCH " << o << "\n";
+  // A stop (scancel --signal=INT --full): the run ends as an operator abort, the script runs no further line.
   s << "set -u\n"
+    << "stop=\"\"\n"
+    << "trap 'stop=1' INT TERM\n"
     << "first=$(( SLURM_ARRAY_TASK_ID * " << chunk << " + 1 ))\n"
     << "last=$(( first + " << chunk << " - 1 ))\n"
-    << "sed -n \"${first},${last}p\" " << campaign::shellQuote(pending_file) << " | while IFS= read -r cmd; do\n"
+    << "while IFS= read -r cmd; do\n"
+    << "  [ -n \"$stop\" ] && break\n"
     << "  bash -c \"$cmd\" </dev/null || echo \"run exited with status $?: $cmd\"\n"
-    << "done\n";
+    << "done < <(sed -n \"${first},${last}p\" " << campaign::shellQuote(pending_file) << ")\n";
   p.script = s.str();
   return p;
 }
@@ -458,18 +466,18 @@ int campaignCommand(int argc, char** argv) {
       if (eo.exit_code >= 1 && eo.exit_code <= 101) eo.failure.clear();
     } else {
       // sbatch --wait: submits the array and returns when every task has ended.
-      std::string job_id;
       const std::string log = (out_dir + "/engine.log");
-      eo = runEngineProcess({"sbatch", "--parsable", "--wait", slurm_dir + "/array.sh"}, log, pending, progress, SIGTERM,
-                            [&] {
-                              // The job id is sbatch's first output line (--parsable: "ID" or "ID;cluster").
-                              const std::vector<std::string> l = lines(readWhole(log));
-                              if (!l.empty()) {
-                                job_id = l[0].substr(0, l[0].find(';'));
-                                (void)std::system(("scancel --signal=INT " + campaign::shellQuote(job_id) + " >/dev/null 2>&1; "
-                                             "sleep 5; scancel " + campaign::shellQuote(job_id) + " >/dev/null 2>&1").c_str());
-                              }
-                            });
+      eo = runEngineProcess({"sbatch", "--parsable", "--wait", slurm_dir + "/array.sh"}, log, pending, progress, 0, [&] {
+        // A stop: the tasks not started are cancelled, the running ones get SIGINT (the batch
+        // script and its runs: each run's operator abort; the script then runs no further line);
+        // sbatch --wait returns once they have ended. The job id is sbatch's first output line
+        // (--parsable: "ID" or "ID;cluster").
+        const std::vector<std::string> l = lines(readWhole(log));
+        if (l.empty()) return;
+        const std::string id = campaign::shellQuote(l[0].substr(0, l[0].find(';')));
+        (void)std::system(("scancel --state=PENDING " + id + " >/dev/null 2>&1; scancel --signal=INT --full " + id +
+                           " >/dev/null 2>&1").c_str());
+      });
     }
   }
   progress.done();

@@ -3,7 +3,8 @@
 # writes a minimal slurm.conf and a munge key into <build>/slurm-run, starts
 # munged, slurmctld and slurmd with them (as root, on ports of their own),
 # runs the 4-run test campaign with `--engine slurm` (a job array through
-# sbatch --wait), checks that its results.csv is the local engine's, and stops
+# sbatch --wait), checks that its results.csv is the local engine's, stops one
+# with SIGINT and resumes it (the same results.csv), and stops
 # the daemons it started (by their pid files). Where Slurm cannot start here
 # (not root, packages missing, a daemon that does not come up) it prints
 # SKIPPED and exits 0, unless LOCOMAN_SLURM_REQUIRED=1 (then it exits 1).
@@ -103,4 +104,23 @@ timeout 300 "$LOCOMAN" campaign "$CAMPAIGN" --out "$WORK/local" -j 2 --no-plots 
   || fail "the local engine's campaign failed"
 cmp "$WORK/slurm/results.csv" "$WORK/local/results.csv" || fail "results.csv differ between slurm and local"
 [ "$(ls "$WORK"/slurm/slurm/task-*.out 2>/dev/null | wc -l)" = 2 ] || fail "expected 2 array tasks' outputs"
-echo "run-slurm-test: ok (4 runs as a 2-task job array; results.csv the local engine's)"
+# A stop (SIGINT, as Ctrl-C) while the array runs: pending tasks cancelled, the running run
+# aborted cleanly (scancel --signal=INT --full); the same command resumes. With one task at a
+# time the scheduler's gap between tasks leaves runs to stop.
+STOP_OUT="$WORK/stopped"
+"$LOCOMAN" campaign "$CAMPAIGN" --out "$STOP_OUT" --engine slurm -j 1 --no-plots > "$WORK/stopped.log" 2>&1 &
+CPID=$!
+for _ in $(seq 300); do grep -qs '"success"' "$STOP_OUT/runs/r00000/summary.json" && break; sleep 0.1; done
+grep -qs '"success"' "$STOP_OUT/runs/r00000/summary.json" || { kill -INT "$CPID"; fail "the first run did not end in 30 s"; }
+sleep 0.5
+kill -INT "$CPID"
+wait "$CPID"
+rc=$?
+[ "$rc" = 1 ] || fail "a stopped campaign exits 1, not $rc ($(cat "$WORK/stopped.log"))"
+grep -q "stopped by signal SIGINT" "$WORK/stopped.log" || fail "no stop message: $(cat "$WORK/stopped.log")"
+[ -e "$STOP_OUT/results.csv" ] && fail "a stopped campaign wrote results.csv"
+timeout 300 "$LOCOMAN" campaign "$CAMPAIGN" --out "$STOP_OUT" --engine slurm -j 2 --no-plots > "$WORK/resumed.log" 2>&1 \
+  || fail "the resumed campaign failed: $(cat "$WORK/resumed.log")"
+grep -qE "4 runs \([1-3] complete in" "$WORK/resumed.log" || fail "the resume ran every run again: $(head -1 "$WORK/resumed.log")"
+cmp "$STOP_OUT/results.csv" "$WORK/local/results.csv" || fail "the resumed campaign's results.csv differs"
+echo "run-slurm-test: ok (4 runs as a 2-task job array, results.csv the local engine's; stopped and resumed)"

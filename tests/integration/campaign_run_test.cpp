@@ -72,8 +72,9 @@ TEST(CampaignCommand, JobsAndSlurmScript) {
   EXPECT_NE(script.find("#SBATCH --output=" + fs::absolute(out).string() + "/slurm/task-%A_%a.out\n"), std::string::npos);
   EXPECT_NE(script.find("#SBATCH --partition=short\n"), std::string::npos);
   EXPECT_NE(script.find("first=$(( SLURM_ARRAY_TASK_ID * 3 + 1 ))"), std::string::npos);
-  EXPECT_NE(script.find("sed -n \"${first},${last}p\" " + fs::absolute(out).string() + "/slurm/pending.txt"),
-            std::string::npos);
+  EXPECT_NE(script.find("done < <(sed -n \"${first},${last}p\" " + fs::absolute(out).string() + "/slurm/pending.txt)"),
+            std::string::npos) << script;
+  EXPECT_NE(script.find("trap 'stop=1' INT TERM"), std::string::npos);
   EXPECT_EQ(readFile(out + "/slurm/pending.txt"), readFile(out + "/jobs.txt"));
   // The script runs the lines it is given (here without Slurm: task 1 = line 4).
   EXPECT_EQ(runCommand("cd " + fs::current_path().string() + " && SLURM_ARRAY_TASK_ID=1 bash " + out +
