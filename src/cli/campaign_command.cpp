@@ -335,6 +335,7 @@ std::string makePlots(const campaign::Campaign& c, OutputDir& out, const std::ve
 }  // namespace
 
 int campaignCommand(int argc, char** argv) {
+  const double t0 = wallSeconds();  // the report's wall time: the whole invocation
   // -j N is the usual spelling of the job count (make, parallel); the parser knows --jobs.
   std::vector<std::string> words;
   for (int i = 0; i < argc; ++i) {
@@ -446,7 +447,6 @@ int campaignCommand(int argc, char** argv) {
   }
 
   installStopSignals();
-  const double t0 = wallSeconds();
   Progress progress(runs.size(), runs.size() - pending.size());
   EngineOutcome eo;
   if (!pending.empty()) {
