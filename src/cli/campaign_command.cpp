@@ -490,6 +490,41 @@ int campaignCommand(int argc, char** argv) {
   std::vector<std::string> incomplete;
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (!results[i].complete) incomplete.push_back(runs[i].id + ": " + results[i].problem);
+  if (eo.bad_input.empty() && !incomplete.empty() && engine != "local") {
+    // A run that refused its input (exit 2) under parallel or Slurm: its exit status in
+    // parallel's job log (Exitval, Command) or in the array script's line in a task's output.
+    std::map<std::string, std::string> id_of;
+    for (const CampaignRun& r : runs) id_of[campaign::commandLine(r.argv)] = r.id;
+    std::vector<std::pair<int, std::string>> ended;  // exit status, command line
+    if (engine == "parallel") {
+      for (const std::string& l : lines(readWhole(out_dir + "/parallel.joblog"))) {
+        std::vector<std::string> f;
+        std::size_t a = 0;
+        for (int k = 0; k < 8; ++k) {
+          const std::size_t b = l.find('\t', a);
+          if (b == std::string::npos) break;
+          f.push_back(l.substr(a, b - a));
+          a = b + 1;
+        }
+        if (f.size() == 8) ended.emplace_back(std::atoi(f[6].c_str()), l.substr(a));
+      }
+    } else {
+      const std::string tag = "run exited with status ";
+      for (const auto& e : std::filesystem::directory_iterator(slurm_dir))
+        if (e.path().filename().string().rfind("task-", 0) == 0)
+          for (const std::string& l : lines(readWhole(e.path().string())))
+            if (l.rfind(tag, 0) == 0) {
+              const std::size_t colon = l.find(": ", tag.size());
+              if (colon != std::string::npos) ended.emplace_back(std::atoi(l.c_str() + tag.size()), l.substr(colon + 2));
+            }
+    }
+    for (const auto& [code, cmd] : ended)
+      if (code == kExitBadInput && id_of.count(cmd)) {
+        eo.bad_input = id_of[cmd] + ": exit 2, bad input (its message: " +
+                       (engine == "parallel" ? out_dir + "/engine.log" : slurm_dir + "/task-*.out") + ")\n";
+        break;
+      }
+  }
   if (!eo.bad_input.empty()) {
     std::cerr << "locoman campaign: error: run " << eo.bad_input;
     out->fail("a run refused its input");

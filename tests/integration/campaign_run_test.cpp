@@ -115,7 +115,8 @@ TEST(CampaignCommand, LocalAndParallelGiveTheSameResults) {
   EXPECT_TRUE(fs::exists(local + "/runs/r00002/summary.json"));
 
   if (!haveParallel()) GTEST_SKIP() << "GNU parallel is not installed (make deps)";
-  const auto b = runLocoman("campaign " + kTiny + " --out " + par + " --engine parallel -j 2 --no-plots");
+  // Another engine and another job count: the same results.csv, byte for byte.
+  const auto b = runLocoman("campaign " + kTiny + " --out " + par + " --engine parallel -j 1 --no-plots");
   ASSERT_EQ(b.exit_code, 0) << b.output;
   EXPECT_EQ(readFile(par + "/results.csv"), csv);
   EXPECT_EQ(splitLines(readFile(par + "/parallel.joblog")).size(), 5u);  // its header and the 4 runs
@@ -124,6 +125,22 @@ TEST(CampaignCommand, LocalAndParallelGiveTheSameResults) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("4 runs (4 complete in"), std::string::npos) << again.output;
   EXPECT_EQ(readFile(par + "/results.csv"), csv);
+}
+
+TEST(CampaignCommand, RunRefusingItsOverrideIsExit2) {
+  const fs::path d = locoman::test::freshTempDir("campaign_run_test", "refused");
+  std::ofstream(d / "typo.yaml") << "name: t\nmission: tests/data/campaigns/stand_short.yaml\ncontrollers: [baseline]\n"
+                                    "axes:\n  - path: world.contact.ground_fricton\n    values: [0.5]\n";
+  const auto a = runLocoman("campaign " + (d / "typo.yaml").string() + " --out " + (d / "l").string());
+  EXPECT_EQ(a.exit_code, 2) << a.output;
+  EXPECT_NE(a.output.find("run r00000: locoman run: error: config/world/default.yaml (--set contact.ground_fricton=0.5): "
+                          "key 'contact.ground_fricton': unknown key"),
+            std::string::npos)
+      << a.output;
+  if (!haveParallel()) GTEST_SKIP() << "GNU parallel is not installed (make deps)";
+  const auto b = runLocoman("campaign " + (d / "typo.yaml").string() + " --out " + (d / "p").string() + " --engine parallel");
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  EXPECT_NE(b.output.find("run r00000: exit 2, bad input"), std::string::npos) << b.output;
 }
 
 TEST(CampaignCommand, FailedRunsReRunCommandReproducesItsLog) {
