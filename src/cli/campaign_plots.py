@@ -71,8 +71,9 @@ def axis_plot(rows, spec, axis, path):
             p = k / n if n else float("nan")
             a, b = wilson(k, n)
             ys.append(p)
-            lo.append(p - a if n else 0)
-            hi.append(b - p if n else 0)
+            # max(0, ...): the interval's ends are rounded, p - a may be -1e-17 at p = 0.
+            lo.append(max(0.0, p - a) if n else 0)
+            hi.append(max(0.0, b - p) if n else 0)
         offset = (i - (n_ctl - 1) / 2) * 0.08
         ax.errorbar([x + offset for x in xs], ys, yerr=[lo, hi], marker="o", capsize=3, label=ctl)
     ax.set_xticks(xs)

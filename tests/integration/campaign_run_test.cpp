@@ -107,7 +107,7 @@ TEST(CampaignCommand, LocalAndParallelGiveTheSameResults) {
   EXPECT_NE(report.find("- run log: `" + local + "/runs/r00000/run.lmlog`"), std::string::npos);
   EXPECT_NE(report.find("![plot_heatmap.png](plot_heatmap.png)"), std::string::npos) << report;
   for (const char* png : {"plot_axis0.png", "plot_axis1.png", "plot_heatmap.png", "plot_failures.png"})
-    EXPECT_EQ(readFile(local + "/" + png).substr(1, 3), "PNG") << png;
+    EXPECT_EQ(readFile(local + "/" + png).substr(0, 4), "\x89PNG") << png;
   EXPECT_NE(readFile(local + "/summary.json").find("\"succeeded\": 2"), std::string::npos);
   // keep: failures: a failed run keeps its log, a successful one only its summary.
   EXPECT_TRUE(fs::exists(local + "/runs/r00000/run.lmlog"));
@@ -141,6 +141,26 @@ TEST(CampaignCommand, RunRefusingItsOverrideIsExit2) {
   const auto b = runLocoman("campaign " + (d / "typo.yaml").string() + " --out " + (d / "p").string() + " --engine parallel");
   EXPECT_EQ(b.exit_code, 2) << b.output;
   EXPECT_NE(b.output.find("run r00000: exit 2, bad input"), std::string::npos) << b.output;
+}
+
+TEST(CampaignCommand, RandomAxesBinnedInTheReportAndPlots) {
+  // Every run fails (a stand timeout shorter than the stand-up): success rates of 0 in every
+  // bin, and 0/7 at the one choice (whose rounded Wilson interval starts at 2.8e-17).
+  const fs::path d = locoman::test::freshTempDir("campaign_run_test", "random");
+  std::ofstream(d / "r.yaml") << "name: r\nmission: tests/data/campaigns/stand_short.yaml\ncontrollers: [baseline]\n"
+                                  "set: [mission_controller.run.post_mission_hold_s=0.2]\n"
+                                  "axes:\n  - path: phases.0.timeout_s\n    uniform: [0.2, 0.4]\n"
+                                  "  - path: world.contact.ground_friction\n    choice: [0.8]\n"
+                                  "  - path: world.contact.robot_friction\n    normal: {mean: 1.0, stddev: 0.1, min: 0.8, max: 1.2}\n"
+                                  "samples: 7\nseed: {base: 5}\n";
+  const std::string out = (d / "c").string();
+  const auto a = runLocoman("campaign " + (d / "r.yaml").string() + " --out " + out);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const std::string report = readFile(out + "/report.md");
+  EXPECT_NE(report.find("| baseline | 0.0 % [0.0, 35.4] (0/7) |"), std::string::npos) << report;
+  EXPECT_NE(report.find("(random axis: binned)"), std::string::npos);
+  for (const char* png : {"plot_axis0.png", "plot_axis1.png", "plot_axis2.png", "plot_heatmap.png", "plot_failures.png"})
+    EXPECT_EQ(readFile(out + "/" + png).substr(0, 4), "\x89PNG") << png << "\n" << report;
 }
 
 TEST(CampaignCommand, FailedRunsReRunCommandReproducesItsLog) {
