@@ -111,7 +111,8 @@ locoman_module(pose       DEPS locoman_model EXTERNAL PkgConfig::IPOPT)
 locoman_module(locomotion DEPS locoman_mpc locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
 locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion)
-locoman_module(replay     DEPS locoman_runtime)
+locoman_module(manipulation DEPS locoman_runtime)
+locoman_module(replay     DEPS locoman_manipulation locoman_runtime)
 # The run log's build id: the commit at configure time (no clock, so two builds of one commit agree).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
   OUTPUT_VARIABLE LOCOMAN_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -121,7 +122,7 @@ endif()
 target_compile_definitions(locoman_replay PRIVATE LOCOMAN_GIT_COMMIT="${LOCOMAN_GIT_COMMIT}")
 
 add_library(locoman_all INTERFACE)
-target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locoman_mission
+target_link_libraries(locoman_all INTERFACE locoman_replay locoman_manipulation locoman_runtime locoman_mission
   locoman_locomotion locoman_pose locoman_planner locoman_mpc locoman_qp locoman_arm
   locoman_can locoman_model locoman_config locoman_core)
 

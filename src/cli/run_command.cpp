@@ -23,7 +23,7 @@
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/replay/run_log_writer.hpp"
-#include "locoman/runtime/mission_controller.hpp"
+#include "locoman/manipulation/mission_controller.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"

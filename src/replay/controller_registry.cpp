@@ -9,7 +9,7 @@
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
-#include "locoman/runtime/mission_controller.hpp"
+#include "locoman/manipulation/mission_controller.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 

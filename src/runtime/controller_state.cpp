@@ -1,4 +1,4 @@
-// The state of a core controller and of the mission controller, field by
+// The state of a core controller (the mission controller's: src/manipulation/mission_controller_state.cpp), field by
 // field (visitState, runtime/controller.hpp): the run log's snapshots and the
 // replay debugger's print / watch / break when. Kept apart from the
 // controllers' step code. The value types are visited in state_visit.hpp.
@@ -14,7 +14,6 @@
 // state continues bit for bit (tests/integration/replay_missions_test.cpp).
 
 #include "locoman/runtime/core_controller.hpp"
-#include "locoman/runtime/mission_controller.hpp"
 #include "state_visit.hpp"
 
 namespace locoman {
@@ -32,7 +31,6 @@ static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "Loc
 static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 19280, "CoreController: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 37880, "MissionController: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 15488, "PlanningPipeline: a member was added or changed");
 
 }  // namespace
@@ -94,61 +92,6 @@ void CoreController::visitState(FieldVisitor& v) {
     arm_->visitState(v);
     v.endGroup();
   }
-}
-
-bool MissionController::snapshotReady() const { return !pipeline_->busy(); }
-
-void MissionController::visitState(FieldVisitor& v) {
-  visitStruct(v, "mission", mission_state_);
-  visitStruct(v, "request", request_);
-  v.beginGroup({"controller"});
-  bool busy = pipeline_->busy();  // shown only: a snapshot is taken while idle
-  v.field({"planning_busy"}, busy);
-  field(v, {"last_phase"}, last_phase_);
-  visitEnum(v, "last_sub_phase", last_sub_phase_);
-  v.field({"motion_start_tick"}, motion_start_tick_);
-  visitVec3(v, "motion_start_gripper_m", motion_start_gripper_m_);
-  v.field({"motion_start_arm_q_rad"}, motion_start_arm_q_rad_);
-  // Signed ticks (-1: none) as their two's-complement u64 (a round trip is exact).
-  auto tick64 = [&](const char* name, std::int64_t& x) {
-    std::uint64_t u = static_cast<std::uint64_t>(x);
-    v.field({name}, u);
-    x = static_cast<std::int64_t>(u);
-  };
-  tick64("ended_at_tick", ended_at_tick_);
-  tick64("stow_start_tick", stow_start_tick_);
-  v.field({"stow_start_q_rad"}, stow_start_q_rad_);
-  visitVec3(v, "reach_correction_m", reach_correction_m_);
-  v.beginGroup({"active_plan"});
-  visit(v, active_plan_);
-  v.endGroup();
-  v.beginGroup({"previous_plan"});
-  visit(v, previous_plan_);
-  v.endGroup();
-  v.field({"active_since_tick"}, active_since_tick_);
-  v.beginGroup({"door_start"});
-  v.field({"tick"}, door_start_.tick);
-  v.field({"handle_rad"}, door_start_.handle_rad);
-  v.field({"door_rad"}, door_start_.door_rad);
-  visitVec3(v, "rpy_rad", door_start_.rpy_rad);
-  v.field({"arm_q_rad"}, door_start_.arm_q_rad);
-  v.endGroup();
-  visitStruct(v, "diag", diag_);
-  v.endGroup();
-  v.beginGroup({"pipeline"});
-  pipeline_->visitState(v);
-  v.endGroup();
-  if (auto* planner = dynamic_cast<ObjectPlanner*>(source_.get())) {
-    ObjectPlanner::State s = planner->state();
-    visitStruct(v, "planner", s);
-    if (!v.failed()) planner->restoreState(s);
-  }
-  PoseOptimizer::State p = pose_->state();
-  visitStruct(v, "pose", p);
-  if (!v.failed()) pose_->setState(p);
-  v.beginGroup({"core"});
-  CoreController::visitState(v);
-  v.endGroup();
 }
 
 }  // namespace locoman

@@ -87,11 +87,9 @@ void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& para
 }
 
 PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
-  const int last = p.num_knots - 1;
-  const double x = std::clamp(t_s / p.dt_s - 1.0, 0.0, static_cast<double>(last));
-  const int j = std::min(static_cast<int>(x), last);
-  const int j1 = std::min(j + 1, last);
-  const double w = x - j;
+  const PlanKnots at = p.knotsAt(t_s);
+  const int j = at.j, j1 = at.j1;
+  const double w = at.w;
   const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
   const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
   PoseReference r = a;

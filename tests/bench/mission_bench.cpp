@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "locoman/mission/mission.hpp"
-#include "locoman/runtime/mission_controller.hpp"
+#include "locoman/manipulation/mission_controller.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
 #include "sim/scenario.hpp"
 

@@ -28,6 +28,7 @@
 /// Allocation: the coroutine stack is allocated once; the planner allocates
 /// nothing; Ipopt allocates inside its solve (docs/performance.md).
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 
@@ -62,8 +63,28 @@ struct PlanningJob {
   double door_yaw_base_rad = 0.0;
 };
 
+/// Where an instant falls between a plan's knots: knot j and j1 = min(j + 1, last), weight w of j1.
+struct PlanKnots {
+  int j = 0;
+  int j1 = 0;
+  double w = 0.0;
+};
+
 /// A published plan: the robot reference and manipulation force per knot.
 struct ManipulationPlan {
+  /// The knots around t_s after base_tick (knot j is the pose at base + (j + 1) dt; clamped to the first
+  /// and the last knot). The one sampler of a plan: samplePlanPose (door_motion.hpp) and the mission
+  /// controller's samplePlan (manipulation/plan_sample.hpp) interpolate between these.
+  PlanKnots knotsAt(double t_s) const {
+    const int last = num_knots - 1;
+    const double x = std::clamp(t_s / dt_s - 1.0, 0.0, static_cast<double>(last));
+    PlanKnots k;
+    k.j = std::min(static_cast<int>(x), last);
+    k.j1 = std::min(k.j + 1, last);
+    k.w = x - k.j;
+    return k;
+  }
+
   bool valid = false;
   std::uint64_t base_tick = 0;    ///< t0 of the cycle that produced it
   int num_knots = 0;

@@ -1,0 +1,65 @@
+#include "locoman/manipulation/manipulation_context.hpp"
+
+#include <algorithm>
+
+#include "locoman/core/rotation.hpp"
+
+namespace locoman {
+
+MissionObservation missionObservation(const ManipulationContext& ctx, const Mission& mission, bool gripper_closed) {
+  MissionObservation o;
+  o.base_valid = ctx.base.valid;
+  o.base_position_m = ctx.base.position_m;
+  o.base_rpy_rad = ctx.base.rpy_rad;
+  o.base_velocity_mps = ctx.base.velocity_mps;
+  const int n = std::min<int>(static_cast<int>(mission.world.boxes.size()), kMaxObservedObjects);
+  for (int i = 0; i < n; ++i) {
+    const ObjectObservation& ob = ctx.objects[static_cast<std::size_t>(i)];
+    o.objects[static_cast<std::size_t>(i)].position_m = ob.position_m;
+    o.objects[static_cast<std::size_t>(i)].rpy_rad = eulerFromQuaternion(ob.orientation);
+    o.objects[static_cast<std::size_t>(i)].attached = ob.valid && ob.attached;
+  }
+  if (ctx.door.valid) {
+    o.door_angle_rad = ctx.door.angle_rad;
+    o.handle_angle_rad = ctx.door.handle_angle_rad;
+    o.handle_attached = ctx.door.handle_attached;
+  }
+  o.arm_q_rad = ctx.arm_q_rad;
+  o.gripper_position_m = ctx.gripper_m;
+  o.gripper_closed = gripper_closed;
+  o.arm_fault = ctx.arm_fault;
+  o.consecutive_solver_failures =
+      std::max(ctx.locomotion.consecutive_solver_failures, ctx.planning_consecutive_failures);
+  o.pose_reached = ctx.locomotion.pose_reached;
+  o.operator_pause = ctx.operator_pause;
+  o.operator_abort = ctx.operator_abort;
+  return o;
+}
+
+Vec3 gripperAt(const RobotModel& model, const BaseStateEstimate& base, double arm_q_rad) {
+  BasePose pose;
+  pose.position_m = base.position_m;
+  pose.rpy_rad = base.rpy_rad;
+  return model.gripperPositionWorld(pose, arm_q_rad);
+}
+
+double heldMass(const Mission& mission, int held_object, const PhaseRequest& request) {
+  const int i = held_object >= 0 ? held_object : request.object;
+  if (!isBox(mission, i)) return 0.0;
+  return mission.world.boxes[static_cast<std::size_t>(i)].mass_kg;
+}
+
+bool manipulating(const PhaseRequest& r) {
+  if (r.safe_stop != SafeStopKind::kNone || r.paused) return false;
+  switch (r.arm) {
+    case ArmMode::kReach:
+    case ArmMode::kLift:
+    case ArmMode::kCarry:
+    case ArmMode::kPlace:
+    case ArmMode::kHandle:
+    case ArmMode::kPushDoor: return true;
+    default: return false;
+  }
+}
+
+}  // namespace locoman
