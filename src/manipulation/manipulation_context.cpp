@@ -50,16 +50,8 @@ double heldMass(const Mission& mission, int held_object, const PhaseRequest& req
 }
 
 bool manipulating(const PhaseRequest& r) {
-  if (r.safe_stop != SafeStopKind::kNone || r.paused) return false;
-  switch (r.arm) {
-    case ArmMode::kReach:
-    case ArmMode::kLift:
-    case ArmMode::kCarry:
-    case ArmMode::kPlace:
-    case ArmMode::kHandle:
-    case ArmMode::kPushDoor: return true;
-    default: return false;
-  }
+  // The mission says which planners run; paused or stopped, none does.
+  return r.pose_optimization_active && !r.paused && r.safe_stop == SafeStopKind::kNone;
 }
 
 }  // namespace locoman

@@ -130,7 +130,9 @@ void makePlanningJob(const ManipulationSetup& s, const ManipulationContext& ctx,
     if (oi < ctx.objects.size()) obj_vel = ctx.objects[oi].velocity_mps;
   }
   const double mass = heldMass(s.mission, held, r);
-  switch (r.arm) {
+  // The object task of the arm's mode while the mission runs the object planner, else a static target.
+  const ArmMode task = r.object_planner_active || r.arm == ArmMode::kReach ? r.arm : ArmMode::kHold;
+  switch (task) {
     case ArmMode::kReach: {
       // The link's tip is a hemisphere of the link radius: resting on a top
       // face at the link's angle to the horizontal, the gripper point is

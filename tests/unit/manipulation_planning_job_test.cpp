@@ -20,6 +20,8 @@ PhaseRequest manipulatingRequest(ArmMode arm) {
   r.phase = 2;
   r.phase_kind = PhaseKind::kGrasp;
   r.arm = arm;
+  r.pose_optimization_active = true;
+  r.object_planner_active = arm != ArmMode::kReach;
   r.object = 0;
   r.stand_height_m = 0.38;
   return r;
@@ -147,6 +149,25 @@ TEST(ManipulationPlanningJob, CarryKeepsTheHeightTheMotionStartedAt) {
   // The targets ride with the trunk's velocity.
   EXPECT_GT(job.task.carry.gripper_target_world_m[static_cast<std::size_t>(s.horizon - 1)].x(),
             job.task.carry.gripper_target_world_m[0].x());
+}
+
+TEST(ManipulationPlanningJob, NoObjectTaskWhileTheMissionDoesNotRunTheObjectPlanner) {
+  const ManipulationFixture f;
+  const ManipulationContext ctx = f.standing(0.3);
+  const MissionObservation obs = missionObservation(ctx, f.mission, true);
+  PhaseRequest r = manipulatingRequest(ArmMode::kCarry);
+  r.object_planner_active = false;
+  Vec3 correction = Vec3::Zero();
+  PlanningJob job;
+  makePlanningJob(f.setup(), ctx, obs, r, 0, MotionStart{}, DoorMotionStart{}, correction, job);
+  EXPECT_FALSE(job.has_task);
+  EXPECT_LT((job.static_target_m - ctx.gripper_m).norm(), 1e-12);
+  EXPECT_TRUE(manipulating(r));
+  r.pose_optimization_active = false;
+  EXPECT_FALSE(manipulating(r));
+  r.pose_optimization_active = true;
+  r.paused = true;
+  EXPECT_FALSE(manipulating(r));
 }
 
 }  // namespace

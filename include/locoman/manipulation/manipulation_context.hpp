@@ -85,7 +85,8 @@ inline bool isBox(const Mission& mission, int index) {
 /// The mass of the held object, else of the request's tracked one (0: none).
 double heldMass(const Mission& mission, int held_object, const PhaseRequest& request);
 
-/// True while the request manipulates (reach, lift, carry, place, handle, push), not paused or stopped.
+/// True while the request's pose optimisation runs (PhaseRequest::pose_optimization_active: the arm
+/// reaches, lifts, carries, places, turns the handle or pushes), not paused or stopped.
 bool manipulating(const PhaseRequest& r);
 
 }  // namespace locoman

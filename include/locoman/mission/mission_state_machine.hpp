@@ -228,8 +228,10 @@ struct PhaseRequest {
   std::uint64_t lift_ticks = 0;
   double door_target_rad = 0.0;            ///< kPushDoor
   double handle_target_rad = 0.0;          ///< kHandle, kPushDoor (kept turned)
-  bool object_planner_active = false;      ///< the object manipulation planner runs (eq:obj_dyn)
-  bool pose_optimization_active = false;   ///< the pose optimisation runs (eq:nlp_cost)
+  /// Which planners run (the mission controller plans only while pose_optimization_active, and gives
+  /// the planning job an object task only while object_planner_active; manipulation/).
+  bool object_planner_active = false;      ///< the object manipulation planner runs (eq:obj_dyn): lift, place, carry, door
+  bool pose_optimization_active = false;   ///< the pose optimisation runs (eq:nlp_cost): every arm mode but hold
   // Safety.
   SafeStopKind safe_stop = SafeStopKind::kNone;
   MissionEvents events;                    ///< transitions of this tick, in order
