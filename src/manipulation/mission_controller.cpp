@@ -92,32 +92,6 @@ ManipulationContext MissionController::context(const CycleInput& in) const {
   return c;
 }
 
-void MissionController::startMotionIfNew(const ManipulationContext& ctx, const MissionObservation& obs,
-                                         const PhaseRequest& was) {
-  const PhaseRequest& r = s_.request;
-  // The mission's end is a new motion when the arm's task changes with it (a
-  // last phase that lifts: the post-mission hold carries the object where the
-  // lift put it, as a wait after the lift would); a hold that continues the
-  // last phase's task (wait, stand) or leaves manipulation (release) goes on undisturbed.
-  const bool end_changes_task = was.status == MissionStatus::kRunning && r.status == MissionStatus::kSucceeded &&
-                                r.arm != was.arm && manipulating(r);
-  if (r.phase == s_.last_phase && r.sub_phase == s_.last_sub_phase && !end_changes_task) return;
-  // A new motion: the plan of the last one must not leak into it.
-  s_.last_phase = r.phase;
-  s_.last_sub_phase = r.sub_phase;
-  s_.motion.tick = ctx.tick;
-  // Where the gripper is when the motion starts: a held object moves rigidly with it.
-  s_.motion.gripper_m = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
-  // After a lift to an arm angle (done within its tolerance, maybe still
-  // moving) the object is held where that angle puts it, not where it was.
-  if (was.arm == ArmMode::kLift && was.lift_by_arm_angle && r.arm == ArmMode::kCarry)
-    s_.motion.gripper_m = gripperAt(setup_.model, ctx.base, was.lift_arm_angle_rad);
-  s_.motion.arm_q_rad = obs.arm_q_rad;
-  s_.door_start = doorMotionStart(ctx.tick, obs);
-  s_.reach_correction_m = Vec3::Zero();
-  pipeline_->invalidate();
-}
-
 void MissionController::updateStow(const ManipulationContext& ctx, LocomotionGoal& g) {
   // The arm is wherever it was when the mission began (a motor that was off
   // hangs); a reach that starts hanging pushes the object away. Without an
@@ -160,17 +134,22 @@ void MissionController::applyPlan(const ManipulationContext& ctx, LocomotionGoal
     samplePlan(s_.previous_plan, f, previous_sample_);
     blendSample(previous_sample_, since / blend, setup_.horizon, sample_);
   }
-  planGoal(setup_, ctx, s_.request, s_.mission.held_object, sample_, s_.motion, goal);
+  planGoal(setup_, ctx, s_.request, s_.mission.held_object, sample_, s_.request.motion, goal);
 }
 
 void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const ManipulationContext ctx = context(in);
-  const MissionObservation obs =
-      missionObservation(ctx, setup_.mission, s_.mission.gripper == MissionGripper::kClose);
-  const PhaseRequest was = s_.request;
+  MissionObservation obs = missionObservation(ctx, setup_.mission, s_.mission.gripper == MissionGripper::kClose);
+  // Where the latest request's lift to an arm angle holds the object once it is done.
+  if (s_.request.arm == ArmMode::kLift && s_.request.lift_by_arm_angle)
+    obs.lift_angle_gripper_m = gripperAt(setup_.model, ctx.base, s_.request.lift_arm_angle_rad);
   s_.request = update(setup_.mission, in.tick, obs, s_.mission);
   const PhaseRequest& r = s_.request;
-  startMotionIfNew(ctx, obs, was);
+  if (r.motion_started) {
+    // A new motion: the plan and the reach correction of the last one must not leak into it.
+    s_.reach_correction_m = Vec3::Zero();
+    pipeline_->invalidate();
+  }
 
   LocomotionGoal g;
   requestGoal(setup_, r, g);
@@ -179,10 +158,10 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   const bool manip = manipulating(r);
   if (manip) {
     const auto period = static_cast<std::uint64_t>(setup_.config.planning_period_ticks);
-    if ((in.tick - s_.motion.tick) % period == 0 && !pipeline_->busy()) {
+    if ((in.tick - r.motion.tick) % period == 0 && !pipeline_->busy()) {
       PlanningJob job;
-      makePlanningJob(setup_, ctx, obs, r, s_.mission.held_object, s_.motion, s_.door_start, s_.reach_correction_m,
-                      job);
+      makePlanningJob(setup_, ctx, obs, r, s_.mission.held_object, r.motion, doorMotionStart(r.motion),
+                      s_.reach_correction_m, job);
       pipeline_->start(job, in.tick);
     }
   }

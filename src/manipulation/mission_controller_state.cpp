@@ -1,8 +1,7 @@
 // The mission controller's state field by field (visitState, runtime/controller.hpp): its State value,
 // then the planning pipeline, the object planner, the pose optimiser's warm start and the core's
-// (src/runtime/controller_state.cpp says why this is whole between planning cycles). The field names
-// and their order are the run log snapshots' (docs/replay.md: state.mission, state.request,
-// state.controller.*), kept as they were before the controller's pieces moved into this folder.
+// (src/runtime/controller_state.cpp says why this is whole between planning cycles). The current
+// motion's start is the mission state machine's (state.mission.motion, state.request.motion).
 
 #include "../runtime/state_visit.hpp"  // the value types' visit functions, shared with the core's state
 #include "locoman/manipulation/mission_controller.hpp"
@@ -17,25 +16,12 @@ void visitTick64(FieldVisitor& v, const char* name, std::int64_t& x) {
   x = static_cast<std::int64_t>(u);
 }
 
-void visit(FieldVisitor& v, DoorMotionStart& d) {
-  v.field({"tick"}, d.tick);
-  v.field({"handle_rad"}, d.handle_rad);
-  v.field({"door_rad"}, d.door_rad);
-  visitVec3(v, "rpy_rad", d.rpy_rad);
-  v.field({"arm_q_rad"}, d.arm_q_rad);
-}
-
 /// State, once. `planning_busy` is shown only (a snapshot is taken while the pipeline is idle).
 void visit(FieldVisitor& v, MissionController::State& s, bool planning_busy) {
   visitStruct(v, "mission", s.mission);
   visitStruct(v, "request", s.request);
   v.beginGroup({"controller"});
   v.field({"planning_busy"}, planning_busy);
-  field(v, {"last_phase"}, s.last_phase);
-  visitEnum(v, "last_sub_phase", s.last_sub_phase);
-  v.field({"motion_start_tick"}, s.motion.tick);
-  visitVec3(v, "motion_start_gripper_m", s.motion.gripper_m);
-  v.field({"motion_start_arm_q_rad"}, s.motion.arm_q_rad);
   visitTick64(v, "ended_at_tick", s.ended_at_tick);
   visitTick64(v, "stow_start_tick", s.stow_start_tick);
   v.field({"stow_start_q_rad"}, s.stow_start_q_rad);
@@ -43,9 +29,6 @@ void visit(FieldVisitor& v, MissionController::State& s, bool planning_busy) {
   visitStruct(v, "active_plan", s.active_plan);
   visitStruct(v, "previous_plan", s.previous_plan);
   v.field({"active_since_tick"}, s.active_since_tick);
-  v.beginGroup({"door_start"});
-  visit(v, s.door_start);
-  v.endGroup();
   visitStruct(v, "diag", s.diag);
   v.endGroup();
 }

@@ -436,7 +436,43 @@ MissionState initialMissionState(const Mission& mission) {
   return s;
 }
 
-PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservation& obs, MissionState& s) {
+namespace {
+
+bool plansForTheArm(const PhaseRequest& r) {
+  return r.pose_optimization_active && !r.paused && r.safe_stop == SafeStopKind::kNone;
+}
+
+/// The motion bookkeeping after the rules: a new motion's start, captured from the observation.
+void trackMotion(std::uint64_t tick, const MissionObservation& obs, MissionState& s, PhaseRequest& r) {
+  // The mission's end is a new motion when the arm's task changes with it (a
+  // last phase that lifts: the post-mission hold carries the object where the
+  // lift put it, as a wait after the lift would); a hold that continues the
+  // last phase's task (wait, stand) or leaves manipulation (release) goes on undisturbed.
+  const bool end_changes_task = s.request_status == MissionStatus::kRunning && r.status == MissionStatus::kSucceeded &&
+                                r.arm != s.request_arm && plansForTheArm(r);
+  r.motion_started = r.phase != s.motion_phase || r.sub_phase != s.motion_sub_phase || end_changes_task;
+  if (r.motion_started) {
+    s.motion_phase = r.phase;
+    s.motion_sub_phase = r.sub_phase;
+    MotionStart& ms = s.motion;
+    ms.tick = tick;
+    ms.gripper_m = r.arm == ArmMode::kReach ? r.grasp_point_m : obs.gripper_position_m;
+    // After a lift to an arm angle (done within its tolerance, maybe still
+    // moving) the object is held where that angle puts it, not where it was.
+    if (s.request_arm_angle_lift && r.arm == ArmMode::kCarry) ms.gripper_m = obs.lift_angle_gripper_m;
+    ms.arm_q_rad = obs.arm_q_rad;
+    ms.base_rpy_rad = obs.base_rpy_rad;
+    ms.door_angle_rad = obs.door_angle_rad;
+    ms.handle_angle_rad = obs.handle_angle_rad;
+  }
+  r.motion = s.motion;
+  s.request_status = r.status;
+  s.request_arm = r.arm;
+  s.request_arm_angle_lift = r.arm == ArmMode::kLift && r.lift_by_arm_angle;
+}
+
+/// The rules 1-11 of the file comment.
+PhaseRequest applyRules(const Mission& m, std::uint64_t tick, const MissionObservation& obs, MissionState& s) {
   PhaseRequest r;
   const std::uint64_t dt = (s.status == MissionStatus::kNotStarted || tick < s.last_tick) ? 0 : tick - s.last_tick;
   s.last_tick = tick;
@@ -522,6 +558,14 @@ PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservati
     enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kTimeout, false, s, r);
   }
   fillRequest(m, obs, s, r);
+  return r;
+}
+
+}  // namespace
+
+PhaseRequest update(const Mission& m, std::uint64_t tick, const MissionObservation& obs, MissionState& s) {
+  PhaseRequest r = applyRules(m, tick, obs, s);
+  trackMotion(tick, obs, s, r);
   return r;
 }
 

@@ -24,8 +24,8 @@ namespace {
 // sizes (x86-64, libstdc++) make such a change fail here. Visit the new
 // member (here or in state_visit.hpp), then update the size (the message
 // names the type).
-static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2216, "MissionState: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(PhaseRequest) == 400, "PhaseRequest: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2304, "MissionState: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(PhaseRequest) == 488, "PhaseRequest: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1736, "LocomotionGoal: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");

@@ -23,6 +23,16 @@ DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& ob
   return s;
 }
 
+DoorMotionStart doorMotionStart(const MotionStart& m) {
+  DoorMotionStart s;
+  s.tick = m.tick;
+  s.handle_rad = m.handle_angle_rad;
+  s.door_rad = m.door_angle_rad;
+  s.rpy_rad = m.base_rpy_rad;
+  s.arm_q_rad = m.arm_q_rad;
+  return s;
+}
+
 bool doorTaskMode(ArmMode mode) { return mode == ArmMode::kHandle || mode == ArmMode::kPushDoor; }
 
 void addDoorFrameObstacles(const DoorConfig& door, PoseInput& pose) {

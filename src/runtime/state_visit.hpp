@@ -267,6 +267,15 @@ inline void visit(FieldVisitor& v, MissionEvent& e) {
   visitEnum(v, "safe_stop", e.safe_stop);
 }
 
+inline void visit(FieldVisitor& v, MotionStart& s) {
+  v.field({"tick"}, s.tick);
+  visitVec3(v, "gripper_m", s.gripper_m);
+  v.field({"arm_q_rad"}, s.arm_q_rad);
+  visitVec3(v, "base_rpy_rad", s.base_rpy_rad);
+  v.field({"door_angle_rad"}, s.door_angle_rad);
+  v.field({"handle_angle_rad"}, s.handle_angle_rad);
+}
+
 inline void visit(FieldVisitor& v, MissionState& m) {
   visitEnum(v, "status", m.status);
   visitInt(v, {"phase"}, m.phase);
@@ -287,6 +296,12 @@ inline void visit(FieldVisitor& v, MissionState& m) {
   visitEnum(v, "stop_reason", m.stop_reason);
   v.field({"safe_stop_height_m"}, m.safe_stop_height_m);
   visitList(v, "outcomes", m.outcomes);
+  visitStruct(v, "motion", m.motion);
+  visitInt(v, {"motion_phase"}, m.motion_phase);
+  visitEnum(v, "motion_sub_phase", m.motion_sub_phase);
+  visitEnum(v, "request_status", m.request_status);
+  visitEnum(v, "request_arm", m.request_arm);
+  v.field({"request_arm_angle_lift"}, m.request_arm_angle_lift);
 }
 
 inline void visit(FieldVisitor& v, PhaseRequest& r) {
@@ -314,6 +329,8 @@ inline void visit(FieldVisitor& v, PhaseRequest& r) {
   v.field({"pose_optimization_active"}, r.pose_optimization_active);
   visitEnum(v, "safe_stop", r.safe_stop);
   visitList(v, "events", r.events);
+  visitStruct(v, "motion", r.motion);
+  v.field({"motion_started"}, r.motion_started);
 }
 
 }  // namespace locoman

@@ -64,13 +64,6 @@ struct ManipulationSetup {
   DoorModelParams door_model;  ///< the world's door (planner model)
 };
 
-/// Where and when the current manipulation motion began (a phase, sub-phase or task change).
-struct MotionStart {
-  std::uint64_t tick = 0;
-  Vec3 gripper_m = Vec3::Zero();  ///< a held object moves rigidly with it
-  double arm_q_rad = 0.0;
-};
-
 /// The mission's observation (mission_state_machine.hpp) from the context.
 MissionObservation missionObservation(const ManipulationContext& ctx, const Mission& mission, bool gripper_closed);
 

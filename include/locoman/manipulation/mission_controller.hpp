@@ -66,15 +66,12 @@ namespace locoman {
 
 class MissionController final : public CoreController {
  public:
-  /// Everything of the mission controller that changes from tick to tick, but the planning pipeline,
+  /// Everything of the mission controller that changes from tick to tick (the mission's state machine,
+  /// with the current motion's start, included), but the planning pipeline,
   /// the planners' warm starts and the core's (visitState visits those after it).
   struct State {
     MissionState mission;
     PhaseRequest request;              ///< the mission's request of the latest tick
-    int last_phase = -2;               ///< phase and sub-phase of the current motion
-    SubPhase last_sub_phase = SubPhase::kNone;
-    MotionStart motion;                ///< when and from where the current manipulation motion began
-    DoorMotionStart door_start;        ///< door state when the current door motion began
     std::int64_t ended_at_tick = -1;   ///< first tick after the mission ended (any end; -1: running)
     std::int64_t stow_start_tick = -1; ///< start of the current stow motion (-1: not stowing)
     double stow_start_q_rad = 0.0;
@@ -116,8 +113,6 @@ class MissionController final : public CoreController {
   void warmUpPose();
   /// The one place that reads the cycle input, the arm driver and the core for the pieces.
   ManipulationContext context(const CycleInput& in) const;
-  /// A new motion (phase, sub-phase or the arm's task changed): its start recorded, the last plan dropped.
-  void startMotionIfNew(const ManipulationContext& ctx, const MissionObservation& obs, const PhaseRequest& was);
   void updateStow(const ManipulationContext& ctx, LocomotionGoal& g);
   void applyPlan(const ManipulationContext& ctx, LocomotionGoal& goal);
   void updateDiagnostics(const LocomotionGoal& g, double arm_q_rad);

@@ -29,6 +29,8 @@
 ///     action, next phase's entry action in the same tick; after the last
 ///     phase the mission succeeded (stand still, final);
 /// 11. timeout: the phase's unpaused ticks reach timeout_ticks -> safe stop.
+/// Then the motion bookkeeping: a new phase or sub-phase (or the arm's task
+/// changing at the mission's end) starts a new motion (PhaseRequest::motion).
 ///
 /// Timers count unpaused ticks since the phase's entry tick (entry tick = 0;
 /// each later update adds tick - previous tick unless paused), so without a
@@ -168,6 +170,25 @@ struct MissionObservation {
   bool pose_reached = false;               ///< locomotion: the walk-to goal is reached and the base settled
   bool operator_pause = false;             ///< level: paused while true
   bool operator_abort = false;             ///< level: abort once seen
+  /// The gripper point at the arm angle of the latest request's lift to an arm angle (from the base as
+  /// it is; the mission controller's forward kinematics): where the lifted object is held once that
+  /// lift is done. Unused otherwise.
+  Vec3 lift_angle_gripper_m = Vec3::Zero();
+};
+
+/// When and from where the current manipulation motion began. A new motion begins with every phase
+/// and sub-phase, and at the mission's end when the arm's task changes with it (a last phase that
+/// lifts: the post-mission hold carries the object where the lift put it); its plan must not leak into
+/// the next one.
+struct MotionStart {
+  std::uint64_t tick = 0;
+  /// Where the gripper is (a held object moves rigidly with it): the grasp point of a reach; after a
+  /// lift to an arm angle, the point that angle puts it at (MissionObservation::lift_angle_gripper_m).
+  Vec3 gripper_m = Vec3::Zero();
+  double arm_q_rad = 0.0;
+  Vec3 base_rpy_rad = Vec3::Zero();  ///< trunk ZYX Euler angles
+  double door_angle_rad = 0.0;
+  double handle_angle_rad = 0.0;
 };
 
 enum class MotionRequest : std::uint8_t {
@@ -235,6 +256,9 @@ struct PhaseRequest {
   // Safety.
   SafeStopKind safe_stop = SafeStopKind::kNone;
   MissionEvents events;                    ///< transitions of this tick, in order
+  // The current manipulation motion.
+  MotionStart motion;                      ///< when and from where it began
+  bool motion_started = false;             ///< it began this tick
 };
 
 /// Outcome of one finished (or failed) phase.
@@ -274,6 +298,13 @@ struct MissionState {
   MissionReason stop_reason = MissionReason::kNone;
   double safe_stop_height_m = 0.0;
   FixedVector<PhaseRecord, kMaxMissionPhases> outcomes;
+  // The current manipulation motion (PhaseRequest::motion) and the latest request it is judged against.
+  MotionStart motion;
+  int motion_phase = -2;                     ///< phase and sub-phase of the current motion (-2: none yet)
+  SubPhase motion_sub_phase = SubPhase::kNone;
+  MissionStatus request_status = MissionStatus::kNotStarted;  ///< the latest request's status, arm mode
+  ArmMode request_arm = ArmMode::kHold;
+  bool request_arm_angle_lift = false;       ///< ... and whether it lifted to an arm angle
 };
 
 /// The state before the first tick (stand height from the first stand phase

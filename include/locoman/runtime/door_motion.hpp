@@ -63,6 +63,8 @@ struct DoorMotionStart {
 };
 
 DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& obs);
+/// The door parts of the mission's motion start (PhaseRequest::motion).
+DoorMotionStart doorMotionStart(const MotionStart& motion);
 
 /// True for the arm modes whose planning job fillDoorPlanningJob fills.
 bool doorTaskMode(ArmMode mode);
