@@ -214,11 +214,21 @@ class MissionMetrics : public CycleObserver {
   bool succeeded_seen_ = false;
 };
 
+/// The terminal's progress line is redrawn this often (simulated time).
+constexpr double kProgressEveryS = 0.25;
+/// The bounded waits for the arm driver's disable sequence end this long after the disable was due.
+constexpr double kArmDisableMarginS = 0.1;
+
 /// One line per mission transition; on a terminal a progress line redrawn in place.
 class TransitionPrinter : public CycleObserver {
  public:
   TransitionPrinter(const MissionController& mc, const Mission& mission, double tick_s, bool progress)
-      : mc_(mc), mission_(mission), tick_s_(tick_s), progress_(progress), wall0_ns_(monotonicClockNs()) {}
+      : mc_(mc),
+        mission_(mission),
+        tick_s_(tick_s),
+        progress_(progress),
+        progress_every_ticks_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(kProgressEveryS / tick_s)))),
+        wall0_ns_(monotonicClockNs()) {}
   void onCycle(const CycleInput& in, const CycleOutput&) override {
     for (const MissionEvent& e : mc_.lastRequest().events) {
       if (progress_) std::cout << "\r\033[K";
@@ -231,7 +241,7 @@ class TransitionPrinter : public CycleObserver {
       if (e.safe_stop != SafeStopKind::kNone) std::cout << "  safe stop: " << safeStopKindName(e.safe_stop);
       std::cout << "\n";
     }
-    if (progress_ && in.tick % 250 == 0) {
+    if (progress_ && in.tick % progress_every_ticks_ == 0) {
       const double sim_s = static_cast<double>(in.tick) * tick_s_;
       const double wall_s = static_cast<double>(monotonicClockNs() - wall0_ns_) * 1e-9;
       const int ph = mc_.lastRequest().phase;
@@ -250,6 +260,7 @@ class TransitionPrinter : public CycleObserver {
   const Mission& mission_;
   double tick_s_;
   bool progress_;
+  std::uint64_t progress_every_ticks_;
   std::int64_t wall0_ns_;
 };
 
@@ -526,12 +537,16 @@ int runCommand(int argc, char** argv) {
   // Ctrl-C / SIGTERM is an operator abort, an input of the cycle: the mission
   // goes to its safe stop, the arm motor is disabled, the outputs say aborted.
   installStopSignals();
+  MissionController* built = nullptr;  // the controller the scenario builds (it owns it)
   d.make_controller = [&](const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
                           const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
-    return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+    auto c = std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+    built = c.get();
+    return c;
   };
   sim::Scenario s(d);  // loads and validates the robot, arm driver and motor files; builds the controller
-  MissionController& mc = static_cast<MissionController&>(*s.coreController());
+  if (!built) throw Error("locoman run: the scenario built no mission controller");
+  MissionController& mc = *built;
   // The one output writer (runtime/output_dir.hpp), opened only now that every input is read and
   // validated (bad input leaves --out as it was): the folder locked, stale outputs removed,
   // partial files renamed at the end, or summary.json marked failed. None of its files may be
@@ -558,7 +573,6 @@ int runCommand(int argc, char** argv) {
     arm_plant->backend().logCanTraffic(out->partialPath("can.log"));
   else
     s.plant().logCanTraffic(out->partialPath("can.log"));
-  const double tick_s = s.locomotionConfig().tick_s;
 
   // --max-seconds reached while the mission still runs: the cut ends like an operator abort (the
   // stop command in the cycle input, as Ctrl-C), and the run steps on until the arm driver has
@@ -566,9 +580,11 @@ int runCommand(int argc, char** argv) {
   // up to exit_attempts times when unanswered; a margin for the abort to take effect), so a cut run
   // never leaves the motor in motor mode. Bounded: these ticks at most past the limit.
   const ArmDriver* const cut_arm = mc.armDriver();
+  const double tick_s = s.locomotionConfig().tick_s;
+  const auto margin_ticks = static_cast<std::uint64_t>(std::llround(kArmDisableMarginS / tick_s));
   const std::uint64_t cut_tail_ticks =
       cut_arm ? static_cast<std::uint64_t>(std::max(0, mc_cfg.abort_arm_disable_ticks)) +
-                    3 * static_cast<std::uint64_t>(cut_arm->config().exit_attempts) + 100
+                    3 * static_cast<std::uint64_t>(cut_arm->config().exit_attempts) + margin_ticks
               : 0;
   const std::uint64_t max_ticks = s.ticks() + cut_tail_ticks;
 
@@ -608,7 +624,7 @@ int runCommand(int argc, char** argv) {
   // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
   // disable sequence (a few ticks more; bounded) so it never ends in motor mode.
   const auto arm_wait_ticks =
-      std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + 100;
+      std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + margin_ticks;
   const auto armOff = [&mc] {
     const ArmDriver* arm = mc.armDriver();
     return !arm || arm->state() == ArmState::kDisabled;
