@@ -24,6 +24,7 @@
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "locoman/manipulation/mission_controller.hpp"
+#include "mission_run_end.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
@@ -609,80 +610,36 @@ int runCommand(int argc, char** argv) {
   std::cout << "mission " << mission.name << " (" << mission_path << "), controller " << missionVariantName(variant)
             << ", " << mission.phases.size() << " phases\n";
   const bool realtime = args.flag("realtime") || arm_plant != nullptr;
-  bool stop_requested = false;
-  std::vector<std::int64_t> tick_ns;
-  tick_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
-  std::vector<std::int64_t> tick_cpu_ns;  // the same ticks in thread CPU time (no preemption by other processes)
-  tick_cpu_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
-  std::uint64_t overruns = 0;
-  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
-  std::int64_t next_ns = monotonicClockNs();
   // After the mission ends (success or safe stop) the run holds this long, judged
   // as the mission (MissionMetrics::PostMission), then stops.
-  const auto hold_ticks = static_cast<std::uint64_t>(mc_cfg.postMissionHoldTicks());
+  MissionRunEnd::Limits limits;
+  limits.mission_ticks = s.ticks();
+  limits.hold_ticks = static_cast<std::uint64_t>(mc_cfg.postMissionHoldTicks());
   // The mission controller disables the arm motor at the end of its final hold (after success: the
   // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
   // disable sequence (a few ticks more; bounded) so it never ends in motor mode.
-  const auto arm_wait_ticks =
-      std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + margin_ticks;
-  const auto armOff = [&mc] {
-    const ArmDriver* arm = mc.armDriver();
-    return !arm || arm->state() == ArmState::kDisabled;
-  };
-  const auto missionEnded = [&mc] {
-    const MissionStatus st = mc.missionState().status;
-    return st != MissionStatus::kRunning && st != MissionStatus::kNotStarted;
-  };
+  limits.arm_wait_ticks =
+      std::max<std::uint64_t>(limits.hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) +
+      margin_ticks;
   const auto requestStop = [&s] {  // the operator abort Ctrl-C gives
     OperatorCommand c = s.plant().backend().operatorCommand();
     c.stop = true;
     s.plant().backend().setOperatorCommand(c);
   };
-  std::uint64_t ticks = 0, end_tick = 0;
-  bool ended = false;
-  bool cut = false;              // --max-seconds reached with the mission still running
-  std::uint64_t cut_ticks = 0;   // the ticks run when it was
-  MissionState cut_state;        // the mission then (the summary reports the cut, not the abort after it)
-  while (ticks < max_ticks) {
-    if (!cut && ticks >= s.ticks()) {
-      if (stop_requested || missionEnded()) break;
-      cut = true;
-      cut_ticks = ticks;
-      cut_state = mc.missionState();
-      if (armOff()) break;
-      requestStop();
-    }
-    if (cut && armOff()) break;
-    if (!stop_requested && !cut && *stopFlag()) {
-      stop_requested = true;
-      requestStop();
-    }
-    const std::int64_t t0 = monotonicClockNs();
-    const std::int64_t c0 = threadCpuTimeNs();
-    if (!s.runTicks(1)) break;
-    const std::int64_t t1 = monotonicClockNs();
-    tick_ns.push_back(t1 - t0);
-    tick_cpu_ns.push_back(threadCpuTimeNs() - c0);
-    ++ticks;
-    if (!ended && missionEnded()) {
-      ended = true;
-      end_tick = ticks;
-    }
-    // Ctrl-C (SIGINT/SIGTERM): the operator stopped the run, which ends as soon as the safe stop has
-    // disabled the arm motor (its damped hold, abort_arm_disable_s); the post-mission hold that judges
-    // a mission's end is not waited out (an operator who stops a program expects it to end).
-    const std::uint64_t end_hold_ticks = stop_requested ? 0 : hold_ticks;
-    if (ended && ticks >= end_tick + end_hold_ticks && (armOff() || ticks >= end_tick + arm_wait_ticks)) break;
-    if (realtime) {
-      next_ns += period_ns;
-      if (t1 > next_ns) {
-        ++overruns;
-        next_ns = t1;
-      } else {
-        sleepUntilMonotonicNs(next_ns);
-      }
-    }
-  }
+  MissionRunEnd end(mc, limits, stopFlag(), requestStop, max_ticks);
+  LoopOptions& loop = s.loop().options();
+  loop.max_ticks = max_ticks;
+  loop.pacing = realtime ? Pacing::kRealTime : Pacing::kAsFastAsPossible;
+  loop.period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
+  loop.condition = &end;
+  loop.time_cycles = true;
+  const LoopStats stats = s.loop().run();
+  const std::uint64_t ticks = stats.ticks, overruns = stats.overruns;
+  const bool stop_requested = end.stopRequested(), cut = end.cut();
+  const std::uint64_t cut_ticks = end.cutTicks(), end_tick = end.endTick();
+  const MissionState& cut_state = end.cutState();
+  const std::vector<std::int64_t>& tick_ns = end.tickNs();
+  const std::vector<std::int64_t>& tick_cpu_ns = end.tickCpuNs();
   printer.done();
   const bool aborted = stop_requested;
   if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))

@@ -34,11 +34,18 @@ LoopStats CycleLoop::run() {
       stopped_ = true;
       break;
     }
-    const std::int64_t start = realtime ? monotonicClockNs() : 0;
+    if (options_.condition && !options_.condition->beforeCycle(stats_.ticks)) break;
+    const bool timed = realtime || options_.time_cycles;
+    const std::int64_t start = timed ? monotonicClockNs() : 0;
+    const std::int64_t cpu_start = options_.time_cycles ? threadCpuTimeNs() : 0;
     if (!stepOnce()) break;
+    const std::int64_t now = timed ? monotonicClockNs() : 0;
+    if (realtime && now - start > stats_.worst_cycle_ns) stats_.worst_cycle_ns = now - start;
+    if (options_.condition) {
+      const std::int64_t cpu_ns = options_.time_cycles ? threadCpuTimeNs() - cpu_start : 0;
+      if (!options_.condition->afterCycle(stats_.ticks, options_.time_cycles ? now - start : 0, cpu_ns)) break;
+    }
     if (realtime) {
-      const std::int64_t now = monotonicClockNs();
-      if (now - start > stats_.worst_cycle_ns) stats_.worst_cycle_ns = now - start;
       if (now > deadline) {
         ++stats_.overruns;
         // Re-anchor instead of bursting to catch up: a late cycle is late once.

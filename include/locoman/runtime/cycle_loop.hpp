@@ -3,7 +3,8 @@
 /// The fixed-cycle loop: moves records between an IO backend and a
 /// controller at the 1 kHz base tick. In simulation it never reads a clock;
 /// in real-time pacing mode it sleeps to the monotonic clock between cycles
-/// (outside the controller) and counts overruns.
+/// (outside the controller) and counts overruns. A run's own end (a mission's
+/// post-mission hold, a stop turned into an operator abort) is a LoopCondition.
 
 #include <csignal>
 #include <cstdint>
@@ -19,6 +20,21 @@ enum class Pacing {
   kRealTime,          ///< hardware: one cycle per period of the monotonic clock
 };
 
+/// A run's own end, asked around every cycle of CycleLoop::run() (LoopOptions::condition): e.g. a
+/// mission run that holds on for its post-mission time after the mission ends, and turns a stop
+/// request into an operator abort instead of ending at once.
+class LoopCondition {
+ public:
+  virtual ~LoopCondition() = default;
+  /// Before a cycle, `ticks` cycles run so far: false ends the run (no cycle). May change the
+  /// backend's next input (the operator command).
+  virtual bool beforeCycle(std::uint64_t ticks) = 0;
+  /// After it (`ticks` now counts it): false ends the run before the pacing sleep. `wall_ns`,
+  /// `cpu_ns`: the cycle's compute time (read, step, observers, write) on the monotonic clock and
+  /// in the thread's CPU time, with LoopOptions::time_cycles (else 0).
+  virtual bool afterCycle(std::uint64_t ticks, std::int64_t wall_ns, std::int64_t cpu_ns) = 0;
+};
+
 struct LoopOptions {
   std::uint64_t first_tick = 0;
   /// Ticks run() runs. 0 is an error unless `unbounded` is set: a duration
@@ -32,6 +48,11 @@ struct LoopOptions {
   /// When set, run() ends before the next cycle once it is non-zero (a signal
   /// handler's flag; the loop returns normally so observers can close logs).
   const volatile std::sig_atomic_t* stop_flag = nullptr;
+  /// The run's own end condition (not owned; null: none).
+  LoopCondition* condition = nullptr;
+  /// Measures every cycle's compute time for the condition (reads the clocks around each cycle, outside
+  /// the controller, also when not paced).
+  bool time_cycles = false;
 };
 
 struct LoopStats {
@@ -45,6 +66,8 @@ class CycleLoop {
   CycleLoop(IoBackend& backend, Controller& controller, LoopOptions options);
   /// Adds an observer (not owned); call before run().
   void addObserver(CycleObserver* observer);
+  /// The options run() uses; change them before run() (first_tick is taken at construction).
+  LoopOptions& options() { return options_; }
   /// Runs until max_ticks or the backend ends; returns the statistics.
   /// Throws Error if max_ticks is 0 without `unbounded`, or period_ns < 1.
   LoopStats run();
