@@ -23,7 +23,8 @@
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
 #include "locoman/replay/run_log_writer.hpp"
-#include "locoman/runtime/mission_controller.hpp"
+#include "locoman/manipulation/mission_controller.hpp"
+#include "mission_run_end.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "locoman/runtime/run_report.hpp"
@@ -214,11 +215,21 @@ class MissionMetrics : public CycleObserver {
   bool succeeded_seen_ = false;
 };
 
+/// The terminal's progress line is redrawn this often (simulated time).
+constexpr double kProgressEveryS = 0.25;
+/// The bounded waits for the arm driver's disable sequence end this long after the disable was due.
+constexpr double kArmDisableMarginS = 0.1;
+
 /// One line per mission transition; on a terminal a progress line redrawn in place.
 class TransitionPrinter : public CycleObserver {
  public:
   TransitionPrinter(const MissionController& mc, const Mission& mission, double tick_s, bool progress)
-      : mc_(mc), mission_(mission), tick_s_(tick_s), progress_(progress), wall0_ns_(monotonicClockNs()) {}
+      : mc_(mc),
+        mission_(mission),
+        tick_s_(tick_s),
+        progress_(progress),
+        progress_every_ticks_(std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(kProgressEveryS / tick_s)))),
+        wall0_ns_(monotonicClockNs()) {}
   void onCycle(const CycleInput& in, const CycleOutput&) override {
     for (const MissionEvent& e : mc_.lastRequest().events) {
       if (progress_) std::cout << "\r\033[K";
@@ -231,7 +242,7 @@ class TransitionPrinter : public CycleObserver {
       if (e.safe_stop != SafeStopKind::kNone) std::cout << "  safe stop: " << safeStopKindName(e.safe_stop);
       std::cout << "\n";
     }
-    if (progress_ && in.tick % 250 == 0) {
+    if (progress_ && in.tick % progress_every_ticks_ == 0) {
       const double sim_s = static_cast<double>(in.tick) * tick_s_;
       const double wall_s = static_cast<double>(monotonicClockNs() - wall0_ns_) * 1e-9;
       const int ph = mc_.lastRequest().phase;
@@ -250,6 +261,7 @@ class TransitionPrinter : public CycleObserver {
   const Mission& mission_;
   double tick_s_;
   bool progress_;
+  std::uint64_t progress_every_ticks_;
   std::int64_t wall0_ns_;
 };
 
@@ -526,12 +538,16 @@ int runCommand(int argc, char** argv) {
   // Ctrl-C / SIGTERM is an operator abort, an input of the cycle: the mission
   // goes to its safe stop, the arm motor is disabled, the outputs say aborted.
   installStopSignals();
+  MissionController* built = nullptr;  // the controller the scenario builds (it owns it)
   d.make_controller = [&](const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
                           const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
-    return std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+    auto c = std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+    built = c.get();
+    return c;
   };
   sim::Scenario s(d);  // loads and validates the robot, arm driver and motor files; builds the controller
-  MissionController& mc = static_cast<MissionController&>(*s.coreController());
+  if (!built) throw Error("locoman run: the scenario built no mission controller");
+  MissionController& mc = *built;
   // The one output writer (runtime/output_dir.hpp), opened only now that every input is read and
   // validated (bad input leaves --out as it was): the folder locked, stale outputs removed,
   // partial files renamed at the end, or summary.json marked failed. None of its files may be
@@ -558,7 +574,6 @@ int runCommand(int argc, char** argv) {
     arm_plant->backend().logCanTraffic(out->partialPath("can.log"));
   else
     s.plant().logCanTraffic(out->partialPath("can.log"));
-  const double tick_s = s.locomotionConfig().tick_s;
 
   // --max-seconds reached while the mission still runs: the cut ends like an operator abort (the
   // stop command in the cycle input, as Ctrl-C), and the run steps on until the arm driver has
@@ -566,9 +581,11 @@ int runCommand(int argc, char** argv) {
   // up to exit_attempts times when unanswered; a margin for the abort to take effect), so a cut run
   // never leaves the motor in motor mode. Bounded: these ticks at most past the limit.
   const ArmDriver* const cut_arm = mc.armDriver();
+  const double tick_s = s.locomotionConfig().tick_s;
+  const auto margin_ticks = static_cast<std::uint64_t>(std::llround(kArmDisableMarginS / tick_s));
   const std::uint64_t cut_tail_ticks =
       cut_arm ? static_cast<std::uint64_t>(std::max(0, mc_cfg.abort_arm_disable_ticks)) +
-                    3 * static_cast<std::uint64_t>(cut_arm->config().exit_attempts) + 100
+                    3 * static_cast<std::uint64_t>(cut_arm->config().exit_attempts) + margin_ticks
               : 0;
   const std::uint64_t max_ticks = s.ticks() + cut_tail_ticks;
 
@@ -593,80 +610,36 @@ int runCommand(int argc, char** argv) {
   std::cout << "mission " << mission.name << " (" << mission_path << "), controller " << missionVariantName(variant)
             << ", " << mission.phases.size() << " phases\n";
   const bool realtime = args.flag("realtime") || arm_plant != nullptr;
-  bool stop_requested = false;
-  std::vector<std::int64_t> tick_ns;
-  tick_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
-  std::vector<std::int64_t> tick_cpu_ns;  // the same ticks in thread CPU time (no preemption by other processes)
-  tick_cpu_ns.reserve(static_cast<std::size_t>(max_ticks) + 1);
-  std::uint64_t overruns = 0;
-  const std::int64_t period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
-  std::int64_t next_ns = monotonicClockNs();
   // After the mission ends (success or safe stop) the run holds this long, judged
   // as the mission (MissionMetrics::PostMission), then stops.
-  const auto hold_ticks = static_cast<std::uint64_t>(mc_cfg.postMissionHoldTicks());
+  MissionRunEnd::Limits limits;
+  limits.mission_ticks = s.ticks();
+  limits.hold_ticks = static_cast<std::uint64_t>(mc_cfg.postMissionHoldTicks());
   // The mission controller disables the arm motor at the end of its final hold (after success: the
   // post-mission hold; after a failure or abort: abort_arm_disable_s): the run waits for the driver's
   // disable sequence (a few ticks more; bounded) so it never ends in motor mode.
-  const auto arm_wait_ticks =
-      std::max<std::uint64_t>(hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) + 100;
-  const auto armOff = [&mc] {
-    const ArmDriver* arm = mc.armDriver();
-    return !arm || arm->state() == ArmState::kDisabled;
-  };
-  const auto missionEnded = [&mc] {
-    const MissionStatus st = mc.missionState().status;
-    return st != MissionStatus::kRunning && st != MissionStatus::kNotStarted;
-  };
+  limits.arm_wait_ticks =
+      std::max<std::uint64_t>(limits.hold_ticks, static_cast<std::uint64_t>(mc_cfg.abort_arm_disable_ticks)) +
+      margin_ticks;
   const auto requestStop = [&s] {  // the operator abort Ctrl-C gives
     OperatorCommand c = s.plant().backend().operatorCommand();
     c.stop = true;
     s.plant().backend().setOperatorCommand(c);
   };
-  std::uint64_t ticks = 0, end_tick = 0;
-  bool ended = false;
-  bool cut = false;              // --max-seconds reached with the mission still running
-  std::uint64_t cut_ticks = 0;   // the ticks run when it was
-  MissionState cut_state;        // the mission then (the summary reports the cut, not the abort after it)
-  while (ticks < max_ticks) {
-    if (!cut && ticks >= s.ticks()) {
-      if (stop_requested || missionEnded()) break;
-      cut = true;
-      cut_ticks = ticks;
-      cut_state = mc.missionState();
-      if (armOff()) break;
-      requestStop();
-    }
-    if (cut && armOff()) break;
-    if (!stop_requested && !cut && *stopFlag()) {
-      stop_requested = true;
-      requestStop();
-    }
-    const std::int64_t t0 = monotonicClockNs();
-    const std::int64_t c0 = threadCpuTimeNs();
-    if (!s.runTicks(1)) break;
-    const std::int64_t t1 = monotonicClockNs();
-    tick_ns.push_back(t1 - t0);
-    tick_cpu_ns.push_back(threadCpuTimeNs() - c0);
-    ++ticks;
-    if (!ended && missionEnded()) {
-      ended = true;
-      end_tick = ticks;
-    }
-    // Ctrl-C (SIGINT/SIGTERM): the operator stopped the run, which ends as soon as the safe stop has
-    // disabled the arm motor (its damped hold, abort_arm_disable_s); the post-mission hold that judges
-    // a mission's end is not waited out (an operator who stops a program expects it to end).
-    const std::uint64_t end_hold_ticks = stop_requested ? 0 : hold_ticks;
-    if (ended && ticks >= end_tick + end_hold_ticks && (armOff() || ticks >= end_tick + arm_wait_ticks)) break;
-    if (realtime) {
-      next_ns += period_ns;
-      if (t1 > next_ns) {
-        ++overruns;
-        next_ns = t1;
-      } else {
-        sleepUntilMonotonicNs(next_ns);
-      }
-    }
-  }
+  MissionRunEnd end(mc, limits, stopFlag(), requestStop, max_ticks);
+  LoopOptions& loop = s.loop().options();
+  loop.max_ticks = max_ticks;
+  loop.pacing = realtime ? Pacing::kRealTime : Pacing::kAsFastAsPossible;
+  loop.period_ns = static_cast<std::int64_t>(std::llround(tick_s * 1e9));
+  loop.condition = &end;
+  loop.time_cycles = true;
+  const LoopStats stats = s.loop().run();
+  const std::uint64_t ticks = stats.ticks, overruns = stats.overruns;
+  const bool stop_requested = end.stopRequested(), cut = end.cut();
+  const std::uint64_t cut_ticks = end.cutTicks(), end_tick = end.endTick();
+  const MissionState& cut_state = end.cutState();
+  const std::vector<std::int64_t>& tick_ns = end.tickNs();
+  const std::vector<std::int64_t>& tick_cpu_ns = end.tickCpuNs();
   printer.done();
   const bool aborted = stop_requested;
   if (!run_log.close(aborted ? replay::EndReason::kStopped : replay::EndReason::kCompleted))

@@ -23,6 +23,16 @@ DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& ob
   return s;
 }
 
+DoorMotionStart doorMotionStart(const MotionStart& m) {
+  DoorMotionStart s;
+  s.tick = m.tick;
+  s.handle_rad = m.handle_angle_rad;
+  s.door_rad = m.door_angle_rad;
+  s.rpy_rad = m.base_rpy_rad;
+  s.arm_q_rad = m.arm_q_rad;
+  return s;
+}
+
 bool doorTaskMode(ArmMode mode) { return mode == ArmMode::kHandle || mode == ArmMode::kPushDoor; }
 
 void addDoorFrameObstacles(const DoorConfig& door, PoseInput& pose) {
@@ -87,11 +97,9 @@ void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& para
 }
 
 PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
-  const int last = p.num_knots - 1;
-  const double x = std::clamp(t_s / p.dt_s - 1.0, 0.0, static_cast<double>(last));
-  const int j = std::min(static_cast<int>(x), last);
-  const int j1 = std::min(j + 1, last);
-  const double w = x - j;
+  const PlanKnots at = p.knotsAt(t_s);
+  const int j = at.j, j1 = at.j1;
+  const double w = at.w;
   const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
   const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
   PoseReference r = a;
