@@ -73,7 +73,9 @@ TEST(Layering, IncludesOnlyPointDown) {
 TEST(Layering, CoreIsDeterministicAndSelfContained) {
   const std::vector<Forbidden> rules = {
       {std::regex(R"(#include\s*<(chrono|thread|random|ctime|time\.h|future|mutex|condition_variable)>)"),
-       "clock / thread / random header", {"src/runtime/monotonic_clock.cpp"}},
+       "clock / thread / random header",
+       // the campaign runner waits for and times whole runs (processes), outside any controller
+       {"src/runtime/monotonic_clock.cpp", "src/cli/campaign_command.cpp"}},
       {std::regex(R"(\b(getenv|rand|srand|random_device|system_clock|steady_clock|clock_gettime|gettimeofday)\s*\()"),
        "clock, environment or random call", {"src/runtime/monotonic_clock.cpp"}},
       {std::regex(R"(#include\s*<ode/)"), "ODE header", {}},
