@@ -57,7 +57,7 @@ SimArmBenchResult runSimArmBench(const SimArmBenchOptions& o) {
   // Ends the loop once the bench is done (one cycle after, as the real-time bench does).
   struct Finish final : CycleObserver {
     bool done = false;
-    void onCycle(const CycleInput&, const CycleOutput& out) override {
+    void onCycle(const CycleInput&, const SimTruth&, const CycleOutput& out) override {
       done = out.phase == static_cast<int>(BenchPhase::kDone);
     }
   } finish;

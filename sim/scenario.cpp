@@ -145,6 +145,7 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   options_.stop_flag = d.stop_flag;
   loop_ = std::make_unique<CycleLoop>(plant_->backend(), *controller_, options_);
   loop_->addObserver(metrics_.get());
+  loop_->addObserver(&estimation_metrics_);
 }
 
 bool Scenario::runTicks(std::uint64_t n) {

@@ -23,6 +23,7 @@
 #include "locoman/runtime/controller.hpp"
 #include "locoman/runtime/core_controller.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/estimation_metrics.hpp"
 #include "locoman/runtime/run_metrics.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
@@ -180,6 +181,8 @@ class Scenario {
   WalkController* walkController() { return walk_; }
   GoalController* goalController() { return goal_; }
   RunMetrics& metrics() { return *metrics_; }
+  /// The controller's estimate against the truth (summary.json "estimation").
+  const EstimationMetrics& estimationMetrics() const { return estimation_metrics_; }
   /// The loop (observers: the metrics; add more before running).
   CycleLoop& loop() { return *loop_; }
   const LoopOptions& loopOptions() const { return options_; }
@@ -206,6 +209,7 @@ class Scenario {
   WalkController* walk_ = nullptr;
   GoalController* goal_ = nullptr;
   std::unique_ptr<RunMetrics> metrics_;
+  EstimationMetrics estimation_metrics_;
   LoopOptions options_;
   std::unique_ptr<CycleLoop> loop_;
 };

@@ -24,25 +24,65 @@ SimBackend::SimBackend(World& world, ArmPlant& arm) : world_(world), arm_(arm) {
 bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
   tick_ = tick;
   const Sensors& s = world_.sensors();
+  // What the robot's sensors deliver. Ideal readings derived from the truth
+  // (exact encoders, the noise-free IMU, each foot's normal contact force,
+  // every object seen every tick): the sensor models replace them.
   in.tick = tick;
   in.q_rad = s.q_rad;
   in.qd_radps = s.qd_radps;
+  in.tau_est_nm = s.tau_nm;
   in.imu = s.imu;
+  in.imu.valid = true;
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    in.foot_force_n[static_cast<std::size_t>(leg)] = std::max(0.0, s.foot_force_world_n[static_cast<std::size_t>(leg)].z());
   in.base.position_m = s.base.position_m;
   in.base.rpy_rad = s.base_rpy_rad;
   in.base.velocity_mps = s.base.velocity_mps;
   in.base.omega_radps = s.base.omega_radps;
-  in.base.valid = true;  // ground truth from the simulator
+  in.base.valid = true;
   in.foot_contact = s.foot_contact;
   in.can_rx.clear();
   arm_.collectReplies(tick, in.can_rx);
   in.command = command_;
-  // Objects and door: the simulator's ground truth.
+  in.gripper.holding = world_.attachTarget() != AttachTarget::kNone;
   for (int i = 0; i < kMaxObservedObjects; ++i) {
-    ObjectObservation& o = in.objects[i];
-    o = ObjectObservation{};
+    ObjectMeasurement& o = in.objects[static_cast<std::size_t>(i)];
+    o = ObjectMeasurement{};
     if (i >= s.num_boxes) continue;
-    const BoxSensor& b = s.boxes[i];
+    const BoxSensor& b = s.boxes[static_cast<std::size_t>(i)];
+    o.valid = true;
+    o.source = ObservationSource::kGroundTruth;
+    o.index = i;
+    o.capture_tick = tick;
+    o.position_m = b.state.position_m;
+    o.orientation = b.state.orientation;
+  }
+  in.door = DoorMeasurement{};
+  if (s.door.present) {
+    in.door.valid = true;
+    in.door.source = ObservationSource::kGroundTruth;
+    in.door.capture_tick = tick;
+    in.door.angle_rad = s.door.angle_rad;
+    in.door.handle_angle_rad = s.door.handle_angle_rad;
+  }
+  if (estimator_) estimator_->estimate(in);
+  return true;
+}
+
+void SimBackend::readTruth(SimTruth& t) {
+  const Sensors& s = world_.sensors();
+  t = SimTruth{};
+  t.valid = true;
+  t.base.position_m = s.base.position_m;
+  t.base.rpy_rad = s.base_rpy_rad;
+  t.base.velocity_mps = s.base.velocity_mps;
+  t.base.omega_radps = s.base.omega_radps;
+  t.base.valid = true;
+  t.foot_contact = s.foot_contact;
+  t.foot_force_world_n = s.foot_force_world_n;
+  for (int i = 0; i < kMaxObservedObjects && i < s.num_boxes; ++i) {
+    ObjectObservation& o = t.objects[static_cast<std::size_t>(i)];
+    const BoxSensor& b = s.boxes[static_cast<std::size_t>(i)];
     o.valid = true;
     o.source = ObservationSource::kGroundTruth;
     o.index = i;
@@ -52,19 +92,16 @@ bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
     o.omega_radps = b.state.omega_radps;
     o.attached = b.attached;
   }
-  in.door = DoorObservation{};
   if (s.door.present) {
-    in.door.valid = true;
-    in.door.source = ObservationSource::kGroundTruth;
-    in.door.angle_rad = s.door.angle_rad;
-    in.door.rate_radps = s.door.velocity_radps;
-    in.door.handle_angle_rad = s.door.handle_angle_rad;
-    in.door.latched = s.door.latched;
-    in.door.handle_attached = s.door.handle_attached;
-    in.door.frame_contact_count = s.door.robot_frame_contact_ticks;
+    t.door.valid = true;
+    t.door.source = ObservationSource::kGroundTruth;
+    t.door.angle_rad = s.door.angle_rad;
+    t.door.rate_radps = s.door.velocity_radps;
+    t.door.handle_angle_rad = s.door.handle_angle_rad;
+    t.door.latched = s.door.latched;
+    t.door.handle_attached = s.door.handle_attached;
+    t.door_frame_contact_ticks = s.door.robot_frame_contact_ticks;
   }
-  if (estimator_) estimator_->estimate(in);
-  return true;
 }
 
 void SimBackend::write(const CycleOutput& out) {

@@ -6,10 +6,12 @@
 /// saturated at the configured torque limits (the joint-level PD runs here at
 /// the 1 kHz step, as on the robot's motor drivers). The controller's CAN
 /// frames go to the ArmPlant, which torques the arm joint and answers.
-/// Base estimate = simulator ground truth (BaseStateEstimate::valid = true).
-/// Object and door observations = simulator ground truth too (source
-/// kGroundTruth; the first kMaxObservedObjects boxes of the world), unless an
-/// ObservationEstimator is set, which then replaces them.
+/// CycleInput = the robot's sensors: joint encoders and torques, the IMU,
+/// foot forces (the normal component of each foot's contact force), the
+/// gripper's holding state, object and door measurements (source
+/// kGroundTruth, captured this tick; the first kMaxObservedObjects boxes of
+/// the world; an ObservationEstimator may replace them). readTruth(): the
+/// world's truth of the same tick (SimTruth), for observers only.
 ///
 /// Gripper (CycleOutput::gripper, applied in write() before the world steps):
 ///  - kClose with nothing held: the box whose grasp point (graspPointInBox)
@@ -36,11 +38,13 @@ class SimBackend final : public IoBackend {
   /// Fills `in` for `tick` from the world's current sensors and the arm
   /// plant's replies. Always true (the simulation does not end by itself).
   bool read(std::uint64_t tick, CycleInput& in) override;
+  /// The world's truth at the last read() (base, contacts, foot forces, boxes, door).
+  void readTruth(SimTruth& truth) override;
   /// Computes and applies the joint torques, passes out.can_tx to the arm
   /// plant, applies its torque, and steps the world 1 ms.
   void write(const CycleOutput& out) override;
 
-  /// Replaces the ground-truth object / door observations (not owned; null: ground truth).
+  /// Replaces the object / door measurements (not owned; null: the world's).
   void setObservationEstimator(ObservationEstimator* estimator) { estimator_ = estimator; }
 
   /// Operator command copied into every CycleInput (default: all zero).

@@ -74,6 +74,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   if (s.loop().stopped()) report.setNote("stopped", "by a signal");
   report.setStateHash(s.plant().stateHash());  // world + arm motor + virtual bus
   report.setMetric("final_base_height_m", m.finalHeight());
+  report.setJson("estimation", s.estimationMetrics().json(kStepSeconds));
   report.setMetric("target_base_height_m", s.standConfig().height_m);
   report.setMetric("max_height_error_holding_m", ticks > track_from ? m.maxHeightError() : NAN);
   report.setMetric("max_abs_roll_rad", m.maxAbsRollOverRun());

@@ -113,7 +113,7 @@ bool ViewRecorder::wantSample(const CycleInput& in, const CycleOutput& out, std:
          attached_mask != last_attached_;
 }
 
-void ViewRecorder::onCycle(const CycleInput& in, const CycleOutput& out) {
+void ViewRecorder::onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) {
   const Sensors& s = world_.sensors();
   std::uint32_t attached_mask = 0;
   for (int i = 0; i < s.num_boxes; ++i)
@@ -122,7 +122,7 @@ void ViewRecorder::onCycle(const CycleInput& in, const CycleOutput& out) {
   if (!wantSample(in, out, attached_mask)) {
     // Not a sample tick, but maybe the run's last: kept aside so view.json
     // ends with the final state, not up to a sample period before it.
-    record(in, out, attached_mask, tail_);
+    record(in, truth, out, attached_mask, tail_);
     has_tail_ = true;
     return;
   }
@@ -134,10 +134,11 @@ void ViewRecorder::onCycle(const CycleInput& in, const CycleOutput& out) {
   last_mpc_failures_ = out.diag.mpc.failures;
   last_attached_ = attached_mask;
   samples_.emplace_back();
-  record(in, out, attached_mask, samples_.back());
+  record(in, truth, out, attached_mask, samples_.back());
 }
 
-void ViewRecorder::record(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask, Sample& x) const {
+void ViewRecorder::record(const CycleInput& in, const SimTruth& truth, const CycleOutput& out,
+                          std::uint32_t attached_mask, Sample& x) const {
   const Sensors& s = world_.sensors();
   const RobotModel& model = world_.model();
   x = Sample();
@@ -152,7 +153,7 @@ void ViewRecorder::record(const CycleInput& in, const CycleOutput& out, std::uin
     const Vec3 q(s.q_rad[leg * 3], s.q_rad[leg * 3 + 1], s.q_rad[leg * 3 + 2]);
     const auto chain = model.legChainInBody(leg, q);
     for (int j = 0; j < 4; ++j) x.legs[leg * 4 + j] = x.base_p + R * chain[j];
-    if (in.foot_contact[leg]) x.contact_mask |= 1u << leg;
+    if (s.foot_contact[leg]) x.contact_mask |= 1u << leg;  // the world itself (truth)
     x.foot_force[leg] = s.foot_force_world_n[leg];
   }
   x.arm_hinge = x.base_p + R * model.armMount();

@@ -76,7 +76,7 @@ class ViewRecorder : public CycleObserver {
   /// The sample period in use (after reserve()).
   std::uint64_t sampleEveryTicks() const { return options_.sample_every_ticks; }
 
-  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override;
 
   /// Samples in view.json: the ones taken, and the last cycle seen if it was not one of them.
   std::size_t samples() const { return samples_.size() + (has_tail_ ? 1 : 0); }
@@ -125,7 +125,8 @@ class ViewRecorder : public CycleObserver {
     std::uint32_t mpc_solves = 0, mpc_failures = 0, arm_faults = 0, arm_replies_missed = 0;
   };
   bool wantSample(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask) const;
-  void record(const CycleInput& in, const CycleOutput& out, std::uint32_t attached_mask, Sample& x) const;
+  void record(const CycleInput& in, const SimTruth& truth, const CycleOutput& out, std::uint32_t attached_mask,
+              Sample& x) const;
 
   const World& world_;
   ViewRecorderOptions options_;

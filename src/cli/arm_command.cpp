@@ -36,7 +36,7 @@ void onSignal(int) { g_stop = 1; }
 class FinishObserver final : public CycleObserver {
  public:
   explicit FinishObserver(hil::SocketCanArmBackend& b) : backend_(b) {}
-  void onCycle(const CycleInput&, const CycleOutput& out) override {
+  void onCycle(const CycleInput&, const SimTruth&, const CycleOutput& out) override {
     if (out.phase == static_cast<int>(hil::BenchPhase::kDone)) backend_.finish();
   }
 

@@ -88,13 +88,13 @@ class MissionMetrics : public CycleObserver {
   MissionMetrics(const MissionController& mc, const Mission& mission, double ground_z_m)
       : mc_(mc), mission_(mission), phases_(mission.phases.size()), ground_z_m_(ground_z_m) {}
 
-  void onCycle(const CycleInput& in, const CycleOutput& out) override {
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override {
     const MissionDiagnostics& m = out.diag.mission;
     for (const MissionEvent& e : mc_.lastRequest().events)
       if (!end_.seen && (e.kind == MissionEventKind::kPhaseFailed || e.kind == MissionEventKind::kPhaseAborted)) {
         end_.seen = true;
         end_.event = e;
-        end_.base = in.base;
+        end_.base = truth.base;
         end_.arm_faults = out.diag.arm.fault_flags;
         end_.planner_failures = m.planner_failures;
         end_.pose_failures = m.pose_failures;
@@ -116,26 +116,26 @@ class MissionMetrics : public CycleObserver {
       ++post_.ticks;
       // The run is judged as the mission: the last phase's fall limits hold on.
       const MissionReason fall =
-          valid_phase ? fallLimitBreached(mission_.phases[static_cast<std::size_t>(m.phase)].abort, in.base.position_m,
-                                          in.base.rpy_rad)
+          valid_phase ? fallLimitBreached(mission_.phases[static_cast<std::size_t>(m.phase)].abort, truth.base.position_m,
+                                          truth.base.rpy_rad)
                       : MissionReason::kNone;
       if (!post_.fell && fall != MissionReason::kNone) {
         post_.fell = true;
         post_.fall_tick = in.tick;
         post_.limits_phase = m.phase;
         post_.fall_reason = fall;
-        post_.fall_base = in.base;
+        post_.fall_base = truth.base;
       }
     }
     const bool referenced = out.diag.loco.gait >= 0 && mc_.core().state().goal_phase;
     if (referenced) {
       const double ref_z = ground_z_m_ + m.ref_height_m;
-      const double eh = std::abs(in.base.position_m.z() - ref_z);
-      const double ep = std::abs(in.base.rpy_rad.y() - m.ref_pitch_rad);
+      const double eh = std::abs(truth.base.position_m.z() - ref_z);
+      const double ep = std::abs(truth.base.rpy_rad.y() - m.ref_pitch_rad);
       if (p) {
         p->max_height_error_m = std::max(p->max_height_error_m, eh);
         p->max_pitch_error_rad = std::max(p->max_pitch_error_rad, ep);
-        p->max_abs_pitch_rad = std::max(p->max_abs_pitch_rad, std::abs(in.base.rpy_rad.y()));
+        p->max_abs_pitch_rad = std::max(p->max_abs_pitch_rad, std::abs(truth.base.rpy_rad.y()));
         ++p->referenced_ticks;
       }
       if (hold) {
@@ -150,7 +150,7 @@ class MissionMetrics : public CycleObserver {
       max_abs_ref_pitch_rad_ = std::max(max_abs_ref_pitch_rad_, std::abs(m.ref_pitch_rad));
     }
     for (int i = 0; i < kMaxObservedObjects; ++i) {
-      const ObjectObservation& o = in.objects[static_cast<std::size_t>(i)];
+      const ObjectObservation& o = truth.objects[static_cast<std::size_t>(i)];
       if (!o.valid) continue;
       auto& st = objects_[static_cast<std::size_t>(i)];
       st.seen = true;
@@ -170,9 +170,9 @@ class MissionMetrics : public CycleObserver {
       st.was_attached = o.attached;
       if (o.attached && p) p->object_max_z_m = std::max(p->object_max_z_m, o.position_m.z());
     }
-    if (in.door.valid) {
-      door_max_rad_ = std::max(door_max_rad_, in.door.angle_rad);
-      door_contacts_ = in.door.frame_contact_count;
+    if (truth.door.valid) {
+      door_max_rad_ = std::max(door_max_rad_, truth.door.angle_rad);
+      door_contacts_ = truth.door_frame_contact_ticks;
     }
   }
 
@@ -219,7 +219,7 @@ class TransitionPrinter : public CycleObserver {
  public:
   TransitionPrinter(const MissionController& mc, const Mission& mission, double tick_s, bool progress)
       : mc_(mc), mission_(mission), tick_s_(tick_s), progress_(progress), wall0_ns_(monotonicClockNs()) {}
-  void onCycle(const CycleInput& in, const CycleOutput&) override {
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput&) override {
     for (const MissionEvent& e : mc_.lastRequest().events) {
       if (progress_) std::cout << "\r\033[K";
       std::cout << "t=" << fmt(static_cast<double>(e.tick) * tick_s_, "%8.3f") << " s  "
@@ -718,8 +718,9 @@ int runCommand(int argc, char** argv) {
   report.setNote("mission_file", mission_path);
   report.setNote("controller", missionVariantName(variant));
   report.setNote("status", status);
-  report.setNote("base_state", "simulator ground truth");
-  report.setNote("objects", "simulator ground truth");
+  report.setNote("base_state", "the controller's estimate; metrics from the simulator's truth record");
+  report.setNote("objects", "the controller's tracked observations; metrics from the simulator's truth record");
+  report.setJson("estimation", s.estimationMetrics().json(tick_s));
   if (ms.stop_reason != MissionReason::kNone) report.setNote("failure_reason", missionReasonName(ms.stop_reason));
   if (fell_after) report.setNote("failure_reason", "fell_after_mission");
   report.setJson("mission", jsonString(mission.name));

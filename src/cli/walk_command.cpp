@@ -29,7 +29,7 @@ class PushObserver : public CycleObserver {
  public:
   PushObserver(sim::World& world, std::uint64_t at_tick, int steps, double force_n)
       : world_(world), at_tick_(at_tick), steps_(steps), force_n_(force_n) {}
-  void onCycle(const CycleInput& in, const CycleOutput&) override {
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput&) override {
     if (steps_ > 0 && in.tick == at_tick_) world_.applyExternalForce(Vec3(0.0, force_n_, 0.0), steps_);
   }
 
@@ -199,7 +199,8 @@ int walkCommand(int argc, char** argv) {
   report.setStateHash(scenario.plant().stateHash());  // world + arm motor + virtual bus
   report.setNote("controller", controller);
   report.setNote("gait", gaitName(loco.walking_gait));
-  report.setNote("base_state", "simulator ground truth");
+  report.setNote("base_state", "the controller's estimate; metrics from the simulator's truth record");
+  report.setJson("estimation", scenario.estimationMetrics().json(loco.tick_s));
   report.setMetric("command_vx_mps", command.vx_mps);
   report.setMetric("command_vy_mps", command.vy_mps);
   report.setMetric("command_yaw_rate_radps", command.yaw_rate_radps);

@@ -4,11 +4,11 @@ namespace locoman {
 
 // The names of the observation and gripper enums (core/enum_names.hpp).
 namespace {
-const char* const kObservationSourceNames[] = {"none", "ground_truth", "estimate"};
+const char* const kObservationSourceNames[] = {"none", "ground_truth", "estimate", "perception", "kinematics"};
 const char* const kGripperCommandNames[] = {"keep", "open", "close"};
 }  // namespace
 
-EnumNames enumNames(ObservationSource) { return enumNamesOf<ObservationSource::kEstimate>(kObservationSourceNames); }
+EnumNames enumNames(ObservationSource) { return enumNamesOf<ObservationSource::kKinematics>(kObservationSourceNames); }
 EnumNames enumNames(GripperCommand) { return enumNamesOf<GripperCommand::kClose>(kGripperCommandNames); }
 
 }  // namespace locoman

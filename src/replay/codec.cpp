@@ -284,6 +284,14 @@ std::vector<SchemaField> outputSchema() {
   return v;
 }
 
+std::vector<SchemaField> truthSchema() {
+  std::vector<SchemaField> v;
+  SchemaVisitor s(v, "truth");
+  SimTruth t;
+  visit(s, t);
+  return v;
+}
+
 std::vector<SchemaField> stateSchema(SnapshotableController& controller) {
   std::vector<SchemaField> v;
   SchemaVisitor s(v, "state");
@@ -412,7 +420,10 @@ std::string recordTablesMarkdown() {
   md += "**CycleInput** (" + std::to_string(in_bytes) + " bytes + " + std::to_string(frame_bytes) +
         " per received frame)\n\n" + table(inputSchema()) + "\n";
   md += "**CycleOutput** (" + std::to_string(out_bytes) + " bytes + " + std::to_string(frame_bytes) +
-        " per sent frame)\n\n" + table(outputSchema());
+        " per sent frame)\n\n" + table(outputSchema()) + "\n";
+  SimTruth truth;
+  md += "**SimTruth** (" + std::to_string(encodedBytes(truth)) +
+        " bytes; the simulator's truth, for observers only: never fed to the controller)\n\n" + table(truthSchema());
   return md;
 }
 
@@ -439,6 +450,14 @@ std::size_t maxEncodedInputBytes() {
   return n;
 }
 
+std::size_t maxEncodedTruthBytes() {
+  static const std::size_t n = [] {
+    SimTruth t;
+    return encodedBytes(t);
+  }();
+  return n;
+}
+
 std::size_t maxEncodedOutputBytes() {
   static const std::size_t n = [] {
     CycleOutput out;
@@ -457,6 +476,19 @@ std::size_t encodeOutput(const CycleOutput& out, std::uint8_t* buf, std::size_t 
   ByteEncoder e(buf, capacity);
   visit(e, asMutable(out));
   return e.overflowed() ? 0 : e.size();
+}
+
+std::size_t encodeTruth(const SimTruth& truth, std::uint8_t* buf, std::size_t capacity) {
+  ByteEncoder e(buf, capacity);
+  visit(e, asMutable(truth));
+  return e.overflowed() ? 0 : e.size();
+}
+
+bool decodeTruth(const std::uint8_t* data, std::size_t size, SimTruth& truth) {
+  ByteDecoder d(data, size);
+  truth = SimTruth{};
+  visit(d, truth);
+  return !d.failed() && d.atEnd();
 }
 
 bool decodeInput(const std::uint8_t* data, std::size_t size, CycleInput& in) {
@@ -518,6 +550,13 @@ std::vector<FlatField> flattenInput(const CycleInput& in) {
   std::vector<FlatField> v;
   FieldFlattener f(v, "in");
   visit(f, asMutable(in));
+  return v;
+}
+
+std::vector<FlatField> flattenTruth(const SimTruth& truth) {
+  std::vector<FlatField> v;
+  FieldFlattener f(v, "truth");
+  visit(f, asMutable(truth));
   return v;
 }
 

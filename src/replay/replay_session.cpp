@@ -14,8 +14,11 @@ namespace locoman::replay {
 bool LogBackend::read(std::uint64_t tick, CycleInput& in) {
   if (!log_.hasCycle(tick)) return false;
   log_.input(tick, in);
+  tick_ = tick;
   return true;
 }
+
+void LogBackend::readTruth(SimTruth& truth) { log_.truth(tick_, truth); }
 
 ReplaySession::ReplaySession(const RunLogReader& log, const ControllerRegistry& registry)
     : log_(log), kind_(registry.get(log.header().controller)), backend_(log) {
@@ -80,6 +83,8 @@ std::vector<FlatField> ReplaySession::flatten() const {
   std::vector<FlatField> v = flattenInput(input());
   std::vector<FlatField> o = flattenOutput(output());
   v.insert(v.end(), o.begin(), o.end());
+  std::vector<FlatField> t = flattenTruth(truth());
+  v.insert(v.end(), t.begin(), t.end());
   if (state()) {
     std::vector<FlatField> s = flattenState(*state());
     v.insert(v.end(), s.begin(), s.end());
@@ -91,6 +96,12 @@ bool ReplaySession::lookup(const std::string& path, FieldValue& value) const {
   if (path.rfind("in.", 0) == 0) {
     FieldFinder f("in", path);
     visit(f, asMutable(input()));
+    if (f.found()) value = f.value();
+    return f.found();
+  }
+  if (path.rfind("truth.", 0) == 0) {
+    FieldFinder f("truth", path);
+    visit(f, asMutable(truth()));
     if (f.found()) value = f.value();
     return f.found();
   }

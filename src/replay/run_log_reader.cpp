@@ -466,11 +466,11 @@ bool RunLogReader::openByIndex() {
       return false;
     previous_offset = b.offset;
     if (static_cast<BlockType>(b.type) == BlockType::kCycles) {
-      if (b.count == 0 || b.count % 2 != 0) return false;
+      if (b.count == 0 || b.count % kRecordsPerCycle != 0) return false;
       if (count == 0) first_cycle = b.first_cycle;
       else if (b.first_cycle != first_cycle + count) return false;
       data_blocks.push_back(b);
-      count += b.count / 2;
+      count += b.count / kRecordsPerCycle;
     } else if (static_cast<BlockType>(b.type) == BlockType::kSnapshot) {
       if (count == 0 || b.first_cycle < first_cycle || b.first_cycle >= first_cycle + count) return false;
       snapshots.push_back(SnapshotRef{b.first_cycle, b.offset});
@@ -548,10 +548,22 @@ bool RunLogReader::parseCycles(const std::vector<std::uint8_t>& buf, std::uint32
         why = "a cycle without its output record";
         return false;
       }
-      cycles.push_back(Cycle{static_cast<std::uint32_t>(body), len, 0, 0, 0});
+      cycles.push_back(Cycle{static_cast<std::uint32_t>(body), len, 0, 0, 0, 0, 0});
+    } else if (type == RecordType::kTruth) {
+      if (version != kTruthRecordVersion) {
+        why = "truth record version " + std::to_string(version);
+        return false;
+      }
+      if (cycles.empty() || cycles.back().truth_off != 0 || cycles.back().out_off != 0) {
+        why = "a truth record without its input";
+        return false;
+      }
+      cycles.back().truth_off = static_cast<std::uint32_t>(body);
+      cycles.back().truth_len = len;
     } else if (type == RecordType::kOutputHash || type == RecordType::kOutput) {
-      if (cycles.empty() || cycles.back().out_off != 0) {
-        why = "an output record without its input";
+      if (cycles.empty() || cycles.back().out_off != 0 || cycles.back().truth_off == 0) {
+        why = cycles.empty() || cycles.back().out_off != 0 ? "an output record without its input"
+                                                           : "a cycle without its truth record";
         return false;
       }
       Cycle& c = cycles.back();
@@ -599,7 +611,7 @@ const RunLogReader::LoadedBlock& RunLogReader::load(std::size_t block) const {
     if (c.last_use < victim->last_use) victim = &c;
   }
   const BlockRef& ref = cycle_blocks_[block];
-  const std::uint64_t last = ref.first_cycle + ref.count / 2 - 1;
+  const std::uint64_t last = ref.first_cycle + ref.count / kRecordsPerCycle - 1;
   auto fail = [&](const std::string& why) {
     victim->block = SIZE_MAX;
     throw Error(path_ + ": damaged at byte " + std::to_string(ref.offset) + " (" + why + ", the block of cycles " +
@@ -615,7 +627,7 @@ const RunLogReader::LoadedBlock& RunLogReader::load(std::size_t block) const {
   if (why.empty() && loadAs<std::uint16_t>(victim->bytes.data() + 6) != kCyclesBlockVersion)
     why = "cycles block version " + std::to_string(loadAs<std::uint16_t>(victim->bytes.data() + 6));
   if (why.empty()) parseCycles(victim->bytes, ref.count, victim->cycles, why);
-  if (why.empty() && victim->cycles.size() != ref.count / 2) why = "the block holds another number of cycles";
+  if (why.empty() && victim->cycles.size() != ref.count / kRecordsPerCycle) why = "the block holds another number of cycles";
   if (!why.empty()) fail(why);
   victim->block = block;
   victim->last_use = uses_;
@@ -640,6 +652,13 @@ void RunLogReader::input(std::uint64_t cycle, CycleInput& in) const {
   const Cycle& c = at(cycle, b);
   if (!decodeInput(&b->bytes[c.in_off], c.in_len, in))
     throw Error(path_ + ": cycle " + std::to_string(cycle) + ": malformed input record");
+}
+
+void RunLogReader::truth(std::uint64_t cycle, SimTruth& truth) const {
+  const LoadedBlock* b = nullptr;
+  const Cycle& c = at(cycle, b);
+  if (!decodeTruth(&b->bytes[c.truth_off], c.truth_len, truth))
+    throw Error(path_ + ": cycle " + std::to_string(cycle) + ": malformed truth record");
 }
 
 std::uint64_t RunLogReader::outputHash(std::uint64_t cycle) const {

@@ -152,7 +152,7 @@ RunLogWriter::RunLogWriter(const std::string& path, const LogHeader& header, con
     if (e.overflowed()) throw Error("run log: controller state above 1 MiB");
     state_bytes = e.size();
   }
-  const std::size_t per_cycle = 8 + maxEncodedInputBytes() + maxEncodedOutputBytes();
+  const std::size_t per_cycle = 12 + maxEncodedInputBytes() + maxEncodedTruthBytes() + maxEncodedOutputBytes();
   const std::size_t block_cap = kBlockHeaderBytes + kBlockTrailerBytes +
                                 std::max({per_cycle * options_.cycles_per_block, state_bytes, head.size(),
                                           std::size_t{64}});
@@ -238,7 +238,7 @@ void RunLogWriter::appendRecord(RecordType type, std::uint8_t version, std::size
   ++block_records_;
 }
 
-void RunLogWriter::onCycle(const CycleInput& in, const CycleOutput& out) {
+void RunLogWriter::onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) {
   if (closed_) return;
   if (!block_open_) {
     beginBlock(BlockType::kCycles, kCyclesBlockVersion, in.tick);
@@ -248,6 +248,7 @@ void RunLogWriter::onCycle(const CycleInput& in, const CycleOutput& out) {
   // keeps room for a cycle's largest records (block_ is sized per_cycle x cycles_per_block).
   appendRecord(RecordType::kInput, kInputRecordVersion,
                encodeInput(in, recordBody(), maxEncodedInputBytes()));
+  appendRecord(RecordType::kTruth, kTruthRecordVersion, encodeTruth(truth, recordBody(), maxEncodedTruthBytes()));
   // Every snapshot_every cycles, or at the first cycle after that where the controller's state is whole.
   if (controller_ && options_.snapshot_every) ++since_snapshot_;
   const bool snapshot_due = controller_ && options_.snapshot_every && since_snapshot_ >= options_.snapshot_every &&

@@ -16,7 +16,7 @@ ArmCommand toArmCommand(const ArmSetpoint& s) {
 
 CoreController::CoreController(const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
                                const ArmDriverConfig* arm_driver)
-    : core_(model, loco, mpc) {
+    : estimation_(model, loco.tick_s), core_(model, loco, mpc) {
   if (arm_driver) arm_.emplace(model.config().arm.actuator, *arm_driver);
 }
 
@@ -24,13 +24,18 @@ void CoreController::step(const CycleInput& in, CycleOutput& out) {
   out.tick = in.tick;
   out.can_tx.clear();
   out.diag.events = 0;
-  makeGoal(in, goal_, gripper_);
+  // Stage 0: sensors -> estimate. The arm angle for the gripper's kinematics is the one the
+  // driver measured last tick (the nominal one until it has a reply), as the goal logic uses.
+  const double arm_q = arm_ && arm_->joint().valid ? arm_->joint().q_rad : core_.config().start.com_arm_q_rad;
+  estimation_.update(in, arm_q, estimated_, out.diag.estimation);
+  const EstimatedInput& est = estimated_;
+  makeGoal(est, goal_, gripper_);
 
   LocomotionInput li;
   li.tick = in.tick;
   li.q_rad = in.q_rad;
   li.qd_radps = in.qd_radps;
-  li.base = in.base;
+  li.base = est.base;
   out.arm_command = ArmCommand{};
   if (arm_) {
     // The driver runs first so the core sees the arm angle of this tick's reply.
@@ -46,11 +51,11 @@ void CoreController::step(const CycleInput& in, CycleOutput& out) {
   out.gripper = gripper_;
   out.diag.mpc = lo.mpc;
   out.diag.loco = lo.diag;
-  finishOutput(in, out);
+  finishOutput(est, out);
 }
 
 CoreController::State CoreController::saveState() const {
-  State s{core_.saveState(), arm_, goal_, gripper_};
+  State s{core_.saveState(), arm_, goal_, gripper_, estimation_.saveState()};
   return s;
 }
 
@@ -59,9 +64,10 @@ void CoreController::restoreState(const State& s) {
   arm_ = s.arm;
   goal_ = s.goal;
   gripper_ = s.gripper;
+  estimation_.restoreState(s.estimation);
 }
 
-void GoalController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
+void GoalController::makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   goal = goal_request_;
   gripper = gripper_request_;
 }

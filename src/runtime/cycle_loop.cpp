@@ -13,9 +13,10 @@ void CycleLoop::addObserver(CycleObserver* observer) { observers_.push_back(obse
 bool CycleLoop::stepOnce() {
   if (!backend_.read(tick_, in_)) return false;
   in_.tick = tick_;
+  backend_.readTruth(truth_);  // for the observers; the controller sees only in_
   controller_.step(in_, out_);
   out_.tick = tick_;
-  for (CycleObserver* o : observers_) o->onCycle(in_, out_);
+  for (CycleObserver* o : observers_) o->onCycle(in_, truth_, out_);
   backend_.write(out_);
   ++tick_;
   ++stats_.ticks;

@@ -8,6 +8,7 @@
 #include "locoman/core/rotation.hpp"
 #include "locoman/core/tick.hpp"
 #include "locoman/pose/pose_nlp.hpp"
+#include "locoman/runtime/mission_belief.hpp"
 
 namespace locoman {
 namespace {
@@ -96,6 +97,7 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
       config_(config),
       variant_(variant),
       mission_state_(initialMissionState(mission)) {
+  configureObservations(missionObservationConfig(mission, model));
   DoorModelParams door;
   if (mission.world.door.enabled) door = doorModelFromWorld(mission.world.door);
   door_model_ = door;
@@ -137,14 +139,14 @@ std::vector<std::string> MissionController::phaseNames() const {
   return names;
 }
 
-Vec3 MissionController::gripperWorld(const CycleInput& in, double arm_q) const {
+Vec3 MissionController::gripperWorld(const EstimatedInput& in, double arm_q) const {
   BasePose pose;
   pose.position_m = in.base.position_m;
   pose.rpy_rad = in.base.rpy_rad;
   return model_.gripperPositionWorld(pose, arm_q);
 }
 
-MissionObservation MissionController::observe(const CycleInput& in) const {
+MissionObservation MissionController::observe(const EstimatedInput& in) const {
   MissionObservation o;
   o.base_valid = in.base.valid;
   o.base_position_m = in.base.position_m;
@@ -194,7 +196,7 @@ double MissionController::heldMass() const {
   return mission_.world.boxes[static_cast<std::size_t>(i)].mass_kg;
 }
 
-double MissionController::armLiftCapacity(const CycleInput& in, const MissionObservation& obs) const {
+double MissionController::armLiftCapacity(const EstimatedInput& in, const MissionObservation& obs) const {
   const int held = mission_state_.held_object;
   if (held < 0 || held >= static_cast<int>(mission_.world.boxes.size()) || config_.arm_capacity_fraction <= 0.0)
     return 0.0;
@@ -213,7 +215,7 @@ double MissionController::armLiftCapacity(const CycleInput& in, const MissionObs
   return std::max(0.0, tau_max - link_tau) / lever;
 }
 
-void MissionController::setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const {
+void MissionController::setSupportRegion(const EstimatedInput& in, const MissionObservation& obs, PoseInput& pi) const {
   if (config_.support_margin_m < 0.0) return;  // static-balance bound off
   const MpcConfig& mpc = mpcConfig();
   // The feet as they stand, in the yaw-aligned frame about their centroid.
@@ -265,7 +267,7 @@ void MissionController::setSupportRegion(const CycleInput& in, const MissionObse
   }
 }
 
-void MissionController::armPlanningCycle(const CycleInput& in, const MissionObservation& obs) {
+void MissionController::armPlanningCycle(const EstimatedInput& in, const MissionObservation& obs) {
   const PhaseRequest& r = request_;
   const MpcConfig& mpc = mpcConfig();
   const double tick_s = config().tick_s;
@@ -410,7 +412,7 @@ void MissionController::armPlanningCycle(const CycleInput& in, const MissionObse
   pipeline_->start(job, in.tick);
 }
 
-void MissionController::samplePlan(const ManipulationPlan& p, const CycleInput& in, PlanSample& out) const {
+void MissionController::samplePlan(const ManipulationPlan& p, const EstimatedInput& in, PlanSample& out) const {
   const MpcConfig& mpc = mpcConfig();
   const double tau_s = static_cast<double>(in.tick - p.base_tick) * config().tick_s;
   const Vec3 p_des = core().state().p_des;
@@ -477,7 +479,7 @@ void MissionController::blendSample(const PlanSample& from, double w, int horizo
   to.force_on_robot_now_n = from.force_on_robot_now_n + (to.force_on_robot_now_n - from.force_on_robot_now_n) * w;
 }
 
-void MissionController::applyPlan(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& goal) {
+void MissionController::applyPlan(const EstimatedInput& in, const MissionObservation& obs, LocomotionGoal& goal) {
   const ManipulationPlan& pub = pipeline_->published();
   if (pub.valid && pub.num_knots > 0 && (!active_plan_.valid || pub.base_tick != active_plan_.base_tick)) {
     // A new plan: the one in use until now is blended out over blend_ticks (no step in the references).
@@ -576,7 +578,7 @@ void MissionController::applyPlan(const CycleInput& in, const MissionObservation
   }
 }
 
-void MissionController::stowArm(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& g) {
+void MissionController::stowArm(const EstimatedInput& in, const MissionObservation& obs, LocomotionGoal& g) {
   // The arm is wherever it was when the mission began (a motor that was off
   // hangs); a reach that starts hanging pushes the object away. Without an
   // object, the arm moves to its stow angle at a bounded rate and holds it.
@@ -605,7 +607,7 @@ void MissionController::stowArm(const CycleInput& in, const MissionObservation& 
   g.arm.kd_nms_per_rad = config_.arm_kd_nms_per_rad;
 }
 
-void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
+void MissionController::makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const MissionObservation obs = observe(in);
   const bool was_arm_angle_lift = request_.arm == ArmMode::kLift && request_.lift_by_arm_angle;
   const double lifted_arm_angle_rad = request_.lift_arm_angle_rad;
@@ -746,7 +748,7 @@ void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, Gri
   diag_.arm_tau_ff_nm = g.arm.tau_ff_nm;
 }
 
-void MissionController::finishOutput(const CycleInput&, CycleOutput& out) {
+void MissionController::finishOutput(const EstimatedInput&, CycleOutput& out) {
   out.diag.mission = diag_;
   const int n = phaseCount();
   if (request_.safe_stop != SafeStopKind::kNone || request_.status == MissionStatus::kFailed ||

@@ -9,8 +9,13 @@ namespace locoman {
 RunMetrics::RunMetrics(std::uint64_t from_tick, double height_m, double ground_z_m)
     : from_tick_(from_tick), height_m_(height_m), ground_z_m_(ground_z_m) {}
 
-void RunMetrics::onCycle(const CycleInput& in, const CycleOutput& out) {
-  const BaseStateEstimate& b = in.base;
+void RunMetrics::onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) {
+  BaseStateEstimate estimate;
+  if (!truth.valid) {
+    const EstimationDiagnostics& e = out.diag.estimation;
+    estimate = BaseStateEstimate{e.position_m, e.rpy_rad, e.velocity_mps, e.omega_radps, e.valid != 0};
+  }
+  const BaseStateEstimate& b = truth.valid ? truth.base : estimate;
   ++cycles_;
   mpc_failures_ = out.diag.mpc.failures;
   mpc_solves_ = out.diag.mpc.solves;

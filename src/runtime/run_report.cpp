@@ -38,16 +38,17 @@ bool RunReport::ok() const { return ok_ && !(has_window_ && ticks_ <= window_fro
 
 void RunReport::reserve(std::uint64_t ticks) { rows_.reserve(ticks / row_every_ticks_ + 2); }
 
-void RunReport::onCycle(const CycleInput& in, const CycleOutput& out) {
+void RunReport::onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) {
   if (in.tick % row_every_ticks_ != 0) return;
   const MissionDiagnostics& m = out.diag.mission;
   const int held = m.held_object >= 0 && m.held_object < kMaxObservedObjects ? m.held_object : 0;
-  const ObjectObservation& ob = in.objects[static_cast<std::size_t>(held)];
-  rows_.push_back(Row{static_cast<double>(in.tick) * tick_s_, in.base.position_m, in.base.rpy_rad, in.q_rad, out.phase,
+  // The world as it is (the truth record), the controller's estimate beside it (diag.estimation).
+  const ObjectObservation& ob = truth.objects[static_cast<std::size_t>(held)];
+  rows_.push_back(Row{static_cast<double>(in.tick) * tick_s_, truth.base.position_m, truth.base.rpy_rad, in.q_rad, out.phase,
                       m.ref_height_m, m.ref_roll_rad, m.ref_pitch_rad, out.diag.arm.q_rad, m.arm_q_target_rad,
                       out.diag.arm.tau_nm, m.arm_tau_ff_nm, static_cast<int>(out.gripper),
                       ob.valid ? ob.position_m : Vec3(Vec3::Constant(NAN)), m.manipulation_force_world_n,
-                      in.door.valid ? in.door.angle_rad : NAN});
+                      truth.door.valid ? truth.door.angle_rad : NAN});
 }
 
 std::string RunReport::summaryJson() const {

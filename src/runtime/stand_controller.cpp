@@ -59,7 +59,10 @@ void checkCrouchWithinLimits(const StandConfig& config, const RobotModel& model)
 
 StandController::StandController(const RobotModel& model, const StandConfig& config,
                                  const ArmDriverConfig& arm_config)
-    : model_(model), config_(config), arm_(model.config().arm.actuator, arm_config) {
+    : model_(model),
+      config_(config),
+      arm_(model.config().arm.actuator, arm_config),
+      estimation_(model, 1.0 / config.tick_rate_hz) {
   checkCrouchWithinLimits(config, model);
   const ArmConfig& a = model.config().arm;
   if (config.arm_q_rad < a.joint_min_rad || config.arm_q_rad > a.joint_max_rad)
@@ -93,6 +96,7 @@ Vec3 StandController::crouchJoints(int leg) const { return locoman::crouchJoints
 void StandController::step(const CycleInput& in, CycleOutput& out) {
   out.can_tx.clear();
   out.diag.events = 0;
+  estimation_.update(in, arm_.joint().valid ? arm_.joint().q_rad : config_.arm_q_rad, estimated_, out.diag.estimation);
   // Arm: powered from the first tick, held with a PD plus the link's own weight.
   const ArmConfig& a = model_.config().arm;
   ArmCommand arm_cmd;
@@ -100,7 +104,7 @@ void StandController::step(const CycleInput& in, CycleOutput& out) {
   arm_cmd.q_des_rad = config_.arm_q_rad;
   arm_cmd.kp_nm_per_rad = config_.arm_kp_nm_per_rad;
   arm_cmd.kd_nms_per_rad = config_.arm_kd_nms_per_rad;
-  const double pitch = in.base.rpy_rad.y();
+  const double pitch = estimated_.base.rpy_rad.y();
   arm_cmd.tau_ff_nm = -a.link_mass_kg * model_.gravity() * 0.5 * a.link_length_m * std::cos(config_.arm_q_rad + pitch);
   out.diag.events |= arm_.step(in.tick, in.can_rx, arm_cmd, out.can_tx, out.diag.arm);
   const std::uint64_t t = in.tick;
@@ -133,6 +137,7 @@ void StandController::visitState(FieldVisitor& v) {
   v.beginGroup({"arm"});
   arm_.visitState(v);
   v.endGroup();
+  estimation_.visitState(v);
 }
 
 }  // namespace locoman

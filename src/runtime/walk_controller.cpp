@@ -2,7 +2,7 @@
 
 namespace locoman {
 
-void WalkController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
+void WalkController::makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const OperatorCommand& c = in.command;
   goal.mode = (c.stop || c.pause) ? LocomotionMode::kStand : LocomotionMode::kVelocity;
   goal.gait = config().walking_gait;

@@ -88,7 +88,7 @@ void BM_RunLogWriteCycle(benchmark::State& state) {
   for (auto _ : state) {
     CycleInput in = rec.in[i];
     in.tick = cycles;  // consecutive ticks, as a long run writes them
-    writer->onCycle(in, rec.out[i]);
+    writer->onCycle(in, SimTruth{}, rec.out[i]);
     i = (i + 1) % rec.in.size();
     ++cycles;
   }

@@ -82,7 +82,7 @@ std::vector<std::uint8_t> makeSeed() {
       in.q_rad[0] = 0.01 * static_cast<double>(t);
       c.step(in, out);
       out.tick = t;
-      w.onCycle(in, out);
+      w.onCycle(in, SimTruth{}, out);
     }
     if (!w.close(locoman::replay::EndReason::kCompleted)) locoman::fuzz::finding("cannot write the seed log");
   }

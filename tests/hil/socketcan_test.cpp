@@ -469,7 +469,7 @@ TEST(SocketCan, ArmBenchEndsWithTheDisableSequenceWhenTheMotorGoesQuiet) {
   struct Finish final : CycleObserver {
     hil::SocketCanArmBackend& b;
     explicit Finish(hil::SocketCanArmBackend& backend) : b(backend) {}
-    void onCycle(const CycleInput&, const CycleOutput& out) override {
+    void onCycle(const CycleInput&, const SimTruth&, const CycleOutput& out) override {
       if (out.phase == static_cast<int>(hil::BenchPhase::kDone)) b.finish();
     }
   } finish(backend);

@@ -346,7 +346,7 @@ std::uint64_t forgeHashOnlyDivergence(std::string& b, const Block& blk) {
       return cycle;
     }
     if (type == replay::RecordType::kInput) input_seen = true;
-    else if (input_seen) ++cycle;
+    else if (input_seen && type != replay::RecordType::kTruth) ++cycle;
     off += 4 + len;
   }
   ADD_FAILURE() << "no hash-only cycle in the block";

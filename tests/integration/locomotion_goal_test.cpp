@@ -22,13 +22,14 @@ namespace {
 class Window : public CycleObserver {
  public:
   explicit Window(std::uint64_t from) : from_(from) {}
-  void onCycle(const CycleInput& in, const CycleOutput& out) override {
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override {
     if (in.tick < from_) return;
     ++n;
-    sum_pitch += in.base.rpy_rad.y();
-    sum_height += in.base.position_m.z();
-    max_abs_pitch = std::max(max_abs_pitch, std::abs(in.base.rpy_rad.y()));
+    sum_pitch += truth.base.rpy_rad.y();
+    sum_height += truth.base.position_m.z();
+    max_abs_pitch = std::max(max_abs_pitch, std::abs(truth.base.rpy_rad.y()));
     last_in = in;
+    last_truth = truth;
     last_out = out;
   }
   double meanPitch() const { return n ? sum_pitch / n : 0.0; }
@@ -36,6 +37,7 @@ class Window : public CycleObserver {
   std::uint64_t n = 0;
   double sum_pitch = 0.0, sum_height = 0.0, max_abs_pitch = 0.0;
   CycleInput last_in;
+  SimTruth last_truth;
   CycleOutput last_out;
 
  private:
@@ -68,8 +70,8 @@ TEST(LocomotionGoal, BodyPitchReferenceIsTrackedStanding) {
   s.scenario->loop().addObserver(&w);
   s.run(s.goalStart() + 4000);
   EXPECT_NEAR(w.meanPitch(), 0.1, 0.02);
-  EXPECT_NEAR(w.last_in.base.rpy_rad.y(), 0.1, 0.02);
-  EXPECT_LT(std::abs(w.last_in.base.rpy_rad.x()), 0.01);
+  EXPECT_NEAR(w.last_truth.base.rpy_rad.y(), 0.1, 0.02);
+  EXPECT_LT(std::abs(w.last_truth.base.rpy_rad.x()), 0.01);
   EXPECT_EQ(w.last_out.diag.mpc.failures, 0u);
   EXPECT_EQ(w.last_out.diag.loco.stance_mask, 0xFu);
   // The default goal stays level.
@@ -92,7 +94,7 @@ TEST(LocomotionGoal, HeightReferenceIsTracked) {
     s.scenario->loop().addObserver(&w);
     s.run(s.goalStart() + 4000);
     EXPECT_NEAR(w.meanHeight(), h, 0.01) << h;
-    EXPECT_NEAR(w.last_in.base.position_m.z(), h, 0.01) << h;
+    EXPECT_NEAR(w.last_truth.base.position_m.z(), h, 0.01) << h;
     EXPECT_LT(w.max_abs_pitch, 0.03) << h;
   }
 }
@@ -115,7 +117,7 @@ TEST(LocomotionGoal, WalkToPoseReachesAPoseOneMetreAheadAndStops) {
   ASSERT_GT(reached_tick, 0u) << "never reached; distance "
                               << s.scenario->loop().lastOutput().diag.loco.goal_distance_m;
   // It walked (trot) and stopped: stand gait, at rest, within tolerance.
-  const CycleInput& in = s.scenario->loop().lastInput();
+  const SimTruth& in = s.scenario->loop().lastTruth();
   const CycleOutput& out = s.scenario->loop().lastOutput();
   EXPECT_EQ(s.ctrl->gait().gait(), GaitType::kStand);
   EXPECT_EQ(out.diag.loco.stance_mask, 0xFu);
@@ -194,7 +196,7 @@ class LowStand final : public CoreController {
   using CoreController::CoreController;
 
  protected:
-  void makeGoal(const CycleInput&, LocomotionGoal& goal, GripperCommand&) override { goal.height_m = 0.34; }
+  void makeGoal(const EstimatedInput&, LocomotionGoal& goal, GripperCommand&) override { goal.height_m = 0.34; }
 };
 
 TEST(LocomotionGoal, ScenarioBuildsACustomCoreController) {

@@ -181,7 +181,7 @@ TEST(PlantSnapshot, HashCoversTheArmPlantAndTheOperatorCommand) {
 /// Records every CycleInput (test-side; allocation here is fine).
 class InputRecorder : public CycleObserver {
  public:
-  void onCycle(const CycleInput& in, const CycleOutput&) override { inputs.push_back(in); }
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput&) override { inputs.push_back(in); }
   std::vector<CycleInput> inputs;
 };
 

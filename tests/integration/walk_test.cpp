@@ -58,8 +58,8 @@ OperatorCommand cmd(double vx, double vy, double wz) {
 // Largest lateral (world y) base speed seen.
 class LateralSpeedPeak : public CycleObserver {
  public:
-  void onCycle(const CycleInput& in, const CycleOutput&) override {
-    peak = std::max(peak, std::abs(in.base.velocity_mps.y()));
+  void onCycle(const CycleInput&, const SimTruth& truth, const CycleOutput&) override {
+    peak = std::max(peak, std::abs(truth.base.velocity_mps.y()));
   }
   double peak = 0.0;
 };

@@ -38,7 +38,7 @@ class ScriptedBackend : public IoBackend {
 
 class CountingObserver : public CycleObserver {
  public:
-  void onCycle(const CycleInput& in, const CycleOutput& out) override {
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput& out) override {
     ++count;
     ticks_match = ticks_match && in.tick == out.tick;
   }

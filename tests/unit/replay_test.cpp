@@ -109,7 +109,7 @@ void writeLog(const std::string& path, std::uint64_t cycles, RunLogOptions opt =
     const CycleInput in = inputAt(t);
     c.step(in, out);
     out.tick = t;
-    w.onCycle(in, out);
+    w.onCycle(in, SimTruth{}, out);
   }
   ASSERT_TRUE(w.close(EndReason::kCompleted)) << w.error();
 }
@@ -236,7 +236,7 @@ TEST(ReplayLog, RecordingAllocatesNothingAndBuffersWrites) {
   const long before = test::allocationCount();
   for (std::uint64_t t = 0; t < 20000; ++t) {
     c.step(ins[t], out);
-    w.onCycle(ins[t], out);
+    w.onCycle(ins[t], SimTruth{}, out);
     if (t == 100) {
       EXPECT_EQ(w.bytesWritten(), bytes_before);  // nothing reached the file yet
     }
@@ -252,7 +252,7 @@ TEST(ReplayLog, DiskFullIsReportedNotIgnored) {
   CycleOutput out;
   for (std::uint64_t t = 0; t < 100; ++t) {
     c.step(inputAt(t), out);
-    w.onCycle(inputAt(t), out);
+    w.onCycle(inputAt(t), SimTruth{}, out);
   }
   EXPECT_FALSE(w.close(EndReason::kCompleted));
   EXPECT_NE(w.error().find("No space left"), std::string::npos) << w.error();
@@ -266,7 +266,7 @@ TEST(ReplayLog, UnclosedWriterClosesOnDestructionAsError) {
     CycleOutput out;
     for (std::uint64_t t = 0; t < 333; ++t) {
       c.step(inputAt(t), out);
-      w.onCycle(inputAt(t), out);
+      w.onCycle(inputAt(t), SimTruth{}, out);
     }
   }
   const RunLogReader r(path);
@@ -456,7 +456,7 @@ TEST(ReplayLog, DiffNamesTheFirstDifferentInputField) {
       if (t == 777) in.q_rad[3] += 1e-12;
       c.step(in, out);
       out.tick = t;
-      w.onCycle(in, out);
+      w.onCycle(in, SimTruth{}, out);
     }
   }
   const RunLogReader a(tempPath("diff_a.lmlog")), b(tempPath("diff_b.lmlog"));

@@ -213,18 +213,25 @@ TEST(SimBackendObjects, GraspPointIsTheTopFaceCentre) {
   EXPECT_LT((graspPointWorld(b, s) - Vec3(1.0, 2.0 - 0.07, 0.07)).norm(), 1e-12);
 }
 
-TEST(SimBackendObjects, ObservationsAreTheGroundTruth) {
+TEST(SimBackendObjects, MeasurementsAndTruthAreTheWorlds) {
   GripperRig r(0.01);
   r.tick(GripperCommand::kKeep);
   r.backend->read(r.world.tick(), r.in);
-  const ObjectObservation& o = r.in.objects[0];
+  const ObjectMeasurement& o = r.in.objects[0];
   EXPECT_TRUE(o.valid);
   EXPECT_EQ(o.source, ObservationSource::kGroundTruth);
   EXPECT_EQ(o.index, 0);
+  EXPECT_EQ(o.capture_tick, r.world.tick());
   EXPECT_EQ(o.position_m, r.world.sensors().boxes[0].state.position_m);
-  EXPECT_FALSE(o.attached);
+  EXPECT_FALSE(r.in.gripper.holding);
   for (int i = 1; i < kMaxObservedObjects; ++i) EXPECT_FALSE(r.in.objects[i].valid) << i;
   EXPECT_FALSE(r.in.door.valid);  // this world has no door
+  SimTruth truth;
+  r.backend->readTruth(truth);
+  ASSERT_TRUE(truth.valid);
+  EXPECT_EQ(truth.objects[0].position_m, r.world.sensors().boxes[0].state.position_m);
+  EXPECT_FALSE(truth.objects[0].attached);
+  EXPECT_FALSE(truth.door.valid);
 
   // A door world: the door is observed, latched and closed.
   World w(robot(), loadWorldConfig("config/world/door.yaml"));
@@ -234,16 +241,19 @@ TEST(SimBackendObjects, ObservationsAreTheGroundTruth) {
   b.read(0, in);
   EXPECT_TRUE(in.door.valid);
   EXPECT_EQ(in.door.source, ObservationSource::kGroundTruth);
-  EXPECT_TRUE(in.door.latched);
   EXPECT_NEAR(in.door.angle_rad, 0.0, 1e-9);
   EXPECT_FALSE(in.objects[0].valid);
+  SimTruth door_truth;
+  b.readTruth(door_truth);
+  EXPECT_TRUE(door_truth.door.valid);
+  EXPECT_TRUE(door_truth.door.latched);
 }
 
 /// Replaces the ground truth (as a real estimator would), shifted by 1 cm.
 class ShiftEstimator : public ObservationEstimator {
  public:
   void estimate(CycleInput& in) override {
-    for (ObjectObservation& o : in.objects) {
+    for (ObjectMeasurement& o : in.objects) {
       if (!o.valid) continue;
       o.position_m.x() += 0.01;
       o.source = ObservationSource::kEstimate;
@@ -277,11 +287,16 @@ TEST(SimBackendObjects, CloseAttachesWithinTheGraspDistanceOpenReleases) {
   EXPECT_EQ(r.world.attachTarget(), AttachTarget::kBox);
   r.tick(GripperCommand::kKeep);
   r.backend->read(r.world.tick(), r.in);
-  EXPECT_TRUE(r.in.objects[0].attached);
+  EXPECT_TRUE(r.in.gripper.holding);
+  SimTruth truth;
+  r.backend->readTruth(truth);
+  EXPECT_TRUE(truth.objects[0].attached);
   r.tick(GripperCommand::kOpen);
   EXPECT_EQ(r.world.attachTarget(), AttachTarget::kNone);
   r.backend->read(r.world.tick(), r.in);
-  EXPECT_FALSE(r.in.objects[0].attached);
+  EXPECT_FALSE(r.in.gripper.holding);
+  r.backend->readTruth(truth);
+  EXPECT_FALSE(truth.objects[0].attached);
 }
 
 }  // namespace

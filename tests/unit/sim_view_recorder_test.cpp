@@ -62,7 +62,7 @@ TEST(SimViewRecorder, SamplesAtTheDisplayRateAndAtEveryEventTick) {
     out.phase = t >= 37 ? 1 : 0;                        // phase change at 37
     out.diag.arm.fault_flags = t >= 55 ? 1u : 0u;      // a fault latched at 55
     out.diag.events = t == 71 ? 4u : 0u;               // an event at 71 only
-    view.onCycle(in, out);
+    view.onCycle(in, SimTruth{}, out);
   }
   const std::string json = view.json();
   // ... and the last cycle (99): the page ends at the run's final state.
@@ -93,7 +93,7 @@ TEST(SimViewRecorder, LongRunsGetAWiderSamplePeriod) {
   CycleOutput out;
   for (std::uint64_t t = 0; t < 200; ++t) {
     in.tick = out.tick = t;
-    longer.onCycle(in, out);
+    longer.onCycle(in, SimTruth{}, out);
   }
   EXPECT_EQ(column(longer.json(), "tick"), (std::vector<double>{0, 61, 122, 183, 199}));
   EXPECT_NE(longer.json().find("\"sample_every_ticks\":61"), std::string::npos);
@@ -110,7 +110,7 @@ TEST(SimViewRecorder, ExportsTheModelsLegAndArmPositionsInTheWorld) {
   ViewRecorder view(world, {"test", 20, kStepSeconds, {}});
   CycleInput in;
   CycleOutput out;
-  view.onCycle(in, out);
+  view.onCycle(in, SimTruth{}, out);
   const std::string json = view.json();
   const Sensors& s = world.sensors();
   const Mat3 R = s.base.orientation.toRotationMatrix();
@@ -163,7 +163,7 @@ TEST(SimViewRecorder, DoorGeometryIsWhereTheSimulatedDoorIs) {
   ViewRecorder view(world, {"door", 20, kStepSeconds, {}});
   CycleInput in;
   CycleOutput out;
-  view.onCycle(in, out);
+  view.onCycle(in, SimTruth{}, out);
   const std::string json = view.json();
   EXPECT_NEAR(column(json, "door_angle_rad").at(0), d.angle_rad, 1e-4);
   const std::vector<double> p = column(json, "door_p_m");
@@ -180,7 +180,7 @@ TEST(SimViewRecorder, RecordsThePlanWhenGivenOne) {
   view.setPlan(&plan_in, &plan, 3, 0.05);
   CycleInput in;
   CycleOutput out;
-  view.onCycle(in, out);  // no plan yet (horizon 0)
+  view.onCycle(in, SimTruth{}, out);  // no plan yet (horizon 0)
   plan.horizon = 3;
   for (int k = 0; k < 3; ++k) plan.predicted[k].position_m = Vec3(0.1 * k, 0.0, 0.35);
   plan.foot_force_world_n[2] = Vec3(1.0, 2.0, 60.0);
@@ -188,7 +188,7 @@ TEST(SimViewRecorder, RecordsThePlanWhenGivenOne) {
   plan_in.has_manipulation_force = true;
   plan_in.manipulation_force_world_n[0] = Vec3(0.0, 0.0, -78.5);
   in.tick = out.tick = 20;
-  view.onCycle(in, out);
+  view.onCycle(in, SimTruth{}, out);
   const std::string json = view.json();
   EXPECT_NE(json.find("\"plan\":{\"horizon\":3,\"dt_s\":0.05}"), std::string::npos);
   EXPECT_EQ(column(json, "has_plan"), (std::vector<double>{0, 1}));

@@ -200,6 +200,7 @@ class SchemaVisitor final : public FieldVisitor {
 
 std::vector<SchemaField> inputSchema();
 std::vector<SchemaField> outputSchema();
+std::vector<SchemaField> truthSchema();
 std::vector<SchemaField> stateSchema(SnapshotableController& controller);
 
 /// The schema field a concrete path stands for: `path`'s list indices
@@ -216,12 +217,15 @@ std::string recordTablesMarkdown();
 /// Encoded size bounds, from records at their largest (full CAN lists).
 std::size_t maxEncodedInputBytes();
 std::size_t maxEncodedOutputBytes();
+std::size_t maxEncodedTruthBytes();
 
 std::size_t encodeInput(const CycleInput& in, std::uint8_t* buf, std::size_t capacity);
 std::size_t encodeOutput(const CycleOutput& out, std::uint8_t* buf, std::size_t capacity);
+std::size_t encodeTruth(const SimTruth& truth, std::uint8_t* buf, std::size_t capacity);
 /// Decodes a whole record; false if the bytes are short, long or malformed.
 bool decodeInput(const std::uint8_t* data, std::size_t size, CycleInput& in);
 bool decodeOutput(const std::uint8_t* data, std::size_t size, CycleOutput& out);
+bool decodeTruth(const std::uint8_t* data, std::size_t size, SimTruth& truth);
 
 /// The run log's hash of bytes (block checksums, output hashes; format 2):
 /// FNV-1a 64 (the project's one hash, core/hash.hpp) in four interleaved
@@ -233,6 +237,8 @@ std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size);
 /// Every field of a record, as "in.*", "out.*", "state.*".
 std::vector<FlatField> flattenInput(const CycleInput& in);
 std::vector<FlatField> flattenOutput(const CycleOutput& out);
+/// The truth record's fields, as "truth.*".
+std::vector<FlatField> flattenTruth(const SimTruth& truth);
 std::vector<FlatField> flattenState(SnapshotableController& controller);
 
 /// The fields that differ between two flattened records of the same type

@@ -15,8 +15,9 @@
 
 namespace locoman::replay {
 
-/// 3: hashBytes() over 8-byte words in four lanes; 2: four byte-wise FNV-1a lanes; 1: one FNV-1a 64 chain.
-constexpr std::uint32_t kFormatVersion = 3;
+/// 4: a truth record in every cycle (input, truth, output); 3: hashBytes() over 8-byte words in four lanes;
+/// 2: four byte-wise FNV-1a lanes; 1: one FNV-1a 64 chain.
+constexpr std::uint32_t kFormatVersion = 4;
 constexpr std::uint32_t kBlockMagic = 0x4B424D4CU;                 ///< "LMBK" in file order
 constexpr std::uint64_t kFooterMagic = 0x5844494747474F4CULL;      ///< "LOGGGIDX" in file order
 constexpr std::size_t kBlockHeaderBytes = 24;
@@ -33,21 +34,25 @@ enum class BlockType : std::uint16_t {
 };
 // Every block's checksum is hashBytes(): 2 the four byte-wise lanes, 3 the word-wise lanes.
 constexpr std::uint16_t kHeaderBlockVersion = 3;
-constexpr std::uint16_t kCyclesBlockVersion = 3;
+constexpr std::uint16_t kCyclesBlockVersion = 4;  // 4: three records per cycle (the truth record)
 constexpr std::uint16_t kSnapshotBlockVersion = 3;
 constexpr std::uint16_t kIndexBlockVersion = 3;
 constexpr std::uint16_t kEndBlockVersion = 3;
 
 /// Record types inside a cycles block: u8 type | u8 version | u16 bytes | bytes.
-/// Each cycle is one kInput record followed by one kOutputHash or kOutput record.
+/// Each cycle is one kInput record, one kTruth record, then one kOutputHash or kOutput record.
 enum class RecordType : std::uint8_t {
   kInput = 1,       ///< CycleInput, field by field (visit(FieldVisitor&, CycleInput&))
   kOutputHash = 2,  ///< u64 hashBytes() of the encoded CycleOutput
   kOutput = 3,      ///< CycleOutput, field by field
+  kTruth = 4,       ///< SimTruth, field by field (valid = false on hardware); never fed to the controller
 };
+/// Records in a cycles block per cycle.
+constexpr std::uint32_t kRecordsPerCycle = 3;
 /// Bump when a record's visit() function changes (a field appended, a type changed).
-constexpr std::uint8_t kInputRecordVersion = 2;   // 2: pause, objects, door
-constexpr std::uint8_t kOutputRecordVersion = 2;  // 2: gripper, arm_command, diag.mission
+constexpr std::uint8_t kInputRecordVersion = 3;   // 3: sensors only (tau_est, foot forces, gripper, measurements); 2: pause, objects, door
+constexpr std::uint8_t kOutputRecordVersion = 3;  // 3: diag.estimation; 2: gripper, arm_command, diag.mission
+constexpr std::uint8_t kTruthRecordVersion = 1;
 constexpr std::uint8_t kOutputHashRecordVersion = 3;  // 3: the word-wise hash (2: byte-wise lanes)
 
 /// Why a run ended (end block).

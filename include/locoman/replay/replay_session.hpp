@@ -27,10 +27,13 @@ class LogBackend final : public IoBackend {
  public:
   explicit LogBackend(const RunLogReader& log) : log_(log) {}
   bool read(std::uint64_t tick, CycleInput& in) override;
+  /// The logged truth of the tick read last (for observers; the controller gets only the input).
+  void readTruth(SimTruth& truth) override;
   void write(const CycleOutput&) override {}
 
  private:
   const RunLogReader& log_;
+  std::uint64_t tick_ = 0;
 };
 
 class ReplaySession {
@@ -59,6 +62,7 @@ class ReplaySession {
 
   const CycleInput& input() const { return loop_->lastInput(); }
   const CycleOutput& output() const { return loop_->lastOutput(); }
+  const SimTruth& truth() const { return loop_->lastTruth(); }
   /// The last step's output hash equals the logged one.
   bool outputMatches() const { return matches_; }
   /// The controller's state, or null if it does not expose one.

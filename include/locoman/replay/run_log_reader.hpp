@@ -90,6 +90,8 @@ class RunLogReader {
 
   /// Decodes the logged input of `cycle`; throws Error if it is not in the log.
   void input(std::uint64_t cycle, CycleInput& in) const;
+  /// Decodes the logged truth record of `cycle` (valid = false: the run had none).
+  void truth(std::uint64_t cycle, SimTruth& truth) const;
   /// The output's hash (computed from the full record where one is logged).
   std::uint64_t outputHash(std::uint64_t cycle) const;
   /// True (and fills `out`) if the full output of `cycle` is logged.
@@ -125,12 +127,13 @@ class RunLogReader {
     std::uint32_t in_off, in_len;    ///< within the block's bytes
     std::uint32_t out_off, out_len;  ///< out_len 0: hash only
     std::uint64_t out_hash;
+    std::uint32_t truth_off, truth_len;
   };
   /// A data block: where it is and what it holds.
   struct BlockRef {
     std::uint16_t type;
     std::uint64_t first_cycle;
-    std::uint32_t count;   ///< records (a cycles block: 2 per cycle)
+    std::uint32_t count;   ///< records (a cycles block: kRecordsPerCycle per cycle)
     std::uint64_t offset;  ///< of the block in the file
   };
   struct LoadedBlock {

@@ -2,7 +2,7 @@
 /// @file
 /// Writes DIR/run.lmlog (replay/log_format.hpp, docs/replay.md). Attach a
 /// RunLogWriter to any CycleLoop as an observer; it records per cycle the
-/// input record and the output's hash (the full output every
+/// input record, the truth record (runtime/sim_truth.hpp) and the output's hash (the full output every
 /// full_output_every cycles, on every phase change and at snapshots), and
 /// every snapshot_every cycles the controller's state (when it is a
 /// SnapshotableController).
@@ -88,7 +88,7 @@ class RunLogWriter final : public CycleObserver {
   RunLogWriter(const RunLogWriter&) = delete;
   RunLogWriter& operator=(const RunLogWriter&) = delete;
 
-  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override;
   /// Seals the last block, writes index, end block and footer, closes the
   /// file. Returns false if any write failed (error() says which). Idempotent.
   bool close(EndReason reason, const std::string& message = "");

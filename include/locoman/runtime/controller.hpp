@@ -1,10 +1,12 @@
 #pragma once
 /// @file
 /// The deterministic core's interface: a controller is a step function from
-/// one CycleInput to one CycleOutput. Implementations read no clock, random
+/// one CycleInput (sensors) to one CycleOutput. The simulator's truth
+/// (SimTruth) goes to observers only; Controller::step never receives it. Implementations read no clock, random
 /// source, environment or file, start no thread, and allocate nothing in step().
 
 #include "locoman/runtime/cycle_records.hpp"
+#include "locoman/runtime/sim_truth.hpp"
 
 namespace locoman {
 
@@ -39,16 +41,17 @@ class IoBackend {
   virtual ~IoBackend() = default;
   /// Fills the input record of `tick`; returns false when the source has ended.
   virtual bool read(std::uint64_t tick, CycleInput& in) = 0;
+  /// The truth of the tick of the last read(), for observers (CycleLoop hands
+  /// it to CycleObserver::onCycle). Default: none (valid = false), as on hardware.
+  virtual void readTruth(SimTruth& truth) { truth = SimTruth{}; }
   /// Applies the controller's output (torques, CAN frames) and advances the world one tick.
   virtual void write(const CycleOutput& out) = 0;
 };
 
-/// Replaces the object and door observations of a CycleInput: an estimator
-/// (camera, motion capture, ...) in place of the simulator's ground truth.
-/// The IO backend calls it after filling the rest of the record, so it sees
-/// the whole input (in simulation including the ground truth it replaces).
-/// It must set `source = ObservationSource::kEstimate` on what it writes and
-/// may clear `valid`. Runs inside the cycle: same determinism rules as a
+/// Replaces the object and door measurements of a CycleInput (e.g. a test's
+/// biased perception). The IO backend calls it after filling the rest of the
+/// record. It must set `source = ObservationSource::kEstimate` on what it
+/// writes and may clear `valid`. Runs inside the cycle: same determinism rules as a
 /// controller (no clock, random source, file, thread or allocation).
 class ObservationEstimator {
  public:
@@ -56,11 +59,12 @@ class ObservationEstimator {
   virtual void estimate(CycleInput& in) = 0;
 };
 
-/// Sees every record pair (run log, metrics). Called outside the controller.
+/// Sees every cycle's records and the simulator's truth of that tick (run
+/// log, metrics, report, viewer). Called outside the controller.
 class CycleObserver {
  public:
   virtual ~CycleObserver() = default;
-  virtual void onCycle(const CycleInput& in, const CycleOutput& out) = 0;
+  virtual void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) = 0;
 };
 
 }  // namespace locoman

@@ -5,6 +5,9 @@
 /// CoreController does the runtime's part of every tick and leaves one thing
 /// to its subclass, makeGoal(): what the robot should do (a LocomotionGoal)
 /// and the gripper command. Each tick it
+///   0. runs the estimation stage (runtime/estimation_stage.hpp): the sensors
+///      of the CycleInput become the EstimatedInput (estimated base state and
+///      contacts, tracked objects and door) that everything below reads;
 ///   1. asks makeGoal() for the goal and the gripper command;
 ///   2. resolves the goal's arm request (LocomotionCore::armSetpoint), steps
 ///      the optional arm driver with it (the driver consumes in.can_rx and
@@ -29,6 +32,8 @@
 #include "locoman/locomotion/locomotion_goal.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/controller.hpp"
+#include "locoman/runtime/estimated_input.hpp"
+#include "locoman/runtime/estimation_stage.hpp"
 
 namespace locoman {
 
@@ -50,6 +55,7 @@ class CoreController : public SnapshotableController {
     std::optional<ArmDriver> arm;      ///< the arm driver, if the controller has one
     LocomotionGoal goal;               ///< the goal of the latest tick (GoalController: the one set)
     GripperCommand gripper = GripperCommand::kKeep;
+    EstimationStage::State estimation;
   };
 
   /// `model` must outlive the controller. `arm_driver` (may be null): when
@@ -83,18 +89,25 @@ class CoreController : public SnapshotableController {
   std::uint64_t walkStartTick() const { return core_.goalStartTick(); }
   const Vec3& filteredCommand() const { return core_.filteredCommand(); }
   const ArmDriver* armDriver() const { return arm_ ? &*arm_ : nullptr; }
+  /// The estimation stage's result of the latest tick (what makeGoal() read).
+  const EstimatedInput& estimated() const { return estimated_; }
+  const EstimationStage& estimation() const { return estimation_; }
   /// Benchmarks only (LocomotionCore::setSolvesSuppressed).
   void setSolvesSuppressed(bool suppressed) { core_.setSolvesSuppressed(suppressed); }
 
  protected:
   /// Updates the goal and the gripper command for this tick (both keep their
   /// previous value unless written).
-  virtual void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) = 0;
+  virtual void makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) = 0;
   /// Called at the end of every step with the filled record (e.g. the mission
   /// controller's phase index instead of the core's); default: nothing.
-  virtual void finishOutput(const CycleInput& in, CycleOutput& out) {}
+  virtual void finishOutput(const EstimatedInput& in, CycleOutput& out) {}
+  /// The objects and door the estimation stage tracks (the mission controller, at construction).
+  void configureObservations(const ObservationTrackerConfig& config) { estimation_.configureObservations(config); }
 
  private:
+  EstimationStage estimation_;
+  EstimatedInput estimated_;  ///< rebuilt every tick from the input and estimation_ (not state)
   LocomotionCore core_;
   std::optional<ArmDriver> arm_;
   LocomotionGoal goal_;
@@ -110,7 +123,7 @@ class GoalController final : public CoreController {
   void setGripper(GripperCommand command) { gripper_request_ = command; }
 
  protected:
-  void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
+  void makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
 
  private:
   LocomotionGoal goal_request_;

@@ -52,6 +52,8 @@ class CycleLoop {
   bool stepOnce();
   const CycleInput& lastInput() const { return in_; }
   const CycleOutput& lastOutput() const { return out_; }
+  /// The backend's truth of the last cycle (valid = false without one).
+  const SimTruth& lastTruth() const { return truth_; }
   /// True if run() ended because of LoopOptions::stop_flag.
   bool stopped() const { return stopped_; }
   std::uint64_t nextTick() const { return tick_; }
@@ -63,6 +65,7 @@ class CycleLoop {
   std::vector<CycleObserver*> observers_;
   CycleInput in_;
   CycleOutput out_;
+  SimTruth truth_;
   std::uint64_t tick_ = 0;
   LoopStats stats_;
   bool stopped_ = false;

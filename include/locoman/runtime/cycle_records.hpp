@@ -1,8 +1,12 @@
 #pragma once
 /// @file
 /// The two records that cross the controller boundary once per 1 kHz tick.
-/// Everything the controller knows of the world arrives in a CycleInput;
-/// everything it does leaves in a CycleOutput. Both are fixed-size (no heap),
+/// Everything the controller knows of the world arrives in a CycleInput: what
+/// the robot's sensors deliver (IMU, joint encoders and torque estimates, foot
+/// force sensors, CAN frames, the gripper's state, the operator's commands,
+/// time-stamped object / door measurements), never the simulator's truth
+/// (runtime/sim_truth.hpp: a record for observers only). Everything it does
+/// leaves in a CycleOutput. Both are fixed-size (no heap),
 /// so the 1 kHz path never allocates and a log of inputs replays bit for bit.
 
 #include <array>
@@ -21,9 +25,15 @@ constexpr std::size_t kMaxCanFramesPerCycle = 16;
 using CanFrameList = FixedVector<CanFrame, kMaxCanFramesPerCycle>;
 
 struct ImuReading {
-  Quat orientation = Quat::Identity();  ///< body-to-world
+  Quat orientation = Quat::Identity();  ///< body-to-world, the device's own attitude estimate
   Vec3 gyro_radps = Vec3::Zero();       ///< body frame
   Vec3 accel_mps2 = Vec3::Zero();       ///< specific force, body frame
+  bool valid = false;                   ///< false: no reading this tick (dropout, saturation)
+};
+
+/// What the gripper reports of itself.
+struct GripperReading {
+  bool holding = false;  ///< closed on something (which object: the controller decides, observation_tracker.hpp)
 };
 
 
@@ -41,22 +51,26 @@ struct OperatorCommand {
 };
 
 using ObjectObservationList = std::array<ObjectObservation, kMaxObservedObjects>;
+using ObjectMeasurementList = std::array<ObjectMeasurement, kMaxObservedObjects>;
 
 struct CycleInput {
   std::uint64_t tick = 0;                 ///< 1 kHz tick index
-  LegJointArray q_rad{};                  ///< leg joints, leg-major (FR hip, thigh, calf, FL ...)
+  LegJointArray q_rad{};                  ///< leg joint encoders, leg-major (FR hip, thigh, calf, FL ...)
   LegJointArray qd_radps{};
+  LegJointArray tau_est_nm{};             ///< the drives' torque estimates
   ImuReading imu;
+  std::array<double, kNumLegs> foot_force_n{};  ///< foot force sensors (one normal force per foot)
+  // TRANSITIONAL (until the state estimator is in the controller): truth copies, removed then.
   BaseStateEstimate base;
   std::array<bool, kNumLegs> foot_contact{};
   CanFrameList can_rx;                    ///< frames received since the last tick, in order
   OperatorCommand command;
-  /// Objects (boxes) and the door as observed. In simulation these are the
-  /// simulator's ground truth (source = kGroundTruth), as `base` is; an
-  /// ObservationEstimator (runtime/controller.hpp) may replace them. Entries
-  /// past the world's objects have valid = false.
-  ObjectObservationList objects{};
-  DoorObservation door;
+  GripperReading gripper;
+  /// Object (box) and door measurements delivered this tick (valid = false:
+  /// none), each with its capture tick and sigma. Entry i is object i of the
+  /// mission; the controller tracks them (runtime/observation_tracker.hpp).
+  ObjectMeasurementList objects{};
+  DoorMeasurement door;
 };
 
 
@@ -81,6 +95,29 @@ inline void visit(FieldVisitor& v, ImuReading& r) {
   visitQuat(v, "orientation", r.orientation);
   visitVec3(v, "gyro_radps", r.gyro_radps);
   visitVec3(v, "accel_mps2", r.accel_mps2);
+  v.field({"valid"}, r.valid);
+}
+
+inline void visit(FieldVisitor& v, GripperReading& r) { v.field({"holding"}, r.holding); }
+
+inline void visit(FieldVisitor& v, ObjectMeasurement& r) {
+  v.field({"valid"}, r.valid);
+  visitEnum(v, "source", r.source);
+  v.field({"index"}, r.index);
+  v.field({"capture_tick"}, r.capture_tick);
+  visitVec3(v, "position_m", r.position_m);
+  visitQuat(v, "orientation", r.orientation);
+  v.field({"sigma_position_m"}, r.sigma_position_m);
+  v.field({"sigma_angle_rad"}, r.sigma_angle_rad);
+}
+
+inline void visit(FieldVisitor& v, DoorMeasurement& r) {
+  v.field({"valid"}, r.valid);
+  visitEnum(v, "source", r.source);
+  v.field({"capture_tick"}, r.capture_tick);
+  v.field({"angle_rad"}, r.angle_rad);
+  v.field({"handle_angle_rad"}, r.handle_angle_rad);
+  v.field({"sigma_angle_rad"}, r.sigma_angle_rad);
 }
 
 inline void visit(FieldVisitor& v, BaseStateEstimate& r) {
@@ -109,6 +146,7 @@ inline void visit(FieldVisitor& v, ObjectObservation& r) {
   visitVec3(v, "velocity_mps", r.velocity_mps);
   visitVec3(v, "omega_radps", r.omega_radps);
   v.field({"attached"}, r.attached);
+  v.field({"age_ticks"}, r.age_ticks);
 }
 
 inline void visit(FieldVisitor& v, DoorObservation& r) {
@@ -119,7 +157,7 @@ inline void visit(FieldVisitor& v, DoorObservation& r) {
   v.field({"handle_angle_rad"}, r.handle_angle_rad);
   v.field({"latched"}, r.latched);
   v.field({"handle_attached"}, r.handle_attached);
-  v.field({"frame_contact_count"}, r.frame_contact_count);
+  v.field({"age_ticks"}, r.age_ticks);
 }
 
 inline void visit(FieldVisitor& v, ArmCommand& r) {
@@ -138,11 +176,14 @@ inline void visit(FieldVisitor& v, CycleInput& r) {
   v.field({"tick"}, r.tick);
   visitArray(v, "q_rad", r.q_rad);
   visitArray(v, "qd_radps", r.qd_radps);
+  visitArray(v, "tau_est_nm", r.tau_est_nm);
   visitStruct(v, "imu", r.imu);
+  visitArray(v, "foot_force_n", r.foot_force_n);
   visitStruct(v, "base", r.base);
   visitArray(v, "foot_contact", r.foot_contact);
   visitList(v, "can_rx", r.can_rx);
   visitStruct(v, "command", r.command);
+  visitStruct(v, "gripper", r.gripper);
   visitStructArray(v, "objects", r.objects);
   visitStruct(v, "door", r.door);
 }

@@ -8,6 +8,7 @@
 #include "locoman/arm/arm_diagnostics.hpp"
 #include "locoman/locomotion/locomotion_diagnostics.hpp"
 #include "locoman/mpc/mpc_diagnostics.hpp"
+#include "locoman/runtime/estimation_diagnostics.hpp"
 
 namespace locoman {
 
@@ -66,6 +67,7 @@ struct Diagnostics {
   LocomotionDiagnostics loco;
   std::uint32_t events = 0;          ///< bit mask of events raised this tick
   MissionDiagnostics mission;
+  EstimationDiagnostics estimation;
 };
 
 /// Every field once, for the log codec (append new fields at the end).
@@ -75,6 +77,7 @@ inline void visit(FieldVisitor& v, Diagnostics& d) {
   visitStruct(v, "loco", d.loco);
   v.field({"events"}, d.events);
   visitStruct(v, "mission", d.mission);
+  visitStruct(v, "estimation", d.estimation);
 }
 
 }  // namespace locoman

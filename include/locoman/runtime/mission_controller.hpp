@@ -133,18 +133,18 @@ class MissionController final : public CoreController {
   bool snapshotReady() const override;
 
  protected:
-  void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
-  void finishOutput(const CycleInput& in, CycleOutput& out) override;
+  void makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
+  void finishOutput(const EstimatedInput& in, CycleOutput& out) override;
 
  private:
   void warmUpPose();
-  MissionObservation observe(const CycleInput& in) const;
+  MissionObservation observe(const EstimatedInput& in) const;
   bool manipulating(const PhaseRequest& r) const;
-  void armPlanningCycle(const CycleInput& in, const MissionObservation& obs);
+  void armPlanningCycle(const EstimatedInput& in, const MissionObservation& obs);
   /// The vertical force the arm can hold on the held object now (0: none held).
-  double armLiftCapacity(const CycleInput& in, const MissionObservation& obs) const;
+  double armLiftCapacity(const EstimatedInput& in, const MissionObservation& obs) const;
   /// PoseInput's static-balance region from the feet (and the held object's mass and CoM offset).
-  void setSupportRegion(const CycleInput& in, const MissionObservation& obs, PoseInput& pi) const;
+  void setSupportRegion(const EstimatedInput& in, const MissionObservation& obs, PoseInput& pi) const;
   /// One instant of a plan resampled at a tick: MPC-step references and the arm's target now.
   struct PlanSample {
     std::array<BodyReference, kMpcMaxHorizon> body{};
@@ -156,13 +156,13 @@ class MissionController final : public CoreController {
     Vec3 gripper_velocity_mps = Vec3::Zero();
     Vec3 force_on_robot_now_n = Vec3::Zero();
   };
-  void samplePlan(const ManipulationPlan& p, const CycleInput& in, PlanSample& out) const;
+  void samplePlan(const ManipulationPlan& p, const EstimatedInput& in, PlanSample& out) const;
   /// to = from + w (to - from), field by field (MPC steps 0 .. horizon - 1).
   static void blendSample(const PlanSample& from, double w, int horizon, PlanSample& to);
-  void applyPlan(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& goal);
+  void applyPlan(const EstimatedInput& in, const MissionObservation& obs, LocomotionGoal& goal);
   double heldMass() const;
-  void stowArm(const CycleInput& in, const MissionObservation& obs, LocomotionGoal& g);
-  Vec3 gripperWorld(const CycleInput& in, double arm_q) const;
+  void stowArm(const EstimatedInput& in, const MissionObservation& obs, LocomotionGoal& g);
+  Vec3 gripperWorld(const EstimatedInput& in, double arm_q) const;
 
   const RobotModel& model_;
   const Mission& mission_;

@@ -1,8 +1,9 @@
 #pragma once
 /// @file
 /// The one metrics observer of simulated and real runs (a CycleObserver,
-/// outside the controller). The base state is CycleInput::base (in
-/// simulation, ground truth).
+/// outside the controller). The base state is the truth record's
+/// (SimTruth::base); without truth (hardware) the controller's estimate
+/// (CycleOutput::diag.estimation).
 ///
 /// Over the whole run: largest |roll| and |pitch|, the final height, the OR of
 /// the arm driver's fault flags, the latest MPC solve / failure counters.
@@ -23,7 +24,7 @@ namespace locoman {
 class RunMetrics : public CycleObserver {
  public:
   RunMetrics(std::uint64_t from_tick, double height_m, double ground_z_m = 0.0);
-  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override;
 
   std::uint64_t fromTick() const { return from_tick_; }
   // Window (ticks >= from_tick).

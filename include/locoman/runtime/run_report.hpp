@@ -28,7 +28,7 @@ class RunReport : public CycleObserver {
 
   /// Preallocates rows for a run of `ticks` so recording never allocates.
   void reserve(std::uint64_t ticks);
-  void onCycle(const CycleInput& in, const CycleOutput& out) override;
+  void onCycle(const CycleInput& in, const SimTruth& truth, const CycleOutput& out) override;
 
   void setOk(bool ok) { ok_ = ok; }
   /// How the run ended: summary.json's top-level "status" ("succeeded",

@@ -11,6 +11,7 @@
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/model/robot_model.hpp"
 #include "locoman/runtime/controller.hpp"
+#include "locoman/runtime/estimation_stage.hpp"
 
 namespace locoman {
 
@@ -51,7 +52,7 @@ class StandController : public SnapshotableController {
 
   StandController(const RobotModel& model, const StandConfig& config, const ArmDriverConfig& arm_config);
   void step(const CycleInput& in, CycleOutput& out) override;
-  /// The state is the arm driver's (the phase follows from the tick).
+  /// The state is the arm driver's and the estimation stage's (the phase follows from the tick).
   void visitState(FieldVisitor& v) override;
 
   /// Joint angles of one leg at the configured standing height.
@@ -61,6 +62,7 @@ class StandController : public SnapshotableController {
   std::uint64_t settleTicks() const { return settle_ticks_; }
   std::uint64_t standUpTicks() const { return stand_up_ticks_; }
   const ArmDriver& arm() const { return arm_; }
+  const EstimatedInput& estimated() const { return estimated_; }
 
  private:
   const RobotModel& model_;
@@ -70,6 +72,8 @@ class StandController : public SnapshotableController {
   std::uint64_t settle_ticks_ = 0;
   std::uint64_t stand_up_ticks_ = 0;
   ArmDriver arm_;
+  EstimationStage estimation_;   ///< first stage of the step: the pitch for the arm's feed-forward
+  EstimatedInput estimated_;     ///< rebuilt every tick (not state)
 };
 
 }  // namespace locoman

@@ -23,7 +23,7 @@ class WalkController final : public CoreController {
   using CoreController::CoreController;
 
  protected:
-  void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
+  void makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
 };
 
 }  // namespace locoman
