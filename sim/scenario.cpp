@@ -12,7 +12,8 @@ namespace locoman::sim {
 
 SimPlant::SimPlant(const ScenarioFiles& files) : SimPlant(files, loadWorldConfig(files.world)) {}
 
-SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm)
+SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm,
+                   const PlantSensors* sensors)
     : model_(loadRobotConfig(files.robot, files.robot_overrides)), external_arm_(external_arm) {
   world_ = std::make_unique<World>(model_.config(), world);
   const ActuatorConfig& actuator = model_.config().arm.actuator;
@@ -21,6 +22,10 @@ SimPlant::SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlan
   checkReplyLengthMatches(loadArmDriverConfig(files.arm_driver).reply_format, files.arm_driver, motor, motor_path);
   arm_ = std::make_unique<CanArmPlant>(motor, actuator, kStepSeconds);
   backend_ = std::make_unique<SimBackend>(*world_, external_arm_ ? *external_arm_ : static_cast<ArmPlant&>(*arm_));
+  if (sensors) {
+    sensor_model_ = std::make_unique<SensorModel>(sensors->profile, sensors->seed, world.door);
+    backend_->setSensorModel(sensor_model_.get());
+  }
 }
 
 PlantSnapshot SimPlant::snapshot() const {
@@ -29,11 +34,14 @@ PlantSnapshot SimPlant::snapshot() const {
   s.world = world_->snapshot();
   s.arm = arm_->saveState();
   s.command = backend_->operatorCommand();
+  if (sensor_model_) s.sensors = sensor_model_->state();
   return s;
 }
 
 void SimPlant::restore(const PlantSnapshot& s) {
   if (external_arm_) throw Error("sim plant: no restore with an external arm (its motor's state is outside)");
+  if (s.sensors.has_value() != (sensor_model_ != nullptr))
+    throw Error("sim plant: the snapshot's sensor models do not match the plant's");
   // Arm first: it validates fully before changing anything; undo it if the world refuses.
   const CanArmPlant::State arm_before = arm_->saveState();
   arm_->restoreState(s.arm);
@@ -44,6 +52,7 @@ void SimPlant::restore(const PlantSnapshot& s) {
     throw;
   }
   backend_->setOperatorCommand(s.command);
+  if (sensor_model_) sensor_model_->restore(*s.sensors);
 }
 
 std::string SimPlant::stateHash() const {
@@ -59,6 +68,10 @@ std::string SimPlant::stateHash() const {
     fnv1a64(h, &v, sizeof v);
   const std::uint8_t flags = static_cast<std::uint8_t>((cmd.stop ? 1 : 0) | (cmd.pause ? 2 : 0));
   fnv1a64(h, &flags, 1);
+  if (sensor_model_) {
+    const std::uint64_t sh = sensor_model_->stateHash();
+    fnv1a64(h, &sh, sizeof sh);
+  }
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;
@@ -80,7 +93,8 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
                 std::to_string(kMaxRunSeconds) + "] s");
   if (d.external_arm && !d.can_log_path.empty())
     throw Error("scenario: with an external arm plant, its own backend writes the CAN log (can_log_path must be empty)");
-  plant_ = std::make_unique<SimPlant>(d.files, d.world ? *d.world : loadWorldConfig(d.files.world), d.external_arm);
+  plant_ = std::make_unique<SimPlant>(d.files, d.world ? *d.world : loadWorldConfig(d.files.world), d.external_arm,
+                                      d.sensors ? &*d.sensors : nullptr);
   if (!d.can_log_path.empty()) plant_->logCanTraffic(d.can_log_path);
   const bool stand = d.controller == ScenarioController::kStand;
   loco_ = d.locomotion ? *d.locomotion : loadLocomotionConfig(d.locomotion_file);

@@ -28,6 +28,8 @@
 #include "locoman/runtime/stand_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "sim/can_arm_plant.hpp"
+#include "sim/sensors/sensor_model.hpp"
+#include "sim/sensors/sensor_profile.hpp"
 #include "sim/sim_backend.hpp"
 #include "sim/world.hpp"
 
@@ -49,6 +51,13 @@ struct PlantSnapshot {
   Snapshot world;              ///< ODE bodies, torques, contacts, ... (World::snapshot)
   CanArmPlant::State arm;      ///< virtual bus, simulated motor, plant counters
   OperatorCommand command;     ///< SimBackend::operatorCommand()
+  std::optional<SensorModelState> sensors;  ///< the sensor models (biases, delay lines, generators), if any
+};
+
+/// The sensor models of a plant: a profile (config/sensors/*.yaml) and the seed of their random streams.
+struct PlantSensors {
+  SensorProfile profile;
+  std::uint64_t seed = 1;
 };
 
 /// The simulated robot and world with the arm motor on the virtual CAN bus.
@@ -61,7 +70,9 @@ class SimPlant {
   /// virtual bus; then snapshot() / restore() / logCanTraffic() are unavailable
   /// (the motor's state is outside) and stateHash() covers the world and the
   /// operator command only.
-  SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm = nullptr);
+  /// `sensors` (may be null): the readings pass through these sensor models; null: ideal readings.
+  SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm = nullptr,
+           const PlantSensors* sensors = nullptr);
   bool externalArm() const { return external_arm_ != nullptr; }
   const RobotModel& model() const { return model_; }
   World& world() { return *world_; }
@@ -96,6 +107,7 @@ class SimPlant {
   std::unique_ptr<CanArmPlant> arm_;
   ArmPlant* external_arm_ = nullptr;
   std::unique_ptr<SimBackend> backend_;
+  std::unique_ptr<SensorModel> sensor_model_;
   std::unique_ptr<CandumpWriter> can_log_;
   std::unique_ptr<CandumpBusLogger> can_logger_;
 };
@@ -143,6 +155,8 @@ struct ScenarioDescription {
   std::optional<double> arm_q_rad;
   /// Operator command the backend puts into every CycleInput.
   OperatorCommand command;
+  /// The sensor models (profile and seed); none: ideal readings (the world's truth as it is).
+  std::optional<PlantSensors> sensors;
   /// Run length (LoopOptions::max_ticks = seconds / 1 ms); must be > 0.
   double seconds = 10.0;
   /// RunMetrics window start (unset: kStand: settle + stand-up + 0.5 s;

@@ -45,6 +45,11 @@ bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
   arm_.collectReplies(tick, in.can_rx);
   in.command = command_;
   in.gripper.holding = world_.attachTarget() != AttachTarget::kNone;
+  if (sensor_model_) {
+    readSensorFrame(tick, in);
+    if (estimator_) estimator_->estimate(in);
+    return true;
+  }
   for (int i = 0; i < kMaxObservedObjects; ++i) {
     ObjectMeasurement& o = in.objects[static_cast<std::size_t>(i)];
     o = ObjectMeasurement{};
@@ -67,6 +72,46 @@ bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
   }
   if (estimator_) estimator_->estimate(in);
   return true;
+}
+
+void SimBackend::readSensorFrame(std::uint64_t tick, CycleInput& in) {
+  // The sensor models' frame (noise, bias, quantisation, latency, perception) mapped into the record.
+  sensor_model_->measure(world_.sensors(), tick, frame_);
+  const SensorFrame& f = frame_;
+  in.q_rad = f.q_rad;
+  in.qd_radps = f.qd_radps;
+  in.tau_est_nm = f.tau_est_nm;
+  in.imu.orientation = f.imu_orientation;
+  in.imu.gyro_radps = f.imu_gyro_radps;
+  in.imu.accel_mps2 = f.imu_accel_mps2;
+  in.imu.valid = f.imu_valid;
+  in.imu.saturated = f.imu_saturated;
+  in.foot_force_n = f.foot_force_n;
+  in.gripper.holding = f.gripper_holding;
+  const int boxes = std::min(world_.sensors().num_boxes, kMaxObservedObjects);
+  for (int i = 0; i < kMaxObservedObjects; ++i) {
+    ObjectMeasurement& o = in.objects[static_cast<std::size_t>(i)];
+    o = ObjectMeasurement{};
+    const BoxObservationMeasurement& m = f.boxes[static_cast<std::size_t>(i)];
+    if (i >= boxes || !m.valid) continue;
+    o.valid = true;
+    o.source = ObservationSource::kPerception;
+    o.index = i;
+    o.capture_tick = m.capture_tick;
+    o.position_m = m.position_m;
+    o.orientation = m.orientation;
+    o.sigma_position_m = m.position_sigma_m;
+    o.sigma_angle_rad = m.angle_sigma_rad;
+  }
+  in.door = DoorMeasurement{};
+  if (f.door.valid) {
+    in.door.valid = true;
+    in.door.source = ObservationSource::kPerception;
+    in.door.capture_tick = f.door.capture_tick;
+    in.door.angle_rad = f.door.angle_rad;
+    in.door.handle_angle_rad = f.door.handle_angle_rad;
+    in.door.sigma_angle_rad = f.door.angle_sigma_rad;
+  }
 }
 
 void SimBackend::readTruth(SimTruth& t) {

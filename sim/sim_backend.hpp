@@ -26,6 +26,7 @@
 
 #include "locoman/runtime/controller.hpp"
 #include "sim/arm_plant.hpp"
+#include "sim/sensors/sensor_model.hpp"
 #include "sim/world.hpp"
 
 namespace locoman::sim {
@@ -44,6 +45,10 @@ class SimBackend final : public IoBackend {
   /// plant, applies its torque, and steps the world 1 ms.
   void write(const CycleOutput& out) override;
 
+  /// The sensor and perception models the readings pass through (not owned;
+  /// null: ideal readings, the world's truth as it is).
+  void setSensorModel(SensorModel* model) { sensor_model_ = model; }
+  const SensorModel* sensorModel() const { return sensor_model_; }
   /// Replaces the object / door measurements (not owned; null: the world's).
   void setObservationEstimator(ObservationEstimator* estimator) { estimator_ = estimator; }
 
@@ -61,10 +66,13 @@ class SimBackend final : public IoBackend {
 
  private:
   void applyGripper(GripperCommand command);
+  void readSensorFrame(std::uint64_t tick, CycleInput& in);
 
   World& world_;
   ArmPlant& arm_;
   ObservationEstimator* estimator_ = nullptr;
+  SensorModel* sensor_model_ = nullptr;
+  SensorFrame frame_;  ///< the sensor models' output of the last read()
   OperatorCommand command_;
   std::uint64_t tick_ = 0;
   LegJointArray tau_{};

@@ -19,6 +19,7 @@ replay::LogHeader standLogHeader(const StandScenarioOptions& o) {
   h.addFile("world", o.files.world);
   h.addFile("arm_driver", o.files.arm_driver);
   h.addFile("stand", o.stand_config);
+  if (o.add_to_header) o.add_to_header(h);
   return h;
 }
 
@@ -31,6 +32,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   d.stand_file = o.stand_config;
   d.controller = ScenarioController::kStand;
   d.seconds = o.seconds;
+  d.sensors = o.sensors;
   d.stop_flag = o.stop_flag;
   {
     // The holding window starts `settle_s` after the stand-up.

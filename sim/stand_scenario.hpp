@@ -5,6 +5,7 @@
 
 #include <csignal>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "locoman/replay/run_log_writer.hpp"
@@ -35,6 +36,10 @@ struct StandScenarioOptions {
   std::string run_log_path;
   replay::RunLogOptions run_log;
   std::string command_line;  ///< recorded in the run log's header
+  /// The sensor models (none: ideal readings).
+  std::optional<PlantSensors> sensors;
+  /// Adds what else the run log's header records (the sensor profile text and seed).
+  std::function<void(replay::LogHeader&)> add_to_header;
   /// Ends the run early when non-zero (a signal handler's flag); the log is closed as stopped.
   const volatile std::sig_atomic_t* stop_flag = nullptr;
   /// When set, called once every input is loaded and validated (the scenario

@@ -233,6 +233,10 @@ std::vector<OptionSpec> simulationOptions(std::vector<OptionSpec> extra) {
       {"robot", "FILE", "robot configuration", "config/robot/aliengo.yaml"},
       {"world", "FILE", "simulated world (ground, objects, door)", "config/world/default.yaml"},
       {"out", "DIR", "output folder (summary.json, timeseries.csv, can.log)", "out", OptionKind::kOutputDir},
+      {"sensors", "NAME", "the simulator's sensor profile: config/sensors/NAME.yaml or a path", "realistic"},
+      {"set", "PATH=VALUE",
+       "override a sensor profile value (sensors.imu.gyro.noise_density=0) or the seed (sensors.seed=7); repeatable",
+       "", OptionKind::kRepeatedText},
   };
   for (auto& e : extra) specs.push_back(std::move(e));
   return specs;

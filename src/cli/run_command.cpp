@@ -29,6 +29,7 @@
 #include "locoman/runtime/run_report.hpp"
 #include "locoman/runtime/stand_controller.hpp"
 #include "run_log_support.hpp"
+#include "sensor_selection.hpp"
 #include "sim/scenario.hpp"
 #include "sim/view_recorder.hpp"
 
@@ -39,7 +40,7 @@ namespace {
 constexpr int kExitFailed = kExitRunFailed;
 
 // Keys of --set that go to the configuration files this command loads itself.
-const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller"};
+const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller", "sensors"};
 
 std::string fmt(double v, const char* f = "%.6g") {
   if (!std::isfinite(v)) return "null";
@@ -384,9 +385,12 @@ int runCommand(int argc, char** argv) {
                  "socketcan: longest wait for the motor's reply after each send; above 1000 a slow host stretches "
                  "cycles instead of missing replies", "900"},
                 {"realtime", "", "pace the loop at 1 kHz on the monotonic clock", ""},
+                {"sensors", "NAME",
+                 "the simulator's sensor profile: config/sensors/NAME.yaml or a path (default: the mission's "
+                 "sensors.profile, realistic); --set sensors.KEY=VALUE overrides it, --set sensors.seed=N its seed", ""},
                 {"set", "PATH=VALUE",
                  "override a mission value (phases.2.lift_time_s=0.5, world.boxes.0.mass_kg=8) or a config value "
-                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*); repeatable", "",
+                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*, sensors.*); repeatable", "",
                  OptionKind::kRepeatedText},
                 {"planner", "FILE", "object planner configuration", "config/controller/planner.yaml"},
                 {"pose", "FILE", "pose optimisation configuration", "config/controller/pose.yaml"},
@@ -417,6 +421,7 @@ int runCommand(int argc, char** argv) {
   // The run log's header: every text the controller is built from, after the
   // --set overrides, so `replay` rebuilds it without the disk (kind "mission").
   replay::LogHeader header;
+  SensorSelection sensors;
   try {
     const std::vector<ConfigOverride> all = parseConfigOverrides(args.getAll("set"));
     const std::vector<ConfigOverride> rest = overridesNotUnder(all, kOwnConfigKeys);
@@ -472,6 +477,10 @@ int runCommand(int argc, char** argv) {
     header.addFile("planner", args.get("planner"), overridesUnder(all, "planner"));
     header.addFile("pose", args.get("pose"), overridesUnder(all, "pose"));
     header.addFile("mission_controller", args.get("mission-controller"), overridesUnder(all, "mission_controller"));
+    sensors = selectSensors(args.get("sensors").empty() ? mission.sensors.profile : args.get("sensors"), all,
+                            mission.sensors.seed);
+    recordSensors(header, sensors);
+    d.sensors = sensors.sensors;
     d.files.robot = mission.configs.robot;
     d.files.robot_overrides = robot_o;
     d.files.arm_driver = mission.configs.arm_driver;
@@ -547,7 +556,8 @@ int runCommand(int argc, char** argv) {
                                        motorModelPath(mission.configs.motor_dir, s.model().config().arm.actuator.model),
                                        args.get("planner"),
                                        args.get("pose"),
-                                       args.get("mission-controller")};
+                                       args.get("mission-controller"),
+                                       sensors.path};
     for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
     out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
   } catch (const Error& e) {

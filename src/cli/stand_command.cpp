@@ -7,8 +7,10 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/arm/motor_model.hpp"
+#include "locoman/core/error.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
+#include "sensor_selection.hpp"
 #include "sim/stand_scenario.hpp"
 
 namespace locoman::cli {
@@ -26,6 +28,12 @@ int standCommand(int argc, char** argv) {
   o.files.world = args.get("world");
   o.stand_config = args.get("stand-config");
   o.seconds = args.getDuration("seconds").seconds;
+  const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
+  for (const ConfigOverride& x : overrides)
+    if (x.path.rfind("sensors.", 0) != 0) throw Error(x.text() + ": stand takes only sensors.* overrides");
+  const SensorSelection sensors = selectSensors(args.get("sensors"), overrides, 1);
+  o.sensors = sensors.sensors;
+  o.add_to_header = [&sensors](replay::LogHeader& h) { recordSensors(h, sensors); };
   // The output folder (runtime/output_dir.hpp) is opened once the scenario has read and
   // validated every input; none of its files may be one of them.
   std::unique_ptr<OutputDir> out;
@@ -33,7 +41,7 @@ int standCommand(int argc, char** argv) {
     const std::string motor = motorModelPath(s.description().files.motor_dir, s.model().config().arm.actuator.model);
     out = std::make_unique<OutputDir>(args.get("out"), simulationOutputs(),
                                       std::vector<std::string>{o.files.robot, o.files.world, o.files.arm_driver,
-                                                               o.stand_config, motor});
+                                                               o.stand_config, motor, sensors.path});
     return sim::StandOutputPaths{out->partialPath("can.log"), out->partialPath("view.json"),
                                  out->partialPath("run.lmlog")};
   };

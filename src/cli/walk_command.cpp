@@ -18,6 +18,7 @@
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "run_log_support.hpp"
+#include "sensor_selection.hpp"
 #include "sim/scenario.hpp"
 #include "sim/view_recorder.hpp"
 
@@ -109,6 +110,11 @@ int walkCommand(int argc, char** argv) {
   d.mpc_file = args.get("mpc");
   d.stand_file = args.get("stand-config");
   d.controller = sim::ScenarioController::kWalk;
+  const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
+  for (const ConfigOverride& x : overrides)
+    if (x.path.rfind("sensors.", 0) != 0) throw Error(x.text() + ": walk takes only sensors.* overrides");
+  const SensorSelection sensors = selectSensors(args.get("sensors"), overrides, 1);
+  d.sensors = sensors.sensors;
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   d.start = start == "crouch" ? sim::ScenarioStart::kCrouch : sim::ScenarioStart::kNominalStance;
   d.command = command;
@@ -122,6 +128,7 @@ int walkCommand(int argc, char** argv) {
   std::vector<std::string> inputs = {d.files.robot, d.files.world, d.files.arm_driver, d.locomotion_file, d.mpc_file,
                                      motorModelPath(d.files.motor_dir, scenario.model().config().arm.actuator.model)};
   if (start == "crouch") inputs.push_back(d.stand_file);
+  inputs.push_back(sensors.path);
   OutputDir out(out_dir, simulationOutputs(), inputs);
   scenario.plant().logCanTraffic(out.partialPath("can.log"));
   // The run log's header holds the texts `replay` rebuilds the controller from
@@ -137,6 +144,7 @@ int walkCommand(int argc, char** argv) {
   header.addFile("mpc", d.mpc_file);
   if (start == "crouch") header.addFile("stand", d.stand_file);
   if (!args.get("gait").empty()) header.setParam("gait", args.get("gait"));
+  recordSensors(header, sensors);
   WalkController& walk = *scenario.walkController();
   const MpcConfig& mpc = scenario.mpcConfig();
   const LocomotionConfig& loco = scenario.locomotionConfig();

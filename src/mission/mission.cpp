@@ -579,6 +579,17 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
     }
   }
 
+  // sensors: optional, the simulator's sensor profile and seed.
+  if (root.has("sensors")) {
+    pr.check(
+        [&] {
+          const ConfigNode s = root.child("sensors");
+          pr.check([&] { m.sensors.profile = s.getString("profile", m.sensors.profile); });
+          pr.check([&] { m.sensors.seed = s.getInt("seed", 0, 2147483647, m.sensors.seed); });
+        },
+        "sensors");
+  }
+
   // faults: optional, arm bus endpoints.
   if (root.has("faults")) {
     pr.check(

@@ -259,7 +259,7 @@ TEST(ReplayDebuggerEnums, EnumsPrintAndParseByName) {
       replayExec(twoStandsLog(),
                  "break when state.mission.status == succeeded;continue;print state.mission.status;print "
                  "state.mission.stop_reason;"
-                 "print out.diag.mission.status;print out.gripper;print in.objects[0].source;print state.request.arm;"
+                 "print out.diag.mission.status;print out.gripper;print truth.objects[0].source;print state.request.arm;"
                  "print state.mission.outcomes[0].kind;print out.diag.loco.gait;print out.diag.arm.state");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "stopped at breakpoint 1: state.mission.status == succeeded\n")) << r.output;
@@ -267,7 +267,7 @@ TEST(ReplayDebuggerEnums, EnumsPrintAndParseByName) {
   EXPECT_TRUE(contains(r.output, "state.mission.stop_reason = 0 (none)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "out.diag.mission.status = 2 (succeeded)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "out.gripper = 1 (open)\n")) << r.output;
-  EXPECT_TRUE(contains(r.output, "in.objects[0].source = 1 (ground_truth)\n")) << r.output;
+  EXPECT_TRUE(contains(r.output, "truth.objects[0].source = 1 (ground_truth)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.request.arm = 0 (hold)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.mission.outcomes[0].kind = 0 (stand)\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "out.diag.loco.gait = 0 (stand)\n")) << r.output;

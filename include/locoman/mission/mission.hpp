@@ -198,6 +198,14 @@ struct MissionFaults {
   CanEndpointFaults arm_motor;      ///< the simulated motor's endpoint
 };
 
+/// Optional `sensors:` section: the simulator's sensor profile
+/// (config/sensors/NAME.yaml, or a path) and the seed of its random streams.
+/// `--sensors NAME` and `--set sensors.seed=N` override them.
+struct MissionSensors {
+  std::string profile = "realistic";
+  int seed = 1;
+};
+
 /// Mission-wide safe-stop rules (phase defaults file, `safety:` section).
 struct MissionSafety {
   int max_consecutive_solver_failures = 0;  ///< a streak of this many -> safe stop
@@ -241,6 +249,7 @@ struct Mission {
   std::vector<std::pair<std::string, std::vector<ConfigOverride>>> config_overrides;
   WorldConfig world;
   MissionFaults faults;
+  MissionSensors sensors;
   MissionSafety safety;
   double default_stand_height_m = 0.0;  ///< phase defaults' stand height (before any stand phase)
   std::vector<Phase> phases;

@@ -28,7 +28,8 @@ struct ImuReading {
   Quat orientation = Quat::Identity();  ///< body-to-world, the device's own attitude estimate
   Vec3 gyro_radps = Vec3::Zero();       ///< body frame
   Vec3 accel_mps2 = Vec3::Zero();       ///< specific force, body frame
-  bool valid = false;                   ///< false: no reading this tick (dropout, saturation)
+  bool valid = false;                   ///< false: no reading this tick (dropout; the values are the last valid ones)
+  bool saturated = false;               ///< an axis of the gyro or accelerometer is at its range (clipped)
 };
 
 /// What the gripper reports of itself.
@@ -96,6 +97,7 @@ inline void visit(FieldVisitor& v, ImuReading& r) {
   visitVec3(v, "gyro_radps", r.gyro_radps);
   visitVec3(v, "accel_mps2", r.accel_mps2);
   v.field({"valid"}, r.valid);
+  v.field({"saturated"}, r.saturated);
 }
 
 inline void visit(FieldVisitor& v, GripperReading& r) { v.field({"holding"}, r.holding); }
