@@ -109,6 +109,8 @@ locoman_module(mpc        DEPS locoman_qp locoman_model)
 locoman_module(planner    DEPS locoman_qp locoman_model)
 locoman_module(pose       DEPS locoman_model EXTERNAL PkgConfig::IPOPT)
 locoman_module(locomotion DEPS locoman_mpc locoman_model)
+# The state estimator ranks with locomotion: core, config and model only.
+locoman_module(estimation DEPS locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
 locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion)
 locoman_module(replay     DEPS locoman_runtime)
@@ -122,7 +124,7 @@ target_compile_definitions(locoman_replay PRIVATE LOCOMAN_GIT_COMMIT="${LOCOMAN_
 
 add_library(locoman_all INTERFACE)
 target_link_libraries(locoman_all INTERFACE locoman_replay locoman_runtime locoman_mission
-  locoman_locomotion locoman_pose locoman_planner locoman_mpc locoman_qp locoman_arm
+  locoman_locomotion locoman_estimation locoman_pose locoman_planner locoman_mpc locoman_qp locoman_arm
   locoman_can locoman_model locoman_config locoman_core)
 
 # --- Simulator (ODE plant, simulated motor, sim IO backend): beside the core.

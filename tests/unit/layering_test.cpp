@@ -17,7 +17,7 @@ namespace {
 
 const std::map<std::string, int> kRank = {
     {"core", 0},    {"config", 1},  {"model", 2},      {"can", 3},     {"arm", 4},
-    {"qp", 5},      {"mpc", 6},     {"planner", 6},    {"pose", 6},    {"locomotion", 7},
+    {"qp", 5},      {"mpc", 6},     {"planner", 6},    {"pose", 6},    {"locomotion", 7}, {"estimation", 7},
     {"mission", 8}, {"runtime", 9}, {"replay", 10},    {"cli", 11}};
 
 struct Forbidden {
