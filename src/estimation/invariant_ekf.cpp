@@ -155,6 +155,9 @@ void InvariantEkf::propagate(InvariantEkfState& s, const FilterStepInput& in) co
   s.position_m = p + dt * v + 0.5 * dt * dt * a_world;
   s.velocity_mps = v + dt * a_world;
   s.rotation = orthonormal(R * expSo3(w * dt));
+  // A rolling stance foot's centre moves (filter_step.hpp); a known input to d_i.
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    if (in.contact.contact[leg]) s.contact_m[leg] += dt * rollingVelocity(R, in.legs, leg);
 }
 
 void InvariantEkf::retract(InvariantEkfState& s, const ErrVec& delta) {

@@ -66,6 +66,8 @@ void LinearKf::update(LinearKfState& s, const FilterStepInput& in, LegGate& gate
   // ---- predict: p += v dt + a dt^2 / 2, v += a dt; P = A P A^T + Q.
   s.x.segment<3>(0) += dt * s.x.segment<3>(3) + 0.5 * dt * dt * a_world;
   s.x.segment<3>(3) += dt * a_world;
+  for (int leg = 0; leg < kNumLegs; ++leg)  // a rolling stance foot's centre moves (filter_step.hpp)
+    if (in.contact.contact[leg]) s.x.segment<3>(foot(leg)) += dt * rollingVelocity(R, in.legs, leg);
   s.P.topRows<3>() += dt * s.P.middleRows<3>(3);
   s.P.leftCols<3>() += dt * s.P.middleCols<3>(3);
   const double q_p = config_.position_process_sigma_m * config_.position_process_sigma_m * dt;
@@ -101,8 +103,9 @@ void LinearKf::update(LinearKfState& s, const FilterStepInput& in, LegGate& gate
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const Vec3& fk = in.legs.foot_body_m[leg];
     const Vec3 p_rel = R * fk;
-    // Trunk velocity implied by a foot at rest: 0 = v + R (omega x fk + J qd).
-    const Vec3 v_leg = -(R * (s.omega_body_radps.cross(fk) + in.legs.foot_velocity_body_mps[leg]));
+    // Trunk velocity implied by a foot that rolls without slipping: u_roll = v + R (omega x fk + J qd).
+    const Vec3 v_leg = rollingVelocity(R, in.legs, leg) -
+                       R * (s.omega_body_radps.cross(fk) + in.legs.foot_velocity_body_mps[leg]);
     const int f = foot(leg);
     const double trust = in.contact.contact[leg] && !gate.rejected[leg] ? in.contact.trust[leg] : 0.0;
     const double scale = 1.0 + (1.0 - trust) * k;

@@ -81,7 +81,12 @@ void StateEstimator::prepare(const EstimatorInput& in, FilterStepInput& step) co
     step.legs.foot_body_m[leg] = model_->footPositionInBody(leg, q);
     step.legs.jacobian[leg] = model_->footJacobian(leg, q);
     step.legs.foot_velocity_body_mps[leg] = step.legs.jacobian[leg] * qd;
+    // Hip about body x; thigh and calf about the hip-turned y axis.
+    const Vec3 y_axis(0.0, std::cos(q[0]), std::sin(q[0]));
+    step.legs.calf_omega_body_radps[leg] =
+        (step.imu_usable ? in.gyro_radps : Vec3::Zero()) + Vec3(qd[0], 0.0, 0.0) + y_axis * (qd[1] + qd[2]);
   }
+  step.legs.foot_radius_m = model_->config().legs.foot_radius_m;
 }
 
 void StateEstimator::reset(const EstimatorInput& in, const Vec3& start_position_m) {

@@ -86,9 +86,19 @@ struct SyntheticRobot {
             onGround(position_m + velocity_mps * half_s + R * nominal_body[leg] + velocity_mps * (0.5 * half_s));
       }
       if (stance(leg, tick) && !stance(leg, tick - 1)) foot_world[leg] = touchdown_world[leg];
-      if (stance(leg, tick)) foot_world[leg] += slip_mps[leg] * dt_s;
+      if (stance(leg, tick)) foot_world[leg] += (slip_mps[leg] + rollingVelocity(leg)) * dt_s;
     }
     return readings();
+  }
+  /// A stance foot's centre rolls: omega_calf x (r e_z) (the calf's rate from the joints of a foot at rest).
+  Vec3 rollingVelocity(int leg) const {
+    const Mat3 R = rotation();
+    const Vec3 body = R.transpose() * (foot_world[leg] - position_m);
+    Vec3 q;
+    model.inverseKinematics(leg, body - model.hipOffset(leg), q);
+    const Vec3 qd = model.footJacobian(leg, q).lu().solve(R.transpose() * (slip_mps[leg] - velocity_mps));
+    const Vec3 omega_calf = Vec3(qd[0], 0.0, 0.0) + Vec3(0.0, std::cos(q[0]), std::sin(q[0])) * (qd[1] + qd[2]);
+    return (R * omega_calf).cross(Vec3(0.0, 0.0, model.config().legs.foot_radius_m));
   }
   EstimatorInput readings() const {
     EstimatorInput in;
@@ -113,7 +123,7 @@ struct SyntheticRobot {
         body_rate = R.transpose() * (fd - velocity_mps);
       } else {
         body = R.transpose() * (foot_world[leg] - position_m);
-        body_rate = R.transpose() * (slip_mps[leg] - velocity_mps);
+        body_rate = R.transpose() * (slip_mps[leg] + rollingVelocity(leg) - velocity_mps);
       }
       Vec3 q;
       model.inverseKinematics(leg, body - model.hipOffset(leg), q);

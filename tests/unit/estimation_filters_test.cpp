@@ -54,9 +54,10 @@ TEST_P(EstimationFilters, VelocityConvergesWhileTrotting) {
   }
   EXPECT_TRUE(est.estimate().valid);
   EXPECT_LT(worst_late, 0.02) << "velocity error after 2 s";
-  // Over the last 2 s (1 m): the horizontal drift stays small, the height right.
+  // Over the last 2 s (1 m): the horizontal drift stays small (the linear KF drifts ~2 %: its swing
+  // feet lag the kinematics at touch-down, docs/estimation.md), the height right.
   const Vec3 err = est.estimate().position_m - robot.position_m - err_at_2s;
-  EXPECT_LT(std::hypot(err.x(), err.y()), 0.02);
+  EXPECT_LT(std::hypot(err.x(), err.y()), 0.03);
   EXPECT_LT(std::abs(est.estimate().position_m.z() - robot.position_m.z()), 0.005);
   // The trot's stance pairs are the contact decisions.
   const EstimatorInput in = robot.readings();

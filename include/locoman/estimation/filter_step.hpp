@@ -16,7 +16,17 @@ struct LegKinematics {
   std::array<Vec3, kNumLegs> foot_body_m{};            ///< foot centre, body frame
   std::array<Vec3, kNumLegs> foot_velocity_body_mps{};  ///< J(q) qd: foot velocity relative to the trunk, body frame
   std::array<Mat3, kNumLegs> jacobian{};                ///< d foot / d q, body frame
+  std::array<Vec3, kNumLegs> calf_omega_body_radps{};   ///< the calf's (foot's) angular velocity, trunk's included, body frame
+  double foot_radius_m = 0.0;
 };
+
+/// World velocity of a foot centre that rolls without slipping on flat
+/// ground: omega_calf x (r e_z). A stance foot's centre is not at rest: with
+/// the calf turning at ~1.4 rad/s in a 0.5 m/s trot, a 2.65 cm foot's centre
+/// moves at ~0.04 m/s, which would read as a 7 % velocity error.
+inline Vec3 rollingVelocity(const Mat3& R, const LegKinematics& legs, int leg) {
+  return (R * legs.calf_omega_body_radps[leg]).cross(Vec3(0.0, 0.0, legs.foot_radius_m));
+}
 
 struct FilterStepInput {
   double dt_s = 0.001;
@@ -50,11 +60,12 @@ inline void decideGate(LegGate& gate, const ContactState& contact, const std::ar
   gate.all_failed = in_contact > 0 && failed == in_contact;
 }
 
-/// World velocity of a foot relative to the ground if the trunk moves at
-/// `v_world`: v + R (omega x fk + J qd); a stance foot's is zero unless it slips.
+/// Slip velocity of a foot if the trunk moves at `v_world`: v + R (omega x fk +
+/// J qd) less its rolling velocity; a stance foot's is zero unless it slips.
 inline Vec3 footGroundVelocity(const Vec3& v_world, const Mat3& R, const Vec3& omega_body, const LegKinematics& legs,
                                int leg) {
-  return v_world + R * (omega_body.cross(legs.foot_body_m[leg]) + legs.foot_velocity_body_mps[leg]);
+  return v_world + R * (omega_body.cross(legs.foot_body_m[leg]) + legs.foot_velocity_body_mps[leg]) -
+         rollingVelocity(R, legs, leg);
 }
 
 /// A filter's estimate and its uncertainty.
