@@ -1,5 +1,6 @@
 // Both estimators fed from the ODE simulator's sensors (IMU, encoders, foot
-// forces; the gait schedule of the walking controller) while the robot, under
+// forces, through the sensor profiles `ideal` and `realistic`; the gait
+// schedule of the walking controller) while the robot, under
 // the ground-truth controller, trots forward at 0.5 m/s: the errors against
 // the simulator's truth. A short run asserts behaviour; the disabled
 // DISABLED_MeasuresTheIssueFigures (--gtest_also_run_disabled_tests) runs the
@@ -10,12 +11,15 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "locoman/core/rotation.hpp"
 #include "locoman/estimation/state_estimator.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "sim/scenario.hpp"
+#include "sim/sensors/sensor_model.hpp"
+#include "sim/sensors/sensor_profile.hpp"
 
 namespace locoman {
 namespace {
@@ -45,9 +49,11 @@ struct Figures {
 /// Runs both estimators beside the controller, from the simulator's sensors.
 class EstimatorsBeside : public CycleObserver {
  public:
-  EstimatorsBeside(sim::Scenario& s, std::uint64_t from_tick)
+  /// `profile`: the sensor profile (config/sensors/NAME.yaml) the readings go through, seed 1.
+  EstimatorsBeside(sim::Scenario& s, std::uint64_t from_tick, const std::string& profile)
       : scenario_(s),
         from_tick_(from_tick),
+        sensors_(sim::loadSensorProfile(sim::sensorProfilePath(profile)), 1),
         lkf_(config(EstimatorFilter::kLinearKf), s.model()),
         iekf_(config(EstimatorFilter::kInvariantEkf), s.model()) {}
   static EstimationConfig config(EstimatorFilter f) {
@@ -58,17 +64,18 @@ class EstimatorsBeside : public CycleObserver {
   void onCycle(const CycleInput& in, const CycleOutput&) override {
     const sim::Sensors& s = scenario_.world().sensors();
     const GaitScheduler& gait = scenario_.walkController()->gait();
+    sensors_.measure(s, in.tick, frame_);
     EstimatorInput e;
     e.tick = in.tick;
     e.dt_s = kTickSeconds;
-    e.imu_orientation = in.imu.orientation;
-    e.gyro_radps = in.imu.gyro_radps;
-    e.accel_mps2 = in.imu.accel_mps2;
-    e.imu_valid = true;
-    e.q_rad = in.q_rad;
-    e.qd_radps = in.qd_radps;
+    e.imu_orientation = frame_.imu_orientation;
+    e.gyro_radps = frame_.imu_gyro_radps;
+    e.accel_mps2 = frame_.imu_accel_mps2;
+    e.imu_valid = frame_.imu_valid && !frame_.imu_saturated;
+    e.q_rad = frame_.q_rad;
+    e.qd_radps = frame_.qd_radps;
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      e.foot_force_n[leg] = s.foot_force_world_n[leg].z();
+      e.foot_force_n[leg] = frame_.foot_force_n[leg];
       e.scheduled_contact[leg] = gait.inStance(leg);
       e.stance_phase[leg] = gait.inStance(leg) ? gait.leg(leg).phase : 0.0;
     }
@@ -116,13 +123,15 @@ class EstimatorsBeside : public CycleObserver {
   }
   sim::Scenario& scenario_;
   std::uint64_t from_tick_;
+  sim::SensorModel sensors_;
+  sim::SensorFrame frame_;
   StateEstimator lkf_, iekf_;
   bool started_ = false;
 };
 
 struct TrotRun {
   std::unique_ptr<sim::Scenario> scenario;
-  std::unique_ptr<EstimatorsBeside> est;
+  std::unique_ptr<EstimatorsBeside> est, realistic;
   explicit TrotRun(double seconds) {
     sim::ScenarioDescription d;
     d.controller = sim::ScenarioController::kWalk;
@@ -132,31 +141,37 @@ struct TrotRun {
     scenario = std::make_unique<sim::Scenario>(d);
     WalkController* walk = scenario->walkController();
     const std::uint64_t from = walk->walkStartTick() + 1000;  // the command ramp is over
-    est = std::make_unique<EstimatorsBeside>(*scenario, from);
+    est = std::make_unique<EstimatorsBeside>(*scenario, from, "ideal");
+    realistic = std::make_unique<EstimatorsBeside>(*scenario, from, "realistic");
     scenario->loop().addObserver(est.get());
+    scenario->loop().addObserver(realistic.get());
     EXPECT_TRUE(scenario->runTicks(from + static_cast<std::uint64_t>(seconds * 1000.0)));
   }
 };
 
 void print(const char* name, const Figures& f) {
-  std::printf("| %-13s | %.4f | %.4f | %.4f | %.4f | %.4f (max %.4f) | %.2f %% of %.2f m | %.4f | %s |\n", name,
+  std::printf("| %-24s | %.4f | %.4f | %.4f | %.4f | %.4f (max %.4f) | %.2f %% of %.2f m | %.4f | %s |\n", name,
               f.velRmsH(), f.velRmsZ(), f.rollRms(), f.pitchRms(), f.heightRms(), f.max_z, f.driftPercent(),
               f.distance_m, f.yawDriftPer10s(), f.valid_throughout ? "yes" : "NO");
 }
 
-void printTable(const EstimatorsBeside& e) {
-  std::printf("| filter | vel RMS xy (m/s) | vel RMS z (m/s) | roll RMS (rad) | pitch RMS (rad) | height RMS (m) | "
+void printTable(const EstimatorsBeside& e, const EstimatorsBeside& r) {
+  std::printf("| sensors, filter | vel RMS xy (m/s) | vel RMS z (m/s) | roll RMS (rad) | pitch RMS (rad) | height RMS (m) | "
               "horizontal drift | yaw drift per 10 s (rad) | valid |\n");
-  print("linear_kf", e.lkf_figures);
-  print("invariant_ekf", e.iekf_figures);
-  std::printf("contact agreement with the simulator's contact flags: %.2f %%\n",
-              100.0 * static_cast<double>(e.contact_agree_lkf) / static_cast<double>(e.contact_total));
+  print("ideal, linear_kf", e.lkf_figures);
+  print("ideal, invariant_ekf", e.iekf_figures);
+  print("realistic, linear_kf", r.lkf_figures);
+  print("realistic, invariant_ekf", r.iekf_figures);
+  std::printf("contact decisions agreeing with the simulator's contact flags: ideal %.2f %%, realistic %.2f %%\n",
+              100.0 * static_cast<double>(e.contact_agree_lkf) / static_cast<double>(e.contact_total),
+              100.0 * static_cast<double>(r.contact_agree_lkf) / static_cast<double>(r.contact_total));
 }
 
 TEST(EstimationSim, BothFiltersTrackAFiveSecondTrot) {
   TrotRun run(5.0);
-  printTable(*run.est);
-  for (const Figures* f : {&run.est->lkf_figures, &run.est->iekf_figures}) {
+  printTable(*run.est, *run.realistic);
+  for (const Figures* f : {&run.est->lkf_figures, &run.est->iekf_figures, &run.realistic->lkf_figures,
+                           &run.realistic->iekf_figures}) {
     EXPECT_TRUE(f->valid_throughout);
     EXPECT_GT(f->distance_m, 2.0);
     EXPECT_LT(f->velRmsH(), 0.1);
@@ -166,11 +181,13 @@ TEST(EstimationSim, BothFiltersTrackAFiveSecondTrot) {
   }
   EXPECT_LT(run.est->iekf_figures.rollRms(), 0.02);
   EXPECT_LT(run.est->iekf_figures.pitchRms(), 0.02);
+  EXPECT_LT(run.realistic->iekf_figures.rollRms(), 0.02);
+  EXPECT_LT(run.realistic->iekf_figures.pitchRms(), 0.02);
 }
 
 TEST(EstimationSim, DISABLED_MeasuresTheIssueFigures) {
   TrotRun run(20.0);
-  printTable(*run.est);
+  printTable(*run.est, *run.realistic);
 }
 
 }  // namespace
