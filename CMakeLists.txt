@@ -112,7 +112,7 @@ locoman_module(locomotion DEPS locoman_mpc locoman_model)
 # The state estimator ranks with locomotion: core, config and model only.
 locoman_module(estimation DEPS locoman_model)
 locoman_module(mission    DEPS locoman_locomotion locoman_planner locoman_pose locoman_arm)
-locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion)
+locoman_module(runtime    DEPS locoman_mission locoman_planner locoman_pose locoman_arm locoman_locomotion locoman_estimation)
 locoman_module(replay     DEPS locoman_runtime)
 # The run log's build id: the commit at configure time (no clock, so two builds of one commit agree).
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -152,6 +152,12 @@ Scenario::Scenario(const ScenarioDescription& d) : description_(d) {
   const double arm_q = d.arm_q_rad ? *d.arm_q_rad : (stand ? stand_config_.arm_q_rad : loco_.start.com_arm_q_rad);
   plant_->world().setInitialPose(pose, q0, arm_q);
   plant_->backend().setOperatorCommand(d.command);
+  // The estimator starts where the run says the robot starts (a mission's robot_start), as an
+  // operator would tell the robot; its height comes from the legs.
+  const EstimationConfig est = loadEstimationConfig(d.estimation_file, d.estimation_overrides);
+  const Vec3 start_xy(d.start_x_m, d.start_y_m, 0.0);
+  if (stand_) stand_->configureEstimator(est, start_xy);
+  if (core_) core_->configureEstimator(est, start_xy);
 
   metrics_ = std::make_unique<RunMetrics>(d.metrics_from_tick ? *d.metrics_from_tick : from_tick,
                                           d.metrics_height_m ? *d.metrics_height_m : height_m);

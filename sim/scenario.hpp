@@ -26,6 +26,7 @@
 #include "locoman/runtime/estimation_metrics.hpp"
 #include "locoman/runtime/run_metrics.hpp"
 #include "locoman/runtime/stand_controller.hpp"
+#include "locoman/estimation/estimation_config.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "sim/can_arm_plant.hpp"
 #include "sim/sensors/sensor_model.hpp"
@@ -140,6 +141,9 @@ struct ScenarioDescription {
   std::string locomotion_file = "config/controller/locomotion.yaml";
   std::string mpc_file = "config/controller/mpc.yaml";
   std::string stand_file = "config/controller/stand.yaml";
+  /// The controller's state estimator (config/controller/estimation.yaml), with `--set estimation.*`.
+  std::string estimation_file = "config/controller/estimation.yaml";
+  std::vector<ConfigOverride> estimation_overrides;
   ScenarioController controller = ScenarioController::kWalk;
   CoreControllerFactory make_controller;   ///< kCustom only
   /// Overrides: used instead of the files when set.

@@ -35,12 +35,6 @@ bool SimBackend::read(std::uint64_t tick, CycleInput& in) {
   in.imu.valid = true;
   for (int leg = 0; leg < kNumLegs; ++leg)
     in.foot_force_n[static_cast<std::size_t>(leg)] = std::max(0.0, s.foot_force_world_n[static_cast<std::size_t>(leg)].z());
-  in.base.position_m = s.base.position_m;
-  in.base.rpy_rad = s.base_rpy_rad;
-  in.base.velocity_mps = s.base.velocity_mps;
-  in.base.omega_radps = s.base.omega_radps;
-  in.base.valid = true;
-  in.foot_contact = s.foot_contact;
   in.can_rx.clear();
   arm_.collectReplies(tick, in.can_rx);
   in.command = command_;

@@ -33,6 +33,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   d.controller = ScenarioController::kStand;
   d.seconds = o.seconds;
   d.sensors = o.sensors;
+  d.estimation_overrides = o.estimation_overrides;
   d.stop_flag = o.stop_flag;
   {
     // The holding window starts `settle_s` after the stand-up.

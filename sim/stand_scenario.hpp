@@ -38,6 +38,7 @@ struct StandScenarioOptions {
   std::string command_line;  ///< recorded in the run log's header
   /// The sensor models (none: ideal readings).
   std::optional<PlantSensors> sensors;
+  std::vector<ConfigOverride> estimation_overrides;  ///< `--set estimation.*` (config/controller/estimation.yaml)
   /// Adds what else the run log's header records (the sensor profile text and seed).
   std::function<void(replay::LogHeader&)> add_to_header;
   /// Ends the run early when non-zero (a signal handler's flag); the log is closed as stopped.

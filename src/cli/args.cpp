@@ -235,7 +235,8 @@ std::vector<OptionSpec> simulationOptions(std::vector<OptionSpec> extra) {
       {"out", "DIR", "output folder (summary.json, timeseries.csv, can.log)", "out", OptionKind::kOutputDir},
       {"sensors", "NAME", "the simulator's sensor profile: config/sensors/NAME.yaml or a path", "realistic"},
       {"set", "PATH=VALUE",
-       "override a sensor profile value (sensors.imu.gyro.noise_density=0) or the seed (sensors.seed=7); repeatable",
+       "override a sensor profile value (sensors.imu.gyro.noise_density=0), the seed (sensors.seed=7) or a state "
+       "estimator value (estimation.filter=linear_kf); repeatable",
        "", OptionKind::kRepeatedText},
   };
   for (auto& e : extra) specs.push_back(std::move(e));

@@ -40,7 +40,7 @@ namespace {
 constexpr int kExitFailed = kExitRunFailed;
 
 // Keys of --set that go to the configuration files this command loads itself.
-const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller", "sensors"};
+const std::vector<std::string> kOwnConfigKeys = {"pose", "planner", "mission_controller", "sensors", "estimation"};
 
 std::string fmt(double v, const char* f = "%.6g") {
   if (!std::isfinite(v)) return "null";
@@ -390,7 +390,7 @@ int runCommand(int argc, char** argv) {
                  "sensors.profile, realistic); --set sensors.KEY=VALUE overrides it, --set sensors.seed=N its seed", ""},
                 {"set", "PATH=VALUE",
                  "override a mission value (phases.2.lift_time_s=0.5, world.boxes.0.mass_kg=8) or a config value "
-                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*, sensors.*); repeatable", "",
+                 "(robot.*, locomotion.*, mpc.*, pose.*, planner.*, mission_controller.*, sensors.*, estimation.*); repeatable", "",
                  OptionKind::kRepeatedText},
                 {"planner", "FILE", "object planner configuration", "config/controller/planner.yaml"},
                 {"pose", "FILE", "pose optimisation configuration", "config/controller/pose.yaml"},
@@ -481,6 +481,9 @@ int runCommand(int argc, char** argv) {
                             mission.sensors.seed);
     recordSensors(header, sensors);
     d.sensors = sensors.sensors;
+    d.estimation_overrides = overridesUnder(all, "estimation");
+    recordEstimation(header, d.estimation_file, d.estimation_overrides, mission.world.robot_start.position_m.x(),
+                     mission.world.robot_start.position_m.y());
     d.files.robot = mission.configs.robot;
     d.files.robot_overrides = robot_o;
     d.files.arm_driver = mission.configs.arm_driver;
@@ -557,7 +560,8 @@ int runCommand(int argc, char** argv) {
                                        args.get("planner"),
                                        args.get("pose"),
                                        args.get("mission-controller"),
-                                       sensors.path};
+                                       sensors.path,
+                                       d.estimation_file};
     for (const MissionSourceText& t : mission.sources) inputs.push_back(t.path);
     out = std::make_unique<OutputDir>(out_dir, simulationOutputs(), inputs);
   } catch (const Error& e) {

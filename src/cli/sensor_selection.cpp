@@ -1,5 +1,7 @@
 #include "sensor_selection.hpp"
 
+#include <cstdio>
+
 #include "locoman/core/error.hpp"
 
 namespace locoman::cli {
@@ -29,6 +31,14 @@ SensorSelection selectSensors(const std::string& name, const std::vector<ConfigO
   s.sensors.profile = sim::loadSensorProfile(s.path, s.overrides);
   s.sensors.seed = static_cast<std::uint64_t>(seed);
   return s;
+}
+
+void recordEstimation(replay::LogHeader& header, const std::string& path, const std::vector<ConfigOverride>& overrides,
+                      double start_x_m, double start_y_m) {
+  header.addFile("estimation", path, overrides);
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g %.17g", start_x_m, start_y_m);  // exact round trip
+  header.setParam("estimation_start_m", b);
 }
 
 void recordSensors(replay::LogHeader& header, const SensorSelection& s) {

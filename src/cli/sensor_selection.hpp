@@ -27,4 +27,9 @@ SensorSelection selectSensors(const std::string& name, const std::vector<ConfigO
 /// Header file "sensors" and params "sensors" (the name) and "sensor_seed".
 void recordSensors(replay::LogHeader& header, const SensorSelection& s);
 
+/// The controller's state estimator file (with `--set estimation.*`) and the start position it
+/// is told: header file "estimation", param "estimation_start_m" ("x y"), as replay rebuilds it.
+void recordEstimation(replay::LogHeader& header, const std::string& path, const std::vector<ConfigOverride>& overrides,
+                      double start_x_m, double start_y_m);
+
 }  // namespace locoman::cli

@@ -30,10 +30,16 @@ int standCommand(int argc, char** argv) {
   o.seconds = args.getDuration("seconds").seconds;
   const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
   for (const ConfigOverride& x : overrides)
-    if (x.path.rfind("sensors.", 0) != 0) throw Error(x.text() + ": stand takes only sensors.* overrides");
+    if (x.path.rfind("sensors.", 0) != 0 && x.path.rfind("estimation.", 0) != 0)
+      throw Error(x.text() + ": stand takes only sensors.* and estimation.* overrides");
+  o.estimation_overrides = overridesUnder(overrides, "estimation");
+  const std::string estimation_file = sim::ScenarioDescription{}.estimation_file;
   const SensorSelection sensors = selectSensors(args.get("sensors"), overrides, 1);
   o.sensors = sensors.sensors;
-  o.add_to_header = [&sensors](replay::LogHeader& h) { recordSensors(h, sensors); };
+  o.add_to_header = [&](replay::LogHeader& h) {
+    recordSensors(h, sensors);
+    recordEstimation(h, estimation_file, o.estimation_overrides, 0.0, 0.0);
+  };
   // The output folder (runtime/output_dir.hpp) is opened once the scenario has read and
   // validated every input; none of its files may be one of them.
   std::unique_ptr<OutputDir> out;
@@ -41,7 +47,8 @@ int standCommand(int argc, char** argv) {
     const std::string motor = motorModelPath(s.description().files.motor_dir, s.model().config().arm.actuator.model);
     out = std::make_unique<OutputDir>(args.get("out"), simulationOutputs(),
                                       std::vector<std::string>{o.files.robot, o.files.world, o.files.arm_driver,
-                                                               o.stand_config, motor, sensors.path});
+                                                               o.stand_config, motor, sensors.path,
+                                                               estimation_file});
     return sim::StandOutputPaths{out->partialPath("can.log"), out->partialPath("view.json"),
                                  out->partialPath("run.lmlog")};
   };

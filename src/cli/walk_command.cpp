@@ -112,7 +112,9 @@ int walkCommand(int argc, char** argv) {
   d.controller = sim::ScenarioController::kWalk;
   const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
   for (const ConfigOverride& x : overrides)
-    if (x.path.rfind("sensors.", 0) != 0) throw Error(x.text() + ": walk takes only sensors.* overrides");
+    if (x.path.rfind("sensors.", 0) != 0 && x.path.rfind("estimation.", 0) != 0)
+      throw Error(x.text() + ": walk takes only sensors.* and estimation.* overrides");
+  d.estimation_overrides = overridesUnder(overrides, "estimation");
   const SensorSelection sensors = selectSensors(args.get("sensors"), overrides, 1);
   d.sensors = sensors.sensors;
   // Start in the nominal stance (or the crouch), feet just touching the ground.
@@ -129,6 +131,7 @@ int walkCommand(int argc, char** argv) {
                                      motorModelPath(d.files.motor_dir, scenario.model().config().arm.actuator.model)};
   if (start == "crouch") inputs.push_back(d.stand_file);
   inputs.push_back(sensors.path);
+  inputs.push_back(d.estimation_file);
   OutputDir out(out_dir, simulationOutputs(), inputs);
   scenario.plant().logCanTraffic(out.partialPath("can.log"));
   // The run log's header holds the texts `replay` rebuilds the controller from
@@ -145,6 +148,7 @@ int walkCommand(int argc, char** argv) {
   if (start == "crouch") header.addFile("stand", d.stand_file);
   if (!args.get("gait").empty()) header.setParam("gait", args.get("gait"));
   recordSensors(header, sensors);
+  recordEstimation(header, d.estimation_file, d.estimation_overrides, d.start_x_m, d.start_y_m);
   WalkController& walk = *scenario.walkController();
   const MpcConfig& mpc = scenario.mpcConfig();
   const LocomotionConfig& loco = scenario.locomotionConfig();

@@ -42,10 +42,14 @@ class Parser {
     while (!atEnd() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\n' || s_[i_] == '\r')) ++i_;
   }
   bool literal(const char* word) {
-    for (std::size_t k = 0; word[k]; ++k, ++i_)
-      if (atEnd() || s_[i_] != word[k]) return fail(std::string("invalid literal (expected '") + word + "')");
+    for (std::size_t k = 0; word[k]; ++k, ++i_) {
+      // Text that ends inside a literal ("nu") was cut there: said as for a cut inside its container.
+      if (atEnd()) return fail(std::string("unexpected end of the text inside ") + container_ + " (truncated?)");
+      if (s_[i_] != word[k]) return fail(std::string("invalid literal (expected '") + word + "')");
+    }
     return true;
   }
+  const char* container_ = "the text";  ///< what the value being read is inside (messages)
 
   // `keep`: this value's content is kept in the outline (members, string text).
   bool value(JsonOutline& out, int depth, bool keep) {
@@ -85,6 +89,12 @@ class Parser {
   }
 
   bool object(JsonOutline& out, int depth, bool keep) {
+    struct Inside {  // the container of the values read below, restored on return
+      const char*& c;
+      const char* saved;
+      ~Inside() { c = saved; }
+    } inside{container_, container_};
+    container_ = "an object";
     out.kind = JsonOutline::Kind::kObject;
     ++i_;
     skipSpace();
@@ -118,6 +128,12 @@ class Parser {
   }
 
   bool array(JsonOutline& out, int depth) {
+    struct Inside {
+      const char*& c;
+      const char* saved;
+      ~Inside() { c = saved; }
+    } inside{container_, container_};
+    container_ = "an array";
     out.kind = JsonOutline::Kind::kArray;
     ++i_;
     skipSpace();

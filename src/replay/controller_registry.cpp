@@ -1,5 +1,9 @@
 #include "locoman/replay/controller_registry.hpp"
 
+#include <sstream>
+
+#include "locoman/estimation/estimation_config.hpp"
+
 #include "locoman/arm/arm_driver.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/error.hpp"
@@ -51,6 +55,19 @@ std::vector<std::string> ControllerRegistry::names() const {
 
 namespace {
 
+/// The state estimator's configuration and start the run used (header file
+/// "estimation", param "estimation_start_m" = "x y"); a log without them: the defaults.
+template <typename C>
+void configureEstimatorFrom(const LogHeader& h, C& controller) {
+  if (!h.hasFile("estimation")) return;
+  const LogConfigFile& f = h.file("estimation");
+  Vec3 start = Vec3::Zero();
+  std::istringstream s(h.param("estimation_start_m", "0 0"));
+  s >> start.x() >> start.y();
+  if (!s) throw Error("the log header's estimation_start_m '" + h.param("estimation_start_m") + "' is not 'x y'");
+  controller.configureEstimator(loadEstimationConfigFromString(f.text, f.name()), start);
+}
+
 std::shared_ptr<RobotModel> robotFrom(const LogHeader& h) {
   const LogConfigFile& f = h.file("robot");
   return std::make_shared<RobotModel>(loadRobotConfigFromString(f.text, f.name()));
@@ -66,6 +83,7 @@ BuiltController buildStand(const LogHeader& h) {
   auto model = robotFrom(h);
   const LogConfigFile& s = h.file("stand");
   auto c = std::make_unique<StandController>(*model, loadStandConfigFromString(s.text, s.name()), driverFrom(h));
+  configureEstimatorFrom(h, *c);
   b.snapshotable = c.get();
   b.controller = std::move(c);
   b.owned = model;
@@ -83,6 +101,7 @@ BuiltController buildWalk(const LogHeader& h) {
   const MpcConfig mpc = loadMpcConfigFromString(m.text, m.name());
   const ArmDriverConfig driver = driverFrom(h);
   auto c = std::make_unique<WalkController>(*model, loco, mpc, &driver);
+  configureEstimatorFrom(h, *c);
   b.snapshotable = c.get();
   b.controller = std::move(c);
   b.owned = model;
@@ -129,6 +148,7 @@ BuiltController buildMission(const LogHeader& h) {
   const MissionVariant variant = missionVariantFromName(h.param("controller"));
   auto c = std::make_unique<MissionController>(*parts->model, parts->mission, loco, mpc, &driver, planner, pose,
                                                mc_cfg, variant);
+  configureEstimatorFrom(h, *c);
   BuiltController b;
   b.phase_names = c->phaseNames();
   b.snapshotable = c.get();

@@ -20,16 +20,21 @@ const Alias kAliases[] = {
     {"tick", "in.tick"},
     {"cycle", "in.tick"},
     {"phase", "out.phase"},
-    {"base.x", "in.base.position_m[0]"},
-    {"base.y", "in.base.position_m[1]"},
-    {"base.z", "in.base.position_m[2]"},
-    {"base.roll", "in.base.rpy_rad[0]"},
-    {"base.pitch", "in.base.rpy_rad[1]"},
-    {"base.yaw", "in.base.rpy_rad[2]"},
+    // The world's base (the truth record); est.*: what the controller's estimator believed.
+    {"base.x", "truth.base.position_m[0]"},
+    {"base.y", "truth.base.position_m[1]"},
+    {"base.z", "truth.base.position_m[2]"},
+    {"base.roll", "truth.base.rpy_rad[0]"},
+    {"base.pitch", "truth.base.rpy_rad[1]"},
+    {"base.yaw", "truth.base.rpy_rad[2]"},
+    {"est.x", "out.diag.estimation.position_m[0]"},
+    {"est.y", "out.diag.estimation.position_m[1]"},
+    {"est.z", "out.diag.estimation.position_m[2]"},
+    {"est.pitch", "out.diag.estimation.rpy_rad[1]"},
     {"mpc.status", "out.diag.mpc.last_status"},
     {"mpc.cost", "out.diag.mpc.last_cost"},
 };
-const char* const kPrefixes[] = {"", "in.", "out.", "out.diag.", "state."};
+const char* const kPrefixes[] = {"", "in.", "out.", "out.diag.", "state.", "truth."};
 
 std::vector<std::string> words(const std::string& line) {
   std::istringstream s(line);
@@ -303,12 +308,13 @@ void Debugger::help() const {
           "                      true/false, ok, or a name of the field's enum: status == failed)\n"
           "  delete N            remove breakpoint N\n"
           "  goto N              go to cycle N (through the nearest snapshot)\n"
-          "  print PATH          a field or all fields under a prefix (in, out, state)\n"
+          "  print PATH          a field or all fields under a prefix (in, out, state, truth)\n"
           "  watch PATH          report PATH's changes; continue stops on them\n"
           "  info                log, position, breakpoints, watches\n"
           "  help, quit\n"
-          "paths: in.base.rpy_rad[1], out.diag.arm.replies_missed, state.arm.state; aliases base.pitch,\n"
-          "base.x/y/z, base.roll/yaw, mpc.status, phase, tick; or a suffix (arm.replies_missed)\n";
+          "paths: in.imu.gyro_radps[1], out.diag.arm.replies_missed, state.arm.state, truth.base.rpy_rad[1];\n"
+          "aliases base.pitch, base.x/y/z, base.roll/yaw (the truth), est.x/y/z, est.pitch (the estimate),\n"
+          "mpc.status, phase, tick; or a suffix (arm.replies_missed)\n";
 }
 
 void Debugger::addBreakpoint(const std::string& spec) {

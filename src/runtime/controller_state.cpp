@@ -31,8 +31,8 @@ static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1736, "LocomotionG
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 21392, "CoreController: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 39984, "MissionController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 31424, "CoreController: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionController) == 50016, "MissionController: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 15488, "PlanningPipeline: a member was added or changed");
 
 }  // namespace

@@ -27,7 +27,7 @@ void CoreController::step(const CycleInput& in, CycleOutput& out) {
   // Stage 0: sensors -> estimate. The arm angle for the gripper's kinematics is the one the
   // driver measured last tick (the nominal one until it has a reply), as the goal logic uses.
   const double arm_q = arm_ && arm_->joint().valid ? arm_->joint().q_rad : core_.config().start.com_arm_q_rad;
-  estimation_.update(in, arm_q, estimated_, out.diag.estimation);
+  estimation_.update(in, arm_q, &core_.gait(), estimated_, out.diag.estimation);
   const EstimatedInput& est = estimated_;
   makeGoal(est, goal_, gripper_);
 

@@ -96,7 +96,8 @@ Vec3 StandController::crouchJoints(int leg) const { return locoman::crouchJoints
 void StandController::step(const CycleInput& in, CycleOutput& out) {
   out.can_tx.clear();
   out.diag.events = 0;
-  estimation_.update(in, arm_.joint().valid ? arm_.joint().q_rad : config_.arm_q_rad, estimated_, out.diag.estimation);
+  estimation_.update(in, arm_.joint().valid ? arm_.joint().q_rad : config_.arm_q_rad, nullptr, estimated_,
+                     out.diag.estimation);
   // Arm: powered from the first tick, held with a PD plus the link's own weight.
   const ArmConfig& a = model_.config().arm;
   ArmCommand arm_cmd;

@@ -8,6 +8,7 @@
 
 #include <memory>
 
+#include "support/standing_sensors.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/model/robot_model.hpp"
@@ -33,8 +34,7 @@ struct Setup {
     walk = std::make_unique<WalkController>(model, loco, mpc);
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < kJointsPerLeg; ++j) in.q_rad[leg * 3 + j] = walk->standJoints(leg)[j];
-    in.base.position_m = Vec3(0.0, 0.0, loco.start.default_height_m);
-    in.base.valid = true;
+    test::setStandingSensors(in, model);
     in.command.vx_mps = 0.5;
     // Into the trot with a plan in hand.
     for (int i = 0; i < 300; ++i) stepOnce();

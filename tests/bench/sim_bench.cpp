@@ -40,7 +40,7 @@ void runTicks(benchmark::State& state, Stepper stepper) {
   for (auto _ : state) {
     backend.read(tick++, in);
     backend.write(out);
-    benchmark::DoNotOptimize(in.base.position_m.z());
+    benchmark::DoNotOptimize(in.imu.accel_mps2.z());
   }
   state.counters["base_z_m"] = world.sensors().base.position_m.z();
 }

@@ -61,7 +61,7 @@ class EstimatorsBeside : public CycleObserver {
     c.filter = f;
     return c;
   }
-  void onCycle(const CycleInput& in, const CycleOutput&) override {
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput&) override {
     const sim::Sensors& s = scenario_.world().sensors();
     const GaitScheduler& gait = scenario_.walkController()->gait();
     sensors_.measure(s, in.tick, frame_);

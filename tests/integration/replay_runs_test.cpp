@@ -103,19 +103,19 @@ TEST(ReplayRuns, ScriptedDebuggerSessionOnAStandRun) {
                         "goto 2100", "print state.arm.state", "watch base.z", "step 2", "info"})
     dbg.execute(c);
   const std::string o = out.str();
-  CycleInput in;
-  log.input(settle, in);
+  SimTruth in;
+  log.truth(settle, in);
   replay::FieldValue pitch;
   pitch.d = in.base.rpy_rad[1];
   EXPECT_NE(o.find("cycle " + std::to_string(settle) + " phase standing_up\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("in.base.rpy_rad[1] = " + pitch.text() + "\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("truth.base.rpy_rad[1] = " + pitch.text() + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle " + std::to_string(settle + 10) + " phase standing_up\n"), std::string::npos) << o;
   EXPECT_NE(o.find("out.phase = 1 (standing_up)\n"), std::string::npos) << o;
   EXPECT_NE(o.find("reached cycle 2100 from the snapshot after cycle 1999\ncycle 2100 phase holding\n"),
             std::string::npos)
       << o;
   EXPECT_NE(o.find("state.arm.state = 2 (enabled)\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("watching in.base.position_m[2] = "), std::string::npos) << o;
+  EXPECT_NE(o.find("watching truth.base.position_m[2] = "), std::string::npos) << o;
   EXPECT_NE(o.find("controller stand, cycles 0..2499 (2500), 2 snapshots, closed: completed"), std::string::npos)
       << o;
 }

@@ -17,8 +17,7 @@ class ScriptedBackend : public IoBackend {
   bool read(std::uint64_t tick, CycleInput& in) override {
     if (tick >= end_tick_) return false;
     in.q_rad = q_;
-    in.base.position_m = Vec3(0, 0, 0.2 + 1e-4 * static_cast<double>(tick));
-    in.base.valid = true;
+    in.foot_force_n[0] = 0.2 + 1e-4 * static_cast<double>(tick);  // a reading that changes every tick
     in.can_rx.clear();
     if (tick % 7 == 0) in.can_rx.push_back(CanFrame{0x0, false, false, false, 2, {1, 2}});
     reads.push_back(tick);

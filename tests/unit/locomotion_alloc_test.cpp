@@ -14,6 +14,7 @@
 #include "locoman/runtime/core_controller.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/standing_sensors.hpp"
 
 namespace locoman {
 namespace {
@@ -22,11 +23,9 @@ CycleInput standingInput(const WalkController& walk, const RobotModel& model) {
   CycleInput in;
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < kJointsPerLeg; ++j) in.q_rad[leg * 3 + j] = walk.standJoints(leg)[j];
-  in.base.position_m = Vec3(0.0, 0.0, walk.config().start.default_height_m);
-  in.base.valid = true;
+  test::setStandingSensors(in, model);
   in.command.vx_mps = 0.5;
   in.command.yaw_rate_radps = 0.2;
-  (void)model;
   return in;
 }
 
@@ -113,8 +112,7 @@ TEST(LocomotionAlloc, GoalWithManipulationForceAndBodyReferences) {
   CycleInput in;
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < kJointsPerLeg; ++j) in.q_rad[leg * 3 + j] = ctrl.standJoints(leg)[j];
-  in.base.position_m = Vec3(0.0, 0.0, loco.start.default_height_m);
-  in.base.valid = true;
+  test::setStandingSensors(in, model);
   CycleOutput out;
   int liftoffs = 0;
   const long before = test::allocationCount();

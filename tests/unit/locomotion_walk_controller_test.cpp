@@ -13,6 +13,7 @@
 #include "locoman/model/robot_model.hpp"
 #include "locoman/mpc/convex_mpc.hpp"
 #include "locoman/runtime/walk_controller.hpp"
+#include "support/standing_sensors.hpp"
 
 namespace locoman {
 namespace {
@@ -30,8 +31,7 @@ struct Fixture {
     CycleInput in;
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < kJointsPerLeg; ++j) in.q_rad[leg * 3 + j] = w.standJoints(leg)[j];
-    in.base.position_m = Vec3(0.0, 0.0, loco.start.default_height_m);
-    in.base.valid = true;
+    test::setStandingSensors(in, model);
     return in;
   }
 };
@@ -47,6 +47,7 @@ TEST(WalkController, PhasesStandUpBalanceWalk) {
   }
   const LegJointArray q_start = in.q_rad;
   CycleOutput out;
+  double balance_fz = 0.0;
   for (std::uint64_t t = 0; t < 400; ++t) {
     in.tick = 1000 + t;  // the controller counts from its first tick
     w.step(in, out);
@@ -58,26 +59,26 @@ TEST(WalkController, PhasesStandUpBalanceWalk) {
     if (t == 99) {
       for (int leg = 0; leg < kNumLegs; ++leg)
         EXPECT_NEAR(out.joints[leg * 3 + 2].q_des_rad, w.standJoints(leg)[2], 1e-3);
-      // Back to standing joints for the MPC phases.
-      in.q_rad = f.standing(w).q_rad;
+      // The joints stay as they were: a jump to the standing joints would be a trunk moving
+      // 0.4 m/s up to the estimator (leg kinematics), which the MPC then would not push.
     }
     if (t == 150) {
       EXPECT_EQ(out.phase, WalkController::kBalance);
       EXPECT_EQ(w.gait().gait(), GaitType::kStand);
       EXPECT_EQ(out.joints[1].kp_nm_per_rad, 0.0);  // torque control from the MPC forces
       EXPECT_EQ(out.diag.loco.stance_mask, 0xFu);
+      for (int leg = 0; leg < kNumLegs; ++leg) balance_fz += w.lastPlan().foot_force_world_n[leg].z();
     }
     if (t == 399) {
       EXPECT_EQ(out.phase, WalkController::kWalking);
       EXPECT_EQ(w.gait().gait(), GaitType::kTrot);
     }
   }
+  EXPECT_EQ(out.diag.estimation.valid, 1u) << "estimator fault " << static_cast<int>(w.estimation().estimator().state().health.fault);
   EXPECT_GT(out.diag.mpc.solves, 8u);
   EXPECT_EQ(out.diag.mpc.failures, 0u);
   // Standing balance: the planned forces carry the weight.
-  double fz = 0.0;
-  for (int leg = 0; leg < kNumLegs; ++leg) fz += w.lastPlan().foot_force_world_n[leg].z();
-  EXPECT_GT(fz, 0.5 * f.model.totalMass() * f.model.gravity());
+  EXPECT_GT(balance_fz, 0.5 * f.model.totalMass() * f.model.gravity());
   for (const JointCommand& c : out.joints) {
     EXPECT_TRUE(std::isfinite(c.tau_ff_nm));
     EXPECT_LE(std::abs(c.tau_ff_nm), 44.4 + 1e-9);
@@ -89,29 +90,27 @@ TEST(WalkController, InvalidEstimateHoldsJointsAndIsCounted) {
   WalkController w(f.model, f.loco, f.mpc);
   CycleInput in = f.standing(w);
   CycleOutput out;
+  // The IMU is lost from tick 150: after health.max_imu_invalid_ticks (50) the estimator
+  // declares its estimate invalid (latched) and the controller holds the joints.
   for (std::uint64_t t = 0; t < 300; ++t) {
     in.tick = t;
-    in.base.valid = t < 150;
+    in.imu.valid = t < 150;
     w.step(in, out);
   }
   EXPECT_EQ(out.phase, WalkController::kHoldNoEstimate);
-  EXPECT_EQ(out.diag.loco.invalid_estimate_ticks, 150u);
+  EXPECT_EQ(out.diag.estimation.valid, 0u);
+  EXPECT_EQ(out.diag.loco.invalid_estimate_ticks, 300u - 150u - 50u + 1u);  // invalid from the 50th lost reading on
   for (int leg = 0; leg < kNumLegs; ++leg)
     for (int j = 0; j < 3; ++j) {
       EXPECT_NEAR(out.joints[leg * 3 + j].q_des_rad, w.standJoints(leg)[j], 1e-12);
       EXPECT_GT(out.joints[leg * 3 + j].kp_nm_per_rad, 0.0);
     }
-  // A NaN in an otherwise valid estimate counts the same.
-  in.base.valid = true;
-  in.base.rpy_rad.y() = std::nan("");
+  // The estimate stays invalid (latched) when the IMU returns: the hold goes on.
+  in.imu.valid = true;
   in.tick = 300;
   w.step(in, out);
   EXPECT_EQ(out.phase, WalkController::kHoldNoEstimate);
-  EXPECT_EQ(out.diag.loco.invalid_estimate_ticks, 151u);
-  in.base.rpy_rad.y() = 0.0;
-  in.tick = 301;
-  w.step(in, out);
-  EXPECT_EQ(out.phase, WalkController::kWalking);
+  EXPECT_EQ(out.diag.loco.invalid_estimate_ticks, 102u);
 }
 
 TEST(WalkController, NonFiniteAndExcessiveCommandsAreSafe) {
@@ -219,7 +218,7 @@ TEST(WalkController, SameInputsGiveSameOutputBits) {
   CycleOutput oa, ob;
   for (std::uint64_t t = 0; t < 600; ++t) {
     in.tick = t;
-    in.base.velocity_mps.x() = 0.001 * static_cast<double>(t % 17);
+    in.imu.accel_mps2.x() = 0.01 * static_cast<double>(t % 17);
     a.step(in, oa);
     b.step(in, ob);
     for (int i = 0; i < kNumLegJoints; ++i)

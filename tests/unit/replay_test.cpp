@@ -68,10 +68,10 @@ CycleInput inputAt(std::uint64_t t) {
   CycleInput in;
   in.tick = t;
   for (int i = 0; i < kNumLegJoints; ++i) in.q_rad[i] = 0.001 * static_cast<double>(t) + 0.1 * i;
-  in.base.rpy_rad = Vec3(0.01, 0.02 * std::sin(0.01 * static_cast<double>(t)), -0.3);
-  in.base.valid = true;
+  in.imu.gyro_radps = Vec3(0.01, 0.02 * std::sin(0.01 * static_cast<double>(t)), -0.3);
+  in.imu.valid = true;
   in.imu.orientation = Quat(0.9, 0.1, 0.2, 0.3).normalized();
-  in.foot_contact = {true, false, t % 2 == 0, true};
+  in.foot_force_n = {80.0, 0.0, t % 2 == 0 ? 75.0 : 0.0, 90.0};
   if (t % 3 == 0) {
     CanFrame f;
     f.id = 0x141;
@@ -162,7 +162,7 @@ TEST(ReplayCodec, PathsNameEveryFieldOnce) {
     for (const auto& x : f) n += x.path == p;
     return n;
   };
-  EXPECT_EQ(has("in.base.rpy_rad[1]"), 1);
+  EXPECT_EQ(has("in.imu.gyro_radps[1]"), 1);
   EXPECT_EQ(has("in.imu.orientation.w"), 1);
   EXPECT_EQ(has("in.can_rx.size"), 1);
   EXPECT_EQ(has("in.can_rx[0].data[3]"), 1);
@@ -477,7 +477,7 @@ TEST(ReplayDebugger, ScriptedSession) {
   ReplaySession s(r, reg);
   std::ostringstream out;
   Debugger d(s, out);
-  for (const char* c : {"break phase b", "continue", "print base.pitch", "print arm.replies_missed", "step 5",
+  for (const char* c : {"break phase b", "continue", "print imu.gyro_radps[1]", "print arm.replies_missed", "step 5",
                         "watch arm.replies_missed", "break when arm.replies_missed >= 4", "continue", "goto 1100",
                         "print state.steps", "frobnicate"})
     d.execute(c);
@@ -487,9 +487,9 @@ TEST(ReplayDebugger, ScriptedSession) {
   CycleInput in250;
   r.input(250, in250);
   FieldValue pv;
-  pv.d = in250.base.rpy_rad[1];
+  pv.d = in250.imu.gyro_radps[1];
   EXPECT_NE(o.find("breakpoint 1: phase b (index 1)\ncycle 250 phase b\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("in.base.rpy_rad[1] = " + pv.text() + "\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("in.imu.gyro_radps[1] = " + pv.text() + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("out.diag.arm.replies_missed = 2\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle 255 phase b\n"), std::string::npos) << o;
   // continue stops at the first watched change (steps 300 -> 3), then at the breakpoint.

@@ -98,7 +98,7 @@ TEST(SimBackend, StandsThroughCycleRecordsAndForwardsCan) {
   for (std::uint64_t tick = 0; tick < 2500; ++tick) {
     ASSERT_TRUE(backend.read(tick, in));
     ASSERT_EQ(in.tick, tick);
-    ASSERT_TRUE(in.base.valid);
+    ASSERT_TRUE(in.imu.valid);
     if (tick > 0) {  // the frame sent on tick-1 comes back in this input
       ASSERT_EQ(in.can_rx.size(), 1u);
       EXPECT_EQ(in.can_rx[0].data[0], static_cast<std::uint8_t>(tick - 1));
@@ -123,10 +123,13 @@ TEST(SimBackend, StandsThroughCycleRecordsAndForwardsCan) {
   EXPECT_EQ(plant.sent_ticks.back(), 2499u);
   EXPECT_EQ(plant.torque_ticks.back(), 2499u);
   backend.read(2500, in);
-  EXPECT_NEAR(in.base.position_m.z(), 0.38, 0.03);
-  EXPECT_LT(std::abs(in.base.rpy_rad.x()) + std::abs(in.base.rpy_rad.y()), 0.05);
+  SimTruth truth;
+  backend.readTruth(truth);
+  EXPECT_NEAR(truth.base.position_m.z(), 0.38, 0.03);
+  EXPECT_LT(std::abs(truth.base.rpy_rad.x()) + std::abs(truth.base.rpy_rad.y()), 0.05);
   for (int i = 0; i < kNumLegJoints; ++i) EXPECT_NEAR(in.q_rad[i], to[i], 0.12) << i;  // PD droop under load
-  for (bool c : in.foot_contact) EXPECT_TRUE(c);
+  for (bool c : truth.foot_contact) EXPECT_TRUE(c);
+  for (double f : in.foot_force_n) EXPECT_GT(f, 20.0);  // each foot carries part of the weight
   EXPECT_NEAR(in.imu.accel_mps2.z(), 9.81, 0.2);
   // The springy arm plant's torque reached the arm joint and was applied.
   EXPECT_DOUBLE_EQ(w.sensors().arm_tau_nm, plant.last_torque);

@@ -92,6 +92,11 @@ class CoreController : public SnapshotableController {
   /// The estimation stage's result of the latest tick (what makeGoal() read).
   const EstimatedInput& estimated() const { return estimated_; }
   const EstimationStage& estimation() const { return estimation_; }
+  /// The state estimator's configuration (config/controller/estimation.yaml) and
+  /// the start position it is told; before the first step (default: EstimationConfig{}, the origin).
+  void configureEstimator(const EstimationConfig& config, const Vec3& start_position_m) {
+    estimation_.configureEstimator(config, start_position_m);
+  }
   /// Benchmarks only (LocomotionCore::setSolvesSuppressed).
   void setSolvesSuppressed(bool suppressed) { core_.setSolvesSuppressed(suppressed); }
 

@@ -61,9 +61,6 @@ struct CycleInput {
   LegJointArray tau_est_nm{};             ///< the drives' torque estimates
   ImuReading imu;
   std::array<double, kNumLegs> foot_force_n{};  ///< foot force sensors (one normal force per foot)
-  // TRANSITIONAL (until the state estimator is in the controller): truth copies, removed then.
-  BaseStateEstimate base;
-  std::array<bool, kNumLegs> foot_contact{};
   CanFrameList can_rx;                    ///< frames received since the last tick, in order
   OperatorCommand command;
   GripperReading gripper;
@@ -181,8 +178,6 @@ inline void visit(FieldVisitor& v, CycleInput& r) {
   visitArray(v, "tau_est_nm", r.tau_est_nm);
   visitStruct(v, "imu", r.imu);
   visitArray(v, "foot_force_n", r.foot_force_n);
-  visitStruct(v, "base", r.base);
-  visitArray(v, "foot_contact", r.foot_contact);
   visitList(v, "can_rx", r.can_rx);
   visitStruct(v, "command", r.command);
   visitStruct(v, "gripper", r.gripper);

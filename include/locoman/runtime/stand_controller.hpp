@@ -63,6 +63,11 @@ class StandController : public SnapshotableController {
   std::uint64_t standUpTicks() const { return stand_up_ticks_; }
   const ArmDriver& arm() const { return arm_; }
   const EstimatedInput& estimated() const { return estimated_; }
+  const EstimationStage& estimation() const { return estimation_; }
+  /// As CoreController::configureEstimator.
+  void configureEstimator(const EstimationConfig& config, const Vec3& start_position_m) {
+    estimation_.configureEstimator(config, start_position_m);
+  }
 
  private:
   const RobotModel& model_;
