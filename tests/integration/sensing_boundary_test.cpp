@@ -94,6 +94,19 @@ TEST(SensingBoundary, IdealSensorsAndAnotherSeedAlsoSucceed) {
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
 }
 
+// An IMU lost for 1 s during the carry: the estimator declares its estimate invalid
+// (after health.max_imu_invalid_ticks), and the mission goes to its safe stop, sitting down.
+TEST(SensingBoundary, AnImuDropoutInvalidatesTheEstimateAndTheMissionSitsDown) {
+  const std::string out = test::freshTempDir("sensing_boundary", "imu_dropout").string();
+  const CommandResult r = runLocoman("run config/missions/default.yaml --set sensors.faults.imu_dropout.start_s=8 "
+                                     "--set sensors.faults.imu_dropout.duration_s=1 --out " + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("safe stop: sit_down"), std::string::npos) << r.output;
+  const std::string s = readFile(out + "/summary.json");
+  EXPECT_NE(s.find("base_estimate_invalid: the base state estimate was not valid"), std::string::npos) << s;
+  EXPECT_GT(estimationField(s, "ticks_invalid"), 0.0) << s;
+}
+
 // --- the observation tracker: ages, and a held object's pose from the arm.
 
 TEST(ObservationTracker, AgesGrowWithoutMeasurementsAndAHeldObjectFollowsTheArm) {
