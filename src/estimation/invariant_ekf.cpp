@@ -123,31 +123,29 @@ void InvariantEkf::propagate(InvariantEkfState& s, const FilterStepInput& in) co
     }
     return out;
   };
-  // P <- Phi P Phi^T with Phi = I + A dt.
+  // P <- Phi P Phi^T with Phi = I + A dt, to first order in dt: P + dt (A P + P A^T).
   const Cov M = applyA(s.P);
-  const Cov MT = M.transpose();
-  s.P += dt * (M + MT) + (dt * dt) * applyA(MT);
+  s.P.noalias() += dt * M;
+  s.P.noalias() += dt * M.transpose();
 
-  // Process noise Ad_X Qc Ad_X^T dt (noise in the body frame: gyro, accel, contact drift).
-  Eigen::Matrix<double, 21, 21> Ad = Eigen::Matrix<double, 21, 21>::Zero();
-  Ad.block<3, 3>(kR, kR) = R;
-  Ad.block<3, 3>(kV, kR) = vxR;
-  Ad.block<3, 3>(kV, kV) = R;
-  Ad.block<3, 3>(kP, kR) = pxR;
-  Ad.block<3, 3>(kP, kP) = R;
-  Eigen::Matrix<double, 21, 1> qc = Eigen::Matrix<double, 21, 1>::Zero();
+  // Process noise Ad_X Qc Ad_X^T dt (noise in the body frame: gyro, accel,
+  // contact drift). Ad_X's columns for the accelerometer and the contacts are
+  // R on the diagonal (R R^T = I); the gyro's are G = [R; v^R; p^R; d_i^R].
+  Eigen::Matrix<double, 21, 3> G;
+  G.middleRows<3>(kR) = R;
+  G.middleRows<3>(kV) = vxR;
+  G.middleRows<3>(kP) = pxR;
+  for (int leg = 0; leg < kNumLegs; ++leg) G.middleRows<3>(contactIndex(leg)) = dxR[leg];
   const double imu_scale = imu ? 1.0 : 1.0 + legs_.untrusted_noise_factor;
-  qc.segment<3>(kR).setConstant(config_.gyro_noise_radps * config_.gyro_noise_radps * imu_scale);
-  qc.segment<3>(kV).setConstant(config_.accel_noise_mps2 * config_.accel_noise_mps2 * imu_scale);
+  const double q_g = config_.gyro_noise_radps * config_.gyro_noise_radps * imu_scale;
+  s.P.topLeftCorner<21, 21>().noalias() += (dt * q_g) * G * G.transpose();
+  s.P.diagonal().segment<3>(kV).array() += dt * config_.accel_noise_mps2 * config_.accel_noise_mps2 * imu_scale;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const int d = contactIndex(leg);
-    Ad.block<3, 3>(d, kR) = dxR[leg];
-    Ad.block<3, 3>(d, d) = R;
     const double trust = in.contact.contact[leg] ? in.contact.trust[leg] : 0.0;
     const double scale = 1.0 + (1.0 - trust) * legs_.untrusted_noise_factor;
-    qc.segment<3>(d).setConstant(config_.contact_velocity_sigma_mps * config_.contact_velocity_sigma_mps * scale);
+    s.P.diagonal().segment<3>(contactIndex(leg)).array() +=
+        dt * config_.contact_velocity_sigma_mps * config_.contact_velocity_sigma_mps * scale;
   }
-  s.P.topLeftCorner<21, 21>() += dt * (Ad * qc.asDiagonal() * Ad.transpose());
   s.P.diagonal().segment<3>(kBg).array() += dt * config_.gyro_bias_walk_radps * config_.gyro_bias_walk_radps;
   s.P.diagonal().segment<3>(kBa).array() += dt * config_.accel_bias_walk_mps2 * config_.accel_bias_walk_mps2;
 
@@ -213,11 +211,15 @@ void InvariantEkf::update(InvariantEkfState& s, const FilterStepInput& in, LegGa
     const Eigen::Matrix<double, kInvariantEkfDim, 3> PHt = s.P.middleCols<3>(d) - s.P.middleCols<3>(kP);
     const Eigen::Matrix<double, kInvariantEkfDim, 3> K = S.ldlt().solve(PHt.transpose()).transpose();
     retract(s, K * z);
-    s.P -= K * PHt.transpose();
-    s.P = 0.5 * (s.P + s.P.transpose()).eval();
+    s.P.noalias() -= K * PHt.transpose();
     used[leg] = true;
   }
-  if (!config_.foot_height_measurement) return;
+  if (config_.foot_height_measurement) footHeightUpdate(s, in, used);
+  s.P = 0.5 * (s.P + s.P.transpose()).eval();
+}
+
+void InvariantEkf::footHeightUpdate(InvariantEkfState& s, const FilterStepInput& in,
+                                    const std::array<bool, kNumLegs>& used) const {
   // Flat ground: a stance contact point's height is the ground's. Residual
   // d_z_hat - h = [d_y, -d_x, 0] xi_R + xi_d_z (d_hat = exp(xi_R) d + xi_d).
   const double r_z = config_.foot_height_sigma_m * config_.foot_height_sigma_m;
@@ -225,17 +227,13 @@ void InvariantEkf::update(InvariantEkfState& s, const FilterStepInput& in, LegGa
     if (!used[leg]) continue;
     const int d = contactIndex(leg);
     const Vec3& c = s.contact_m[leg];
-    Eigen::Matrix<double, 1, kInvariantEkfDim> H = Eigen::Matrix<double, 1, kInvariantEkfDim>::Zero();
-    H(0, kR + 0) = c.y();
-    H(0, kR + 1) = -c.x();
-    H(0, d + 2) = 1.0;
-    const Eigen::Matrix<double, kInvariantEkfDim, 1> PHt = s.P * H.transpose();
+    // H = c_y e_0 - c_x e_1 + e_(d+2): three columns of P.
+    const ErrVec PHt = c.y() * s.P.col(kR) - c.x() * s.P.col(kR + 1) + s.P.col(d + 2);
     const double scale = 1.0 + (1.0 - in.contact.trust[leg]) * legs_.untrusted_noise_factor;
-    const double S = H.dot(PHt) + scale * r_z;
-    const Eigen::Matrix<double, kInvariantEkfDim, 1> K = PHt / S;
+    const double S = c.y() * PHt(kR) - c.x() * PHt(kR + 1) + PHt(d + 2) + scale * r_z;
+    const ErrVec K = PHt / S;
     retract(s, K * (stance_foot_z_m_ - c.z()));
-    s.P -= K * PHt.transpose();
-    s.P = 0.5 * (s.P + s.P.transpose()).eval();
+    s.P.noalias() -= K * PHt.transpose();
   }
 }
 

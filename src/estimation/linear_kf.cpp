@@ -8,7 +8,6 @@ namespace {
 constexpr int kN = 18;  // state: p (0), v (3), foot i (6 + 3 i)
 constexpr int kM = 28;  // measurements: leg position (3 i), leg velocity (12 + 3 i), foot height (24 + i)
 using StateVec = Eigen::Matrix<double, kN, 1>;
-using MeasVec = Eigen::Matrix<double, kM, 1>;
 
 constexpr int foot(int leg) { return 6 + 3 * leg; }
 
@@ -76,10 +75,10 @@ void LinearKf::update(LinearKfState& s, const FilterStepInput& in, LegGate& gate
   s.P.diagonal().segment<3>(3).array() += q_v;
   const double q_f = config_.foot_process_sigma_m * config_.foot_process_sigma_m * dt;
 
-  // ---- measurements, Cheetah-Software's layout.
-  MeasVec y = MeasVec::Zero();
-  MeasVec r = MeasVec::Zero();
-  Eigen::Matrix<double, kM, kN> H = Eigen::Matrix<double, kM, kN>::Zero();
+  // ---- measurements, Cheetah-Software's: each leg's p - p_foot (3), the
+  // trunk velocity it implies (3) and the foot height (1), all from the
+  // prior. R is diagonal, so they are applied one scalar at a time (the same
+  // result as the batch update, without a 28 x 28 factorisation).
   const double r_p = config_.leg_position_sigma_m * config_.leg_position_sigma_m;
   const double r_v = config_.leg_velocity_sigma_mps * config_.leg_velocity_sigma_mps;
   const double r_z = config_.foot_height_sigma_m * config_.foot_height_sigma_m;
@@ -100,6 +99,17 @@ void LinearKf::update(LinearKfState& s, const FilterStepInput& in, LegGate& gate
     m[leg] = std::max(e_p.dot(S_p.ldlt().solve(e_p)), e_v.dot(S_v.ldlt().solve(e_v)));
   }
   decideGate(gate, in.contact, m, gate_chi2_);
+
+  struct Row {
+    int a;
+    double ca;
+    int b;  // -1: none
+    double cb;
+    double y;
+    double r;
+  };
+  std::array<Row, kM> rows{};
+  int n = 0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const Vec3& fk = in.legs.foot_body_m[leg];
     const Vec3 p_rel = R * fk;
@@ -110,32 +120,30 @@ void LinearKf::update(LinearKfState& s, const FilterStepInput& in, LegGate& gate
     const double trust = in.contact.contact[leg] && !gate.rejected[leg] ? in.contact.trust[leg] : 0.0;
     const double scale = 1.0 + (1.0 - trust) * k;
     s.P.block<3, 3>(f, f).diagonal().array() += q_f * scale;
-    y.segment<3>(3 * leg) = -p_rel;
-    H.block<3, 3>(3 * leg, 0) = Mat3::Identity();
-    H.block<3, 3>(3 * leg, f) = -Mat3::Identity();
-    r.segment<3>(3 * leg).setConstant(r_p * scale);
+    for (int i = 0; i < 3; ++i) rows[n++] = Row{i, 1.0, f + i, -1.0, -p_rel[i], r_p * scale};
     // Cheetah-Software blends a leg of low trust toward the prediction; a leg
     // of no trust (swing, rejected) gives no velocity or height row at all, so
     // that it adds no information (Cheetah's pseudo-measurement of the
     // prediction would shrink the covariance of a robot that touches nothing).
-    r.segment<3>(12 + 3 * leg).setConstant(r_v * scale);
-    r(24 + leg) = r_z * scale;
     if (trust <= 0.0) continue;
-    y.segment<3>(12 + 3 * leg) = trust * v_leg + (1.0 - trust) * v;
-    H.block<3, 3>(12 + 3 * leg, 3) = Mat3::Identity();
-    y(24 + leg) = trust * stance_foot_z_m_ + (1.0 - trust) * (p.z() + p_rel.z());
-    H(24 + leg, f + 2) = 1.0;
+    for (int i = 0; i < 3; ++i) rows[n++] = Row{3 + i, 1.0, -1, 0.0, trust * v_leg[i] + (1.0 - trust) * v[i], r_v * scale};
+    rows[n++] = Row{f + 2, 1.0, -1, 0.0, trust * stance_foot_z_m_ + (1.0 - trust) * (p.z() + p_rel.z()), r_z * scale};
   }
 
-  // ---- update.
-  const Eigen::Matrix<double, kN, kM> PHt = s.P * H.transpose();
-  Eigen::Matrix<double, kM, kM> S = H * PHt;
-  S.diagonal() += r;
-  const Eigen::LDLT<Eigen::Matrix<double, kM, kM>> ldlt(S);
-  const MeasVec innovation = y - H * s.x;
-  s.x += PHt * ldlt.solve(innovation);
-  const Eigen::Matrix<double, kM, kN> SinvHP = ldlt.solve(PHt.transpose());
-  s.P -= PHt * SinvHP;
+  // ---- update, one row at a time: h = ca e_a + cb e_b.
+  for (int i = 0; i < n; ++i) {
+    const Row& w = rows[i];
+    StateVec PHt = w.ca * s.P.col(w.a);
+    double hx = w.ca * s.x(w.a);
+    if (w.b >= 0) {
+      PHt += w.cb * s.P.col(w.b);
+      hx += w.cb * s.x(w.b);
+    }
+    const double S = w.ca * PHt(w.a) + (w.b >= 0 ? w.cb * PHt(w.b) : 0.0) + w.r;
+    const StateVec K = PHt / S;
+    s.x += K * (w.y - hx);
+    s.P.noalias() -= K * PHt.transpose();
+  }
   s.P = 0.5 * (s.P + s.P.transpose()).eval();
 }
 

@@ -52,6 +52,8 @@ class InvariantEkf {
   void propagate(InvariantEkfState& s, const FilterStepInput& in) const;
   /// d_i = p + R fk_i with the error of p plus the kinematics noise (the paper's augmentation).
   void augment(InvariantEkfState& s, int leg, const FilterStepInput& in) const;
+  /// Flat ground: the height of each stance contact point used this tick is the ground's.
+  void footHeightUpdate(InvariantEkfState& s, const FilterStepInput& in, const std::array<bool, kNumLegs>& used) const;
   /// Kinematics noise of a foot in the world frame.
   Mat3 kinematicsNoise(const InvariantEkfState& s, int leg, const FilterStepInput& in) const;
   /// X <- exp(delta) X, biases += their part (the correction of an update).
