@@ -122,6 +122,16 @@ void StateEstimator::update(const EstimatorInput& in) {
   contact_.update(state_.contact, in);
   step.contact = state_.contact;
   EstimatorHealth& h = state_.health;
+  // A non-finite encoder reading would poison the filter's state: not used, and a fault.
+  bool legs_finite = true;
+  for (int j = 0; j < kNumLegJoints; ++j)
+    legs_finite = legs_finite && std::isfinite(in.q_rad[j]) && std::isfinite(in.qd_radps[j]);
+  if (!legs_finite) {
+    if (h.fault == EstimatorFault::kNone) h.fault = EstimatorFault::kNonFinite;
+    state_.output.base.valid = false;
+    state_.tick = in.tick;
+    return;
+  }
   h.imu_usable = step.imu_usable;
   h.imu_invalid_ticks = step.imu_usable ? 0 : h.imu_invalid_ticks + 1;
   FilterEstimate e;
