@@ -1,4 +1,5 @@
-# State estimator (docs/estimation.md): the first stage of the controller's step.
+# State estimator: the first stage of the controller's step (docs/estimation.md:
+# the two filters, the figures that made invariant_ekf the default).
 # Trunk attitude, angular rate, position and velocity from the IMU and the leg
 # kinematics of the stance feet; contact from the gait schedule and the foot
 # force readings. Noise densities are per sqrt(Hz) (white noise) or per

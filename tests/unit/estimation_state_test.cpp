@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -45,7 +46,9 @@ TEST(EstimationConfig, ErrorsNameFileLineAndKey) {
       EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
     }
   };
-  expectError("filter: invariant_ekf", "filter: kalman", "est.yaml:6: key 'filter'");
+  const std::string filter_line =
+      std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(text.find("\nfilter:") + 1), '\n'));
+  expectError("filter: invariant_ekf", "filter: kalman", "est.yaml:" + filter_line + ": key 'filter'");
   expectError("force_off_n: 15.0", "force_off_n: 45.0", "key 'contact.force_off_n'");
   expectError("gate_chi2: 16.27", "gate_chi: 16.27", "gate_chi");
 }
