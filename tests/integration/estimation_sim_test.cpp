@@ -183,6 +183,11 @@ TEST(EstimationSim, BothFiltersTrackAFiveSecondTrot) {
   EXPECT_LT(run.est->iekf_figures.pitchRms(), 0.02);
   EXPECT_LT(run.realistic->iekf_figures.rollRms(), 0.02);
   EXPECT_LT(run.realistic->iekf_figures.pitchRms(), 0.02);
+  // The default filter beats the Cheetah-style reference on velocity and drift (docs/estimation.md).
+  EXPECT_LT(run.realistic->iekf_figures.velRmsH(), run.realistic->lkf_figures.velRmsH());
+  EXPECT_LT(run.realistic->iekf_figures.driftPercent(), run.realistic->lkf_figures.driftPercent());
+  EXPECT_EQ(EstimatorsBeside::config(EstimatorFilter::kInvariantEkf).filter,
+            loadEstimationConfig("config/controller/estimation.yaml").filter);
 }
 
 TEST(EstimationSim, DISABLED_MeasuresTheIssueFigures) {
