@@ -23,10 +23,14 @@
 #include "locoman/runtime/controller.hpp"
 #include "locoman/runtime/core_controller.hpp"
 #include "locoman/runtime/cycle_loop.hpp"
+#include "locoman/runtime/estimation_metrics.hpp"
 #include "locoman/runtime/run_metrics.hpp"
 #include "locoman/runtime/stand_controller.hpp"
+#include "locoman/estimation/estimation_config.hpp"
 #include "locoman/runtime/walk_controller.hpp"
 #include "sim/can_arm_plant.hpp"
+#include "sim/sensors/sensor_model.hpp"
+#include "sim/sensors/sensor_profile.hpp"
 #include "sim/sim_backend.hpp"
 #include "sim/world.hpp"
 
@@ -48,6 +52,13 @@ struct PlantSnapshot {
   Snapshot world;              ///< ODE bodies, torques, contacts, ... (World::snapshot)
   CanArmPlant::State arm;      ///< virtual bus, simulated motor, plant counters
   OperatorCommand command;     ///< SimBackend::operatorCommand()
+  std::optional<SensorModelState> sensors;  ///< the sensor models (biases, delay lines, generators), if any
+};
+
+/// The sensor models of a plant: a profile (config/sensors/*.yaml) and the seed of their random streams.
+struct PlantSensors {
+  SensorProfile profile;
+  std::uint64_t seed = 1;
 };
 
 /// The simulated robot and world with the arm motor on the virtual CAN bus.
@@ -60,7 +71,9 @@ class SimPlant {
   /// virtual bus; then snapshot() / restore() / logCanTraffic() are unavailable
   /// (the motor's state is outside) and stateHash() covers the world and the
   /// operator command only.
-  SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm = nullptr);
+  /// `sensors` (may be null): the readings pass through these sensor models; null: ideal readings.
+  SimPlant(const ScenarioFiles& files, const WorldConfig& world, ArmPlant* external_arm = nullptr,
+           const PlantSensors* sensors = nullptr);
   bool externalArm() const { return external_arm_ != nullptr; }
   const RobotModel& model() const { return model_; }
   World& world() { return *world_; }
@@ -95,6 +108,7 @@ class SimPlant {
   std::unique_ptr<CanArmPlant> arm_;
   ArmPlant* external_arm_ = nullptr;
   std::unique_ptr<SimBackend> backend_;
+  std::unique_ptr<SensorModel> sensor_model_;
   std::unique_ptr<CandumpWriter> can_log_;
   std::unique_ptr<CandumpBusLogger> can_logger_;
 };
@@ -127,6 +141,9 @@ struct ScenarioDescription {
   std::string locomotion_file = "config/controller/locomotion.yaml";
   std::string mpc_file = "config/controller/mpc.yaml";
   std::string stand_file = "config/controller/stand.yaml";
+  /// The controller's state estimator (config/controller/estimation.yaml), with `--set estimation.*`.
+  std::string estimation_file = "config/controller/estimation.yaml";
+  std::vector<ConfigOverride> estimation_overrides;
   ScenarioController controller = ScenarioController::kWalk;
   CoreControllerFactory make_controller;   ///< kCustom only
   /// Overrides: used instead of the files when set.
@@ -142,6 +159,8 @@ struct ScenarioDescription {
   std::optional<double> arm_q_rad;
   /// Operator command the backend puts into every CycleInput.
   OperatorCommand command;
+  /// The sensor models (profile and seed); none: ideal readings (the world's truth as it is).
+  std::optional<PlantSensors> sensors;
   /// Run length (LoopOptions::max_ticks = seconds / 1 ms); must be > 0.
   double seconds = 10.0;
   /// RunMetrics window start (unset: kStand: settle + stand-up + 0.5 s;
@@ -180,6 +199,8 @@ class Scenario {
   WalkController* walkController() { return walk_; }
   GoalController* goalController() { return goal_; }
   RunMetrics& metrics() { return *metrics_; }
+  /// The controller's estimate against the truth (summary.json "estimation").
+  const EstimationMetrics& estimationMetrics() const { return estimation_metrics_; }
   /// The loop (observers: the metrics; add more before running).
   CycleLoop& loop() { return *loop_; }
   const LoopOptions& loopOptions() const { return options_; }
@@ -206,6 +227,7 @@ class Scenario {
   WalkController* walk_ = nullptr;
   GoalController* goal_ = nullptr;
   std::unique_ptr<RunMetrics> metrics_;
+  EstimationMetrics estimation_metrics_;
   LoopOptions options_;
   std::unique_ptr<CycleLoop> loop_;
 };

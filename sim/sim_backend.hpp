@@ -6,10 +6,12 @@
 /// saturated at the configured torque limits (the joint-level PD runs here at
 /// the 1 kHz step, as on the robot's motor drivers). The controller's CAN
 /// frames go to the ArmPlant, which torques the arm joint and answers.
-/// Base estimate = simulator ground truth (BaseStateEstimate::valid = true).
-/// Object and door observations = simulator ground truth too (source
-/// kGroundTruth; the first kMaxObservedObjects boxes of the world), unless an
-/// ObservationEstimator is set, which then replaces them.
+/// CycleInput = the robot's sensors: joint encoders and torques, the IMU,
+/// foot forces (the normal component of each foot's contact force), the
+/// gripper's holding state, object and door measurements (source
+/// kGroundTruth, captured this tick; the first kMaxObservedObjects boxes of
+/// the world; an ObservationEstimator may replace them). readTruth(): the
+/// world's truth of the same tick (SimTruth), for observers only.
 ///
 /// Gripper (CycleOutput::gripper, applied in write() before the world steps):
 ///  - kClose with nothing held: the box whose grasp point (graspPointInBox)
@@ -24,6 +26,7 @@
 
 #include "locoman/runtime/controller.hpp"
 #include "sim/arm_plant.hpp"
+#include "sim/sensors/sensor_model.hpp"
 #include "sim/world.hpp"
 
 namespace locoman::sim {
@@ -36,11 +39,17 @@ class SimBackend final : public IoBackend {
   /// Fills `in` for `tick` from the world's current sensors and the arm
   /// plant's replies. Always true (the simulation does not end by itself).
   bool read(std::uint64_t tick, CycleInput& in) override;
+  /// The world's truth at the last read() (base, contacts, foot forces, boxes, door).
+  void readTruth(SimTruth& truth) override;
   /// Computes and applies the joint torques, passes out.can_tx to the arm
   /// plant, applies its torque, and steps the world 1 ms.
   void write(const CycleOutput& out) override;
 
-  /// Replaces the ground-truth object / door observations (not owned; null: ground truth).
+  /// The sensor and perception models the readings pass through (not owned;
+  /// null: ideal readings, the world's truth as it is).
+  void setSensorModel(SensorModel* model) { sensor_model_ = model; }
+  const SensorModel* sensorModel() const { return sensor_model_; }
+  /// Replaces the object / door measurements (not owned; null: the world's).
   void setObservationEstimator(ObservationEstimator* estimator) { estimator_ = estimator; }
 
   /// Operator command copied into every CycleInput (default: all zero).
@@ -57,10 +66,13 @@ class SimBackend final : public IoBackend {
 
  private:
   void applyGripper(GripperCommand command);
+  void readSensorFrame(std::uint64_t tick, CycleInput& in);
 
   World& world_;
   ArmPlant& arm_;
   ObservationEstimator* estimator_ = nullptr;
+  SensorModel* sensor_model_ = nullptr;
+  SensorFrame frame_;  ///< the sensor models' output of the last read()
   OperatorCommand command_;
   std::uint64_t tick_ = 0;
   LegJointArray tau_{};

@@ -19,6 +19,7 @@ replay::LogHeader standLogHeader(const StandScenarioOptions& o) {
   h.addFile("world", o.files.world);
   h.addFile("arm_driver", o.files.arm_driver);
   h.addFile("stand", o.stand_config);
+  if (o.add_to_header) o.add_to_header(h);
   return h;
 }
 
@@ -31,6 +32,8 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   d.stand_file = o.stand_config;
   d.controller = ScenarioController::kStand;
   d.seconds = o.seconds;
+  d.sensors = o.sensors;
+  d.estimation_overrides = o.estimation_overrides;
   d.stop_flag = o.stop_flag;
   {
     // The holding window starts `settle_s` after the stand-up.
@@ -74,6 +77,7 @@ RunReport runStandScenario(const StandScenarioOptions& o) {
   if (s.loop().stopped()) report.setNote("stopped", "by a signal");
   report.setStateHash(s.plant().stateHash());  // world + arm motor + virtual bus
   report.setMetric("final_base_height_m", m.finalHeight());
+  report.setJson("estimation", s.estimationMetrics().json(kStepSeconds));
   report.setMetric("target_base_height_m", s.standConfig().height_m);
   report.setMetric("max_height_error_holding_m", ticks > track_from ? m.maxHeightError() : NAN);
   report.setMetric("max_abs_roll_rad", m.maxAbsRollOverRun());

@@ -18,6 +18,7 @@
 #include "locoman/arm/motor_model.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "run_log_support.hpp"
+#include "sensor_selection.hpp"
 #include "sim/scenario.hpp"
 #include "sim/view_recorder.hpp"
 
@@ -29,7 +30,7 @@ class PushObserver : public CycleObserver {
  public:
   PushObserver(sim::World& world, std::uint64_t at_tick, int steps, double force_n)
       : world_(world), at_tick_(at_tick), steps_(steps), force_n_(force_n) {}
-  void onCycle(const CycleInput& in, const CycleOutput&) override {
+  void onCycle(const CycleInput& in, const SimTruth&, const CycleOutput&) override {
     if (steps_ > 0 && in.tick == at_tick_) world_.applyExternalForce(Vec3(0.0, force_n_, 0.0), steps_);
   }
 
@@ -109,6 +110,13 @@ int walkCommand(int argc, char** argv) {
   d.mpc_file = args.get("mpc");
   d.stand_file = args.get("stand-config");
   d.controller = sim::ScenarioController::kWalk;
+  const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
+  for (const ConfigOverride& x : overrides)
+    if (x.path.rfind("sensors.", 0) != 0 && x.path.rfind("estimation.", 0) != 0)
+      throw Error(x.text() + ": walk takes only sensors.* and estimation.* overrides");
+  d.estimation_overrides = overridesUnder(overrides, "estimation");
+  const SensorSelection sensors = selectSensors(args.get("sensors"), overrides, 1);
+  d.sensors = sensors.sensors;
   // Start in the nominal stance (or the crouch), feet just touching the ground.
   d.start = start == "crouch" ? sim::ScenarioStart::kCrouch : sim::ScenarioStart::kNominalStance;
   d.command = command;
@@ -122,6 +130,8 @@ int walkCommand(int argc, char** argv) {
   std::vector<std::string> inputs = {d.files.robot, d.files.world, d.files.arm_driver, d.locomotion_file, d.mpc_file,
                                      motorModelPath(d.files.motor_dir, scenario.model().config().arm.actuator.model)};
   if (start == "crouch") inputs.push_back(d.stand_file);
+  inputs.push_back(sensors.path);
+  inputs.push_back(d.estimation_file);
   OutputDir out(out_dir, simulationOutputs(), inputs);
   scenario.plant().logCanTraffic(out.partialPath("can.log"));
   // The run log's header holds the texts `replay` rebuilds the controller from
@@ -137,6 +147,8 @@ int walkCommand(int argc, char** argv) {
   header.addFile("mpc", d.mpc_file);
   if (start == "crouch") header.addFile("stand", d.stand_file);
   if (!args.get("gait").empty()) header.setParam("gait", args.get("gait"));
+  recordSensors(header, sensors);
+  recordEstimation(header, d.estimation_file, d.estimation_overrides, d.start_x_m, d.start_y_m);
   WalkController& walk = *scenario.walkController();
   const MpcConfig& mpc = scenario.mpcConfig();
   const LocomotionConfig& loco = scenario.locomotionConfig();
@@ -199,7 +211,8 @@ int walkCommand(int argc, char** argv) {
   report.setStateHash(scenario.plant().stateHash());  // world + arm motor + virtual bus
   report.setNote("controller", controller);
   report.setNote("gait", gaitName(loco.walking_gait));
-  report.setNote("base_state", "simulator ground truth");
+  report.setNote("base_state", "the controller's estimate; metrics from the simulator's truth record");
+  report.setJson("estimation", scenario.estimationMetrics().json(loco.tick_s));
   report.setMetric("command_vx_mps", command.vx_mps);
   report.setMetric("command_vy_mps", command.vy_mps);
   report.setMetric("command_yaw_rate_radps", command.yaw_rate_radps);

@@ -6,6 +6,7 @@
 #include "locoman/manipulation/manipulation_goal.hpp"
 #include "locoman/manipulation/planning_job.hpp"
 #include "locoman/pose/pose_nlp.hpp"
+#include "locoman/runtime/mission_belief.hpp"
 
 namespace locoman {
 namespace {
@@ -28,6 +29,7 @@ MissionController::MissionController(const RobotModel& model, const Mission& mis
     : CoreController(model, loco, mpc, arm_driver),
       setup_(makeSetup(model, legController(), mission, CoreController::config(), mpc, config, variant)),
       variant_(variant) {
+  configureObservations(missionObservationConfig(mission, model));
   s_.mission = initialMissionState(mission);
   const DoorModelParams& door = setup_.door_model;
   if (setup_.policy.fixed_force_planner)
@@ -68,7 +70,7 @@ std::vector<std::string> MissionController::phaseNames() const {
   return names;
 }
 
-ManipulationContext MissionController::context(const CycleInput& in) const {
+ManipulationContext MissionController::context(const EstimatedInput& in) const {
   ManipulationContext c;
   c.tick = in.tick;
   c.base = in.base;
@@ -137,7 +139,7 @@ void MissionController::applyPlan(const ManipulationContext& ctx, LocomotionGoal
   planGoal(setup_, ctx, s_.request, s_.mission.held_object, sample_, s_.request.motion, goal);
 }
 
-void MissionController::makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
+void MissionController::makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) {
   const ManipulationContext ctx = context(in);
   MissionObservation obs = missionObservation(ctx, setup_.mission, s_.mission.gripper == MissionGripper::kClose);
   // Where the latest request's lift to an arm angle holds the object once it is done.
@@ -216,7 +218,7 @@ void MissionController::updateDiagnostics(const LocomotionGoal& g, double arm_q_
   d.arm_tau_ff_nm = g.arm.tau_ff_nm;
 }
 
-void MissionController::finishOutput(const CycleInput&, CycleOutput& out) {
+void MissionController::finishOutput(const EstimatedInput&, CycleOutput& out) {
   out.diag.mission = s_.diag;
   const int n = phaseCount();
   const PhaseRequest& r = s_.request;

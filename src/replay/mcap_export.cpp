@@ -141,7 +141,7 @@ std::string number(double v) {
   return std::isfinite(v) ? buf : "null";
 }
 
-/// The trunk's pose as the controller saw it (in.base: the estimate), world -> base (REP-103).
+/// The trunk's pose in the simulator's truth record, world -> base (REP-103); none without truth.
 std::string baseTransform(std::uint64_t tick, const BaseStateEstimate& b) {
   const Quat q = quaternionFromEuler(b.rpy_rad);
   return R"({"transforms":[{"timestamp":)" + stamp(tick) + R"(,"parent_frame_id":"world","child_frame_id":"base",)" +
@@ -165,6 +165,10 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
                                            "/locoman/input", "json", meta);
   const std::uint16_t out_ch = w.addChannel(w.addSchema("locoman.CycleOutput", "jsonschema", out_schema),
                                             "/locoman/output", "json", meta);
+  const std::string truth_schema =
+      recordJson(true, [](FieldVisitor& v) { SimTruth x{}; visit(v, x); });
+  const std::uint16_t truth_ch = w.addChannel(w.addSchema("locoman.SimTruth", "jsonschema", truth_schema),
+                                              "/locoman/truth", "json", meta);
   const std::uint16_t ev_ch =
       w.addChannel(w.addSchema("foxglove.Log", "jsonschema", kLogSchema), "/locoman/events", "json", meta);
   const std::uint16_t tf_ch = w.addChannel(w.addSchema("foxglove.FrameTransforms", "jsonschema", kFrameTransformsSchema),
@@ -183,9 +187,13 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
     if ((s.cycle() - first) % every == 0) {
       w.message(in_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.input())); }));
       w.message(out_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.output())); }));
-      w.message(tf_ch, t, baseTransform(s.cycle(), s.input().base));
       st.records += 2;
-      ++st.transforms;
+      if (s.truth().valid) {
+        w.message(truth_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.truth())); }));
+        w.message(tf_ch, t, baseTransform(s.cycle(), s.truth().base));
+        ++st.records;
+        ++st.transforms;
+      }
     }
     // Every CAN frame, received then sent (as `export --candump` orders them).
     for (const auto& [dir, list] : {std::make_pair("rx", &s.input().can_rx), std::make_pair("tx", &s.output().can_tx)})

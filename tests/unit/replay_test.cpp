@@ -68,10 +68,10 @@ CycleInput inputAt(std::uint64_t t) {
   CycleInput in;
   in.tick = t;
   for (int i = 0; i < kNumLegJoints; ++i) in.q_rad[i] = 0.001 * static_cast<double>(t) + 0.1 * i;
-  in.base.rpy_rad = Vec3(0.01, 0.02 * std::sin(0.01 * static_cast<double>(t)), -0.3);
-  in.base.valid = true;
+  in.imu.gyro_radps = Vec3(0.01, 0.02 * std::sin(0.01 * static_cast<double>(t)), -0.3);
+  in.imu.valid = true;
   in.imu.orientation = Quat(0.9, 0.1, 0.2, 0.3).normalized();
-  in.foot_contact = {true, false, t % 2 == 0, true};
+  in.foot_force_n = {80.0, 0.0, t % 2 == 0 ? 75.0 : 0.0, 90.0};
   if (t % 3 == 0) {
     CanFrame f;
     f.id = 0x141;
@@ -109,7 +109,7 @@ void writeLog(const std::string& path, std::uint64_t cycles, RunLogOptions opt =
     const CycleInput in = inputAt(t);
     c.step(in, out);
     out.tick = t;
-    w.onCycle(in, out);
+    w.onCycle(in, SimTruth{}, out);
   }
   ASSERT_TRUE(w.close(EndReason::kCompleted)) << w.error();
 }
@@ -162,7 +162,7 @@ TEST(ReplayCodec, PathsNameEveryFieldOnce) {
     for (const auto& x : f) n += x.path == p;
     return n;
   };
-  EXPECT_EQ(has("in.base.rpy_rad[1]"), 1);
+  EXPECT_EQ(has("in.imu.gyro_radps[1]"), 1);
   EXPECT_EQ(has("in.imu.orientation.w"), 1);
   EXPECT_EQ(has("in.can_rx.size"), 1);
   EXPECT_EQ(has("in.can_rx[0].data[3]"), 1);
@@ -236,7 +236,7 @@ TEST(ReplayLog, RecordingAllocatesNothingAndBuffersWrites) {
   const long before = test::allocationCount();
   for (std::uint64_t t = 0; t < 20000; ++t) {
     c.step(ins[t], out);
-    w.onCycle(ins[t], out);
+    w.onCycle(ins[t], SimTruth{}, out);
     if (t == 100) {
       EXPECT_EQ(w.bytesWritten(), bytes_before);  // nothing reached the file yet
     }
@@ -252,7 +252,7 @@ TEST(ReplayLog, DiskFullIsReportedNotIgnored) {
   CycleOutput out;
   for (std::uint64_t t = 0; t < 100; ++t) {
     c.step(inputAt(t), out);
-    w.onCycle(inputAt(t), out);
+    w.onCycle(inputAt(t), SimTruth{}, out);
   }
   EXPECT_FALSE(w.close(EndReason::kCompleted));
   EXPECT_NE(w.error().find("No space left"), std::string::npos) << w.error();
@@ -266,7 +266,7 @@ TEST(ReplayLog, UnclosedWriterClosesOnDestructionAsError) {
     CycleOutput out;
     for (std::uint64_t t = 0; t < 333; ++t) {
       c.step(inputAt(t), out);
-      w.onCycle(inputAt(t), out);
+      w.onCycle(inputAt(t), SimTruth{}, out);
     }
   }
   const RunLogReader r(path);
@@ -456,7 +456,7 @@ TEST(ReplayLog, DiffNamesTheFirstDifferentInputField) {
       if (t == 777) in.q_rad[3] += 1e-12;
       c.step(in, out);
       out.tick = t;
-      w.onCycle(in, out);
+      w.onCycle(in, SimTruth{}, out);
     }
   }
   const RunLogReader a(tempPath("diff_a.lmlog")), b(tempPath("diff_b.lmlog"));
@@ -477,7 +477,7 @@ TEST(ReplayDebugger, ScriptedSession) {
   ReplaySession s(r, reg);
   std::ostringstream out;
   Debugger d(s, out);
-  for (const char* c : {"break phase b", "continue", "print base.pitch", "print arm.replies_missed", "step 5",
+  for (const char* c : {"break phase b", "continue", "print imu.gyro_radps[1]", "print arm.replies_missed", "step 5",
                         "watch arm.replies_missed", "break when arm.replies_missed >= 4", "continue", "goto 1100",
                         "print state.steps", "frobnicate"})
     d.execute(c);
@@ -487,9 +487,9 @@ TEST(ReplayDebugger, ScriptedSession) {
   CycleInput in250;
   r.input(250, in250);
   FieldValue pv;
-  pv.d = in250.base.rpy_rad[1];
+  pv.d = in250.imu.gyro_radps[1];
   EXPECT_NE(o.find("breakpoint 1: phase b (index 1)\ncycle 250 phase b\n"), std::string::npos) << o;
-  EXPECT_NE(o.find("in.base.rpy_rad[1] = " + pv.text() + "\n"), std::string::npos) << o;
+  EXPECT_NE(o.find("in.imu.gyro_radps[1] = " + pv.text() + "\n"), std::string::npos) << o;
   EXPECT_NE(o.find("out.diag.arm.replies_missed = 2\n"), std::string::npos) << o;
   EXPECT_NE(o.find("cycle 255 phase b\n"), std::string::npos) << o;
   // continue stops at the first watched change (steps 300 -> 3), then at the breakpoint.

@@ -106,13 +106,13 @@ class MissionController final : public CoreController {
   bool snapshotReady() const override;
 
  protected:
-  void makeGoal(const CycleInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
-  void finishOutput(const CycleInput& in, CycleOutput& out) override;
+  void makeGoal(const EstimatedInput& in, LocomotionGoal& goal, GripperCommand& gripper) override;
+  void finishOutput(const EstimatedInput& in, CycleOutput& out) override;
 
  private:
   void warmUpPose();
   /// The one place that reads the cycle input, the arm driver and the core for the pieces.
-  ManipulationContext context(const CycleInput& in) const;
+  ManipulationContext context(const EstimatedInput& in) const;
   void updateStow(const ManipulationContext& ctx, LocomotionGoal& g);
   void applyPlan(const ManipulationContext& ctx, LocomotionGoal& goal);
   void updateDiagnostics(const LocomotionGoal& g, double arm_q_rad);

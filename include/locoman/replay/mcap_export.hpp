@@ -26,7 +26,7 @@ namespace locoman::replay {
 
 struct McapStats {
   std::uint64_t cycles = 0;    ///< cycles replayed
-  std::uint64_t records = 0;   ///< input and output messages
+  std::uint64_t records = 0;   ///< input, output and truth messages
   std::uint64_t transforms = 0;  ///< /tf messages
   std::uint64_t frames = 0;      ///< /locoman/can messages
   std::uint64_t events = 0;    ///< /locoman/events messages
