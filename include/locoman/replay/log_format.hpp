@@ -35,7 +35,7 @@ enum class BlockType : std::uint16_t {
 // Every block's checksum is hashBytes(): 2 the four byte-wise lanes, 3 the word-wise lanes.
 constexpr std::uint16_t kHeaderBlockVersion = 3;
 constexpr std::uint16_t kCyclesBlockVersion = 4;  // 4: three records per cycle (the truth record)
-constexpr std::uint16_t kSnapshotBlockVersion = 3;
+constexpr std::uint16_t kSnapshotBlockVersion = 4;  // 4: the mission controller's state regrouped (manipulation/), the estimation stage's state
 constexpr std::uint16_t kIndexBlockVersion = 3;
 constexpr std::uint16_t kEndBlockVersion = 3;
 
