@@ -64,7 +64,7 @@ int exportMcapFile(replay::ReplaySession& session, const std::string& file, cons
     throw;
   }
   out.commit();
-  std::cout << "export: " << st.cycles << " cycles, " << st.records << " input and output messages (every " << every
+  std::cout << "export: " << st.cycles << " cycles, " << st.records << " input, output and truth messages (every " << every
             << " cycles), " << st.transforms << " transforms, " << st.frames << " CAN frames, " << st.events
             << " events -> " << file << "\n";
   if (st.divergent_cycles) {

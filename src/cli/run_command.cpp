@@ -292,10 +292,10 @@ std::string phasesJson(const Mission& mission, const MissionState& st, const Mis
       << ", \"start_tick\": " << (rec ? std::to_string(rec->start_tick) : (active ? std::to_string(st.phase_entry_tick) : "null"))
       << ", \"end_tick\": " << (rec ? std::to_string(rec->end_tick) : (active ? std::to_string(last_tick) : "null"))
       << ", \"outcome\": " << jsonString(outcome) << ", \"reason\": " << jsonString(reason)
-      << ", \"metrics\": {\"max_height_error_m\": " << fmt(measured ? ps.max_height_error_m : NAN)
-      << ", \"max_pitch_error_rad\": " << fmt(measured ? ps.max_pitch_error_rad : NAN)
-      << ", \"max_abs_pitch_rad\": " << fmt(measured ? ps.max_abs_pitch_rad : NAN)
-      << ", \"object_max_height_m\": " << fmt(ps.object_max_z_m > -1e8 ? ps.object_max_z_m : NAN) << "}}";
+      << ", \"metrics\": {\"max_height_error_m\": " << jsonNumber(measured ? ps.max_height_error_m : NAN)
+      << ", \"max_pitch_error_rad\": " << jsonNumber(measured ? ps.max_pitch_error_rad : NAN)
+      << ", \"max_abs_pitch_rad\": " << jsonNumber(measured ? ps.max_abs_pitch_rad : NAN)
+      << ", \"object_max_height_m\": " << jsonNumber(ps.object_max_z_m > -1e8 ? ps.object_max_z_m : NAN) << "}}";
   }
   s << "\n  ]";
   return s.str();
@@ -717,11 +717,11 @@ int runCommand(int argc, char** argv) {
   {
     // The post-mission hold: configured and run (--max-seconds may cut it), its own errors, the first breach.
     std::ostringstream h;
-    h << "{\"configured_s\": " << fmt(mc_cfg.post_mission_hold_s) << ", \"start_tick\": "
+    h << "{\"configured_s\": " << jsonNumber(mc_cfg.post_mission_hold_s) << ", \"start_tick\": "
       << (pm.started ? std::to_string(pm.start_tick) : "null") << ", \"ticks\": " << pm.ticks
-      << ", \"held_s\": " << fmt(static_cast<double>(pm.ticks) * tick_s)
-      << ", \"max_height_error_m\": " << fmt(pm.referenced_ticks ? pm.max_height_error_m : NAN)
-      << ", \"max_pitch_error_rad\": " << fmt(pm.referenced_ticks ? pm.max_pitch_error_rad : NAN)
+      << ", \"held_s\": " << jsonNumber(static_cast<double>(pm.ticks) * tick_s)
+      << ", \"max_height_error_m\": " << jsonNumber(pm.referenced_ticks ? pm.max_height_error_m : NAN)
+      << ", \"max_pitch_error_rad\": " << jsonNumber(pm.referenced_ticks ? pm.max_pitch_error_rad : NAN)
       << ", \"fell\": " << (pm.fell ? "true" : "false") << ", \"fall_tick\": "
       << (pm.fell ? std::to_string(pm.fall_tick) : "null")
       << ", \"fall_reason\": " << (pm.fell ? jsonString(missionReasonName(pm.fall_reason)) : "null") << "}";

@@ -173,6 +173,8 @@ std::vector<SchemaField> ReplaySession::schema() const {
   std::vector<SchemaField> all = inputSchema();
   const std::vector<SchemaField> o = outputSchema();
   all.insert(all.end(), o.begin(), o.end());
+  const std::vector<SchemaField> t = truthSchema();
+  all.insert(all.end(), t.begin(), t.end());
   const std::vector<SchemaField> st = stateSchemaOverSnapshots();
   all.insert(all.end(), st.begin(), st.end());
   return all;

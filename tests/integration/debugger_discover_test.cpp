@@ -63,8 +63,8 @@ CommandResult replayExec(const fs::path& log, const std::string& commands) {
 TEST(DebuggerDiscover, FieldsListPathsWithTypesUnitsAndNames) {
   const CommandResult r = replayExec(baselineLog(), "fields base;fields mission.stop_reason;fields phase;fields");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(contains(r.output, "in.base.position_m[0..2]  f64  m\nin.base.rpy_rad[0..2]  f64  rad\n"
-                                 "in.base.velocity_mps[0..2]  f64  m/s\nin.base.omega_radps[0..2]  f64  rad/s\n"))
+  EXPECT_TRUE(contains(r.output, "truth.base.position_m[0..2]  f64  m\ntruth.base.rpy_rad[0..2]  f64  rad\n"
+                                 "truth.base.velocity_mps[0..2]  f64  m/s\ntruth.base.omega_radps[0..2]  f64  rad/s\n"))
       << r.output;
   EXPECT_TRUE(contains(r.output, "state.mission.stop_reason  enum  {none start success timeout fall_height fall_roll fall_pitch ")) << r.output;
   EXPECT_TRUE(contains(r.output, "out.phase  i32  {stand grasp lift carry place release done safe_stop}\n")) << r.output;
@@ -77,12 +77,12 @@ TEST(DebuggerDiscover, FieldsListPathsWithTypesUnitsAndNames) {
 }
 
 TEST(DebuggerDiscover, PrintIsCompactUnlessFull) {
-  const CommandResult r = replayExec(baselineLog(), "goto 2300;print in.base;print state.pipeline.published;"
+  const CommandResult r = replayExec(baselineLog(), "goto 2300;print truth.base;print state.pipeline.published;"
                                                     "print -full state.pipeline.published.force_on_robot_n");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // A vector on one line.
-  EXPECT_TRUE(contains(r.output, "\nin.base.rpy_rad = [")) << r.output;
-  EXPECT_FALSE(contains(r.output, "in.base.rpy_rad[1] = ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "\ntruth.base.rpy_rad = [")) << r.output;
+  EXPECT_FALSE(contains(r.output, "truth.base.rpy_rad[1] = ")) << r.output;
   // An array of records: two elements shown, the rest counted.
   EXPECT_TRUE(contains(r.output, "state.pipeline.published.force_on_robot_n[1].xyz = [")) << r.output;
   EXPECT_TRUE(contains(r.output, "state.pipeline.published.force_on_robot_n[2..]: 8 more elements, 24 fields (print "
@@ -127,13 +127,13 @@ TEST(DebuggerDiscover, CompletionOfCommandsPathsAndNames) {
             (std::vector<std::string>{"reverse-continue", "reverse-finish", "reverse-step"}));
   EXPECT_EQ(dbg.complete("wh", true), (std::vector<std::string>{"where"}));
   // A component at a time.
-  EXPECT_EQ(dbg.complete("in.ba", false), (std::vector<std::string>{"in.base."}));
-  const std::vector<std::string> base = dbg.complete("in.base.", false);
-  EXPECT_NE(std::find(base.begin(), base.end(), "in.base.rpy_rad["), base.end());
-  EXPECT_NE(std::find(base.begin(), base.end(), "in.base.valid"), base.end());
-  EXPECT_EQ(dbg.complete("in.base.rpy", false), (std::vector<std::string>{"in.base.rpy_rad", "in.base.rpy_rad["}));
-  EXPECT_EQ(dbg.complete("in.base.rpy_rad[", false), (std::vector<std::string>{"in.base.rpy_rad[0]", "in.base.rpy_rad[1]",
-                                                                               "in.base.rpy_rad[2]"}));
+  EXPECT_EQ(dbg.complete("truth.ba", false), (std::vector<std::string>{"truth.base."}));
+  const std::vector<std::string> base = dbg.complete("truth.base.", false);
+  EXPECT_NE(std::find(base.begin(), base.end(), "truth.base.rpy_rad["), base.end());
+  EXPECT_NE(std::find(base.begin(), base.end(), "truth.base.valid"), base.end());
+  EXPECT_EQ(dbg.complete("truth.base.rpy", false), (std::vector<std::string>{"truth.base.rpy_rad", "truth.base.rpy_rad["}));
+  EXPECT_EQ(dbg.complete("truth.base.rpy_rad[", false), (std::vector<std::string>{"truth.base.rpy_rad[0]", "truth.base.rpy_rad[1]",
+                                                                               "truth.base.rpy_rad[2]"}));
   // Aliases, phase names and the words after break.
   const std::vector<std::string> b = dbg.complete("base.p", false);
   EXPECT_NE(std::find(b.begin(), b.end(), "base.pitch"), b.end());
@@ -149,7 +149,7 @@ TEST(DebuggerDiscover, TraceWritesAnyPathOverCyclesToCsv) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "traced 3 paths over 5 cycles (498..502) to " + csv)) << r.output;
   const std::string t = readFile(csv);
-  EXPECT_EQ(t.substr(0, t.find('\n')), "cycle,time_s,in.base.rpy_rad[1],out.phase,state.arm.phase_ticks");
+  EXPECT_EQ(t.substr(0, t.find('\n')), "cycle,time_s,truth.base.rpy_rad[1],out.phase,state.arm.phase_ticks");
   EXPECT_EQ(lines(t), 6u) << t;
   EXPECT_TRUE(contains(t, "\n499,0.499,")) << t;
   EXPECT_TRUE(contains(t, ",0,")) << t;   // crouch

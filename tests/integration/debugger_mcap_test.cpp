@@ -218,8 +218,9 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   const std::string file = (d / "run.mcap").string();
   const CommandResult r = runLocoman("export " + (d / "out" / "run.lmlog").string() + " --mcap " + file + " --every 50");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // 600 cycles: input and output at cycles 0, 50, ..., 550; the phases crouch (0) and standing_up (500).
-  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 24 input and output messages (every 50 cycles), 12 transforms, "))
+  // 600 cycles: input, output and the simulator's truth at cycles 0, 50, ..., 550; the phases crouch (0) and
+  // standing_up (500); the trunk's transform from the truth.
+  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 36 input, output and truth messages (every 50 cycles), 12 transforms, "))
       << r.output;
   EXPECT_TRUE(contains(r.output, " CAN frames, 2 events -> ")) << r.output;
   // The CAN frames of every cycle, counted from the CSV export's list sizes (in.can_rx.size, out.can_tx.size).
@@ -259,10 +260,11 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   const Parsed p = parse(b);
   std::map<std::string, std::uint16_t> by_topic;
   for (const auto& [id, topic] : p.channel_topic) by_topic[topic] = id;
-  ASSERT_EQ(by_topic.size(), 5u);
+  ASSERT_EQ(by_topic.size(), 6u);
   const std::uint16_t in = by_topic.at("/locoman/input"), out = by_topic.at("/locoman/output"),
                       ev = by_topic.at("/locoman/events");
   EXPECT_EQ(p.messages.at(in), 12u);
+  EXPECT_EQ(p.messages.at(by_topic.at("/locoman/truth")), 12u);
   EXPECT_EQ(p.messages.at(out), 12u);
   EXPECT_EQ(p.messages.at(ev), 2u);
   const std::uint16_t can = by_topic.at("/locoman/can");
@@ -289,9 +291,11 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
     for (const std::string& m : msgs) EXPECT_EQ(jsonSyntaxError(m), "") << m.substr(0, 200);
   // The messages hold the records' fields, nested as in visit(); the schema names them.
   EXPECT_TRUE(contains(p.data.at(in)[1], "\"tick\":50,")) << p.data.at(in)[1].substr(0, 200);
-  EXPECT_TRUE(contains(p.data.at(in)[1], "\"base\":{\"position_m\":[")) << p.data.at(in)[1].substr(0, 400);
+  EXPECT_TRUE(contains(p.data.at(in)[1], "\"imu\":{\"orientation\":")) << p.data.at(in)[1].substr(0, 400);
+  const std::uint16_t truth = by_topic.at("/locoman/truth");
+  EXPECT_TRUE(contains(p.data.at(truth)[1], "\"base\":{\"position_m\":[")) << p.data.at(truth)[1].substr(0, 400);
   EXPECT_TRUE(contains(p.data.at(out)[0], "\"joints\":[{\"tau_ff_nm\":")) << p.data.at(out)[0].substr(0, 200);
-  EXPECT_TRUE(contains(p.schema_data.at(p.channel_schema.at(in)), "\"rpy_rad\":{\"type\":\"array\",\"items\":{\"type\":"
+  EXPECT_TRUE(contains(p.schema_data.at(p.channel_schema.at(truth)), "\"rpy_rad\":{\"type\":\"array\",\"items\":{\"type\":"
                                                                    "\"number\"}}"));
   EXPECT_TRUE(contains(p.data.at(ev)[1], "\"message\":\"phase standing_up (index 1) from cycle 500\""))
       << p.data.at(ev)[1];

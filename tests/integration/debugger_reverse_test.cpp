@@ -155,8 +155,8 @@ TEST(DebuggerBreakpoints, IgnoreCountsDeleteAndInfo) {
   EXPECT_TRUE(contains(r.output, "stopped at breakpoint 1: while in.tick >= 100\ncycle 103 phase crouch\n")) << r.output;
   EXPECT_TRUE(contains(r.output, "breakpoint 1: while in.tick >= 100 (level: every cycle it holds), hit 4 times\n"))
       << r.output;
-  EXPECT_TRUE(contains(r.output, "watch in.base.position_m[2] = ")) << r.output;
-  EXPECT_TRUE(contains(r.output, "deleted breakpoint 1\nwatch in.base.position_m[2] = ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "watch truth.base.position_m[2] = ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "deleted breakpoint 1\nwatch truth.base.position_m[2] = ")) << r.output;
   EXPECT_TRUE(contains(r.output, "error: no breakpoint 1")) << r.output;
 }
 
@@ -193,7 +193,7 @@ TEST(DebuggerReverse, TheBaselinesEightKilogramFallIsExplainedInAtMostEightComma
   const CommandResult r = replayExec(baselineFallLog(), script);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.output, m, std::regex("stopped at breakpoint 1: abs\\(in.base.rpy_rad\\[1\\]\\) > 0.3\n"
+  ASSERT_TRUE(std::regex_search(r.output, m, std::regex("stopped at breakpoint 1: abs\\(truth.base.rpy_rad\\[1\\]\\) > 0.3\n"
                                                         "cycle ([0-9]+) phase (lift|carry)\n")))
       << r.output;
   const long fall = std::stol(m[1]);

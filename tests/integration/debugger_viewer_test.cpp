@@ -51,19 +51,19 @@ TEST(DebuggerViewer, AFailedRunsPageShowsTheReasonTheMarkerTheLimitAndThePlanned
   ASSERT_FALSE(st.empty()) << "no status line";
   EXPECT_TRUE(contains(st, "\"ready\":true")) << st;
   EXPECT_TRUE(contains(st, "\"errors\":[],\"blocked\":[]")) << st;
-  EXPECT_TRUE(contains(st, "\"headline\":\"e2_lift_carry · FAILED: fall_pitch in phase 3 carry at t = 2.832 s\""))
+  EXPECT_TRUE(contains(st, "\"headline\":\"e2_lift_carry · FAILED: fall_pitch in phase 3 carry at t = 2.777 s\""))
       << st;
-  EXPECT_TRUE(contains(st, "\"failure_banner\":\"FAILED: phase 3 &#39;carry&#39; (carry) failed at t=2.832 s: "
-                           "fall_pitch: |pitch| 0.600 rad above abort.max_abs_pitch_rad 0.6 rad\"") ||
-              contains(st, "\"failure_banner\":\"FAILED: phase 3 'carry' (carry) failed at t=2.832 s: fall_pitch: "
-                           "|pitch| 0.600 rad above abort.max_abs_pitch_rad 0.6 rad\""))
+  EXPECT_TRUE(contains(st, "\"failure_banner\":\"FAILED: phase 3 &#39;carry&#39; (carry) failed at t=2.777 s: "
+                           "fall_pitch: |pitch| 0.605 rad above abort.max_abs_pitch_rad 0.6 rad\"") ||
+              contains(st, "\"failure_banner\":\"FAILED: phase 3 'carry' (carry) failed at t=2.777 s: fall_pitch: "
+                           "|pitch| 0.605 rad above abort.max_abs_pitch_rad 0.6 rad\""))
       << st;
   // A marker on every plot (8: the 7 of a mission page and the one of --series), the pitch limit at +-0.6.
   EXPECT_TRUE(contains(st, "\"plots\":8,\"plots_drawn\":8,")) << st;
   EXPECT_TRUE(contains(st, "\"failure_markers\":8,\"limit_lines\":2,")) << st;
   EXPECT_TRUE(contains(st, "\"log_series\":[\"state.pipeline.published.force_on_robot_n[0].xyz[0]\","
                            "\"state.pipeline.published.force_on_robot_n[0].xyz[1]\","
-                           "\"state.pipeline.published.force_on_robot_n[0].xyz[2]\",\"in.base.rpy_rad[1]\","
+                           "\"state.pipeline.published.force_on_robot_n[0].xyz[2]\",\"truth.base.rpy_rad[1]\","
                            "\"out.diag.mpc.last_status\"]"))
       << st;
   const CommandResult bad = runLocoman("view " + (d / "out").string() + " --series base.pich --out " +

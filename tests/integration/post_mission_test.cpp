@@ -145,7 +145,15 @@ TEST(PostMission, AHoldAfterALiftCarriesTheBoxAsAWaitWould) {
   const std::vector<std::string> rb = rows(readFile(wait + "/timeseries.csv"));
   ASSERT_GT(ra.size(), 500u);
   ASSERT_GT(rb.size(), ra.size());
-  for (std::size_t i = 0; i < ra.size(); ++i) ASSERT_EQ(ra[i], rb[i]) << "row " << i;
+  // The rows of the mission and its hold (after the hold the lift-last run disables its arm).
+  const std::string sa = readFile(last + "/summary.json");
+  const double hold_end_s = jsonNumber(sa, "time_to_complete_s") + jsonNumber(postMission(sa), "configured_s");
+  std::size_t compared = 0;
+  for (std::size_t i = 1; i < ra.size() && std::stod(ra[i].substr(0, ra[i].find(','))) < hold_end_s - 1e-9; ++i) {
+    ASSERT_EQ(ra[i], rb[i]) << "row " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 500u);
   const CommandResult c =
       runLocoman("run tests/data/missions/lift_last_phase.yaml --controller baseline --out " + last + "_baseline");
   const CommandResult d = runLocoman(std::string("run ") + kE1 + " --controller baseline --out " + wait + "_baseline");
