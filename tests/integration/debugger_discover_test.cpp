@@ -13,6 +13,7 @@
 #include "locoman/replay/debugger.hpp"
 #include "locoman/replay/replay_session.hpp"
 #include "locoman/replay/run_log_reader.hpp"
+#include "support/debugger_logs.hpp"
 #include "support/program_runner.hpp"
 
 namespace locoman {
@@ -33,32 +34,9 @@ std::size_t lines(const std::string& text) {
 
 fs::path dir(const std::string& name) { return test::freshTempDir("locoman_debugger_discover", name); }
 
-/// A 3 s stand run (crouch 0..499, standing_up 500..1999, holding 2000..2999).
-const fs::path& standLog() {
-  static const fs::path log = [] {
-    const fs::path d = dir("stand");
-    const CommandResult r = runLocoman("stand --seconds 3 --out " + (d / "out").string());
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return d / "out" / "run.lmlog";
-  }();
-  return log;
-}
-
-/// The baseline carrying 8 kg (E2's mission): it falls in the carry.
-const fs::path& baselineLog() {
-  static const fs::path log = [] {
-    const fs::path d = dir("baseline_8kg");
-    const CommandResult r = runLocoman("run config/missions/experiments/e2_lift_carry.yaml --controller baseline --set "
-                                       "world.boxes.0.mass_kg=8 --out " + (d / "out").string());
-    EXPECT_EQ(r.exit_code, 1) << r.output;
-    return d / "out" / "run.lmlog";
-  }();
-  return log;
-}
-
-CommandResult replayExec(const fs::path& log, const std::string& commands) {
-  return runLocoman("replay " + log.string() + " --exec '" + commands + "'");
-}
+const fs::path& standLog() { return test::standLog3s(); }
+const fs::path& baselineLog() { return test::baseline8kgFallLog(); }
+using test::replayExec;
 
 TEST(DebuggerDiscover, FieldsListPathsWithTypesUnitsAndNames) {
   const CommandResult r = replayExec(baselineLog(), "fields base;fields mission.stop_reason;fields phase;fields");

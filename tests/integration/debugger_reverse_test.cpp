@@ -11,6 +11,7 @@
 #include <regex>
 #include <string>
 
+#include "support/debugger_logs.hpp"
 #include "support/program_runner.hpp"
 
 namespace locoman {
@@ -22,33 +23,9 @@ using test::runLocoman;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-/// A 3 s stand run (crouch 0..499, standing_up 500..1999, holding 2000..2999; snapshots every 1000 cycles).
-const fs::path& standLog() {
-  static const fs::path log = [] {
-    const fs::path d = test::freshTempDir("locoman_debugger_reverse", "stand");
-    const CommandResult r = runLocoman("stand --seconds 3 --out " + (d / "out").string());
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return d / "out" / "run.lmlog";
-  }();
-  return log;
-}
-
-/// The run: the baseline controller carrying 8 kg (E2's mission) falls (fall_pitch).
-const fs::path& baselineFallLog() {
-  static const fs::path log = [] {
-    const fs::path d = test::freshTempDir("locoman_debugger_reverse", "baseline_8kg");
-    const CommandResult r = runLocoman("run config/missions/experiments/e2_lift_carry.yaml --controller baseline --set "
-                                       "world.boxes.0.mass_kg=8 --out " + (d / "out").string());
-    EXPECT_EQ(r.exit_code, 1) << r.output;
-    EXPECT_TRUE(contains(r.output, "fall_pitch")) << r.output;
-    return d / "out" / "run.lmlog";
-  }();
-  return log;
-}
-
-CommandResult replayExec(const fs::path& log, const std::string& commands) {
-  return runLocoman("replay " + log.string() + " --exec '" + commands + "'");
-}
+const fs::path& standLog() { return test::standLog3s(); }
+const fs::path& baselineFallLog() { return test::baseline8kgFallLog(); }
+using test::replayExec;
 
 /// The number in "(N cycles re-executed)" after `after`; -1 if absent.
 long reexecuted(const std::string& text, const std::string& after) {

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "locoman/replay/codec.hpp"
+#include "support/debugger_logs.hpp"
 #include "support/program_runner.hpp"
 #include "support/run_log_bytes.hpp"
 
@@ -60,9 +61,7 @@ const fs::path& twoStandsLog() {
   return log;
 }
 
-CommandResult replayExec(const fs::path& log, const std::string& commands) {
-  return runLocoman("replay " + log.string() + " --exec '" + commands + "'");
-}
+using test::replayExec;
 
 // --- item 11: exit status, ranges, messages
 

@@ -9,6 +9,7 @@
 #include "sim/sensors/sensor_model.hpp"
 #include "sim/sim_backend.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/standing_world.hpp"
 
 namespace locoman::sim {
 namespace {
@@ -19,24 +20,11 @@ TEST(SensorWorld, RealisticProfileOnAStandingRobot) {
   for (const char* file : {"config/world/box_8kg.yaml", "config/world/door.yaml"}) {
     SCOPED_TRACE(file);
     const WorldConfig wc = loadWorldConfig(file);
-    World world(robot, wc);
-    LegJointArray q{};
-    for (int leg = 0; leg < kNumLegs; ++leg) {
-      q[leg * 3 + 1] = 0.8;
-      q[leg * 3 + 2] = -1.5;
-    }
-    BasePose p;
-    p.position_m.z() = world.groundTouchHeight(q);
-    world.setInitialPose(p, q, 0.0);
-    HeldArmPlant arm(wc.held_arm, robot.arm.actuator.torque_limit_nm);
-    SimBackend backend(world, arm);
-    CycleInput in;
-    CycleOutput out;
-    for (int i = 0; i < kNumLegJoints; ++i) {
-      out.joints[i].q_des_rad = q[i];
-      out.joints[i].kp_nm_per_rad = 120.0;
-      out.joints[i].kd_nms_per_rad = 3.0;
-    }
+    test::StandingWorld rig(robot, wc);
+    World& world = rig.world;
+    SimBackend& backend = rig.backend;
+    CycleInput& in = rig.in;
+    const CycleOutput& out = rig.out;
     SensorModel model(profile, 2026, wc.door);
     // Oldest report: the latency, a burst of lost captures (0.2 s) and a few single dropouts.
     constexpr std::uint64_t kMaxAge = 50 + 200 + 3 * 34;

@@ -10,6 +10,7 @@
 
 #include "sim/arm_plant.hpp"
 #include "sim/sim_backend.hpp"
+#include "support/standing_world.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define LOCOMAN_COUNT_MALLOC 0
@@ -48,24 +49,11 @@ TEST(SimAlloc, NoHeapAllocationAcross1000Ticks) {
       SCOPED_TRACE(file);
       WorldConfig wc = loadWorldConfig(file);
       wc.solver.stepper = stepper;
-      World world(robot, wc);
-      LegJointArray q{};
-      for (int leg = 0; leg < kNumLegs; ++leg) {
-        q[leg * 3 + 1] = 0.8;
-        q[leg * 3 + 2] = -1.5;
-      }
-      BasePose p;
-      p.position_m.z() = world.groundTouchHeight(q);
-      world.setInitialPose(p, q, 0.0);
-      HeldArmPlant arm(wc.held_arm, robot.arm.actuator.torque_limit_nm);
-      SimBackend backend(world, arm);
-      CycleInput in;
-      CycleOutput out;
-      for (int i = 0; i < kNumLegJoints; ++i) {
-        out.joints[i].q_des_rad = q[i];
-        out.joints[i].kp_nm_per_rad = 120.0;
-        out.joints[i].kd_nms_per_rad = 3.0;
-      }
+      test::StandingWorld rig(robot, wc);
+      World& world = rig.world;
+      SimBackend& backend = rig.backend;
+      CycleInput& in = rig.in;
+      CycleOutput& out = rig.out;
       std::uint64_t tick = 0;
       for (; tick < 200; ++tick) {  // warm-up: ODE sizes its step arena
         backend.read(tick, in);
