@@ -164,8 +164,11 @@ bench: configure-tests
 
 # The paper's experiments E1-E6 (config/missions/experiments/plan.yaml) in
 # parallel processes; writes docs/results.md and docs/results/*.png.
+# The missions' own sensors (realistic) into docs/results.md, then the same with ideal sensors beside it.
 experiments: build deps
 	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS)
+	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS) --sensors ideal \
+	  --out out/experiments-ideal --doc docs/results_ideal.md
 
 clean:
 	rm -rf build build-san $(FUZZ_BUILD) $(FUZZ_VOLUME_BUILD) out

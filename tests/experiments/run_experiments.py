@@ -120,11 +120,13 @@ def reuse_job(job, out_root):
     return result
 
 
-def run_job(job, binary, out_root):
+def run_job(job, binary, out_root, sensors=None):
     out = os.path.join(out_root, job["id"])
     # The mission path relative to the repository (the run's working folder): the summary and
     # its messages then name repository-relative files.
     cmd = [binary, "run", job["mission"], "--controller", job["controller"], "--out", out]
+    if sensors:
+        cmd += ["--sensors", sensors]
     for s in job["set"]:
         cmd += ["--set", s]
     t0 = time.monotonic()
@@ -664,12 +666,24 @@ def ablation_section(plan, results):
     return lines + [""]
 
 
-def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True, reused=False):
+SENSOR_DOCS = {"realistic": "docs/results.md", "ideal": "docs/results_ideal.md"}
+
+
+def sensors_line(sensors):
+    """Which sensor profile the runs had, and where the other one's report is."""
+    name = sensors or "realistic"
+    other = [f"[{k}]({os.path.basename(v)})" for k, v in SENSOR_DOCS.items() if k != name]
+    return (f"Sensors: `{name}` (config/sensors/{name}.yaml; the controller estimates its state from them, "
+            f"docs/estimation.md). The same experiments with the other profile: {', '.join(other)}.")
+
+
+def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True, reused=False, sensors=None):
     os.makedirs(fig_dir, exist_ok=True)
     main_runs = [r for r in results if r.get("ablation") is None]
     lines = ["# Results: the paper's experiments in our simulator", "",
              "Written by `make experiments` (tests/experiments/run_experiments.py) from the runs' "
              "summary.json and timeseries.csv; do not edit by hand.", "",
+             sensors_line(sensors), "",
              (f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
               f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
               f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}." if not reused else
@@ -729,6 +743,7 @@ def main():
     ap.add_argument("--plan", default=PLAN)
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--only", default="")
+    ap.add_argument("--sensors", default=None, help="the sensor profile of every run (default: the missions' own)")
     ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points, no ablations")
     ap.add_argument("--check", action="store_true", help="fail unless every verdict is plan.yaml's expected one")
     ap.add_argument("--no-plots", action="store_true", help="write the report without plots")
@@ -742,7 +757,7 @@ def main():
     results = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [pool.submit(reuse_job, j, os.path.abspath(args.out)) if args.report_only else
-                   pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out)) for j in jobs]
+                   pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out), args.sensors) for j in jobs]
         for fut in concurrent.futures.as_completed(futures):
             r = fut.result()
             print(f"{r['id']}: exit {r['exit']}, success {success(r)}, {r['wall_s']:.1f} s", flush=True)
@@ -761,8 +776,9 @@ def main():
         with open(timing) as f:
             ran = json.load(f)
         reused = ran if ran.get("runs") == len(results) else True
-    write_report(plan, results, args.doc, os.path.join(os.path.dirname(args.doc), "results"), elapsed,
-                 args.jobs, args.quick, plots=not args.no_plots, reused=reused)
+    # The plots beside the report, in a folder named for it (docs/results.md -> docs/results/).
+    write_report(plan, results, args.doc, os.path.splitext(args.doc)[0], elapsed,
+                 args.jobs, args.quick, plots=not args.no_plots, reused=reused, sensors=args.sensors)
     print(f"wrote {args.doc} ({len(results)} runs, {elapsed:.0f} s)")
     if args.check:
         bad = check_claims(plan, results)
