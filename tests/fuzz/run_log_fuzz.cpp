@@ -28,6 +28,7 @@
 #include "locoman/replay/codec.hpp"
 #include "locoman/replay/run_log_reader.hpp"
 #include "locoman/replay/run_log_writer.hpp"
+#include "locoman/runtime/sim_truth.hpp"
 
 namespace {
 
@@ -82,7 +83,7 @@ std::vector<std::uint8_t> makeSeed() {
       in.q_rad[0] = 0.01 * static_cast<double>(t);
       c.step(in, out);
       out.tick = t;
-      w.onCycle(in, SimTruth{}, out);
+      w.onCycle(in, locoman::SimTruth{}, out);
     }
     if (!w.close(locoman::replay::EndReason::kCompleted)) locoman::fuzz::finding("cannot write the seed log");
   }
