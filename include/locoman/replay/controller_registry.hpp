@@ -30,6 +30,23 @@ struct BuiltController {
   /// CycleOutput::phase names of this controller when they depend on its
   /// configs (a mission's phases); empty: the kind's.
   std::vector<std::string> phase_names;
+
+  BuiltController() = default;
+  BuiltController(BuiltController&&) = default;
+  /// The old controller goes before what it refers to. (The default
+  /// assignment replaces `owned` first: the old controller's destructor, which
+  /// may finish a planning cycle in progress on its coroutine, then read a
+  /// freed robot model; found by AddressSanitizer in a reverse-continue.)
+  BuiltController& operator=(BuiltController&& other) noexcept {
+    controller.reset();
+    snapshotable = nullptr;
+    owned = std::move(other.owned);
+    controller = std::move(other.controller);
+    snapshotable = other.snapshotable;
+    phase_names = std::move(other.phase_names);
+    return *this;
+  }
+  // Destruction is in reverse declaration order: the controller before `owned`.
 };
 
 struct ControllerKind {
