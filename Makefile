@@ -10,7 +10,8 @@ RUN_PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libo
 # Python for the experiment claims and the campaign plots, Chromium for the
 # viewer test, clang for the fuzz targets, GNU parallel and a single-node Slurm
 # (slurm-wlm, munge) for the campaign engines' tests, ccache for rebuilds (the
-# build does not need it).
+# build does not need it). `make deps` also installs the MCAP test's reader
+# with the machine's npm (deps-npm).
 TEST_PACKAGES := libgtest-dev libgmock-dev libbenchmark-dev can-utils user-mode-linux kmod iproute2 \
                  python3 python3-matplotlib python3-yaml chromium clang libclang-rt-14-dev ccache \
                  parallel slurm-wlm munge
@@ -53,7 +54,7 @@ endif
 # ccache caches files built with a precompiled header only with this sloppiness.
 export CCACHE_SLOPPINESS := pch_defines,time_macros,include_file_mtime,include_file_ctime
 
-.PHONY: all deps deps-run configure configure-tests build build-tests run test test-unit test-vcan test-slurm bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
+.PHONY: all deps deps-run deps-npm configure configure-tests build build-tests run test test-unit test-vcan test-slurm bench clean help fuzz fuzz-build fuzz-build-volume fuzz-smoke experiments
 
 all: build
 
@@ -87,6 +88,16 @@ deps deps-run:
 	    echo "  apt-get install -y$$missing"; exit 1; \
 	  fi; \
 	fi
+	@if [ "$@" = deps ]; then $(MAKE) --no-print-directory deps-npm; fi
+
+# The MCAP test's reader, @mcap/core from the npm registry (tests/mcap/package-lock.json pins it),
+# with the machine's node and npm, into tests/mcap/node_modules (not committed). Installed again only
+# when the lock file is newer than the installation. Offline it fails here, and the test fails too.
+deps-npm:
+	@command -v npm >/dev/null || { echo "make deps: npm (with node) is needed for the MCAP test's reader"; exit 1; }
+	@[ tests/mcap/node_modules/.package-lock.json -nt tests/mcap/package-lock.json ] || \
+	  { echo "make deps: npm ci in tests/mcap (@mcap/core for the MCAP test)"; \
+	    npm ci --prefix tests/mcap --no-audit --no-fund --loglevel=error >/dev/null || exit 1; }
 
 # The build folder is configured once (cmake --build re-runs CMake itself when
 # a CMakeLists.txt changes). Configuring on every make with other flags (a

@@ -8,12 +8,16 @@
 #include "args.hpp"
 #include "commands.hpp"
 #include "locoman/can/candump.hpp"
+#include "locoman/config/world_config.hpp"
+#include "locoman/core/tick.hpp"
+#include "locoman/mission/mission.hpp"
 #include "locoman/core/error.hpp"
 #include "locoman/replay/debugger.hpp"
 #include "locoman/replay/log_export.hpp"
 #include "locoman/replay/mcap_export.hpp"
 #include "locoman/runtime/output_dir.hpp"
 #include "run_log_support.hpp"
+#include "sim/door_geometry.hpp"
 
 namespace locoman::cli {
 
@@ -52,21 +56,62 @@ int exportTrace(replay::ReplaySession& session, const Args& args, const std::str
   return 0;
 }
 
+/// The scene's world from the log's "world" config: the boxes' sizes and the door's parts, placed by
+/// the simulator's door geometry (sim/door_geometry.hpp), so Foxglove draws the door the run simulated.
+replay::McapSceneModel mcapScene(const replay::LogHeader& header) {
+  replay::McapSceneModel m;
+  // A mission's world: its own section or the world file it names, both from the header (as a
+  // replay reads them, replay/controller_registry.cpp). Other runs' worlds hold no boxes or door.
+  if (header.controller != "mission" || !header.hasFile("mission")) return m;
+  const MissionFileReader from_header = [&header](const std::string& path) -> MissionFileText {
+    for (const replay::LogConfigFile& f : header.files)
+      if ((f.role == "world" || f.role == "phase_defaults") && f.path == path) return MissionFileText(f.text, f.name());
+    throw Error("the log header holds no world or phase_defaults text for '" + path + "'");
+  };
+  const replay::LogConfigFile& mf = header.file("mission");
+  const WorldConfig world = loadMissionFromString(mf.text, mf.name(), {}, kTickSeconds, from_header).world;
+  for (const BoxConfig& b : world.boxes) {
+    m.box_size_m.push_back(b.size_m);
+    m.box_name.push_back(b.name);
+  }
+  if (!world.door.enabled) return m;
+  m.door_parts = [door = world.door](double door_rad, double handle_rad) {
+    // Display colours only.
+    const std::array<double, 4> panel_rgba{0.6, 0.45, 0.3, 1.0}, frame_rgba{0.4, 0.4, 0.42, 1.0},
+        handle_rgba{0.8, 0.8, 0.2, 1.0};
+    std::vector<replay::McapCube> parts;
+    const auto add = [&](const std::string& id, const sim::PlacedBox& b, const std::array<double, 4>& rgba) {
+      parts.push_back({id, b.centre_m, Quat(b.rotation).normalized(), b.size_m, rgba});
+    };
+    add("door.panel", sim::doorPanel(door, door_rad), panel_rgba);
+    add("door.handle", sim::doorHandle(door, door_rad, handle_rad), handle_rgba);
+    const auto frame = sim::doorFrame(door);
+    const char* const names[] = {"door.frame_hinge_post", "door.frame_free_post", "door.frame_lintel"};
+    for (std::size_t i = 0; i < frame.size(); ++i) add(names[i], frame[i], frame_rgba);
+    return parts;
+  };
+  return m;
+}
+
 /// --mcap: the run as MCAP (replay/mcap_export.hpp).
 int exportMcapFile(replay::ReplaySession& session, const std::string& file, const std::string& log_path,
                    std::uint64_t every) {
+  const replay::McapSceneModel scene = mcapScene(session.header());
   AtomicFile out(file, {log_path}, "--mcap ");
   replay::McapStats st;
   try {
-    st = replay::exportMcap(session, out.stream(), every);
+    st = replay::exportMcap(session, out.stream(), every, scene);
   } catch (const Error&) {
     if (!out.error().empty()) throw RunFailure(out.error());
     throw;
   }
   out.commit();
   std::cout << "export: " << st.cycles << " cycles, " << st.records << " input, output and truth messages (every " << every
-            << " cycles), " << st.transforms << " transforms, " << st.frames << " CAN frames, " << st.events
+            << " cycles), " << st.transforms << " transforms, " << st.scenes << " scene updates, " << st.frames << " CAN frames, " << st.events
             << " events -> " << file << "\n";
+  // What the file holds, a line per channel (the MCAP test compares these with what a reader finds).
+  for (const auto& c : st.channels)
+    std::cout << "export: channel " << c.topic << " schema " << c.schema << " messages " << c.messages << "\n";
   if (st.divergent_cycles) {
     std::cerr << "locoman export: warning: " << st.divergent_cycles
               << " replayed outputs differ from the log (run replay --verify)\n";

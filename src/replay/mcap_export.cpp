@@ -1,11 +1,13 @@
 #include "locoman/replay/mcap_export.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <ostream>
 
 #include "locoman/core/json_writer.hpp"
-#include "locoman/core/rotation.hpp"
+#include "locoman/config/robot_config.hpp"
 #include "locoman/core/tick.hpp"
 #include "locoman/replay/mcap_writer.hpp"
 #include "locoman/replay/run_log_writer.hpp"
@@ -108,51 +110,77 @@ const char* const kLogSchema =
     R"({"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}},"level":{"type":"integer"},)"
     R"("message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer"}}})";
 
-const char* const kTimeSchema =
-    R"({"type":"object","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0}}})";
-std::string vectorSchema(const char* names) {
-  std::string s = R"({"type":"object","properties":{)";
-  for (const char* c = names; *c; ++c) s += std::string(c == names ? "" : ",") + "\"" + *c + R"(":{"type":"number"})";
-  return s + "}}";
-}
-const std::string kFrameTransformsSchema =
-    std::string(R"({"title":"foxglove.FrameTransforms","type":"object","properties":{"transforms":{"type":"array",)") +
-    R"("items":{"title":"foxglove.FrameTransform","type":"object","properties":{"timestamp":)" + kTimeSchema +
-    R"(,"parent_frame_id":{"type":"string"},"child_frame_id":{"type":"string"},"translation":)" + vectorSchema("xyz") +
-    R"(,"rotation":)" + vectorSchema("xyzw") + "}}}}}";
-
 std::uint64_t timeNs(std::uint64_t tick) { return tick * static_cast<std::uint64_t>(kTickNs); }
 
 std::string logMessage(std::uint64_t tick, int level, const std::string& text) {
-  const std::uint64_t ns = timeNs(tick);
-  return R"({"timestamp":{"sec":)" + std::to_string(ns / 1000000000u) + R"(,"nsec":)" +
-         std::to_string(ns % 1000000000u) + R"(},"level":)" + std::to_string(level) + R"(,"message":)" +
+  return R"({"timestamp":)" + mcapTime(timeNs(tick)) + R"(,"level":)" + std::to_string(level) + R"(,"message":)" +
          jsonString(text) + R"(,"name":"locoman","file":"","line":0})";
 }
 
-std::string stamp(std::uint64_t tick) {
-  const std::uint64_t ns = timeNs(tick);
-  return R"({"sec":)" + std::to_string(ns / 1000000000u) + R"(,"nsec":)" + std::to_string(ns % 1000000000u) + "}";
+constexpr std::size_t kObjects = static_cast<std::size_t>(kMaxObservedObjects);
+constexpr std::array<double, 4> kBoxRgba{0.85, 0.55, 0.2, 1.0};
+
+/// The robot model of the log's header (its "robot" config), or none.
+std::unique_ptr<RobotModel> headerRobotModel(const LogHeader& h) {
+  if (!h.hasFile("robot")) return nullptr;
+  const LogConfigFile& f = h.file("robot");
+  return std::make_unique<RobotModel>(loadRobotConfigFromString(f.text, f.name()));
 }
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return std::isfinite(v) ? buf : "null";
-}
+/// What the scene shows of the world: the truth when the log has it, else the last measurement
+/// the controller got (objects and door), kept until the next one.
+struct WorldView {
+  std::array<bool, kObjects> seen{};
+  std::array<Vec3, kObjects> position{};
+  std::array<Quat, kObjects> orientation{};
+  bool door_seen = false;
+  double door_rad = 0.0, handle_rad = 0.0;
 
-/// The trunk's pose in the simulator's truth record, world -> base (REP-103); none without truth.
-std::string baseTransform(std::uint64_t tick, const BaseStateEstimate& b) {
-  const Quat q = quaternionFromEuler(b.rpy_rad);
-  return R"({"transforms":[{"timestamp":)" + stamp(tick) + R"(,"parent_frame_id":"world","child_frame_id":"base",)" +
-         R"("translation":{"x":)" + number(b.position_m.x()) + R"(,"y":)" + number(b.position_m.y()) + R"(,"z":)" +
-         number(b.position_m.z()) + R"(},"rotation":{"x":)" + number(q.x()) + R"(,"y":)" + number(q.y()) + R"(,"z":)" +
-         number(q.z()) + R"(,"w":)" + number(q.w()) + "}}]}";
-}
+  void update(const CycleInput& in, const SimTruth& truth) {
+    for (std::size_t i = 0; i < kObjects; ++i) {
+      if (truth.valid && truth.objects[i].valid) {
+        set(i, truth.objects[i].position_m, truth.objects[i].orientation);
+      } else if (!truth.valid && in.objects[i].valid && in.objects[i].index >= 0 &&
+                 in.objects[i].index < kMaxObservedObjects) {
+        set(static_cast<std::size_t>(in.objects[i].index), in.objects[i].position_m, in.objects[i].orientation);
+      }
+    }
+    if (truth.valid && truth.door.valid) {
+      door_seen = true;
+      door_rad = truth.door.angle_rad;
+      handle_rad = truth.door.handle_angle_rad;
+    } else if (!truth.valid && in.door.valid) {
+      door_seen = true;
+      door_rad = in.door.angle_rad;
+      handle_rad = in.door.handle_angle_rad;
+    }
+  }
+  void set(std::size_t i, const Vec3& p, const Quat& q) {
+    seen[i] = true;
+    position[i] = p;
+    orientation[i] = q;
+  }
+  std::vector<McapCube> cubes(const McapSceneModel& m) const {
+    std::vector<McapCube> r;
+    for (std::size_t i = 0; i < kObjects; ++i) {
+      if (!seen[i]) continue;
+      McapCube c;
+      c.id = "box." + (i < m.box_name.size() && !m.box_name[i].empty() ? m.box_name[i] : std::to_string(i));
+      c.centre_m = position[i];
+      c.orientation = orientation[i];
+      c.size_m = i < m.box_size_m.size() ? m.box_size_m[i] : Vec3::Constant(0.1);
+      c.rgba = kBoxRgba;
+      r.push_back(c);
+    }
+    if (door_seen && m.door_parts)
+      for (McapCube& c : m.door_parts(door_rad, handle_rad)) r.push_back(std::move(c));
+    return r;
+  }
+};
 
 }  // namespace
 
-McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
+McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every, const McapSceneModel& scene) {
   if (every == 0) every = 1;
   McapStats st;
   McapWriter w(out, "", buildId());
@@ -171,8 +199,12 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
                                               "/locoman/truth", "json", meta);
   const std::uint16_t ev_ch =
       w.addChannel(w.addSchema("foxglove.Log", "jsonschema", kLogSchema), "/locoman/events", "json", meta);
-  const std::uint16_t tf_ch = w.addChannel(w.addSchema("foxglove.FrameTransforms", "jsonschema", kFrameTransformsSchema),
+  const std::uint16_t tf_ch = w.addChannel(w.addSchema("foxglove.FrameTransforms", "jsonschema", frameTransformsSchema()),
                                            "/tf", "json", meta);
+  const std::uint16_t scene_ch = w.addChannel(w.addSchema("foxglove.SceneUpdate", "jsonschema", sceneUpdateSchema()),
+                                              "/locoman/scene", "json", meta);
+  const std::unique_ptr<RobotModel> model = headerRobotModel(s.header());
+  WorldView world;
   const std::string frame_schema = recordJson(true, [](FieldVisitor& v) { CanFrame f{}; visit(v, f); });
   const std::uint16_t can_ch = w.addChannel(
       w.addSchema("locoman.CanFrame", "jsonschema",
@@ -190,10 +222,24 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
       st.records += 2;
       if (s.truth().valid) {
         w.message(truth_ch, t, recordJson(false, [&](FieldVisitor& v) { visit(v, asMutable(s.truth())); }));
-        w.message(tf_ch, t, baseTransform(s.cycle(), s.truth().base));
         ++st.records;
+      }
+    }
+    world.update(s.input(), s.truth());
+    if ((s.cycle() - first) % every == 0) {
+      // The trunk from the truth, or the controller's estimate where the log has no truth (hardware).
+      const EstimationDiagnostics& est = s.output().diag.estimation;
+      BasePose base;
+      bool have_base = true;
+      if (s.truth().valid) base = {s.truth().base.position_m, s.truth().base.rpy_rad};
+      else if (est.valid) base = {est.position_m, est.rpy_rad};
+      else have_base = false;
+      if (have_base) {
+        w.message(tf_ch, t, frameTransformsJson(t, model.get(), base, s.input().q_rad));
         ++st.transforms;
       }
+      w.message(scene_ch, t, sceneUpdateJson(t, model.get(), world.cubes(scene)));
+      ++st.scenes;
     }
     // Every CAN frame, received then sent (as `export --candump` orders them).
     for (const auto& [dir, list] : {std::make_pair("rx", &s.input().can_rx), std::make_pair("tx", &s.output().can_tx)})
@@ -216,6 +262,7 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every) {
     }
   }
   w.finish();
+  st.channels = w.channelCounts();
   return st;
 }
 

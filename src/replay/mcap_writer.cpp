@@ -94,6 +94,7 @@ std::uint16_t McapWriter::addSchema(const std::string& name, const std::string& 
   str(c, data);
   record(kSchema, c);
   schemas_.push_back(c);
+  schema_names_.push_back(name);
   return id;
 }
 
@@ -114,6 +115,8 @@ std::uint16_t McapWriter::addChannel(std::uint16_t schema_id, const std::string&
   str(c, map);  // Map<string, string>: its byte length, then the pairs
   record(kChannel, c);
   channels_.push_back(c);
+  channel_topics_.push_back(topic);
+  channel_schemas_.push_back(schema_id);
   channel_counts_[id] = 0;
   return id;
 }
@@ -130,6 +133,16 @@ void McapWriter::message(std::uint16_t channel, std::uint64_t log_time_ns, const
   if (message_count_ == 0 || log_time_ns > last_time_) last_time_ = log_time_ns;
   ++message_count_;
   ++channel_counts_[channel];
+}
+
+std::vector<McapWriter::ChannelCount> McapWriter::channelCounts() const {
+  std::vector<ChannelCount> r;
+  for (std::size_t i = 0; i < channel_topics_.size(); ++i) {
+    const std::uint16_t schema = channel_schemas_[i];
+    r.push_back({channel_topics_[i], schema == 0 ? "" : schema_names_.at(schema - 1u),
+                 channel_counts_.at(static_cast<std::uint16_t>(i))});
+  }
+  return r;
 }
 
 void McapWriter::finish() {

@@ -220,7 +220,7 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // 600 cycles: input, output and the simulator's truth at cycles 0, 50, ..., 550; the phases crouch (0) and
   // standing_up (500); the trunk's transform from the truth.
-  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 36 input, output and truth messages (every 50 cycles), 12 transforms, "))
+  EXPECT_TRUE(contains(r.output, "export: 600 cycles, 36 input, output and truth messages (every 50 cycles), 12 transforms, 12 scene updates, "))
       << r.output;
   EXPECT_TRUE(contains(r.output, " CAN frames, 2 events -> ")) << r.output;
   // The CAN frames of every cycle, counted from the CSV export's list sizes (in.can_rx.size, out.can_tx.size).
@@ -260,7 +260,11 @@ TEST(DebuggerMcap, AStandRunReadsBackRecordByRecord) {
   const Parsed p = parse(b);
   std::map<std::string, std::uint16_t> by_topic;
   for (const auto& [id, topic] : p.channel_topic) by_topic[topic] = id;
-  ASSERT_EQ(by_topic.size(), 6u);
+  ASSERT_EQ(by_topic.size(), 7u);
+  const std::uint16_t scene = by_topic.at("/locoman/scene");
+  EXPECT_EQ(p.messages.at(scene), 12u);
+  EXPECT_EQ(p.schema_name.at(p.channel_schema.at(scene)), "foxglove.SceneUpdate");
+  EXPECT_TRUE(contains(p.data.at(scene)[0], R"("frame_id":"base","id":"robot.trunk","lifetime":)")) << p.data.at(scene)[0];
   const std::uint16_t in = by_topic.at("/locoman/input"), out = by_topic.at("/locoman/output"),
                       ev = by_topic.at("/locoman/events");
   EXPECT_EQ(p.messages.at(in), 12u);

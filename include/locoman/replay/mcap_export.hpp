@@ -10,16 +10,21 @@
 ///    output that differs from the log
 ///  - /locoman/can     every CAN frame received (in.can_rx) and sent (out.can_tx), each
 ///    cycle whatever `every` is: {"direction": "rx"|"tx", "frame": {...}}
-///  - /tf              foxglove.FrameTransforms: world -> base, the trunk's
-///    pose as the controller saw it (in.base), for the 3D panel
+///  - /tf              foxglove.FrameTransforms: world -> base (the trunk from
+///    the truth record, or the controller's estimate where the log has none),
+///    base -> the legs' hip, thigh, calf and foot frames (replay/mcap_scene.hpp)
+///  - /locoman/scene   foxglove.SceneUpdate: the robot's links, the boxes and
+///    the door as cubes (the truth's poses, else the last measurement)
 /// Times are the cycle's tick x 1 ms (log_time = publish_time, in ns).
-/// Input and output are written every `every` cycles (1: all); events always.
+/// Input, output, truth, /tf and the scene are written every `every` cycles (1: all); events and CAN frames always.
 
 #include <cstdint>
 #include <iosfwd>
 #include <string>
 
 #include "locoman/core/field_visitor.hpp"
+#include "locoman/replay/mcap_scene.hpp"
+#include "locoman/replay/mcap_writer.hpp"
 #include "locoman/replay/replay_session.hpp"
 
 namespace locoman::replay {
@@ -28,12 +33,14 @@ struct McapStats {
   std::uint64_t cycles = 0;    ///< cycles replayed
   std::uint64_t records = 0;   ///< input, output and truth messages
   std::uint64_t transforms = 0;  ///< /tf messages
+  std::uint64_t scenes = 0;      ///< /locoman/scene messages
   std::uint64_t frames = 0;      ///< /locoman/can messages
   std::uint64_t events = 0;    ///< /locoman/events messages
   std::uint64_t divergent_cycles = 0;
+  std::vector<McapWriter::ChannelCount> channels;  ///< every channel: topic, schema, messages
 };
 
-McapStats exportMcap(ReplaySession& session, std::ostream& out, std::uint64_t every);
+McapStats exportMcap(ReplaySession& session, std::ostream& out, std::uint64_t every, const McapSceneModel& scene = {});
 
 /// A record as JSON (`schema` false: its values; objects for groups, arrays
 /// for indexed fields and lists) or as the JSON schema of such messages

@@ -37,6 +37,12 @@ class McapWriter {
   /// Data End, the summary, the Footer, the magic. Nothing may be written after it.
   void finish();
   std::uint64_t messages() const { return message_count_; }
+  /// What was written per channel, in channel id order (what `export --mcap` reports).
+  struct ChannelCount {
+    std::string topic, schema;  ///< the schema's name
+    std::uint64_t messages = 0;
+  };
+  std::vector<ChannelCount> channelCounts() const;
 
  private:
   /// One record: opcode, u64 length, content; counted in the offset and the running CRCs.
@@ -50,6 +56,8 @@ class McapWriter {
   std::uint32_t summary_crc_ = 0;  ///< every byte from the summary's start
   std::vector<std::string> schemas_, channels_;  ///< record contents, repeated in the summary
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
+  std::vector<std::string> schema_names_, channel_topics_;
+  std::vector<std::uint16_t> channel_schemas_;
   std::uint64_t message_count_ = 0, first_time_ = 0, last_time_ = 0;
   std::uint32_t sequence_ = 0;
 };
