@@ -16,6 +16,7 @@
 #include "locoman/replay/replay_session.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "run_log_support.hpp"
+#include "sim_what_if.hpp"
 
 #ifdef LOCOMAN_HAVE_LIBEDIT
 #include <editline/readline.h>
@@ -256,7 +257,12 @@ int replayCommand(int argc, char** argv) {
               "locomotion.*, mission_controller.*, a mission value, or a parameter: controller=locomanip), feed it "
               "the logged inputs and report where the outputs first differ from the recording; with --exec the "
               "debugger runs on the changed controller; repeatable", "", OptionKind::kRepeatedText},
-             {"from", "CYCLE", "what-if: start from the snapshot before this cycle (default: the first cycle)", ""}});
+             {"from", "CYCLE", "what-if: start from the snapshot before this cycle (default: the first cycle)", ""},
+             {"sim", "",
+              "what-if closed loop: run the recorded run again in the simulator from tick 0 with the --set changes "
+              "(none: the same run), write a new run log in --out and report where it first differs from the "
+              "recording (docs/replay.md)", ""},
+             {"out", "DIR", "with --sim: the new run's output folder", "out/what-if", OptionKind::kOutputDir}});
   if (argc < 1 || std::string(argv[0]).rfind("--", 0) == 0) {
     if (argc >= 1 && (std::string(argv[0]) == "--help" || std::string(argv[0]) == "-h")) {
       std::cout << args.help();
@@ -281,9 +287,19 @@ int replayCommand(int argc, char** argv) {
               << replay::buildId() << "'\n";
   if (args.flag("verify")) {
     if (!args.getAll("set").empty()) throw Error("--set goes without --verify (a changed controller is not verified)");
+    if (args.flag("sim")) throw Error("--sim goes without --verify (verify the new run's log after it)");
     return verify(log, args.flag("allow-damaged"));
   }
   const std::vector<ConfigOverride> overrides = parseConfigOverrides(args.getAll("set"));
+  if (args.flag("sim")) {
+    // The simulator's state is not in the log: a closed-loop what-if runs again from tick 0.
+    if (!args.get("from").empty())
+      throw Error("--from goes without --sim: the log holds the controller's snapshots, not the simulator's, so a "
+                  "closed-loop what-if runs again from tick 0 (the simulation is deterministic)");
+    if (args.given("exec") || !args.get("break").empty()) throw Error("--sim goes without --exec and --break");
+    return simWhatIf(log, path, overrides, args.get("out"));
+  }
+  if (args.given("out")) throw Error("--out goes with --sim");
   if (!args.get("from").empty() && overrides.empty()) throw Error("--from goes with --set (a what-if replay)");
   // A what-if replay: the header's texts changed as `run --set` changes the files (checked by
   // building the controller once: a key no file has is bad input, nothing runs).

@@ -73,7 +73,8 @@ std::string exportAndRead(const fs::path& log, const std::string& file, int ever
 TEST(McapCoreReader, AStandRunsChannelsAndCountsReadBack) {
   requireReader();
   const fs::path d = test::freshTempDir("locoman_mcap_core", "stand");
-  ASSERT_EQ(runLocoman("stand --seconds 0.6 --out " + (d / "out").string()).exit_code, 0);
+  runLocoman("stand --seconds 0.6 --out " + (d / "out").string());  // exit 1: 0.6 s is too short to stand up
+  ASSERT_TRUE(fs::exists(d / "out" / "run.lmlog"));
   std::string rd;
   const std::string ex = exportAndRead(d / "out" / "run.lmlog", (d / "run.mcap").string(), 50, rd);
   // 600 cycles every 50: 12 of each sampled channel; the trunk and the 16 leg frames in each /tf.
@@ -102,7 +103,8 @@ TEST(McapCoreReader, ADoorMissionsSceneHoldsTheDoor) {
 TEST(McapCoreReader, TheReaderFailsADamagedFile) {
   requireReader();
   const fs::path d = test::freshTempDir("locoman_mcap_core", "damaged");
-  ASSERT_EQ(runLocoman("stand --seconds 0.2 --out " + (d / "out").string()).exit_code, 0);
+  runLocoman("stand --seconds 0.2 --out " + (d / "out").string());
+  ASSERT_TRUE(fs::exists(d / "out" / "run.lmlog"));
   const std::string file = (d / "run.mcap").string();
   ASSERT_EQ(runLocoman("export " + (d / "out" / "run.lmlog").string() + " --mcap " + file).exit_code, 0);
   std::string b;
