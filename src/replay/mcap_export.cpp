@@ -9,6 +9,7 @@
 #include "locoman/core/json_writer.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/tick.hpp"
+#include "locoman/mission/mission_state_machine.hpp"
 #include "locoman/replay/mcap_writer.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 
@@ -212,6 +213,7 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every, c
                       frame_schema + "}}"),
       "/locoman/can", "json", meta);
   int phase = -1;
+  MissionDiagnostics mission;  // the last cycle's, for the mission's events
   std::uint64_t first = 0;
   while (s.step()) {
     if (st.cycles++ == 0) first = s.cycle();
@@ -255,6 +257,36 @@ McapStats exportMcap(ReplaySession& s, std::ostream& out, std::uint64_t every, c
                                                        std::to_string(s.cycle())));
       ++st.events;
     }
+    // The mission's own events (a mission run's diagnostics; constant in other runs): its status
+    // (a failure with the state's stop reason, an error), the sub-phases, a safe stop.
+    const MissionDiagnostics& md = s.output().diag.mission;
+    if (st.cycles > 1) {
+      const auto named = [](const EnumNames& names, std::int32_t v) {
+        const char* n = names.name(v);
+        return n ? std::string(n) : std::to_string(v);
+      };
+      if (md.status != mission.status) {
+        std::string text = "mission " + named(enumNames(MissionStatus{}), md.status) + " at cycle " +
+                           std::to_string(s.cycle());
+        FieldValue reason;
+        if (s.lookup("state.mission.stop_reason", reason) && reason.name()) text += " (" + std::string(reason.name()) + ")";
+        const bool bad = md.status == static_cast<std::int32_t>(MissionStatus::kFailed) ||
+                         md.status == static_cast<std::int32_t>(MissionStatus::kAborted);
+        w.message(ev_ch, t, logMessage(s.cycle(), bad ? 4 : 2, text));
+        ++st.events;
+      }
+      if (md.sub_phase != mission.sub_phase) {
+        w.message(ev_ch, t, logMessage(s.cycle(), 1, "sub-phase " + named(enumNames(SubPhase{}), md.sub_phase) +
+                                                         " from cycle " + std::to_string(s.cycle())));
+        ++st.events;
+      }
+      if (md.safe_stop != mission.safe_stop) {
+        w.message(ev_ch, t, logMessage(s.cycle(), 3, "safe stop " + named(enumNames(SafeStopKind{}), md.safe_stop) +
+                                                         " from cycle " + std::to_string(s.cycle())));
+        ++st.events;
+      }
+    }
+    mission = md;
     if (!s.outputMatches() && st.divergent_cycles++ == 0) {
       w.message(ev_ch, t, logMessage(s.cycle(), 4, "the replayed output differs from the log from cycle " +
                                                          std::to_string(s.cycle())));

@@ -71,7 +71,7 @@ std::string exportAndRead(const fs::path& log, const std::string& file, int ever
 }
 
 TEST(McapCoreReader, AStandRunsChannelsAndCountsReadBack) {
-  requireReader();
+  ASSERT_NO_FATAL_FAILURE(requireReader());
   const fs::path d = test::freshTempDir("locoman_mcap_core", "stand");
   runLocoman("stand --seconds 0.6 --out " + (d / "out").string());  // exit 1: 0.6 s is too short to stand up
   ASSERT_TRUE(fs::exists(d / "out" / "run.lmlog"));
@@ -86,7 +86,7 @@ TEST(McapCoreReader, AStandRunsChannelsAndCountsReadBack) {
 }
 
 TEST(McapCoreReader, ADoorMissionsSceneHoldsTheDoor) {
-  requireReader();
+  ASSERT_NO_FATAL_FAILURE(requireReader());
   const fs::path d = test::freshTempDir("locoman_mcap_core", "door");
   runLocoman("run config/missions/open_door.yaml --max-seconds 0.3 --out " + (d / "out").string());
   ASSERT_TRUE(fs::exists(d / "out" / "run.lmlog"));
@@ -96,12 +96,14 @@ TEST(McapCoreReader, ADoorMissionsSceneHoldsTheDoor) {
   std::ifstream in(file, std::ios::binary);
   const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const char* id : {R"("id":"door.panel")", R"("id":"door.handle")", R"("id":"door.frame_lintel")",
-                         R"("id":"robot.FL_calf")", R"("child_frame_id":"RL_foot")"})
+                         R"("id":"robot.FL_calf")", R"("child_frame_id":"RL_foot")",
+                         // the cut at 0.3 s is an operator abort: an error event with the stop reason
+                         R"x("level":4,"message":"mission aborted at cycle 300 (operator_abort)")x"})
     EXPECT_TRUE(contains(b, id)) << id;
 }
 
 TEST(McapCoreReader, TheReaderFailsADamagedFile) {
-  requireReader();
+  ASSERT_NO_FATAL_FAILURE(requireReader());
   const fs::path d = test::freshTempDir("locoman_mcap_core", "damaged");
   runLocoman("stand --seconds 0.2 --out " + (d / "out").string());
   ASSERT_TRUE(fs::exists(d / "out" / "run.lmlog"));

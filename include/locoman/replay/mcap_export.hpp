@@ -6,8 +6,9 @@
 /// added to a record appears in the file with no change here):
 ///  - /locoman/input   every input field (CycleInput), nested as in the record
 ///  - /locoman/output  every output field, diagnostics included (CycleOutput)
-///  - /locoman/events  foxglove.Log: each phase change, the first replayed
-///    output that differs from the log
+///  - /locoman/events  foxglove.Log: each phase change; a mission's status
+///    changes (failed / aborted as errors, with the stop reason), sub-phases
+///    and safe stops; the first replayed output that differs from the log
 ///  - /locoman/can     every CAN frame received (in.can_rx) and sent (out.can_tx), each
 ///    cycle whatever `every` is: {"direction": "rx"|"tx", "frame": {...}}
 ///  - /tf              foxglove.FrameTransforms: world -> base (the trunk from
