@@ -70,6 +70,9 @@ Vec3 legJoints(const LegJointArray& q, int leg) {
 const char* const kTimeSchema =
     R"({"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},)"
     R"("nsec":{"type":"integer","minimum":0,"maximum":999999999}}})";
+const char* const kDurationSchema =
+    R"({"type":"object","title":"duration","properties":{"sec":{"type":"integer"},)"
+    R"("nsec":{"type":"integer","minimum":0,"maximum":999999999}}})";
 std::string numbers(const char* title, const char* names) {
   std::string s = std::string(R"({"title":")") + title + R"(","type":"object","properties":{)";
   for (const char* c = names; *c; ++c) s += std::string(c == names ? "" : ",") + "\"" + *c + R"(":{"type":"number"})";
@@ -116,7 +119,7 @@ const std::string& sceneUpdateSchema() {
     const std::string objects = R"({"type":"array","items":{"type":"object"}})";
     std::string e = std::string(R"({"title":"foxglove.SceneEntity","type":"object","properties":{"timestamp":)") +
                     kTimeSchema + R"(,"frame_id":{"type":"string"},"id":{"type":"string"},"lifetime":)" +
-                    kTimeSchema + R"(,"frame_locked":{"type":"boolean"},"metadata":{"type":"array","items":)"
+                    kDurationSchema + R"(,"frame_locked":{"type":"boolean"},"metadata":{"type":"array","items":)"
                     R"({"title":"foxglove.KeyValuePair","type":"object","properties":{"key":{"type":"string"},)"
                     R"("value":{"type":"string"}}}},"arrows":)" + objects + R"(,"cubes":{"type":"array","items":)" +
                     cube_schema + "}";
