@@ -60,6 +60,7 @@ all: build
 
 help:
 	@echo "make deps       install every Debian package (root) or print the apt-get line; deps-run: only the run's"
+	@echo "                (deps also runs deps-npm: npm ci in tests/mcap, the MCAP test's reader @mcap/core)"
 	@echo "make            build build/locoman and the libraries it links (nothing else)"
 	@echo "make build-tests  build everything: the program, the test programs, the benchmarks"
 	@echo "make run        run the default scenario in simulation (writes $(RUN_OUT)/, prints the viewer page)"
