@@ -1,5 +1,6 @@
 #include "locoman/replay/mcap_writer.hpp"
 
+#include <algorithm>
 #include <array>
 #include <ostream>
 
@@ -17,6 +18,9 @@ enum Opcode : std::uint8_t {
   kSchema = 0x03,
   kChannel = 0x04,
   kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
   kStatistics = 0x0B,
   kSummaryOffset = 0x0E,
   kDataEnd = 0x0F,
@@ -86,6 +90,7 @@ void McapWriter::record(std::uint8_t opcode, const std::string& content) {
 
 std::uint16_t McapWriter::addSchema(const std::string& name, const std::string& encoding, const std::string& data) {
   if (schemas_.size() >= 0xfffe) throw Error("mcap: too many schemas");
+  closeChunk();  // records outside chunks stay in file order
   const auto id = static_cast<std::uint16_t>(schemas_.size() + 1);  // 0 means "no schema"
   std::string c;
   u16(c, id);
@@ -101,6 +106,7 @@ std::uint16_t McapWriter::addSchema(const std::string& name, const std::string& 
 std::uint16_t McapWriter::addChannel(std::uint16_t schema_id, const std::string& topic, const std::string& encoding,
                                      const std::vector<std::pair<std::string, std::string>>& metadata) {
   if (channels_.size() >= 0xffff) throw Error("mcap: too many channels");
+  closeChunk();
   const auto id = static_cast<std::uint16_t>(channels_.size());
   std::string c;
   u16(c, id);
@@ -128,11 +134,61 @@ void McapWriter::message(std::uint16_t channel, std::uint64_t log_time_ns, const
   u64(c, log_time_ns);
   u64(c, log_time_ns);
   c += data;
-  record(kMessage, c);
+  if (chunk_index_.empty()) chunk_start_time_ = chunk_end_time_ = log_time_ns;
+  chunk_start_time_ = std::min(chunk_start_time_, log_time_ns);
+  chunk_end_time_ = std::max(chunk_end_time_, log_time_ns);
+  chunk_index_[channel].emplace_back(log_time_ns, chunk_.size());
+  u8(chunk_, kMessage);
+  u64(chunk_, c.size());
+  chunk_ += c;
   if (message_count_ == 0 || log_time_ns < first_time_) first_time_ = log_time_ns;
   if (message_count_ == 0 || log_time_ns > last_time_) last_time_ = log_time_ns;
   ++message_count_;
   ++channel_counts_[channel];
+  if (chunk_.size() >= kChunkBytes) closeChunk();
+}
+
+void McapWriter::closeChunk() {
+  if (chunk_index_.empty()) return;
+  const std::uint64_t chunk_start = offset_;
+  std::string c;
+  u64(c, chunk_start_time_);
+  u64(c, chunk_end_time_);
+  u64(c, chunk_.size());                         // uncompressed size
+  u32(c, crc32(chunk_.data(), chunk_.size()));   // uncompressed CRC
+  str(c, "");                                    // no compression
+  u64(c, chunk_.size());                         // the records' length
+  c += chunk_;
+  record(kChunk, c);
+  const std::uint64_t chunk_length = offset_ - chunk_start;
+  // The chunk's message indexes, a record per channel, right after it.
+  const std::uint64_t index_start = offset_;
+  std::string offsets;
+  for (const auto& [channel, entries] : chunk_index_) {
+    u16(offsets, channel);
+    u64(offsets, offset_);
+    std::string m;
+    u16(m, channel);
+    u32(m, static_cast<std::uint32_t>(entries.size() * 16));
+    for (const auto& [time, at] : entries) {
+      u64(m, time);
+      u64(m, at);
+    }
+    record(kMessageIndex, m);
+  }
+  std::string ci;
+  u64(ci, chunk_start_time_);
+  u64(ci, chunk_end_time_);
+  u64(ci, chunk_start);
+  u64(ci, chunk_length);
+  str(ci, offsets);  // Map<uint16, uint64>: its byte length, then the pairs
+  u64(ci, offset_ - index_start);
+  str(ci, "");
+  u64(ci, chunk_.size());  // compressed size (= uncompressed: none)
+  u64(ci, chunk_.size());
+  chunk_indexes_.push_back(ci);
+  chunk_.clear();
+  chunk_index_.clear();
 }
 
 std::vector<McapWriter::ChannelCount> McapWriter::channelCounts() const {
@@ -146,6 +202,7 @@ std::vector<McapWriter::ChannelCount> McapWriter::channelCounts() const {
 }
 
 void McapWriter::finish() {
+  closeChunk();
   std::string end;
   u32(end, data_crc_);  // every byte from the file's first (the magic) up to this record
   record(kDataEnd, end);
@@ -171,7 +228,7 @@ void McapWriter::finish() {
   u32(st, static_cast<std::uint32_t>(channels_.size()));
   u32(st, 0);  // attachments
   u32(st, 0);  // metadata
-  u32(st, 0);  // chunks
+  u32(st, static_cast<std::uint32_t>(chunk_indexes_.size()));
   u64(st, message_count_ ? first_time_ : 0);
   u64(st, message_count_ ? last_time_ : 0);
   std::string counts;
@@ -181,6 +238,7 @@ void McapWriter::finish() {
   }
   str(st, counts);
   group(kStatistics, {st});
+  group(kChunkIndex, chunk_indexes_);
   const std::uint64_t summary_offset_start = offset_;
   for (const Group& g : groups) {
     std::string c;

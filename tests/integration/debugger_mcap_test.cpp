@@ -3,7 +3,8 @@
 // the writer: the magic at both ends, every record's framing (opcode, u64
 // length, within the file), the known opcodes in their sections, the Data End
 // CRC32 over the data section and the Footer's CRC32 over the summary, the
-// Summary Offset groups, Statistics against the messages counted, each
+// Summary Offset groups, the chunks (their CRC32, their records) with their message indexes and the
+// summary's chunk indexes, Statistics against the messages counted, each
 // channel's schema, messages in time order with the cycle's time, JSON that
 // parses (core/json_check.hpp).
 
@@ -94,6 +95,10 @@ Parsed parse(const std::string& b) {
   std::size_t p = 8;
   const std::size_t end = b.size() - 8;
   bool data_end = false;
+  std::uint64_t chunks = 0, chunk_indexes = 0, indexed = 0;
+  std::size_t chunk_records = 0;
+  std::map<std::uint64_t, std::pair<std::uint16_t, std::uint64_t>> chunk_messages;  // offset in the chunk -> channel, time
+  std::map<std::uint64_t, std::uint64_t> chunk_at;                                  // chunk record offset -> its length
   while (p < end) {
     Reader h{b, p, end};
     Record rec;
@@ -139,16 +144,65 @@ Parsed parse(const std::string& b) {
         }
         break;
       }
-      case 0x05: {  // Message
-        EXPECT_FALSE(data_end) << "a message after Data End";
+      case 0x05:  // Message (the writer puts them in chunks)
+        ADD_FAILURE() << "a message outside a chunk at " << p;
+        break;
+      case 0x06: {  // Chunk: its time range, size, CRC, no compression, then records (messages only)
+        EXPECT_FALSE(data_end) << "a chunk after Data End";
+        const std::uint64_t start_time = c.le(8), end_time = c.le(8), size = c.le(8);
+        const auto crc = static_cast<std::uint32_t>(c.le(4));
+        EXPECT_EQ(c.str(), "") << "uncompressed";
+        const std::uint64_t records = c.le(8);
+        EXPECT_EQ(records, size);
+        EXPECT_EQ(c.p + records, rec.content + rec.length) << "the chunk's records fill it";
+        EXPECT_EQ(crc, crcBitwise(b, c.p, c.p + records)) << "chunk CRC32";
+        chunk_records = c.p;
+        chunk_messages.clear();
+        ++chunks;
+        std::size_t q = c.p;
+        while (q < rec.content + rec.length) {
+          Reader h2{b, q, rec.content + rec.length};
+          const auto op = static_cast<std::uint8_t>(h2.le(1));
+          const std::uint64_t len = h2.le(8);
+          EXPECT_EQ(op, 0x05) << "a chunk holds messages";
+          EXPECT_TRUE(h2.ok && h2.p + len <= rec.content + rec.length) << "chunk record at " << q;
+          if (!h2.ok || h2.p + len > rec.content + rec.length) break;
+          Reader m{b, h2.p, h2.p + len};
+          const auto ch = static_cast<std::uint16_t>(m.le(2));
+          m.le(4);
+          const std::uint64_t log_time = m.le(8), publish_time = m.le(8);
+          EXPECT_TRUE(r.channel_topic.count(ch)) << "message on channel " << ch << " before its Channel record";
+          EXPECT_EQ(log_time, publish_time);
+          EXPECT_TRUE(log_time >= start_time && log_time <= end_time) << "a message outside its chunk's time range";
+          ++r.messages[ch];
+          r.times[ch].push_back(log_time);
+          r.data[ch].push_back(b.substr(m.p, h2.p + len - m.p));
+          chunk_messages[q - chunk_records] = {ch, log_time};
+          q = h2.p + len;
+        }
+        chunk_at[p] = rec.length + 9;
+        break;
+      }
+      case 0x07: {  // Message Index: each (time, offset) names a message of the chunk before it
         const auto ch = static_cast<std::uint16_t>(c.le(2));
-        c.le(4);
-        const std::uint64_t log_time = c.le(8), publish_time = c.le(8);
-        EXPECT_TRUE(r.channel_topic.count(ch)) << "message on channel " << ch << " before its Channel record";
-        EXPECT_EQ(log_time, publish_time);
-        ++r.messages[ch];
-        r.times[ch].push_back(log_time);
-        r.data[ch].push_back(b.substr(c.p, rec.content + rec.length - c.p));
+        const std::uint64_t bytes = c.le(4);
+        EXPECT_EQ(bytes % 16, 0u);
+        for (std::uint64_t i = 0; i < bytes / 16; ++i) {
+          const std::uint64_t time = c.le(8), at = c.le(8);
+          const auto it = chunk_messages.find(at);
+          EXPECT_TRUE(it != chunk_messages.end() && it->second.first == ch && it->second.second == time)
+              << "message index of channel " << ch << ": no such message at offset " << at;
+          ++indexed;
+        }
+        break;
+      }
+      case 0x08: {  // Chunk Index (summary): where each chunk is, its length
+        EXPECT_TRUE(data_end);
+        c.le(8);
+        c.le(8);
+        const std::uint64_t start = c.le(8), length = c.le(8);
+        EXPECT_TRUE(chunk_at.count(start) && chunk_at[start] == length) << "chunk index: no chunk of that length at " << start;
+        ++chunk_indexes;
         break;
       }
       case 0x0F: {  // Data End: the CRC of every byte before it
@@ -167,7 +221,7 @@ Parsed parse(const std::string& b) {
         EXPECT_EQ(c.le(4), r.channel_topic.size());
         c.le(4);
         c.le(4);
-        EXPECT_EQ(c.le(4), 0u) << "no chunks";
+        EXPECT_EQ(c.le(4), chunks) << "statistics: chunks";
         const std::uint64_t first = c.le(8), last = c.le(8);
         EXPECT_LE(first, last);
         Reader m{b, c.p + 4, c.p + 4 + static_cast<std::size_t>(c.le(4))};
@@ -208,6 +262,11 @@ Parsed parse(const std::string& b) {
   }
   EXPECT_EQ(p, end);
   EXPECT_TRUE(data_end);
+  EXPECT_GT(chunks, 0u);
+  EXPECT_EQ(chunk_indexes, chunks) << "a chunk index per chunk";
+  std::uint64_t counted = 0;
+  for (const auto& [ch, n] : r.messages) counted += n;
+  EXPECT_EQ(indexed, counted) << "every message in a message index";
   return r;
 }
 

@@ -122,10 +122,11 @@ TEST(McapCoreReader, TheReaderFailsADamagedFile) {
     std::ofstream(f, std::ios::binary) << c;
     return readMcap(f);
   };
-  // A bit flipped in a message (the data section's CRC), in the summary (its CRC), a file cut short.
+  // A bit flipped in a message (its chunk's CRC), in the summary (its CRC), a file cut short.
   const CommandResult data = damaged("data.mcap", b.size() / 3);
   EXPECT_EQ(data.exit_code, 1) << data.output;
-  EXPECT_TRUE(contains(data.output, "mcap-core: FAILED: data section CRC32")) << data.output;
+  // the library's own check of the chunk's CRC32 fails first
+  EXPECT_TRUE(contains(data.output, "Incorrect chunk CRC")) << data.output;
   const CommandResult summary = damaged("summary.mcap", b.size() - 60);
   EXPECT_EQ(summary.exit_code, 1) << summary.output;
   EXPECT_TRUE(contains(summary.output, "summary CRC")) << summary.output;

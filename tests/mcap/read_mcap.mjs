@@ -5,7 +5,8 @@
 //  - McapStreamReader: every record in file order (magic, framing, known opcodes; it throws on a
 //    malformed record); messages counted per channel, each message's JSON parsed, log times in order;
 //  - McapIndexedReader: the footer, the summary and its CRC (Initialize throws on a wrong one), the
-//    schemas, channels and Statistics it reads from the summary.
+//    schemas, channels and Statistics it reads from the summary, then every message through the chunk
+//    indexes and message indexes (readMessages: the chunks' CRCs checked), counted per channel.
 // Then the checks between them: the summary's schemas, channels and per-channel counts equal what the
 // stream held; the Data End CRC (the library reads it but does not check it) equals the CRC32 of the
 // data section, computed with the library's own CRC package.
@@ -102,6 +103,21 @@ try {
       check((st.channelMessageCounts.get(id) ?? 0n) === BigInt(stream.counts.get(id) ?? 0),
             `statistics: channel ${id} has ${st.channelMessageCounts.get(id)} messages, the stream held ${stream.counts.get(id) ?? 0}`);
   }
+  // Every message again through the chunk and message indexes (how a viewer seeks), in time order.
+  check(indexed.chunkIndexes.length > 0, "no chunk indexes");
+  const viaIndex = new Map();
+  let total = 0;
+  let last = -1n;
+  for await (const m of indexed.readMessages()) {
+    viaIndex.set(m.channelId, (viaIndex.get(m.channelId) ?? 0) + 1);
+    ++total;
+    check(m.logTime >= last, `indexed read: log time ${m.logTime} before ${last}`);
+    last = m.logTime;
+  }
+  check(total === stream.total, `indexed read: ${total} messages, the stream held ${stream.total}`);
+  for (const [id] of stream.channels)
+    check((viaIndex.get(id) ?? 0) === (stream.counts.get(id) ?? 0),
+          `indexed read: channel ${id} has ${viaIndex.get(id) ?? 0} messages, the stream held ${stream.counts.get(id) ?? 0}`);
   check(indexed.channelsById.size === stream.channels.size, "the summary's channels differ from the data section's");
   for (const [id, c] of stream.channels) {
     const s = indexed.channelsById.get(id);

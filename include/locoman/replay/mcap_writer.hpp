@@ -1,11 +1,14 @@
 #pragma once
 /// @file
 /// A writer of the MCAP container format (mcap.dev/spec, major version 0),
-/// enough for a viewer to open a run: the magic, a Header, Schema and Channel
-/// records, Message records (unchunked), Data End with the data section's
-/// CRC32, a summary section (the schemas and channels again, Statistics)
-/// with Summary Offset records, the Footer with the summary's CRC32, the
-/// magic. Written once, in order, to a stream (set-up and export time only).
+/// enough for a viewer to open a run and seek in it: the magic, a Header,
+/// Schema and Channel records, the messages in uncompressed Chunks (about
+/// kChunkBytes each, with their CRC32) each followed by its Message Index
+/// records (per channel: each message's time and offset in the chunk), Data
+/// End with the data section's CRC32, a summary section (the schemas and
+/// channels again, Statistics, a Chunk Index per chunk) with Summary Offset
+/// records, the Footer with the summary's CRC32, the magic. Written once, in
+/// order, to a stream (set-up and export time only).
 ///
 /// CRC32 is the one the format names (ISO-HDLC: reflected polynomial
 /// 0xEDB88320, initial and final value 0xFFFFFFFF); it is the format's, not
@@ -43,11 +46,15 @@ class McapWriter {
     std::uint64_t messages = 0;
   };
   std::vector<ChannelCount> channelCounts() const;
+  /// A chunk is closed once its records reach this size.
+  static constexpr std::size_t kChunkBytes = 1u << 20;
 
  private:
   /// One record: opcode, u64 length, content; counted in the offset and the running CRCs.
   void record(std::uint8_t opcode, const std::string& content);
   void raw(const std::string& bytes);
+  /// Writes the open chunk (if it holds messages) and its message indexes.
+  void closeChunk();
 
   std::ostream& out_;
   std::uint64_t offset_ = 0;
@@ -60,6 +67,11 @@ class McapWriter {
   std::vector<std::uint16_t> channel_schemas_;
   std::uint64_t message_count_ = 0, first_time_ = 0, last_time_ = 0;
   std::uint32_t sequence_ = 0;
+  // The open chunk: its records, each channel's (time, offset in the chunk), its time range.
+  std::string chunk_;
+  std::map<std::uint16_t, std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index_;
+  std::uint64_t chunk_start_time_ = 0, chunk_end_time_ = 0;
+  std::vector<std::string> chunk_indexes_;  ///< Chunk Index record contents, for the summary
 };
 
 }  // namespace locoman::replay
