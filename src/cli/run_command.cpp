@@ -466,7 +466,7 @@ int runCommand(int argc, char** argv) {
     mission = loadMission(mission_path, rest, checks);
     if (static_cast<int>(mission.world.boxes.size()) > kMaxObservedObjects)
       throw Error(mission_path + ": at most " + std::to_string(kMaxObservedObjects) + " boxes can be observed");
-    const bool manipulates = !mission.world.boxes.empty() || mission.world.door.enabled;
+    const bool manipulates = !mission.belief.boxes.empty() || mission.belief.door.enabled;
     variant = args.get("controller").empty() ? (manipulates ? MissionVariant::kLocoManip : MissionVariant::kBaseline)
                                              : missionVariantFromName(args.get("controller"));
     const std::string bus = args.get("arm-bus");

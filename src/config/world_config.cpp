@@ -179,7 +179,11 @@ WorldConfig loadWorldConfigFromString(const std::string& text, const std::string
 }
 
 Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Mat3& rotation) {
-  return centre_m + rotation * box.grasp_point_m;
+  return graspPointWorld(box.grasp_point_m, centre_m, rotation);
+}
+
+Vec3 graspPointWorld(const Vec3& grasp_point_box_m, const Vec3& centre_m, const Mat3& rotation) {
+  return centre_m + rotation * grasp_point_box_m;
 }
 
 }  // namespace locoman

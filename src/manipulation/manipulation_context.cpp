@@ -12,7 +12,7 @@ MissionObservation missionObservation(const ManipulationContext& ctx, const Miss
   o.base_position_m = ctx.base.position_m;
   o.base_rpy_rad = ctx.base.rpy_rad;
   o.base_velocity_mps = ctx.base.velocity_mps;
-  const int n = std::min<int>(static_cast<int>(mission.world.boxes.size()), kMaxObservedObjects);
+  const int n = std::min<int>(static_cast<int>(mission.belief.boxes.size()), kMaxObservedObjects);
   for (int i = 0; i < n; ++i) {
     const ObjectObservation& ob = ctx.objects[static_cast<std::size_t>(i)];
     o.objects[static_cast<std::size_t>(i)].position_m = ob.position_m;
@@ -46,7 +46,8 @@ Vec3 gripperAt(const RobotModel& model, const BaseStateEstimate& base, double ar
 double heldMass(const Mission& mission, int held_object, const PhaseRequest& request) {
   const int i = held_object >= 0 ? held_object : request.object;
   if (!isBox(mission, i)) return 0.0;
-  return mission.world.boxes[static_cast<std::size_t>(i)].mass_kg;
+  // The believed mass (Mission::belief): perception refines where a box is, never what it weighs.
+  return mission.belief.boxes[static_cast<std::size_t>(i)].mass_kg;
 }
 
 bool manipulating(const PhaseRequest& r) {

@@ -16,7 +16,7 @@ ManipulationSetup makeSetup(const RobotModel& model, const LegController& legs, 
                             MissionVariant variant) {
   ManipulationSetup s{model, legs, mission, loco, config, variantPolicy(variant), mpc.horizon, mpc.dt_s, loco.tick_s,
                       DoorModelParams{}};
-  if (mission.world.door.enabled) s.door_model = doorModelFromWorld(mission.world.door);
+  if (mission.belief.door.enabled) s.door_model = mission.belief.door.model;
   return s;
 }
 

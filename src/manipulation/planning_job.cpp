@@ -83,7 +83,7 @@ void setSupportRegion(const ManipulationSetup& s, const ManipulationContext& ctx
   pi.support_weight = s.config.support_weight;
   if (isBox(s.mission, held) && s.policy.force_to_pose) {
     // The baseline knows nothing of the object (as its MPC): its balance bound is the robot's alone.
-    pi.held_mass_kg = s.mission.world.boxes[static_cast<std::size_t>(held)].mass_kg;
+    pi.held_mass_kg = s.mission.belief.boxes[static_cast<std::size_t>(held)].mass_kg;
     pi.held_com_offset_m = ctx.objects[static_cast<std::size_t>(held)].position_m - ctx.gripper_m;
   }
   // The region moves with the base while walking (footholds follow the trunk).
@@ -125,7 +125,7 @@ void makePlanningJob(const ManipulationSetup& s, const ManipulationContext& ctx,
   Vec3 obj_vel = Vec3::Zero();
   if (have_obj) {
     const auto oi = static_cast<std::size_t>(obj);
-    const BoxConfig& box = s.mission.world.boxes[oi];
+    const BoxBelief& box = s.mission.belief.boxes[oi];
     grasp = graspPointWorld(box, obs.objects[oi].position_m, rotationFromEuler(obs.objects[oi].rpy_rad));
     if (oi < ctx.objects.size()) obj_vel = ctx.objects[oi].velocity_mps;
   }
@@ -223,7 +223,7 @@ void makePlanningJob(const ManipulationSetup& s, const ManipulationContext& ctx,
       job.static_target_m = obs.gripper_position_m;
       break;
   }
-  if (r.phase_kind == PhaseKind::kOpenDoor) addDoorFrameObstacles(s.mission.world.door, pi);
+  if (r.phase_kind == PhaseKind::kOpenDoor) addDoorFrameObstacles(s.mission.belief.door, pi);
 }
 
 }  // namespace locoman

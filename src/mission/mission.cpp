@@ -296,8 +296,8 @@ void readPose(const ConfigNode& n, const std::string& key, Problems& pr, WalkToP
 }
 
 /// The keys that only a mission phase has (targets, objects, durations).
-void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bool world_ok, const RunLimits& limits,
-                     Problems& pr) {
+void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, const MissionBelief& belief,
+                     bool world_ok, const RunLimits& limits, Problems& pr) {
   const double tick_s = limits.tick_s;
   auto exactlyOne = [&](const std::string& a, const std::string& b) {
     const bool ha = n.has(a), hb = n.has(b);
@@ -377,7 +377,8 @@ void readMissionOnly(const ConfigNode& n, Phase& p, const WorldConfig& world, bo
                                          " rad is past the door's hinge limit (open_limit_rad " +
                                          num(world.door.open_limit_rad) + " rad)");
       });
-      if (door_ok) p.door.handle_angle_rad = world.door.handle.max_rad;
+      // The default turn target: the handle's stop as the controller believes it.
+      if (door_ok) p.door.handle_angle_rad = belief.door.model.handle_max_rad;
       if (n.has("handle_angle_rad")) {
         pr.check([&] {
           p.door.handle_angle_rad = n.getDouble("handle_angle_rad", -M_PI, M_PI);
@@ -579,6 +580,15 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
     }
   }
 
+  // belief: optional, what the controller believes of the objects and the door
+  // where it differs from the world (mission/belief.hpp); by default the world's numbers.
+  if (world_ok) {
+    m.belief = beliefFromWorld(m.world);
+    if (root.has("belief")) pr.check([&] { applyBeliefSection(root.child("belief"), m.world, m.belief); }, "belief");
+  } else {
+    pr.skipUnknownBelow("belief");
+  }
+
   // sensors: optional, the simulator's sensor profile and seed.
   if (root.has("sensors")) {
     pr.check(
@@ -651,7 +661,7 @@ Mission parseMission(const ConfigNode& root, const std::vector<ConfigOverride>& 
             readTunables(Reader{n, pr, false, tick_s}, p);
             if (p.kind == PhaseKind::kStand) pr.check([&] { checkStandReach(n, "height_m", limits.checks); });
             if (limits.checks.loco_source.empty()) limits.checks.loco_source = m.configs.locomotion;
-            readMissionOnly(n, p, m.world, world_ok, limits, pr);
+            readMissionOnly(n, p, m.world, m.belief, world_ok, limits, pr);
           } else {
             pr.skipUnknownBelow(n.path());
           }

@@ -14,21 +14,21 @@ double wrapAngle(double a) {
   return a;
 }
 
-bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int>(m.world.boxes.size()); }
+bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int>(m.belief.boxes.size()); }
 
 Vec3 graspPoint(const Mission& m, const MissionObservation& obs, int i) {
-  return graspPointWorld(m.world.boxes[i], obs.objects[i].position_m, rotationFromEuler(obs.objects[i].rpy_rad));
+  return graspPointWorld(m.belief.boxes[i], obs.objects[i].position_m, rotationFromEuler(obs.objects[i].rpy_rad));
 }
 
 /// open_door: the lever point the gripper grasps, at the observed angles.
 Vec3 handleGraspPoint(const Mission& m, const OpenDoorParams& d, const MissionObservation& obs) {
-  return doorLeverPoint(doorModelFromWorld(m.world.door), obs.handle_angle_rad, obs.door_angle_rad,
+  return doorLeverPoint(m.belief.door.model, obs.handle_angle_rad, obs.door_angle_rad,
                         d.lever_grasp_along_m, d.lever_grasp_standoff_m);
 }
 
 /// open_door: where the gripper waits before pushing, push_standoff_m in front of the push point.
 Vec3 pushReachPoint(const Mission& m, const OpenDoorParams& d, const MissionObservation& obs) {
-  return doorPushPoint(doorModelFromWorld(m.world.door), obs.door_angle_rad, d.push_distance_from_hinge_m,
+  return doorPushPoint(m.belief.door.model, obs.door_angle_rad, d.push_distance_from_hinge_m,
                        d.push_height_m, -d.push_standoff_m);
 }
 
@@ -124,7 +124,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
     case PhaseKind::kPlace:
       if (validObject(m, s.held_object)) {
         const double z = obs.objects[s.held_object].position_m.z();
-        const double rest = p.place.surface_height_m + 0.5 * m.world.boxes[s.held_object].size_m.z();
+        const double rest = p.place.surface_height_m + 0.5 * m.belief.boxes[s.held_object].size_m.z();
         s.object_motion = {z, rest, tick, p.place.lower_ticks};
       }
       break;

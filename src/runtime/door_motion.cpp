@@ -35,11 +35,12 @@ DoorMotionStart doorMotionStart(const MotionStart& m) {
 
 bool doorTaskMode(ArmMode mode) { return mode == ArmMode::kHandle || mode == ArmMode::kPushDoor; }
 
-void addDoorFrameObstacles(const DoorConfig& door, PoseInput& pose) {
+void addDoorFrameObstacles(const DoorBelief& door, PoseInput& pose) {
   if (!door.enabled || pose.num_obstacles + 2 > kPoseMaxObstacles) return;
-  const DoorFrameConfig& f = door.frame;
-  pose.num_obstacles += doorFramePostObstacles(door.hinge_position_m, door.closed_direction, door.width_m, f.gap_m,
-                                               f.post_width_m, f.depth_m, &pose.obstacles[pose.num_obstacles]);
+  const DoorModelParams& m = door.model;
+  pose.num_obstacles +=
+      doorFramePostObstacles(m.hinge_position_m, m.closed_direction, m.width_m, door.frame_gap_m,
+                             door.frame_post_width_m, door.frame_depth_m, &pose.obstacles[pose.num_obstacles]);
 }
 
 void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& params, const PhaseRequest& r,

@@ -6,10 +6,10 @@ namespace locoman {
 
 ObservationTrackerConfig missionObservationConfig(const Mission& mission, const RobotModel& model) {
   ObservationTrackerConfig c;
-  c.num_objects = std::min<int>(static_cast<int>(mission.world.boxes.size()), kMaxObservedObjects);
+  c.num_objects = std::min<int>(static_cast<int>(mission.belief.boxes.size()), kMaxObservedObjects);
   for (int i = 0; i < c.num_objects; ++i)
-    c.objects[static_cast<std::size_t>(i)].grasp_point_m = mission.world.boxes[static_cast<std::size_t>(i)].grasp_point_m;
-  c.door = mission.world.door.enabled;
+    c.objects[static_cast<std::size_t>(i)].grasp_point_m = mission.belief.boxes[static_cast<std::size_t>(i)].grasp_point_m;
+  c.door = mission.belief.door.enabled;
   c.grasp_distance_m = model.config().gripper.grasp_distance_m;
   return c;
 }

@@ -176,7 +176,7 @@ PlanningJob doorJob(SubPhase sub, ArmMode arm, const MissionObservation& obs, co
     job.pose.knots[k].rpy_ref_rad = Vec3(0.0, 0.0, 0.0);
   }
   fillDoorPlanningJob(doorModel(), p, r, start, tick, 0.001, obs, 0.0, job);
-  addDoorFrameObstacles(doorWorld().door, job.pose);
+  addDoorFrameObstacles(beliefFromWorld(doorWorld()).door, job.pose);
   return job;
 }
 

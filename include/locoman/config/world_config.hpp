@@ -58,6 +58,8 @@ struct BoxConfig {
 /// box's orientation (box to world). The one formula the simulator's gripper
 /// and the mission use.
 Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Mat3& rotation);
+/// Same for a grasp point given in the box frame (the controller's believed box, mission/belief.hpp).
+Vec3 graspPointWorld(const Vec3& grasp_point_box_m, const Vec3& centre_m, const Mat3& rotation);
 
 /// The door frame: two posts and a lintel around the door opening.
 struct DoorFrameConfig {

@@ -61,7 +61,7 @@ struct ManipulationSetup {
   int horizon = 0;           ///< MPC steps
   double mpc_dt_s = 0.0;
   double tick_s = 0.0;
-  DoorModelParams door_model;  ///< the world's door (planner model)
+  DoorModelParams door_model;  ///< the door the controller believes (Mission::belief, planner model)
 };
 
 /// The mission's observation (mission_state_machine.hpp) from the context.
@@ -72,10 +72,10 @@ Vec3 gripperAt(const RobotModel& model, const BaseStateEstimate& base, double ar
 
 /// Valid index of a box of the mission (else false).
 inline bool isBox(const Mission& mission, int index) {
-  return index >= 0 && index < static_cast<int>(mission.world.boxes.size());
+  return index >= 0 && index < static_cast<int>(mission.belief.boxes.size());
 }
 
-/// The mass of the held object, else of the request's tracked one (0: none).
+/// The believed mass of the held object, else of the request's tracked one (0: none).
 double heldMass(const Mission& mission, int held_object, const PhaseRequest& request);
 
 /// True while the request's pose optimisation runs (PhaseRequest::pose_optimization_active: the arm

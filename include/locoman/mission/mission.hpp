@@ -5,7 +5,9 @@
 ///
 /// A mission names the configuration files of the run (robot, controller
 /// files), the world (inline `world:` section in the schema of
-/// config/world/*.yaml, or a path to such a file), optional CAN faults of the
+/// config/world/*.yaml, or a path to such a file), what the controller
+/// believes of its objects and door where that differs from the world
+/// (optional `belief:` section, mission/belief.hpp), optional CAN faults of the
 /// arm bus, and an ordered list of phases. Every phase parameter that the
 /// mission does not set comes from the phase defaults file
 /// (config/missions/phase_defaults.yaml, or the file the mission's
@@ -32,6 +34,7 @@
 #include "locoman/core/error.hpp"
 #include "locoman/core/types.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
+#include "locoman/mission/belief.hpp"
 
 namespace locoman {
 
@@ -87,7 +90,7 @@ enum class GoalKind : std::uint8_t {
 
 struct WalkToParams {
   GoalKind goal = GoalKind::kPose;
-  int object = -1;                  ///< kObject: index into Mission::world.boxes
+  int object = -1;                  ///< kObject: index into Mission::belief.boxes (= world.boxes)
   PlanarPose pose;                  ///< kPose
   bool pose_has_yaw = false;        ///< kPose without yaw: keep the heading toward the goal
   double distance_m = 0.0;          ///< kDistance
@@ -98,7 +101,7 @@ struct WalkToParams {
 };
 
 struct GraspParams {
-  int object = -1;                  ///< index into Mission::world.boxes
+  int object = -1;                  ///< index into Mission::belief.boxes (= world.boxes)
   double reach_tolerance_m = 0.0;   ///< reach sub-phase done: gripper within this of the grasp point
   double close_time_s = 0.0;        ///< close sub-phase: least time the gripper closes before success
   std::uint64_t close_ticks = 0;
@@ -247,7 +250,11 @@ struct Mission {
   /// key ("robot" -> [{trunk_mass_kg, 12}]), prefix removed; apply them with
   /// ConfigNode::loadFile(path, overrides) in that file's loader.
   std::vector<std::pair<std::string, std::vector<ConfigOverride>>> config_overrides;
+  /// The world the simulator plays (sim/ and the observers read it; the controller never does).
   WorldConfig world;
+  /// What the controller believes of the objects and the door: the world's
+  /// numbers unless the `belief:` section (or `--set belief.*`) says otherwise.
+  MissionBelief belief;
   MissionFaults faults;
   MissionSensors sensors;
   MissionSafety safety;

@@ -152,7 +152,7 @@ struct MissionObject {
 
 /// What the mission sees each tick (filled by the mission controller from
 /// the cycle input and the layers below). Objects are indexed as
-/// Mission::world.boxes.
+/// Mission::belief.boxes.
 struct MissionObservation {
   bool base_valid = true;                  ///< the base estimate is usable
   Vec3 base_position_m = Vec3::Zero();     ///< trunk centre, world
@@ -240,7 +240,7 @@ struct PhaseRequest {
   double walk_speed_mps = 0.0;             ///< kWalkToPose
   // Manipulation.
   ArmMode arm = ArmMode::kHold;
-  int object = -1;                         ///< tracked object (index into Mission::world.boxes), -1 none
+  int object = -1;                         ///< tracked object (index into Mission::belief.boxes), -1 none
   Vec3 grasp_point_m = Vec3::Zero();       ///< tracked object's grasp point, world (this tick)
   MissionGripper gripper = MissionGripper::kOpen;
   ObjectMotion object_motion;              ///< kLift (by height), kPlace

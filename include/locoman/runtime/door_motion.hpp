@@ -42,7 +42,6 @@
 
 #include <cstdint>
 
-#include "locoman/config/world_config.hpp"
 #include "locoman/locomotion/locomotion_config.hpp"
 #include "locoman/locomotion/locomotion_goal.hpp"
 #include "locoman/mission/mission.hpp"
@@ -69,9 +68,9 @@ DoorMotionStart doorMotionStart(const MotionStart& motion);
 /// True for the arm modes whose planning job fillDoorPlanningJob fills.
 bool doorTaskMode(ArmMode mode);
 
-/// Adds the door frame's posts to `pose.obstacles` (doorFramePostObstacles);
+/// Adds the believed door frame's posts to `pose.obstacles` (doorFramePostObstacles);
 /// nothing without a door or without room for two more obstacles.
-void addDoorFrameObstacles(const DoorConfig& door, PoseInput& pose);
+void addDoorFrameObstacles(const DoorBelief& door, PoseInput& pose);
 
 /// Fills the door task and the door's orientation parts of `job` for the
 /// request's sub-phase (turn_handle, crack_door, push; see the file comment).
