@@ -118,10 +118,8 @@ struct ObjectTask {
   DoorTask door;
 };
 
-/// The door's physical model, in the terms of the simulator's door (sim/world.cpp).
-/// The controller's is the mission's belief (include/locoman/mission/belief.hpp): by default
-/// doorModelFromWorld of the world's door, then the mission's `belief.door` keys; it is the world's
-/// door only where the belief says so. doorModelFromWorld copies DoorConfig field by field:
+/// The door's physical model; the controller's is Mission::belief's (mission/belief.hpp), by default the world's.
+/// doorModelFromWorld fills it from the world config's DoorConfig (world_config.hpp) field by field:
 ///   hinge_position_m, hinge_axis, closed_direction, width_m, thickness_m,
 ///   mass_kg, bottom_clearance_m, open_limit_rad, damping_nms_per_rad,
 ///   spring_nm_per_rad, coulomb_friction_nm   <- DoorConfig fields of the same name;
