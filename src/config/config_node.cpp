@@ -398,6 +398,15 @@ std::string ConfigNode::locate(int line, const std::string& full_path) const {
     }
   }
   if (origin) return state_->file + " (" + *origin + ")";
+  // A mapping an override created on its way down (`--set belief.boxes.crate.mass_kg=1` makes
+  // belief.boxes.crate) has no line of its own: name the override below it.
+  if (line == 0)
+    for (const auto& o : state_->overridden) {
+      const std::string& p = o.first;
+      if (p.size() > full_path.size() && p.compare(0, full_path.size(), full_path) == 0 &&
+          (p[full_path.size()] == '.' || p[full_path.size()] == '['))
+        return state_->file + " (" + o.second + ")";
+    }
   return state_->file + ":" + std::to_string(line);
 }
 
