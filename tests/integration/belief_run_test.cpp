@@ -19,18 +19,18 @@ using test::readFile;
 using test::runLocoman;
 
 const char* const kE2 = "config/missions/experiments/e2_lift_carry.yaml";
-// E2: stand, grasp (the box within reach), lift 0.2 m in 2 s: at this tick the box is held and rising.
+// E2: stand, grasp (the box within reach), lift 0.2 m in 2 s, carry: at this tick (3 s) the box is held.
 constexpr int kLiftTick = 3000;
 constexpr const char* kSeconds = "3.2";
 
-struct Run {
+struct BeliefRunResult {
   std::string dir;
   std::string state_hash;
   double force_z_n = NAN;
 };
 
-Run runE2(const std::string& name, const std::string& sets) {
-  Run r;
+BeliefRunResult runE2(const std::string& name, const std::string& sets) {
+  BeliefRunResult r;
   r.dir = test::freshTempDir("belief_run", name).string();
   const CommandResult c = runLocoman(std::string("run ") + kE2 + " --max-seconds " + kSeconds + " " + sets +
                                      " --out " + r.dir);
@@ -50,14 +50,15 @@ Run runE2(const std::string& name, const std::string& sets) {
 }
 
 TEST(BeliefRun, ThePlannedForceFollowsTheBeliefNotTheWorld) {
-  const Run told = runE2("told", "");                                                    // 5 kg, believed 5 kg
-  const Run heavy = runE2("heavy", "--set world.boxes.0.mass_kg=7 --set belief.boxes.box.mass_kg=5");
-  const Run known = runE2("known", "--set world.boxes.0.mass_kg=7");                      // 7 kg, believed 7 kg
+  const BeliefRunResult told = runE2("told", "");                                                    // 5 kg, believed 5 kg
+  const BeliefRunResult heavy = runE2("heavy", "--set world.boxes.0.mass_kg=7 --set belief.boxes.box.mass_kg=5");
+  const BeliefRunResult known = runE2("known", "--set world.boxes.0.mass_kg=7");                      // 7 kg, believed 7 kg
   // The world differs: a different run.
   EXPECT_NE(heavy.state_hash, told.state_hash);
-  // The plan is for what the controller believes: the 5 kg box's force, not the 7 kg one's.
+  // The plan is for what the controller believes: the 5 kg box's force, not the 7 kg one's (the force on
+  // the robot, z down: about -49 N told, -50 N heavy but believed 5 kg, -66 N with 7 kg known).
   const double g = 9.81;
-  EXPECT_GT(known.force_z_n - told.force_z_n, 1.5 * g) << known.force_z_n << " " << told.force_z_n;
+  EXPECT_GT(std::abs(known.force_z_n - told.force_z_n), 1.5 * g) << known.force_z_n << " " << told.force_z_n;
   EXPECT_LT(std::abs(heavy.force_z_n - told.force_z_n), 0.5 * std::abs(known.force_z_n - told.force_z_n))
       << "told " << told.force_z_n << ", heavy (believed 5) " << heavy.force_z_n << ", known " << known.force_z_n;
   // The mismatched run replays bit for bit: the belief is in the header's mission text.
