@@ -18,6 +18,11 @@
 #include <cstdlib>
 #include <vector>
 
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#define LOCOMAN_BENCH_CALLGRIND 1
+#endif
+
 #include "locoman/mission/mission.hpp"
 #include "locoman/manipulation/mission_controller.hpp"
 #include "locoman/runtime/monotonic_clock.hpp"
@@ -66,14 +71,34 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
     // LOCOMAN_BENCH_TRACE=<us>: print every tick above that compute (what ran in it).
     const char* trace = std::getenv("LOCOMAN_BENCH_TRACE");
     const double trace_us = trace != nullptr ? std::atof(trace) : 0.0;
+    // LOCOMAN_BENCH_TICKS=<file>: one line per tick (tick, CPU us, wall us, phase, sub-phase, pipeline
+    // busy, slices of the latest cycle, MPC solves so far), so
+    // that the per-tick minimum over several runs (same work in every run: the controller is deterministic)
+    // names the worst tick without the machine's load (tests/bench/worst_tick.py).
+    const char* ticks_path = std::getenv("LOCOMAN_BENCH_TICKS");
+    std::FILE* ticks_file = ticks_path != nullptr ? std::fopen(ticks_path, "w") : nullptr;
+    // LOCOMAN_BENCH_CALLGRIND_TICK=<tick>: under callgrind (--collect-atstart=no), collect that tick's
+    // controller step only: its instruction count, whatever the load.
+    const char* cg_tick = std::getenv("LOCOMAN_BENCH_CALLGRIND_TICK");
+    const long long callgrind_tick = cg_tick != nullptr ? std::atoll(cg_tick) : -1;
     double period_sum = 0.0;
     int period_ticks = 0;
     for (std::uint64_t t = 0; t < s.ticks(); ++t) {
       if (!backend.read(t, in)) break;
+#ifdef LOCOMAN_BENCH_CALLGRIND
+      if (static_cast<long long>(t) == callgrind_tick) CALLGRIND_TOGGLE_COLLECT;
+#endif
       const std::int64_t t0 = monotonicClockNs(), c0 = threadCpuTimeNs();
       mc.step(in, out);
       const double us = static_cast<double>(monotonicClockNs() - t0) * 1e-3;
       ticks_cpu_us.push_back(static_cast<double>(threadCpuTimeNs() - c0) * 1e-3);
+#ifdef LOCOMAN_BENCH_CALLGRIND
+      if (static_cast<long long>(t) == callgrind_tick) CALLGRIND_TOGGLE_COLLECT;
+#endif
+      if (ticks_file != nullptr)
+        std::fprintf(ticks_file, "%llu %.2f %.2f %d %d %d %d %u\n", static_cast<unsigned long long>(t),
+                     ticks_cpu_us.back(), us, out.diag.mission.phase, out.diag.mission.sub_phase,
+                     mc.pipeline().busy() ? 1 : 0, out.diag.mission.planning_slices, out.diag.mpc.solves);
       backend.write(out);
       ticks_us.push_back(us);
       if (trace_us > 0.0 && us > trace_us)
@@ -93,6 +118,7 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
       const MissionStatus st = mc.missionState().status;
       if (st == MissionStatus::kSucceeded || st == MissionStatus::kFailed) break;
     }
+    if (ticks_file != nullptr) std::fclose(ticks_file);
   }
   state.counters["tick_p50_us"] = percentile(ticks_us, 0.5);
   state.counters["tick_p99_us"] = percentile(ticks_us, 0.99);
