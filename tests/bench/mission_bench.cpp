@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #if __has_include(<valgrind/callgrind.h>)
@@ -77,23 +78,30 @@ void missionCompute(benchmark::State& state, const char* mission_path, double ma
     // names the worst tick without the machine's load (tests/bench/worst_tick.py).
     const char* ticks_path = std::getenv("LOCOMAN_BENCH_TICKS");
     std::FILE* ticks_file = ticks_path != nullptr ? std::fopen(ticks_path, "w") : nullptr;
-    // LOCOMAN_BENCH_CALLGRIND_TICK=<tick>: under callgrind (--collect-atstart=no), collect that tick's
-    // controller step only: its instruction count, whatever the load.
+    // LOCOMAN_BENCH_CALLGRIND_TICK=<tick>[-<last>]: under callgrind (--collect-atstart=no), collect the
+    // controller step of those ticks only, one profile per tick (CALLGRIND_DUMP_STATS): instruction
+    // counts per tick, whatever the load.
     const char* cg_tick = std::getenv("LOCOMAN_BENCH_CALLGRIND_TICK");
-    const long long callgrind_tick = cg_tick != nullptr ? std::atoll(cg_tick) : -1;
+    const long long callgrind_first = cg_tick != nullptr ? std::atoll(cg_tick) : -1;
+    const char* cg_dash = cg_tick != nullptr ? std::strchr(cg_tick, '-') : nullptr;
+    const long long callgrind_last = cg_dash != nullptr ? std::atoll(cg_dash + 1) : callgrind_first;
     double period_sum = 0.0;
     int period_ticks = 0;
     for (std::uint64_t t = 0; t < s.ticks(); ++t) {
       if (!backend.read(t, in)) break;
 #ifdef LOCOMAN_BENCH_CALLGRIND
-      if (static_cast<long long>(t) == callgrind_tick) CALLGRIND_TOGGLE_COLLECT;
+      const bool profiled = static_cast<long long>(t) >= callgrind_first && static_cast<long long>(t) <= callgrind_last;
+      if (profiled) CALLGRIND_TOGGLE_COLLECT;
 #endif
       const std::int64_t t0 = monotonicClockNs(), c0 = threadCpuTimeNs();
       mc.step(in, out);
       const double us = static_cast<double>(monotonicClockNs() - t0) * 1e-3;
       ticks_cpu_us.push_back(static_cast<double>(threadCpuTimeNs() - c0) * 1e-3);
 #ifdef LOCOMAN_BENCH_CALLGRIND
-      if (static_cast<long long>(t) == callgrind_tick) CALLGRIND_TOGGLE_COLLECT;
+      if (profiled) {
+        CALLGRIND_TOGGLE_COLLECT;
+        CALLGRIND_DUMP_STATS;
+      }
 #endif
       if (ticks_file != nullptr)
         std::fprintf(ticks_file, "%llu %.2f %.2f %d %d %d %d %u\n", static_cast<unsigned long long>(t),
