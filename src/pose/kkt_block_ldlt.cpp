@@ -198,6 +198,16 @@ struct Workspace {
   std::vector<std::int64_t> offset;
 };
 
+/// Scratch kept between calls (capacity only: every call rewrites what it
+/// reads). One per thread, shared by the analysis and the factorisation, so
+/// that the pattern the analysis built is the one the first factorisation of
+/// the same IRN / ICN finds: building it once, not twice, takes about a third
+/// of the slice that factors a new structure (a cold solve's first tick).
+Workspace& threadWorkspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
 /// Bunch-Kaufman LDL^T of the m x m column-major matrix M (lower triangle
 /// used), in place: L below the diagonal, D on the diagonal (and M(k+1, k) of
 /// a 2x2 pivot). ipiv[k] >= 0: 1x1 pivot, rows k and ipiv[k] swapped;
@@ -328,11 +338,13 @@ void denseSolve(int m, const double* M, const int* ipiv, double* bp) {
 
 void analyseSizes(int n, int nz, const int* irn, const int* icn, std::int64_t& reals, std::int64_t& integers,
                   int& blocks) {
-  Graph g;
+  Workspace& ws = threadWorkspace();
+  Graph& g = ws.graph;
   buildGraph(n, nz, irn, icn, nullptr, g);
   // Without values no leaf is known to pass the pivot test: the bound has every node in the dense stage.
-  const std::vector<char> alive(n, 1);
-  Blocks b;
+  std::vector<char>& alive = ws.alive;
+  alive.assign(n, 1);
+  Blocks& b = ws.blocks;
   findBlocks(g, alive, b);
   std::int64_t dense = 0;
   for (int c = 0; c < b.count; ++c) dense += static_cast<std::int64_t>(b.size[c]) * b.size[c];
@@ -356,8 +368,7 @@ FactorInfo factor(int n, int nz, const int* irn, const int* icn, double* a, std:
   }
   const double u = std::clamp(pivot_tolerance, 0.0, 0.5);
 
-  // Scratch kept between calls (capacity only: every call rewrites what it reads).
-  thread_local Workspace ws;
+  Workspace& ws = threadWorkspace();
   Graph& g = ws.graph;
   buildGraph(n, nz, irn, icn, a, g);
 
