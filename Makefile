@@ -2,9 +2,13 @@
 # simulation, `make test` builds and runs the test suite.
 
 # What running a mission needs (`make run`): the compiler, the libraries the
-# program links, libjs-three for its viewer page.
+# program links, libjs-three for its viewer page. liblapack-dev and
+# libblas-dev: Debian's ipopt.pc links -llapack -lblas, whose link names only
+# the -dev packages install (coinor-libipopt-dev pulls the runtime libraries
+# only): without them a new machine's `make run` failed at the link
+# (tests/make/fresh-machine-timing.sh).
 RUN_PACKAGES := g++ make cmake pkg-config libeigen3-dev coinor-libipopt-dev libode-dev \
-                libyaml-cpp-dev libalglib-dev libedit-dev libjs-three
+                libyaml-cpp-dev libalglib-dev libedit-dev libjs-three liblapack-dev libblas-dev
 # What testing adds (`make test`, `make bench`, `make experiments`, `make fuzz`):
 # GoogleTest and Benchmark, can-utils and user-mode Linux for the vcan tests,
 # Python for the experiment claims and the campaign plots, Chromium for the

@@ -75,15 +75,18 @@ clone() { # clone NAME
   git -C "$repo" bundle create "$root/root/locoman.bundle" "$commit" HEAD >/dev/null 2>&1 \
     || git -C "$repo" bundle create "$root/root/locoman.bundle" HEAD >/dev/null
   rm -rf "$root/root/$1"
-  inside "git clone -q /root/locoman.bundle /root/$1 && cd /root/$1 && git checkout -q $commit"
+  inside "git clone -q /root/locoman.bundle /root/$1 && cd /root/$1 && git -c advice.detachedHead=false checkout -q $commit"
 }
 
 timed() { # timed LABEL DIR COMMAND
-  local label=$1 dir=$2 cmd=$3 log=$root/root/$label.log rc=0
+  local label=$1 dir=$2 cmd=$3 rc=0
   echo "== $label: $cmd in $dir ($(date -u +%FT%TZ); load:$(uptime | sed 's/.*load average://'))"
   # bash's time gives wall and the CPU of every child (the compilers, apt-get, the tests).
-  inside "cd $dir && TIMEFORMAT='%R %U %S' && { time ( $cmd ) >/root/$label.out 2>&1 ; } 2>/root/$label.time" || rc=$?
-  read -r wall user sys <"$root/root/$label.time" || true
+  # (the command's own output is redirected inside the timed subshell: a redirection on the timed
+  # command itself would take time's report with it).
+  inside "cd $dir && TIMEFORMAT='%R %U %S' && { time ( { $cmd ; } >/root/$label.out 2>&1 ) ; } 2>/root/$label.time" || rc=$?
+  read -r wall user sys < <(tail -1 "$root/root/$label.time") || true
+  wall=${wall:-0}; user=${user:-0}; sys=${sys:-0}
   printf '== %s: exit %s, wall %.0f s (%d min %02d s), CPU user %.0f s + sys %.0f s; load after:%s\n' \
     "$label" "$rc" "$wall" "$(( ${wall%.*} / 60 ))" "$(( ${wall%.*} % 60 ))" "$user" "$sys" \
     "$(uptime | sed 's/.*load average://')" | tee -a "$root/root/timing.txt"
