@@ -13,7 +13,8 @@
 #     STEP    what to time, in order (default: run noop touch test): run, test,
 #             noop (`make` with nothing changed), touch (`make` after one
 #             changed .cpp in src/runtime/), ci (`.ci/run` in a second fresh
-#             clone; time it in a ROOT of its own: run/test install packages)
+#             clone; time it in a ROOT of its own: run/test install packages),
+#             rerun (`make run` again in the step run's clone)
 #   Environment: MIRROR (default http://deb.debian.org/debian).
 #
 # What a chroot cannot give: a kernel of its own. The vcan tests boot
@@ -100,6 +101,7 @@ for step in "${steps[@]}"; do
   case $step in
     run)  clone locoman; timed make-run /root/locoman "make run" ;;
     test) timed make-test /root/locoman "make test" ;;
+    rerun) timed make-rerun /root/locoman "make run" ;;  # `make run` again in the same clone (no new clone)
     noop) timed make-noop /root/locoman "make" ;;
     touch) timed make-touch /root/locoman "echo '// changed' >>src/runtime/planning_pipeline.cpp && make"
            inside "cd /root/locoman && git checkout -q src/runtime/planning_pipeline.cpp && make >/dev/null" ;;
