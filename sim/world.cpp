@@ -570,7 +570,10 @@ void World::collide() {
       std::memset(&c, 0, sizeof(c));
       c.geom = o.buffer[i];
       c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
-      c.surface.mu = p.mu;
+      // A foot on a ground patch (world config `ground.patches`) slides on the patch's mu.
+      c.surface.mu = p.foot >= 0 && p.b == o.ground && !config_.ground_patches.empty()
+                         ? std::min(config_.contact.robot_friction, groundFrictionAt(config_, c.geom.pos[0], c.geom.pos[1]))
+                         : p.mu;
       c.surface.soft_erp = cc.soft_erp;
       c.surface.soft_cfm = cc.soft_cfm;
       dJointID j = dJointCreateContact(o.world, o.contact_group, &c);

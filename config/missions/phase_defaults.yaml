@@ -23,8 +23,10 @@ phases:
     speed_mps: 0.3
     position_tolerance_m: 0.05
     yaw_tolerance_rad: 0.10
+    max_observation_age_s: 0.5  # the object's observation older than this: pause (approach to an object; docs/faults.md)
   grasp:
     timeout_s: 10.0
+    max_observation_age_s: 0.5  # the object's observation older than this: pause (until it is held)
     reach_tolerance_m: 0.03     # gripper point -> grasp point to start closing
     close_time_s: 0.3           # the gripper closes at least this long
   lift:
@@ -47,6 +49,7 @@ phases:
     open_time_s: 0.3
   open_door:
     timeout_s: 30.0
+    max_observation_age_s: 0.5  # the door's observation older than this: pause (not while closing on / letting go of the lever)
     angle_tolerance_rad: 0.05   # push success: door angle >= target_angle_rad - this
     handle_tolerance_rad: 0.03  # turn success: handle angle >= handle_angle_rad - this
     reach_tolerance_m: 0.04     # gripper point -> lever grasp point (close) / push reach point (push)

@@ -359,6 +359,11 @@ std::string failureReason(const Mission& mission, const MissionState& ms, const 
       if (p && e.seen) s += ": " + fallLimitText(r, p->abort, e.base);
       break;
     case MissionReason::kBaseEstimateInvalid: s += ": the base state estimate was not valid"; break;
+    case MissionReason::kObservationLost:
+      if (p)
+        s += ": the observation the phase needs was older than its max_observation_age_s of " +
+             fmt(p->max_observation_age_s) + " s for its timeout_s of " + fmt(p->timeout_s) + " s";
+      break;
     case MissionReason::kArmFault:
       s += ": arm fault flags " + armFaultNames(e.seen ? e.arm_faults : 0);
       break;

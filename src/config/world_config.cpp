@@ -29,6 +29,30 @@ ContactConfig parseContact(const ConfigNode& n) {
   return c;
 }
 
+std::vector<GroundPatch> parseGround(const ConfigNode& n) {
+  std::vector<GroundPatch> patches;
+  if (!n.has("patches")) return patches;
+  const ConfigNode list = n.child("patches");
+  if (!list.isSequence()) list.fail("", "expected a list of patches");
+  std::set<std::string> names;
+  for (const ConfigNode& e : list.elements()) {
+    if (static_cast<int>(patches.size()) >= kMaxGroundPatches)
+      e.fail("", "at most " + std::to_string(kMaxGroundPatches) + " ground patches are supported");
+    GroundPatch g;
+    g.name = e.getString("name");
+    if (!names.insert(g.name).second) e.fail("name", "duplicate ground patch name '" + g.name + "'");
+    g.x_min_m = e.getDouble("x_min_m", -kBig, kBig);
+    g.x_max_m = e.getDouble("x_max_m", -kBig, kBig);
+    if (!(g.x_max_m > g.x_min_m)) e.fail("x_max_m", "must be greater than x_min_m");
+    g.y_min_m = e.getDouble("y_min_m", -kBig, kBig);
+    g.y_max_m = e.getDouble("y_max_m", -kBig, kBig);
+    if (!(g.y_max_m > g.y_min_m)) e.fail("y_max_m", "must be greater than y_min_m");
+    g.friction = e.getDouble("friction", 0.0, 10.0);
+    patches.push_back(g);
+  }
+  return patches;
+}
+
 SolverConfig parseSolver(const ConfigNode& n) {
   SolverConfig s;
   s.stepper = n.getEnum("stepper", {"world_step", "quick_step"}) == "quick_step" ? Stepper::kQuickStep
@@ -125,6 +149,7 @@ WorldConfig parseWorldConfig(const ConfigNode& root) {
   WorldConfig w;
   w.source = root.file();
   w.contact = parseContact(root.child("contact"));
+  if (root.has("ground")) w.ground_patches = parseGround(root.child("ground"));
   w.solver = parseSolver(root.child("solver"));
   if (root.has("gripper")) {
     const ConfigNode g = root.child("gripper");
@@ -176,6 +201,12 @@ WorldConfig loadWorldConfig(const std::string& path, const std::vector<ConfigOve
 
 WorldConfig loadWorldConfigFromString(const std::string& text, const std::string& source_name) {
   return parse(ConfigNode::loadString(text, source_name));
+}
+
+double groundFrictionAt(const WorldConfig& w, double x_m, double y_m) {
+  for (const GroundPatch& g : w.ground_patches)
+    if (x_m >= g.x_min_m && x_m <= g.x_max_m && y_m >= g.y_min_m && y_m <= g.y_max_m) return g.friction;
+  return w.contact.ground_friction;
 }
 
 Vec3 graspPointWorld(const BoxConfig& box, const Vec3& centre_m, const Mat3& rotation) {

@@ -18,12 +18,16 @@ MissionObservation missionObservation(const ManipulationContext& ctx, const Miss
     o.objects[static_cast<std::size_t>(i)].position_m = ob.position_m;
     o.objects[static_cast<std::size_t>(i)].rpy_rad = eulerFromQuaternion(ob.orientation);
     o.objects[static_cast<std::size_t>(i)].attached = ob.valid && ob.attached;
+    o.objects[static_cast<std::size_t>(i)].seen = ob.valid;
+    o.objects[static_cast<std::size_t>(i)].age_ticks = ob.age_ticks;
   }
   if (ctx.door.valid) {
     o.door_angle_rad = ctx.door.angle_rad;
     o.handle_angle_rad = ctx.door.handle_angle_rad;
     o.handle_attached = ctx.door.handle_attached;
   }
+  o.door_seen = ctx.door.valid;
+  o.door_age_ticks = ctx.door.age_ticks;
   o.arm_q_rad = ctx.arm_q_rad;
   o.gripper_position_m = ctx.gripper_m;
   o.gripper_closed = gripper_closed;

@@ -216,6 +216,7 @@ void MissionController::updateDiagnostics(const LocomotionGoal& g, double arm_q_
   d.ref_pitch_rad = g.has_body_reference ? g.body[0].pitch_rad : 0.0;
   d.arm_q_target_rad = g.arm.hold ? arm_q_rad : g.arm.q_rad;
   d.arm_tau_ff_nm = g.arm.tau_ff_nm;
+  d.observation_paused = r.observation_paused ? 1 : 0;
 }
 
 void MissionController::finishOutput(const EstimatedInput&, CycleOutput& out) {

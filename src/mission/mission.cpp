@@ -146,8 +146,10 @@ void readTunables(const Reader& r, Phase& p) {
       r.positive("speed_mps", kMaxSpeed_mps, p.walk_to.speed_mps);
       r.positive("position_tolerance_m", 1.0, p.walk_to.position_tolerance_m);
       r.positive("yaw_tolerance_rad", M_PI, p.walk_to.yaw_tolerance_rad);
+      r.duration("max_observation_age_s", kMaxTime_s, true, p.max_observation_age_s);
       break;
     case PhaseKind::kGrasp:
+      r.duration("max_observation_age_s", kMaxTime_s, true, p.max_observation_age_s);
       r.positive("reach_tolerance_m", 0.5, p.grasp.reach_tolerance_m);
       r.duration("close_time_s", kMaxTime_s, true, p.grasp.close_time_s);
       break;
@@ -170,6 +172,7 @@ void readTunables(const Reader& r, Phase& p) {
       r.duration("open_time_s", kMaxTime_s, true, p.release.open_time_s);
       break;
     case PhaseKind::kOpenDoor:
+      r.duration("max_observation_age_s", kMaxTime_s, true, p.max_observation_age_s);
       r.positive("angle_tolerance_rad", 1.0, p.door.angle_tolerance_rad);
       r.positive("handle_tolerance_rad", 1.0, p.door.handle_tolerance_rad);
       r.positive("reach_tolerance_m", 0.5, p.door.reach_tolerance_m);
@@ -452,6 +455,7 @@ std::uint64_t toTicks(double s, double tick_s, bool at_least_one) {
 
 void convertTicks(Phase& p, double tick_s) {
   p.timeout_ticks = toTicks(p.timeout_s, tick_s, true);
+  p.max_observation_age_ticks = toTicks(p.max_observation_age_s, tick_s, false);
   p.stand.settle_ticks = toTicks(p.stand.settle_time_s, tick_s, false);
   p.grasp.close_ticks = toTicks(p.grasp.close_time_s, tick_s, false);
   p.lift.lift_ticks = toTicks(p.lift.lift_time_s, tick_s, true);

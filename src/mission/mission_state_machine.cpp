@@ -70,6 +70,42 @@ void enterSubPhase(SubPhase sub, std::uint64_t tick, MissionReason reason, Missi
   emit(r, tick, MissionEventKind::kSubPhaseStarted, s, reason);
 }
 
+/// approach to an object: face its grasp point from where the robot is, stop standoff_m short of it.
+void aimAtObject(const Mission& m, const Phase& p, const MissionObservation& obs, MissionState& s) {
+  const Vec3 g = graspPoint(m, obs, p.walk_to.object);
+  const double dx = g.x() - obs.base_position_m.x(), dy = g.y() - obs.base_position_m.y();
+  const double d = std::hypot(dx, dy);
+  const double heading = d > 1e-9 ? std::atan2(dy, dx) : obs.base_rpy_rad.z();
+  s.walk_goal.x_m = g.x() - p.walk_to.standoff_m * std::cos(heading);
+  s.walk_goal.y_m = g.y() - p.walk_to.standoff_m * std::sin(heading);
+  s.walk_goal.yaw_rad = heading;
+}
+
+/// Rule 8b: the observation the active phase needs is missing or older than its limit. A held
+/// object never is (its pose is the arm's), and only these phases need one.
+bool observationStale(const Mission& m, const Phase& p, const MissionObservation& obs, const MissionState& s) {
+  const std::uint64_t max_age = p.max_observation_age_ticks;
+  if (max_age == 0) return false;
+  auto objectStale = [&](int i) {
+    if (!validObject(m, i) || i == s.held_object) return false;
+    const MissionObject& o = obs.objects[static_cast<std::size_t>(i)];
+    return !o.attached && (!o.seen || o.age_ticks > max_age);
+  };
+  switch (p.kind) {
+    case PhaseKind::kApproach:
+      return s.held_object < 0 && p.walk_to.goal == GoalKind::kObject && objectStale(p.walk_to.object);
+    case PhaseKind::kGrasp:
+      return objectStale(p.grasp.object);
+    case PhaseKind::kOpenDoor:
+      // Closing on the lever and letting it go are timed on the gripper; the rest aims at or
+      // judges the door's angles.
+      if (s.sub_phase == SubPhase::kClose || s.sub_phase == SubPhase::kReleaseHandle) return false;
+      return !obs.door_seen || obs.door_age_ticks > max_age;
+    default:
+      return false;
+  }
+}
+
 /// Entry actions of a phase: capture goals and profiles from this tick's observation.
 void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionObservation& obs, MissionState& s,
                 PhaseRequest& r, MissionReason reason) {
@@ -90,14 +126,7 @@ void enterPhase(const Mission& m, int index, std::uint64_t tick, const MissionOb
     case PhaseKind::kApproach:
     case PhaseKind::kCarry:
       if (p.walk_to.goal == GoalKind::kObject && validObject(m, p.walk_to.object)) {
-        // Face the grasp point from where the robot is, stop standoff_m short of it.
-        const Vec3 g = graspPoint(m, obs, p.walk_to.object);
-        const double dx = g.x() - obs.base_position_m.x(), dy = g.y() - obs.base_position_m.y();
-        const double d = std::hypot(dx, dy);
-        const double heading = d > 1e-9 ? std::atan2(dy, dx) : yaw;
-        s.walk_goal.x_m = g.x() - p.walk_to.standoff_m * std::cos(heading);
-        s.walk_goal.y_m = g.y() - p.walk_to.standoff_m * std::sin(heading);
-        s.walk_goal.yaw_rad = heading;
+        aimAtObject(m, p, obs, s);
       } else if (p.walk_to.goal == GoalKind::kDistance) {
         s.walk_goal.x_m = obs.base_position_m.x() + p.walk_to.distance_m * std::cos(yaw);
         s.walk_goal.y_m = obs.base_position_m.y() + p.walk_to.distance_m * std::sin(yaw);
@@ -265,6 +294,7 @@ void enterSafeStop(const Mission& m, std::uint64_t tick, const MissionObservatio
   s.safe_stop = kind;
   s.stop_reason = reason;
   s.paused = false;
+  s.observation_paused = false;
   s.safe_stop_height_m = obs.base_valid ? obs.base_position_m.z() : s.stand_height_m;
   emit(r, tick, MissionEventKind::kSafeStop, s, reason);
 }
@@ -274,7 +304,8 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
   r.status = s.status;
   r.phase = s.phase;
   r.sub_phase = s.sub_phase;
-  r.paused = s.paused;
+  r.paused = s.paused || s.observation_paused;
+  r.observation_paused = s.observation_paused;
   r.gripper = s.gripper;
   r.stand_height_m = s.stand_height_m;
   r.safe_stop = s.safe_stop;
@@ -295,7 +326,7 @@ void fillRequest(const Mission& m, const MissionObservation& obs, const MissionS
   r.arm = holding ? ArmMode::kCarry : ArmMode::kHold;
   r.object_planner_active = holding;
   r.pose_optimization_active = holding;
-  if (s.status == MissionStatus::kSucceeded || s.paused) return;  // stand still
+  if (s.status == MissionStatus::kSucceeded || r.paused) return;  // stand still
 
   switch (p.kind) {
     case PhaseKind::kStand:
@@ -393,7 +424,10 @@ const char* const kMissionReasonNames[] = {"none",
                                            "object_dropped",
                                            "operator_pause",
                                            "operator_resume",
-                                           "operator_abort"};
+                                           "operator_abort",
+                                           "observation_stale",
+                                           "observation_fresh",
+                                           "observation_lost"};
 const char* const kMissionEventKindNames[] = {
     "mission_started", "phase_started", "sub_phase_started", "phase_succeeded",     "phase_failed",     "phase_aborted",
     "paused",          "resumed",       "safe_stop",         "safe_stop_escalated", "mission_succeeded"};
@@ -409,7 +443,7 @@ EnumNames enumNames(MissionStatus) { return enumNamesOf<MissionStatus::kAborted>
 const char* missionStatusName(MissionStatus s) { return enumNames(s).nameOr(static_cast<int>(s), "?"); }
 EnumNames enumNames(SafeStopKind) { return enumNamesOf<SafeStopKind::kSitDown>(kSafeStopKindNames); }
 const char* safeStopKindName(SafeStopKind k) { return enumNames(k).nameOr(static_cast<int>(k), "?"); }
-EnumNames enumNames(MissionReason) { return enumNamesOf<MissionReason::kOperatorAbort>(kMissionReasonNames); }
+EnumNames enumNames(MissionReason) { return enumNamesOf<MissionReason::kObservationLost>(kMissionReasonNames); }
 const char* missionReasonName(MissionReason r) { return enumNames(r).nameOr(static_cast<int>(r), "?"); }
 EnumNames enumNames(MissionEventKind) {
   return enumNamesOf<MissionEventKind::kMissionSucceeded>(kMissionEventKindNames);
@@ -525,6 +559,25 @@ PhaseRequest applyRules(const Mission& m, std::uint64_t tick, const MissionObser
          s.paused ? MissionReason::kOperatorPause : MissionReason::kOperatorResume);
   }
   if (s.paused) {
+    fillRequest(m, obs, s, r);
+    return r;
+  }
+
+  // 8b. Stale observation: the same pause, until fresh observations return or the pause lasts the timeout.
+  const bool stale = observationStale(m, p, obs, s);
+  if (stale != s.observation_paused) {
+    s.observation_paused = stale;
+    s.observation_pause_ticks = 0;
+    emit(r, tick, stale ? MissionEventKind::kPaused : MissionEventKind::kResumed, s,
+         stale ? MissionReason::kObservationStale : MissionReason::kObservationFresh);
+    // The goal captured at entry came from the observation that went stale (or none): re-aim.
+    if (!stale && p.kind == PhaseKind::kApproach && p.walk_to.goal == GoalKind::kObject) aimAtObject(m, p, obs, s);
+  } else if (stale) {
+    s.observation_pause_ticks += dt;
+  }
+  if (s.observation_paused) {
+    if (s.observation_pause_ticks >= p.timeout_ticks)
+      enterSafeStop(m, tick, obs, SafeStopKind::kStandStill, MissionReason::kObservationLost, false, s, r);
     fillRequest(m, obs, s, r);
     return r;
   }

@@ -24,7 +24,7 @@ namespace {
 // sizes (x86-64, libstdc++) make such a change fail here. Visit the new
 // member (here or in state_visit.hpp), then update the size (the message
 // names the type).
-static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2304, "MissionState: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2312, "MissionState: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PhaseRequest) == 488, "PhaseRequest: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1736, "LocomotionGoal: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");

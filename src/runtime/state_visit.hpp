@@ -302,6 +302,8 @@ inline void visit(FieldVisitor& v, MissionState& m) {
   visitEnum(v, "request_status", m.request_status);
   visitEnum(v, "request_arm", m.request_arm);
   v.field({"request_arm_angle_lift"}, m.request_arm_angle_lift);
+  v.field({"observation_paused"}, m.observation_paused);
+  v.field({"observation_pause_ticks"}, m.observation_pause_ticks);
 }
 
 inline void visit(FieldVisitor& v, PhaseRequest& r) {
@@ -331,6 +333,7 @@ inline void visit(FieldVisitor& v, PhaseRequest& r) {
   visitList(v, "events", r.events);
   visitStruct(v, "motion", r.motion);
   v.field({"motion_started"}, r.motion_started);
+  v.field({"observation_paused"}, r.observation_paused);
 }
 
 }  // namespace locoman

@@ -32,6 +32,19 @@ struct ContactConfig {
   int max_contacts_per_pair = 4;         ///< contact points generated per geometry pair (feet: 1)
 };
 
+/// A rectangle of the ground with its own friction (a wet or icy patch):
+/// `ground: {patches: [{name, x_min_m, x_max_m, y_min_m, y_max_m, friction}]}`.
+/// A foot touching the ground inside it uses this mu (against the robot's: the smaller).
+struct GroundPatch {
+  std::string name;
+  double x_min_m = 0.0, x_max_m = 0.0;   ///< world
+  double y_min_m = 0.0, y_max_m = 0.0;
+  double friction = 0.6;                 ///< Coulomb mu of the ground inside
+};
+
+/// Most ground patches one world may hold.
+constexpr int kMaxGroundPatches = 8;
+
 /// ODE solver settings.
 struct SolverConfig {
   Stepper stepper = Stepper::kWorldStep;
@@ -128,6 +141,7 @@ struct RobotStartConfig {
 struct WorldConfig {
   std::string source;                    ///< file the config came from (for messages)
   ContactConfig contact;
+  std::vector<GroundPatch> ground_patches;  ///< optional `ground: {patches: [...]}` (none: the ground is uniform)
   SolverConfig solver;
   GripperConfig gripper;
   HeldArmConfig held_arm;
@@ -135,6 +149,9 @@ struct WorldConfig {
   DoorConfig door;
   RobotStartConfig robot_start;          ///< optional `robot_start:` section (default: origin, facing +x)
 };
+
+/// The ground's mu at (x, y): the first patch containing the point, else contact.ground_friction.
+double groundFrictionAt(const WorldConfig& w, double x_m, double y_m);
 
 /// Maximum number of boxes a world may hold (fixed-size sensor records).
 constexpr int kMaxBoxes = 8;

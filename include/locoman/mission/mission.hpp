@@ -164,6 +164,11 @@ struct Phase {
   int line = 0;                     ///< line of the phase in the mission file (messages)
   double timeout_s = 0.0;           ///< the phase fails when its success condition is not met by then
   std::uint64_t timeout_ticks = 0;  ///< counts unpaused ticks only
+  /// approach (to an object), grasp, open_door: the phase pauses while the observation it needs (the
+  /// object's, the door's) is older than this, and fails (observation_lost) when a pause reaches
+  /// timeout_s; 0: never pauses. Other kinds: 0 (a held object's pose is the arm's, never old).
+  double max_observation_age_s = 0.0;
+  std::uint64_t max_observation_age_ticks = 0;
   AbortLimits abort;
   StandParams stand;
   WalkToParams walk_to;             ///< approach, carry

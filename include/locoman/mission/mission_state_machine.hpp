@@ -24,6 +24,14 @@
 ///  7. solver failures >= safety.max_consecutive_solver_failures -> safe stop;
 ///  8. operator pause: the phase's timers hold, stand still (gripper kept);
 ///     event kPaused on the rising edge, kResumed on the falling edge;
+///  8b. stale observation: a phase that needs an observation (approach to an
+///     object and grasp: the object's until it is held; open_door: the
+///     door's, except while closing on / letting go of the lever) that is
+///     missing or older than the phase's max_observation_age_ticks pauses as
+///     in 8 (events kPaused / kResumed with reasons kObservationStale /
+///     kObservationFresh); an approach to an object re-aims at the fresh
+///     observation on resuming; a pause reaching the phase's timeout_ticks
+///     -> safe stop (stand still), reason kObservationLost;
 ///  9. the phase's own abort (held object no longer attached) -> safe stop;
 /// 10. the phase's guard (success condition): sub-phase or phase exit
 ///     action, next phase's entry action in the same tick; after the last
@@ -110,6 +118,9 @@ enum class MissionReason : std::uint8_t {
   kOperatorPause,
   kOperatorResume,
   kOperatorAbort,
+  kObservationStale,     ///< the phase's observation is missing or older than its max_observation_age_s: paused
+  kObservationFresh,     ///< ... fresh again: resumed
+  kObservationLost,      ///< paused for a stale observation as long as the phase's timeout
 };
 const char* missionReasonName(MissionReason r);
 EnumNames enumNames(MissionReason);  ///< the same names (core/enum_names.hpp)
@@ -148,6 +159,8 @@ struct MissionObject {
   Vec3 position_m = Vec3::Zero();  ///< box centre, world
   Vec3 rpy_rad = Vec3::Zero();     ///< ZYX Euler angles
   bool attached = false;           ///< held by the gripper (in simulation: the fixed joint exists)
+  bool seen = true;                ///< observed at least once (else the pose is meaningless)
+  std::uint64_t age_ticks = 0;     ///< tick - the observation's capture tick (held: 0, the arm's kinematics)
 };
 
 /// What the mission sees each tick (filled by the mission controller from
@@ -162,6 +175,8 @@ struct MissionObservation {
   double door_angle_rad = 0.0;             ///< > 0: open, away from the robot side
   double handle_angle_rad = 0.0;
   bool handle_attached = false;            ///< the gripper holds the door handle (in simulation: the fixed joint exists)
+  bool door_seen = true;                   ///< the door was observed at least once
+  std::uint64_t door_age_ticks = 0;        ///< tick - the door observation's capture tick
   double arm_q_rad = 0.0;                  ///< arm joint (q > 0 lowers the link)
   Vec3 gripper_position_m = Vec3::Zero();  ///< gripper point, world
   bool gripper_closed = false;             ///< the gripper reports closed
@@ -231,7 +246,8 @@ struct PhaseRequest {
   int phase = -1;                          ///< active (or failed) phase index, -1 before the start
   PhaseKind phase_kind = PhaseKind::kWait;
   SubPhase sub_phase = SubPhase::kNone;
-  bool paused = false;
+  bool paused = false;                     ///< operator pause or stale observation: stand still, timers held
+  bool observation_paused = false;         ///< paused for a stale observation (rule 8b)
   // Locomotion.
   MotionRequest locomotion = MotionRequest::kStand;
   double stand_height_m = 0.0;             ///< kStand (and the height while walking)
@@ -287,6 +303,8 @@ struct MissionState {
   std::uint64_t sub_phase_active_ticks = 0;  ///< unpaused ticks since sub-phase entry
   std::uint64_t settle_ticks = 0;            ///< stand: consecutive ticks inside the success band
   bool paused = false;                       ///< latched operator pause (edge detection)
+  bool observation_paused = false;           ///< latched stale-observation pause (rule 8b)
+  std::uint64_t observation_pause_ticks = 0; ///< ticks of the current stale-observation pause
   int held_object = -1;                      ///< object the gripper holds (after a successful grasp)
   MissionGripper gripper = MissionGripper::kOpen;
   double stand_height_m = 0.0;               ///< last stand phase's height (lift, grasp, ... stand at it)

@@ -35,7 +35,7 @@ enum class BlockType : std::uint16_t {
 // Every block's checksum is hashBytes(): 2 the four byte-wise lanes, 3 the word-wise lanes.
 constexpr std::uint16_t kHeaderBlockVersion = 3;
 constexpr std::uint16_t kCyclesBlockVersion = 4;  // 4: three records per cycle (the truth record)
-constexpr std::uint16_t kSnapshotBlockVersion = 4;  // 4: the mission controller's state regrouped (manipulation/), the estimation stage's state
+constexpr std::uint16_t kSnapshotBlockVersion = 5;  // 5: the mission's stale-observation pause; 4: 4: the mission controller's state regrouped (manipulation/), the estimation stage's state
 constexpr std::uint16_t kIndexBlockVersion = 3;
 constexpr std::uint16_t kEndBlockVersion = 3;
 
@@ -51,7 +51,7 @@ enum class RecordType : std::uint8_t {
 constexpr std::uint32_t kRecordsPerCycle = 3;
 /// Bump when a record's visit() function changes (a field appended, a type changed).
 constexpr std::uint8_t kInputRecordVersion = 3;   // 3: sensors only (tau_est, foot forces, gripper, measurements); 2: pause, objects, door
-constexpr std::uint8_t kOutputRecordVersion = 3;  // 3: diag.estimation; 2: gripper, arm_command, diag.mission
+constexpr std::uint8_t kOutputRecordVersion = 4;  // 4: diag.mission.observation_paused; 3: diag.estimation; 2: gripper, arm_command, diag.mission
 constexpr std::uint8_t kTruthRecordVersion = 1;
 constexpr std::uint8_t kOutputHashRecordVersion = 3;  // 3: the word-wise hash (2: byte-wise lanes)
 

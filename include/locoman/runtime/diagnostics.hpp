@@ -39,6 +39,7 @@ struct MissionDiagnostics {
   double ref_pitch_rad = 0.0;
   double arm_q_target_rad = 0.0;
   double arm_tau_ff_nm = 0.0;
+  std::int32_t observation_paused = 0;   ///< 1: the phase pauses for a stale observation (docs/faults.md)
 };
 
 inline void visit(FieldVisitor& v, MissionDiagnostics& d) {
@@ -59,6 +60,7 @@ inline void visit(FieldVisitor& v, MissionDiagnostics& d) {
   v.field({"ref_pitch_rad"}, d.ref_pitch_rad);
   v.field({"arm_q_target_rad"}, d.arm_q_target_rad);
   v.field({"arm_tau_ff_nm"}, d.arm_tau_ff_nm);
+  v.field({"observation_paused"}, d.observation_paused);
 }
 
 struct Diagnostics {
