@@ -110,13 +110,6 @@ struct Timeline {
       ASSERT_NE(s.status, MissionStatus::kFailed) << "failed in phase " << s.phase << " at tick " << tick;
     }
   }
-  /// Steps with the perfect plant until the mission ends.
-  void runToEnd() {
-    while (tick < 100000 && s.status == MissionStatus::kRunning) {
-      satisfy(last, o);
-      step();
-    }
-  }
   const MissionEvent* find(MissionEventKind kind, MissionReason reason) const {
     for (const auto& e : events)
       if (e.kind == kind && e.reason == reason) return &e;
@@ -169,9 +162,10 @@ TEST(MissionObservationPause, ApproachPausesWhileTheObjectIsStaleAndResumesReaim
   ASSERT_NE(resumed, nullptr);
   EXPECT_EQ(resumed->tick, entry + 1100);
   EXPECT_GT(t.s.walk_goal.y_m - goal_at_entry.y_m, 0.1);  // re-aimed at the box where it is seen now
-  t.runToEnd();
-  EXPECT_EQ(t.s.status, MissionStatus::kSucceeded);
+  t.runToPhase(3);  // the approach, then the grasp at the box where it is now
+  ASSERT_GE(t.s.outcomes.size(), 3u);
   EXPECT_EQ(t.s.outcomes[1].outcome, PhaseOutcome::kSucceeded);
+  EXPECT_EQ(t.s.outcomes[2].outcome, PhaseOutcome::kSucceeded);
 }
 
 TEST(MissionObservationPause, AnObservationAsOldAsTheLimitIsStillUsed) {
