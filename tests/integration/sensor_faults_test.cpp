@@ -24,14 +24,14 @@ using test::runLocoman;
 const char* const kGrasp = "tests/data/missions/sensor_faults_grasp.yaml";
 const char* const kSlip = "tests/data/missions/sensor_faults_slip.yaml";
 
-struct Run {
+struct FaultRun {
   CommandResult r;
   std::string out;
   std::string summary;
 };
 
-Run runMission(const std::string& name, const std::string& mission, const std::string& sets) {
-  Run run;
+FaultRun runMission(const std::string& name, const std::string& mission, const std::string& sets) {
+  FaultRun run;
   run.out = test::freshTempDir("sensor_faults", name).string();
   run.r = runLocoman("run " + mission + " " + sets + " --out " + run.out);
   run.summary = readFile(run.out + "/summary.json");
@@ -60,7 +60,7 @@ double printed(const std::string& output, const std::string& name) {
 // A 30 ms dropout (shorter than health.max_imu_invalid_ticks = 50): the
 // estimator propagates without the IMU and the mission goes on.
 TEST(SensorFaults, AShortImuDropoutIsRiddenThrough) {
-  const Run run = runMission("imu_short", kGrasp,
+  const FaultRun run = runMission("imu_short", kGrasp,
                              "--set sensors.faults.imu_dropout.start_s=2 --set sensors.faults.imu_dropout.duration_s=0.03");
   EXPECT_EQ(run.r.exit_code, 0) << run.r.output;
   EXPECT_EQ(test::jsonNumber(run.summary, "ticks_invalid"), 0.0) << run.summary;
@@ -69,7 +69,7 @@ TEST(SensorFaults, AShortImuDropoutIsRiddenThrough) {
 // The IMU lost for 0.5 s in the approach: after 50 ticks the estimate is
 // invalid, and the mission sits down (base_estimate_invalid), upright.
 TEST(SensorFaults, ALongImuDropoutSitsTheRobotDown) {
-  const Run run = runMission("imu_long", kGrasp,
+  const FaultRun run = runMission("imu_long", kGrasp,
                              "--set sensors.faults.imu_dropout.start_s=2 --set sensors.faults.imu_dropout.duration_s=0.5");
   EXPECT_EQ(run.r.exit_code, 1) << run.r.output;
   EXPECT_TRUE(has(run.r.output, "safe stop: sit_down")) << run.r.output;
@@ -82,7 +82,7 @@ TEST(SensorFaults, ALongImuDropoutSitsTheRobotDown) {
 // An accelerometer whose range (9 m/s^2) is below gravity: saturated in every
 // reading, so the estimator never trusts it: the mission sits down at once.
 TEST(SensorFaults, ASaturatedImuSitsTheRobotDown) {
-  const Run run = runMission("imu_saturated", kGrasp, "--set sensors.imu.accel.range=9.0");
+  const FaultRun run = runMission("imu_saturated", kGrasp, "--set sensors.imu.accel.range=9.0");
   EXPECT_EQ(run.r.exit_code, 1) << run.r.output;
   EXPECT_TRUE(has(run.r.output, "safe stop: sit_down")) << run.r.output;
   EXPECT_TRUE(has(run.summary, "base_estimate_invalid")) << run.summary;
@@ -96,7 +96,7 @@ TEST(SensorFaults, ASaturatedImuSitsTheRobotDown) {
 // IMU, its velocity covariance grows past health.max_velocity_sigma_mps and the
 // estimate is declared diverged (invalid): the robot sits down, upright.
 TEST(SensorFaults, EstimatorDivergenceSitsTheRobotDown) {
-  const Run run = runMission("divergence", kGrasp,
+  const FaultRun run = runMission("divergence", kGrasp,
                              "--set estimation.contact.force_on_n=1000 --set estimation.contact.force_off_n=999");
   EXPECT_EQ(run.r.exit_code, 1) << run.r.output;
   EXPECT_TRUE(has(run.r.output, "safe stop: sit_down")) << run.r.output;
@@ -111,10 +111,10 @@ TEST(SensorFaults, EstimatorDivergenceSitsTheRobotDown) {
 // estimator's gate (rejected measurements), the estimate stays valid and the
 // robot does not fall; the mission succeeds.
 TEST(SensorFaults, FeetSlippingOnALowFrictionPatchAreRejectedAndTheRobotWalksOn) {
-  const Run slip = runMission("slip", kSlip, "");
+  const FaultRun slip = runMission("slip", kSlip, "");
   EXPECT_EQ(slip.r.exit_code, 0) << slip.r.output;
   EXPECT_EQ(test::jsonNumber(slip.summary, "ticks_invalid"), 0.0) << slip.summary;
-  const Run dry = runMission("dry", kSlip, "--set world.ground.patches.0.friction=0.8");
+  const FaultRun dry = runMission("dry", kSlip, "--set world.ground.patches.0.friction=0.8");
   EXPECT_EQ(dry.r.exit_code, 0) << dry.r.output;
   // The gate's count at the end of each run.
   const std::string cmd = "goto 9000;print state.core.estimation.estimator.health.rejected_measurements";
@@ -133,7 +133,7 @@ TEST(SensorFaults, FeetSlippingOnALowFrictionPatchAreRejectedAndTheRobotWalksOn)
 // once the box's observation is older than max_observation_age_s (0.5 s),
 // resumes when captures return, and the mission succeeds.
 TEST(SensorFaults, PerceptionLostForTwoSecondsPausesTheApproachThenSucceeds) {
-  const Run run = runMission("lost_2s", kGrasp,
+  const FaultRun run = runMission("lost_2s", kGrasp,
                              "--set sensors.faults.perception_lost.start_s=2 "
                              "--set sensors.faults.perception_lost.duration_s=2");
   EXPECT_EQ(run.r.exit_code, 0) << run.r.output;
@@ -148,7 +148,7 @@ TEST(SensorFaults, PerceptionLostForTwoSecondsPausesTheApproachThenSucceeds) {
 // Lost for longer than the approach's timeout (3 s here): the pause fails the
 // phase with observation_lost and the robot stands still.
 TEST(SensorFaults, PerceptionLostLongerThanTheTimeoutFailsTheMission) {
-  const Run run = runMission("lost_long", kGrasp,
+  const FaultRun run = runMission("lost_long", kGrasp,
                              "--set phases.1.timeout_s=3 --set sensors.faults.perception_lost.start_s=2 "
                              "--set sensors.faults.perception_lost.duration_s=100");
   EXPECT_EQ(run.r.exit_code, 1) << run.r.output;
@@ -163,7 +163,7 @@ TEST(SensorFaults, PerceptionLostLongerThanTheTimeoutFailsTheMission) {
 // still succeeds (the grasp closes within its tolerances), the gripper
 // holding the box off its nominal grasp point; the lift still raises it.
 TEST(SensorFaults, PerceptionBiasedByThreeCentimetresStillLiftsTheBox) {
-  const Run run = runMission("bias_3cm", kGrasp,
+  const FaultRun run = runMission("bias_3cm", kGrasp,
                              "--set sensors.faults.perception_bias.start_s=0 "
                              "--set sensors.faults.perception_bias.duration_s=100 "
                              "--set 'sensors.faults.perception_bias.position_m=[0.03, 0.0, 0.0]'");
