@@ -70,6 +70,10 @@ goal:                         # limits of a LocomotionGoal (locomotion/locomotio
   walk_to_pose:               # v = clamp(gain * error) towards the target pose
     position_gain_per_s: 1.0
     yaw_gain_per_s: 1.0
+  follow_plan:                # walking along a manipulation plan (the door push, runtime/door_motion.cpp)
+    # v = path velocity + position_gain x (plan - reference) + this x (plan - estimated trunk):
+    # the trunk's own error from the plan, which the door's reaction makes (docs/planner.md).
+    tracking_gain_per_s: 4.0
 
 arm:                          # the core's arm setpoint when the goal tracks a target (not hold)
   kp_nm_per_rad: 60.0         # used when the goal gives no gains

@@ -99,6 +99,8 @@ LocomotionConfig parse(const ConfigNode& root) {
   const ConfigNode p = g.child("walk_to_pose");
   c.goal.position_gain_per_s = p.getDouble("position_gain_per_s", 0.01, 20.0);
   c.goal.yaw_gain_per_s = p.getDouble("yaw_gain_per_s", 0.01, 20.0);
+  if (g.has("follow_plan"))
+    c.goal.plan_tracking_gain_per_s = g.child("follow_plan").getDouble("tracking_gain_per_s", 0.0, 20.0);
 
   const ConfigNode a = root.child("arm");
   c.arm.kp_nm_per_rad = a.getDouble("kp_nm_per_rad", 0.0, 500.0);

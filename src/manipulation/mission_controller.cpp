@@ -177,7 +177,7 @@ void MissionController::makeGoal(const EstimatedInput& in, LocomotionGoal& goal,
   }
   if (manip && doorTaskMode(r.arm))
     applyDoorGoal(pipeline_->published(), r, setup_.policy.force_to_mpc, ctx.locomotion.p_des_m,
-                  ctx.locomotion.yaw_des_rad, config(), setup_.horizon, setup_.mpc_dt_s, in.tick, setup_.tick_s,
+                  ctx.base, ctx.locomotion.yaw_des_rad, config(), setup_.horizon, setup_.mpc_dt_s, in.tick, setup_.tick_s,
                   config().walking_gait, g);
 
   if (r.arm == ArmMode::kDampedHold || r.safe_stop != SafeStopKind::kNone) safeStopGoal(setup_.config, ctx.arm_q_rad, g);

@@ -65,6 +65,11 @@ void fillDoorPlanningJob(const DoorModelParams& door, const OpenDoorParams& para
     t.motion_time_s = params.turn_time_s;
   } else if (holds_lever) {  // crack_door: push through the held lever
     t.phase = DoorPhase::kPushDoor;
+    // The lever is held at the turn's target, not where it sagged to: the trunk's roll reference
+    // follows the planned lever angle, so planning at the observed angle let the lever's spring
+    // turn it back under the latch angle, where the door relatches and slams shut against the
+    // rigid grasp (trunk impulses of 1-4 m/s, a saturated accelerometer, centimetres of estimator drift).
+    t.handle_angle_rad = std::max(obs.handle_angle_rad, r.handle_target_rad);
     t.start_angle_rad = start.door_rad;
     // The profile ends past the guard's angle so the guard fires before the profile stops.
     t.target_angle_rad = r.door_target_rad + params.angle_tolerance_rad;
@@ -114,7 +119,7 @@ PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
 }
 
 void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_force, const Vec3& p_des,
-                   double yaw_des, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
+                   const BaseStateEstimate& trunk, double yaw_des, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
                    double tick_s, GaitType walking_gait, LocomotionGoal& goal) {
   if (!p.valid || p.num_knots <= 0 || !doorTaskMode(r.arm)) return;
   const double tau_s = static_cast<double>(tick - p.base_tick) * tick_s;
@@ -134,7 +139,11 @@ void applyDoorGoal(const ManipulationPlan& p, const PhaseRequest& r, bool with_f
     const double t_v = std::max(tau_s, p.dt_s);
     const Vec3 v_path = (samplePlanPose(p, t_v + mpc_dt_s).trunk_position_m - samplePlanPose(p, t_v).trunk_position_m) /
                         mpc_dt_s;
-    Vec3 v = v_path + loco.goal.position_gain_per_s * (now.trunk_position_m - p_des);
+    // The core tracks its integrated reference p_des, and the door's reaction holds the trunk off it
+    // (centimetres sideways towards the free-edge post, late in the push): the estimated trunk's own
+    // error from the plan is fed back too, so the reference leads the trunk back onto the plan.
+    Vec3 v = v_path + loco.goal.position_gain_per_s * (now.trunk_position_m - p_des) +
+             loco.goal.plan_tracking_gain_per_s * (now.trunk_position_m - trunk.position_m);
     v.z() = 0.0;
     const double yaw = yaw_des;
     goal.mode = LocomotionMode::kVelocity;

@@ -474,13 +474,18 @@ def verdict_e5(results, exp):
         return "not run", "", []
     r = nominal[0]
     ang = metric(r, "door_max_angle_rad")
-    contacts = metric(r, "door_frame_contact_ticks")
     parts = [
         ("locomanip turns the handle and pushes the door open (the whole run succeeds)", success(r), outcome(r)),
         (f"the door past {crit['min_angle_deg']} degrees", ang >= math.radians(crit["min_angle_deg"]) - 1e-9,
          f"{fmt(math.degrees(ang) if not math.isnan(ang) else ang, 1)} deg"),
-        ("collision-free with the door frame (0 robot-frame contact ticks)", contacts == 0, f"{fmt(contacts, 0)} ticks"),
     ]
+    # Collision-free in the motion at every door resistance of collision_free_points (issue 20, item 3);
+    # a point not in this run's subset (--quick) is not judged.
+    for point in crit.get("collision_free_points", [crit["nominal_point"]]):
+        rp = by(results, "E5", "locomanip", point)
+        contacts = metric(rp[0], "door_frame_contact_ticks") if rp else float("nan")
+        parts.append((f"collision-free with the door frame at {point} (0 robot-frame contact ticks)",
+                      None if not rp else contacts == 0, f"{fmt(contacts, 0)} ticks" if rp else ""))
     verdict, text = judge(parts)
     others = [x for x in by(results, "E5") if x is not r]
     if others:

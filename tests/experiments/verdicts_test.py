@@ -93,11 +93,15 @@ class Verdicts(unittest.TestCase):
         self.assertEqual(rx.verdict_e5([ok], EXP["E5"])[0], "reproduced")
         touched = run("E5", "locomanip", "1.0x", 1.0, door_max_angle_rad=1.08, door_frame_contact_ticks=3)
         self.assertEqual(rx.verdict_e5([touched], EXP["E5"])[0], "partly reproduced")
-        # The harder doors are reported, not judged.
+        # The harder doors' frame contacts are judged too (collision-free at 1.0x, 1.5x, 2.0x) ...
         harder = run("E5", "locomanip", "1.5x", 1.5, door_max_angle_rad=1.08, door_frame_contact_ticks=300)
         verdict, text, _ = rx.verdict_e5([ok, harder], EXP["E5"])
-        self.assertEqual(verdict, "reproduced")
+        self.assertEqual(verdict, "partly reproduced")
+        self.assertIn("at 1.5x (0 robot-frame contact ticks): NO (300 ticks)", text)
         self.assertIn("locomanip 1.5x: 61.9 deg, 300 frame-contact ticks", text)
+        clean = [ok] + [run("E5", "locomanip", p, v, door_max_angle_rad=0.9, door_frame_contact_ticks=0)
+                        for p, v in (("1.5x", 1.5), ("2.0x", 2.0))]
+        self.assertEqual(rx.verdict_e5(clean, EXP["E5"])[0], "reproduced")  # ... their success is reported
 
     def test_report_from_summaries_with_unknown_fields_and_no_timeseries(self):
         results = e2(5, 8) + e3(False, 0.8) + [run("E6", "locomanip", object_carry_distance_m=3.5)]

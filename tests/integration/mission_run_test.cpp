@@ -125,18 +125,20 @@ TEST(MissionRun, BadMissionExitsTwoAndRunsNothing) {
 // sub-phase is reached in order (grasp the lever, turn it by rolling the
 // trunk, crack the door through the held handle, let go, reach the push point,
 // push), the door is measured in the simulator past 60 degrees, and no robot
-// part touched the door frame on the way. With ideal sensors: with the
-// realistic profile (door angle at 30 Hz, 50 ms late) the trunk touches the
-// frame (a known gap: docs/faults.md, perception of the door).
+// part touched the door frame on the way. With the realistic sensors (the
+// default profile) and the estimator in the loop; its velocity error stays in
+// the target in the door mission too (the crack no longer relatches
+// the door against the rigid grasp: docs/estimation.md).
 TEST(MissionRun, DoorMissionTurnsTheHandleAndPushesTheDoorPastSixtyDegrees) {
-  const CommandResult r = runLocoman("run config/missions/open_door.yaml --sensors ideal --out " + kOut + "mission_door");
+  const CommandResult r = runLocoman("run config/missions/open_door.yaml --out " + kOut + "mission_door");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string s = readFile(kOut + "mission_door/summary.json");
   EXPECT_NE(s.find("\"success\": true"), std::string::npos) << s;
   EXPECT_EQ(jsonString(s, "controller"), "locomanip");
   EXPECT_GE(jsonNumber(s, "door_max_angle_rad"), 1.047) << s;
   EXPECT_EQ(jsonNumber(s, "door_frame_contact_ticks"), 0.0) << s;
-  // With the estimator in the loop a few planning cycles end late (2 of them, ideal sensors; none with truth).
+  EXPECT_LE(jsonNumber(s, "velocity_xy_rms_mps"), 0.05) << s;
+  // With the estimator in the loop a few planning cycles end late (2 of them, realistic sensors).
   EXPECT_LE(jsonNumber(s, "planning_cycles_late"), 3.0);
   EXPECT_EQ(s.find("\"outcome\": \"failed\""), std::string::npos) << s;
   // The sub-phases, in order, each printed as it started.

@@ -291,7 +291,7 @@ TEST(DoorMotion, FollowPlanWalksAlongThePlannedTrunkPath) {
   loco.goal.position_gain_per_s = 1.0;
   LocomotionGoal g;
   g.has_body_reference = true;
-  applyDoorGoal(p, r, true, p_des, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, g);
+  applyDoorGoal(p, r, true, p_des, BaseStateEstimate{}, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, g);
   EXPECT_EQ(g.mode, LocomotionMode::kVelocity);
   EXPECT_EQ(g.gait, GaitType::kTrot);
   EXPECT_NEAR(g.vx_mps, 0.2 + 0.01, 1e-9);
@@ -300,14 +300,14 @@ TEST(DoorMotion, FollowPlanWalksAlongThePlannedTrunkPath) {
   EXPECT_DOUBLE_EQ(g.arm.tau_ff_nm, 1.5);
   // The baseline: no force in the MPC, no feed-forward.
   LocomotionGoal b;
-  applyDoorGoal(p, r, false, p_des, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, b);
+  applyDoorGoal(p, r, false, p_des, BaseStateEstimate{}, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, b);
   EXPECT_FALSE(b.has_manipulation_force);
   EXPECT_DOUBLE_EQ(b.arm.tau_ff_nm, 0.0);
   // Not a door mode: nothing changes.
   PhaseRequest lift;
   lift.arm = ArmMode::kLift;
   LocomotionGoal l;
-  applyDoorGoal(p, lift, true, p_des, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, l);
+  applyDoorGoal(p, lift, true, p_des, BaseStateEstimate{}, 0.0, loco, 10, 0.05, 0, 0.001, GaitType::kTrot, l);
   EXPECT_EQ(l.mode, LocomotionMode::kStand);
   EXPECT_FALSE(l.has_manipulation_force);
 }

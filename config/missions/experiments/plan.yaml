@@ -85,7 +85,7 @@ experiments:
     finding: "The door-frame posts are obstacles of the pose optimisation (the paper's collision constraint), which shapes the plan; the trunk follows that plan with the MPC's tracking error, so a harder door (1.5x, 2.0x: hinge damping, closer spring and dry friction scaled together) can push the robot into the frame although the plan keeps clear of it (frame-contact ticks in the table). Where, found with a probe build: the trunk's side and the rear right foot touch the post on the door's free-edge side late in the push, when the door's reaction has yawed the trunk past its planned yaw and its rear swings towards that post; the feet are no check points of the pose optimisation (the footholds are the gait's). Not fixed yet (issue 20, item 3): posts inflated by a margin from the measured yaw error at each planning cycle reduced the contacts at 1.5x but did not remove them, and a stiffer MPC yaw weight made them worse. The baseline MPC (same references, no f_m in its MPC) turns and cracks the door too, but while pushing, the door's reaction turns its trunk, the gripper falls short of the push point's arc and the door stalls below 60 degrees until the phase times out. The 60 degrees are the mission's target (the paper says 'push the door open'). With the realistic sensors (the default since issue 19) the shipped door is not collision-free either: the controller's trunk estimate is much worse in the push than elsewhere (horizontal velocity error RMS about 0.08 m/s in open_door against about 0.001 m/s in the default mission; about 0.05 m/s even with --sensors ideal, where the run keeps 0 frame contacts), so the trunk tracks the plan less well and touches the free-edge post; the handle turn and the door past 60 degrees are reproduced. The estimator's error in the push is open work (issue 19)."
     title: open a heavy, resistant hinged door
     claim: "turn the handle by body roll, then push the door open, with collision-free trajectories with the door frame"
-    criterion: "at the shipped door (1.0x) locomanip's run succeeds with the door past 60 degrees and zero ticks of robot-frame contact; the baseline, the fixed force and the harder doors (1.5x, 2.0x) are reported as measured"
+    criterion: "at the shipped door (1.0x) locomanip's run succeeds with the door past 60 degrees; locomanip has zero ticks of robot-frame contact at 1.0x, 1.5x and 2.0x the shipped door resistance; the baseline and the fixed force, and locomanip's success at the harder doors, are reported as measured"
     mission: config/missions/open_door.yaml
     controllers: [locomanip, baseline, fixed_force]
     sweep:
@@ -93,7 +93,7 @@ experiments:
       - {label: 1.5x, value: 1.5, set: [world.door.damping_nms_per_rad=22.5, world.door.spring_nm_per_rad=18, world.door.coulomb_friction_nm=15]}
       - {label: 2.0x, value: 2.0, set: [world.door.damping_nms_per_rad=30, world.door.spring_nm_per_rad=24, world.door.coulomb_friction_nm=20]}
     quick_points: [1.0x]
-    pass: {nominal_point: 1.0x, min_angle_deg: 60}
+    pass: {nominal_point: 1.0x, min_angle_deg: 60, collision_free_points: [1.0x, 1.5x, 2.0x]}
   - id: E6
     expected: reproduced
     finding: "With 8 kg ahead the CoM of robot and load sits well ahead of the trunk's and the front leg of each trot pair would carry most of both; the footholds step around that CoM (mission_controller.yaml carry.foothold_shift_max_m, an addition beyond the paper: see the ablations). Without it (ablations) the 8 kg carry falls. The paper gives no distance; the mission walks 3.5 m."

@@ -87,6 +87,9 @@ struct GoalConfig {
   double max_body_offset_m = 0.1;         ///< norm bound of the horizontal body offset
   double position_gain_per_s = 1.0;       ///< walk to pose: commanded speed per metre of error
   double yaw_gain_per_s = 1.0;            ///< walk to pose: commanded yaw rate per radian of error
+  /// Following a plan (door push): commanded speed per metre of the estimated trunk's horizontal
+  /// error from the planned trunk, on top of the path's velocity (0: the reference alone).
+  double plan_tracking_gain_per_s = 0.0;
 };
 
 /// Arm setpoint defaults of the core (section `arm:`), used when the goal does

@@ -38,7 +38,9 @@
 /// feed-forward tau = J_arm^T f_m (both off for the baseline controller);
 /// MotionRequest::kFollowPlan walks (trot) with the velocity of the planned
 /// trunk path plus goal.position_gain_per_s times the planned trunk's lead
-/// over the core's integrated reference position.
+/// over the core's integrated reference position, plus
+/// goal.plan_tracking_gain_per_s times the planned trunk's lead over the
+/// estimated trunk (`trunk`): the trunk's tracking error.
 
 #include <cstdint>
 
@@ -89,7 +91,7 @@ PoseReference samplePlanPose(const ManipulationPlan& plan, double t_s);
 /// and the arm feed-forward (false: the baseline). `p_des_m`, `yaw_des_rad`:
 /// the locomotion core's integrated reference (LocomotionCore::State).
 void applyDoorGoal(const ManipulationPlan& plan, const PhaseRequest& request, bool with_force, const Vec3& p_des_m,
-                   double yaw_des_rad, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
+                   const BaseStateEstimate& trunk, double yaw_des_rad, const LocomotionConfig& loco, int horizon, double mpc_dt_s, std::uint64_t tick,
                    double tick_s, GaitType walking_gait, LocomotionGoal& goal);
 
 }  // namespace locoman
