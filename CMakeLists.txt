@@ -325,7 +325,7 @@ add_test(NAME viewer_test
 set_tests_properties(viewer_test PROPERTIES LABELS integration TIMEOUT 900 ENVIRONMENT "TMPDIR=${LOCOMAN_TEST_TMPDIR}")
 
 # The paper's cheapest claims (issue 9, criteria of issue 20): E1, E2 at 5, 6 and 8 kg with both controllers,
-# E3 at every lift time with both variants, E5 at the shipped door with three controllers (each experiment's
+# E3 at every lift time with both variants, E5 at the shipped door and at 1.5x with three controllers (each experiment's
 # quick_points); each verdict must be the one config/missions/experiments/plan.yaml records.
 add_test(NAME experiment_claims_test
   COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/run_experiments.py --binary $<TARGET_FILE:locoman>
