@@ -53,14 +53,6 @@ pose:
       - [0.2407, -0.138, 0.0]
       - [-0.2407, 0.138, 0.0]
       - [-0.2407, -0.138, 0.0]
-      - [0.194, 0.075, 0.0]
-      - [0.065, 0.075, 0.0]
-      - [-0.065, 0.075, 0.0]
-      - [-0.194, 0.075, 0.0]
-      - [0.194, -0.075, 0.0]
-      - [0.065, -0.075, 0.0]
-      - [-0.065, -0.075, 0.0]
-      - [-0.194, -0.075, 0.0]
     arm_fractions: [0.5, 1.0]   # along the arm link from the hinge (1 = gripper point)
   solver:
     mode: stacked               # stacked (one NLP over all knots) | per_knot (docs/performance.md)

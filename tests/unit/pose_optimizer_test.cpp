@@ -153,7 +153,7 @@ TEST(PoseConfig, LoadsStrictlyWithPresets) {
   // lower Q_p -> squat, lower Q_Theta (pitch) -> pitch
   EXPECT_LT(c.presets[1].com_height, c.presets[0].com_height);
   EXPECT_LT(c.presets[2].rpy.y(), c.presets[0].rpy.y());
-  EXPECT_EQ(c.collision.num_body_points, 16);  // corners, four points along each side, thigh joints
+  EXPECT_EQ(c.collision.num_body_points, 8);
   EXPECT_EQ(c.collision.num_arm_points, 2);
   std::ifstream f("config/controller/pose.yaml");
   std::stringstream s;
@@ -231,7 +231,7 @@ TEST(PoseNlp, AnalyticDerivativesMatchCentralDifferences) {
   PoseNlp nlp(model(), cfg);
   nlp.setInput(fullInput());
   const int m = nlp.rowsPerKnot();
-  ASSERT_EQ(m, 10 + 1 + 2 + 18 * 2);  // + roll, pitch and arm targets; 16 trunk + 2 arm check points x 2 posts
+  ASSERT_EQ(m, 10 + 1 + 2 + 10 * 2);  // + roll, pitch and arm targets
   for (int k = 0; k < 2; ++k) {
     double x[kPoseVarsPerKnot];
     testPoint(k, x);
