@@ -489,7 +489,7 @@ def verdict_e5(results, exp):
     verdict, text = judge(parts)
     others = [x for x in by(results, "E5") if x is not r]
     if others:
-        text += (". Measured at every door resistance (not judged): " +
+        text += (". Measured at every door resistance (success and angle not judged): " +
                  "; ".join(f"{x['controller']} {x['point']}: {door_line(x)}" for x in others))
     return verdict, text, parts
 
