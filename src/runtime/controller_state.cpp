@@ -28,7 +28,7 @@ static_assert(sizeof(void*) != 8 || sizeof(MissionState) == 2312, "MissionState:
 static_assert(sizeof(void*) != 8 || sizeof(PhaseRequest) == 488, "PhaseRequest: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionGoal) == 1736, "LocomotionGoal: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(LocomotionCore::State) == 12120, "LocomotionCore::State: a member was added or changed");
-static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 24880, "PoseOptimizer::State: a member was added or changed");
+static_assert(sizeof(void*) != 8 || sizeof(PoseOptimizer::State) == 18736, "PoseOptimizer::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(ObjectPlanner::State) == 2776, "ObjectPlanner::State: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(CoreController) == 31424, "CoreController: a member was added or changed");
 static_assert(sizeof(void*) != 8 || sizeof(PlanningPipeline) == 15488, "PlanningPipeline: a member was added or changed");

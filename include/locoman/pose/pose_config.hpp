@@ -34,7 +34,7 @@ PosePreset posePresetFromName(const std::string& name);
 /// stacked: one block-diagonal NLP over all knots.
 enum class PoseSolveMode { kPerKnot, kStacked };
 
-constexpr int kPoseMaxBodyCheckPoints = 24;
+constexpr int kPoseMaxBodyCheckPoints = 12;
 constexpr int kPoseMaxArmCheckPoints = 4;
 
 struct PoseCollisionConfig {
