@@ -162,13 +162,15 @@ bench: configure-tests
 	cmake --build $(BUILD) -j$(JOBS) --target locoman-bench
 	$(BUILD)/locoman-bench --benchmark_min_time=0.2
 
-# The paper's experiments E1-E6 (config/missions/experiments/plan.yaml) in
-# parallel processes; writes docs/results.md and docs/results/*.png.
+# The paper's experiments E1-E6 (config/missions/experiments/plan.yaml) as
+# campaigns (`locoman campaign`, engine ENGINE: local, parallel or slurm, JOBS
+# runs at a time); writes docs/results.md and docs/results/*.png.
 # The missions' own sensors (realistic) into docs/results.md, then the same with ideal sensors beside it.
+ENGINE ?= local
 experiments: build deps
-	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS)
-	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS) --sensors ideal \
-	  --out out/experiments-ideal --doc docs/results_ideal.md
+	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS) --engine $(ENGINE)
+	/usr/bin/python3 tests/experiments/run_experiments.py --binary $(BUILD)/locoman --jobs $(JOBS) --engine $(ENGINE) \
+	  --sensors ideal --out out/experiments-ideal --doc docs/results_ideal.md
 
 clean:
 	rm -rf build build-san $(FUZZ_BUILD) $(FUZZ_VOLUME_BUILD) out

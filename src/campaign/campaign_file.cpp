@@ -52,7 +52,33 @@ std::vector<std::string> scalarList(const ConfigNode& n, const std::string& key,
   return out;
 }
 
+/// A kSets axis: `name` and `sets: [{label: L, set: [PATH=VALUE, ...]}, ...]` (no `path`).
+Axis loadSetsAxis(const ConfigNode& a) {
+  Axis x;
+  x.kind = AxisKind::kSets;
+  x.name = a.getString("name");
+  const ConfigNode list = a.child("sets");
+  if (!list.isSequence() || list.elements().empty()) a.fail("sets", "expected a list of {label: L, set: [PATH=VALUE, ...]}");
+  std::set<std::string> labels;
+  for (const ConfigNode& e : list.elements()) {
+    if (!e.isMap()) e.fail("", "expected {label: L, set: [PATH=VALUE, ...]}");
+    const std::string label = e.getString("label");
+    if (!labels.insert(label).second) e.fail("label", "'" + label + "' labels another value of this axis too");
+    std::vector<std::string> set = scalarList(e, "set", true);
+    try {
+      parseConfigOverrides(set);
+    } catch (const Error& err) {
+      e.fail("set", err.what());
+    }
+    e.finish();
+    x.values.push_back(label);
+    x.sets.push_back(std::move(set));
+  }
+  return x;
+}
+
 Axis loadAxis(const ConfigNode& a) {
+  if (a.has("sets")) return loadSetsAxis(a);
   Axis x;
   x.path = a.getString("path");
   try {
@@ -63,7 +89,7 @@ Axis loadAxis(const ConfigNode& a) {
   x.name = a.getString("name", x.path);
   int kinds = 0;
   for (const char* k : {"values", "range", "uniform", "normal", "choice"}) kinds += a.has(k) ? 1 : 0;
-  if (kinds != 1) a.fail("", "expected exactly one of values, range (with step), uniform, normal, choice");
+  if (kinds != 1) a.fail("", "expected exactly one of values, range (with step), uniform, normal, choice, sets");
   if (a.has("values")) {
     x.kind = AxisKind::kValues;
     x.values = scalarList(a, "values");
@@ -101,8 +127,15 @@ Axis loadAxis(const ConfigNode& a) {
 
 }  // namespace
 
+std::vector<std::string> Axis::overrides(const std::string& value) const {
+  if (kind != AxisKind::kSets) return {path + "=" + value};
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (values[i] == value) return sets[i];
+  return {};
+}
+
 std::vector<std::string> Axis::gridValues() const {
-  if (kind == AxisKind::kValues) return values;
+  if (kind == AxisKind::kValues || kind == AxisKind::kSets) return values;
   std::vector<std::string> out;
   if (kind != AxisKind::kRange) return out;
   // lo + k step (not summed, so no drift), up to hi with a relative tolerance.
@@ -160,9 +193,18 @@ Campaign loadCampaign(const std::string& path) {
     if (!axes.isSequence()) root.fail("axes", "expected a list of axes");
     std::set<std::string> names;
     for (const ConfigNode& a : axes.elements()) {
-      if (!a.isMap()) a.fail("", "expected an axis: {path: P, values | range + step | uniform | normal | choice}");
+      if (!a.isMap()) a.fail("", "expected an axis: {path: P, values | range + step | uniform | normal | choice} or {name: N, sets}");
       Axis x = loadAxis(a);
-      if (!paths.insert(x.path).second) a.fail("path", "'" + x.path + "' is already set by another axis or by set:");
+      if (x.kind == AxisKind::kSets) {
+        // Each path of the axis (in any of its values) is the axis's own: no other axis or set: may set it.
+        std::set<std::string> own;
+        for (const std::vector<std::string>& set : x.sets)
+          for (const std::string& s : set) own.insert(parseConfigOverride(s).path);
+        for (const std::string& p : own)
+          if (!paths.insert(p).second) a.fail("sets", "'" + p + "' is already set by another axis or by set:");
+      } else if (!paths.insert(x.path).second) {
+        a.fail("path", "'" + x.path + "' is already set by another axis or by set:");
+      }
       if (!names.insert(x.name).second) a.fail("name", "'" + x.name + "' names another axis too");
       c.axes.push_back(std::move(x));
     }
@@ -273,7 +315,8 @@ std::vector<CampaignRun> expandCampaign(const Campaign& c, const std::string& bi
       r.out_dir = out_dir + "/runs/" + r.id;
       r.argv = {binary, "run", c.mission, "--controller", controller};
       for (const std::string& s : c.set) r.argv.insert(r.argv.end(), {"--set", s});
-      for (std::size_t a = 0; a < c.axes.size(); ++a) r.argv.insert(r.argv.end(), {"--set", c.axes[a].path + "=" + values[a]});
+      for (std::size_t a = 0; a < c.axes.size(); ++a)
+        for (const std::string& o : c.axes[a].overrides(values[a])) r.argv.insert(r.argv.end(), {"--set", o});
       for (const std::string& sp : c.seed_paths) r.argv.insert(r.argv.end(), {"--set", sp + "=" + std::to_string(seed)});
       r.argv.insert(r.argv.end(), c.run_options.begin(), c.run_options.end());
       r.argv.insert(r.argv.end(), {"--out", r.out_dir});

@@ -3,18 +3,26 @@
 
 Every experiment is a mission file under config/missions/experiments/ run by
 `build/locoman run` with one controller (locomanip, baseline, fixed_force) and
-optional `--set` overrides (sweep points). Runs go to out/experiments/<id>/ in
-parallel processes, up to the core count. Every figure in the report is read
-from the runs' summary.json and timeseries.csv; nothing is typed by hand.
+optional `--set` overrides (sweep points). The plan becomes campaigns
+(docs/campaigns.md): one per experiment and one per (ablation, experiment),
+its controllers compared on its sweep points (one axis of labelled override
+sets), written to out/experiments/campaigns/<name>.yaml and run one after the
+other by `locoman campaign --out out/experiments/<name> --engine E -j N`
+(engine local by default; parallel and slurm as for any campaign). Every figure
+in the report is read from the campaigns' results.csv and the runs'
+summary.json and timeseries.csv; nothing is typed by hand.
 The ablations of plan.yaml (each addition beyond the paper switched off by
 `--set`) re-run their experiments with locomanip; --quick leaves them out.
 
 Usage: tests/experiments/run_experiments.py [--quick] [--jobs N] [--only E1,E3]
+         [--engine local|parallel|slurm] [--resume]
          [--binary build/locoman] [--out out/experiments] [--doc docs/results.md]
          [--check] [--no-plots] [--report-only]
 
---report-only writes the report from the run folders an earlier run left in
---out (each holds run.json: what ran), running nothing.
+Each campaign folder starts afresh (the runs of an earlier build are no results
+of this one); --resume keeps their complete runs (the campaign's resume: same
+command lines, same build). --report-only writes the report from the campaign
+folders an earlier run left in --out, running nothing.
 
 --check (the claim tests of `make test`): every experiment run must reach the
 verdict plan.yaml records for it (`expected: reproduced`, `partly_reproduced`
@@ -26,11 +34,11 @@ Debian packages: python3, python3-matplotlib, python3-yaml (make deps).
 """
 
 import argparse
-import concurrent.futures
 import csv
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -102,48 +110,105 @@ def expand(plan, only, quick):
     return jobs
 
 
-def reuse_job(job, out_root):
-    """--report-only: a job's result from the folder an earlier run left (its summary.json and run.json)."""
-    out = os.path.join(out_root, job["id"])
-    result = dict(job)
-    result.update({"exit": None, "wall_s": float("nan"), "out": out, "log": "", "summary": None})
-    try:
-        with open(os.path.join(out, "run.json")) as f:
-            ran = json.load(f)
-        if ran.get("set") != job["set"] or ran.get("mission") != job["mission"] or ran.get("controller") != job["controller"]:
-            raise ValueError("the folder holds a different run")
-        result.update({"exit": ran["exit"], "wall_s": ran["wall_s"]})
-        with open(os.path.join(out, "summary.json")) as f:
-            result["summary"] = json.load(f)
-    except (OSError, ValueError, KeyError) as e:
-        result.update({"exit": -1, "log": f"not reused: {e}"})
-    return result
+def campaign_groups(jobs):
+    """The plan's runs as campaigns: one per experiment and per (ablation variant, experiment), in job order.
+    Each is (name, [jobs]); a campaign compares its controllers on its sweep points (docs/campaigns.md)."""
+    groups = {}
+    for j in jobs:
+        name = j["exp"] + ("" if j["ablation"] is None else "-no_" + j["ablation"])
+        groups.setdefault(name, []).append(j)
+    return list(groups.items())
 
 
-def run_job(job, binary, out_root, sensors=None):
-    out = os.path.join(out_root, job["id"])
-    # The mission path relative to the repository (the run's working folder): the summary and
-    # its messages then name repository-relative files.
-    cmd = [binary, "run", job["mission"], "--controller", job["controller"], "--out", out]
+# The results column of the sweep points' axis (results.csv's `point` is the point's index).
+SWEEP_AXIS = "sweep_point"
+
+
+def campaign_file(name, group, plan, sensors):
+    """The campaign (a dict, written as YAML) that runs one group: the experiment's mission and controllers,
+    its and the ablation's overrides, its sweep points as one axis of labelled override sets, every output kept
+    (the report reads timeseries.csv)."""
+    exp = next(e for e in plan["experiments"] if e["id"] == group[0]["exp"])
+    abl = None
+    if group[0]["ablation"] is not None:
+        abl = next(v for v in plan["ablations"]["variants"] if v["id"] == group[0]["ablation"])
+    controllers = []
+    labels = []
+    for j in group:
+        if j["controller"] not in controllers:
+            controllers.append(j["controller"])
+        if j["point"] is not None and j["point"] not in labels:
+            labels.append(j["point"])
+    c = {"name": f"experiments_{name}",
+         "description": f"{exp['id']}: {exp['title']}" + ("" if abl is None else f" ({abl['id']} switched off)"),
+         "mission": exp["mission"], "controllers": controllers, "keep": "all"}
+    sets = list(exp.get("set", [])) + ([] if abl is None else list(abl.get("set", [])))
+    if sets:
+        c["set"] = sets
     if sensors:
-        cmd += ["--sensors", sensors]
-    for s in job["set"]:
-        cmd += ["--set", s]
-    t0 = time.monotonic()
-    proc = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    wall = time.monotonic() - t0
-    result = dict(job)
-    result.update({"exit": proc.returncode, "wall_s": wall, "out": out, "log": proc.stdout[-4000:],
-                   "command": " ".join(cmd)})
-    summary_path = os.path.join(out, "summary.json")
-    result["summary"] = None
-    if os.path.isdir(out):  # what ran, for --report-only
-        with open(os.path.join(out, "run.json"), "w") as f:
-            json.dump({k: result[k] for k in ("mission", "controller", "set", "exit", "wall_s")}, f)
-    if os.path.exists(summary_path):
-        with open(summary_path) as f:
-            result["summary"] = json.load(f)
-    return result
+        c["run_options"] = ["--sensors", sensors]
+    if labels:
+        points = {str(p["label"]): p for p in exp["sweep"]}
+        c["axes"] = [{"name": SWEEP_AXIS, "sets": [{"label": str(l), "set": list(points[str(l)].get("set", []))}
+                                                   for l in labels]}]
+    return c
+
+
+def campaign_results(group, camp_dir):
+    """The group's jobs with their results, read from the campaign's results.csv (which run is which) and each
+    run's summary.json. A run's exit status is its summary's: 0 when it succeeded, 1 otherwise (a run that
+    refused its input stops the campaign itself, exit 2)."""
+    by_key = {}
+    with open(os.path.join(camp_dir, "results.csv")) as f:
+        for row in csv.DictReader(f):
+            by_key[(row["controller"], row.get(SWEEP_AXIS))] = row
+    out = []
+    for j in group:
+        result = dict(j)
+        row = by_key.get((j["controller"], None if j["point"] is None else str(j["point"])))
+        result.update({"exit": -1, "out": "", "summary": None, "log": ""})
+        if row is None:
+            result["log"] = f"not in {camp_dir}/results.csv"
+            out.append(result)
+            continue
+        result["out"] = os.path.join(camp_dir, "runs", row["run"])
+        try:
+            with open(os.path.join(result["out"], "summary.json")) as f:
+                result["summary"] = json.load(f)
+            result["exit"] = 0 if result["summary"].get("success") else 1
+        except (OSError, ValueError) as e:
+            result["log"] = f"no summary: {e}"
+        out.append(result)
+    return out
+
+
+def run_campaigns(plan, jobs, args):
+    """Runs (or, --report-only, reads) every campaign of the plan, one after the other, each with
+    `locoman campaign --engine E -j N`; returns the jobs' results and the campaigns' wall time."""
+    out_root = os.path.abspath(args.out)
+    camp_root = os.path.join(out_root, "campaigns")
+    os.makedirs(camp_root, exist_ok=True)
+    results = []
+    for name, group in campaign_groups(jobs):
+        path = os.path.join(camp_root, f"{name}.yaml")
+        camp_dir = os.path.join(out_root, name)
+        if not args.report_only:
+            with open(path, "w") as f:
+                f.write("# Written by tests/experiments/run_experiments.py from config/missions/experiments/plan.yaml\n")
+                yaml.safe_dump(campaign_file(name, group, plan, args.sensors), f, sort_keys=False, width=1000)
+            # A fresh folder unless --resume: the runs of an earlier build are no results of this one.
+            if not args.resume and os.path.isdir(camp_dir):
+                shutil.rmtree(camp_dir)
+            cmd = [os.path.abspath(args.binary), "campaign", path, "--out", camp_dir, "--engine", args.engine,
+                   "-j", str(max(1, args.jobs)), "--no-plots"]
+            print(" ".join(cmd), flush=True)
+            code = subprocess.run(cmd, cwd=ROOT).returncode
+            if code != 0:
+                raise SystemExit(f"campaign {name} exited with status {code} ({camp_dir})")
+        for r in campaign_results(group, camp_dir):
+            print(f"{r['id']}: exit {r['exit']}, success {success(r)}", flush=True)
+            results.append(r)
+    return results
 
 
 def read_series(out):
@@ -677,20 +742,23 @@ def sensors_line(sensors):
             f"docs/estimation.md). The same experiments with the other profile: {', '.join(other)}.")
 
 
-def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True, reused=False, sensors=None):
+def write_report(plan, results, doc_path, fig_dir, elapsed_s, jobs_n, quick, plots=True, reused=False, sensors=None,
+                 engine="local"):
     os.makedirs(fig_dir, exist_ok=True)
     main_runs = [r for r in results if r.get("ablation") is None]
     lines = ["# Results: the paper's experiments in our simulator", "",
-             "Written by `make experiments` (tests/experiments/run_experiments.py) from the runs' "
-             "summary.json and timeseries.csv; do not edit by hand.", "",
+             "Written by `make experiments` (tests/experiments/run_experiments.py): it runs the plan as "
+             "campaigns (`locoman campaign`, docs/campaigns.md: one per experiment and per ablation, the sweep "
+             "points an axis) and writes this from their results.csv and the runs' summary.json and "
+             "timeseries.csv; do not edit by hand.", "",
              sensors_line(sensors), "",
              (f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
-              f"ablation runs) in {elapsed_s:.0f} s wall time with {jobs_n} parallel processes "
+              f"ablation runs) in {elapsed_s:.0f} s wall time, engine `{engine}` with {jobs_n} runs at a time "
               f"on this machine ({os.cpu_count()} cores){' (quick subset)' if quick else ''}." if not reused else
               f"Run: {len(results)} missions ({len(main_runs)} experiment runs, {len(results) - len(main_runs)} "
-              f"ablation runs)" + (f" in {reused['elapsed_s']:.0f} s wall time with {reused['jobs']} parallel processes"
-                                   if isinstance(reused, dict) else "") +
-              f"; this report was rewritten from their folders (`--report-only`)."), "",
+              f"ablation runs)" + (f" in {reused['elapsed_s']:.0f} s wall time, engine `{reused.get('engine', 'local')}` "
+                                   f"with {reused['jobs']} runs at a time" if isinstance(reused, dict) else "") +
+              f"; this report was rewritten from their campaign folders (`--report-only`)."), "",
              "`make test` runs the cheapest of them as a claim test (ctest `experiment_claims_test`: "
              "`run_experiments.py --quick --only E1,E2,E3,E5 --check`, each experiment at its `quick_points`): "
              "each verdict must be the one `config/missions/experiments/plan.yaml` records as `expected`, so a "
@@ -741,7 +809,11 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "experiments"))
     ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "results.md"))
     ap.add_argument("--plan", default=PLAN)
-    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="runs at a time (the campaigns' -j)")
+    ap.add_argument("--engine", default="local", choices=["local", "parallel", "slurm"],
+                    help="the campaigns' engine (docs/campaigns.md)")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the campaigns' complete runs in --out (same build only) instead of starting afresh")
     ap.add_argument("--only", default="")
     ap.add_argument("--sensors", default=None, help="the sensor profile of every run (default: the missions' own)")
     ap.add_argument("--quick", action="store_true", help="only each experiment's quick_points, no ablations")
@@ -754,14 +826,7 @@ def main():
     only = {s.strip() for s in args.only.split(",") if s.strip()}
     jobs = expand(plan, only, args.quick)
     t0 = time.monotonic()
-    results = []
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = [pool.submit(reuse_job, j, os.path.abspath(args.out)) if args.report_only else
-                   pool.submit(run_job, j, os.path.abspath(args.binary), os.path.abspath(args.out), args.sensors) for j in jobs]
-        for fut in concurrent.futures.as_completed(futures):
-            r = fut.result()
-            print(f"{r['id']}: exit {r['exit']}, success {success(r)}, {r['wall_s']:.1f} s", flush=True)
-            results.append(r)
+    results = run_campaigns(plan, jobs, args)
     order = {j["id"]: i for i, j in enumerate(jobs)}
     results.sort(key=lambda r: order[r["id"]])
     elapsed = time.monotonic() - t0
@@ -771,14 +836,15 @@ def main():
     reused = args.report_only
     if not args.report_only and os.path.isdir(args.out):
         with open(timing, "w") as f:
-            json.dump({"runs": len(results), "elapsed_s": elapsed, "jobs": args.jobs}, f)
+            json.dump({"runs": len(results), "elapsed_s": elapsed, "jobs": args.jobs, "engine": args.engine}, f)
     elif args.report_only and os.path.exists(timing):
         with open(timing) as f:
             ran = json.load(f)
         reused = ran if ran.get("runs") == len(results) else True
     # The plots beside the report, in a folder named for it (docs/results.md -> docs/results/).
     write_report(plan, results, args.doc, os.path.splitext(args.doc)[0], elapsed,
-                 args.jobs, args.quick, plots=not args.no_plots, reused=reused, sensors=args.sensors)
+                 args.jobs, args.quick, plots=not args.no_plots, reused=reused, sensors=args.sensors,
+                 engine=args.engine)
     print(f"wrote {args.doc} ({len(results)} runs, {elapsed:.0f} s)")
     if args.check:
         bad = check_claims(plan, results)

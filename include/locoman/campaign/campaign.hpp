@@ -25,19 +25,25 @@
 
 namespace locoman::campaign {
 
-enum class AxisKind { kValues, kRange, kUniform, kNormal, kChoice };
+/// kSets: a grid axis whose values are labelled lists of overrides (several paths that move
+/// together, e.g. a door's damping, spring and friction scaled by one factor); the results
+/// column holds the label.
+enum class AxisKind { kValues, kRange, kUniform, kNormal, kChoice, kSets };
 
 struct Axis {
   std::string name;  ///< the results column (default: the path)
-  std::string path;  ///< the `--set` path
+  std::string path;  ///< the `--set` path (empty for kSets: each value names its overrides)
   AxisKind kind = AxisKind::kValues;
-  std::vector<std::string> values;  ///< kValues / kChoice: YAML texts, as written
+  std::vector<std::string> values;  ///< kValues / kChoice: YAML texts, as written; kSets: the labels
+  std::vector<std::vector<std::string>> sets;  ///< kSets: each label's overrides (PATH=VALUE), maybe none
   double lo = 0.0, hi = 0.0, step = 0.0;  ///< kRange, kUniform (lo, hi)
   double mean = 0.0, stddev = 0.0;        ///< kNormal
   bool clipped = false;                   ///< kNormal: clipped to [lo, hi]
   bool random() const { return kind == AxisKind::kUniform || kind == AxisKind::kNormal || kind == AxisKind::kChoice; }
-  /// The grid values of a kValues / kRange axis, as the texts given to --set.
+  /// The grid values of a kValues / kRange axis, as the texts given to --set (kSets: the labels).
   std::vector<std::string> gridValues() const;
+  /// The overrides (PATH=VALUE) that value `value` of this axis gives a run.
+  std::vector<std::string> overrides(const std::string& value) const;
 };
 
 struct Campaign {
