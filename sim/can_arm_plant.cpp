@@ -17,6 +17,20 @@ CanArmPlant::CanArmPlant(const MotorModel& model, const ActuatorConfig& actuator
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) throw Error("CanArmPlant: dt_s must be a positive number");
 }
 
+void CanArmPlant::setCycleFaults(std::size_t endpoint, const CanEndpointFaults& cycle_faults) {
+  CanEndpointFaults f = cycle_faults;
+  for (CanDirectionFaults* d : {&f.tx, &f.rx}) {
+    d->drop_from_tick *= kBusTicksPerTick;
+    d->drop_until_tick *= kBusTicksPerTick;
+    d->silent_from_tick *= kBusTicksPerTick;
+    d->silent_until_tick *= kBusTicksPerTick;
+    d->delay_ticks *= static_cast<std::uint32_t>(kBusTicksPerTick);
+  }
+  f.bus_off_from_tick *= kBusTicksPerTick;
+  f.bus_off_until_tick *= kBusTicksPerTick;
+  bus_.setFaults(endpoint, f);
+}
+
 void CanArmPlant::advanceTo(std::uint64_t bus_tick) {
   while (bus_.tick() < bus_tick) bus_.advance();
 }

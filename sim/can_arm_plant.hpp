@@ -42,6 +42,10 @@ class CanArmPlant final : public ArmPlant {
 
   /// The bus, for fault injection on either endpoint and traffic observers.
   VirtualCanBus& bus() { return bus_; }
+  /// Faults of one endpoint given in 1 ms cycle ticks (a mission's `faults: arm_bus:`,
+  /// docs/missions.md): windows and delays scaled to bus ticks (kBusTicksPerTick per
+  /// cycle), frame counts and probabilities unchanged; then bus().setFaults().
+  void setCycleFaults(std::size_t endpoint, const CanEndpointFaults& cycle_faults);
   SimMotor& motor() { return motor_; }
   const SimMotor& motor() const { return motor_; }
   /// First bus tick belonging to sim tick `tick`.

@@ -1,14 +1,18 @@
-# The default mission under perturbation (docs/campaigns.md): where the box
-# is, how heavy it is, how slippery the floor: random samples, the same ones
-# for both controllers (paired runs). A quick look: -j 2 runs 2 at a time;
-# on a cluster: --engine slurm. issue 21's 300-run campaign is this file with
-# samples: 300 (and the sensor seeds once sensor profiles exist: add their
-# seed path to seed.paths).
+# The default mission under perturbation (docs/campaigns.md, docs/robustness.md):
+# where the box is (+-0.3 m ahead and sideways), how heavy it is (1-8 kg), how
+# slippery the floor (friction 0.5-1.0), with the realistic sensors (the
+# mission's profile) and a fresh sensor noise and solver seed at every point:
+# 300 random points, the same ones for both controllers (paired runs), 600
+# runs. A quick look: --set nothing, just -j 2 and patience, or `samples: 20`
+# in a copy; on a cluster: --engine slurm.
 name: default_robustness
-description: the default mission with the box moved, heavier or lighter, on a floor more or less slippery
+description: the default mission with the box moved, heavier or lighter, on a floor more or less slippery, realistic sensors
 mission: config/missions/default.yaml
 controllers: [locomanip, baseline]
 axes:
+  - name: box_x_m
+    path: world.boxes.0.position_m.0
+    uniform: [1.2, 1.8]
   - name: box_y_m
     path: world.boxes.0.position_m.1
     uniform: [-0.3, 0.3]
@@ -18,7 +22,7 @@ axes:
   - name: ground_friction
     path: world.contact.ground_friction
     uniform: [0.5, 1.0]
-samples: 20
+samples: 300
 seed:
   base: 21
-  paths: [world.solver.seed]
+  paths: [world.solver.seed, sensors.seed]

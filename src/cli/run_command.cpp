@@ -475,6 +475,8 @@ int runCommand(int argc, char** argv) {
       arm_iface = bus.substr(prefix.size());
     else if (bus != "sim")
       throw Error("--arm-bus '" + bus + "': expected sim or socketcan:IFACE (e.g. socketcan:vcan0)");
+    if (!arm_iface.empty() && (mission.faults.arm_controller_set || mission.faults.arm_motor_set))
+      throw Error(mission_path + ": faults.arm_bus: injected on the simulated bus only, not with --arm-bus " + bus);
     reply_wait_us = args.getInt("reply-wait-us");
     if (reply_wait_us < 0 || reply_wait_us > 50000) throw Error("--reply-wait-us must be in [0, 50000]");
     header.build_id = replay::buildId();
@@ -559,6 +561,11 @@ int runCommand(int argc, char** argv) {
   };
   sim::Scenario s(d);  // loads and validates the robot, arm driver and motor files; builds the controller
   if (!built) throw Error("locoman run: the scenario built no mission controller");
+  // The mission's arm-bus faults (docs/missions.md `faults:`), in cycle ticks, on the simulated bus.
+  if (!arm_plant && mission.faults.arm_controller_set)
+    s.plant().arm().setCycleFaults(sim::CanArmPlant::kControllerEndpoint, mission.faults.arm_controller);
+  if (!arm_plant && mission.faults.arm_motor_set)
+    s.plant().arm().setCycleFaults(sim::CanArmPlant::kMotorEndpoint, mission.faults.arm_motor);
   MissionController& mc = *built;
   // The one output writer (runtime/output_dir.hpp), opened only now that every input is read and
   // validated (bad input leaves --out as it was): the folder locked, stale outputs removed,
