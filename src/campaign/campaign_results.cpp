@@ -208,7 +208,10 @@ std::string reportMarkdown(const Campaign& c, const std::vector<CampaignRun>& ru
   s << "\n";
   for (std::size_t a = 0; a < c.axes.size(); ++a) {
     const Axis& axis = c.axes[a];
-    s << "## Along " << axis.name << (axis.name != axis.path ? " (`" + axis.path + "`)" : std::string()) << "\n\n";
+    const std::string where = axis.kind == AxisKind::kSets ? " (labelled override sets)"
+                              : axis.name != axis.path   ? " (`" + axis.path + "`)"
+                                                         : std::string();
+    s << "## Along " << axis.name << where << "\n\n";
     if (axis.random()) {
       // A random axis: the runs in 5 bins of equal width between its extreme draws.
       s << "(random axis: binned)\n\n";
