@@ -22,6 +22,7 @@
 #include "locoman/model/robot_model.hpp"
 #include "locoman/planner/object_planner.hpp"
 #include "locoman/pose/pose_config.hpp"
+#include "locoman/replay/controller_setup.hpp"
 #include "locoman/replay/run_log_writer.hpp"
 #include "locoman/manipulation/mission_controller.hpp"
 #include "mission_run_end.hpp"
@@ -420,12 +421,9 @@ int runCommand(int argc, char** argv) {
   }
   const std::string out_dir = args.get("out");
   const std::string mission_path = args.positional();
-  Mission mission;
-  MissionVariant variant = MissionVariant::kLocoManip;
+  // What the controller is built from (replay/controller_setup.hpp): `replay` rebuilds the same from the log header.
+  replay::ControllerSetup setup;
   sim::ScenarioDescription d;
-  PlannerConfig planner_cfg;
-  PoseConfig pose_cfg;
-  MissionControllerConfig mc_cfg;
   double max_seconds = 0.0;
   bool max_seconds_default = false;  // --max-seconds 0: the stand-up and the phase timeouts summed
   std::string arm_iface;  // empty: the simulated motor on the virtual bus
@@ -435,40 +433,16 @@ int runCommand(int argc, char** argv) {
   replay::LogHeader header;
   SensorSelection sensors;
   try {
-    const std::vector<ConfigOverride> all = parseConfigOverrides(args.getAll("set"));
-    const std::vector<ConfigOverride> rest = overridesNotUnder(all, kOwnConfigKeys);
-    planner_cfg = loadPlannerConfig(args.get("planner"), overridesUnder(all, "planner"));
-    pose_cfg = loadPoseConfig(args.get("pose"), overridesUnder(all, "pose"));
-    mc_cfg = loadMissionControllerConfig(args.get("mission-controller"), overridesUnder(all, "mission_controller"));
-    const MissionConfigFiles files = loadMissionConfigFiles(mission_path, rest, /*files_must_exist=*/true);
-    std::vector<ConfigOverride> loco_o, mpc_o, robot_o;
-    loco_o = overridesUnder(rest, "locomotion");
-    mpc_o = overridesUnder(rest, "mpc");
-    robot_o = overridesUnder(rest, "robot");
-    for (const char* key : {"stand", "arm_driver"})
-      if (!overridesUnder(rest, key).empty())
-        throw Error(std::string("--set ") + key + ".*: this file is not overridable from `run` (edit a copy and name it in the mission's configs:)");
-    const LocomotionConfig loco = loadLocomotionConfig(files.locomotion, loco_o);
-    // The stand file is named by the mission but not read by its run: it must load all the same.
-    loadStandConfig(files.stand);
-    MissionChecks checks;  // the mission against the configuration it runs with (mission.hpp)
-    checks.loco = &loco;
-    checks.loco_source = files.locomotion;
-    {
-      const RobotModel model(loadRobotConfig(files.robot, robot_o));
-      checkStandHeightWithinReach(loco, model);
-      const RobotModel::HeightRange reach = model.standHeightRange(0.0);
-      checks.has_stand_reach = true;
-      checks.stand_min_height_m = reach.min_m;
-      checks.stand_max_height_m = reach.max_m;
-      checks.robot_source = files.robot;
-    }
-    mission = loadMission(mission_path, rest, checks);
-    if (static_cast<int>(mission.world.boxes.size()) > kMaxObservedObjects)
-      throw Error(mission_path + ": at most " + std::to_string(kMaxObservedObjects) + " boxes can be observed");
-    const bool manipulates = !mission.world.boxes.empty() || mission.world.door.enabled;
-    variant = args.get("controller").empty() ? (manipulates ? MissionVariant::kLocoManip : MissionVariant::kBaseline)
-                                             : missionVariantFromName(args.get("controller"));
+    replay::MissionSetupFiles files;
+    files.mission = mission_path;
+    files.planner = args.get("planner");
+    files.pose = args.get("pose");
+    files.mission_controller = args.get("mission-controller");
+    files.estimation = d.estimation_file;
+    files.variant = args.get("controller");
+    files.overrides = parseConfigOverrides(args.getAll("set"));
+    setup = replay::missionSetupFromFiles(files);
+    const Mission& mission = setup.mission;
     const std::string bus = args.get("arm-bus");
     const std::string prefix = "socketcan:";
     if (bus.compare(0, prefix.size(), prefix) == 0 && bus.size() > prefix.size())
@@ -479,30 +453,19 @@ int runCommand(int argc, char** argv) {
     if (reply_wait_us < 0 || reply_wait_us > 50000) throw Error("--reply-wait-us must be in [0, 50000]");
     header.build_id = replay::buildId();
     header.command_line = commandLine("run", argc, argv);
-    header.controller = "mission";
-    header.setParam("controller", missionVariantName(variant));
-    for (const MissionSourceText& t : mission.sources) header.addText(t.role, t.path, t.text);
-    header.addFile("robot", mission.configs.robot, robot_o);
-    header.addFile("locomotion", files.locomotion, loco_o);
-    header.addFile("mpc", files.mpc, mpc_o);
-    header.addFile("arm_driver", mission.configs.arm_driver);
-    header.addFile("planner", args.get("planner"), overridesUnder(all, "planner"));
-    header.addFile("pose", args.get("pose"), overridesUnder(all, "pose"));
-    header.addFile("mission_controller", args.get("mission-controller"), overridesUnder(all, "mission_controller"));
-    sensors = selectSensors(args.get("sensors").empty() ? mission.sensors.profile : args.get("sensors"), all,
-                            mission.sensors.seed);
+    setup.writeTo(header);
+    sensors = selectSensors(args.get("sensors").empty() ? mission.sensors.profile : args.get("sensors"),
+                            setup.overrides, mission.sensors.seed);
     recordSensors(header, sensors);
     d.sensors = sensors.sensors;
-    d.estimation_overrides = overridesUnder(all, "estimation");
-    recordEstimation(header, d.estimation_file, d.estimation_overrides, mission.world.robot_start.position_m.x(),
-                     mission.world.robot_start.position_m.y());
+    d.estimation_overrides = overridesUnder(setup.overrides, "estimation");
     d.files.robot = mission.configs.robot;
-    d.files.robot_overrides = robot_o;
+    d.files.robot_overrides = overridesUnder(overridesNotUnder(setup.overrides, kOwnConfigKeys), "robot");
     d.files.arm_driver = mission.configs.arm_driver;
     d.files.motor_dir = mission.configs.motor_dir;
     d.world = mission.world;
-    d.locomotion = loco;
-    d.mpc = loadMpcConfig(files.mpc, mpc_o);
+    d.locomotion = setup.locomotion;
+    d.mpc = setup.mpc;
     d.stand_file = mission.configs.stand;
     d.controller = sim::ScenarioController::kCustom;
     d.start = sim::ScenarioStart::kNominalStance;
@@ -515,8 +478,9 @@ int runCommand(int argc, char** argv) {
     max_seconds_default = max_run.zero;
     if (max_run.zero) {
       // Every phase to its timeout, then the whole post-mission hold; the stand-up time as a margin.
+      const LocomotionConfig& loco = setup.locomotion;
       max_seconds = static_cast<double>(loco.start.stand_up_ticks + loco.start.balance_ticks) * loco.tick_s +
-                    mc_cfg.post_mission_hold_s;
+                    setup.mission_controller.post_mission_hold_s;
       for (const ::locoman::Phase& p : mission.phases) max_seconds += p.timeout_s;
       max_seconds = std::min(max_seconds, kMaxRunSeconds);
     }
@@ -524,6 +488,9 @@ int runCommand(int argc, char** argv) {
     std::cerr << "locoman run: error: " << e.what() << "\n";
     return kExitBadInput;
   }
+  const Mission& mission = setup.mission;
+  const MissionVariant variant = setup.variant;
+  const MissionControllerConfig& mc_cfg = setup.mission_controller;
 
   // --arm-bus socketcan:IFACE: the motor on that bus, the simulated joint follows it (hil/socketcan_arm_plant.hpp).
   std::unique_ptr<SocketCanBus> arm_bus;
@@ -551,9 +518,10 @@ int runCommand(int argc, char** argv) {
   // goes to its safe stop, the arm motor is disabled, the outputs say aborted.
   installStopSignals();
   MissionController* built = nullptr;  // the controller the scenario builds (it owns it)
-  d.make_controller = [&](const RobotModel& model, const LocomotionConfig& loco, const MpcConfig& mpc,
-                          const ArmDriverConfig* arm) -> std::unique_ptr<CoreController> {
-    auto c = std::make_unique<MissionController>(model, mission, loco, mpc, arm, planner_cfg, pose_cfg, mc_cfg, variant);
+  // The controller from the setup, as `replay` builds it (the scenario's configs are the setup's).
+  d.make_controller = [&](const RobotModel& model, const LocomotionConfig&, const MpcConfig&,
+                          const ArmDriverConfig*) -> std::unique_ptr<CoreController> {
+    std::unique_ptr<MissionController> c = replay::makeMissionController(setup, model);
     built = c.get();
     return c;
   };

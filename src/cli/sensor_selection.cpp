@@ -1,8 +1,7 @@
 #include "sensor_selection.hpp"
 
-#include <cstdio>
-
 #include "locoman/core/error.hpp"
+#include "locoman/replay/controller_setup.hpp"
 
 namespace locoman::cli {
 
@@ -35,10 +34,7 @@ SensorSelection selectSensors(const std::string& name, const std::vector<ConfigO
 
 void recordEstimation(replay::LogHeader& header, const std::string& path, const std::vector<ConfigOverride>& overrides,
                       double start_x_m, double start_y_m) {
-  header.addFile("estimation", path, overrides);
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g %.17g", start_x_m, start_y_m);  // exact round trip
-  header.setParam("estimation_start_m", b);
+  replay::recordEstimation(header, path, overrides, start_x_m, start_y_m);  // as the controller setup records it
 }
 
 void recordSensors(replay::LogHeader& header, const SensorSelection& s) {
