@@ -2,12 +2,9 @@
 
 #include <cmath>
 
+#include "locoman/core/lerp.hpp"
+
 namespace locoman {
-namespace {
-
-double lerp(double a, double b, double w) { return a + (b - a) * w; }
-
-}  // namespace
 
 void samplePlan(const ManipulationPlan& p, const PlanSampleFrame& f, PlanSample& out) {
   const Vec3& p_des = f.p_des_m;
@@ -28,6 +25,8 @@ void samplePlan(const ManipulationPlan& p, const PlanSampleFrame& f, PlanSample&
     const double dy = lerp(a.trunk_position_m.y(), b.trunk_position_m.y(), w) - p_des.y();
     br.offset_x_m = std::cos(yaw) * dx + std::sin(yaw) * dy;
     br.offset_y_m = -std::sin(yaw) * dx + std::cos(yaw) * dy;
+    // (1 - w) * a + w * b, not lerp(): lerp differs in the last bit, and the shipped runs then differ from
+    // the first plan sample on (check_same_runs.py: default mission from cycle 5050, open_door from 3466).
     out.force_on_robot_n[static_cast<std::size_t>(k)] =
         w * p.force_on_robot_world_n[static_cast<std::size_t>(j1)] +
         (1.0 - w) * p.force_on_robot_world_n[static_cast<std::size_t>(j)];
@@ -40,14 +39,14 @@ void samplePlan(const ManipulationPlan& p, const PlanSampleFrame& f, PlanSample&
   const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
   out.arm_q_rad = lerp(a.arm_q_rad, b.arm_q_rad, w);
   out.arm_qd_radps = j == j1 ? 0.0 : (b.arm_q_rad - a.arm_q_rad) / p.dt_s;
-  out.gripper_now_m = (1.0 - w) * a.gripper_m + w * b.gripper_m;
+  out.gripper_now_m = (1.0 - w) * a.gripper_m + w * b.gripper_m;  // not lerp(): as above
   out.gripper_velocity_mps = j == j1 ? Vec3(Vec3::Zero()) : Vec3((b.gripper_m - a.gripper_m) / p.dt_s);
   out.force_on_robot_now_n = w * p.force_on_robot_world_n[static_cast<std::size_t>(j1)] +
                              (1.0 - w) * p.force_on_robot_world_n[static_cast<std::size_t>(j)];
 }
 
 void blendSample(const PlanSample& from, double w, int horizon, PlanSample& to) {
-  auto mix = [w](double a, double b) { return a + (b - a) * w; };
+  auto mix = [w](double a, double b) { return lerp(a, b, w); };
   for (std::size_t k = 0; k < static_cast<std::size_t>(horizon); ++k) {
     BodyReference& b = to.body[k];
     const BodyReference& a = from.body[k];
@@ -57,14 +56,14 @@ void blendSample(const PlanSample& from, double w, int horizon, PlanSample& to) 
     b.yaw_offset_rad = mix(a.yaw_offset_rad, b.yaw_offset_rad);
     b.offset_x_m = mix(a.offset_x_m, b.offset_x_m);
     b.offset_y_m = mix(a.offset_y_m, b.offset_y_m);
-    to.force_on_robot_n[k] = from.force_on_robot_n[k] + (to.force_on_robot_n[k] - from.force_on_robot_n[k]) * w;
-    to.gripper_m[k] = from.gripper_m[k] + (to.gripper_m[k] - from.gripper_m[k]) * w;
+    to.force_on_robot_n[k] = lerp(from.force_on_robot_n[k], to.force_on_robot_n[k], w);
+    to.gripper_m[k] = lerp(from.gripper_m[k], to.gripper_m[k], w);
   }
   to.arm_q_rad = mix(from.arm_q_rad, to.arm_q_rad);
   to.arm_qd_radps = mix(from.arm_qd_radps, to.arm_qd_radps);
-  to.gripper_now_m = from.gripper_now_m + (to.gripper_now_m - from.gripper_now_m) * w;
-  to.gripper_velocity_mps = from.gripper_velocity_mps + (to.gripper_velocity_mps - from.gripper_velocity_mps) * w;
-  to.force_on_robot_now_n = from.force_on_robot_now_n + (to.force_on_robot_now_n - from.force_on_robot_now_n) * w;
+  to.gripper_now_m = lerp(from.gripper_now_m, to.gripper_now_m, w);
+  to.gripper_velocity_mps = lerp(from.gripper_velocity_mps, to.gripper_velocity_mps, w);
+  to.force_on_robot_now_n = lerp(from.force_on_robot_now_n, to.force_on_robot_now_n, w);
 }
 
 }  // namespace locoman

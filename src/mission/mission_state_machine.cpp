@@ -8,12 +8,6 @@
 namespace locoman {
 namespace {
 
-double wrapAngle(double a) {
-  while (a > M_PI) a -= 2.0 * M_PI;
-  while (a < -M_PI) a += 2.0 * M_PI;
-  return a;
-}
-
 bool validObject(const Mission& m, int i) { return i >= 0 && i < static_cast<int>(m.world.boxes.size()); }
 
 Vec3 graspPoint(const Mission& m, const MissionObservation& obs, int i) {

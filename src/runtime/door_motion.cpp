@@ -3,16 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "locoman/core/lerp.hpp"
 #include "locoman/core/rotation.hpp"
 #include "locoman/pose/pose_nlp.hpp"
 
 namespace locoman {
-namespace {
-
-double lerp(double a, double b, double w) { return a + (b - a) * w; }
-
-}  // namespace
-
 DoorMotionStart doorMotionStart(std::uint64_t tick, const MissionObservation& obs) {
   DoorMotionStart s;
   s.tick = tick;
@@ -103,13 +98,13 @@ PoseReference samplePlanPose(const ManipulationPlan& p, double t_s) {
   const PoseReference& a = p.pose.knots[static_cast<std::size_t>(j)];
   const PoseReference& b = p.pose.knots[static_cast<std::size_t>(j1)];
   PoseReference r = a;
-  r.trunk_position_m = a.trunk_position_m + w * (b.trunk_position_m - a.trunk_position_m);
-  r.com_position_m = a.com_position_m + w * (b.com_position_m - a.com_position_m);
-  r.rpy_rad = a.rpy_rad + w * (b.rpy_rad - a.rpy_rad);
+  r.trunk_position_m = lerp(a.trunk_position_m, b.trunk_position_m, w);
+  r.com_position_m = lerp(a.com_position_m, b.com_position_m, w);
+  r.rpy_rad = lerp(a.rpy_rad, b.rpy_rad, w);
   r.arm_q_rad = lerp(a.arm_q_rad, b.arm_q_rad, w);
   r.arm_torque_nm = lerp(a.arm_torque_nm, b.arm_torque_nm, w);
-  r.force_n = a.force_n + w * (b.force_n - a.force_n);
-  r.gripper_m = a.gripper_m + w * (b.gripper_m - a.gripper_m);
+  r.force_n = lerp(a.force_n, b.force_n, w);
+  r.gripper_m = lerp(a.gripper_m, b.gripper_m, w);
   return r;
 }
 

@@ -5,12 +5,9 @@
 #include <sstream>
 
 #include "locoman/core/json_writer.hpp"
+#include "locoman/core/rotation.hpp"  // wrapAngle
 
 namespace locoman {
-
-namespace {
-double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-}  // namespace
 
 void EstimationMetrics::onCycle(const CycleInput&, const SimTruth& truth, const CycleOutput& out) {
   const EstimationDiagnostics& e = out.diag.estimation;
