@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <string>
 
+#include "locoman/arm/arm_command.hpp"
 #include "locoman/arm/mit_protocol.hpp"
 #include "locoman/config/robot_config.hpp"
 #include "locoman/core/enum_names.hpp"
@@ -82,21 +83,6 @@ struct ArmDriverConfig {
 /// Loads config/arm/driver.yaml strictly (file:line:key errors).
 ArmDriverConfig loadArmDriverConfig(const std::string& path);
 ArmDriverConfig loadArmDriverConfigFromString(const std::string& text, const std::string& source_name);
-
-/// What the layer above wants from the arm this tick. enable is a level
-/// (kept true while the arm should be powered); zero and clear_faults act on
-/// their rising edge.
-struct ArmCommand {
-  bool enable = false;
-  bool zero = false;          ///< run the set-zero procedure (rising edge)
-  bool clear_faults = false;  ///< clear latched faults (rising edge)
-  bool hold = false;          ///< hold the position measured when hold became true, hold gains
-  double q_des_rad = 0.0;     ///< used when !hold
-  double qd_des_radps = 0.0;
-  double kp_nm_per_rad = 0.0;
-  double kd_nms_per_rad = 0.0;
-  double tau_ff_nm = 0.0;
-};
 
 /// The arm joint as the latest reply reported it.
 struct ArmJointState {

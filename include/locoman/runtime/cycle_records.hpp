@@ -12,7 +12,7 @@
 #include <array>
 #include <cstdint>
 
-#include "locoman/arm/arm_driver.hpp"  // ArmCommand
+#include "locoman/arm/arm_command.hpp"
 #include "locoman/can/can_frame.hpp"
 #include "locoman/core/fixed_vector.hpp"
 #include "locoman/core/robot_state.hpp"  // BaseStateEstimate, JointCommand, observations, GripperCommand
