@@ -101,3 +101,40 @@ TEST(Layering, CoreIsDeterministicAndSelfContained) {
     }
   }
 }
+
+// docs/architecture.md's layer table is kRank: every layer once, with its rank, in one table
+// (rows "| rank | layer | `folder/` | holds |" between the table's head and the first line that is no row).
+TEST(Layering, ArchitectureTableIsTheRanks) {
+  std::ifstream in("docs/architecture.md");
+  ASSERT_TRUE(in) << "docs/architecture.md";
+  const std::regex row(R"re(^\| (\d+) \| ([a-z_]+) \| `([a-z_]+)/` \|)re");
+  std::map<std::string, int> table;
+  std::string line;
+  bool in_table = false, seen = false;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.rfind("| rank | layer | folder | holds |", 0) == 0) {
+      ASSERT_FALSE(seen) << "docs/architecture.md:" << n << ": a second layer table";
+      in_table = seen = true;
+      continue;
+    }
+    if (!in_table || line.rfind("|---", 0) == 0) continue;
+    std::smatch m;
+    if (!std::regex_search(line, m, row)) {
+      in_table = false;  // the table ends at its first line that is no row
+      continue;
+    }
+    const std::string layer = m[2];
+    EXPECT_EQ(m[3].str(), layer) << "docs/architecture.md:" << n << ": the folder of layer " << layer;
+    EXPECT_FALSE(table.count(layer)) << "docs/architecture.md:" << n << ": layer " << layer << " listed twice";
+    table[layer] = std::stoi(m[1]);
+  }
+  ASSERT_TRUE(seen) << "docs/architecture.md has no layer table";
+  for (const auto& [layer, rank] : kRank) {
+    ASSERT_TRUE(table.count(layer)) << "docs/architecture.md's layer table lacks '" << layer << "' (kRank " << rank << ")";
+    EXPECT_EQ(table.at(layer), rank) << "the rank of '" << layer << "' in docs/architecture.md";
+  }
+  for (const auto& [layer, rank] : table)
+    EXPECT_TRUE(kRank.count(layer)) << "docs/architecture.md lists '" << layer << "', which kRank does not";
+}
