@@ -50,6 +50,19 @@ double heldMass(const Mission& mission, int held_object, const PhaseRequest& req
   return mission.belief.boxes[static_cast<std::size_t>(i)].mass_kg;
 }
 
+double heldWeightFraction(const Mission& mission, const PhaseRequest& request, std::uint64_t tick) {
+  if (request.phase_kind != PhaseKind::kRelease || request.phase < 0 ||
+      request.phase >= static_cast<int>(mission.phases.size()))
+    return 1.0;
+  // The release is one motion (MotionStart::tick: its first tick); its gripper opens at once.
+  const std::uint64_t n = mission.phases[static_cast<std::size_t>(request.phase)].release.open_ticks;
+  if (n == 0) return 0.0;
+  const double s = std::clamp(
+      static_cast<double>(tick >= request.motion.tick ? tick - request.motion.tick : 0) / static_cast<double>(n), 0.0,
+      1.0);
+  return 1.0 - s * s * (3.0 - 2.0 * s);
+}
+
 bool manipulating(const PhaseRequest& r) {
   // The mission says which planners run; paused or stopped, none does.
   return r.pose_optimization_active && !r.paused && r.safe_stop == SafeStopKind::kNone;

@@ -87,7 +87,8 @@ void planGoal(const ManipulationSetup& s, const ManipulationContext& ctx, const 
   if (held) object_com = ctx.objects[static_cast<std::size_t>(held_index)].position_m;
   const Vec3 com_from_gripper = object_com - ctx.gripper_m;
   goal.manipulation_point = held ? ManipulationPoint::kGiven : ManipulationPoint::kGripper;
-  const double mass = heldMass(s.mission, held_index, r);
+  // In a release, the share of the weight not yet handed over to the surface (heldWeightFraction).
+  const double mass = heldMass(s.mission, held_index, r) * heldWeightFraction(s.mission, r, ctx.tick);
   if (held && s.policy.force_to_mpc) {
     // Walking with the load: the feet step around the CoM of robot and load
     // (8 kg at the gripper puts it about 0.17 m ahead of the trunk's).

@@ -119,6 +119,11 @@ void makePlanningJob(const ManipulationSetup& s, const ManipulationContext& ctx,
     kn.ground_height_m = ground;
   }
   setSupportRegion(s, ctx, held, pi);
+  // A release hands the weight over to the surface (heldWeightFraction): the plan holds what is left
+  // of it a planning period ahead, when the plan is in use, so no weight is left when the release ends.
+  const double weight_fraction =
+      heldWeightFraction(s.mission, r, tick + static_cast<std::uint64_t>(s.config.planning_period_ticks));
+  pi.held_mass_kg *= weight_fraction;
   const int obj = r.object;
   const bool have_obj = isBox(s.mission, obj);
   Vec3 grasp = r.grasp_point_m;
@@ -129,7 +134,7 @@ void makePlanningJob(const ManipulationSetup& s, const ManipulationContext& ctx,
     grasp = graspPointWorld(box, obs.objects[oi].position_m, rotationFromEuler(obs.objects[oi].rpy_rad));
     if (oi < ctx.objects.size()) obj_vel = ctx.objects[oi].velocity_mps;
   }
-  const double mass = heldMass(s.mission, held, r);
+  const double mass = heldMass(s.mission, held, r) * weight_fraction;
   // The object task of the arm's mode while the mission runs the object planner, else a static target.
   const ArmMode task = r.object_planner_active || r.arm == ArmMode::kReach ? r.arm : ArmMode::kHold;
   switch (task) {

@@ -78,6 +78,14 @@ inline bool isBox(const Mission& mission, int index) {
 /// The believed mass of the held object, else of the request's tracked one (0: none).
 double heldMass(const Mission& mission, int held_object, const PhaseRequest& request);
 
+/// The share of the held object's believed weight the controller plans and feeds forward at `tick`:
+/// 1 while it holds the object, and in a release a smooth ramp (zero slope at both ends) from 1 at
+/// the release's start (the place set the object down) to 0 after the release's open_ticks (the
+/// least time the gripper opens: the object rests on the surface, the gripper lets go). So the
+/// planned force, the MPC's manipulation force and the arm's feed-forward hand the weight over to
+/// the surface without a step, and nothing of it is left when the mission ends.
+double heldWeightFraction(const Mission& mission, const PhaseRequest& request, std::uint64_t tick);
+
 /// True while the request's pose optimisation runs (PhaseRequest::pose_optimization_active: the arm
 /// reaches, lifts, carries, places, turns the handle or pushes), not paused or stopped.
 bool manipulating(const PhaseRequest& r);
