@@ -99,7 +99,9 @@ deps deps-run:
 # with the machine's node and npm, into tests/mcap/node_modules (not committed). Installed again only
 # when the lock file is newer than the installation. Offline it fails here, and the test fails too.
 deps-npm:
-	@command -v npm >/dev/null || { echo "make deps: npm (with node) is needed for the MCAP test's reader"; exit 1; }
+	@command -v npm >/dev/null || { echo "make deps: installing Debian's nodejs and npm (the MCAP test's reader runs under node)"; \
+	  [ "$$(id -u)" = "0" ] && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq nodejs npm >/dev/null || \
+	  { echo "make deps: npm (with node) is needed for the MCAP test's reader: install nodejs and npm"; exit 1; }; }
 	@[ tests/mcap/node_modules/.package-lock.json -nt tests/mcap/package-lock.json ] || \
 	  { echo "make deps: npm ci in tests/mcap (@mcap/core for the MCAP test)"; \
 	    npm ci --prefix tests/mcap --no-audit --no-fund --loglevel=error >/dev/null || exit 1; }

@@ -20,13 +20,16 @@ namespace {
 
 /// Where the world schema may be named: the schema itself, the mission loader that reads the world
 /// and builds the belief from it, the planner's door model conversion the belief uses, and the
-/// program that builds the simulator from the mission (src/cli).
+/// program that builds the simulator from the mission (src/cli), and the controller setup that
+/// src/cli and replay share (replay/controller_setup.cpp: it checks the world's box count against
+/// the observation slots the simulator fills, and starts the estimator where the mission places the
+/// robot, as an operator would tell it).
 const std::vector<std::string> kAllowed = {
     "include/locoman/config/",          "src/config/",
     "include/locoman/mission/mission.hpp", "src/mission/mission.cpp",
     "include/locoman/mission/belief.hpp",  "src/mission/belief.cpp",
     "include/locoman/planner/object_task.hpp", "src/planner/object_model.cpp",
-    "src/cli/"};
+    "src/cli/", "src/replay/controller_setup.cpp"};
 
 bool allowed(const std::string& path) {
   for (const auto& a : kAllowed)

@@ -35,11 +35,11 @@ enum class BlockType : std::uint16_t {
 // Every block's checksum is hashBytes(): 2 the four byte-wise lanes, 3 the word-wise lanes.
 constexpr std::uint16_t kHeaderBlockVersion = 3;
 constexpr std::uint16_t kCyclesBlockVersion = 4;  // 4: three records per cycle (the truth record)
-constexpr std::uint16_t kSnapshotBlockVersion = 5;  // 5: the mission's stale-observation pause; 4: 4: the mission controller's state regrouped (manipulation/), the estimation stage's state
+constexpr std::uint16_t kSnapshotBlockVersion = 5;  // 5: the mission's stale-observation pause; 4: the mission controller's state regrouped (manipulation/), the estimation stage's state
 /// The controllers' state schemas at kSnapshotBlockVersion (replay/schema_fingerprint.hpp; schema_fingerprint_test).
 constexpr std::uint64_t kStandStateSchema = 0x9EDDFA822EF97133ULL;
 constexpr std::uint64_t kWalkStateSchema = 0xE7A91D238C0B22B1ULL;
-constexpr std::uint64_t kMissionStateSchema = 0x1B4786E6CF7CBA56ULL;
+constexpr std::uint64_t kMissionStateSchema = 0xA43A72F18C11CC02ULL;
 constexpr std::uint16_t kIndexBlockVersion = 3;
 constexpr std::uint16_t kEndBlockVersion = 3;
 
@@ -61,7 +61,7 @@ constexpr std::uint8_t kOutputHashRecordVersion = 3;  // 3: the word-wise hash (
 /// Each record's schema at its version above: its fields' names, kinds and list capacities in visit order,
 /// hashed (replay/schema_fingerprint.hpp). A field changed without a version bump fails schema_fingerprint_test.
 constexpr std::uint64_t kInputRecordSchema = 0x17CB3AA02819E8D5ULL;
-constexpr std::uint64_t kOutputRecordSchema = 0x14F8621AD860FB18ULL;
+constexpr std::uint64_t kOutputRecordSchema = 0x105D885B4EB29928ULL;
 constexpr std::uint64_t kTruthRecordSchema = 0xABDA53E14EB4D713ULL;
 
 /// Why a run ended (end block).
