@@ -52,6 +52,14 @@ deb $mirror bookworm-updates main
 deb ${mirror%/debian}/debian-security bookworm-security main
 EOF
 cp /etc/resolv.conf "$root/etc/resolv.conf"
+# The certificate authorities a machine of this kind adds for its network (an
+# egress proxy signs TLS with its own CA): without them npm (the MCAP test's
+# reader) is refused with SELF_SIGNED_CERT_IN_CHAIN inside the folder.
+if [ -n "$(ls /usr/local/share/ca-certificates 2>/dev/null)" ]; then
+  mkdir -p "$root/usr/local/share/ca-certificates"
+  cp /usr/local/share/ca-certificates/* "$root/usr/local/share/ca-certificates/"
+  chroot "$root" update-ca-certificates >/dev/null 2>&1 || true
+fi
 
 mounted=()
 mountin() { # mountin WHAT WHERE [OPTIONS...]
@@ -68,7 +76,9 @@ mountin tmpfs /dev/shm -t tmpfs -o exec,mode=1777
 mountin tmpfs /tmp -t tmpfs -o exec,mode=1777
 
 inside() { chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
-  LANG=C.UTF-8 CCACHE_DISABLE=1 CCACHE_DIR=/nonexistent /bin/bash -c "$1"; }
+  LANG=C.UTF-8 CCACHE_DISABLE=1 CCACHE_DIR=/nonexistent \
+  ${NODE_EXTRA_CA_CERTS:+NODE_EXTRA_CA_CERTS=$NODE_EXTRA_CA_CERTS} ${SSL_CERT_FILE:+SSL_CERT_FILE=$SSL_CERT_FILE} \
+  /bin/bash -c "$1"; }  # the machine's CA variables (its egress proxy's CA, above) and nothing else
 
 # A fresh clone for each step that needs one: from the host repository
 # through a bundle (the chroot cannot see the host's folders).
